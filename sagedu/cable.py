@@ -1,0 +1,398 @@
+"""One sagging cable: the Irvine elastic catenary (paper eq. 2).
+
+Frame of the cable: origin at the winch exit A, ``z`` up, ``x`` horizontal from A towards the
+vertical projection of B. ``(Fx, Fz)`` is the force that the platform applies **on the cable**
+at B (REFERENCE.md section 1); the cable pulls the platform with ``-(Fx, Fz)``.
+``w = mu g`` is the weight per unit of unstretched length and ``EA`` the axial stiffness.
+
+Numerics
+--------
+Eq. 2 written as printed loses every digit in two places: the difference
+``asinh(Fz/Fx) - asinh((Fz - w L0)/Fx)`` when both arguments are large and of one sign
+(near-vertical cables), and ``sqrt(Fx^2+Fz^2) - sqrt(Fx^2+(Fz-wL0)^2)``. With
+``u = Fz``, ``v = Fz - w L0``, ``r1 = |(Fx, u)|``, ``r2 = |(Fx, v)|`` and ``s = u + v``:
+
+* ``r1 - r2 = w L0 s / (r1 + r2)``, so ``z = s L0 (1/(2 EA) + 1/(r1 + r2))``: one product;
+* for ``v >= 0``: ``asinh(u/Fx) - asinh(v/Fx) = log1p(w L0 (1 + s/(r1 + r2)) / (v + r2))``,
+  a sum of positive terms; for ``u <= 0`` the same after ``(u, v) -> (-v, -u)`` (asinh is odd);
+  for ``u > 0 > v`` the two asinh terms add and nothing cancels.
+
+What remains is the rounding of ``v`` and ``s`` themselves when ``Fz`` is close to ``w L0`` or
+``w L0 / 2``: ``w L0 = mu g L0`` is therefore formed exactly (a double-double product in
+float64, an exact product in mpmath) before it is subtracted. The result is then accurate to a
+few units in the last place over the whole range of forces and lengths tested.
+
+``Fx = 0`` is the removable singularity of eq. 2 (paper section III): ``x = 0`` there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mpmath
+import numpy as np
+
+from . import symbolic
+from .backend import Backend, backend_of
+from .errors import ConvergenceError, InvalidInputError, IrvineSingularityError
+
+__all__ = [
+    "G",
+    "irvine",
+    "irvine_jacobian",
+    "cable_shape",
+    "CableEnds",
+    "cable_ends",
+    "cable_forces",
+]
+
+G = 9.81
+"""Default gravitational acceleration, m/s^2 (the paper's value)."""
+
+
+# --------------------------------------------------------------------- exact w L0
+_SPLIT = 134217729.0  # 2**27 + 1 (Dekker)
+
+
+def _split(a):
+    c = _SPLIT * a
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _two_prod(a, b):
+    p = a * b
+    ah, al = _split(a)
+    bh, bl = _split(b)
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def _weight_terms(bk: Backend, Fz, mu, g, L0):
+    """``(w L0, Fz - w L0, 2 Fz - w L0)`` with ``w L0 = mu g L0`` formed exactly."""
+    if bk.name == "float":
+        w, ew = _two_prod(mu, g)
+        hi, lo = _two_prod(w, L0)
+        lo = lo + ew * L0
+        t, et = _two_sum(Fz, -hi)
+        v = t + (et - lo)
+        t2, et2 = _two_sum(2.0 * Fz, -hi)
+        s = t2 + (et2 - lo)
+        return hi + lo, v, s
+    # mpmath: products with exact=True keep every bit; the subtraction rounds once
+    mul = np.frompyfunc(lambda a, b: mpmath.fmul(a, b, exact=True), 2, 1)
+    wl = mul(mul(mu, g), L0)
+    sub = np.frompyfunc(mpmath.fsub, 2, 1)
+    return sub(wl, 0), sub(Fz, wl), sub(2 * Fz, wl)
+
+
+def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
+    """Eq. 2 without validation (inputs already arrays of the backend)."""
+    if bk.name == "arb":
+        # balls enclose the exact value whatever the cancellation: the plain formula is rigorous
+        x, z = symbolic.irvine_kernel(0)(bk, Fx, Fz, L0, EA, mu * g)
+        return x, z
+    w = mu * g
+    wL0, v, s = _weight_terms(bk, Fz, mu, g, L0)
+    u = Fz
+    h = Fx
+    r1 = bk.hypot(h, u)
+    r2 = bk.hypot(h, v)
+    rs = r1 + r2
+    z = s * L0 * (1 / (2 * EA) + 1 / rs)
+
+    where = bk.where
+    pos = _truth(v >= 0)
+    neg = _truth(u <= 0)
+    zero = _truth(h == 0)
+    one = bk.number(1.0)
+    # every branch is evaluated on safe operands and the right one selected afterwards
+    den_pos = where(pos & ~zero, v + r2, one)
+    den_neg = where(neg & ~zero, r1 - u, one)
+    h_safe = where(zero, one, h)
+    D_pos = bk.log1p(wL0 * (1 + s / rs) / den_pos)
+    D_neg = bk.log1p(wL0 * (1 - s / rs) / den_neg)
+    D_mix = bk.asinh(u / h_safe) + bk.asinh(-v / h_safe)
+    D = where(pos, D_pos, where(neg, D_neg, D_mix))
+    x = h * L0 / EA + (h / w) * D
+    x = where(zero, bk.number(0.0), x)
+    return x, z
+
+
+def _truth(a):
+    return np.asarray(a, dtype=bool)
+
+
+def _prepare(names_values, allow_zero=("Fx",), positive=("L0", "EA", "mu", "g")):
+    """Broadcast, convert and validate inputs; the backend is picked from their types."""
+    bk = backend_of(*names_values.values())
+    arrays = {}
+    for name, value in names_values.items():
+        try:
+            a = bk.asarray(value)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"{name} must be a number or an array of numbers") from exc
+        arrays[name] = a
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    except ValueError as exc:
+        shapes = ", ".join(f"{k}{v.shape}" for k, v in arrays.items())
+        raise InvalidInputError(f"inputs of incompatible shapes: {shapes}") from exc
+    if bk.name != "arb":
+        for name, a in arrays.items():
+            fin = _finite(bk, a)
+            if not fin.all():
+                raise InvalidInputError(f"{name} has a non-finite value")
+            if name in positive and not _truth(a > 0).all():
+                raise InvalidInputError(f"{name} must be > 0")
+            if name in allow_zero and not _truth(a >= 0).all():
+                raise InvalidInputError(
+                    f"{name} must be >= 0 (the horizontal force on the cable points away from A)"
+                )
+    return bk, shape, arrays
+
+
+def _finite(bk, a):
+    if bk.name == "float":
+        return np.isfinite(a)
+    return np.asarray(np.frompyfunc(mpmath.isfinite, 1, 1)(a), dtype=bool)
+
+
+def _unwrap(shape, *values):
+    if shape == ():
+        return tuple(v[()] if isinstance(v, np.ndarray) else v for v in values)
+    return values
+
+
+def irvine(Fx, Fz, L0, EA, mu, g=G):
+    """Endpoint ``(x, z)`` of a sagging elastic cable, paper eq. 2.
+
+    Parameters
+    ----------
+    Fx, Fz : float, array or mpmath number
+        Force applied by the platform on the cable at B, N; ``Fx >= 0``.
+    L0 : float, array or mpmath number
+        Unstretched length, m (> 0).
+    EA : float
+        Axial stiffness ``E A0``, N (> 0).
+    mu : float
+        Linear density, kg/m (> 0).
+    g : float, optional
+        Gravitational acceleration, m/s^2.
+
+    Returns
+    -------
+    x, z : arrays (float64 or object arrays of mpmath numbers) or scalars
+        Horizontal and vertical coordinates of B in the cable frame, m. ``x = 0`` at ``Fx = 0``.
+
+    Raises
+    ------
+    InvalidInputError
+        Non-finite values, ``Fx < 0``, non-positive ``L0``, ``EA``, ``mu`` or ``g``, or shapes
+        that do not broadcast.
+
+    Notes
+    -----
+    Vectorised over any broadcastable shapes. mpmath inputs are evaluated at the working
+    precision ``mpmath.mp.dps``; the backend is chosen from the types of the inputs.
+    """
+    bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
+    x, z = _irvine(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"], a["g"])
+    x = np.broadcast_to(x, shape)
+    z = np.broadcast_to(z, shape)
+    if bk.name == "float":
+        x, z = np.array(x), np.array(z)
+    return _unwrap(shape, x, z)
+
+
+def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
+    """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
+
+    The expressions are SymPy's derivatives of :func:`sagedu.symbolic.irvine_expressions`.
+    They are unbounded at ``Fx = 0`` (the Irvine singularity), where this raises
+    :class:`IrvineSingularityError`.
+    """
+    bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
+    if bk.name != "arb" and _truth(a["Fx"] == 0).any():
+        raise IrvineSingularityError("the Irvine partials are unbounded at Fx = 0")
+    k = symbolic.irvine_kernel(1)
+    vals = k(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"] * a["g"])
+    out = bk.zeros((*shape, 2, 3))
+    for (row, col), val in zip(k.pattern, vals, strict=True):
+        out[..., row, col] = val
+    return out
+
+
+def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
+    """Points along the cable, from A (``s = 0``) to B (``s = L0``).
+
+    The piece of cable between A and the point at unstretched arc length ``s`` from A is itself
+    an Irvine cable of length ``s``, pulled at its lower end by the rest of the cable with the
+    force ``(Fx, Fz - w (L0 - s))``; its endpoint is the point sought.
+
+    Returns
+    -------
+    s, x, z : arrays of shape ``(num,)``
+        Unstretched arc length from A and the point's coordinates in the cable frame, m.
+    """
+    if int(num) < 2:
+        raise InvalidInputError("num must be at least 2")
+    bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
+    if shape != ():
+        raise InvalidInputError("cable_shape draws one cable: pass scalars")
+    L0 = a["L0"][()]
+    s = np.array([L0 * k / (num - 1) for k in range(num)],
+                 dtype=object if bk.name != "float" else float)
+    w = a["mu"][()] * a["g"][()]
+    inner = s[1:]
+    x, z = _irvine(bk, a["Fx"][()] + 0 * inner, a["Fz"][()] - w * (L0 - inner), inner,
+                   a["EA"][()], a["mu"][()], a["g"][()])
+    zero = bk.zeros(1)
+    return s, np.concatenate([zero, x]), np.concatenate([zero, z])
+
+
+@dataclass(frozen=True)
+class CableEnds:
+    """Forces at both ends of one cable (cable frame, N).
+
+    ``force_on_platform_B``: what the cable exerts on the platform at B, ``-(Fx, Fz)``.
+    ``force_on_anchor_A``: what the cable exerts on the winch at A, ``(Fx, Fz - w L0)``.
+    ``tension_B``, ``tension_A``: their magnitudes; ``tension_A - tension_B`` never exceeds the
+    cable weight ``w L0``.
+    """
+
+    force_on_platform_B: tuple
+    force_on_anchor_A: tuple
+    tension_B: object
+    tension_A: object
+
+
+def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
+    """Tension vectors at both ends of a cable (REFERENCE.md section 1)."""
+    bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "mu": mu, "g": g},
+                            positive=("L0", "mu", "g"))
+    _, v, _ = _weight_terms(bk, a["Fz"], a["mu"], a["g"], a["L0"])
+    tB = bk.hypot(a["Fx"], a["Fz"])
+    tA = bk.hypot(a["Fx"], v)
+    Fx_, Fz_, v_, tB, tA = _unwrap(shape, a["Fx"], a["Fz"], v, tB, tA)
+    return CableEnds((-Fx_, -Fz_), (Fx_, v_), tB, tA)
+
+
+def _start(x, z, L0, EA, w):
+    """A start for the one-cable inverse problem (taut elastic or inextensible catenary)."""
+    chord = mpmath.sqrt(x * x + z * z) if isinstance(x, mpmath.mpf) else float(np.hypot(x, z))
+    if chord >= L0:
+        T = EA * (chord / L0 - 1) + w * L0
+        return T * x / chord, T * z / chord + w * L0 / 2
+    # inextensible catenary, (sinh(l)/l)^2 ~ 1 + l^2/3 with l = w x / (2 Fx)
+    lam = ((L0 * L0 - z * z) / (x * x) - 1) * 3
+    lam = lam**0.5 if lam > 0 else 0.2
+    lam = min(lam, 50)
+    Fx0 = w * x / (2 * lam)
+    d = w * z
+    a = w * L0 / 2
+    m = d / 2 * (1 + 4 * Fx0 * Fx0 / (4 * a * a - d * d)) ** 0.5
+    return Fx0, a + m
+
+
+def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100):
+    """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
+
+    Damped Newton on eq. 2. The Jacobian of eq. 2 is the cable's flexibility matrix, symmetric
+    positive definite for ``Fx > 0``, so the Newton direction always decreases the residual and
+    the solution is unique; the line search only keeps ``Fx > 0``.
+
+    Parameters
+    ----------
+    x, z : float or mpmath number
+        Endpoint in the cable frame, m; ``x >= 0``.
+    L0, EA, mu, g : float or mpmath number
+        As in :func:`irvine`.
+    tol : float, optional
+        Relative tolerance on the endpoint; default ``1e-14`` in float64 and
+        ``10**(5 - mp.dps)`` in mpmath.
+
+    Raises
+    ------
+    InvalidInputError
+        ``x < 0`` (the cable frame's ``x`` axis points towards B), non-finite or non-positive
+        data.
+    ConvergenceError
+        Newton did not reach ``tol``.
+    """
+    bk, shape, a = _prepare({"x": x, "z": z, "L0": L0, "EA": EA, "mu": mu, "g": g},
+                            allow_zero=("x",))
+    if shape != ():
+        raise InvalidInputError("cable_forces solves one cable: pass scalars")
+    x, z, L0, EA, mu, g = (a[k][()] for k in ("x", "z", "L0", "EA", "mu", "g"))
+    w = mu * g
+    if tol is None:
+        tol = 1e-14 if bk.name == "float" else mpmath.mpf(10) ** (5 - mpmath.mp.dps)
+    scale = abs(x) + abs(z) + L0
+    if x == 0:
+        return 0 * L0, _vertical_Fz(bk, z, L0, EA, mu, g, tol, max_iter)
+    Fx, Fz = _start(x, z, L0, EA, w)
+    k = symbolic.irvine_kernel(1)
+
+    def resid(Fx, Fz):
+        xi, zi = _irvine(bk, bk.asarray(Fx), bk.asarray(Fz), L0, EA, mu, g)
+        return xi[()] - x, zi[()] - z
+
+    rx, rz = resid(Fx, Fz)
+    for _ in range(max_iter):
+        norm = max(abs(rx), abs(rz))
+        if norm <= tol * scale:
+            return Fx, Fz
+        jx1, jx2, jx3, jz1, jz2, jz3 = _by_pattern(k, k(bk, Fx, Fz, L0, EA, w))
+        det = jx1 * jz2 - jx2 * jz1
+        dFx = -(jz2 * rx - jx2 * rz) / det
+        dFz = -(-jz1 * rx + jx1 * rz) / det
+        t = 1
+        # keep Fx > 0: never go more than 90% of the way to Fx = 0 in one step
+        if Fx + dFx <= 0:
+            t = 0.9 * Fx / -dFx
+        for _ls in range(60):
+            nFx, nFz = Fx + t * dFx, Fz + t * dFz
+            nrx, nrz = resid(nFx, nFz)
+            if max(abs(nrx), abs(nrz)) < (1 - 1e-4 * t) * norm or norm <= 10 * tol * scale:
+                break
+            t = t / 2
+        else:
+            break
+        Fx, Fz, rx, rz = nFx, nFz, nrx, nrz
+    raise ConvergenceError(
+        f"cable_forces: Newton did not reach the tolerance for (x, z) = ({x}, {z}), L0 = {L0}; "
+        f"last residual {max(abs(rx), abs(rz))}"
+    )
+
+
+def _by_pattern(k, vals):
+    out = dict(zip(k.pattern, vals, strict=True))
+    return [out.get((r, c), 0) for r in (0, 1) for c in (0, 1, 2)]
+
+
+def _vertical_Fz(bk, z, L0, EA, mu, g, tol, max_iter):
+    """Fz of a vertical cable (Fx = 0) ending at height z: z is increasing in Fz; bisection."""
+    def zf(Fz):
+        return _irvine(bk, bk.asarray(0 * L0), bk.asarray(Fz), L0, EA, mu, g)[1][()]
+
+    w = mu * g
+    lo, hi = -(w * L0 + 1), w * L0 + 1
+    while zf(lo) > z:
+        lo = 2 * lo
+    while zf(hi) < z:
+        hi = 2 * hi
+    for _ in range(max_iter * 3):
+        mid = (lo + hi) / 2
+        if zf(mid) < z:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= tol * (abs(lo) + abs(hi) + w * L0):
+            return (lo + hi) / 2
+    raise ConvergenceError("cable_forces: bisection for a vertical cable did not converge")

@@ -1,0 +1,48 @@
+"""Exceptions raised by sagedu.
+
+Every error the package raises on purpose derives from :class:`SageduError`, so that a
+caller (or a notebook cell) can catch the package's own complaints without hiding a bug.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "SageduError",
+    "InvalidInputError",
+    "InvalidRobotError",
+    "UnknownPresetError",
+    "IrvineSingularityError",
+    "ConvergenceError",
+    "NoSolutionError",
+]
+
+
+class SageduError(Exception):
+    """Base class of every exception raised by sagedu."""
+
+
+class InvalidInputError(SageduError, ValueError):
+    """An argument has the wrong shape, a non-finite value or a value outside its domain."""
+
+
+class InvalidRobotError(InvalidInputError):
+    """A robot description (file or arguments) is malformed or physically meaningless."""
+
+
+class UnknownPresetError(InvalidRobotError, KeyError):
+    """A preset robot name that sagedu does not ship."""
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class IrvineSingularityError(SageduError, ArithmeticError):
+    """A quantity is evaluated at Fx = 0, where the Irvine partials are unbounded."""
+
+
+class ConvergenceError(SageduError, ArithmeticError):
+    """An iterative solver stopped without meeting its tolerance."""
+
+
+class NoSolutionError(SageduError):
+    """A problem that provably, or by the documented search, has no solution."""

@@ -1,0 +1,513 @@
+"""The kinematic systems of the paper: residuals (eq. 2-4) and Jacobians (eq. 6-7).
+
+Unknowns are ordered as in the paper's block matrices: free pose coordinates first, then one
+block of n values per cable quantity, in the order ``L0, Fx, Fz, alpha``. Equations: the 2n
+Irvine equations ``E_I`` (interleaved per cable: ``x_1, z_1, x_2, z_2, ...``), then the n
+equations ``E_alpha`` when ``alpha`` is unknown, then the 6 static equations ``E_s``.
+
+* IK at a pose (section III): unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``; Jacobian
+  ``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``. ``alpha_i`` follows from the pose.
+* FK at given L0 (section IV, the paper's 3n + 6 formulation): unknowns
+  ``(X, Fx, Fz, alpha)``, equations ``(E_I, E_alpha, E_s)``; Jacobian eq. 7.
+
+The derivatives come from :mod:`sagedu.symbolic`; the residuals are evaluated here with the
+cancellation-free Irvine formula of :mod:`sagedu.cable`. Every function takes float64 arrays or
+mpmath numbers (then everything is computed at ``mpmath.mp.dps``) and returns numpy float
+arrays or numpy object arrays of mpmath numbers accordingly (``sagedu.as_mpmatrix`` converts).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import symbolic
+from .backend import Backend, backend_of
+from .cable import _irvine, _truth
+from .errors import InvalidInputError, IrvineSingularityError
+from .pose import COORDINATES, Pose, angular_velocity_matrix, rotation_matrix
+from .robot import Robot, check_pose_below_anchors
+
+__all__ = [
+    "Layout",
+    "IK_LAYOUT",
+    "FK_LAYOUT",
+    "cable_geometry",
+    "cable_angles",
+    "residual",
+    "jacobian",
+    "ik_residual",
+    "ik_jacobian",
+    "fk_residual",
+    "fk_jacobian",
+    "wrench_matrix",
+    "kinematic_blocks",
+    "as_mpmatrix",
+]
+
+BLOCKS = ("L0", "Fx", "Fz", "alpha")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Which quantities are unknowns, and how they are ordered.
+
+    Parameters
+    ----------
+    pose_unknowns : tuple of str
+        Pose coordinates (names in ``sagedu.pose.COORDINATES``) that are unknowns, in order.
+    blocks : tuple of str
+        Per-cable quantities that are unknowns, a subsequence of ``("L0", "Fx", "Fz",
+        "alpha")``. ``E_alpha`` rows are present exactly when ``alpha`` is unknown.
+    """
+
+    pose_unknowns: tuple[str, ...] = ()
+    blocks: tuple[str, ...] = ("L0", "Fx", "Fz")
+
+    def __post_init__(self):
+        for c in self.pose_unknowns:
+            if c not in COORDINATES:
+                raise InvalidInputError(
+                    f"{c!r} is not a pose coordinate; expected one of {', '.join(COORDINATES)}"
+                )
+        if len(set(self.pose_unknowns)) != len(self.pose_unknowns):
+            raise InvalidInputError("a pose coordinate is listed twice")
+        if tuple(b for b in BLOCKS if b in self.blocks) != tuple(self.blocks):
+            raise InvalidInputError(f"blocks must be an ordered subset of {BLOCKS}")
+
+    @property
+    def alpha_rows(self) -> bool:
+        return "alpha" in self.blocks
+
+    def n_unknowns(self, n: int) -> int:
+        return len(self.pose_unknowns) + n * len(self.blocks)
+
+    def n_equations(self, n: int) -> int:
+        return 2 * n + (n if self.alpha_rows else 0) + 6
+
+    def unknown_names(self, n: int) -> list[str]:
+        names = [c + "_g" if c in "xyz" else c for c in self.pose_unknowns]
+        for b in self.blocks:
+            names += [f"{b}_{i + 1}" for i in range(n)]
+        return names
+
+    def equation_names(self, n: int) -> list[str]:
+        names = [f"E_I_{c}_{i + 1}" for i in range(n) for c in "xz"]
+        if self.alpha_rows:
+            names += [f"E_alpha_{i + 1}" for i in range(n)]
+        return names + ["E_s_fx", "E_s_fy", "E_s_fz", "E_s_mx", "E_s_my", "E_s_mz"]
+
+    def scatter(self, n: int, variables: tuple[str, ...]):
+        return _layout_scatter(self, n, variables)
+
+
+@functools.cache
+def _layout_scatter(layout: Layout, n: int, variables: tuple[str, ...]):
+    """Global (row, column) of each (local row, local variable, cable) of a kernel."""
+    k = len(layout.pose_unknowns)
+    base_s = 2 * n + (n if layout.alpha_rows else 0)
+    rows = np.full((9, n), -1)
+    for i in range(n):
+        rows[0, i], rows[1, i] = 2 * i, 2 * i + 1
+        if layout.alpha_rows:
+            rows[2, i] = 2 * n + i
+        rows[3:9, i] = base_s + np.arange(6)
+    cols = np.full((len(variables), n), -1)
+    for j, name in enumerate(variables[:4]):
+        canon = {"tau": "Fx", "beta": "Fz"}.get(name, name)
+        if canon in layout.blocks:
+            cols[j] = k + layout.blocks.index(canon) * n + np.arange(n)
+    for j in range(4, len(variables)):
+        coord = COORDINATES[j - 4]
+        if coord in layout.pose_unknowns:
+            cols[j] = layout.pose_unknowns.index(coord)
+    return rows, cols
+
+
+IK_LAYOUT = Layout((), ("L0", "Fx", "Fz"))
+FK_LAYOUT = Layout(COORDINATES, ("Fx", "Fz", "alpha"))
+
+
+# ---------------------------------------------------------------- inputs
+
+
+def _per_cable(bk: Backend, x, name: str, n: int, positive=False, nonneg=False) -> np.ndarray:
+    try:
+        a = bk.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be {n} numbers") from exc
+    if a.shape != (n,):
+        raise InvalidInputError(f"{name} must have {n} values (one per cable), got shape {a.shape}")
+    if bk.name != "arb":
+        import mpmath
+
+        fin = np.isfinite(a) if bk.name == "float" else np.array([mpmath.isfinite(v) for v in a])
+        if not fin.all():
+            raise InvalidInputError(f"{name} has a non-finite value")
+        if positive and not _truth(a > 0).all():
+            raise InvalidInputError(f"{name} must be > 0 for every cable")
+        if nonneg and not _truth(a >= 0).all():
+            raise InvalidInputError(f"{name} must be >= 0 for every cable")
+    return a
+
+
+def _pose_coordinates(bk: Backend, pose) -> np.ndarray:
+    if isinstance(pose, Pose):
+        q = pose.coordinates
+    else:
+        q = np.asarray(pose, dtype=object)
+        if q.shape == (3,):
+            q = np.concatenate([q, [0, 0, 0]])
+        if q.shape != (6,):
+            raise InvalidInputError(
+                "a pose is a sagedu.Pose or 6 coordinates (x, y, z, roll, pitch, yaw)"
+            )
+    q = bk.asarray(q)
+    if bk.name == "float" and not np.isfinite(q).all():
+        raise InvalidInputError("the pose has a non-finite coordinate")
+    return q
+
+
+def cable_geometry(robot: Robot, q, bk: Backend | None = None):
+    """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q."""
+    bk = bk or backend_of(q)
+    q = _pose_coordinates(bk, q)
+    R = rotation_matrix(*q[3:], backend=bk)
+    b = bk.asarray(robot.B_rel)
+    r = b @ R.T
+    d = q[:3] + r - bk.asarray(robot.A)
+    return d, r
+
+
+def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
+    """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable)."""
+    bk = bk or backend_of(pose)
+    d, _ = cable_geometry(robot, pose, bk)
+    return bk.atan2(d[:, 1], d[:, 0])
+
+
+# ---------------------------------------------------------------- residual
+
+
+def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None):
+    """Residual of the equations of ``layout`` (module docstring), generic over backends.
+
+    All arguments are given in full (pose coordinates ``q`` of length 6 and per-cable arrays);
+    the layout only decides which rows are returned.
+    """
+    bk = bk or backend_of(q, L0, Fx, Fz, alpha)
+    n = robot.n
+    d, r = cable_geometry(robot, q, bk)
+    if bk.name != "arb":
+        check_pose_below_anchors(robot, d[:, 2])
+    ca, sa = bk.cos(alpha), bk.sin(alpha)
+    EA, mu, g = bk.asarray(robot.EA), bk.asarray(robot.mu), bk.number(robot.g)
+    x_irv, z_irv = _irvine(bk, Fx, Fz, L0, EA, mu, g)
+    E_I = np.empty(2 * n, dtype=x_irv.dtype)
+    E_I[0::2] = x_irv - (d[:, 0] * ca + d[:, 1] * sa)
+    E_I[1::2] = z_irv - d[:, 2]
+    parts = [E_I]
+    if layout.alpha_rows:
+        parts.append(-d[:, 0] * sa + d[:, 1] * ca)
+    f = np.stack([Fx * ca, Fx * sa, Fz], axis=1)
+    m = np.stack(
+        [
+            r[:, 1] * f[:, 2] - r[:, 2] * f[:, 1],
+            r[:, 2] * f[:, 0] - r[:, 0] * f[:, 2],
+            r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0],
+        ],
+        axis=1,
+    )
+    E_s = np.concatenate([f.sum(axis=0), m.sum(axis=0)])
+    # E_s = sum(f, r x f) - (F_ext, 0), F_ext = (0, 0, -m g): the sign that makes dE_s/dtau = J
+    E_s[2] = E_s[2] + bk.number(robot.weight)
+    parts.append(E_s)
+    return np.concatenate(parts)
+
+
+# ---------------------------------------------------------------- Jacobians
+
+
+@functools.cache
+def _scatter_plan(dk, layout: Layout, n: int):
+    """Flat target indices of a kernel's values in the matrix, and which values are kept."""
+    rows, cols = layout.scatter(n, dk.variables)
+    ncol = layout.n_unknowns(n)
+    keep, target = [], []
+    for (row, var) in dk.pattern:
+        rr, cc = rows[row], cols[var]
+        ok = (rr >= 0) & (cc >= 0)
+        keep.append(ok)
+        target.append(np.where(ok, rr * ncol + cc, -1))
+    keep = np.concatenate(keep)
+    target = np.concatenate(target)[keep]
+    unique = len(np.unique(target)) == len(target)
+    return keep, target, unique
+
+
+def _scatter(bk: Backend, dk, layout: Layout, n: int, vals, shape) -> np.ndarray:
+    """Assemble per-cable kernel values into a global matrix (summing shared pose columns)."""
+    keep, target, unique = _scatter_plan(dk, layout, n)
+    V = np.empty((len(dk.pattern), n), dtype=float if bk.name == "float" else object)
+    for k, val in enumerate(vals):
+        V[k] = val
+    V = V.ravel()[keep]
+    out = bk.zeros(shape)
+    flat = out.reshape(-1)
+    if unique:
+        flat[target] = V
+    else:
+        np.add.at(flat, target, V)
+    return out
+
+
+@functools.cache
+def _kernel_for(family: str, order: int, layout: Layout):
+    names = {"X": symbolic.VARS_X, "W": symbolic.VARS_W, "TB": symbolic.VARS_TB}[family]
+    wanted = []
+    for j, name in enumerate(names):
+        if j < 4:
+            canon = {"tau": "Fx", "beta": "Fz"}.get(name, name)
+            if canon in layout.blocks:
+                wanted.append(name)
+        elif COORDINATES[j - 4] in layout.pose_unknowns:
+            wanted.append(name)
+    return symbolic.kernel(family, order, tuple(wanted))
+
+
+def _kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha):
+    A = bk.asarray(robot.A)
+    b = bk.asarray(robot.B_rel)
+    EA = bk.asarray(robot.EA)
+    w = bk.asarray(robot.mu) * bk.number(robot.g)
+    return (L0, Fx, Fz, alpha, *q, A[:, 0], A[:, 1], A[:, 2], b[:, 0], b[:, 1], b[:, 2], EA, w)
+
+
+def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
+    d, r = cable_geometry(robot, q, bk)
+    EA = bk.asarray(robot.EA)
+    w = bk.asarray(robot.mu) * bk.number(robot.g)
+    z = bk.number(0.0)
+    return (L0, p1, p2, alpha, z, z, z, z, z, z, *d.T, *r.T, EA, w)
+
+
+def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
+             wrt: str = "pose"):
+    """Jacobian of :func:`residual` for ``layout``.
+
+    ``wrt="pose"``: derivatives with respect to the pose coordinates (what Newton uses);
+    ``wrt="twist"``: with respect to the twist ``W`` (the paper's eq. 6-7 blocks). The two
+    differ by ``T = diag(I, E)`` on the pose columns (:mod:`sagedu.pose`).
+    """
+    bk = bk or backend_of(q, L0, Fx, Fz, alpha)
+    n = robot.n
+    if bk.name != "arb" and not _truth(Fx != 0).all():
+        raise IrvineSingularityError("the Jacobian is unbounded at Fx = 0 (Irvine singularity)")
+    shape = (layout.n_equations(n), layout.n_unknowns(n))
+    q = _pose_coordinates(bk, q)
+    if wrt == "pose" or not layout.pose_unknowns:
+        dk = _kernel_for("X", 1, layout)
+        vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
+    elif wrt == "twist":
+        dk = _kernel_for("W", 1, layout)
+        vals = dk(bk, *_kernel_args_W(bk, robot, q, Fx, Fz, L0, alpha))
+    else:
+        raise InvalidInputError(f"wrt must be 'pose' or 'twist', not {wrt!r}")
+    return _scatter(bk, dk, layout, n, vals, shape)
+
+
+def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend,
+                    order: int = 2):
+    """Nonzero ``order``-th derivatives of the residual, for the certificates.
+
+    Returns ``(rows, cols, vals)``: ``rows[m]`` the global equation, ``cols[m]`` a tuple of
+    ``order`` global unknown indices (sorted), ``vals[m]`` the value. Pose-shared entries of
+    ``E_s`` appear once per cable (their sum is the derivative).
+    """
+    n = robot.n
+    q = _pose_coordinates(bk, q)
+    dk = _kernel_for("X", order, layout)
+    vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
+    rows_map, cols_map = layout.scatter(n, dk.variables)
+    R, C, V = [], [], []
+    for entry, val in zip(dk.pattern, vals, strict=True):
+        row, js = entry[0], entry[1:]
+        rr = rows_map[row]
+        cc = np.stack([cols_map[j] for j in js], axis=0)
+        keep = (rr >= 0) & (cc >= 0).all(axis=0)
+        if keep.any():
+            R.append(rr[keep])
+            C.append(cc[:, keep].T)
+            V.append(np.broadcast_to(val, (n,))[keep])
+    if not R:
+        return np.zeros(0, int), np.zeros((0, order), int), bk.zeros(0)
+    return np.concatenate(R), np.concatenate(C), np.concatenate(V)
+
+
+# ---------------------------------------------------------------- public API
+
+
+def _ik_inputs(robot, pose, L0, Fx, Fz):
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz)
+    n = robot.n
+    q = _pose_coordinates(bk, pose)
+    L0 = _per_cable(bk, L0, "L0", n, positive=True)
+    Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
+    Fz = _per_cable(bk, Fz, "Fz", n)
+    alpha = cable_angles(robot, q, bk)
+    return bk, q, L0, Fx, Fz, alpha
+
+
+def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
+    """Residual of the IK system at a pose: ``(E_I, E_s)``, ``2n + 6`` values (eq. 2, 4).
+
+    ``alpha_i`` are computed from the pose (eq. 3), so ``E_alpha`` holds by construction.
+    """
+    bk, q, L0, Fx, Fz, alpha = _ik_inputs(robot, pose, L0, Fx, Fz)
+    return residual(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
+
+
+def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
+    """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III)."""
+    bk, q, L0, Fx, Fz, alpha = _ik_inputs(robot, pose, L0, Fx, Fz)
+    return jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
+
+
+def _tau_beta(bk, Fx, Fz):
+    return bk.hypot(Fx, Fz), bk.atan2(Fz, Fx)
+
+
+def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
+    """The IK residual in the ``(L0, tau, beta)`` unknowns (``Fx = tau cos beta``, ...)."""
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, tau, beta)
+    tau = _per_cable(bk, tau, "tau", robot.n, positive=True)
+    beta = _per_cable(bk, beta, "beta", robot.n)
+    return ik_residual(robot, pose, L0, tau * bk.cos(beta), tau * bk.sin(beta))
+
+
+def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
+    """Jacobian of :func:`ik_residual_tau_beta`, ``(2n + 6) x 3n``; its lower-middle block
+    ``C1^s`` is the wrench matrix ``J`` of eq. 5."""
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, tau, beta)
+    n = robot.n
+    q = _pose_coordinates(bk, pose)
+    L0 = _per_cable(bk, L0, "L0", n, positive=True)
+    tau = _per_cable(bk, tau, "tau", n, positive=True)
+    beta = _per_cable(bk, beta, "beta", n)
+    alpha = cable_angles(robot, q, bk)
+    dk = _kernel_for("TB", 1, IK_LAYOUT)
+    vals = dk(bk, *_kernel_args_W(bk, robot, q, tau, beta, L0, alpha))
+    return _scatter(bk, dk, IK_LAYOUT, n, vals, (2 * n + 6, 3 * n))
+
+
+def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
+    bk = backend_of(L0, pose.coordinates if isinstance(pose, Pose) else pose, Fx, Fz, alpha)
+    n = robot.n
+    q = _pose_coordinates(bk, pose)
+    L0 = _per_cable(bk, L0, "L0", n, positive=True)
+    Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
+    Fz = _per_cable(bk, Fz, "Fz", n)
+    alpha = _per_cable(bk, alpha, "alpha", n)
+    return bk, q, L0, Fx, Fz, alpha
+
+
+def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
+    """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4)."""
+    bk, q, L0, Fx, Fz, alpha = _fk_inputs(robot, L0, pose, Fx, Fz, alpha)
+    return residual(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
+
+
+def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.ndarray:
+    """Jacobian of the FK system, ``(3n + 6) x (3n + 6)``, columns ``(X, Fx, Fz, alpha)``.
+
+    ``wrt="twist"`` gives the paper's ``J_FK`` (eq. 7) with pose columns for the twist ``W``;
+    ``wrt="pose"`` (default) the derivative of :func:`fk_residual` with respect to the pose
+    coordinates. Unlike the printed eq. 7, the rows ``E_s`` do depend on the orientation (the
+    moment arms ``C B_i`` turn with the platform): that block, ``B^s``, is kept here.
+    """
+    bk, q, L0, Fx, Fz, alpha = _fk_inputs(robot, L0, pose, Fx, Fz, alpha)
+    return jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk, wrt=wrt)
+
+
+def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
+    """The matrix ``J`` of eq. 5, ``6 x n``: column i is ``(n_i, C B_i x n_i)``.
+
+    ``n_i = (Fx_i cos(alpha_i), Fx_i sin(alpha_i), Fz_i) / tau_i`` is the unit tangent of cable
+    i at B_i (pointing along the force that the platform applies on the cable), and
+    ``J tau = (F_ext, 0)`` at equilibrium. It is SymPy's ``dE_s/dtau`` (``C1^s`` in the
+    ``(tau, beta, alpha)`` parameterisation).
+    """
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, Fx, Fz)
+    n = robot.n
+    q = _pose_coordinates(bk, pose)
+    Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
+    Fz = _per_cable(bk, Fz, "Fz", n)
+    tau, beta = _tau_beta(bk, Fx, Fz)
+    if not _truth(tau > 0).all():
+        raise InvalidInputError("a cable with zero force has no tangent: J is undefined")
+    alpha = cable_angles(robot, q, bk)
+    layout = Layout((), ("Fx",))  # the tau block, named after its position
+    dk = _kernel_for("TB", 1, layout)
+    vals = dk(bk, *_kernel_args_W(bk, robot, q, tau, beta, bk.asarray(np.ones(n)), alpha))
+    full = _scatter(bk, dk, layout, n, vals, (2 * n + 6, n))
+    return full[2 * n:, :]
+
+
+def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool = False):
+    """The numerical blocks of eq. 6 for the whole robot, as a dict of arrays.
+
+    Keys ``A'`` (2n x n), ``B1`` (2n x 6), ``B2`` (n x 6), ``C1``, ``C2``, ``C3`` (2n x n),
+    ``C1^alpha`` (n x n), ``C1^s``, ``C2^s``, ``C3^s`` (6 x n) and ``B^s`` (6 x 6, the
+    dependence of E_s on the orientation that eq. 6-7 leave out). With ``tau_beta`` the
+    second and third blocks are with respect to ``tau`` and ``beta`` (``C1^s = J``).
+    ``alpha`` defaults to the angles of the pose (eq. 3).
+    """
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz, alpha)
+    n = robot.n
+    q = _pose_coordinates(bk, pose)
+    L0 = _per_cable(bk, L0, "L0", n, positive=True)
+    Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
+    Fz = _per_cable(bk, Fz, "Fz", n)
+    alpha = cable_angles(robot, q, bk) if alpha is None else _per_cable(bk, alpha, "alpha", n)
+    layout = Layout(COORDINATES, BLOCKS)
+    if tau_beta:
+        p1, p2 = _tau_beta(bk, Fx, Fz)
+        dk = _kernel_for("TB", 1, layout)
+    else:
+        p1, p2 = Fx, Fz
+        dk = _kernel_for("W", 1, layout)
+    vals = dk(bk, *_kernel_args_W(bk, robot, q, p1, p2, L0, alpha))
+    J = _scatter(bk, dk, layout, n, vals, (layout.n_equations(n), layout.n_unknowns(n)))
+    I, Ia, Is = slice(0, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 3 * n + 6)
+    W = slice(0, 6)
+    c = [slice(6 + k * n, 6 + (k + 1) * n) for k in range(4)]
+    return {
+        "A'": J[I, c[0]], "B1": J[I, W], "B2": J[Ia, W],
+        "C1": J[I, c[1]], "C2": J[I, c[2]], "C3": J[I, c[3]],
+        "C1^alpha": J[Ia, c[3]],
+        "C1^s": J[Is, c[1]], "C2^s": J[Is, c[2]], "C3^s": J[Is, c[3]],
+        "B^s": J[Is, W],
+    }
+
+
+def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
+    """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`)."""
+    bk = bk or backend_of(q)
+    q = _pose_coordinates(bk, q)
+    T = bk.zeros((6, 6))
+    for i in range(3):
+        T[i, i] = bk.number(1.0)
+    T[3:, 3:] = angular_velocity_matrix(*q[3:], backend=bk)
+    return T
+
+
+def as_mpmatrix(a):
+    """A numpy array (float or object) as an ``mpmath.matrix``."""
+    import mpmath
+
+    a = np.asarray(a)
+    if a.ndim == 1:
+        return mpmath.matrix([mpmath.mpf(v) for v in a])
+    return mpmath.matrix([[mpmath.mpf(v) for v in row] for row in a])

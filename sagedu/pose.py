@@ -1,0 +1,171 @@
+"""Platform poses and their link with the twist of eq. 6.
+
+A pose is the position of the platform's centre of mass C in the world frame and the rotation
+``R`` from the platform frame to the world frame. Orientation coordinates are roll-pitch-yaw
+angles (radians), ``R = Rz(yaw) Ry(pitch) Rx(roll)``: smooth and one-to-one around ``R = I``
+(they fail only at ``pitch = +-pi/2``, far from any pose of a suspended CDPR studied here).
+
+Pose derivative and twist
+-------------------------
+The paper's eq. 6 uses the twist ``W = (v, omega)``: the velocity ``v`` of C and the angular
+velocity ``omega``, both in the world frame. With ``q = (x_g, y_g, z_g, roll, pitch, yaw)``,
+
+    v = d(x_g, y_g, z_g)/dt,      omega = E(roll, pitch, yaw) d(roll, pitch, yaw)/dt,
+
+    E = [Rz Ry e_x | Rz e_y | e_z]
+      = [[cos(yaw) cos(pitch), -sin(yaw), 0],
+         [sin(yaw) cos(pitch),  cos(yaw), 0],
+         [-sin(pitch),                0,  1]],
+
+so ``W = T(q) dq/dt`` with ``T = diag(I_3, E)`` and ``det T = cos(pitch)``. A Jacobian with
+respect to ``q`` (what Newton needs) is the twist Jacobian times ``T``; at ``R = I``, ``T = I``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+
+from .backend import Backend, backend_of
+from .errors import InvalidInputError
+
+__all__ = ["Pose", "rotation_matrix", "angular_velocity_matrix", "angles_from_rotation"]
+
+COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def rotation_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` as a 3 x 3 array of the backend's numbers."""
+    bk = backend or backend_of(roll, pitch, yaw)
+    a = bk.asarray([roll, pitch, yaw])
+    c, s = bk.cos(a), bk.sin(a)
+    cr, cp, cy = c
+    sr, sp, sy = s
+    R = np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ],
+        dtype=object if bk.name != "float" else float,
+    )
+    return R
+
+
+def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
+    """``E`` with ``omega = E d(roll, pitch, yaw)/dt`` (module docstring)."""
+    bk = backend or backend_of(roll, pitch, yaw)
+    a = bk.asarray([pitch, yaw])
+    (cp, cy), (sp, sy) = bk.cos(a), bk.sin(a)
+    zero, one = bk.number(0.0), bk.number(1.0)
+    return np.array(
+        [[cy * cp, -sy, zero], [sy * cp, cy, zero], [-sp, zero, one]],
+        dtype=object if bk.name != "float" else float,
+    )
+
+
+def angles_from_rotation(R) -> tuple[float, float, float]:
+    """Roll, pitch, yaw of a rotation matrix (float64), inverse of :func:`rotation_matrix`."""
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3) or not np.isfinite(R).all():
+        raise InvalidInputError("a rotation must be a finite 3 x 3 matrix")
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        raise InvalidInputError("the 3 x 3 matrix given as rotation is not a rotation")
+    pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    return roll, pitch, yaw
+
+
+class Pose:
+    """Position of the centre of mass and orientation of the platform.
+
+    Parameters
+    ----------
+    position : sequence of 3 numbers
+        World coordinates of the centre of mass C, m (floats or mpmath numbers).
+    rotation : None, sequence of 3 angles, or 3 x 3 matrix
+        ``None`` for ``R = I``; three numbers are roll, pitch, yaw in radians; a matrix is
+        converted to those angles.
+
+    Examples
+    --------
+    >>> Pose([1.196, 11.83, 2.0]).coordinates
+    array([ 1.196, 11.83 ,  2.   ,  0.   ,  0.   ,  0.   ])
+    """
+
+    __slots__ = ("position", "angles")
+
+    def __init__(self, position, rotation=None):
+        pos = _vector(position, "position")
+        if rotation is None:
+            ang = np.zeros(3)
+        else:
+            rot = np.asarray(rotation, dtype=object if _has_mp(rotation) else float)
+            if rot.shape == (3, 3):
+                ang = np.array(angles_from_rotation(rot.astype(float)))
+            else:
+                ang = _vector(rotation, "rotation angles")
+        if pos.dtype == object or ang.dtype == object:
+            pos = np.array([mpmath.mpf(v) for v in pos], dtype=object)
+            ang = np.array([mpmath.mpf(v) for v in ang], dtype=object)
+        self.position = pos
+        self.angles = ang
+
+    @classmethod
+    def from_coordinates(cls, q) -> Pose:
+        """Pose from ``(x, y, z, roll, pitch, yaw)``."""
+        q = _vector(q, "pose coordinates", 6)
+        return cls(q[:3], q[3:])
+
+    @property
+    def coordinates(self) -> np.ndarray:
+        """``(x, y, z, roll, pitch, yaw)``."""
+        return np.concatenate([self.position, self.angles])
+
+    @property
+    def R(self) -> np.ndarray:
+        """Rotation matrix from the platform frame to the world frame."""
+        return rotation_matrix(*self.angles)
+
+    def replace(self, **coords) -> Pose:
+        """A copy with some coordinates changed: ``pose.replace(x=1.2)``."""
+        q = self.coordinates.copy()
+        for name, value in coords.items():
+            if name not in COORDINATES:
+                raise InvalidInputError(
+                    f"unknown pose coordinate {name!r}; expected one of {', '.join(COORDINATES)}"
+                )
+            q[COORDINATES.index(name)] = value
+        return Pose.from_coordinates(q)
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{float(v):.6g}" for v in self.position)
+        a = ", ".join(f"{float(v):.6g}" for v in self.angles)
+        return f"Pose(position=[{p}], rotation=[{a}])"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Pose) and all(
+            a == b for a, b in zip(self.coordinates, other.coordinates, strict=True)
+        )
+
+    __hash__ = None
+
+
+def _has_mp(x) -> bool:
+    return backend_of(x).name == "mpmath"
+
+
+def _vector(x, what: str, size: int = 3) -> np.ndarray:
+    mp = _has_mp(x)
+    try:
+        a = np.asarray(x, dtype=object if mp else float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{what} must be {size} numbers") from exc
+    if a.shape != (size,):
+        raise InvalidInputError(f"{what} must have {size} components, got shape {a.shape}")
+    if not all(mpmath.isfinite(v) if mp else math.isfinite(v) for v in a):
+        raise InvalidInputError(f"{what} has a non-finite value")
+    return a

@@ -1,0 +1,116 @@
+"""Preset robots of the paper, shipped as robot files in ``sagedu/data``.
+
+* :func:`marionet_crane` -- MARIONET-CRANE, paper Table I, section III.A.2.
+* :func:`cogiro` -- COGIRO, paper Table II, section IV.A.
+* :func:`symmetric_six` -- the symmetric 6-cable robot of section III.A.1.
+
+Each file states which of its numbers come from the paper and which are assumptions.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InvalidRobotError, UnknownPresetError
+from .robot import Robot
+
+__all__ = ["PRESETS", "marionet_crane", "cogiro", "symmetric_six", "preset", "load"]
+
+#: EA of the cable assumed throughout (E = 100 GPa on a 4 mm diameter), N.
+CABLE_EA = 4e5 * math.pi
+#: Linear density of that cable, kg/m.
+CABLE_MU = 0.079
+
+
+def _data(name: str) -> Robot:
+    ref = resources.files("sagedu") / "data" / f"{name}.toml"
+    with resources.as_file(ref) as path:
+        return Robot.from_file(path)
+
+
+def marionet_crane() -> Robot:
+    """MARIONET-CRANE (paper Table I); cable and mass data as documented in its file."""
+    return _data("marionet-crane")
+
+
+def cogiro() -> Robot:
+    """COGIRO (paper Table II); cable, mass and centre of mass are assumptions (see file)."""
+    return _data("cogiro")
+
+
+def symmetric_six(
+    radius_A: float = 5.0,
+    radius_B: float = 0.5,
+    height_A: float = 8.0,
+    phase_B: float = 0.0,
+    mass: float = 100.0,
+    EA: float = CABLE_EA,
+    mu: float = CABLE_MU,
+) -> Robot:
+    """The symmetric 6-cable robot of paper section III.A.1.
+
+    The anchors ``A_i`` are evenly spaced on a horizontal circle of radius ``radius_A`` at
+    height ``height_A`` centred on the z axis; the attachments ``B_i`` on a circle of radius
+    ``radius_B`` in the platform's ``z = 0`` plane, centred on the platform origin (the centre
+    of mass), turned by ``phase_B`` radians. With ``phase_B = 0`` every cable plane contains the
+    z axis; with the platform on that axis and ``R = I``, the six equal cables' tangents at
+    ``B_i`` meet at one point of the axis and ``J`` has rank 3 (paper [23]).
+    """
+    k = np.arange(6)
+    ta = 2 * math.pi * k / 6
+    tb = ta + phase_B
+    A = np.stack([radius_A * np.cos(ta), radius_A * np.sin(ta), np.full(6, height_A)], axis=1)
+    B = np.stack([radius_B * np.cos(tb), radius_B * np.sin(tb), np.zeros(6)], axis=1)
+    return Robot(
+        name="symmetric-six",
+        A=A,
+        B=B,
+        EA=EA,
+        mu=mu,
+        mass=mass,
+        description=(
+            f"symmetric 6-cable robot of section III.A.1: radius_A = {radius_A:g} m, "
+            f"radius_B = {radius_B:g} m, height_A = {height_A:g} m, phase_B = {phase_B:g} rad"
+        ),
+    )
+
+
+PRESETS = {
+    "marionet-crane": marionet_crane,
+    "cogiro": cogiro,
+    "symmetric-six": symmetric_six,
+}
+
+
+def preset(name: str) -> Robot:
+    """The preset robot called ``name`` (``marionet-crane``, ``cogiro``, ``symmetric-six``)."""
+    key = name.strip().lower().replace("_", "-")
+    try:
+        return PRESETS[key]()
+    except KeyError:
+        raise UnknownPresetError(
+            f"unknown preset robot {name!r}; presets are {', '.join(PRESETS)}"
+        ) from None
+
+
+def load(name_or_path) -> Robot:
+    """A preset by name, or a robot file by path (``.toml`` or ``.json``)."""
+    if isinstance(name_or_path, Robot):
+        return name_or_path
+    text = str(name_or_path)
+    key = text.strip().lower().replace("_", "-")
+    if key in PRESETS:
+        return PRESETS[key]()
+    path = Path(text)
+    if path.suffix.lower() in (".toml", ".json") or path.exists():
+        return Robot.from_file(path)
+    raise UnknownPresetError(
+        f"{text!r} is neither a preset ({', '.join(PRESETS)}) nor a robot file"
+    )
+
+
+_ = InvalidRobotError

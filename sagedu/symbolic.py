@@ -1,0 +1,348 @@
+"""The symbolic core: the paper's equations and their derivatives, derived once with SymPy.
+
+Everything numerical in sagedu that involves a derivative comes from here. The expressions are
+written for **one cable** (the paper's equations are sums or stacks of per-cable terms); the
+numerical layer (:mod:`sagedu.kinematics`) evaluates them for all cables at once and assembles
+the matrices of eq. 6-7. The same expressions are printed as LaTeX in ``derivations/``.
+
+Per-cable residual ``g`` (9 rows), paper eq. 2-4, for cable i with
+``d = A_i B_i`` (world frame) and ``r = C B_i`` (world frame):
+
+====  =========================================================  =========
+row   expression                                                 paper
+====  =========================================================  =========
+0     ``x_irv(Fx, Fz, L0) - (d_x cos(alpha) + d_y sin(alpha))``  E_I, eq. 2
+1     ``z_irv(Fx, Fz, L0) - d_z``                                E_I, eq. 2
+2     ``-d_x sin(alpha) + d_y cos(alpha)``                       E_alpha, eq. 3
+3-5   ``f = (Fx cos(alpha), Fx sin(alpha), Fz)``                 E_s, eq. 4 (forces)
+6-8   ``r x f``                                                  E_s, eq. 4 (moments)
+====  =========================================================  =========
+
+``f`` is the force that the platform applies on cable i; the cable pulls the platform with
+``-f`` (the paper's F_a^i). The static rows of the whole robot are
+``E_s = sum_i (f_i, r_i x f_i) - (F_ext, 0)`` with ``F_ext = (0, 0, -m g)``: this is eq. 4
+multiplied by -1, chosen so that ``dE_s/dtau = J`` exactly, as the paper writes
+(``C_1^s = J`` in the (tau, beta, alpha) parameterisation, eq. 5).
+
+Local variables of a cable (10): ``L0, Fx, Fz, alpha`` and the pose ``x_g, y_g, z_g`` (centre
+of mass, world frame), ``roll, pitch, yaw`` with ``R = Rz(yaw) Ry(pitch) Rx(roll)``
+(:mod:`sagedu.pose`). For the paper's blocks, which use the twist ``W = (v, omega)`` of the
+platform at C instead of pose derivatives, a second version replaces the pose by ``v, omega``.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import itertools
+from dataclasses import dataclass
+
+from .codegen import Kernel
+
+__all__ = [
+    "ROWS",
+    "VARS_X",
+    "VARS_W",
+    "VARS_TB",
+    "irvine_expressions",
+    "irvine_partials",
+    "cable_residual_X",
+    "cable_residual_W",
+    "cable_residual_TB",
+    "paper_blocks",
+    "kernel",
+    "DerivativeKernel",
+]
+
+ROWS = ("E_I_x", "E_I_z", "E_alpha", "f_x", "f_y", "f_z", "m_x", "m_y", "m_z")
+VARS_X = ("L0", "Fx", "Fz", "alpha", "x_g", "y_g", "z_g", "roll", "pitch", "yaw")
+VARS_W = ("L0", "Fx", "Fz", "alpha", "v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
+VARS_TB = ("L0", "tau", "beta", "alpha", "v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
+
+
+@functools.cache
+def _sym():
+    import sympy as sp
+
+    s = {}
+    s["Fx"], s["Fz"], s["L0"] = sp.symbols("F_x F_z L_0", real=True)
+    s["EA"], s["w"] = sp.symbols("EA w", positive=True)
+    s["alpha"] = sp.Symbol("alpha", real=True)
+    s["tau"], s["beta"] = sp.symbols("tau beta", real=True)
+    s["d"] = sp.Matrix(sp.symbols("d_x d_y d_z", real=True))
+    s["r"] = sp.Matrix(sp.symbols("r_x r_y r_z", real=True))
+    s["p"] = sp.Matrix(sp.symbols("x_g y_g z_g", real=True))
+    s["ang"] = sp.Matrix(sp.symbols("roll pitch yaw", real=True))
+    s["A"] = sp.Matrix(sp.symbols("A_x A_y A_z", real=True))
+    s["b"] = sp.Matrix(sp.symbols("b_x b_y b_z", real=True))
+    s["v"] = sp.Matrix(sp.symbols("v_x v_y v_z", real=True))
+    s["om"] = sp.Matrix(sp.symbols("omega_x omega_y omega_z", real=True))
+    return s
+
+
+def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None):
+    """The Irvine elastic catenary, paper eq. 2, as SymPy expressions ``(x, z)``.
+
+    ``w = mu g`` is the weight per unit unstretched length; ``(Fx, Fz)`` is the force that the
+    platform applies on the cable at B (REFERENCE.md section 1). This is the form a reader
+    sees; the numerical evaluation of ``(x, z)`` in :func:`sagedu.cable.irvine` is the same
+    function rewritten without cancellation.
+    """
+    import sympy as sp
+
+    s = _sym()
+    Fx = s["Fx"] if Fx is None else Fx
+    Fz = s["Fz"] if Fz is None else Fz
+    L0 = s["L0"] if L0 is None else L0
+    EA = s["EA"] if EA is None else EA
+    w = s["w"] if w is None else w
+    x = Fx * L0 / EA + Fx / w * (sp.asinh(Fz / Fx) - sp.asinh((Fz - w * L0) / Fx))
+    z = (
+        Fz * L0 / EA
+        - w * L0**2 / (2 * EA)
+        + (sp.sqrt(Fx**2 + Fz**2) - sp.sqrt(Fx**2 + (Fz - w * L0) ** 2)) / w
+    )
+    return x, z
+
+
+def irvine_partials():
+    """2 x 3 SymPy matrix of the partials of (x, z) with respect to (Fx, Fz, L0)."""
+    import sympy as sp
+
+    s = _sym()
+    x, z = irvine_expressions()
+    return sp.Matrix([[sp.diff(e, v) for v in (s["Fx"], s["Fz"], s["L0"])] for e in (x, z)])
+
+
+def rotation_matrix(roll, pitch, yaw):
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` as a SymPy matrix."""
+    import sympy as sp
+
+    cr, sr = sp.cos(roll), sp.sin(roll)
+    cp, sp_ = sp.cos(pitch), sp.sin(pitch)
+    cy, sy = sp.cos(yaw), sp.sin(yaw)
+    Rx = sp.Matrix([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = sp.Matrix([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+    Rz = sp.Matrix([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz * Ry * Rx
+
+
+def _g(Fx, Fz, L0, alpha, d, r):
+    """The 9 per-cable rows (see the module docstring) as a SymPy column."""
+    import sympy as sp
+
+    x_irv, z_irv = irvine_expressions(Fx, Fz, L0)
+    ca, sa = sp.cos(alpha), sp.sin(alpha)
+    f = sp.Matrix([Fx * ca, Fx * sa, Fz])
+    m = r.cross(f)
+    rows = [
+        x_irv - (d[0] * ca + d[1] * sa),
+        z_irv - d[2],
+        -d[0] * sa + d[1] * ca,
+        *f,
+        *m,
+    ]
+    return sp.Matrix(rows)
+
+
+def cable_residual_X():
+    """Per-cable rows as functions of the pose coordinates (``VARS_X``).
+
+    Returns ``(g, variables, constants)``; ``d = x_g + R b - A`` and ``r = R b`` with ``b``
+    the attachment point relative to the centre of mass, in the platform frame.
+    """
+    s = _sym()
+    R = rotation_matrix(*s["ang"])
+    r = R * s["b"]
+    d = s["p"] + r - s["A"]
+    g = _g(s["Fx"], s["Fz"], s["L0"], s["alpha"], d, r)
+    variables = [s["L0"], s["Fx"], s["Fz"], s["alpha"], *s["p"], *s["ang"]]
+    constants = [*s["A"], *s["b"], s["EA"], s["w"]]
+    return g, variables, constants
+
+
+def cable_residual_W(tau_beta: bool = False):
+    """Per-cable rows as functions of a twist ``W = (v, omega)`` applied at the current pose.
+
+    A twist moves B_i by ``v + omega x r`` and turns ``r = C B_i`` by ``omega x r`` (to first
+    order, which is all a first derivative sees). Derivatives at ``W = 0`` are the paper's
+    ``B_1 = dE_I/dW``, ``B_2 = dE_alpha/dW`` (eq. 6).
+    With ``tau_beta``, ``Fx = tau cos(beta)``, ``Fz = tau sin(beta)`` (paper section II).
+    """
+    import sympy as sp
+
+    s = _sym()
+    v, om, d, r = s["v"], s["om"], s["d"], s["r"]
+    dW = d + v + om.cross(r)
+    rW = r + om.cross(r)
+    if tau_beta:
+        Fx, Fz = s["tau"] * sp.cos(s["beta"]), s["tau"] * sp.sin(s["beta"])
+        first = [s["L0"], s["tau"], s["beta"], s["alpha"]]
+    else:
+        Fx, Fz = s["Fx"], s["Fz"]
+        first = [s["L0"], s["Fx"], s["Fz"], s["alpha"]]
+    g = _g(Fx, Fz, s["L0"], s["alpha"], dW, rW)
+    variables = [*first, *v, *om]
+    constants = [*d, *r, s["EA"], s["w"]]
+    return g, variables, constants
+
+
+def cable_residual_TB():
+    """:func:`cable_residual_W` in the (tau, beta, alpha) parameterisation."""
+    return cable_residual_W(tau_beta=True)
+
+
+# ---------------------------------------------------------------------------- kernels
+
+
+@dataclass(frozen=True)
+class DerivativeKernel:
+    """Nonzero k-th derivatives of the 9 per-cable rows, evaluated for many cables at once.
+
+    ``pattern[m] = (row, j1, ..., jk)`` with ``j1 <= ... <= jk`` (symmetry); calling the kernel
+    returns the values in the same order, each an array over cables (or a constant).
+    """
+
+    name: str
+    order: int
+    variables: tuple[str, ...]
+    arguments: tuple[str, ...]
+    pattern: tuple[tuple[int, ...], ...]
+    kernel: Kernel
+
+    def __call__(self, backend, *args):
+        return self.kernel(backend, *args)
+
+
+_FAMILIES = {
+    "X": (cable_residual_X, VARS_X),
+    "W": (lambda: cable_residual_W(False), VARS_W),
+    "TB": (lambda: cable_residual_W(True), VARS_TB),
+}
+
+
+def _derivatives(g, variables, order, at, subset=None):
+    import sympy as sp
+
+    cols = range(len(variables)) if subset is None else subset
+    entries, exprs = [], []
+    for i in range(g.shape[0]):
+        for js in itertools.combinations_with_replacement(cols, order):
+            e = g[i]
+            for j in js:
+                e = sp.diff(e, variables[j])
+                if e == 0:
+                    break
+            if at:
+                e = e.subs(at)
+            if e != 0:
+                entries.append((i, *js))
+                exprs.append(e)
+    return entries, exprs
+
+
+@functools.cache
+def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> DerivativeKernel:
+    """The kernel of ``order``-th derivatives (0 = the rows themselves) of a family.
+
+    Families: ``"X"`` (pose coordinates), ``"W"`` (twist, paper's blocks), ``"TB"`` (twist,
+    (tau, beta) parameterisation). For ``W`` and ``TB`` derivatives are taken at ``W = 0``.
+    ``subset`` restricts the derivatives to some of the family's variables (names as in
+    ``VARS_X`` ...); indices in the pattern still refer to the full variable list.
+    The pattern is computed symbolically on first use; the kernel's source is cached on disk.
+    """
+    import sympy as sp
+
+    build_g, names = _FAMILIES[family]
+    g, variables, constants = build_g()
+    at = None
+    if family in ("W", "TB"):
+        s = _sym()
+        at = {c: 0 for c in (*s["v"], *s["om"])}
+    if order == 0:
+        entries = [(i,) for i in range(g.shape[0])]
+        exprs = [e.subs(at) if at else e for e in g]
+    else:
+        idx = None if subset is None else tuple(names.index(v) for v in subset)
+        entries, exprs = _derivatives(g, variables, order, at, idx)
+    args = [*variables, *constants]
+    tag = "" if subset is None else "_" + "_".join(subset)
+    name = f"cable_{family}_d{order}{tag}"
+    # the key is the text of this module: any change to the equations regenerates the source
+    key = f"{name}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
+
+    def build():
+        return args, exprs
+
+    kern = Kernel(name, build, key)
+    return DerivativeKernel(
+        name=name,
+        order=order,
+        variables=tuple(names),
+        arguments=tuple(str(a) for a in args),
+        pattern=tuple(entries),
+        kernel=kern,
+    )
+
+
+@functools.cache
+def irvine_kernel(order: int) -> DerivativeKernel:
+    """Derivatives of the Irvine ``(x, z)`` with respect to ``(Fx, Fz, L0)``; args ``Fx, Fz,
+    L0, EA, w``. Order 0 is the plain formula of eq. 2 (used only for ball arithmetic)."""
+    import sympy as sp
+
+    s = _sym()
+    x, z = irvine_expressions()
+    g = sp.Matrix([x, z])
+    variables = [s["Fx"], s["Fz"], s["L0"]]
+    if order == 0:
+        entries, exprs = [(0,), (1,)], [x, z]
+    else:
+        entries, exprs = _derivatives(g, variables, order, None)
+    args = [*variables, s["EA"], s["w"]]
+    key = f"irvine|{order}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
+    kern = Kernel(f"irvine_d{order}", lambda: (args, exprs), key)
+    return DerivativeKernel(
+        name=f"irvine_d{order}",
+        order=order,
+        variables=("Fx", "Fz", "L0"),
+        arguments=tuple(str(a) for a in args),
+        pattern=tuple(entries),
+        kernel=kern,
+    )
+
+
+def paper_blocks(tau_beta: bool = False):
+    """The per-cable pieces of the paper's eq. 6 blocks, as SymPy matrices.
+
+    Returns a dict with, for one cable (rows as in the module docstring):
+    ``A'`` (2 x 1), ``B1`` (2 x 6), ``B2`` (1 x 6), ``C1``, ``C2``, ``C3`` (2 x 1 each),
+    ``C1^alpha`` (1 x 1), ``C1^s``, ``C2^s``, ``C3^s`` (6 x 1 each, one column of the robot's
+    6 x n matrix) and ``B^s`` (6 x 6, this cable's term of dE_s/dW, which eq. 6-7 omit).
+    In the (tau, beta) parameterisation ``C1^s`` is the column ``(n_i, CB_i x n_i)`` of J.
+    """
+    import sympy as sp
+
+    g, variables, _ = cable_residual_W(tau_beta)
+    s = _sym()
+    at = {c: 0 for c in (*s["v"], *s["om"])}
+    L0, p1, p2, alpha = variables[:4]
+    W = variables[4:]
+
+    def jac(rows, cols):
+        return sp.Matrix([[sp.diff(g[i], c).subs(at) for c in cols] for i in rows])
+
+    EI, Ea, Es = [0, 1], [2], list(range(3, 9))
+    return {
+        "A'": jac(EI, [L0]),
+        "B1": jac(EI, W),
+        "B2": jac(Ea, W),
+        "C1": jac(EI, [p1]),
+        "C2": jac(EI, [p2]),
+        "C3": jac(EI, [alpha]),
+        "C1^alpha": jac(Ea, [alpha]),
+        "C1^s": jac(Es, [p1]),
+        "C2^s": jac(Es, [p2]),
+        "C3^s": jac(Es, [alpha]),
+        "B^s": jac(Es, W),
+    }
