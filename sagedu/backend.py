@@ -146,9 +146,12 @@ def _make_arb() -> Backend:
         if isinstance(x, flint.arb):
             return x
         if isinstance(x, mpmath.mpf):
-            # exact: an mpf is a dyadic rational m * 2**e
-            man, exp = x.man_exp
-            return flint.arb(flint.fmpz(int(man))) * flint.arb(2) ** int(exp)
+            if not mpmath.isfinite(x):
+                raise InvalidInputError(f"cannot enclose non-finite value {x!r} in a ball")
+            # exact: an mpf is the dyadic rational (-1)**sign * man * 2**exp
+            sign, man, exp, _ = x._mpf_
+            a = flint.arb((flint.fmpz(int(man)), flint.fmpz(int(exp))))
+            return -a if sign else a
         if isinstance(x, int):
             return flint.arb(x)
         if isinstance(x, float):

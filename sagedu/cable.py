@@ -283,39 +283,54 @@ def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
     return CableEnds((-Fx_, -Fz_), (Fx_, v_), tB, tA)
 
 
-def _start(x, z, L0, EA, w):
-    """A start for the one-cable inverse problem (taut elastic or inextensible catenary)."""
-    chord = mpmath.sqrt(x * x + z * z) if isinstance(x, mpmath.mpf) else float(np.hypot(x, z))
-    if chord >= L0:
-        T = EA * (chord / L0 - 1) + w * L0
-        return T * x / chord, T * z / chord + w * L0 / 2
-    # inextensible catenary, (sinh(l)/l)^2 ~ 1 + l^2/3 with l = w x / (2 Fx)
-    lam = ((L0 * L0 - z * z) / (x * x) - 1) * 3
-    lam = lam**0.5 if lam > 0 else 0.2
-    lam = min(lam, 50)
-    Fx0 = w * x / (2 * lam)
-    d = w * z
-    a = w * L0 / 2
-    m = d / 2 * (1 + 4 * Fx0 * Fx0 / (4 * a * a - d * d)) ** 0.5
-    return Fx0, a + m
+def _start(bk: Backend, x, z, L0, EA, w):
+    """Starts for the one-cable inverse problem, element-wise.
+
+    A taut cable (chord >= L0) starts from the straight elastic cable carrying half its own
+    weight at each end; a slack one from the inextensible catenary, whose horizontal force
+    follows from ``(sinh(l)/l)^2 ~ 1 + l^2/3`` with ``l = w x / (2 Fx)`` and whose vertical
+    force at B then follows in closed form from ``z``.
+    """
+    chord = bk.hypot(x, z)
+    taut = _truth(chord >= L0)
+    one = bk.number(1.0)
+    chord_safe = bk.where(chord > 0, chord, one)
+    T = EA * (chord / L0 - 1) + w * L0
+    Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2
+    x_safe = bk.where(x > 0, x, one)
+    lam2 = ((L0 * L0 - z * z) / (x_safe * x_safe) - 1) * 3
+    lam = bk.where(_truth(lam2 > 0.04), bk.sqrt(bk.where(lam2 > 0, lam2, one)), 0.2 * one)
+    lam = bk.where(_truth(lam > 50), 50 * one, lam)
+    Fx_s = w * x / (2 * lam)
+    d, a = w * z, w * L0 / 2
+    den = bk.where(taut, one, 4 * a * a - d * d)
+    Fz_s = a + d / 2 * bk.sqrt(1 + 4 * Fx_s * Fx_s / den)
+    return bk.where(taut, Fx_t, Fx_s), bk.where(taut, Fz_t, Fz_s)
 
 
-def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100):
+def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100, start=None):
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 
-    Damped Newton on eq. 2. The Jacobian of eq. 2 is the cable's flexibility matrix, symmetric
-    positive definite for ``Fx > 0``, so the Newton direction always decreases the residual and
-    the solution is unique; the line search only keeps ``Fx > 0``.
+    Damped Newton on eq. 2, element-wise over arrays. The Jacobian of eq. 2 is the cable's
+    flexibility matrix, symmetric positive definite for ``Fx > 0``, so the Newton direction
+    always decreases the residual and the solution is unique; the line search only keeps
+    ``Fx > 0``. A vertical cable (``x = 0``) has ``Fx = 0`` and its ``Fz`` is found by
+    bisection (``z`` increases with ``Fz``).
 
     Parameters
     ----------
-    x, z : float or mpmath number
+    x, z : float, array or mpmath number
         Endpoint in the cable frame, m; ``x >= 0``.
-    L0, EA, mu, g : float or mpmath number
-        As in :func:`irvine`.
+    L0, EA, mu, g : as in :func:`irvine`.
     tol : float, optional
-        Relative tolerance on the endpoint; default ``1e-14`` in float64 and
-        ``10**(5 - mp.dps)`` in mpmath.
+        Relative tolerance on the endpoint (relative to ``|x| + |z| + L0``); default ``1e-15``
+        in float64 and ``10**(3 - mp.dps)`` in mpmath.
+    start : (Fx, Fz), optional
+        A warm start (for example the forces of a nearby solution).
+
+    Returns
+    -------
+    Fx, Fz : arrays or scalars, with the broadcast shape of the inputs.
 
     Raises
     ------
@@ -327,53 +342,65 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100):
     """
     bk, shape, a = _prepare({"x": x, "z": z, "L0": L0, "EA": EA, "mu": mu, "g": g},
                             allow_zero=("x",))
-    if shape != ():
-        raise InvalidInputError("cable_forces solves one cable: pass scalars")
-    x, z, L0, EA, mu, g = (a[k][()] for k in ("x", "z", "L0", "EA", "mu", "g"))
+    x, z, L0, EA, mu, g = (np.broadcast_to(a[k], shape).reshape(-1) if shape else
+                           a[k].reshape(1) for k in ("x", "z", "L0", "EA", "mu", "g"))
     w = mu * g
     if tol is None:
-        tol = 1e-14 if bk.name == "float" else mpmath.mpf(10) ** (5 - mpmath.mp.dps)
+        tol = 1e-15 if bk.name == "float" else mpmath.mpf(10) ** (3 - mpmath.mp.dps)
     scale = abs(x) + abs(z) + L0
-    if x == 0:
-        return 0 * L0, _vertical_Fz(bk, z, L0, EA, mu, g, tol, max_iter)
-    Fx, Fz = _start(x, z, L0, EA, w)
+    vertical = _truth(x == 0)
+    if start is None:
+        Fx, Fz = _start(bk, x, z, L0, EA, w)
+    else:
+        Fx = np.broadcast_to(bk.asarray(start[0]), x.shape).copy()
+        Fz = np.broadcast_to(bk.asarray(start[1]), x.shape).copy()
+        Fx = bk.where(_truth(Fx > 0), Fx, _start(bk, x, z, L0, EA, w)[0])
+    one = bk.number(1.0)
+    Fx = bk.where(vertical, one, Fx)
     k = symbolic.irvine_kernel(1)
 
-    def resid(Fx, Fz):
-        xi, zi = _irvine(bk, bk.asarray(Fx), bk.asarray(Fz), L0, EA, mu, g)
-        return xi[()] - x, zi[()] - z
+    def norm(Fx, Fz):
+        xi, zi = _irvine(bk, Fx, Fz, L0, EA, mu, g)
+        rx, rz = xi - x, zi - z
+        return rx, rz, np.maximum(abs(rx), abs(rz)) if bk.name == "float" else \
+            np.array([max(abs(p), abs(q)) for p, q in zip(rx, rz, strict=True)], dtype=object)
 
-    rx, rz = resid(Fx, Fz)
+    rx, rz, nrm = norm(Fx, Fz)
+    done = vertical | _truth(nrm <= tol * scale)
     for _ in range(max_iter):
-        norm = max(abs(rx), abs(rz))
-        if norm <= tol * scale:
-            return Fx, Fz
-        jx1, jx2, jx3, jz1, jz2, jz3 = _by_pattern(k, k(bk, Fx, Fz, L0, EA, w))
+        if done.all():
+            break
+        vals = dict(zip(k.pattern, k(bk, Fx, Fz, L0, EA, w), strict=True))
+        jx1, jx2, jz1, jz2 = vals[(0, 0)], vals[(0, 1)], vals[(1, 0)], vals[(1, 1)]
         det = jx1 * jz2 - jx2 * jz1
         dFx = -(jz2 * rx - jx2 * rz) / det
         dFz = -(-jz1 * rx + jx1 * rz) / det
-        t = 1
-        # keep Fx > 0: never go more than 90% of the way to Fx = 0 in one step
-        if Fx + dFx <= 0:
-            t = 0.9 * Fx / -dFx
+        # never go more than 90% of the way to Fx = 0 in one step
+        t = bk.where(_truth(Fx + dFx <= 0), 0.9 * Fx / -bk.where(dFx < 0, dFx, -one), one)
+        t = bk.where(done, 0 * one, t)
         for _ls in range(60):
             nFx, nFz = Fx + t * dFx, Fz + t * dFz
-            nrx, nrz = resid(nFx, nFz)
-            if max(abs(nrx), abs(nrz)) < (1 - 1e-4 * t) * norm or norm <= 10 * tol * scale:
+            nrx, nrz, nn = norm(nFx, nFz)
+            ok = done | _truth(nn < (1 - 1e-4 * t) * nrm) | _truth(nn <= tol * scale)
+            if ok.all():
                 break
-            t = t / 2
+            t = bk.where(ok, t, t / 2)
         else:
             break
-        Fx, Fz, rx, rz = nFx, nFz, nrx, nrz
-    raise ConvergenceError(
-        f"cable_forces: Newton did not reach the tolerance for (x, z) = ({x}, {z}), L0 = {L0}; "
-        f"last residual {max(abs(rx), abs(rz))}"
-    )
-
-
-def _by_pattern(k, vals):
-    out = dict(zip(k.pattern, vals, strict=True))
-    return [out.get((r, c), 0) for r in (0, 1) for c in (0, 1, 2)]
+        Fx, Fz, rx, rz, nrm = nFx, nFz, nrx, nrz, nn
+        done = done | _truth(nrm <= tol * scale)
+    if not done.all():
+        bad = int(np.argmin(done))
+        raise ConvergenceError(
+            f"cable_forces: Newton did not reach the tolerance for (x, z) = "
+            f"({x[bad]}, {z[bad]}), L0 = {L0[bad]}; last residual {nrm[bad]}"
+        )
+    for i in np.flatnonzero(vertical):
+        Fx[i] = 0 * one
+        Fz[i] = _vertical_Fz(bk, z[i], L0[i], EA[i], mu[i], g[i], tol, max_iter)
+    if shape == ():
+        return Fx[0], Fz[0]
+    return Fx.reshape(shape), Fz.reshape(shape)
 
 
 def _vertical_Fz(bk, z, L0, EA, mu, g, tol, max_iter):

@@ -65,8 +65,13 @@ class Layout:
 
     pose_unknowns: tuple[str, ...] = ()
     blocks: tuple[str, ...] = ("L0", "Fx", "Fz")
+    extra: tuple[tuple[str, int], ...] = ()
 
     def __post_init__(self):
+        for name, i in self.extra:
+            if name not in BLOCKS or name in self.blocks or i < 0:
+                raise InvalidInputError(f"extra unknown {(name, i)!r} is not a single-cable "
+                                        "quantity outside the blocks")
         for c in self.pose_unknowns:
             if c not in COORDINATES:
                 raise InvalidInputError(
@@ -82,7 +87,7 @@ class Layout:
         return "alpha" in self.blocks
 
     def n_unknowns(self, n: int) -> int:
-        return len(self.pose_unknowns) + n * len(self.blocks)
+        return len(self.pose_unknowns) + n * len(self.blocks) + len(self.extra)
 
     def n_equations(self, n: int) -> int:
         return 2 * n + (n if self.alpha_rows else 0) + 6
@@ -91,7 +96,7 @@ class Layout:
         names = [c + "_g" if c in "xyz" else c for c in self.pose_unknowns]
         for b in self.blocks:
             names += [f"{b}_{i + 1}" for i in range(n)]
-        return names
+        return names + [f"{b}_{i + 1}" for b, i in self.extra]
 
     def equation_names(self, n: int) -> list[str]:
         names = [f"E_I_{c}_{i + 1}" for i in range(n) for c in "xz"]
@@ -270,7 +275,7 @@ def _kernel_for(family: str, order: int, layout: Layout):
     for j, name in enumerate(names):
         if j < 4:
             canon = {"tau": "Fx", "beta": "Fz"}.get(name, name)
-            if canon in layout.blocks:
+            if canon in layout.blocks or any(e == canon for e, _ in layout.extra):
                 wanted.append(name)
         elif COORDINATES[j - 4] in layout.pose_unknowns:
             wanted.append(name)

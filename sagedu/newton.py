@@ -1,0 +1,196 @@
+"""Newton's method for the kinematic systems, in float64 or at any mpmath precision.
+
+One implementation serves both: the backend (float64 arrays, or numpy object arrays of mpmath
+numbers at ``dps`` digits) is the only difference. Steps are damped by a backtracking line
+search on the scaled residual, and cut so that every ``Fx`` and ``L0`` stays > 0 (eq. 2 is
+only meaningful there). A run that does not converge says so: its :class:`NewtonResult` has
+``converged = False`` and :attr:`NewtonResult.solution` raises.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mpmath
+import numpy as np
+
+from .backend import FLOAT, MPMATH, Backend
+from .errors import ConvergenceError, InvalidInputError, SageduError
+
+__all__ = ["NewtonResult", "newton", "polish", "solve_linear"]
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """Outcome of :func:`newton`.
+
+    Attributes
+    ----------
+    u : array
+        Last iterate (float64 or object array of mpmath numbers).
+    converged : bool
+    iterations : int
+    residual_norm : float
+        ``max_i |F_i(u)| / scale_i`` (equation scales of the system).
+    step_norm : float
+        Last correction in the scaled max norm (relative for lengths and forces).
+    message : str
+    dps : int or None
+        Working precision (None for float64).
+    """
+
+    u: np.ndarray
+    converged: bool
+    iterations: int
+    residual_norm: float
+    step_norm: float
+    message: str
+    dps: int | None = None
+
+    @property
+    def solution(self) -> np.ndarray:
+        """``u`` if converged, else raise :class:`ConvergenceError` with the reason."""
+        if not self.converged:
+            raise ConvergenceError(f"Newton did not converge: {self.message}")
+        return self.u
+
+    def __bool__(self) -> bool:
+        return self.converged
+
+
+def solve_linear(bk: Backend, A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``A x = b`` in the backend; raises ``ZeroDivisionError`` if A is singular."""
+    if bk.name == "float":
+        try:
+            x = np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            raise ZeroDivisionError("singular matrix") from None
+        if not np.isfinite(x).all():
+            raise ZeroDivisionError("singular matrix")
+        return x
+    M = mpmath.matrix(A.tolist())
+    v = mpmath.matrix(list(b))
+    x = mpmath.lu_solve(M, v)
+    return np.array([x[i] for i in range(len(b))], dtype=object)
+
+
+def _scaled_max(bk, v, scale) -> float:
+    if bk.name == "float":
+        return float(np.max(np.abs(v) / scale)) if len(v) else 0.0
+    return float(max(abs(x) / s for x, s in zip(v, scale, strict=True))) if len(v) else 0.0
+
+
+def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
+           check_start: bool = True) -> NewtonResult:
+    """Solve ``system.residual(u) = 0`` from ``u0``.
+
+    Parameters
+    ----------
+    system : sagedu.systems.System
+        A square system.
+    u0 : array
+        Start (floats or mpmath numbers).
+    dps : int, optional
+        mpmath decimal digits; ``None`` for float64.
+    tol : float, optional
+        Converged when the scaled Newton correction is below ``tol`` (default ``1e-13`` in
+        float64, ``10**(3 - dps)`` in mpmath) and the scaled residual is small.
+    max_iter : int
+    check_start : bool
+        Raise :class:`InvalidInputError` if the start has some ``Fx <= 0`` or ``L0 <= 0``.
+
+    Returns
+    -------
+    NewtonResult
+    """
+    if not system.is_square:
+        raise InvalidInputError(
+            f"Newton needs a square system; this one has {system.n_equations} equations "
+            f"and {system.n_unknowns} unknowns"
+        )
+    if dps is None:
+        return _newton(system, FLOAT, u0, 1e-13 if tol is None else tol, max_iter, check_start,
+                       None)
+    with mpmath.workdps(int(dps)):
+        t = mpmath.mpf(10) ** (3 - int(dps)) if tol is None else mpmath.mpf(tol)
+        return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps))
+
+
+def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
+    u = bk.asarray(u0).copy()
+    if u.shape != (system.n_unknowns,):
+        raise InvalidInputError(
+            f"the start must have {system.n_unknowns} values, got shape {u.shape}"
+        )
+    if bk.name == "float" and not np.isfinite(u).all():
+        raise InvalidInputError("the start has a non-finite value")
+    pos = system.positive
+    if check_start and len(pos) and not all(u[k] > 0 for k in pos):
+        bad = [system.names[k] for k in pos if not u[k] > 0]
+        raise InvalidInputError(f"the start has {', '.join(bad)} <= 0 (they must be > 0)")
+    eq_scale = system.equation_scale
+    u_scale = system.unknown_scale(u)
+    res_tol = 1e-9 if bk.name == "float" else float(tol) ** 0.5
+
+    def fail(msg, it, rn, sn):
+        return NewtonResult(u, False, it, rn, sn, msg, dps)
+
+    try:
+        F = system.residual(u, bk)
+    except SageduError as exc:
+        return fail(f"the start is outside the model's domain: {exc}", 0, math.inf, math.inf)
+    rn = _scaled_max(bk, F, eq_scale)
+    if not math.isfinite(rn):
+        return fail("non-finite residual at the start", 0, rn, math.inf)
+    sn = math.inf
+    for it in range(1, max_iter + 1):
+        try:
+            J = system.jacobian(u, bk)
+            du = solve_linear(bk, J, -F)
+        except ZeroDivisionError:
+            return fail("singular Jacobian", it, rn, sn)
+        except SageduError as exc:
+            return fail(str(exc), it, rn, sn)
+        t = 1.0
+        for k in pos:
+            if du[k] < 0:
+                t = min(t, float(0.9 * u[k] / -du[k]))
+        sn_full = _scaled_max(bk, du, u_scale)
+        accepted = False
+        while t > 1e-12:
+            trial = u + du * (t if bk.name == "float" else mpmath.mpf(t))
+            try:
+                Ft = system.residual(trial, bk)
+                rt = _scaled_max(bk, Ft, eq_scale)
+            except SageduError:
+                rt = math.inf
+            if math.isfinite(rt) and (rt <= (1 - 1e-4 * t) * rn or rt == 0.0
+                                      or (sn_full * t < float(tol) * 10 and rt <= 2 * rn)):
+                accepted = True
+                break
+            t /= 2
+        if not accepted:
+            return fail("line search failed: no decrease of the residual along the Newton "
+                        "direction (near a singularity, or no solution nearby)", it, rn, sn)
+        u, F, rn = trial, Ft, rt
+        sn = sn_full * t
+        if t == 1.0 and sn <= float(tol) and rn <= res_tol:
+            return NewtonResult(u, True, it, rn, sn, "converged", dps)
+        if rn == 0.0:
+            return NewtonResult(u, True, it, rn, sn, "converged (zero residual)", dps)
+    return fail(f"no convergence in {max_iter} iterations", max_iter, rn, sn)
+
+
+def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
+    """Refine a (float64) solution to ``digits`` significant digits by mpmath Newton.
+
+    Works at ``digits + 10`` decimal digits; quadratic convergence means a handful of steps.
+    """
+    if digits < 1:
+        raise InvalidInputError("digits must be >= 1")
+    dps = int(digits) + 10
+    with mpmath.workdps(dps):
+        u_mp = MPMATH.asarray(u)
+        return newton(system, u_mp, dps=dps, tol=mpmath.mpf(10) ** (-digits - 3),
+                      max_iter=max_iter)
