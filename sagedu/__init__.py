@@ -6,12 +6,22 @@ cables: preliminary investigation", ICRA 2019. Modules follow the paper's concep
 * :mod:`sagedu.cable` -- the Irvine elastic catenary (eq. 2);
 * :mod:`sagedu.symbolic` -- SymPy derivation of the partials and of the blocks of eq. 6-7;
 * :mod:`sagedu.pose`, :mod:`sagedu.robot`, :mod:`sagedu.robots` -- poses, robots, presets;
-* :mod:`sagedu.kinematics` -- the IK and FK residual systems and their Jacobians.
+* :mod:`sagedu.kinematics` -- the IK and FK residual systems and their Jacobians;
+* :mod:`sagedu.systems`, :mod:`sagedu.newton`, :mod:`sagedu.certify` -- square systems, Newton
+  in float64 and mpmath, Kantorovich and Krawczyk certificates in ball arithmetic;
+* :mod:`sagedu.solutions` -- all-solutions searches for the IK and the FK;
+* :mod:`sagedu.continuation`, :mod:`sagedu.singularity` -- branches, folds, classification;
+* :mod:`sagedu.plots`, :mod:`sagedu.widgets` -- figures (matplotlib) and notebook widgets
+  (ipywidgets), imported on first use so that ``import sagedu`` needs neither;
+* :mod:`sagedu.nbutil` -- the notebooks' run mode (:func:`ci_mode`) and demonstrations;
+* :mod:`sagedu.cli` -- the ``sagedu`` command.
 """
 
 from . import robots
 from .backend import backend_of
 from .cable import cable_ends, cable_forces, cable_shape, irvine, irvine_jacobian
+from .certify import Certificate, KrawczykResult, certified_solution, certify, krawczyk
+from .continuation import Branch, follow_arclength, follow_certified
 from .errors import (
     ConvergenceError,
     InvalidInputError,
@@ -36,8 +46,13 @@ from .kinematics import (
     kinematic_blocks,
     wrench_matrix,
 )
+from .nbutil import ci_mode, sweep_points
+from .newton import NewtonResult, newton, polish
 from .pose import Pose
 from .robot import Robot
+from .singularity import Classification, Fold, classify, locate_fold
+from .solutions import Solution, SolutionSet, fk_solutions, ik_solutions
+from .systems import System, fk_system, ik_system
 
 __version__ = "0.1.0"
 
@@ -71,4 +86,37 @@ __all__ = [
     "as_mpmatrix",
     "Pose",
     "Robot",
+    "ci_mode",
+    "sweep_points",
+    "System",
+    "ik_system",
+    "fk_system",
+    "NewtonResult",
+    "newton",
+    "polish",
+    "Certificate",
+    "KrawczykResult",
+    "certify",
+    "krawczyk",
+    "certified_solution",
+    "Solution",
+    "SolutionSet",
+    "ik_solutions",
+    "fk_solutions",
+    "Branch",
+    "follow_certified",
+    "follow_arclength",
+    "Classification",
+    "Fold",
+    "classify",
+    "locate_fold",
 ]
+
+
+def __getattr__(name: str):
+    # plots and widgets pull in matplotlib and ipywidgets: load them on first attribute access
+    if name in ("plots", "widgets"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -16,6 +16,7 @@ certificates, in any backend (float64, mpmath, arb), from the unknown vector ``u
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -237,6 +238,31 @@ class System:
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
         return replace(self, q=q, _cache={}, **arrays)
+
+    def canonical(self, u) -> np.ndarray:
+        """``u`` with its angles brought to one representation of each rotation.
+
+        Roll-pitch-yaw angles that differ by whole turns, or by the symmetry
+        ``(roll, pitch, yaw) -> (roll + pi, pi - pitch, yaw + pi)``, describe the same pose; so
+        do cable angles ``alpha`` that differ by whole turns. Canonical: roll and yaw in
+        ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, alpha in ``(-pi, pi]``.
+        """
+        from .pose import angles_from_rotation, rotation_matrix
+
+        u = np.array(u, copy=True)
+        lay = self.layout
+        names = self.names
+        rot = [c for c in ("roll", "pitch", "yaw") if c in lay.pose_unknowns]
+        if rot:
+            q, *_ = self.unpack(u)
+            qf = np.vectorize(float, otypes=[float])(q)
+            ang = angles_from_rotation(rotation_matrix(*qf[3:]))
+            for c in rot:
+                u[names.index(c)] = ang[("roll", "pitch", "yaw").index(c)]
+        for k, name in enumerate(names):
+            if name.startswith("alpha_"):
+                u[k] = math.remainder(float(u[k]), 2 * math.pi)
+        return u
 
     def parameter_value(self, param):
         kind, i = _parse_parameter(param, self.robot.n)

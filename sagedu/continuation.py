@@ -1,0 +1,415 @@
+"""Following a solution branch as one parameter moves.
+
+Two schemes, for two purposes:
+
+* :func:`follow_certified` -- the paper's scheme (section III.A.2): the parameter moves by
+  ``eps``; the previous solution is a valid Newton start for the new system only if the
+  Kantorovich certificate holds there, which guarantees that Newton converges to the unique root
+  near it, so the branch cannot jump to another one. A failed certificate halves ``eps``, down to
+  ``min_step``; the stop is then reported as *close to a singularity*, with the last certified
+  point.
+* :func:`follow_arclength` -- pseudo-arclength continuation in (unknowns, parameter), which goes
+  through folds: a reader sees two branches join and the parameter turn back. Unknowns are scaled
+  by their natural sizes so that the arclength weighs lengths, forces and angles alike.
+
+Along either path, :class:`Branch` records the events the paper talks about: sign changes of the
+square system's Jacobian determinant (``det J_IK`` or ``det J_FK``), of the tangent's parameter
+component (a fold), of ``det J`` (the wrench matrix of eq. 5: parallel-robot singularity), and
+any ``Fx`` reaching 0 (Irvine singularity).
+
+The parameter is a pose coordinate (``"x"``, ..., ``"yaw"``) or one cable quantity (``"L0_1"``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .certify import certify
+from .errors import ConvergenceError, InvalidInputError, SageduError
+from .kinematics import IK_LAYOUT, jacobian, wrench_matrix
+from .newton import newton
+from .systems import System, parameter_name
+
+__all__ = ["BranchPoint", "Event", "Branch", "follow_certified", "follow_arclength",
+           "point_diagnostics"]
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One point of a branch (float64 values, for plots and event detection)."""
+
+    parameter: float
+    u: np.ndarray            # unknowns of the system at fixed parameter
+    det: float               # det of the square system's Jacobian (J_IK or J_FK)
+    det_J: float             # det of the wrench matrix J (eq. 5), n = 6 only (else min s.v.)
+    min_Fx: float
+    tangent_p: float = math.nan  # parameter component of the unit tangent (arclength only)
+    certified_radius: float = math.nan
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happens between two consecutive points ``index - 1`` and ``index``."""
+
+    kind: str                # "fold", "det_sign", "det_J_sign", "Fx_zero"
+    index: int
+    parameter: float
+    note: str = ""
+
+
+@dataclass
+class Branch:
+    """A followed branch: its points, events and why it stopped."""
+
+    system: System
+    parameter: str
+    points: list[BranchPoint] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    stopped: str = ""
+    seconds: float = 0.0
+    last_step: float = math.nan
+
+    @property
+    def parameters(self) -> np.ndarray:
+        return np.array([p.parameter for p in self.points])
+
+    def values(self, name: str) -> np.ndarray:
+        """An unknown's values along the branch (``"L0_1"``, ``"Fx_3"`` ...)."""
+        k = self.system.index(name)
+        return np.array([float(p.u[k]) for p in self.points])
+
+    @property
+    def dets(self) -> np.ndarray:
+        return np.array([p.det for p in self.points])
+
+    @property
+    def det_Js(self) -> np.ndarray:
+        return np.array([p.det_J for p in self.points])
+
+    @property
+    def folds(self) -> list[Event]:
+        return [e for e in self.events if e.kind == "fold"]
+
+    def state(self, k: int) -> dict:
+        """Full state at point k."""
+        sys_k = self.system.with_values(**{self.parameter: self.points[k].parameter})
+        return sys_k.state(self.points[k].u)
+
+    def system_at(self, k: int) -> System:
+        return self.system.with_values(**{self.parameter: self.points[k].parameter})
+
+
+def point_diagnostics(system: System, u) -> tuple[float, float, float]:
+    """``(det of the square Jacobian, det J or its smallest singular value, min Fx)``.
+
+    The square Jacobian is ``J_IK`` for an IK system (the paper's 3n x 3n matrix, with
+    ``alpha`` from the pose) and ``J_FK`` (eq. 7, twist columns) for an FK system.
+    """
+    q, L0, Fx, Fz, alpha = system.unpack(u)
+    robot = system.robot
+    if system.kind == "IK" and robot.n == 6 and not system.layout.pose_unknowns:
+        Jsq = jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha)
+    else:
+        Jsq = system.jacobian(u, wrt="twist" if system.kind == "FK" else "pose")
+    det = float(np.linalg.det(Jsq)) if Jsq.shape[0] == Jsq.shape[1] else math.nan
+    W = wrench_matrix(robot, q, Fx, Fz)
+    dJ = float(np.linalg.det(W)) if W.shape == (6, 6) else float(np.linalg.svd(W)[1][-1])
+    return det, dJ, float(np.min(Fx))
+
+
+def _point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:
+    det, dJ, mfx = point_diagnostics(system_at_p, u)
+    return BranchPoint(float(p), np.array(u, dtype=float), det, dJ, mfx, tangent_p, radius)
+
+
+def _detect(branch: Branch):
+    """Events between the last two points."""
+    if len(branch.points) < 2:
+        return
+    a, b = branch.points[-2], branch.points[-1]
+    k = len(branch.points) - 1
+    pm = 0.5 * (a.parameter + b.parameter)
+    if np.sign(a.det) != np.sign(b.det) and a.det != 0:
+        branch.events.append(Event("det_sign", k, pm, "the square Jacobian changes sign"))
+    if np.sign(a.det_J) != np.sign(b.det_J) and a.det_J != 0:
+        branch.events.append(Event("det_J_sign", k, pm, "det J changes sign: parallel-robot "
+                                   "singularity between these points"))
+    if (a.min_Fx > 0) != (b.min_Fx > 0):
+        branch.events.append(Event("Fx_zero", k, pm, "some Fx reaches 0: Irvine singularity"))
+    if math.isfinite(a.tangent_p) and np.sign(a.tangent_p) != np.sign(b.tangent_p):
+        branch.events.append(Event("fold", k, pm, "the parameter turns back: two branches meet"))
+
+
+def _check_parameter(system: System, param) -> str:
+    name = parameter_name(param)
+    try:
+        system.parameter_value(name)
+    except InvalidInputError:
+        raise
+    if system.layout.pose_unknowns and name in system.layout.pose_unknowns:
+        raise InvalidInputError(f"{name} is an unknown of the system, not a parameter")
+    return name
+
+
+# ------------------------------------------------------------------ paper's scheme
+
+
+def follow_certified(system: System, u0, param, direction: int = 1, step: float = 1e-3,
+                     max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
+                     max_points: int = 10_000, dps: int | None = None,
+                     predictor: str = "tangent", progress: bool = False) -> Branch:
+    """Follow a branch by certified steps (the paper's scheme; module docstring).
+
+    Parameters
+    ----------
+    system : System
+        Square system at the starting parameter value; ``u0`` one of its solutions.
+    param : str
+        The parameter that moves.
+    direction : +1 or -1
+    step, max_step, min_step : float
+        First, largest and smallest parameter increment. The paper goes down to 1e-40, which
+        needs ``dps`` of about 50.
+    stop_at : float, optional
+        Stop when the parameter reaches this value.
+    predictor : ``"tangent"`` or ``"previous"``
+        Newton start for the next parameter value: the previous solution moved along the
+        branch's tangent (default), or the previous solution itself (the paper's literal
+        choice; much smaller certified steps near a fold). Either way the step is accepted only
+        if the start is certified.
+    dps : int, optional
+        Work in mpmath at ``dps`` digits (certificates at that precision).
+
+    Returns
+    -------
+    Branch
+        ``stopped`` says why: ``"close to a singularity"`` when ``eps < min_step`` failed, with
+        the last certified point as the branch's last point.
+    """
+    from tqdm.auto import tqdm
+
+    name = _check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    t0 = time.perf_counter()
+    p = system.parameter_value(name)
+    res = newton(system, u0, dps=dps)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    u = res.u
+    branch = Branch(system, name)
+    cert0 = certify(system, u)
+    branch.points.append(_point(system, p, u, radius=cert0.existence_radius))
+    eps = float(step)
+    bar = tqdm(total=None, desc=f"following {name}", disable=None if progress else True,
+               leave=False)
+    try:
+        while len(branch.points) < max_points:
+            if stop_at is not None and (float(p) - stop_at) * direction >= 0:
+                branch.stopped = f"reached {name} = {stop_at}"
+                break
+            p_new = p + direction * eps
+            if stop_at is not None and (float(p_new) - stop_at) * direction > 0:
+                p_new = stop_at
+            sys_new = system.with_values(**{name: p_new})
+            start = u if predictor == "previous" else _tangent_predict(system, name, p, u,
+                                                                      p_new - p, dps)
+            cert = certify(sys_new, start)
+            ok = cert.certified
+            if ok:
+                r = newton(sys_new, start, dps=dps)
+                ok = r.converged and cert.contains(r.u)
+            if ok:
+                p, u = p_new, r.u
+                branch.points.append(_point(sys_new, p, u, radius=cert.existence_radius))
+                _detect(branch)
+                bar.update(1)
+                eps = min(max_step, eps * 2)
+            else:
+                eps /= 2
+                if eps < min_step:
+                    branch.stopped = "close to a singularity"
+                    break
+        else:
+            branch.stopped = f"max_points = {max_points} reached"
+    except KeyboardInterrupt:
+        branch.stopped = "interrupted"
+    finally:
+        bar.close()
+    branch.last_step = eps
+    branch.seconds = time.perf_counter() - t0
+    return branch
+
+
+def _tangent_predict(system: System, name: str, p, u, dp, dps):
+    """``u + dp du/dp`` with ``du/dp`` from the augmented Jacobian (implicit function)."""
+    import mpmath
+
+    from .backend import FLOAT, MPMATH
+    from .newton import solve_linear
+
+    bk = FLOAT if dps is None else MPMATH
+    aug = system.free(name)
+    kp = aug.index(name)
+    q, L0, Fx, Fz, alpha = system.unpack(u, bk)
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha)
+    ctx = mpmath.workdps(dps) if dps else _null()
+    with ctx:
+        J = aug.jacobian(y, bk)
+        others = [k for k in range(len(y)) if k != kp]
+        try:
+            dy = solve_linear(bk, J[:, others], -J[:, kp])
+        except ZeroDivisionError:
+            return u
+        y_new = y.copy()
+        y_new[kp] = y[kp] + dp
+        y_new[others] = y[others] + dp * dy
+        qn, L0n, Fxn, Fzn, an = aug.unpack(y_new, bk)
+        return system.with_values(**{name: y_new[kp]}).pack(q=qn, L0=L0n, Fx=Fxn, Fz=Fzn,
+                                                            alpha=an)
+
+
+class _null:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+# ------------------------------------------------------------------ pseudo-arclength
+
+
+def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0.01,
+                     h_max: float = 0.2, h_min: float = 1e-9, bounds=None,
+                     max_steps: int = 2000, max_folds: int | None = None,
+                     progress: bool = False) -> Branch:
+    """Pseudo-arclength continuation of a branch through folds (float64).
+
+    Parameters
+    ----------
+    system : System
+        Square system at the starting parameter value; ``u0`` one of its solutions.
+    param : str
+        The parameter (becomes an unknown of the augmented system ``system.free(param)``).
+    direction : +1 or -1
+        Initial direction of the parameter.
+    h, h_max, h_min : float
+        Arclength step in scaled units (initial, largest, smallest).
+    bounds : (lo, hi), optional
+        Stop when the parameter leaves this interval.
+    max_folds : int, optional
+        Stop after passing that many folds (1 to see two branches join and come back).
+
+    Returns
+    -------
+    Branch
+        Points carry the tangent's parameter component; the ``u`` of each point is the
+        unknown vector of ``system`` (parameter fixed) so that branches of both schemes read
+        alike.
+    """
+    from tqdm.auto import tqdm
+
+    name = _check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    t0 = time.perf_counter()
+    res = newton(system, u0)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    aug = system.free(name)
+    kp = aug.index(name)
+    q, L0, Fx, Fz, alpha = system.unpack(res.u)
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha).astype(float)
+    s = aug.unknown_scale(y)
+    branch = Branch(system, name)
+
+    def base_u(yv):
+        qv, L0v, Fxv, Fzv, av = aug.unpack(yv)
+        sys_p = system.with_values(**{name: float(yv[kp])})
+        return sys_p, sys_p.pack(q=qv, L0=L0v, Fx=Fxv, Fz=Fzv, alpha=av)
+
+    def tangent(yv, prev):
+        Jz = aug.jacobian(yv) * s
+        A = np.vstack([Jz, prev])
+        rhs = np.zeros(len(yv))
+        rhs[-1] = 1.0
+        t = np.linalg.solve(A, rhs)
+        return t / np.linalg.norm(t)
+
+    prev_t = np.zeros(len(y))
+    prev_t[kp] = direction
+    t_vec = tangent(y, prev_t)
+    if t_vec[kp] * direction < 0:
+        t_vec = -t_vec
+    sys_p, ub = base_u(y)
+    branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
+    n_folds = 0
+    bar = tqdm(total=max_steps, desc=f"arclength in {name}",
+               disable=None if progress else True, leave=False)
+    try:
+        for _ in range(max_steps):
+            bar.update(1)
+            accepted = False
+            while h >= h_min:
+                z_pred = y / s + h * t_vec
+                z = z_pred.copy()
+                ok = False
+                for it in range(10):  # noqa: B007 (read after the loop)
+                    yz = z * s
+                    try:
+                        F = aug.residual(yz) / aug.equation_scale
+                        Jz = (aug.jacobian(yz) * s) / aug.equation_scale[:, None]
+                    except SageduError:
+                        break
+                    G = np.concatenate([F, [t_vec @ (z - z_pred)]])
+                    A = np.vstack([Jz, t_vec])
+                    try:
+                        dz = np.linalg.solve(A, -G)
+                    except np.linalg.LinAlgError:
+                        break
+                    z = z + dz
+                    if np.max(np.abs(dz)) < 1e-11 and np.max(np.abs(F)) < 1e-8:
+                        ok = True
+                        break
+                if ok and all(z[k] * s[k] > 0 for k in aug.positive):
+                    accepted = True
+                    break
+                h /= 2
+            if not accepted:
+                branch.stopped = "step became too small (singular augmented system?)"
+                break
+            y_new = z * s
+            try:
+                t_new = tangent(y_new, t_vec)
+            except np.linalg.LinAlgError:
+                branch.stopped = "singular bordered Jacobian"
+                break
+            y, t_vec = y_new, t_new
+            sys_p, ub = base_u(y)
+            branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
+            _detect(branch)
+            if branch.events and branch.events[-1].kind == "fold" and \
+                    branch.events[-1].index == len(branch.points) - 1:
+                n_folds += 1
+            if it <= 3:
+                h = min(h_max, h * 1.5)
+            if max_folds is not None and n_folds >= max_folds and \
+                    len(branch.points) - branch.folds[-1].index >= 3:
+                branch.stopped = f"passed {n_folds} fold(s)"
+                break
+            if bounds is not None and not bounds[0] <= y[kp] <= bounds[1]:
+                branch.stopped = f"{name} left [{bounds[0]}, {bounds[1]}]"
+                break
+        else:
+            branch.stopped = f"max_steps = {max_steps} reached"
+    except KeyboardInterrupt:
+        branch.stopped = "interrupted"
+    finally:
+        bar.close()
+    branch.seconds = time.perf_counter() - t0
+    return branch

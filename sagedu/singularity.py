@@ -1,0 +1,571 @@
+"""Singularities: locate a fold to many digits, certify it, and say what kind it is.
+
+Where two solution branches meet (a *fold* of the branch in the parameter), the square system's
+Jacobian is singular, so no Newton-type certificate applies to the system itself. Two regular
+augmented systems locate the point instead; both have the parameter as an extra unknown:
+
+* the paper's system (section III.A.2, "G_1"): the equations plus ``|J_IK| = 0`` (or
+  ``|J_FK| = 0``), solved by Newton whose Jacobian needs the derivative of a determinant. The
+  paper takes it by Jacobi's formula, as the sum over rows of the determinants with that row
+  replaced by its derivative; that sum equals ``trace(adj(M) dM)`` (expand each determinant
+  along the replaced row), which is how it is computed here, with ``adj(M) = det(M) M^-1``.
+* the Moore-Spence system ``F(y) = 0, F_u(y) v = 0, l . v = 1`` (REFERENCE.md section 3),
+  regular at a quadratic fold, certified here by the Kantorovich theorem in ball arithmetic
+  (:func:`sagedu.certify.certify`), its second derivatives coming from SymPy's third derivatives
+  of the residual.
+
+:func:`classify` then names the point: Irvine (some ``Fx = 0``), parallel-robot (``rank J <
+6``), full IK (``J_IK`` singular, ``J`` regular), full FK, or combined (IK and FK singular).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import mpmath
+import numpy as np
+
+from .backend import FLOAT, MPMATH, Backend, backend_of, get_backend
+from .certify import Certificate, certify
+from .errors import ConvergenceError, InvalidInputError
+from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
+from .newton import NewtonResult, newton, solve_linear
+from .systems import System
+
+__all__ = ["MooreSpence", "DeterminantSystem", "Fold", "locate_fold", "Classification",
+           "classify", "singular_values"]
+
+
+# ------------------------------------------------------------------ augmented systems
+
+
+def _det_indices(aug: System, name: str):
+    """Rows and columns of ``aug``'s Jacobian forming the paper's square matrix:
+    ``J_IK`` (rows E_I, E_s; columns L0, Fx, Fz) for IK, ``J_FK`` (all but the parameter)
+    for FK."""
+    names = aug.names
+    eqs = aug.equation_names
+    kp = aug.index(name)
+    if aug.kind == "IK":
+        cols = [k for k, s in enumerate(names) if s.startswith(("L0_", "Fx_", "Fz_")) and k != kp]
+        rows = [i for i, s in enumerate(eqs) if not s.startswith("E_alpha")]
+    else:
+        cols = [k for k in range(len(names)) if k != kp]
+        rows = list(range(len(eqs)))
+    return rows, cols
+
+
+def _sparse_to_dense2(rows, cols, vals, N_eq, N, bk: Backend):
+    """Dense ``H[i][a][b]`` (symmetric in a, b) from sorted-pair sparse entries; dict form."""
+    H: dict[tuple[int, int, int], object] = {}
+    for i, (a, b), v in zip(rows, cols, vals, strict=True):
+        for key in {(int(i), int(a), int(b)), (int(i), int(b), int(a))}:
+            H[key] = H.get(key, 0) + v
+    return H
+
+
+class MooreSpence:
+    """The Moore-Spence system of a fold of ``aug`` (an augmented system, one more unknown
+    than equations): unknowns ``w = (y, v)``; equations ``F(y)``, ``F_u(y) v``, ``l . v - 1``.
+
+    It offers what :func:`sagedu.newton.newton` and :func:`sagedu.certify.certify` need
+    (residual, Jacobian, sparse second derivatives, scales), in every backend.
+    """
+
+    kind = "fold"
+
+    def __init__(self, aug: System, param: str, y0, v0):
+        self.aug = aug
+        self.param = param
+        self.kp = aug.index(param)
+        self.N = aug.n_equations
+        self.ucols = [k for k in range(aug.n_unknowns) if k != self.kp]
+        y0 = np.asarray(y0)
+        v0 = np.asarray(v0, dtype=float)
+        self._yscale = aug.unknown_scale(y0)
+        # v is only defined up to its normalisation: one scale for all its components
+        self._vscale = np.full(len(v0), float(np.max(np.abs(v0))))
+        # l . v = 1 normalises the null vector; l = v0 / |v0|^2 makes v0 satisfy it
+        self.l = v0 / float(v0 @ v0)
+        Fu = np.asarray(aug.jacobian(np.vectorize(float, otypes=[float])(y0)),
+                        dtype=float)[:, self.ucols]
+        g = np.abs(Fu) @ np.abs(v0)
+        self._gscale = np.maximum(g, 1e-12 * float(np.max(g)))
+
+    # shape ------------------------------------------------------------
+    @property
+    def n_unknowns(self) -> int:
+        return self.aug.n_unknowns + self.N
+
+    @property
+    def n_equations(self) -> int:
+        return 2 * self.N + 1
+
+    is_square = True
+
+    @property
+    def names(self) -> list[str]:
+        return self.aug.names + [f"v_{k + 1}" for k in range(self.N)]
+
+    @property
+    def positive(self) -> np.ndarray:
+        return self.aug.positive
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        return np.concatenate([self.aug.equation_scale, self._gscale, [1.0]])
+
+    def unknown_scale(self, w) -> np.ndarray:
+        return np.concatenate([self._yscale, self._vscale])
+
+    def split(self, w):
+        n = self.aug.n_unknowns
+        return w[:n], w[n:]
+
+    def pack(self, y, v) -> np.ndarray:
+        return np.concatenate([np.asarray(y), np.asarray(v)])
+
+    # evaluation -------------------------------------------------------
+    def residual(self, w, bk: Backend | None = None) -> np.ndarray:
+        bk = bk or backend_of(w)
+        w = bk.asarray(w)
+        y, v = self.split(w)
+        F = self.aug.residual(y, bk)
+        J = self.aug.jacobian(y, bk)[:, self.ucols]
+        G = J @ v
+        lv = sum((bk.number(float(c)) * x for c, x in zip(self.l, v, strict=True)),
+                 bk.number(0.0)) - 1
+        return np.concatenate([F, G, np.array([lv], dtype=F.dtype)])
+
+    def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
+        bk = bk or backend_of(w)
+        w = bk.asarray(w)
+        y, v = self.split(w)
+        n, N = self.aug.n_unknowns, self.N
+        J = self.aug.jacobian(y, bk)
+        out = bk.zeros((2 * N + 1, n + N))
+        out[:N, :n] = J
+        out[N:2 * N, n:] = J[:, self.ucols]
+        vfull = self._vfull(v, bk)
+        rows, cols, vals = self.aug.derivatives(y, 2, bk)
+        for i, (a, b), val in zip(rows, cols, vals, strict=True):
+            a, b = int(a), int(b)
+            if vfull[a] is not None:
+                out[N + int(i), b] = out[N + int(i), b] + val * vfull[a]
+            if a != b and vfull[b] is not None:
+                out[N + int(i), a] = out[N + int(i), a] + val * vfull[b]
+        for k in range(N):
+            out[2 * N, n + k] = bk.number(float(self.l[k]))
+        return out
+
+    def _vfull(self, v, bk):
+        """``v`` indexed by columns of ``aug`` (None at the parameter's column)."""
+        vf = [None] * self.aug.n_unknowns
+        for j, c in enumerate(self.ucols):
+            vf[c] = v[j]
+        return vf
+
+    def derivatives(self, w, order: int, bk: Backend | None = None):
+        """Sparse second derivatives of the residual (for the Kantorovich certificate)."""
+        if order != 2:
+            raise InvalidInputError("MooreSpence provides second derivatives only")
+        bk = bk or backend_of(w)
+        w = bk.asarray(w)
+        y, v = self.split(w)
+        n, N = self.aug.n_unknowns, self.N
+        vfull = self._vfull(v, bk)
+        vidx = {c: n + j for j, c in enumerate(self.ucols)}
+        R, C, V = [], [], []
+
+        def add(i, a, b, val):
+            R.append(i)
+            C.append((a, b) if a <= b else (b, a))
+            V.append(val)
+
+        r2, c2, v2 = self.aug.derivatives(y, 2, bk)
+        for i, (a, b), val in zip(r2, c2, v2, strict=True):
+            i, a, b = int(i), int(a), int(b)
+            add(i, a, b, val)  # F's own Hessian
+            # d2 (F_u v)_i / dy_b dv_j = F_{i, c(j), b}
+            if a in vidx:
+                add(N + i, b, vidx[a], val)
+            if b in vidx and a != b:
+                add(N + i, a, vidx[b], val)
+        r3, c3, v3 = self.aug.derivatives(y, 3, bk)
+        for i, trip, val in zip(r3, c3, v3, strict=True):
+            i = int(i)
+            trip = [int(t) for t in trip]
+            for pick in sorted(set(trip)):
+                if vfull[pick] is None:
+                    continue
+                rest = list(trip)
+                rest.remove(pick)
+                add(N + i, rest[0], rest[1], val * vfull[pick])
+        if not R:
+            return np.zeros(0, int), np.zeros((0, 2), int), bk.zeros(0)
+        vals = np.empty(len(V), dtype=object if bk.name != "float" else float)
+        for k, x in enumerate(V):
+            vals[k] = x
+        return np.array(R), np.array(C), vals
+
+
+class DeterminantSystem:
+    """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
+    the determinant's gradient from Jacobi's formula."""
+
+    kind = "fold-det"
+
+    def __init__(self, aug: System, param: str, y0):
+        self.aug = aug
+        self.param = param
+        self.rows, self.cols = _det_indices(aug, param)
+        y0f = np.vectorize(float, otypes=[float])(np.asarray(y0))
+        M = np.asarray(aug.jacobian(y0f), dtype=float)[np.ix_(self.rows, self.cols)]
+        # Hadamard's bound: |det M| <= prod of column norms, so det / D_ref is at most 1
+        self.D_ref = float(np.prod(np.linalg.norm(M, axis=0)))
+        self._yscale = aug.unknown_scale(y0f)
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.aug.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        return self.aug.n_equations + 1
+
+    is_square = True
+
+    @property
+    def names(self):
+        return self.aug.names
+
+    @property
+    def positive(self):
+        return self.aug.positive
+
+    @property
+    def equation_scale(self):
+        return np.concatenate([self.aug.equation_scale, [1.0]])
+
+    def unknown_scale(self, y):
+        return self._yscale
+
+    def _M(self, y, bk):
+        J = self.aug.jacobian(y, bk)
+        return J, J[np.ix_(self.rows, self.cols)]
+
+    @staticmethod
+    def _det_inv(M, bk):
+        if bk.name == "float":
+            return float(np.linalg.det(M)), np.linalg.inv(M)
+        A = mpmath.matrix(M.tolist())
+        d = mpmath.det(A)
+        Ai = mpmath.inverse(A)
+        return d, np.array(Ai.tolist(), dtype=object)
+
+    def residual(self, y, bk: Backend | None = None):
+        bk = bk or backend_of(y)
+        y = bk.asarray(y)
+        F = self.aug.residual(y, bk)
+        _, M = self._M(y, bk)
+        d = float(np.linalg.det(M)) if bk.name == "float" else mpmath.det(mpmath.matrix(
+            M.tolist()))
+        return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
+
+    def jacobian(self, y, bk: Backend | None = None):
+        bk = bk or backend_of(y)
+        y = bk.asarray(y)
+        J, M = self._M(y, bk)
+        d, Minv = self._det_inv(M, bk)
+        adj = Minv * d  # adj(M) = det(M) M^-1
+        rpos = {r: k for k, r in enumerate(self.rows)}
+        cpos = {c: k for k, c in enumerate(self.cols)}
+        grad = [bk.number(0.0)] * self.aug.n_unknowns
+        rows, cols, vals = self.aug.derivatives(y, 2, bk)
+        # d det / dy_b = sum_ij adj_ji dM_ij / dy_b, dM_ij/dy_b = F_{i, col_j, b}
+        for i, (a, b), val in zip(rows, cols, vals, strict=True):
+            i, a, b = int(i), int(a), int(b)
+            if i not in rpos:
+                continue
+            ri = rpos[i]
+            if a in cpos:
+                grad[b] = grad[b] + adj[cpos[a], ri] * val
+            if b in cpos and a != b:
+                grad[a] = grad[a] + adj[cpos[b], ri] * val
+        last = np.array([g / self.D_ref for g in grad], dtype=J.dtype)
+        return np.vstack([J, last[None, :]])
+
+
+# ------------------------------------------------------------------ fold location
+
+
+@dataclass
+class Fold:
+    """A located and (if ``certified``) proved fold of a branch.
+
+    ``value`` is the parameter at the fold (mpmath number), ``value_string`` its certified
+    digits, ``radius`` the proved bound on ``|value - true fold|``. ``det_value`` is the
+    parameter from the paper's determinant system and ``agree`` whether it lies within the
+    Moore-Spence enclosure (plus its own Newton accuracy).
+    """
+
+    parameter: str
+    value: object
+    value_string: str
+    digits: int
+    radius: float
+    certified: bool
+    certificate: Certificate | None
+    det_value: object
+    agree: bool
+    state: dict
+    aug: System
+    y: np.ndarray
+    v: np.ndarray
+    classification: Classification | None = None
+    seconds: float = 0.0
+    dps: int = 40
+
+    def to_dict(self, branch: int | None = None) -> dict:
+        c = self.classification
+        d = {"parameter": self.parameter, "value": self.value_string, "digits": self.digits,
+             "type": c.type if c else None, "det_J": c.det_J if c else None,
+             "min_Fx": float(np.min(self.state["Fx"])), "certified": self.certified,
+             "radius": self.radius, "paper_system_value": mpmath.nstr(self.det_value, 30),
+             "methods_agree": self.agree}
+        if branch is not None:
+            d = {"branch": branch, **d}
+        return d
+
+
+def _null_vector(A: np.ndarray) -> np.ndarray:
+    _, _, Vt = np.linalg.svd(A)
+    return Vt[-1]
+
+
+def _digits_string(x, radius_abs: float) -> tuple[str, int]:
+    """Decimal digits of x that the enclosure ``x +- radius`` guarantees (last one +-1)."""
+    if radius_abs <= 0:
+        return mpmath.nstr(x, 40), 40
+    ax = abs(x)
+    if ax == 0:
+        return "0", 0
+    digits = int(math.floor(math.log10(float(ax)) - math.log10(radius_abs)))
+    digits = max(1, digits)
+    return mpmath.nstr(x, digits, strip_zeros=False), digits
+
+
+def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = True,
+                classify_fold: bool = True) -> Fold:
+    """Locate the fold near ``(system, u)`` in ``param`` to about ``dps - 5`` digits.
+
+    Parameters
+    ----------
+    system : System
+        A square system at a parameter value close to the fold (for example the last point of
+        :func:`sagedu.continuation.follow_certified`, or the arclength point where the tangent
+        turned); ``u`` its solution there.
+    param : str
+        The branch's parameter; it becomes an unknown.
+    dps : int
+        mpmath digits of the Newton runs and of the certificate.
+
+    Raises
+    ------
+    ConvergenceError
+        Newton on the Moore-Spence system did not converge: no fold near this point (nothing is
+        invented).
+    """
+    t0 = time.perf_counter()
+    aug = system.free(param)
+    kp = aug.index(param)
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(u, dtype=float))
+    y0 = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha).astype(float)
+    ucols = [k for k in range(aug.n_unknowns) if k != kp]
+    s = aug.unknown_scale(y0)
+    Fu = aug.jacobian(y0)[:, ucols] * s[ucols] / aug.equation_scale[:, None]
+    v0 = _null_vector(Fu) * s[ucols]
+    # float Newton first (cheap), then the digits in mpmath
+    ms = MooreSpence(aug, param, y0, v0)
+    w0 = ms.pack(y0, v0)
+    r = newton(ms, w0, max_iter=40)
+    if not r.converged:
+        raise ConvergenceError(f"no fold near this point: Newton on the Moore-Spence system "
+                               f"failed ({r.message})")
+    w = r.u
+    ms = MooreSpence(aug, param, ms.split(w)[0], ms.split(w)[1])
+    with mpmath.workdps(dps):
+        rm: NewtonResult = newton(ms, MPMATH.asarray(w), dps=dps, max_iter=30)
+        if not rm.converged:
+            raise ConvergenceError(f"the fold could not be refined to {dps} digits: "
+                                   f"{rm.message}")
+        wm = rm.u
+        cert = certify(ms, wm) if certify_fold else None
+        y, v = ms.split(wm)
+        value = y[kp]
+        # the paper's system, from the same start, for comparison
+        ds = DeterminantSystem(aug, param, y0)
+        rd = newton(ds, MPMATH.asarray(y0) if False else MPMATH.asarray(ms.split(w)[0]),
+                    dps=dps, max_iter=30)
+        det_value = rd.u[kp] if rd.converged else mpmath.nan
+    if cert is not None and cert.certified:
+        radius = cert.existence_radius * float(cert.scale[kp])
+        text, digits = _digits_string(value, radius)
+        # both methods must agree to the certified digits
+        agree = bool(rd.converged and abs(det_value - value) <= radius + 10.0 ** (5 - dps) *
+                     abs(value))
+    else:
+        radius, text, digits = math.inf, mpmath.nstr(value, 15), 0
+        agree = bool(rd.converged and abs(det_value - value) <= 10.0 ** (10 - dps) * abs(value))
+    sys_fold = system.with_values(**{param: value})
+    qf, L0f, Fxf, Fzf, af = aug.unpack(y)
+    state = {"pose": np.vectorize(float, otypes=[float])(qf),
+             "L0": np.vectorize(float, otypes=[float])(L0f),
+             "Fx": np.vectorize(float, otypes=[float])(Fxf),
+             "Fz": np.vectorize(float, otypes=[float])(Fzf),
+             "alpha": np.vectorize(float, otypes=[float])(af)}
+    fold = Fold(str(param), value, text, digits, radius,
+                bool(cert is not None and cert.certified), cert, det_value, agree, state, aug,
+                y, v, None, 0.0, dps)
+    if classify_fold:
+        with mpmath.workdps(dps):
+            fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
+                                           kind=system.kind)
+    fold.seconds = time.perf_counter() - t0
+    _ = sys_fold
+    return fold
+
+
+# ------------------------------------------------------------------ classification
+
+
+def singular_values(A, dps: int | None = None) -> np.ndarray:
+    """Singular values, largest first, in float64 or in mpmath at ``dps`` digits."""
+    if dps is None:
+        return np.linalg.svd(np.asarray(A, dtype=float), compute_uv=False)
+    with mpmath.workdps(dps):
+        S = mpmath.svd_r(mpmath.matrix(np.asarray(A).tolist()), compute_uv=False)
+        vals = sorted((S[i] for i in range(S.rows)), reverse=True)
+        return np.array(vals, dtype=object)
+
+
+def _rank(sv, tol) -> int:
+    top = float(sv[0]) if len(sv) else 0.0
+    return int(sum(1 for s in sv if float(s) > tol * top))
+
+
+@dataclass
+class Classification:
+    """What kind of singular point a state is, with the evidence.
+
+    ``types`` lists every applicable kind among ``"Irvine"``, ``"parallel robot"``,
+    ``"full IK"``, ``"full FK"``, ``"combined"``; ``type`` is the one to report (``"regular"``
+    if none). ``sv_*`` are the singular values (scaled matrices) at two precisions: a rank
+    decision is kept only if both precisions make it.
+    """
+
+    types: list[str]
+    rank_J: int
+    rank_J_IK: int
+    rank_J_FK: int
+    det_J: float
+    min_Fx: float
+    sv_J: np.ndarray
+    sv_J_IK: np.ndarray
+    sv_J_FK: np.ndarray
+    confirmed: bool
+    tol: float
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def type(self) -> str:
+        if not self.types:
+            return "regular"
+        for t in ("combined", "parallel robot", "full IK", "full FK", "Irvine"):
+            if t in self.types:
+                return t
+        return self.types[0]
+
+    def summary(self) -> str:
+        return (f"{self.type}: rank J = {self.rank_J}, rank J_IK = {self.rank_J_IK}, "
+                f"rank J_FK = {self.rank_J_FK}, det J = {self.det_J:.6g}, "
+                f"min Fx = {self.min_Fx:.6g}")
+
+
+def _scaled(A, row_scale, col_scale):
+    A = np.asarray(A)
+    return (A / np.asarray(row_scale, dtype=float)[:, None]) * np.asarray(col_scale,
+                                                                           dtype=float)[None, :]
+
+
+def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float | None = None,
+             dps: int | None = None) -> Classification:
+    """Classify the state ``(pose, L0, Fx, Fz, alpha)`` (paper sections III and IV).
+
+    Ranks are numerical ranks of the matrices scaled by the natural sizes of equations and
+    unknowns, with relative tolerance ``tol`` (default ``10**(-dps/2)`` for mpmath inputs,
+    ``1e-10`` for float64). They are recomputed in mpmath at twice the digits (at least 30):
+    ``confirmed`` says whether both computations give the same ranks. Note that a zero that
+    only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
+    default tolerance.
+    """
+    bk = backend_of(pose, L0, Fx, Fz, alpha)
+    if dps is None:
+        dps = mpmath.mp.dps if bk.name == "mpmath" else 16
+    if tol is None:
+        tol = 10.0 ** (-dps / 2) if bk.name == "mpmath" else 1e-10
+    from .kinematics import _pose_coordinates, cable_angles
+
+    q = _pose_coordinates(bk, pose)
+    L0a, Fxa, Fza = bk.asarray(L0), bk.asarray(Fx), bk.asarray(Fz)
+    al = cable_angles(robot, q, bk) if alpha is None else bk.asarray(alpha)
+    n = robot.n
+    W = wrench_matrix(robot, q, Fxa, Fza)
+    JIK = jacobian(robot, IK_LAYOUT, q, L0a, Fxa, Fza, al, bk)
+    JFK = jacobian(robot, FK_LAYOUT, q, L0a, Fxa, Fza, al, bk, wrt="twist")
+    f = np.vectorize(float, otypes=[float])
+    force = np.maximum(np.maximum(np.abs(f(Fxa)), np.abs(f(Fza))), 1.0)
+    eq_ik = np.concatenate([np.ones(2 * n), np.full(6, robot.weight)])
+    col_ik = np.concatenate([np.maximum(f(L0a), 1.0), force, force])
+    eq_fk = np.concatenate([np.ones(3 * n), np.full(6, robot.weight)])
+    col_fk = np.concatenate([np.ones(6), force, force, np.ones(n)])
+    mats = {"J": W, "J_IK": _scaled(JIK, eq_ik, col_ik), "J_FK": _scaled(JFK, eq_fk, col_fk)}
+    work = None if bk.name == "float" else dps
+    sv1 = {k: singular_values(m, work) for k, m in mats.items()}
+    hi = max(30, 2 * dps)
+    with mpmath.workdps(hi):
+        if bk.name == "float":
+            mats_hi = {"J": W, "J_IK": mats["J_IK"], "J_FK": mats["J_FK"]}
+        else:
+            mats_hi = mats
+        sv2 = {k: singular_values(m, hi) for k, m in mats_hi.items()}
+    r1 = {k: _rank(v, tol) for k, v in sv1.items()}
+    r2 = {k: _rank(v, tol) for k, v in sv2.items()}
+    confirmed = r1 == r2
+    full = {"J": min(W.shape), "J_IK": min(JIK.shape), "J_FK": JFK.shape[0]}
+    mfx = float(min(f(Fxa)))
+    types = []
+    notes = []
+    if mfx <= 0:
+        types.append("Irvine")
+    par = r1["J"] < full["J"]
+    ik_sing = r1["J_IK"] < full["J_IK"]
+    fk_sing = r1["J_FK"] < full["J_FK"]
+    if par:
+        types.append("parallel robot")
+        notes.append("J rank-deficient: J_IK and J_FK are then singular too (paper section III)")
+    else:
+        if ik_sing and fk_sing:
+            types.append("combined")
+        if ik_sing:
+            types.append("full IK")
+        if fk_sing:
+            types.append("full FK")
+    dJ = float(np.linalg.det(f(W))) if W.shape == (6, 6) else float(sv1["J"][-1])
+    return Classification(types, r1["J"], r1["J_IK"], r1["J_FK"], dJ, mfx, sv1["J"],
+                          sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes)
+
+
+_ = (FLOAT, get_backend, solve_linear)

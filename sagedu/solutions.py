@@ -1,0 +1,549 @@
+"""All the solutions one can find: IK at a pose, FK at given lengths.
+
+Neither problem has a closed form and both may have many solutions (paper [21], [27]). The
+searches here are seeded and documented, every solution returned is certified (Kantorovich,
+:mod:`sagedu.certify`) and proved distinct from the others (disjoint existence balls, each root
+unique in its ball), and each search says how many starts it used and why it stopped.
+
+IK search (:func:`ik_solutions`)
+    A start draws, for every cable, a slack ratio ``s`` log-uniformly in
+    ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each cable's forces
+    follow from the one-cable inverse problem (:func:`sagedu.cable_forces`, unique), which leaves
+    the 6 static equations in the 6 unknown lengths: a *reduced* Newton on those is well behaved
+    because every iterate has exact catenaries. Its end point starts the full Newton, then the
+    certificate. The search stops after ``patience`` consecutive starts that bring nothing new,
+    or after ``max_starts``.
+
+FK search (:func:`fk_solutions`)
+    A start samples a pose near the workspace centre, solves the IK there (as above), and
+    carries its lengths to the target ones by a homotopy ``L0(t) = L0_s + t (L0 - L0_s)``,
+    followed in t by warm-started Newton with step halving. At ``t = 1`` Newton is deflated
+    (Farrell et al.) so that it is pushed away from the roots already known. Same stopping rule.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cable import cable_forces
+from .certify import Certificate, certify
+from .errors import ConvergenceError, InvalidInputError, SageduError
+from .kinematics import cable_geometry
+from .newton import NewtonResult, newton
+from .pose import Pose
+from .robot import Robot
+from .systems import System, fk_system, ik_system
+
+__all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik",
+           "ideal_tensions", "default_fixed_lengths"]
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One certified solution: the unknown vector, its state and its certificate."""
+
+    u: np.ndarray
+    system: System
+    certificate: Certificate
+
+    @property
+    def state(self) -> dict:
+        return self.system.state(self.u)
+
+    @property
+    def L0(self) -> np.ndarray:
+        return self.state["L0"]
+
+    @property
+    def Fx(self) -> np.ndarray:
+        return self.state["Fx"]
+
+    @property
+    def Fz(self) -> np.ndarray:
+        return self.state["Fz"]
+
+    @property
+    def alpha(self) -> np.ndarray:
+        return self.state["alpha"]
+
+    @property
+    def pose(self) -> Pose:
+        return Pose.from_coordinates(self.state["pose"])
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (the CLI's ``--json`` entries)."""
+        st = self.state
+        c = self.certificate
+        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
+        if self.system.kind == "FK":
+            q = st["pose"]
+            d["pose"] = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4],
+                         "yaw": q[5]}
+            d["alpha"] = st["alpha"].tolist()
+        d.update({"certified": bool(c.certified), "radius": c.existence_radius,
+                  "uniqueness_radius": c.uniqueness_radius, "digits": c.digits, "h": c.h})
+        return d
+
+
+@dataclass
+class SolutionSet:
+    """The outcome of a search: solutions, starts used, time, and why it stopped."""
+
+    solutions: list[Solution] = field(default_factory=list)
+    starts: int = 0
+    seconds: float = 0.0
+    stopped: str = ""
+    rejected: dict = field(default_factory=dict)
+    history: list = field(default_factory=list)  # (start index, seconds, count) at each find
+
+    def __len__(self) -> int:
+        return len(self.solutions)
+
+    def __iter__(self):
+        return iter(self.solutions)
+
+    def __getitem__(self, k) -> Solution:
+        return self.solutions[k]
+
+    def add(self, sol: Solution) -> bool:
+        """Keep ``sol`` if it is provably distinct from every kept solution."""
+        for other in self.solutions:
+            if not sol.certificate.distinct_from(other.certificate):
+                return False
+        self.solutions.append(sol)
+        return True
+
+    def reject(self, reason: str):
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+
+
+def _progress(iterable_total: int, progress: bool, desc: str):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=iterable_total, desc=desc, disable=None if progress else True,
+                leave=False)
+
+
+# ---------------------------------------------------------------------- IK
+
+
+def _geometry(robot: Robot, q):
+    d, _ = cable_geometry(robot, q)
+    xr = np.hypot(d[:, 0], d[:, 1])
+    return xr, d[:, 2]
+
+
+def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11):
+    """Solve the IK at a pose in the lengths only (module docstring); float64.
+
+    Returns the full unknown vector of ``system`` at the end point, or None if the reduced
+    Newton fails. The result is only a start: the caller runs the full Newton and certifies.
+    """
+    robot = system.robot
+    n = robot.n
+    xr, z = _geometry(robot, system.q)
+    L0 = np.array(system.L0, dtype=float)
+    free = [i for i in range(n) if "L0" in system.layout.blocks
+            or ("L0", i) in system.layout.extra]
+    L0[free] = np.asarray(L0_start, dtype=float)[free]
+    EA, mu, g = robot.EA, robot.mu, robot.g
+    from .cable import irvine_jacobian
+    from .kinematics import residual
+
+    lay_all = system.layout
+
+    def evaluate(L0, start):
+        Fx, Fz = cable_forces(xr, z, L0, EA, mu, g, start=start)
+        if not (np.asarray(Fx) > 0).all():
+            raise ConvergenceError("a cable became vertical")
+        Es = residual(robot, lay_all, system.q, L0, Fx, Fz, system.alpha)[-6:]
+        return Fx, Fz, Es
+
+    try:
+        Fx, Fz, Es = evaluate(L0, None)
+    except SageduError:
+        return None
+    scale = np.array([robot.weight] * 6)
+    rn = float(np.max(np.abs(Es) / scale))
+    for _ in range(max_iter):
+        if rn < tol:
+            break
+        Ji = irvine_jacobian(Fx, Fz, L0, EA, mu, g)  # (n, 2, 3)
+        dF = -np.linalg.solve(Ji[:, :, :2], Ji[:, :, 2:3])[:, :, 0]  # d(Fx, Fz)/dL0
+        ca, sa = np.cos(system.alpha), np.sin(system.alpha)
+        _, r = cable_geometry(robot, system.q)
+        colx = np.concatenate([np.stack([ca, sa, 0 * ca]), np.cross(r, np.stack(
+            [ca, sa, 0 * ca], axis=1)).T])
+        colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
+                               np.cross(r, np.array([0.0, 0.0, 1.0])).T])
+        Jr = colx * dF[:, 0] + colz * dF[:, 1]
+        Jr = Jr[:, free]
+        try:
+            dL = np.linalg.lstsq(Jr, -Es, rcond=None)[0] if len(free) != 6 else \
+                np.linalg.solve(Jr, -Es)
+        except np.linalg.LinAlgError:
+            return None
+        t = 1.0
+        Lf = L0[free]
+        neg = dL < 0
+        if neg.any():
+            t = min(1.0, float(np.min(0.5 * Lf[neg] / -dL[neg])))
+        while t > 1e-8:
+            L_try = L0.copy()
+            L_try[free] = Lf + t * dL
+            # first-order prediction of the forces: cable_forces then needs a step or two
+            dLall = L_try - L0
+            guess = (np.maximum(Fx + dF[:, 0] * dLall, 0.5 * Fx), Fz + dF[:, 1] * dLall)
+            try:
+                Fx_t, Fz_t, Es_t = evaluate(L_try, guess)
+                rt = float(np.max(np.abs(Es_t) / scale))
+            except SageduError:
+                rt = math.inf
+            if rt < (1 - 1e-4 * t) * rn:
+                break
+            t /= 2
+        else:
+            return None
+        L0, Fx, Fz, Es, rn = L_try, Fx_t, Fz_t, Es_t, rt
+    if rn > 1e-6:
+        return None
+    return system.pack(L0=L0, Fx=Fx, Fz=Fz)
+
+
+def ideal_tensions(robot: Robot, pose) -> np.ndarray:
+    """Minimum-norm tensions of the massless straight-cable model at a pose (eq. 1).
+
+    Used only to pick the ``n - 6`` fixed lengths of an over-actuated robot
+    (:func:`default_fixed_lengths`).
+    """
+    d, r = cable_geometry(robot, pose)
+    u = -d / np.linalg.norm(d, axis=1)[:, None]  # the cable pulls the platform towards A
+    W = np.concatenate([u.T, np.cross(r, u).T])
+    wrench = np.array([0, 0, robot.weight, 0, 0, 0.0])
+    return np.linalg.lstsq(W, wrench, rcond=None)[0]
+
+
+def default_fixed_lengths(robot: Robot, pose) -> dict:
+    """sagedu's documented choice of the ``n - 6`` extra IK conditions for ``n > 6``.
+
+    The last ``n - 6`` cables get the length of a straight elastic cable that carries the
+    minimum-norm ideal tension at the pose: ``L0 = chord / (1 + tau / EA)`` (or the chord if
+    that tension is not positive). Any other choice is allowed through ``fixed_lengths``.
+    """
+    n = robot.n
+    if n <= 6:
+        return {}
+    d, _ = cable_geometry(robot, pose)
+    chord = np.linalg.norm(d, axis=1)
+    tau = ideal_tensions(robot, pose)
+    out = {}
+    for i in range(6, n):
+        t = max(float(tau[i]), 0.0)
+        out[i] = float(chord[i] / (1 + t / robot.EA[i]))
+    return out
+
+
+def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None):
+    """Full Newton, certificate, filters and distinctness for one start."""
+    res: NewtonResult = newton(system, u0)
+    if not res.converged:
+        sols.reject("newton did not converge")
+        return None
+    if system.kind == "FK":
+        # one representation per rotation, then a last Newton from there
+        res = newton(system, system.canonical(res.u))
+        if not res.converged:
+            sols.reject("newton did not converge")
+            return None
+    st = system.state(res.u)
+    if (st["Fx"] <= 0).any() or (st["L0"] <= 0).any():
+        sols.reject("Fx or L0 not positive")
+        return None
+    if max_length is not None and (st["L0"] > max_length).any():
+        sols.reject("a cable longer than max_length")
+        return None
+    cert = certify(system, res.u)
+    if not cert.certified:
+        sols.reject("not certified")
+        return None
+    sol = Solution(res.u, system, cert)
+    if not sols.add(sol):
+        sols.reject("already known")
+        return None
+    return sol
+
+
+def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: int = 0,
+                 max_starts: int = 2000, patience: int = 150, max_slack: float = 60.0,
+                 fixed_lengths: dict | None = None, free=(), progress: bool = False
+                 ) -> SolutionSet:
+    """All the IK solutions at ``pose`` that the seeded search finds (module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or coordinates
+    max_length : float, optional
+        Keep only solutions with every ``L0 <= max_length``; default: the robot's own limit.
+        Pass ``math.inf`` for no limit at all.
+    seed : int
+        Seed of the random starts (the search is reproducible).
+    max_starts, patience : int
+        Stop after ``max_starts`` starts, or after ``patience`` consecutive starts that found
+        nothing new.
+    max_slack : float
+        Largest slack ratio ``L0 / chord - 1`` of a start.
+    fixed_lengths : dict, optional
+        For ``n > 6``; default :func:`default_fixed_lengths`.
+    free : sequence of str
+        For ``n < 6``: pose coordinates that become unknowns.
+    progress : bool
+        Show a tqdm progress bar.
+
+    Returns
+    -------
+    SolutionSet
+        Certified, pairwise distinct solutions, in the order found. Interrupting (Ctrl-C)
+        returns what was found so far with ``stopped = "interrupted"``.
+    """
+    if max_length is None:
+        max_length = robot.max_length
+    if max_length is not None and math.isinf(max_length):
+        max_length = None
+    if robot.n > 6 and fixed_lengths is None:
+        fixed_lengths = default_fixed_lengths(robot, pose)
+    system = ik_system(robot, pose, fixed_lengths=fixed_lengths, free=free)
+    xr, z = _geometry(robot, system.q)
+    chord = np.hypot(xr, z)
+    rng = np.random.default_rng(seed)
+    sols = SolutionSet()
+    t0 = time.perf_counter()
+    fruitless = 0
+    bar = _progress(max_starts, progress, "IK starts")
+    try:
+        for k in range(max_starts):
+            sols.starts = k + 1
+            bar.update(1)
+            slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
+            L0s = chord * (1 + slack)
+            if free:
+                u0 = _free_start(system, L0s, xr, z)
+            else:
+                u0 = reduced_ik(system, L0s)
+            found = None
+            if u0 is None:
+                sols.reject("reduced Newton failed")
+            else:
+                try:
+                    found = _finish(system, u0, sols, max_length)
+                except SageduError:
+                    sols.reject("start outside the model's domain")
+            if found is not None:
+                fruitless = 0
+                sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
+                bar.set_postfix(solutions=len(sols))
+            else:
+                fruitless += 1
+                if fruitless >= patience:
+                    sols.stopped = f"{patience} consecutive starts found nothing new"
+                    break
+        else:
+            sols.stopped = f"max_starts = {max_starts} reached"
+    except KeyboardInterrupt:
+        sols.stopped = "interrupted"
+    finally:
+        bar.close()
+    sols.seconds = time.perf_counter() - t0
+    return sols
+
+
+def _free_start(system: System, L0s, xr, z):
+    Fx, Fz = cable_forces(xr, z, L0s, system.robot.EA, system.robot.mu, system.robot.g)
+    return system.pack(L0=L0s, Fx=Fx, Fz=Fz, alpha=system.alpha)
+
+
+# ---------------------------------------------------------------------- FK
+
+
+def _ik_start_at(robot: Robot, q, rng, tries: int = 8, fixed_lengths=None):
+    system = ik_system(robot, q, fixed_lengths=fixed_lengths)
+    xr, z = _geometry(robot, system.q)
+    chord = np.hypot(xr, z)
+    for _ in range(tries):
+        slack = 10.0 ** rng.uniform(-4, 0.5, robot.n)
+        u = reduced_ik(system, chord * (1 + slack))
+        if u is None:
+            continue
+        res = newton(system, u)
+        if res.converged:
+            return system, res.u
+    return None
+
+
+def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
+    """Carry an FK solution at ``L0_from`` to ``L0_to`` (natural parameter t in [0, 1])."""
+    base = fk_system(robot, L0_from)
+    u = base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
+    t, dt = 0.0, 0.05
+    prev = None
+    for _ in range(max_steps):
+        if t >= 1.0:
+            return u
+        t_new = min(1.0, t + dt)
+        sys_new = base.with_values(L0=L0_from + t_new * (L0_to - L0_from))
+        guess = u if prev is None else u + (u - prev[1]) * ((t_new - t) / (t - prev[0]))
+        try:
+            res = newton(sys_new, guess, max_iter=12)
+        except SageduError:
+            res = None
+        if res is not None and res.converged and res.iterations <= 8:
+            prev = (t, u)
+            t, u = t_new, res.u
+            if res.iterations <= 3:
+                dt = min(0.25, dt * 1.5)
+        else:
+            dt /= 2
+            if dt < 1e-6:
+                return None
+    return None
+
+
+def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift: float = 1.0,
+                     max_iter: int = 60):
+    """Newton on ``m(u) F(u)`` with ``m = prod_k (1/||u - u_k||^p + shift)`` (deflation)."""
+    u = np.array(u0, dtype=float)
+    if not known:
+        return newton(system, u)
+    pos = system.positive
+    for _ in range(max_iter):
+        s = system.unknown_scale(u)
+        try:
+            F = system.residual(u)
+            J = system.jacobian(u)
+            d = np.linalg.solve(J, -F)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        grad = np.zeros_like(u)
+        for uk in known:
+            e = (u - uk) / s
+            r2 = float(e @ e)
+            if r2 == 0:
+                return None
+            r_p = r2 ** (-power / 2)
+            grad += (-power * r2 ** (-power / 2 - 1) * e / s) / (r_p + shift)
+        denom = 1 - float(grad @ d)
+        step = d / denom if abs(denom) > 1e-12 else d
+        t = 1.0
+        for k in pos:
+            if step[k] < 0:
+                t = min(t, 0.9 * u[k] / -step[k])
+        u = u + t * step
+        if np.max(np.abs(t * step) / s) < 1e-10:
+            break
+    return newton(system, u)
+
+
+def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
+                 patience: int = 60, center=None, spread=None, deflation: bool = True,
+                 progress: bool = False, time_limit: float | None = None) -> SolutionSet:
+    """All the FK solutions at lengths ``L0`` that the seeded search finds (module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : array (n,)
+    seed, max_starts, patience : as in :func:`ik_solutions`.
+    center, spread : array (3,), optional
+        Where start poses are sampled: uniformly in ``center +- spread`` (position), with small
+        random angles (+-0.3 rad). Default: the anchors' centroid lowered by a third of their
+        height, and a third of the anchors' extent.
+    deflation : bool
+        Deflate the known roots in the final Newton at ``t = 1``.
+    time_limit : float, optional
+        Stop after that many seconds.
+
+    Returns
+    -------
+    SolutionSet
+        ``history`` lists ``(start, seconds, solutions found)`` at each new solution.
+    """
+    n = robot.n
+    target = fk_system(robot, L0)
+    L0 = np.asarray(target.L0, dtype=float)
+    if center is None:
+        c = robot.A.mean(axis=0)
+        center = np.array([c[0], c[1], c[2] - (robot.A[:, 2].max() - 0) / 3])
+    if spread is None:
+        ext = robot.A.max(axis=0) - robot.A.min(axis=0)
+        spread = np.array([ext[0] / 3, ext[1] / 3, robot.A[:, 2].min() / 4])
+    center, spread = np.asarray(center, float), np.asarray(spread, float)
+    if center.shape != (3,) or spread.shape != (3,):
+        raise InvalidInputError("center and spread must have 3 components")
+    rng = np.random.default_rng(seed)
+    sols = SolutionSet()
+    t0 = time.perf_counter()
+    fruitless = 0
+    known: list[np.ndarray] = []
+    bar = _progress(max_starts, progress, "FK starts")
+    try:
+        for k in range(max_starts):
+            sols.starts = k + 1
+            bar.update(1)
+            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                sols.stopped = f"time limit {time_limit:g} s"
+                break
+            q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
+                                rng.uniform(-0.3, 0.3, 3)])
+            found = None
+            try:
+                fixed = {i: L0[i] for i in range(6, n)} if n > 6 else None
+                start = _ik_start_at(robot, q, rng, fixed_lengths=fixed)
+                if start is None:
+                    sols.reject("no IK at the start pose")
+                else:
+                    isys, ui = start
+                    st = isys.state(ui)
+                    u = _homotopy(robot, st["L0"], L0, st["pose"], st["Fx"], st["Fz"],
+                                  st["alpha"])
+                    if u is None:
+                        sols.reject("homotopy lost")
+                    else:
+                        if deflation and known:
+                            res = _deflated_newton(target, u, known)
+                            if res is None or not res.converged:
+                                res = newton(target, u)
+                        else:
+                            res = newton(target, u)
+                        if res is not None and res.converged:
+                            found = _finish(target, res.u, sols, None)
+                            if found is None and deflation and known:
+                                # the deflated run may have missed: also try the plain end
+                                plain = newton(target, u)
+                                if plain.converged:
+                                    found = _finish(target, plain.u, sols, None)
+                        else:
+                            sols.reject("newton did not converge")
+            except SageduError:
+                sols.reject("start outside the model's domain")
+            if found is not None:
+                known.append(np.array(found.u, dtype=float))
+                fruitless = 0
+                sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
+                bar.set_postfix(solutions=len(sols))
+            else:
+                fruitless += 1
+                if fruitless >= patience:
+                    sols.stopped = f"{patience} consecutive starts found nothing new"
+                    break
+        else:
+            sols.stopped = f"max_starts = {max_starts} reached"
+    except KeyboardInterrupt:
+        sols.stopped = "interrupted"
+    finally:
+        bar.close()
+    sols.seconds = time.perf_counter() - t0
+    return sols
