@@ -174,17 +174,15 @@ def _scaled_distance(a, b, scale) -> float:
 
 
 def _digits(center, scale, radius) -> int:
+    """Guaranteed significant digits, each component counted relative to the larger of its
+    value and its natural size (an angle of 1e-17 rad known to 1e-14 rad has 14 digits)."""
+    if radius <= 0:
+        return 99
     worst = math.inf
     for c, s in zip(center, scale, strict=True):
-        c = abs(float(c))
-        if c == 0.0:
-            continue
-        err = radius * float(s)
-        if err == 0.0:
-            continue
-        worst = min(worst, -math.log10(err / c))
-    return 0 if worst == math.inf and radius > 0 else (99 if worst == math.inf else
-                                                          max(0, int(math.floor(worst))))
+        ref = max(abs(float(c)), float(s))
+        worst = min(worst, -math.log10(radius * float(s) / ref))
+    return max(0, int(math.floor(worst)))
 
 
 def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Certificate:

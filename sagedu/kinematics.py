@@ -124,6 +124,9 @@ def _layout_scatter(layout: Layout, n: int, variables: tuple[str, ...]):
         canon = {"tau": "Fx", "beta": "Fz"}.get(name, name)
         if canon in layout.blocks:
             cols[j] = k + layout.blocks.index(canon) * n + np.arange(n)
+        for e, (name_e, i_e) in enumerate(layout.extra):
+            if name_e == canon and i_e < n:
+                cols[j, i_e] = k + len(layout.blocks) * n + e
     for j in range(4, len(variables)):
         coord = COORDINATES[j - 4]
         if coord in layout.pose_unknowns:

@@ -132,6 +132,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
     eq_scale = system.equation_scale
     u_scale = system.unknown_scale(u)
     res_tol = 1e-9 if bk.name == "float" else float(tol) ** 0.5
+    noise = 1e-13 if bk.name == "float" else float(tol) * 1e-2
 
     def fail(msg, it, rn, sn):
         return NewtonResult(u, False, it, rn, sn, msg, dps)
@@ -177,6 +178,11 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
         sn = sn_full * t
         if t == 1.0 and sn <= float(tol) and rn <= res_tol:
             return NewtonResult(u, True, it, rn, sn, "converged", dps)
+        if rn <= noise and sn <= float(tol) ** 0.5:
+            # residual at rounding level: an ill-conditioned Jacobian keeps the correction
+            # above tol, but no further step can improve the point
+            return NewtonResult(u, True, it, rn, sn, "converged (residual at rounding level)",
+                                dps)
         if rn == 0.0:
             return NewtonResult(u, True, it, rn, sn, "converged (zero residual)", dps)
     return fail(f"no convergence in {max_iter} iterations", max_iter, rn, sn)

@@ -6,8 +6,9 @@ searches here are seeded and documented, every solution returned is certified (K
 unique in its ball), and each search says how many starts it used and why it stopped.
 
 IK search (:func:`ik_solutions`)
-    A start draws, for every cable, a slack ratio ``s`` log-uniformly in
-    ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each cable's forces
+    The first start is the straight elastic cable carrying the minimum-norm ideal tension
+    (:func:`ideal_tensions`); every other draws, for every cable, a slack ratio ``s``
+    log-uniformly in ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each cable's forces
     follow from the one-cable inverse problem (:func:`sagedu.cable_forces`, unique), which leaves
     the 6 static equations in the 6 unknown lengths: a *reduced* Newton on those is well behaved
     because every iterate has exact catenaries. Its end point starts the full Newton, then the
@@ -15,8 +16,9 @@ IK search (:func:`ik_solutions`)
     or after ``max_starts``.
 
 FK search (:func:`fk_solutions`)
-    A start samples a pose near the workspace centre, solves the IK there (as above), and
-    carries its lengths to the target ones by a homotopy ``L0(t) = L0_s + t (L0 - L0_s)``,
+    A start samples a pose near the workspace centre, solves the IK there (as above, with
+    :func:`default_fixed_lengths` if ``n > 6``), and carries its lengths to the target ones by
+    a homotopy ``L0(t) = L0_s + t (L0 - L0_s)``,
     followed in t by warm-started Newton with step halving. At ``t = 1`` Newton is deflated
     (Farrell et al.) so that it is pushed away from the roots already known. Same stopping rule.
 """
@@ -230,20 +232,26 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
 def default_fixed_lengths(robot: Robot, pose) -> dict:
     """sagedu's documented choice of the ``n - 6`` extra IK conditions for ``n > 6``.
 
-    The last ``n - 6`` cables get the length of a straight elastic cable that carries the
-    minimum-norm ideal tension at the pose: ``L0 = chord / (1 + tau / EA)`` (or the chord if
-    that tension is not positive). Any other choice is allowed through ``fixed_lengths``.
+    The last ``n - 6`` cables get the length of a sagging cable whose tension is the
+    minimum-norm ideal tension at the pose (:func:`ideal_tensions`, floored at a tenth of the
+    mean so that no chosen cable is slack): the inextensible catenary with horizontal force
+    ``H`` through A and B has length ``sqrt(z^2 + (2 H / w sinh(w x / (2 H)))^2)``, shortened
+    by the elastic stretch ``tau / EA``. Any other choice is allowed through ``fixed_lengths``.
     """
     n = robot.n
     if n <= 6:
         return {}
-    d, _ = cable_geometry(robot, pose)
-    chord = np.linalg.norm(d, axis=1)
+    xr, z = _geometry(robot, pose)
+    chord = np.hypot(xr, z)
     tau = ideal_tensions(robot, pose)
+    floor = 0.1 * float(np.mean(np.abs(tau)))
     out = {}
     for i in range(6, n):
-        t = max(float(tau[i]), 0.0)
-        out[i] = float(chord[i] / (1 + t / robot.EA[i]))
+        t = max(float(tau[i]), floor)
+        H = t * xr[i] / chord[i]
+        w = robot.w[i]
+        L = math.sqrt(z[i] ** 2 + (2 * H / w * math.sinh(w * xr[i] / (2 * H))) ** 2)
+        out[i] = float(L / (1 + t / robot.EA[i]))
     return out
 
 
@@ -328,8 +336,13 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
         for k in range(max_starts):
             sols.starts = k + 1
             bar.update(1)
-            slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
-            L0s = chord * (1 + slack)
+            if k == 0 and not free:
+                # first start: straight elastic cables carrying the ideal tensions
+                tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
+                L0s = chord / (1 + tau / robot.EA)
+            else:
+                slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
+                L0s = chord * (1 + slack)
             if free:
                 u0 = _free_start(system, L0s, xr, z)
             else:
@@ -369,17 +382,23 @@ def _free_start(system: System, L0s, xr, z):
 # ---------------------------------------------------------------------- FK
 
 
-def _ik_start_at(robot: Robot, q, rng, tries: int = 8, fixed_lengths=None):
+def _ik_start_at(robot: Robot, q, rng, tries: int = 4, fixed_lengths=None):
+    """An IK solution at pose coordinates q (the straight elastic start first)."""
     system = ik_system(robot, q, fixed_lengths=fixed_lengths)
     xr, z = _geometry(robot, system.q)
     chord = np.hypot(xr, z)
-    for _ in range(tries):
-        slack = 10.0 ** rng.uniform(-4, 0.5, robot.n)
-        u = reduced_ik(system, chord * (1 + slack))
+    tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
+    for k in range(tries):
+        if k == 0 and rng.uniform() < 0.25:
+            L0s = chord / (1 + tau / robot.EA)
+        else:
+            # slack and taut cables alike: the FK solutions of the paper mix both
+            L0s = chord * (1 + 10.0 ** rng.uniform(-4, 1.5, robot.n))
+        u = reduced_ik(system, L0s, max_iter=25)
         if u is None:
             continue
         res = newton(system, u)
-        if res.converged:
+        if res.converged and (system.state(res.u)["Fx"] > 0).all():
             return system, res.u
     return None
 
@@ -448,7 +467,8 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
 
 
 def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
-                 patience: int = 60, center=None, spread=None, deflation: bool = True,
+                 patience: int = 60, center=None, spread=None, angle_spread: float = 0.15,
+                 deflation: bool = True,
                  progress: bool = False, time_limit: float | None = None) -> SolutionSet:
     """All the FK solutions at lengths ``L0`` that the seeded search finds (module docstring).
 
@@ -458,9 +478,9 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     L0 : array (n,)
     seed, max_starts, patience : as in :func:`ik_solutions`.
     center, spread : array (3,), optional
-        Where start poses are sampled: uniformly in ``center +- spread`` (position), with small
-        random angles (+-0.3 rad). Default: the anchors' centroid lowered by a third of their
-        height, and a third of the anchors' extent.
+        Where start poses are sampled: uniformly in ``center +- spread`` (position), with
+        angles uniform in ``+-angle_spread`` rad. Default: the anchors' centroid lowered by a
+        third of their height, and a fifth of the anchors' extent.
     deflation : bool
         Deflate the known roots in the final Newton at ``t = 1``.
     time_limit : float, optional
@@ -479,7 +499,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
         center = np.array([c[0], c[1], c[2] - (robot.A[:, 2].max() - 0) / 3])
     if spread is None:
         ext = robot.A.max(axis=0) - robot.A.min(axis=0)
-        spread = np.array([ext[0] / 3, ext[1] / 3, robot.A[:, 2].min() / 4])
+        spread = np.array([ext[0] / 5, ext[1] / 5, robot.A[:, 2].min() / 5])
     center, spread = np.asarray(center, float), np.asarray(spread, float)
     if center.shape != (3,) or spread.shape != (3,):
         raise InvalidInputError("center and spread must have 3 components")
@@ -497,10 +517,10 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                 sols.stopped = f"time limit {time_limit:g} s"
                 break
             q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
-                                rng.uniform(-0.3, 0.3, 3)])
+                                rng.uniform(-angle_spread, angle_spread, 3)])
             found = None
             try:
-                fixed = {i: L0[i] for i in range(6, n)} if n > 6 else None
+                fixed = default_fixed_lengths(robot, q) if n > 6 else None
                 start = _ik_start_at(robot, q, rng, fixed_lengths=fixed)
                 if start is None:
                     sols.reject("no IK at the start pose")
