@@ -27,6 +27,7 @@ few units in the last place over the whole range of forces and lengths tested.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mpmath
@@ -122,6 +123,12 @@ def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
     x = h * L0 / EA + (h / w) * D
     x = where(zero, bk.number(0.0), x)
     return x, z
+
+
+def _exp(bk: Backend, a):
+    if bk.name == "float":
+        return np.exp(a)
+    return np.frompyfunc(mpmath.exp, 1, 1)(a)
 
 
 def _truth(a):
@@ -248,6 +255,7 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     L0 = a["L0"][()]
     s = np.array([L0 * k / (num - 1) for k in range(num)],
                  dtype=object if bk.name != "float" else float)
+    s[-1] = L0  # exactly L0 (L0 * k / k can be off by one ulp)
     w = a["mu"][()] * a["g"][()]
     inner = s[1:]
     x, z = _irvine(bk, a["Fx"][()] + 0 * inner, a["Fz"][()] - w * (L0 - inner), inner,
@@ -295,8 +303,11 @@ def _start(bk: Backend, x, z, L0, EA, w):
     taut = _truth(chord >= L0)
     one = bk.number(1.0)
     chord_safe = bk.where(chord > 0, chord, one)
+    # taut: start above the true tension (elastic tension plus the whole weight): from above,
+    # the sag, which falls like 1/T^2, is small and Newton sees a nearly linear problem
+    cos2 = (x / chord_safe) ** 2
     T = EA * (chord / L0 - 1) + w * L0
-    Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2
+    Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2 * cos2
     x_safe = bk.where(x > 0, x, one)
     lam2 = ((L0 * L0 - z * z) / (x_safe * x_safe) - 1) * 3
     lam = bk.where(_truth(lam2 > 0.04), bk.sqrt(bk.where(lam2 > 0, lam2, one)), 0.2 * one)
@@ -308,14 +319,17 @@ def _start(bk: Backend, x, z, L0, EA, w):
     return bk.where(taut, Fx_t, Fx_s), bk.where(taut, Fz_t, Fz_s)
 
 
-def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100, start=None):
+def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 200, start=None):
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 
-    Damped Newton on eq. 2, element-wise over arrays. The Jacobian of eq. 2 is the cable's
-    flexibility matrix, symmetric positive definite for ``Fx > 0``, so the Newton direction
-    always decreases the residual and the solution is unique; the line search only keeps
-    ``Fx > 0``. A vertical cable (``x = 0``) has ``Fx = 0`` and its ``Fz`` is found by
-    bisection (``z`` increases with ``Fz``).
+    Damped Newton on eq. 2 in the unknowns ``(log Fx, Fz)``, element-wise over arrays. The
+    Jacobian of eq. 2 is the cable's flexibility matrix, symmetric positive definite for
+    ``Fx > 0``, so the solution is unique and the Newton direction decreases the residual;
+    working in ``log Fx`` keeps ``Fx > 0`` and lets it move over orders of magnitude (a
+    near-vertical cable has ``Fx`` many decades below its tension). Where Newton stalls (the
+    sag of a taut cable varies like 1/T^2: strongly nonlinear), two nested monotone solves take
+    over (:func:`_bracketed_forces`), which always converge. A vertical cable (``x = 0``) has
+    ``Fx = 0`` and its ``Fz`` is found by a bracketed solve (``z`` increases with ``Fz``).
 
     Parameters
     ----------
@@ -371,55 +385,152 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 100, start=Non
         if done.all():
             break
         vals = dict(zip(k.pattern, k(bk, Fx, Fz, L0, EA, w), strict=True))
-        jx1, jx2, jz1, jz2 = vals[(0, 0)], vals[(0, 1)], vals[(1, 0)], vals[(1, 1)]
+        # Newton in (log Fx, Fz): Fx stays > 0 and may move over many orders of magnitude
+        jx1, jx2 = vals[(0, 0)] * Fx, vals[(0, 1)]
+        jz1, jz2 = vals[(1, 0)] * Fx, vals[(1, 1)]
         det = jx1 * jz2 - jx2 * jz1
-        dFx = -(jz2 * rx - jx2 * rz) / det
+        dlog = -(jz2 * rx - jx2 * rz) / det
         dFz = -(-jz1 * rx + jx1 * rz) / det
-        # never go more than 90% of the way to Fx = 0 in one step
-        t = bk.where(_truth(Fx + dFx <= 0), 0.9 * Fx / -bk.where(dFx < 0, dFx, -one), one)
+        # a step multiplies Fx by at most e^3 (or divides it by as much)
+        big = _truth(abs(dlog) > 3)
+        t = bk.where(big, 3 / bk.where(big, abs(dlog), one), one)
         t = bk.where(done, 0 * one, t)
         for _ls in range(60):
-            nFx, nFz = Fx + t * dFx, Fz + t * dFz
+            nFx, nFz = Fx * _exp(bk, t * dlog), Fz + t * dFz
             nrx, nrz, nn = norm(nFx, nFz)
             ok = done | _truth(nn < (1 - 1e-4 * t) * nrm) | _truth(nn <= tol * scale)
             if ok.all():
                 break
             t = bk.where(ok, t, t / 2)
         else:
-            break
+            # no decrease anywhere along the Newton direction: that is convergence if the
+            # residual is already at the rounding level of the endpoint, failure otherwise
+            stalled = ~ok & _truth(nrm <= 1e3 * tol * scale)
+            done = done | stalled
+            if not (ok | stalled).all():
+                break
+            t = bk.where(ok, t, 0 * one)
+            nFx, nFz = Fx * _exp(bk, t * dlog), Fz + t * dFz
+            nrx, nrz, nn = norm(nFx, nFz)
         Fx, Fz, rx, rz, nrm = nFx, nFz, nrx, nrz, nn
         done = done | _truth(nrm <= tol * scale)
-    if not done.all():
-        bad = int(np.argmin(done))
-        raise ConvergenceError(
-            f"cable_forces: Newton did not reach the tolerance for (x, z) = "
-            f"({x[bad]}, {z[bad]}), L0 = {L0[bad]}; last residual {nrm[bad]}"
-        )
+    for i in np.flatnonzero(~done):
+        # Newton stalled (strongly nonlinear sag of a taut or near-vertical cable): the nested
+        # monotone solve always converges
+        Fx[i], Fz[i] = _bracketed_forces(bk, x[i], z[i], L0[i], EA[i], mu[i], g[i], tol)
     for i in np.flatnonzero(vertical):
         Fx[i] = 0 * one
-        Fz[i] = _vertical_Fz(bk, z[i], L0[i], EA[i], mu[i], g[i], tol, max_iter)
+        Fz[i] = _Fz_at(bk, 0 * L0[i], z[i], L0[i], EA[i], mu[i], g[i], tol)
     if shape == ():
         return Fx[0], Fz[0]
     return Fx.reshape(shape), Fz.reshape(shape)
 
 
-def _vertical_Fz(bk, z, L0, EA, mu, g, tol, max_iter):
-    """Fz of a vertical cable (Fx = 0) ending at height z: z is increasing in Fz; bisection."""
+def _monotone_root(f, lo, hi, flo, fhi, tol_x, max_iter=400):
+    """Root of an increasing function bracketed by ``lo < hi`` (Illinois regula falsi)."""
+    side = 0
+    for _ in range(max_iter):
+        if hi - lo <= tol_x:
+            break
+        m = (lo * fhi - hi * flo) / (fhi - flo)
+        if not lo < m < hi:
+            m = (lo + hi) / 2
+            if not lo < m < hi:
+                break  # the bracket is two adjacent numbers: as fine as it gets
+        fm = f(m)
+        if fm == 0:
+            return m
+        if fm < 0:
+            lo, flo = m, fm
+            if side == -1:
+                fhi = fhi / 2
+            side = -1
+        else:
+            hi, fhi = m, fm
+            if side == 1:
+                flo = flo / 2
+            side = 1
+    # the bracket holds the root whatever happened; its width is the accuracy
+    return (lo + hi) / 2
+
+
+def _Fz_at(bk, h, z, L0, EA, mu, g, tol):
+    """The ``Fz`` for which a cable with horizontal force ``h`` ends at height ``z``.
+
+    ``z`` increases with ``Fz`` (``dz/dFz = L0/EA + (Fz/r1 - (Fz - w L0)/r2)/w > 0``), so the
+    root is unique and a bracket found by doubling holds it.
+    """
     def zf(Fz):
-        return _irvine(bk, bk.asarray(0 * L0), bk.asarray(Fz), L0, EA, mu, g)[1][()]
+        return _irvine(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)[1][()] - z
 
     w = mu * g
-    lo, hi = -(w * L0 + 1), w * L0 + 1
-    while zf(lo) > z:
+    lo, hi = -(w * L0 + abs(h) + 1), w * L0 + abs(h) + 1
+    flo, fhi = zf(lo), zf(hi)
+    while flo > 0:
         lo = 2 * lo
-    while zf(hi) < z:
+        flo = zf(lo)
+    while fhi < 0:
         hi = 2 * hi
-    for _ in range(max_iter * 3):
-        mid = (lo + hi) / 2
-        if zf(mid) < z:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo <= tol * (abs(lo) + abs(hi) + w * L0):
-            return (lo + hi) / 2
-    raise ConvergenceError("cable_forces: bisection for a vertical cable did not converge")
+        fhi = zf(hi)
+    return _monotone_root(zf, lo, hi, flo, fhi, tol * (abs(lo) + abs(hi) + w * L0))
+
+
+def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
+    """``(Fx, Fz)`` by two nested monotone solves (global, slower than Newton).
+
+    With ``Fz(h)`` from :func:`_Fz_at`, ``x(h, Fz(h))`` increases with ``h``: its derivative is
+    ``det(K) / (dz/dFz) > 0`` for the positive definite flexibility K of eq. 2. So the root in
+    ``log h`` is unique; it is bracketed by decades.
+    """
+    w = mu * g
+
+    def gx(xi):
+        h = _exp_scalar(bk, xi)
+        return _irvine(bk, bk.asarray(h), bk.asarray(_Fz_at(bk, h, z, L0, EA, mu, g, tol)),
+                       L0, EA, mu, g)[0][()] - x
+
+    xi0 = _log_scalar(bk, w * L0 + EA * 1e-6)
+    lo, hi = xi0 - 2, xi0 + 2
+    flo, fhi = gx(lo), gx(hi)
+    while flo > 0:
+        lo = lo - 5
+        flo = gx(lo)
+        if lo < -700:
+            raise ConvergenceError("cable_forces: no bracket for Fx")
+    while fhi < 0:
+        hi = hi + 5
+        fhi = gx(hi)
+        if hi > 700:
+            raise ConvergenceError("cable_forces: no bracket for Fx")
+    xi = _monotone_root(gx, lo, hi, flo, fhi, tol * (1 + abs(lo) + abs(hi)))
+    h = _exp_scalar(bk, xi)
+    Fz = _Fz_at(bk, h, z, L0, EA, mu, g, tol)
+    # the nested solves leave the last digits to the bracket widths: a few Newton steps on the
+    # 2 x 2 system, each kept only if it lowers the residual, recover them
+    k = symbolic.irvine_kernel(1)
+
+    def res(h, Fz):
+        xi_, zi_ = _irvine(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)
+        return xi_[()] - x, zi_[()] - z
+
+    rx, rz = res(h, Fz)
+    for _ in range(4):
+        vals = dict(zip(k.pattern, k(bk, h, Fz, L0, EA, w), strict=True))
+        a, b, c, d = vals[(0, 0)], vals[(0, 1)], vals[(1, 0)], vals[(1, 1)]
+        det = a * d - b * c
+        dh, dFz = -(d * rx - b * rz) / det, -(-c * rx + a * rz) / det
+        if not h + dh > 0:
+            break
+        nrx, nrz = res(h + dh, Fz + dFz)
+        if max(abs(nrx), abs(nrz)) >= max(abs(rx), abs(rz)):
+            break
+        h, Fz, rx, rz = h + dh, Fz + dFz, nrx, nrz
+    return h, Fz
+
+
+def _exp_scalar(bk, a):
+    return mpmath.exp(a) if bk.name == "mpmath" else math.exp(a)
+
+
+def _log_scalar(bk, a):
+    return mpmath.log(a) if bk.name == "mpmath" else math.log(a)

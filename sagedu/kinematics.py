@@ -175,6 +175,11 @@ def _pose_coordinates(bk: Backend, pose) -> np.ndarray:
     q = bk.asarray(q)
     if bk.name == "float" and not np.isfinite(q).all():
         raise InvalidInputError("the pose has a non-finite coordinate")
+    if bk.name == "mpmath":
+        import mpmath
+
+        if not all(mpmath.isfinite(v) for v in q):
+            raise InvalidInputError("the pose has a non-finite coordinate")
     return q
 
 
@@ -199,15 +204,17 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 # ---------------------------------------------------------------- residual
 
 
-def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None):
+def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
+             geometry=None):
     """Residual of the equations of ``layout`` (module docstring), generic over backends.
 
     All arguments are given in full (pose coordinates ``q`` of length 6 and per-cable arrays);
-    the layout only decides which rows are returned.
+    the layout only decides which rows are returned. ``geometry`` may pass ``(d, r)`` of
+    :func:`cable_geometry` when the pose is fixed and they are already known.
     """
     bk = bk or backend_of(q, L0, Fx, Fz, alpha)
     n = robot.n
-    d, r = cable_geometry(robot, q, bk)
+    d, r = cable_geometry(robot, q, bk) if geometry is None else geometry
     if bk.name != "arb":
         check_pose_below_anchors(robot, d[:, 2])
     ca, sa = bk.cos(alpha), bk.sin(alpha)
@@ -479,6 +486,9 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool 
     Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
     Fz = _per_cable(bk, Fz, "Fz", n)
     alpha = cable_angles(robot, q, bk) if alpha is None else _per_cable(bk, alpha, "alpha", n)
+    if not _truth(Fx != 0).all():
+        raise IrvineSingularityError("the blocks of eq. 6 are unbounded at Fx = 0 "
+                                     "(Irvine singularity)")
     layout = Layout(COORDINATES, BLOCKS)
     if tau_beta:
         p1, p2 = _tau_beta(bk, Fx, Fz)

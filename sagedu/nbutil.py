@@ -21,6 +21,7 @@ import mpmath
 import numpy as np
 
 from .cable import G, irvine
+from .errors import InvalidInputError
 
 __all__ = ["ci_mode", "sweep_points", "naive_irvine", "CancellationStudy", "cancellation_study"]
 
@@ -80,7 +81,7 @@ def naive_irvine(Fx, Fz, L0, EA, mu, g=G):
     """
     args = [np.asarray(a, dtype=float) for a in (Fx, Fz, L0, EA)]
     if np.any(args[0] <= 0):
-        raise ValueError("naive_irvine needs Fx > 0 (the printed formula divides by Fx)")
+        raise InvalidInputError("naive_irvine needs Fx > 0 (the printed formula divides by Fx)")
     x, z = _naive_function()(*args, float(mu) * float(g))
     return x, z
 

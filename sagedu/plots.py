@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .cable import CableEnds, G, cable_ends, cable_forces, cable_shape
+from .cable import CableEnds, G, cable_ends, cable_forces, cable_shape, irvine
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
     from matplotlib.axes import Axes
@@ -68,6 +68,8 @@ class CableModels:
     Fx, Fz, L0, EA, mu, g : float
         Data of the sagging cable (force of the platform on the cable at B, N; rest length, m;
         axial stiffness, N; linear density, kg/m; gravity, m/s^2).
+    x, z : float
+        Endpoint B in the cable frame (:func:`sagedu.irvine`, eq. 2), m.
     s, x_shape, z_shape : ndarray
         Unstretched arc length from A and the sagging cable's points (:func:`cable_shape`).
     ends : CableEnds
@@ -80,20 +82,12 @@ class CableModels:
     EA: float
     mu: float
     g: float
+    x: float
+    z: float
     s: np.ndarray
     x_shape: np.ndarray
     z_shape: np.ndarray
     ends: CableEnds
-
-    @property
-    def x(self) -> float:
-        """Horizontal coordinate of B in the cable frame (eq. 2), m."""
-        return float(self.x_shape[-1])
-
-    @property
-    def z(self) -> float:
-        """Vertical coordinate of B in the cable frame (eq. 2), m."""
-        return float(self.z_shape[-1])
 
     @property
     def chord(self) -> float:
@@ -123,6 +117,15 @@ class CableModels:
         """
         return self.chord / (1.0 + self.tension_B / self.EA)
 
+    @property
+    def angle_at_B(self) -> float:
+        """Angle between the sagging cable's pull ``-(Fx, Fz)`` and the chord BA, radians.
+
+        Zero for a massless cable; the line of the pull, not the chord, is the leg of the
+        parallel equivalent robot (eq. 5).
+        """
+        return abs(math.atan2(self.Fz, self.Fx) - math.atan2(self.z, self.x))
+
 
 def cable_models(Fx: float, Fz: float, L0: float, EA: float, mu: float, g: float = G,
                  num: int = 101) -> CableModels:
@@ -144,10 +147,12 @@ def cable_models(Fx: float, Fz: float, L0: float, EA: float, mu: float, g: float
     CableModels
         See the module docstring for how the straight models are matched to it.
     """
-    s, x, z = cable_shape(Fx, Fz, L0, EA, mu, g, num=num)
+    x, z = irvine(Fx, Fz, L0, EA, mu, g)
+    s, xs, zs = cable_shape(Fx, Fz, L0, EA, mu, g, num=num)
     ends = cable_ends(Fx, Fz, L0, mu, g)
     return CableModels(float(Fx), float(Fz), float(L0), float(EA), float(mu), float(g),
-                       np.asarray(s, float), np.asarray(x, float), np.asarray(z, float), ends)
+                       float(x), float(z), np.asarray(s, float), np.asarray(xs, float),
+                       np.asarray(zs, float), ends)
 
 
 @dataclass
@@ -234,7 +239,7 @@ def plot_cable(ax: Axes, Fx: float, Fz: float, L0: float, EA: float, mu: float,
     artists = CableArtists(ax, sagging, chord, points, pulls, straight_pull, label, force_scale)
     update_cable(artists, Fx, Fz, L0, EA, mu, g, num=num)
     if legend:
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="upper right", fontsize=7)  # a cable hangs below its chord: empty there
     return artists
 
 
@@ -304,8 +309,8 @@ def tension_vs_length(x: float, z: float, L0: np.ndarray, EA: float, mu: float,
     """
     L0 = np.asarray(L0, dtype=float)
     rho = math.hypot(x, z)
-    sag = np.array([math.hypot(*(float(f) for f in cable_forces(x, z, L, EA, mu, g)))
-                    for L in L0])
+    Fx, Fz = cable_forces(np.full_like(L0, x), np.full_like(L0, z), L0, EA, mu, g)
+    sag = np.hypot(Fx, Fz)
     elastic = np.maximum(EA * (rho - L0) / L0, 0.0)
     return sag, elastic
 

@@ -8,9 +8,10 @@ unique in its ball), and each search says how many starts it used and why it sto
 IK search (:func:`ik_solutions`)
     The first start is the straight elastic cable carrying the minimum-norm ideal tension
     (:func:`ideal_tensions`); every other draws, for every cable, a slack ratio ``s``
-    log-uniformly in ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each cable's forces
-    follow from the one-cable inverse problem (:func:`sagedu.cable_forces`, unique), which leaves
-    the 6 static equations in the 6 unknown lengths: a *reduced* Newton on those is well behaved
+    log-uniformly in ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each
+    cable's forces follow from the one-cable inverse problem (:func:`sagedu.cable_forces`,
+    unique), which leaves the 6 static equations in the 6 unknown lengths: a *reduced* Newton
+    on those is well behaved
     because every iterate has exact catenaries. Its end point starts the full Newton, then the
     certificate. The search stops after ``patience`` consecutive starts that bring nothing new,
     or after ``max_starts``.

@@ -39,6 +39,12 @@ from .robot import Robot
 __all__ = ["System", "ik_system", "fk_system", "parameter_name"]
 
 
+def _arb_prec() -> int:
+    import flint
+
+    return flint.ctx.prec
+
+
 def parameter_name(param) -> str:
     """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``."""
     if isinstance(param, tuple):
@@ -158,8 +164,25 @@ class System:
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             # alpha follows from the pose (eq. 3), computed at the working precision so that
             # a 50-digit solution is a solution of the exact IK, not of rounded angles
-            full["alpha"] = cable_angles(self.robot, q, bk)
+            full["alpha"] = self._fixed_pose_values(bk)[0] if not self.layout.pose_unknowns \
+                else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
+
+    def _fixed_pose_values(self, bk: Backend):
+        """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
+        import mpmath
+
+        from .kinematics import cable_geometry
+
+        key = ("pose", bk.name, mpmath.mp.prec if bk.name == "mpmath" else 0,
+               _arb_prec() if bk.name == "arb" else 0)
+        hit = self._cache.get(key)
+        if hit is None:
+            q = bk.asarray(self.q)
+            geo = cable_geometry(self.robot, q, bk)
+            hit = (bk.atan2(geo[0][:, 1], geo[0][:, 0]), geo)
+            self._cache[key] = hit
+        return hit
 
     def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
         """The unknown vector from full quantities (missing ones taken from the system)."""
@@ -183,7 +206,8 @@ class System:
     # ------------------------------------------------------------- evaluation
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
         bk = bk or backend_of(u)
-        return residual(self.robot, self.layout, *self.unpack(u, bk), bk)
+        geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
+        return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
         bk = bk or backend_of(u)
@@ -198,8 +222,12 @@ class System:
     @property
     def positive(self) -> np.ndarray:
         """Indices of unknowns that must stay > 0 (every ``L0`` and ``Fx``)."""
-        names = self.names
-        return np.array([k for k, s in enumerate(names) if s.startswith(("L0_", "Fx_"))], int)
+        hit = self._cache.get("positive")
+        if hit is None:
+            hit = np.array([k for k, s in enumerate(self.names)
+                            if s.startswith(("L0_", "Fx_"))], int)
+            self._cache["positive"] = hit
+        return hit
 
     def unknown_scale(self, u) -> np.ndarray:
         """Natural size of each unknown: m for lengths and positions, rad for angles, and

@@ -1,0 +1,157 @@
+"""Shared, cached inputs of the solver tests (Newton, certificates, searches, continuation,
+singularities).
+
+The expensive MARIONET-CRANE computations (the seeded IK search, the arclength branches) are
+cached with ``functools.cache`` so that every test module of one pytest run shares them. Only
+the inputs come from sagedu here; the checks live in the test modules. The helpers that the
+checks rely on (an mpmath Newton, the scaled residual, the random robots) are written without
+sagedu's solvers: they call only ``System.residual`` / ``System.jacobian``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import mpmath
+import numpy as np
+
+import sagedu
+from sagedu.backend import MPMATH
+
+#: The pose of paper section III.A.2 (R = I).
+MARIONET_POSE = (1.196, 11.83, 2.0)
+#: Fold location of the preset data (the issue's value; the paper prints 1.1989510436242703461).
+MARIONET_FOLD = mpmath.mpf("1.19895104362426953")
+
+
+def marionet():
+    return sagedu.robots.marionet_crane()
+
+
+@functools.cache
+def marionet_ik(max_length: float | None = None, seed: int = 0):
+    """``ik_solutions`` at the paper's pose, ``patience = 30`` (several seconds: cached)."""
+    return sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)),
+                               max_length=max_length, seed=seed, patience=30)
+
+
+def marionet_solution(k: int = 0):
+    """``(system, u)`` of IK solution k of the default (25 m) search, seed 0."""
+    sols = marionet_ik()
+    return sols[k].system, np.array(sols[k].u, dtype=float)
+
+
+@functools.cache
+def marionet_arclength(k: int = 0):
+    """Pseudo-arclength branch in x from IK solution k, through one fold."""
+    system, u = marionet_solution(k)
+    return sagedu.follow_arclength(system, u, "x", max_folds=1)
+
+
+def scaled_residual(system, u) -> float:
+    """``max_i |F_i(u)| / equation_scale_i`` at the precision of ``u`` (as an mpf if u is)."""
+    F = system.residual(u)
+    sc = system.equation_scale
+    return max(abs(f) / float(s) for f, s in zip(F, sc, strict=True))
+
+
+def mp_newton(system, u, dps: int, iterations: int = 12):
+    """Plain (undamped) Newton at ``dps`` digits with ``mpmath.lu_solve``.
+
+    Independent of :mod:`sagedu.newton`: a fixed number of full steps from a point already
+    close to the root (quadratic convergence doubles the digits per step, so 12 steps from
+    16 digits reach far more than 80). Returns an object array of mpf.
+    """
+    with mpmath.workdps(dps):
+        w = MPMATH.asarray(np.asarray(u))
+        for _ in range(iterations):
+            F = system.residual(w, MPMATH)
+            J = system.jacobian(w, MPMATH)
+            d = mpmath.lu_solve(mpmath.matrix(J.tolist()), mpmath.matrix([-f for f in F]))
+            w = np.array([w[i] + d[i] for i in range(len(w))], dtype=object)
+        return w
+
+
+def scaled_distance_mp(a, b, scale, dps: int = 60):
+    """``max_k |a_k - b_k| / scale_k`` computed at ``dps`` digits (exact float inputs)."""
+    with mpmath.workdps(dps):
+        return max(abs(mpmath.mpf(x) - mpmath.mpf(y)) / mpmath.mpf(float(s))
+                   for x, y, s in zip(a, b, scale, strict=True))
+
+
+# ----------------------------------------------------------------------------- random robots
+
+
+def random_six_cable_robot(rng):
+    """A random suspended 6-cable robot (ranges of the brief).
+
+    Anchors near a circle (radius 4-8 m, jittered angles) at heights 5-10 m; platform
+    attachments within 0.5 m of the centre of mass (a box of half-side 0.5 m); per-cable
+    ``EA`` log-uniform in [1e5, 1e7] N, ``mu`` uniform in [0.01, 0.5] kg/m; mass uniform in
+    [10, 200] kg.
+    """
+    n = 6
+    ang = 2 * np.pi * (np.arange(n) + rng.uniform(-0.25, 0.25, n)) / n
+    rad = rng.uniform(4.0, 8.0, n)
+    A = np.stack([rad * np.cos(ang), rad * np.sin(ang), rng.uniform(5.0, 10.0, n)], axis=1)
+    B = rng.uniform(-0.5, 0.5, (n, 3))
+    return sagedu.Robot(
+        name="random-six",
+        A=A,
+        B=B,
+        EA=np.exp(rng.uniform(math.log(1e5), math.log(1e7), n)),
+        mu=rng.uniform(0.01, 0.5, n),
+        mass=float(rng.uniform(10.0, 200.0)),
+    )
+
+
+def random_pose_under_anchors(rng):
+    """Centre of mass within 1 m of the axis at heights 0-2.5 m, angles within 0.1 rad."""
+    return np.concatenate([rng.uniform(-1.0, 1.0, 2), rng.uniform(0.0, 2.5, 1),
+                           rng.uniform(-0.1, 0.1, 3)])
+
+
+def random_ik_root(rng, tries: int = 12):
+    """A random robot, a pose and a float IK solution ``(system, u)`` with every Fx > 0.
+
+    The root is found by sagedu's reduced IK then Newton (the inputs of the certificate
+    tests; that they are roots is checked by the tests themselves, at 50 digits). Returns
+    None when the draws find nothing (the caller draws again).
+    """
+    from sagedu.solutions import _geometry, reduced_ik
+
+    robot = random_six_cable_robot(rng)
+    q = random_pose_under_anchors(rng)
+    try:
+        system = sagedu.ik_system(robot, q)
+    except sagedu.SageduError:
+        return None
+    xr, z = _geometry(robot, system.q)
+    chord = np.hypot(xr, z)
+    for _ in range(tries):
+        u0 = reduced_ik(system, chord * (1 + 10.0 ** rng.uniform(-4, 0, 6)))
+        if u0 is None:
+            continue
+        res = sagedu.newton(system, u0)
+        if res.converged and (system.state(res.u)["Fx"] > 0).all():
+            return system, np.array(res.u, dtype=float)
+    return None
+
+
+def random_roots(seed: int, count: int):
+    """``count`` random ``(system, u)`` roots, reproducibly from ``seed``."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        r = random_ik_root(rng)
+        if r is not None:
+            out.append(r)
+    return out
+
+
+def random_direction(rng, size: int) -> np.ndarray:
+    """A random direction of unit max norm (so that ``rel * scale * d`` is at scaled
+    distance exactly ``rel``, up to rounding)."""
+    d = rng.standard_normal(size)
+    return d / np.max(np.abs(d))
