@@ -125,12 +125,6 @@ def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
     return x, z
 
 
-def _exp(bk: Backend, a):
-    if bk.name == "float":
-        return np.exp(a)
-    return np.frompyfunc(mpmath.exp, 1, 1)(a)
-
-
 def _truth(a):
     return np.asarray(a, dtype=bool)
 
@@ -305,9 +299,8 @@ def _start(bk: Backend, x, z, L0, EA, w):
     chord_safe = bk.where(chord > 0, chord, one)
     # taut: start above the true tension (elastic tension plus the whole weight): from above,
     # the sag, which falls like 1/T^2, is small and Newton sees a nearly linear problem
-    cos2 = (x / chord_safe) ** 2
     T = EA * (chord / L0 - 1) + w * L0
-    Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2 * cos2
+    Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2
     x_safe = bk.where(x > 0, x, one)
     lam2 = ((L0 * L0 - z * z) / (x_safe * x_safe) - 1) * 3
     lam = bk.where(_truth(lam2 > 0.04), bk.sqrt(bk.where(lam2 > 0, lam2, one)), 0.2 * one)
@@ -319,14 +312,14 @@ def _start(bk: Backend, x, z, L0, EA, w):
     return bk.where(taut, Fx_t, Fx_s), bk.where(taut, Fz_t, Fz_s)
 
 
-def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 200, start=None):
+def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None):
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 
-    Damped Newton on eq. 2 in the unknowns ``(log Fx, Fz)``, element-wise over arrays. The
-    Jacobian of eq. 2 is the cable's flexibility matrix, symmetric positive definite for
-    ``Fx > 0``, so the solution is unique and the Newton direction decreases the residual;
-    working in ``log Fx`` keeps ``Fx > 0`` and lets it move over orders of magnitude (a
-    near-vertical cable has ``Fx`` many decades below its tension). Where Newton stalls (the
+    Damped Newton on eq. 2, element-wise over arrays, that never goes more than 90% of the way
+    to ``Fx = 0`` in a step. The Jacobian of eq. 2 is the cable's flexibility matrix,
+    symmetric positive definite for ``Fx > 0``, so the solution is unique and the Newton
+    direction decreases the residual. Where Newton stalls (a near-vertical cable has ``Fx``
+    many decades below its tension; the
     sag of a taut cable varies like 1/T^2: strongly nonlinear), two nested monotone solves take
     over (:func:`_bracketed_forces`), which always converge. A vertical cable (``x = 0``) has
     ``Fx = 0`` and its ``Fz`` is found by a bracketed solve (``z`` increases with ``Fz``).
@@ -385,18 +378,16 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 200, start=Non
         if done.all():
             break
         vals = dict(zip(k.pattern, k(bk, Fx, Fz, L0, EA, w), strict=True))
-        # Newton in (log Fx, Fz): Fx stays > 0 and may move over many orders of magnitude
-        jx1, jx2 = vals[(0, 0)] * Fx, vals[(0, 1)]
-        jz1, jz2 = vals[(1, 0)] * Fx, vals[(1, 1)]
+        jx1, jx2 = vals[(0, 0)], vals[(0, 1)]
+        jz1, jz2 = vals[(1, 0)], vals[(1, 1)]
         det = jx1 * jz2 - jx2 * jz1
-        dlog = -(jz2 * rx - jx2 * rz) / det
+        dFx = -(jz2 * rx - jx2 * rz) / det
         dFz = -(-jz1 * rx + jx1 * rz) / det
-        # a step multiplies Fx by at most e^3 (or divides it by as much)
-        big = _truth(abs(dlog) > 3)
-        t = bk.where(big, 3 / bk.where(big, abs(dlog), one), one)
+        # never go more than 90% of the way to Fx = 0 in one step
+        t = bk.where(_truth(Fx + dFx <= 0), 0.9 * Fx / -bk.where(dFx < 0, dFx, -one), one)
         t = bk.where(done, 0 * one, t)
-        for _ls in range(60):
-            nFx, nFz = Fx * _exp(bk, t * dlog), Fz + t * dFz
+        for _ls in range(40):
+            nFx, nFz = Fx + t * dFx, Fz + t * dFz
             nrx, nrz, nn = norm(nFx, nFz)
             ok = done | _truth(nn < (1 - 1e-4 * t) * nrm) | _truth(nn <= tol * scale)
             if ok.all():
@@ -410,7 +401,7 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 200, start=Non
             if not (ok | stalled).all():
                 break
             t = bk.where(ok, t, 0 * one)
-            nFx, nFz = Fx * _exp(bk, t * dlog), Fz + t * dFz
+            nFx, nFz = Fx + t * dFx, Fz + t * dFz
             nrx, nrz, nn = norm(nFx, nFz)
         Fx, Fz, rx, rz, nrm = nFx, nFz, nrx, nrz, nn
         done = done | _truth(nrm <= tol * scale)
