@@ -21,7 +21,9 @@ FK search (:func:`fk_solutions`)
     :func:`default_fixed_lengths` if ``n > 6``), and carries its lengths to the target ones by
     a homotopy ``L0(t) = L0_s + t (L0 - L0_s)``,
     followed in t by warm-started Newton with step halving. At ``t = 1`` Newton is deflated
-    (Farrell et al.) so that it is pushed away from the roots already known. Same stopping rule.
+    (Farrell et al.) so that it is pushed away from the roots already known; if that brings
+    nothing new, deflated Newton also starts from the start state itself with the target
+    lengths. Same stopping rule.
 """
 
 from __future__ import annotations
@@ -480,8 +482,8 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     seed, max_starts, patience : as in :func:`ik_solutions`.
     center, spread : array (3,), optional
         Where start poses are sampled: uniformly in ``center +- spread`` (position), with
-        angles uniform in ``+-angle_spread`` rad. Default: the anchors' centroid lowered by a
-        third of their height, and a fifth of the anchors' extent.
+        angles uniform in ``+-angle_spread`` rad. Default: above the anchors' centroid at 40%
+        of their mean height, and a fifth of the anchors' extent.
     deflation : bool
         Deflate the known roots in the final Newton at ``t = 1``.
     time_limit : float, optional
@@ -497,7 +499,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     L0 = np.asarray(target.L0, dtype=float)
     if center is None:
         c = robot.A.mean(axis=0)
-        center = np.array([c[0], c[1], c[2] - (robot.A[:, 2].max() - 0) / 3])
+        center = np.array([c[0], c[1], 0.4 * c[2]])
     if spread is None:
         ext = robot.A.max(axis=0) - robot.A.min(axis=0)
         spread = np.array([ext[0] / 5, ext[1] / 5, robot.A[:, 2].min() / 5])
@@ -548,6 +550,14 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                                     found = _finish(target, plain.u, sols, None)
                         else:
                             sols.reject("newton did not converge")
+                    if found is None and deflation and known:
+                        # the start state itself, lengths replaced by the target's, is a
+                        # start in another basin: deflated Newton from there
+                        u_direct = target.pack(q=st["pose"], Fx=st["Fx"], Fz=st["Fz"],
+                                               alpha=st["alpha"])
+                        res = _deflated_newton(target, u_direct, known)
+                        if res is not None and res.converged:
+                            found = _finish(target, res.u, sols, None)
             except SageduError:
                 sols.reject("start outside the model's domain")
             if found is not None:

@@ -341,6 +341,11 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     n = robot.n
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
     q = _pose_coordinates(bk, pose)
+    from .kinematics import cable_geometry
+    from .robot import check_pose_below_anchors
+
+    check_pose_below_anchors(robot, np.vectorize(float, otypes=[float])(
+        cable_geometry(robot, q, bk)[0][:, 2]))
     alpha = cable_angles(robot, q, bk)
     zeros = np.zeros(n)
     L0 = np.ones(n)
