@@ -128,8 +128,8 @@ def _rows_III_A_1() -> list[Row]:
 # ------------------------------------------------------------------ III.A.2
 
 
-def marionet_branches(max_length: float | None = None, seed: int = 0, h: float = 0.01,
-                      bounds=(1.10, 1.30)) -> tuple[list, list[Branch]]:
+def marionet_branches(max_length: float | None = None, seed: int = 0, h: float = 0.005,
+                      h_max: float = 0.02, bounds=(1.10, 1.30)) -> tuple[list, list[Branch]]:
     """The IK solutions of MARIONET-CRANE at the paper's pose and their branches along x.
 
     Returns ``(solutions, branches)``; each branch is followed by pseudo-arclength through its
@@ -137,8 +137,8 @@ def marionet_branches(max_length: float | None = None, seed: int = 0, h: float =
     """
     rob = robots.marionet_crane()
     sols = ik_solutions(rob, Pose(list(MARIONET_POSE)), max_length=max_length, seed=seed)
-    branches = [follow_arclength(s.system, s.u, "x", h=h, max_folds=1, bounds=bounds)
-                for s in sols]
+    branches = [follow_arclength(s.system, s.u, "x", h=h, h_max=h_max, max_folds=1,
+                                 bounds=bounds) for s in sols]
     return sols, branches
 
 
@@ -248,14 +248,22 @@ def format_table(rows: list[Row]) -> str:
 # ------------------------------------------------------------------ figures
 
 
+def _up_to_fold(b: Branch) -> slice:
+    """The points of a branch from its start to its first fold (one branch of the paper's
+    figures; past the fold the path runs back along the other one)."""
+    return slice(0, b.folds[0].index + 1 if b.folds else len(b.points))
+
+
 def figure_3(branches: list[Branch], path=None):
     """Paper Fig. 3: det J_IK on both branches (left) and det J (right) against x_g."""
     import matplotlib.pyplot as plt
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for k, b in enumerate(branches):
-        a1.plot(b.parameters, b.dets, ".-", ms=3, label=f"from IK solution {k + 1}")
-        a2.plot(b.parameters, b.det_Js, ".-", ms=3, label=f"from IK solution {k + 1}")
+        sl = _up_to_fold(b)
+        a1.plot(b.parameters[sl], b.dets[sl], ".-", ms=3, label=f"branch of IK solution {k + 1}")
+        a2.plot(b.parameters[sl], b.det_Js[sl], ".-", ms=3,
+                label=f"branch of IK solution {k + 1}")
     for a in (a1, a2):
         a.set_xlabel("$x_g$ (m)")
         a.legend()
@@ -276,7 +284,9 @@ def figure_4(branches: list[Branch], path=None):
 
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     for k, b in enumerate(branches):
-        ax.plot(b.parameters, b.values("L0_1"), ".-", ms=3, label=f"from IK solution {k + 1}")
+        sl = _up_to_fold(b)
+        ax.plot(b.parameters[sl], b.values("L0_1")[sl], ".-", ms=3,
+                label=f"branch of IK solution {k + 1}")
     ax.set_xlabel("$x_g$ (m)")
     ax.set_ylabel("$L_0^1$ (m)")
     ax.set_title("the two IK branches meet at the fold")
