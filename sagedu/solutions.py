@@ -264,7 +264,7 @@ def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None):
     if not res.converged:
         sols.reject("newton did not converge")
         return None
-    if system.kind == "FK":
+    if system.layout.pose_unknowns or "alpha" in system.layout.blocks:
         # one representation per rotation, then a last Newton from there
         res = newton(system, system.canonical(res.u))
         if not res.converged:

@@ -273,7 +273,8 @@ class System:
         Roll-pitch-yaw angles that differ by whole turns, or by the symmetry
         ``(roll, pitch, yaw) -> (roll + pi, pi - pitch, yaw + pi)``, describe the same pose; so
         do cable angles ``alpha`` that differ by whole turns. Canonical: roll and yaw in
-        ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, alpha in ``(-pi, pi]``.
+        ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, alpha in ``(-pi, pi]`` (when only some
+        angles are unknowns, each is only brought into ``(-pi, pi]``).
         """
         from .pose import angles_from_rotation, rotation_matrix
 
@@ -281,7 +282,12 @@ class System:
         lay = self.layout
         names = self.names
         rot = [c for c in ("roll", "pitch", "yaw") if c in lay.pose_unknowns]
-        if rot:
+        if rot and len(rot) < 3:
+            # with some angles fixed, only whole turns of the free ones are the same pose
+            for c in rot:
+                k = names.index(c)
+                u[k] = math.remainder(float(u[k]), 2 * math.pi)
+        elif rot:
             q, *_ = self.unpack(u)
             qf = np.vectorize(float, otypes=[float])(q)
             ang = angles_from_rotation(rotation_matrix(*qf[3:]))
