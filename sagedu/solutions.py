@@ -23,7 +23,9 @@ FK search (:func:`fk_solutions`)
     followed in t by warm-started Newton with step halving. At ``t = 1`` Newton is deflated
     (Farrell et al.) so that it is pushed away from the roots already known; if that brings
     nothing new, deflated Newton also starts from the start state itself with the target
-    lengths. Same stopping rule.
+    lengths. Every other start is *direct*: at the sampled pose each cable gets the exact
+    catenary of its target length (:func:`sagedu.cable_forces`), so that only the 6 static
+    equations are off, and deflated Newton goes from there. Same stopping rule.
 """
 
 from __future__ import annotations
@@ -469,6 +471,29 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
     return newton(system, u)
 
 
+class _Done(Exception):
+    """Internal: a start finished early."""
+
+
+def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
+    """Start the FK at a sampled pose with each cable's exact catenary of its target length
+    (:func:`sagedu.cable_forces`): only the 6 static equations are off; deflated Newton."""
+    robot = target.robot
+    d, _ = cable_geometry(robot, q)
+    if not (d[:, 2] < 0).all():
+        sols.reject("start pose above an anchor")
+        return None
+    xr = np.hypot(d[:, 0], d[:, 1])
+    alpha = np.arctan2(d[:, 1], d[:, 0])
+    Fx, Fz = cable_forces(xr, d[:, 2], target.L0, robot.EA, robot.mu, robot.g)
+    u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
+    res = _deflated_newton(target, u0, known) if known else newton(target, u0)
+    if res is None or not res.converged:
+        sols.reject("newton did not converge")
+        return None
+    return _finish(target, res.u, sols, None)
+
+
 def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                  patience: int = 60, center=None, spread=None, angle_spread: float = 0.15,
                  deflation: bool = True,
@@ -523,6 +548,10 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                                 rng.uniform(-angle_spread, angle_spread, 3)])
             found = None
             try:
+                if k % 2 == 1:
+                    # a direct start: catenaries of the target lengths at the sampled pose
+                    found = _direct_fk_start(target, q, known, sols)
+                    raise _Done
                 fixed = default_fixed_lengths(robot, q) if n > 6 else None
                 start = _ik_start_at(robot, q, rng, fixed_lengths=fixed)
                 if start is None:
@@ -558,6 +587,8 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                         res = _deflated_newton(target, u_direct, known)
                         if res is not None and res.converged:
                             found = _finish(target, res.u, sols, None)
+            except _Done:
+                pass
             except SageduError:
                 sols.reject("start outside the model's domain")
             if found is not None:
