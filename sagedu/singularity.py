@@ -555,7 +555,10 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     fk_sing = r1["J_FK"] < full["J_FK"]
     if par:
         types.append("parallel robot")
-        notes.append("J rank-deficient: J_IK and J_FK are then singular too (paper section III)")
+        notes.append("J rank-deficient: the static rows of J_IK have rank <= rank V < 6, so "
+                     "J_IK is singular (paper section III); rank J_FK is as computed (the "
+                     "paper's section IV argument that J_FK is then singular does not hold "
+                     "in general)")
     else:
         if ik_sing and fk_sing:
             types.append("combined")

@@ -321,7 +321,10 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
     -------
     SolutionSet
         Certified, pairwise distinct solutions, in the order found. Interrupting (Ctrl-C)
-        returns what was found so far with ``stopped = "interrupted"``.
+        returns what was found so far with ``stopped = "interrupted"``. A root at which the
+        Jacobian is singular (a parallel-robot singularity, for example the symmetric pose of
+        section III.A.1) cannot be certified and is not returned; ``rejected`` counts why
+        starts failed.
     """
     if max_length is None:
         max_length = robot.max_length

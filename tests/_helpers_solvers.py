@@ -112,30 +112,55 @@ def random_pose_under_anchors(rng):
                            rng.uniform(-0.1, 0.1, 3)])
 
 
-def random_ik_root(rng, tries: int = 12):
+def straight_cable_start(system):
+    """A Newton start for the IK: straight elastic cables carrying ideal tensions.
+
+    Computed here from the geometry alone: unit vectors ``e_i`` from ``A_i`` to ``B_i``,
+    tensions ``tau`` from the 6 static equations of massless straight cables (least squares),
+    ``L0 = chord / (1 + tau / EA)`` and ``(Fx, Fz) = tau (horizontal part, vertical part)`` of
+    ``e_i`` (the force of the platform on the cable at B). Returns None if a tension is not
+    positive (the pose is not in the ideal workspace).
+    """
+    robot = system.robot
+    q = np.asarray(system.q, dtype=float)
+    R = sagedu.pose.rotation_matrix(*q[3:])
+    r = (robot.B - robot.center_of_mass) @ R.T
+    d = q[:3] + r - robot.A
+    chord = np.linalg.norm(d, axis=1)
+    e = d / chord[:, None]
+    W = np.concatenate([-e.T, np.cross(r, -e).T])
+    tau = np.linalg.lstsq(W, np.array([0, 0, robot.weight, 0, 0, 0.0]), rcond=None)[0]
+    if not (tau > 0).all():
+        return None
+    L0 = chord / (1 + tau / robot.EA)
+    Fx = tau * np.hypot(e[:, 0], e[:, 1])
+    Fz = tau * e[:, 2]
+    return system.pack(L0=L0, Fx=Fx, Fz=Fz)
+
+
+def random_ik_root(rng):
     """A random robot, a pose and a float IK solution ``(system, u)`` with every Fx > 0.
 
-    The root is found by sagedu's reduced IK then Newton (the inputs of the certificate
-    tests; that they are roots is checked by the tests themselves, at 50 digits). Returns
-    None when the draws find nothing (the caller draws again).
+    The root is found by sagedu's Newton from :func:`straight_cable_start` (these are only
+    the inputs of the certificate tests; that they are roots is checked by the tests
+    themselves, at 50 digits). Returns None when the draw gives nothing (the caller draws
+    again).
     """
-    from sagedu.solutions import _geometry, reduced_ik
-
     robot = random_six_cable_robot(rng)
     q = random_pose_under_anchors(rng)
     try:
         system = sagedu.ik_system(robot, q)
     except sagedu.SageduError:
         return None
-    xr, z = _geometry(robot, system.q)
-    chord = np.hypot(xr, z)
-    for _ in range(tries):
-        u0 = reduced_ik(system, chord * (1 + 10.0 ** rng.uniform(-4, 0, 6)))
-        if u0 is None:
-            continue
+    u0 = straight_cable_start(system)
+    if u0 is None:
+        return None
+    try:
         res = sagedu.newton(system, u0)
-        if res.converged and (system.state(res.u)["Fx"] > 0).all():
-            return system, np.array(res.u, dtype=float)
+    except sagedu.SageduError:
+        return None
+    if res.converged and (system.state(res.u)["Fx"] > 0).all():
+        return system, np.array(res.u, dtype=float)
     return None
 
 
@@ -155,3 +180,12 @@ def random_direction(rng, size: int) -> np.ndarray:
     distance exactly ``rel``, up to rounding)."""
     d = rng.standard_normal(size)
     return d / np.max(np.abs(d))
+
+
+@functools.cache
+def marionet_fold():
+    """``locate_fold`` at the arclength point where the tangent turned (branch 0), default
+    40 digits (a couple of seconds: cached)."""
+    branch = marionet_arclength(0)
+    k = branch.folds[0].index
+    return sagedu.locate_fold(branch.system_at(k), branch.points[k].u, "x")

@@ -1,0 +1,157 @@
+"""All-solutions searches (``sagedu.ik_solutions``, ``sagedu.fk_solutions``) on
+MARIONET-CRANE at the pose of paper section III.A.2, ``(1.196, 11.83, 2)``, ``R = I``.
+
+The paper finds 2 IK solutions there (with its 25 m length limit); without a limit the
+search must find at least 4, two of them with a cable longer than 190 m (the issue's
+statement). Every returned solution is checked here independently of sagedu's kinematics:
+eq. 2 at 80 digits (``conftest.irvine_reference``) and the static equations (eq. 4) written
+out in the test.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from _helpers_solvers import MARIONET_POSE, marionet, marionet_ik
+from conftest import irvine_reference
+
+import sagedu
+
+
+def independent_ik_residual(robot, q, L0, Fx, Fz):
+    """``(E_I, E_s)`` scaled by 1 m and by the weight, without sagedu's kinematics.
+
+    Geometry: ``B_i = p + R (B_i^platform - com)``, ``d_i = B_i - A_i``; the cable plane's
+    horizontal axis ``u_i = d_i,xy / |d_i,xy|``; eq. 2 at 80 digits must give
+    ``(|d_i,xy|, d_i,z)``. Statics (eq. 4): the cables pull the platform with
+    ``-(Fx_i u_i, Fz_i)``, gravity is ``(0, 0, -m g)``, moments about the centre of mass.
+    """
+    q = np.asarray(q, dtype=float)
+    R = sagedu.pose.rotation_matrix(*q[3:])
+    r = (robot.B - robot.center_of_mass) @ R.T
+    d = q[:3] + r - robot.A
+    xr = np.hypot(d[:, 0], d[:, 1])
+    out = []
+    for i in range(robot.n):
+        x, z = irvine_reference(Fx[i], Fz[i], L0[i], robot.EA[i], robot.mu[i], g=robot.g)
+        out += [float(x - xr[i]), float(z - d[i, 2])]
+    u = np.stack([d[:, 0] / xr, d[:, 1] / xr, np.zeros(robot.n)], axis=1)
+    Fa = -(Fx[:, None] * u + Fz[:, None] * np.array([0.0, 0.0, 1.0]))
+    force = Fa.sum(axis=0) + np.array([0.0, 0.0, -robot.weight])
+    moment = np.cross(r, Fa).sum(axis=0)
+    return np.array(out), np.concatenate([force, moment]) / robot.weight
+
+
+def _check_solution_set(robot, sols, max_length):
+    """Checks shared by every IK search: certified, residuals (sagedu's and the
+    independent one), Fx > 0, the length limit, pairwise distinctness, the report."""
+    assert sols.starts > 0 and sols.stopped
+    assert sols.seconds > 0
+    assert len(sols.history) == len(sols)
+    pose = sagedu.Pose(list(MARIONET_POSE))
+    for s in sols:
+        assert s.certificate.certified
+        assert s.certificate.existence_radius < 1e-10
+        st = s.state
+        np.testing.assert_allclose(st["pose"], [*MARIONET_POSE, 0, 0, 0], atol=0)
+        res = sagedu.ik_residual(robot, pose, st["L0"], st["Fx"], st["Fz"])
+        scaled = np.abs(res) / s.system.equation_scale
+        assert scaled.max() < 1e-9, scaled
+        geo, stat = independent_ik_residual(robot, st["pose"], st["L0"], st["Fx"], st["Fz"])
+        # float solutions: 1e-9 m on the Irvine rows, 1e-9 of the weight on the statics
+        assert np.abs(geo).max() < 1e-9 and np.abs(stat).max() < 1e-9, (geo, stat)
+        assert (st["Fx"] > 0).all()
+        assert (st["L0"] > 0).all()
+        if max_length is not None:
+            assert (st["L0"] <= max_length).all()
+    for i, a in enumerate(sols):
+        for b in sols.solutions[i + 1:]:
+            assert a.certificate.distinct_from(b.certificate)
+            assert b.certificate.distinct_from(a.certificate)
+            # and independently: far apart compared with the certified radii
+            sa = a.system.unknown_scale(a.u)
+            assert np.max(np.abs(a.u - b.u) / sa) > 1e-6
+
+
+def _check_four_without_limit(sols):
+    robot = marionet()
+    _check_solution_set(robot, sols, None)
+    assert len(sols) >= 4, (len(sols), sols.rejected, sols.stopped)
+    long = [s for s in sols if s.L0.max() > 190.0]
+    assert len(long) >= 2, [s.L0.max() for s in sols]
+
+
+def test_ik_without_length_limit_finds_four_fast():
+    """``max_length = inf``, seed 0, ``patience = 30``: at least 4 certified,
+    pairwise-distinct IK solutions, two of which have a cable longer than 190 m (very slack
+    cables). (With ``patience = 30`` seeds 1 and 2 stop after 3 solutions: the 193 m one
+    needs more starts; the slow test runs the documented default search for 0, 1, 2.)"""
+    _check_four_without_limit(marionet_ik(max_length=math.inf, seed=0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_ik_without_length_limit_finds_four(seed):
+    """The same with the default search (``patience = 150``), for seeds 0, 1, 2 (20-40 s
+    each: slow)."""
+    sols = sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)),
+                               max_length=math.inf, seed=seed)
+    _check_four_without_limit(sols)
+
+
+def test_ik_with_robot_length_limit_finds_two():
+    """With the robot's own limit (25 m), exactly the paper's 2 IK solutions (section
+    III.A.2: "At this pose we have 2 IK solutions"); they share the short cables 1, 2, 4
+    and 5 to within a centimetre (the two branches meet at the fold nearby) and differ in
+    cables 3 and 6."""
+    robot = marionet()
+    assert robot.max_length == 25.0
+    sols = marionet_ik()
+    _check_solution_set(robot, sols, 25.0)
+    assert len(sols) == 2, (len(sols), sols.rejected)
+    a, b = sols[0].L0, sols[1].L0
+    np.testing.assert_allclose(a[[0, 1, 3, 4]], b[[0, 1, 3, 4]], atol=1e-2)
+    assert np.abs(a - b)[[2, 5]].min() > 1.0
+
+
+@pytest.mark.slow
+def test_ik_search_is_reproducible():
+    """The same seed gives the same solutions (the search is seeded; slow: a second
+    search)."""
+    robot = marionet()
+    again = sagedu.ik_solutions(robot, sagedu.Pose(list(MARIONET_POSE)), seed=0, patience=30)
+    first = marionet_ik()
+    assert len(again) == len(first)
+    for s, t in zip(again, first, strict=True):
+        np.testing.assert_array_equal(s.u, t.u)
+
+
+def test_fk_of_ik_lengths_contains_the_pose():
+    """FK at the lengths of IK solution 0 (15 starts, patience 10): one of the certified
+    solutions is the original pose ``(1.196, 11.83, 2, 0, 0, 0)`` within 1e-8 (m, rad),
+    with the IK's forces. 1e-8: the lengths are float64 and the FK Jacobian is moderately
+    conditioned; any other FK solution is at least centimetres away."""
+    robot = marionet()
+    ik = marionet_ik()[0]
+    L0 = ik.L0
+    sols = sagedu.fk_solutions(robot, L0, max_starts=15, patience=10)
+    assert sols.starts > 0 and sols.stopped
+    assert len(sols) >= 1
+    target = np.array([*MARIONET_POSE, 0.0, 0.0, 0.0])
+    dist = [np.max(np.abs(s.state["pose"] - target)) for s in sols]
+    k = int(np.argmin(dist))
+    assert dist[k] < 1e-8, dist
+    s = sols[k]
+    assert s.certificate.certified
+    np.testing.assert_allclose(s.Fx, ik.Fx, rtol=1e-6)
+    np.testing.assert_allclose(s.Fz, ik.Fz, rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(s.state["L0"], L0)
+    for i, a in enumerate(sols):
+        st = a.state
+        res = sagedu.fk_residual(robot, L0, st["pose"], st["Fx"], st["Fz"], st["alpha"])
+        assert np.max(np.abs(res) / a.system.equation_scale) < 1e-9
+        assert (st["Fx"] > 0).all()
+        for b in sols.solutions[i + 1:]:
+            assert a.certificate.distinct_from(b.certificate)
