@@ -109,12 +109,14 @@ def point_diagnostics(system: System, u) -> tuple[float, float, float]:
     The square Jacobian is ``J_IK`` for an IK system (the paper's 3n x 3n matrix, with
     ``alpha`` from the pose) and ``J_FK`` (eq. 7, twist columns) for an FK system.
     """
-    q, L0, Fx, Fz, alpha = system.unpack(u)
+    # diagnostics are for plots and sign changes: float64 is enough
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(u).astype(float))
     robot = system.robot
     if system.kind == "IK" and robot.n == 6 and not system.layout.pose_unknowns:
         Jsq = jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha)
     else:
-        Jsq = system.jacobian(u, wrt="twist" if system.kind == "FK" else "pose")
+        Jsq = system.jacobian(np.asarray(u).astype(float),
+                              wrt="twist" if system.kind == "FK" else "pose")
     det = float(np.linalg.det(Jsq)) if Jsq.shape[0] == Jsq.shape[1] else math.nan
     W = wrench_matrix(robot, q, Fx, Fz)
     dJ = float(np.linalg.det(W)) if W.shape == (6, 6) else float(np.linalg.svd(W)[1][-1])
