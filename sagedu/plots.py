@@ -4,6 +4,9 @@ matplotlib is imported inside the drawing functions only, so importing this modu
 ``sagedu``) does not import it; :func:`cable_models` and :func:`tension_vs_length` are plain
 numerics that the widgets and the notebooks share.
 
+A whole robot is drawn in 3D by :func:`plot_robot` (anchors, platform, sagging cables and their
+chords) and moved by :func:`update_robot`; :func:`robot_geometry` computes its points.
+
 Comparing the three cable models
 --------------------------------
 The paper's introduction (and its Fig. 1) contrasts three models of a cable from A to B:
@@ -38,12 +41,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .cable import CableEnds, G, cable_ends, cable_forces, cable_shape, irvine
+from .kinematics import cable_geometry
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
     from matplotlib.axes import Axes
     from matplotlib.lines import Line2D
     from matplotlib.quiver import Quiver
     from matplotlib.text import Text
+
+    from .robot import Robot
 
 __all__ = [
     "CableModels",
@@ -53,6 +59,11 @@ __all__ = [
     "update_cable",
     "tension_vs_length",
     "plot_tension_vs_length",
+    "RobotGeometry",
+    "robot_geometry",
+    "RobotArtists",
+    "plot_robot",
+    "update_robot",
 ]
 
 #: Length of the longest drawn force arrow, as a fraction of the figure's extent.
@@ -345,3 +356,248 @@ def plot_tension_vs_length(ax: Axes, x: float, z: float, EA: float, mu: float, g
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8)
     return {"sagging": l_sag, "elastic": l_el, "ideal": l_id}
+
+
+# ------------------------------------------------------------ a whole robot, in 3D
+
+
+@dataclass(frozen=True)
+class RobotGeometry:
+    """Where the parts of a robot are in a given state (world frame, m).
+
+    Attributes
+    ----------
+    anchors : ndarray (n, 3)
+        The winch exits ``A_i``.
+    attachments : ndarray (n, 3)
+        The attachment points ``B_i`` at the state's pose, ``C + R (b_i - c)``.
+    platform : ndarray (m, 3)
+        A closed polygon through the attachments (its first point repeated at the end).
+    cables : list of ndarray (num, 3)
+        The sagging shape of each cable, from ``A_i`` to its lower end.
+    ends : ndarray (n, 3)
+        The lower ends of the drawn cables. For a solution of eq. 2 they are the attachments;
+        :attr:`end_gap` measures how far they are from them otherwise.
+    """
+
+    anchors: np.ndarray
+    attachments: np.ndarray
+    platform: np.ndarray
+    cables: list
+    ends: np.ndarray
+
+    @property
+    def end_gap(self) -> float:
+        """Largest distance between a cable's drawn end and its attachment point, m."""
+        return float(np.max(np.linalg.norm(self.ends - self.attachments, axis=1)))
+
+    def points(self) -> np.ndarray:
+        """Every drawn point, ``(k, 3)`` (to fit a view)."""
+        return np.concatenate([self.anchors, self.attachments, *self.cables])
+
+
+def _platform_order(robot: Robot) -> np.ndarray:
+    """Attachments ordered by their angle about the platform's z axis through their centroid
+    (platform frame): a polygon around a roughly planar platform."""
+    b = np.asarray(robot.B, dtype=float)
+    c = b.mean(axis=0)
+    return np.argsort(np.arctan2(b[:, 1] - c[1], b[:, 0] - c[0]), kind="stable")
+
+
+def robot_geometry(robot: Robot, state: dict, num: int = 41,
+                   platform_order=None) -> RobotGeometry:
+    """The points :func:`plot_robot` draws for a state (plain numerics, no matplotlib).
+
+    Each cable is :func:`sagedu.cable_shape` in its vertical plane, mapped to the world frame
+    with its angle ``alpha_i`` (eq. 3): a point ``(x, z)`` of the plane of cable i is
+    ``A_i + x (cos alpha_i, sin alpha_i, 0) + z (0, 0, 1)``.
+
+    Parameters
+    ----------
+    robot : Robot
+    state : dict
+        ``pose`` (6 coordinates), ``L0``, ``Fx``, ``Fz``, ``alpha`` (arrays of n), as given by
+        :attr:`sagedu.Solution.state` or :meth:`sagedu.System.state`.
+    num : int
+        Points along each cable.
+    platform_order : sequence of int, optional
+        Order of the attachments along the platform polygon; default: by angle about their
+        centroid (:func:`_platform_order`).
+
+    Raises
+    ------
+    sagedu.InvalidInputError
+        If a cable cannot be evaluated (``Fx < 0`` or ``L0 <= 0``).
+    """
+    pose = np.asarray(state["pose"], dtype=float)
+    d, _ = cable_geometry(robot, pose)
+    A = np.asarray(robot.A, dtype=float)
+    B = A + np.asarray(d, dtype=float)
+    L0, Fx, Fz, alpha = (np.asarray(state[k], dtype=float) for k in ("L0", "Fx", "Fz", "alpha"))
+    up = np.array([0.0, 0.0, 1.0])
+    cables = []
+    for i in range(robot.n):
+        _, xs, zs = cable_shape(Fx[i], Fz[i], L0[i], robot.EA[i], robot.mu[i], robot.g, num=num)
+        across = np.array([math.cos(alpha[i]), math.sin(alpha[i]), 0.0])
+        cables.append(A[i] + np.outer(np.asarray(xs, float), across)
+                      + np.outer(np.asarray(zs, float), up))
+    order = _platform_order(robot) if platform_order is None else np.asarray(platform_order, int)
+    poly = B[np.concatenate([order, order[:1]])]
+    ends = np.array([c[-1] for c in cables])
+    return RobotGeometry(A, B, poly, cables, ends)
+
+
+@dataclass
+class RobotArtists:
+    """What :func:`plot_robot` drew, for :func:`update_robot` to move.
+
+    Attributes
+    ----------
+    ax : Axes
+        The 3D axes drawn into.
+    anchors, attachments, platform : Line2D
+        Markers at the ``A_i`` and ``B_i`` and the platform polygon (3D lines).
+    cables : list of Line2D
+        The sagging cables.
+    chords : list of Line2D
+        The straight chords ``A_i B_i`` (dashed); empty without ``chords``.
+    fit : bool
+        Refit the view at every update.
+    num : int
+        Points along each cable.
+    platform_order : ndarray or None
+        As given to :func:`plot_robot`.
+    geometry : RobotGeometry or None
+        What is drawn now.
+    show_anchors : bool
+        Whether the anchors are shown (:meth:`set_visible` keeps them hidden otherwise).
+    true_scale : bool
+        See :func:`plot_robot`.
+    """
+
+    ax: Axes
+    anchors: Line2D
+    attachments: Line2D
+    platform: Line2D
+    cables: list
+    chords: list
+    fit: bool
+    num: int
+    platform_order: np.ndarray | None = None
+    geometry: RobotGeometry | None = None
+    show_anchors: bool = True
+    true_scale: bool = True
+
+    @property
+    def lines(self) -> list:
+        """Every artist, in drawing order."""
+        return [self.anchors, self.attachments, self.platform, *self.cables, *self.chords]
+
+    def set_visible(self, visible: bool) -> None:
+        """Show or hide the whole robot (a widget hides a state it could not solve)."""
+        for line in self.lines:
+            line.set_visible(bool(visible))
+        self.anchors.set_visible(bool(visible) and self.show_anchors)
+
+
+def plot_robot(ax3d: Axes, robot: Robot, state: dict, *, num: int = 41, chords: bool = True,
+               color: str = "C0", label: str | None = None, anchors: bool = True,
+               fit: bool = True, true_scale: bool = True, platform_color: str = "k",
+               platform_order=None) -> RobotArtists:
+    """Draw a CDPR in 3D: anchors, platform, sagging cables and (dashed) their chords.
+
+    The platform is the polygon through the attachment points ``B_i`` at the state's pose;
+    each cable is its Irvine shape (eq. 2, :func:`sagedu.cable_shape`) in its vertical plane,
+    turned by ``alpha_i`` about the vertical (eq. 3), see :func:`robot_geometry`. The dashed
+    chords ``A_i B_i`` are what an ideal (straight) cable would be.
+
+    Parameters
+    ----------
+    ax3d : mpl_toolkits.mplot3d.axes3d.Axes3D
+        3D axes (``fig.add_subplot(projection="3d")``).
+    robot : Robot
+    state : dict
+        ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` (:attr:`sagedu.Solution.state`).
+    num : int
+        Points along each cable.
+    chords : bool
+        Draw the straight chords, dashed.
+    color : str
+        Colour of the cables (several states can share one axes with different colours).
+    label : str, optional
+        Legend label of the cables.
+    anchors : bool
+        Draw the anchors (triangles); turn off when overlaying a second state.
+    fit : bool
+        Set the view to the drawn points (and again at every :func:`update_robot`).
+    true_scale : bool
+        With ``fit``: the same scale on the three axes. ``False`` fills a cubic box instead
+        (useful when a very long cable hangs far below the robot).
+    platform_color : str
+    platform_order : sequence of int, optional
+        See :func:`robot_geometry`.
+
+    Returns
+    -------
+    RobotArtists
+        To be passed to :func:`update_robot`.
+    """
+    geo = robot_geometry(robot, state, num=num, platform_order=platform_order)
+    (anc,) = ax3d.plot(*geo.anchors.T, "^", color="k", ms=5, label="anchors A_i" if anchors
+                       else None)
+    anc.set_visible(anchors)
+    (att,) = ax3d.plot(*geo.attachments.T, "o", color=platform_color, ms=3)
+    (plat,) = ax3d.plot(*geo.platform.T, "-", color=platform_color, lw=1.5)
+    cables = []
+    for i, pts in enumerate(geo.cables):
+        (ln,) = ax3d.plot(*pts.T, "-", color=color, lw=1.3,
+                          label=label if i == 0 and label else None)
+        cables.append(ln)
+    chord_lines = []
+    if chords:
+        for i in range(robot.n):
+            seg = np.stack([geo.anchors[i], geo.attachments[i]])
+            (ln,) = ax3d.plot(*seg.T, "--", color="0.55", lw=0.8,
+                              label="straight chords" if i == 0 and anchors else None)
+            chord_lines.append(ln)
+    ax3d.set_xlabel("x (m)")
+    ax3d.set_ylabel("y (m)")
+    ax3d.set_zlabel("z (m)")
+    artists = RobotArtists(ax3d, anc, att, plat, cables, chord_lines, fit, int(num),
+                           None if platform_order is None else np.asarray(platform_order, int),
+                           geo, bool(anchors), bool(true_scale))
+    if fit:
+        _fit_3d(ax3d, geo.points(), true_scale)
+    return artists
+
+
+def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeometry:
+    """Move the artists of :func:`plot_robot` to a new state, show them, and return it.
+
+    Raises what :func:`robot_geometry` raises, leaving the artists as they were.
+    """
+    geo = robot_geometry(robot, state, num=artists.num, platform_order=artists.platform_order)
+    artists.anchors.set_data_3d(*geo.anchors.T)
+    artists.attachments.set_data_3d(*geo.attachments.T)
+    artists.platform.set_data_3d(*geo.platform.T)
+    for ln, pts in zip(artists.cables, geo.cables, strict=True):
+        ln.set_data_3d(*pts.T)
+    for i, ln in enumerate(artists.chords):
+        ln.set_data_3d(*np.stack([geo.anchors[i], geo.attachments[i]]).T)
+    for ln in [artists.attachments, artists.platform, *artists.cables, *artists.chords]:
+        ln.set_visible(True)
+    if artists.fit:
+        _fit_3d(artists.ax, geo.points(), artists.true_scale)
+    artists.geometry = geo
+    return geo
+
+
+def _fit_3d(ax3d: Axes, pts: np.ndarray, true_scale: bool = True, pad: float = 0.05) -> None:
+    """Limits around the points; a box aspect at true scale, or a cube."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    span = np.maximum(hi - lo, 1e-3 * max(float(np.max(hi - lo)), 1e-9))
+    lo, hi = lo - pad * span, hi + pad * span
+    ax3d.set_xlim(lo[0], hi[0])
+    ax3d.set_ylim(lo[1], hi[1])
+    ax3d.set_zlim(lo[2], hi[2])
+    ax3d.set_box_aspect(tuple(hi - lo) if true_scale else (1.0, 1.0, 1.0))

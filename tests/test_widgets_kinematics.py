@@ -307,6 +307,8 @@ def test_explorer_defaults_and_checks():
         sagedu.widgets.kinematics_explorer(sagedu.robots.symmetric_six())
     with pytest.raises(InvalidInputError, match="coordinates"):
         sagedu.widgets.kinematics_explorer(rob, (1.0, 2.0), solutions=sols)
+    with pytest.raises(InvalidInputError, match="not IK solutions at the pose"):
+        sagedu.widgets.kinematics_explorer(rob, (1.2, 11.83, 2.0), solutions=sols)
     e6 = sagedu.widgets.kinematics_explorer(rob, sagedu.Pose(list(POSE)), solutions=sols,
                                             span=(0.1, 0.2, 0.3))
     assert (e6.x.min, e6.y.max) == (pytest.approx(1.096), pytest.approx(12.03))
