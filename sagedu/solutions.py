@@ -128,11 +128,46 @@ class SolutionSet:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
 
-def _progress(iterable_total: int, progress: bool, desc: str):
+def _run_search(attempt, max_starts: int, patience: int, progress: bool, desc: str,
+                time_limit: float | None = None) -> SolutionSet:
+    """The loop shared by the searches: ``attempt(k, sols)`` tries start k and returns the new
+    Solution or None; stop after ``patience`` fruitless starts in a row, ``max_starts``,
+    ``time_limit`` seconds, or Ctrl-C (what was found is kept)."""
     from tqdm.auto import tqdm
 
-    return tqdm(total=iterable_total, desc=desc, disable=None if progress else True,
-                leave=False)
+    sols = SolutionSet()
+    t0 = time.perf_counter()
+    fruitless = 0
+    bar = tqdm(total=max_starts, desc=desc, disable=None if progress else True, leave=False)
+    try:
+        for k in range(max_starts):
+            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                sols.stopped = f"time limit {time_limit:g} s"
+                break
+            sols.starts = k + 1
+            bar.update(1)
+            try:
+                found = attempt(k, sols)
+            except SageduError:
+                sols.reject("start outside the model's domain")
+                found = None
+            if found is not None:
+                fruitless = 0
+                sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
+                bar.set_postfix(solutions=len(sols))
+            else:
+                fruitless += 1
+                if fruitless >= patience:
+                    sols.stopped = f"{patience} consecutive starts found nothing new"
+                    break
+        else:
+            sols.stopped = f"max_starts = {max_starts} reached"
+    except KeyboardInterrupt:
+        sols.stopped = "interrupted"
+    finally:
+        bar.close()
+    sols.seconds = time.perf_counter() - t0
+    return sols
 
 
 # ---------------------------------------------------------------------- IK
@@ -336,50 +371,22 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
     xr, z = _geometry(robot, system.q)
     chord = np.hypot(xr, z)
     rng = np.random.default_rng(seed)
-    sols = SolutionSet()
-    t0 = time.perf_counter()
-    fruitless = 0
-    bar = _progress(max_starts, progress, "IK starts")
-    try:
-        for k in range(max_starts):
-            sols.starts = k + 1
-            bar.update(1)
-            if k == 0 and not free:
-                # first start: straight elastic cables carrying the ideal tensions
-                tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
-                L0s = chord / (1 + tau / robot.EA)
-            else:
-                slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
-                L0s = chord * (1 + slack)
-            if free:
-                u0 = _free_start(system, L0s, xr, z)
-            else:
-                u0 = reduced_ik(system, L0s)
-            found = None
-            if u0 is None:
-                sols.reject("reduced Newton failed")
-            else:
-                try:
-                    found = _finish(system, u0, sols, max_length)
-                except SageduError:
-                    sols.reject("start outside the model's domain")
-            if found is not None:
-                fruitless = 0
-                sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
-                bar.set_postfix(solutions=len(sols))
-            else:
-                fruitless += 1
-                if fruitless >= patience:
-                    sols.stopped = f"{patience} consecutive starts found nothing new"
-                    break
+
+    def attempt(k, sols):
+        if k == 0 and not free:
+            # first start: straight elastic cables carrying the ideal tensions
+            tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
+            L0s = chord / (1 + tau / robot.EA)
         else:
-            sols.stopped = f"max_starts = {max_starts} reached"
-    except KeyboardInterrupt:
-        sols.stopped = "interrupted"
-    finally:
-        bar.close()
-    sols.seconds = time.perf_counter() - t0
-    return sols
+            slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
+            L0s = chord * (1 + slack)
+        u0 = _free_start(system, L0s, xr, z) if free else reduced_ik(system, L0s)
+        if u0 is None:
+            sols.reject("reduced Newton failed")
+            return None
+        return _finish(system, u0, sols, max_length)
+
+    return _run_search(attempt, max_starts, patience, progress, "IK starts")
 
 
 def _free_start(system: System, L0s, xr, z):
@@ -474,10 +481,6 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
     return newton(system, u)
 
 
-class _Done(Exception):
-    """Internal: a start finished early."""
-
-
 def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
     """Start the FK at a sampled pose with each cable's exact catenary of its target length
     (:func:`sagedu.cable_forces`): only the 6 static equations are off; deflated Newton."""
@@ -522,9 +525,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     SolutionSet
         ``history`` lists ``(start, seconds, solutions found)`` at each new solution.
     """
-    n = robot.n
     target = fk_system(robot, L0)
-    L0 = np.asarray(target.L0, dtype=float)
     if center is None:
         c = robot.A.mean(axis=0)
         center = np.array([c[0], c[1], 0.4 * c[2]])
@@ -535,80 +536,52 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     if center.shape != (3,) or spread.shape != (3,):
         raise InvalidInputError("center and spread must have 3 components")
     rng = np.random.default_rng(seed)
-    sols = SolutionSet()
-    t0 = time.perf_counter()
-    fruitless = 0
     known: list[np.ndarray] = []
-    bar = _progress(max_starts, progress, "FK starts")
-    try:
-        for k in range(max_starts):
-            sols.starts = k + 1
-            bar.update(1)
-            if time_limit is not None and time.perf_counter() - t0 > time_limit:
-                sols.stopped = f"time limit {time_limit:g} s"
-                break
-            q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
-                                rng.uniform(-angle_spread, angle_spread, 3)])
-            found = None
-            try:
-                if k % 2 == 1:
-                    # a direct start: catenaries of the target lengths at the sampled pose
-                    found = _direct_fk_start(target, q, known, sols)
-                    raise _Done
-                fixed = default_fixed_lengths(robot, q) if n > 6 else None
-                start = _ik_start_at(robot, q, rng, fixed_lengths=fixed)
-                if start is None:
-                    sols.reject("no IK at the start pose")
-                else:
-                    isys, ui = start
-                    st = isys.state(ui)
-                    u = _homotopy(robot, st["L0"], L0, st["pose"], st["Fx"], st["Fz"],
-                                  st["alpha"])
-                    if u is None:
-                        sols.reject("homotopy lost")
-                    else:
-                        if deflation and known:
-                            res = _deflated_newton(target, u, known)
-                            if res is None or not res.converged:
-                                res = newton(target, u)
-                        else:
-                            res = newton(target, u)
-                        if res is not None and res.converged:
-                            found = _finish(target, res.u, sols, None)
-                            if found is None and deflation and known:
-                                # the deflated run may have missed: also try the plain end
-                                plain = newton(target, u)
-                                if plain.converged:
-                                    found = _finish(target, plain.u, sols, None)
-                        else:
-                            sols.reject("newton did not converge")
-                    if found is None and deflation and known:
-                        # the start state itself, lengths replaced by the target's, is a
-                        # start in another basin: deflated Newton from there
-                        u_direct = target.pack(q=st["pose"], Fx=st["Fx"], Fz=st["Fz"],
-                                               alpha=st["alpha"])
-                        res = _deflated_newton(target, u_direct, known)
-                        if res is not None and res.converged:
-                            found = _finish(target, res.u, sols, None)
-            except _Done:
-                pass
-            except SageduError:
-                sols.reject("start outside the model's domain")
-            if found is not None:
-                known.append(np.array(found.u, dtype=float))
-                fruitless = 0
-                sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
-                bar.set_postfix(solutions=len(sols))
-            else:
-                fruitless += 1
-                if fruitless >= patience:
-                    sols.stopped = f"{patience} consecutive starts found nothing new"
-                    break
+
+    def attempt(k, sols):
+        q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
+                            rng.uniform(-angle_spread, angle_spread, 3)])
+        if k % 2 == 1:
+            # a direct start: catenaries of the target lengths at the sampled pose
+            found = _direct_fk_start(target, q, known, sols)
         else:
-            sols.stopped = f"max_starts = {max_starts} reached"
-    except KeyboardInterrupt:
-        sols.stopped = "interrupted"
-    finally:
-        bar.close()
-    sols.seconds = time.perf_counter() - t0
-    return sols
+            found = _homotopy_fk_start(target, q, rng, known, sols, deflation)
+        if found is not None:
+            known.append(np.array(found.u, dtype=float))
+        return found
+
+    return _run_search(attempt, max_starts, patience, progress, "FK starts", time_limit)
+
+
+def _homotopy_fk_start(target: System, q, rng, known: list, sols: SolutionSet,
+                       deflation: bool):
+    """An IK solution at the sampled pose, carried to the target lengths by the homotopy."""
+    robot, n = target.robot, target.robot.n
+    L0 = np.asarray(target.L0, dtype=float)
+    fixed = default_fixed_lengths(robot, q) if n > 6 else None
+    start = _ik_start_at(robot, q, rng, fixed_lengths=fixed)
+    if start is None:
+        sols.reject("no IK at the start pose")
+        return None
+    isys, ui = start
+    st = isys.state(ui)
+    found = None
+    u = _homotopy(robot, st["L0"], L0, st["pose"], st["Fx"], st["Fz"], st["alpha"])
+    if u is None:
+        sols.reject("homotopy lost")
+    else:
+        res = _deflated_newton(target, u, known) if deflation and known else None
+        if res is None or not res.converged:
+            res = newton(target, u)
+        if res.converged:
+            found = _finish(target, res.u, sols, None)
+        else:
+            sols.reject("newton did not converge")
+    if found is None and deflation and known:
+        # the start state itself, lengths replaced by the target's, is a start in another
+        # basin: deflated Newton from there
+        u_direct = target.pack(q=st["pose"], Fx=st["Fx"], Fz=st["Fz"], alpha=st["alpha"])
+        res = _deflated_newton(target, u_direct, known)
+        if res is not None and res.converged:
+            found = _finish(target, res.u, sols, None)
+    return found
