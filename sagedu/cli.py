@@ -149,13 +149,18 @@ def _ik(args: argparse.Namespace) -> int:
     max_length = args.max_length
     sols = ik_solutions(robot, pose, max_length=math.inf if args.no_limit else max_length,
                         seed=args.seed, free=tuple(args.free or ()), progress=not args.json)
+    return _report(args, robot, sols, "IK", f" at {pose}")
+
+
+def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -> int:
+    """Print a search's solutions as JSON (``--json``) or as a table."""
     if args.json:
         _print_json({"robot": robot.name, "solutions": [s.to_dict() for s in sols],
                      "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped})
     else:
-        print(f"{robot.name}: {len(sols)} IK solution(s) at {pose} "
-              f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {sols.stopped})")
-        print(_solutions_table(sols, "IK"))
+        print(f"{robot.name}: {len(sols)} {kind} solution(s){where} ({sols.starts} starts, "
+              f"{sols.seconds:.1f} s; stopped: {sols.stopped})")
+        print(_solutions_table(sols, kind))
     return 0
 
 
@@ -167,14 +172,7 @@ def _fk(args: argparse.Namespace) -> int:
     robot = load(args.robot)
     sols = fk_solutions(robot, args.L0, seed=args.seed, max_starts=args.max_starts,
                         time_limit=args.time_limit, progress=not args.json)
-    if args.json:
-        _print_json({"robot": robot.name, "solutions": [s.to_dict() for s in sols],
-                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped})
-    else:
-        print(f"{robot.name}: {len(sols)} FK solution(s) ({sols.starts} starts, "
-              f"{sols.seconds:.1f} s; stopped: {sols.stopped})")
-        print(_solutions_table(sols, "FK"))
-    return 0
+    return _report(args, robot, sols, "FK")
 
 
 def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
