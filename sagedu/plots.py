@@ -601,3 +601,205 @@ def _fit_3d(ax3d: Axes, pts: np.ndarray, true_scale: bool = True, pad: float = 0
     ax3d.set_ylim(lo[1], hi[1])
     ax3d.set_zlim(lo[2], hi[2])
     ax3d.set_box_aspect(tuple(hi - lo) if true_scale else (1.0, 1.0, 1.0))
+
+
+# ------------------------------------------------------------ branches and singular values
+# (singularity notebooks: sagedu.widgets.symmetric_explorer, marionet_fold_explorer)
+
+__all__ += ["branch_values", "fold_value", "plot_branches", "plot_singular_values"]
+
+
+def _state_value(state: dict, name: str) -> float:
+    """``"L0_1"``, ``"Fx_3"`` ... read from a state dict (``L0``, ``Fx``, ``Fz``, ``alpha``)."""
+    block, _, index = name.rpartition("_")
+    return float(state[block][int(index) - 1])
+
+
+def branch_values(branch, quantity: str) -> np.ndarray:
+    """A quantity along a :class:`sagedu.Branch`, one value per point.
+
+    ``quantity`` is an unknown of the branch's system (``"L0_1"``, ``"Fx_3"`` ...), or
+    ``"det"`` (the square Jacobian's determinant, ``det J_IK`` for an IK branch), ``"det_J"``
+    (the wrench matrix J of eq. 5) or ``"min_Fx"``.
+    """
+    if quantity == "det":
+        return branch.dets
+    if quantity == "det_J":
+        return branch.det_Js
+    if quantity == "min_Fx":
+        return np.array([p.min_Fx for p in branch.points])
+    return branch.values(quantity)
+
+
+def fold_value(fold, quantity: str) -> float:
+    """The same quantities at a located fold (:class:`sagedu.Fold`): ``det`` is 0 there."""
+    if quantity == "det":
+        return 0.0
+    if quantity == "det_J":
+        return float(fold.classification.det_J) if fold.classification else math.nan
+    if quantity == "min_Fx":
+        return float(np.min(fold.state["Fx"]))
+    return _state_value(fold.state, quantity)
+
+
+#: axis labels of :func:`plot_branches`
+_BRANCH_LABELS = {"det": r"$|\mathbf{J}_{IK}|$", "det_J": r"$|\mathbf{J}|$",
+                  "min_Fx": r"min $F_x$ (N)", "L0_1": r"$L_0^1$ (m)"}
+
+
+def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False, fold=None,
+                  labels=None, marker: str = ".-") -> list[Line2D]:
+    """Plot ``quantity`` (see :func:`branch_values`) against the branch parameter.
+
+    Parameters
+    ----------
+    ax : Axes
+    branches : sequence of sagedu.Branch
+    quantity : str
+    upto_fold : bool
+        Keep only the points before each branch's first fold: the IK solution curve the
+        branch started on (after the fold, an arclength branch runs back along the other
+        curve).
+    fold : sagedu.Fold, optional
+        Append the fold point (:func:`fold_value`) to each curve, so that the curves meet
+        where the branches join.
+    labels : sequence of str, optional
+        One per branch; default ``"from IK solution k"``.
+
+    Returns
+    -------
+    list of Line2D
+        One per branch.
+    """
+    lines = []
+    for k, b in enumerate(branches):
+        x = b.parameters
+        y = branch_values(b, quantity)
+        if upto_fold and b.folds:
+            j = b.folds[0].index
+            x, y = x[:j], y[:j]
+        if fold is not None:
+            x = np.append(x, float(fold.value))
+            y = np.append(y, fold_value(fold, quantity))
+        label = labels[k] if labels is not None else f"from IK solution {k + 1}"
+        (ln,) = ax.plot(x, y, marker, ms=3, color=f"C{k}", label=label)
+        lines.append(ln)
+    if fold is not None:
+        ax.axvline(float(fold.value), color="k", lw=0.8, ls=":", label="fold")
+    if quantity == "det":
+        ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel(f"${branches[0].parameter}_g$ (m)" if branches and
+                  branches[0].parameter in ("x", "y", "z") else "parameter")
+    ax.set_ylabel(_BRANCH_LABELS.get(quantity, quantity))
+    ax.grid(alpha=0.3)
+    return lines
+
+
+def plot_singular_values(ax: Axes, sv, *, tol: float = 1e-10, floor: float = 1e-20,
+                         title: str | None = None, color: str = "C0"):
+    """Bar chart (log scale) of singular values, with the rank threshold ``tol * sv[0]``.
+
+    Values at or below the threshold count as zeros for the numerical rank, as in
+    :func:`sagedu.classify` (same default ``tol``); they are drawn in grey, and values below
+    ``floor`` are drawn at ``floor`` (a log axis has no 0).
+
+    Returns
+    -------
+    int
+        The numerical rank drawn.
+    """
+    s = np.array([float(v) for v in sv])
+    thr = tol * float(s[0]) if len(s) else 0.0
+    big = s > thr
+    k = np.arange(1, len(s) + 1)
+    ax.bar(k, np.maximum(s, floor), color=[color if b else "0.6" for b in big])
+    ax.set_yscale("log")
+    ax.axhline(thr, color="C3", lw=1, ls="--", label=f"rank threshold {tol:g} x largest")
+    ax.set_ylim(floor / 3, max(float(s.max()) if len(s) else 1.0, floor) * 5)
+    ax.set_xticks(k)
+    ax.set_xlabel("index of the singular value")
+    ax.set_ylabel("singular value")
+    rank = int(big.sum())
+    ax.set_title(title if title is not None else f"numerical rank {rank} of {len(s)}",
+                 fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    return rank
+
+
+__all__ += ["TangentLines", "tangent_lines", "plot_tangent_lines"]
+
+
+@dataclass(frozen=True)
+class TangentLines:
+    """The cable tangents at the attachments: the legs of the parallel equivalent robot.
+
+    Attributes
+    ----------
+    B : ndarray (n, 3)
+        The attachment points, world frame, m.
+    n : ndarray (n, 3)
+        Unit tangents at ``B_i`` (the first three rows of the columns of ``J``, eq. 5).
+    axis_xy : ndarray (2,)
+        The vertical line they are compared with (default through the centre of mass).
+    closest : ndarray (n, 3)
+        For each tangent line, its point closest to that vertical line.
+    distance : ndarray (n,)
+        Distance from each tangent line to the vertical line, m (0: they meet).
+    """
+
+    B: np.ndarray
+    n: np.ndarray
+    axis_xy: np.ndarray
+    closest: np.ndarray
+    distance: np.ndarray
+
+
+def tangent_lines(robot: Robot, state: dict, axis_xy=None) -> TangentLines:
+    """The tangent lines of the cables at ``B_i`` and how they pass a vertical line.
+
+    The tangent of cable i at ``B_i`` is the line through ``B_i`` along ``n_i``, the force
+    direction of the parallel equivalent robot (:func:`sagedu.wrench_matrix`). For each, the
+    point closest to the vertical line through ``axis_xy`` (default: below the centre of
+    mass) solves a 2 x 2 least-squares problem; the distance is 0 when they meet.
+    """
+    from .kinematics import wrench_matrix
+
+    pose = np.asarray(state["pose"], dtype=float)
+    d, _ = cable_geometry(robot, pose)
+    B = np.asarray(robot.A, dtype=float) + np.asarray(d, dtype=float)
+    n = np.asarray(wrench_matrix(robot, pose, state["Fx"], state["Fz"]), dtype=float)[:3].T
+    xy = pose[:2] if axis_xy is None else np.asarray(axis_xy, dtype=float)
+    closest, dist = np.empty_like(B), np.empty(len(B))
+    up = np.array([0.0, 0.0, 1.0])
+    for i in range(len(B)):
+        # B + t n  versus  (xy, 0) + s up: minimise |B + t n - (xy, 0) - s up|
+        M = np.stack([n[i], -up], axis=1)
+        rhs = np.array([xy[0], xy[1], 0.0]) - B[i]
+        (t, s), *_ = np.linalg.lstsq(M, rhs, rcond=None)
+        p = B[i] + t * n[i]
+        closest[i] = p
+        dist[i] = float(np.linalg.norm(p - np.array([xy[0], xy[1], s])))
+    return TangentLines(B, n, np.asarray(xy, dtype=float), closest, dist)
+
+
+def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz",
+                       num: int = 41) -> TangentLines:
+    """Side view (``plane`` ``"xz"`` or ``"yz"``) of the cables and of their tangents at
+    ``B_i`` drawn up to their closest points to the vertical through the centre of mass."""
+    geo = robot_geometry(robot, state, num=num)
+    tl = tangent_lines(robot, state)
+    k = {"xz": 0, "yz": 1}[plane]
+    for i, c in enumerate(geo.cables):
+        ax.plot(c[:, k], c[:, 2], "-", color="C0", lw=1.5,
+                label="cables (Irvine)" if i == 0 else None)
+        seg = np.stack([tl.B[i], tl.closest[i]])
+        ax.plot(seg[:, k], seg[:, 2], "--", color="C3", lw=1,
+                label="tangents at B_i" if i == 0 else None)
+    ax.plot(geo.platform[:, k], geo.platform[:, 2], "-", color="k", lw=2, label="platform")
+    ax.plot(tl.closest[:, k], tl.closest[:, 2], "o", color="C3", ms=4, mfc="none")
+    ax.axvline(float(tl.axis_xy[k]), color="0.5", lw=0.8, ls=":", label="vertical through C")
+    ax.set_xlabel(f"{plane[0]} (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    return tl

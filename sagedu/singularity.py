@@ -501,15 +501,17 @@ def _scaled(A, row_scale, col_scale):
 
 
 def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float | None = None,
-             dps: int | None = None) -> Classification:
+             dps: int | None = None, confirm: bool = True) -> Classification:
     """Classify the state ``(pose, L0, Fx, Fz, alpha)`` (paper sections III and IV).
 
     Ranks are numerical ranks of the matrices scaled by the natural sizes of equations and
     unknowns, with relative tolerance ``tol`` (default ``10**(-dps/2)`` for mpmath inputs,
-    ``1e-10`` for float64). They are recomputed in mpmath at twice the digits (at least 30):
-    ``confirmed`` says whether both computations give the same ranks. Note that a zero that
-    only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
-    default tolerance.
+    ``1e-10`` for float64). With ``confirm`` (default) they are recomputed in mpmath at twice
+    the digits (at least 30) and ``confirmed`` says whether both computations give the same
+    ranks; ``confirm=False`` is the float64-only version for slider callbacks. Note that a zero
+    that only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
+    default tolerance. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
+    unbounded there, so only that is reported.
     """
     bk = backend_of(pose, L0, Fx, Fz, alpha)
     if dps is None:
@@ -520,12 +522,18 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
 
     q = _pose_coordinates(bk, pose)
     L0a, Fxa, Fza = bk.asarray(L0), bk.asarray(Fx), bk.asarray(Fz)
+    f = np.vectorize(float, otypes=[float])
+    mfx = float(min(f(Fxa)))
+    if mfx <= 0:
+        empty = np.zeros(0)
+        return Classification(["Irvine"], -1, -1, -1, math.nan, mfx, empty, empty, empty,
+                              True, tol, ["some Fx = 0: the Irvine partials (and J_IK, J_FK) "
+                                          "are unbounded; ranks not computed"])
     al = cable_angles(robot, q, bk) if alpha is None else bk.asarray(alpha)
     n = robot.n
     W = wrench_matrix(robot, q, Fxa, Fza)
     JIK = jacobian(robot, IK_LAYOUT, q, L0a, Fxa, Fza, al, bk)
     JFK = jacobian(robot, FK_LAYOUT, q, L0a, Fxa, Fza, al, bk, wrt="twist")
-    f = np.vectorize(float, otypes=[float])
     force = np.maximum(np.maximum(np.abs(f(Fxa)), np.abs(f(Fza))), 1.0)
     eq_ik = np.concatenate([np.ones(2 * n), np.full(6, robot.weight)])
     col_ik = np.concatenate([np.maximum(f(L0a), 1.0), force, force])
@@ -534,31 +542,26 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     mats = {"J": W, "J_IK": _scaled(JIK, eq_ik, col_ik), "J_FK": _scaled(JFK, eq_fk, col_fk)}
     work = None if bk.name == "float" else dps
     sv1 = {k: singular_values(m, work) for k, m in mats.items()}
-    hi = max(30, 2 * dps)
-    with mpmath.workdps(hi):
-        if bk.name == "float":
-            mats_hi = {"J": W, "J_IK": mats["J_IK"], "J_FK": mats["J_FK"]}
-        else:
-            mats_hi = mats
-        sv2 = {k: singular_values(m, hi) for k, m in mats_hi.items()}
     r1 = {k: _rank(v, tol) for k, v in sv1.items()}
-    r2 = {k: _rank(v, tol) for k, v in sv2.items()}
-    confirmed = r1 == r2
-    full = {"J": min(W.shape), "J_IK": min(JIK.shape), "J_FK": JFK.shape[0]}
-    mfx = float(min(f(Fxa)))
-    types = []
     notes = []
-    if mfx <= 0:
-        types.append("Irvine")
+    if confirm:
+        hi = max(30, 2 * dps)
+        with mpmath.workdps(hi):
+            sv2 = {k: singular_values(m, hi) for k, m in mats.items()}
+        confirmed = r1 == {k: _rank(v, tol) for k, v in sv2.items()}
+    else:
+        confirmed = False
+        notes.append("float64 only: not confirmed at a second precision")
+    full = {"J": min(W.shape), "J_IK": min(JIK.shape), "J_FK": JFK.shape[0]}
+    types = []
     par = r1["J"] < full["J"]
     ik_sing = r1["J_IK"] < full["J_IK"]
     fk_sing = r1["J_FK"] < full["J_FK"]
     if par:
         types.append("parallel robot")
-        notes.append("J rank-deficient: the static rows of J_IK have rank <= rank V < 6, so "
-                     "J_IK is singular (paper section III); rank J_FK is as computed (the "
-                     "paper's section IV argument that J_FK is then singular does not hold "
-                     "in general)")
+        notes.append("J rank-deficient (parallel-robot singularity); the ranks of J_IK and J_FK "
+                     "are reported as computed (the paper's section IV argument that J_FK is "
+                     "then singular does not hold in general)")
     else:
         if ik_sing and fk_sing:
             types.append("combined")

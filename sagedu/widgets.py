@@ -526,3 +526,412 @@ def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict |
                                     f"{tuple(float(v) for v in q0)}")
     return KinematicsExplorer(robot, q0, solutions, span=span, step=step,
                               max_halvings=max_halvings, dpi=dpi)
+
+
+# ------------------------------------------------------------ singularities (notebooks 03, 04)
+
+__all__ += ["SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
+            "marionet_fold_explorer"]
+
+
+def _png(figure, dpi: int) -> bytes:
+    buf = io.BytesIO()
+    figure.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    return buf.getvalue()
+
+
+def _table(rows) -> str:
+    body = "".join(f"<tr><td style='padding-right:1em'>{html.escape(k)}</td>"
+                   f"<td>{html.escape(v)}</td></tr>" for k, v in rows)
+    return f"<table style='font-family:monospace;font-size:90%'>{body}</table>"
+
+
+class SymmetricExplorer(w.VBox):
+    """The symmetric 6-cable robot of paper section III.A.1, moved off its symmetric pose;
+    see :func:`symmetric_explorer`.
+
+    Attributes
+    ----------
+    dL1, dL2 : ipywidgets.FloatSlider
+        Change of the rest lengths of cables 1 and 2 from their values at the symmetric pose,
+        mm. The platform goes where these lengths put it (the FK).
+    reset : ipywidgets.Button
+        Back to the symmetric pose.
+    image : ipywidgets.Image
+        Singular values of ``J`` (left) and of the scaled ``J_IK`` (right), log scale.
+    readout : ipywidgets.HTML
+        Pose, ranks, singularity type, Newton iterations, or the error message.
+    state : dict
+        The current state (``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha``).
+    classification : sagedu.Classification
+        :func:`sagedu.classify` of the current state.
+    iterations : int
+        Newton iterations of the last move (0 at the symmetric pose: no Newton there).
+    error : str or None
+        Why the last move failed (the figure and readout then keep the previous state).
+    """
+
+    def __init__(self, robot, height: float, span_mm: float, step_mm: float, dpi: int):
+        from matplotlib.figure import Figure
+
+        from .kinematics import cable_angles
+        from .reproduce import symmetric_solution
+        from .systems import fk_system
+
+        self.robot, self.dpi = robot, dpi
+        pose, L0, Fx, Fz = symmetric_solution(robot, height)
+        self.L0_symmetric = np.asarray(L0, dtype=float)
+        self.q_symmetric = np.asarray(pose.coordinates, dtype=float)
+        alpha = cable_angles(robot, self.q_symmetric)
+        self.system = fk_system(robot, self.L0_symmetric)
+        self.u_symmetric = self.system.pack(q=self.q_symmetric, Fx=Fx, Fz=Fz, alpha=alpha)
+        self._solved = {(0.0, 0.0): self.u_symmetric}
+        self.error: str | None = None
+        self.iterations = 0
+        self.state: dict = {}
+        self.classification = None
+        style = {"description_width": "12em"}
+        layout = w.Layout(width="32em")
+
+        def slider(desc):
+            return w.FloatSlider(value=0.0, min=-span_mm, max=span_mm, step=step_mm,
+                                 description=desc, continuous_update=False,
+                                 readout_format=".1f", style=style, layout=layout)
+
+        self.dL1 = slider("ΔL0 of cable 1 (mm)")
+        self.dL2 = slider("ΔL0 of cable 2 (mm)")
+        self.reset = w.Button(description="back to the symmetric pose")
+        self.image = w.Image(format="png")
+        self.readout = w.HTML()
+        self.figure = Figure(figsize=(8.0, 3.0))
+        self.axes = self.figure.subplots(1, 2, gridspec_kw={"width_ratios": [1, 2.4]})
+        for s in (self.dL1, self.dL2):
+            s.observe(lambda change: self.update(), names="value")
+        self.reset.on_click(lambda _: self._reset())
+        controls = w.VBox([self.dL1, self.dL2, self.reset, self.readout])
+        super().__init__([controls, self.image])
+        self.update()
+
+    def _reset(self) -> None:
+        self.dL1.value = 0.0
+        self.dL2.value = 0.0
+
+    def _solve(self, key):
+        """Warm-started Newton on the FK system, from the nearest state already solved; the
+        move is cut in halves (at most 6 times) if Newton fails on the whole of it."""
+        from .newton import newton
+
+        if key in self._solved:
+            return self._solved[key], 0
+        near = min(self._solved, key=lambda k: (k[0] - key[0]) ** 2 + (k[1] - key[1]) ** 2)
+        last = None
+        for halvings in range(7):
+            u, its, ok = self._solved[near], 0, True
+            for t in np.linspace(0, 1, 2 ** halvings + 1)[1:]:
+                sys_t = self._system_at(tuple(a + t * (b - a) for a, b in zip(near, key,
+                                                                              strict=True)))
+                r = newton(sys_t, u)
+                its += r.iterations
+                if not r.converged:
+                    ok, last = False, r.message
+                    break
+                u = r.u
+            if ok:
+                self._solved[key] = u
+                return u, its
+        raise SageduError(f"warm-started Newton on the FK did not converge: {last}")
+
+    def _system_at(self, key):
+        L0 = self.L0_symmetric.copy()
+        L0[0] += key[0]
+        L0[1] += key[1]
+        return self.system.with_values(L0=L0)
+
+    def update(self) -> None:
+        """Solve the FK at the sliders' lengths, classify, redraw."""
+        from .plots import plot_singular_values
+        from .singularity import classify
+
+        key = (self.dL1.value * 1e-3, self.dL2.value * 1e-3)
+        try:
+            u, its = self._solve(key)
+            sys_k = self._system_at(key)
+            st = sys_k.state(u)
+            c = classify(self.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
+        except SageduError as exc:
+            self.error = str(exc)
+            self.readout.value = (
+                '<div style="color:#b00020"><b>No equilibrium found for these lengths.</b><br>'
+                f"{html.escape(self.error)}<br>Move a slider back.</div>")
+            return
+        self.error, self.state, self.classification, self.iterations = None, st, c, its
+        a1, a2 = self.axes
+        a1.clear()
+        a2.clear()
+        plot_singular_values(a1, c.sv_J, tol=c.tol,
+                             title=f"J (eq. 5): rank {c.rank_J} of 6")
+        plot_singular_values(a2, c.sv_J_IK, tol=c.tol, color="C1",
+                             title=f"J_IK (scaled): rank {c.rank_J_IK} of 18")
+        a2.set_ylabel("")
+        self.image.value = _png(self.figure, self.dpi)
+        self.readout.value = self._readout()
+
+    def _readout(self) -> str:
+        st, c = self.state, self.classification
+        dq = st["pose"] - self.q_symmetric
+        if (self.dL1.value, self.dL2.value) == (0.0, 0.0):
+            how = ("the symmetric solution (sagedu.reproduce.symmetric_solution): no Newton, "
+                   "J_IK is singular here")
+        elif self.iterations == 0:
+            how = "warm-started Newton on the FK (solved before: kept)"
+        else:
+            how = f"warm-started Newton on the FK, {self.iterations} iteration(s)"
+        return _table([
+            ("platform moved by", f"x {1e3 * dq[0]:+.2f} mm, y {1e3 * dq[1]:+.2f} mm, "
+                                  f"z {1e3 * dq[2]:+.2f} mm"),
+            ("turned by", f"roll {1e3 * dq[3]:+.2f}, pitch {1e3 * dq[4]:+.2f}, "
+                          f"yaw {1e3 * dq[5]:+.2f} mrad"),
+            ("Fx", f"{np.min(st['Fx']):.4g} to {np.max(st['Fx']):.4g} N"),
+            ("rank J", f"{c.rank_J} of 6"),
+            ("rank J_IK", f"{c.rank_J_IK} of 18"),
+            ("rank J_FK", f"{c.rank_J_FK} of 24"),
+            ("type (sagedu.classify)", c.type),
+            ("solved by", how),
+        ])
+
+
+def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
+                       step_mm: float = 1.0, dpi: int = 72) -> SymmetricExplorer:
+    """The symmetric robot of paper section III.A.1 at, and near, its symmetric pose.
+
+    At the symmetric pose (centre of mass on the axis at ``height``, ``R = I``) the state is
+    :func:`sagedu.reproduce.symmetric_solution`: ``J`` has rank 3 and ``J_IK`` rank 15, so
+    Newton cannot be used on the IK there. Two sliders change the rest lengths of cables 1
+    and 2; the platform moves to where the new lengths put it, found by warm-started Newton
+    on the FK system (:func:`sagedu.fk_system`), which is regular at the symmetric state
+    (rank ``J_FK`` = 24). The readout gives the pose change and the ranks and type from
+    :func:`sagedu.classify`; the figure the singular values of ``J`` and ``J_IK``.
+
+    Why lengths and not a pose slider: for this robot ``J`` has rank at most 5 at *every*
+    pose with ``R = I`` (the horizontal projections of the ``A_i`` and ``B_i`` are
+    homothetic, so every cable plane contains one vertical line, which every cable tangent
+    meets), so the IK is singular along any x offset. Changing cable 1 alone keeps the mirror
+    symmetry of the robot in the plane of cable 1 (rank J = 5); changing both breaks every
+    symmetry and ``J`` recovers rank 6.
+
+    Parameters
+    ----------
+    robot : Robot, optional
+        Default :func:`sagedu.robots.symmetric_six`.
+    height : float
+        Height of the symmetric pose, m.
+    span_mm, step_mm : float
+        Slider range (``+- span_mm``) and step, mm.
+    dpi : int
+        Resolution of the rendered figure.
+    """
+    from .robots import symmetric_six
+
+    return SymmetricExplorer(symmetric_six() if robot is None else robot, height, span_mm,
+                             step_mm, dpi)
+
+
+class _Curve:
+    """One IK solution curve of MARIONET-CRANE up to the fold: nodes for interpolation."""
+
+    def __init__(self, branch, fold):
+        j = branch.folds[0].index
+        self.system = branch.system
+        xf = float(fold.value)
+        u_fold = branch.system.pack(L0=fold.state["L0"], Fx=fold.state["Fx"],
+                                    Fz=fold.state["Fz"])
+        self.x = np.append(branch.parameters[:j], xf)
+        self.u = np.vstack([np.stack([p.u for p in branch.points[:j]]), u_fold[None, :]])
+        self.det_sign = float(np.sign(branch.points[0].det))
+
+
+class MarionetFoldExplorer(w.VBox):
+    """MARIONET-CRANE's two IK branches and their fold (paper Fig. 3 and 4) with a slider on
+    ``x_g``; see :func:`marionet_fold_explorer`.
+
+    Attributes
+    ----------
+    x : ipywidgets.FloatSlider
+        ``x_g``, m.
+    to_fold : ipywidgets.Button
+        Puts the slider at the fold.
+    image, readout : ipywidgets.Image, ipywidgets.HTML
+    status : str
+        ``"two solutions"``, ``"fold"`` or ``"no solution"``.
+    points : list of dict
+        Per branch, at the slider's ``x_g``: ``L0_1``, ``value`` (of ``quantity``), ``det``
+        (``det J_IK``), ``det_J``,
+        ``min_Fx``, ``classification`` and ``how`` (Newton iterations, or ``"interpolated"``);
+        empty beyond the fold.
+    fold : sagedu.Fold
+    fold_tolerance : float
+        ``|x_g - fold| <=`` this counts as the fold (half a slider step).
+    """
+
+    def __init__(self, branches, fold, step: float, dpi: int, quantity: str = "L0_1"):
+        from matplotlib.figure import Figure
+
+        from .plots import plot_branches
+
+        self.fold, self.dpi, self.quantity = fold, dpi, quantity
+        self.branches = list(branches)
+        self.curves = [_Curve(b, fold) for b in self.branches]
+        self.robot = self.branches[0].system.robot
+        self.x_fold = float(fold.value)
+        x0 = float(min(c.x[0] for c in self.curves))
+        x_max = round(self.x_fold + 0.5 * (self.x_fold - x0), 5)
+        self.fold_tolerance = 0.5 * step
+        self.status = ""
+        self.points: list[dict] = []
+        self.x = w.FloatSlider(value=x0, min=x0, max=x_max, step=step, description="x_g (m)",
+                               continuous_update=False, readout_format=".5f",
+                               layout=w.Layout(width="36em"))
+        self.to_fold = w.Button(description="go to the fold")
+        self.image = w.Image(format="png")
+        self.readout = w.HTML()
+        self.figure = Figure(figsize=(9.0, 3.4))
+        a1, a2 = self.figure.subplots(1, 2)
+        self.axes = (a1, a2)
+        self.markers = []
+        for ax, qty in ((a1, self.quantity), (a2, "det")):
+            plot_branches(ax, self.branches, qty, upto_fold=True, fold=fold)
+            ax.set_xlim(x0 - 0.02 * (x_max - x0), x_max)
+            self.markers.append([ax.plot([], [], "o", ms=8, mfc="none", mew=2,
+                                         color=f"C{k}")[0] for k in range(len(self.curves))])
+        self.cursors = [ax.axvline(x0, color="C3", lw=1) for ax in self.axes]
+        a1.set_title("L0_1 (paper Fig. 4, left)" if quantity == "L0_1" else quantity,
+                     fontsize=9)
+        a1.ticklabel_format(axis="y", useOffset=False)
+        a2.set_title("det J_IK (paper Fig. 3, left)", fontsize=9)
+        a1.legend(fontsize=7)
+        self.x.observe(lambda change: self.update(), names="value")
+        self.to_fold.on_click(lambda _: setattr(self.x, "value", self.x_fold))
+        super().__init__([w.HBox([self.x, self.to_fold]), self.image, self.readout])
+        self.update()
+
+    def _point(self, curve: _Curve, x: float) -> dict:
+        """The IK solution of one curve at ``x``: linear interpolation between the nodes
+        around ``x`` as the start, then float64 Newton; the interpolated state is kept (and
+        said so) if Newton fails or lands on the other curve (sign of ``det J_IK``)."""
+        from .continuation import point_diagnostics
+        from .newton import newton
+        from .plots import _state_value
+
+        j = int(np.clip(np.searchsorted(curve.x, x, side="right") - 1, 0, len(curve.x) - 2))
+        t = (x - curve.x[j]) / (curve.x[j + 1] - curve.x[j])
+        start = (1 - t) * curve.u[j] + t * curve.u[j + 1]
+        sys_x = curve.system.with_values(x=x)
+        r = newton(sys_x, start, max_iter=20)
+        u, how = start, "interpolated (Newton did not converge)"
+        if r.converged:
+            det = point_diagnostics(sys_x, r.u)[0]
+            if np.sign(det) == curve.det_sign:
+                u, how = r.u, f"Newton, {r.iterations} iteration(s)"
+            else:
+                how = "interpolated (Newton went to the other branch)"
+        det, det_J, mfx = point_diagnostics(sys_x, u)
+        st = sys_x.state(u)
+        from .singularity import classify
+
+        c = classify(self.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"],
+                     confirm=False)
+        return {"L0_1": float(st["L0"][0]), "value": _state_value(st, self.quantity),
+                "det": det, "det_J": det_J, "min_Fx": mfx,
+                "classification": c, "how": how}
+
+    def update(self) -> None:
+        """Place the markers at the slider's x_g and say what is there."""
+        from .plots import fold_value
+
+        x = float(self.x.value)
+        f = self.fold
+        if x > self.x_fold + self.fold_tolerance:
+            self.status, self.points = "no solution", []
+        elif abs(x - self.x_fold) <= self.fold_tolerance:
+            c = f.classification
+            p = {"L0_1": float(f.state["L0"][0]), "value": fold_value(f, self.quantity),
+                 "det": 0.0,
+                 "det_J": float(c.det_J) if c else float("nan"),
+                 "min_Fx": float(np.min(f.state["Fx"])), "classification": c,
+                 "how": f"the located fold (sagedu.locate_fold, {f.digits} certified digits)"}
+            self.status, self.points = "fold", [p for _ in self.curves]
+        else:
+            self.status = "two solutions"
+            self.points = [self._point(cv, x) for cv in self.curves]
+        for k, _ in enumerate(self.curves):
+            for ax_markers, qty in zip(self.markers, ("value", "det"), strict=True):
+                data = ([x], [self.points[k][qty]]) if self.points else ([], [])
+                ax_markers[k].set_data(*data)
+        for cur in self.cursors:
+            cur.set_xdata([x, x])
+        self.image.value = _png(self.figure, self.dpi)
+        self.readout.value = self._readout(x)
+
+    def _readout(self, x: float) -> str:
+        f = self.fold
+        if self.status == "no solution":
+            return (f"<p><b>x_g = {x:.6f} m: no IK solution.</b> Beyond the fold at x_g = "
+                    f"{f.value_string[:12]}... m both branches have ended: the two IK "
+                    "solutions met there and neither continues to a larger x_g (paper "
+                    "Fig. 4, right: with L0 &le; 25 m the IK has no solution beyond this "
+                    "singular curve, a border of the workspace).</p>")
+        if self.status == "fold":
+            head = (f"<p><b>x_g = {x:.6f} m: the fold</b>, x_g = {html.escape(f.value_string)} "
+                    f"m (&plusmn; {f.radius:.0e}): the two IK solutions coincide.</p>")
+        else:
+            head = (f"<p><b>x_g = {x:.6f} m: two IK solutions</b> (fold at x_g = "
+                    f"{f.value_string[:12]}... m, {self.x_fold - x:.2e} m further).</p>")
+        rows = []
+        for k, p in enumerate(self.points):
+            c = p["classification"]
+            rows.append(("both branches" if self.status == "fold" else f"branch {k + 1}",
+                         f"L0_1 = {p['L0_1']:.6f} m, det J_IK = {p['det']:.4g}, "
+                         f"det J = {p['det_J']:.5g}, min Fx = {p['min_Fx']:.5g} N; "
+                         f"{c.type} (rank J {c.rank_J}, rank J_IK {c.rank_J_IK}); "
+                         f"{p['how']}"))
+            if self.status == "fold":
+                break
+        return head + _table(rows)
+
+
+def marionet_fold_explorer(branches=None, fold=None, step: float = 1e-5, dpi: int = 72,
+                           quantity: str = "L0_1") -> MarionetFoldExplorer:
+    """MARIONET-CRANE's fold (paper section III.A.2) with a slider on ``x_g``.
+
+    The two IK branches from the paper's pose and their fold are computed once, by
+    :func:`sagedu.reproduce.marionet_branches` (pseudo-arclength through the fold) and
+    :func:`sagedu.reproduce.first_fold`, or given. The slider's callback only interpolates
+    between the branch points around ``x_g`` and corrects by float64 Newton (no search, no
+    SymPy, no mpmath): markers on the plots of ``L0^1`` and ``det J_IK`` (paper Fig. 4 and 3,
+    left), and, per branch, the singularity type at float64 precision (the float64 half of
+    :func:`sagedu.classify`: ``"regular"`` away from the fold). Within half a step of the fold
+    the readout is the located fold and its classification (``"full IK"``); beyond it, there
+    is no IK solution.
+
+    Parameters
+    ----------
+    branches : list of sagedu.Branch, optional
+        The branches of :func:`~sagedu.reproduce.marionet_branches`.
+    fold : sagedu.Fold, optional
+        Default :func:`~sagedu.reproduce.first_fold` of the first branch.
+    step : float
+        Slider step, m.
+    dpi : int
+        Resolution of the rendered figure.
+    quantity : str
+        What the left plot shows against ``x_g`` (:func:`sagedu.plots.branch_values`):
+        ``"L0_1"`` as in the paper's Fig. 4; with the preset data the two branches' ``L0_1``
+        differ by only about 2e-5 m, ``"L0_3"`` and ``"L0_6"`` by metres.
+    """
+    from .reproduce import first_fold, marionet_branches
+
+    if branches is None:
+        _, branches = marionet_branches()
+    if fold is None:
+        fold = first_fold(branches[0])
+    return MarionetFoldExplorer(branches, fold, step, dpi, quantity)
