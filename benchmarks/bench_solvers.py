@@ -29,6 +29,19 @@ def best_of(fn, repeat: int = 5, number: int = 1) -> float:
     return best
 
 
+def best_of_interleaved(fns, repeat: int = 9, number: int = 5) -> list[float]:
+    """Best time per call of each function, their runs interleaved so that a change of the
+    machine's speed during the measurement affects all of them alike."""
+    best = [math.inf] * len(fns)
+    for _ in range(repeat):
+        for j, fn in enumerate(fns):
+            t = time.perf_counter()
+            for _ in range(number):
+                fn()
+            best[j] = min(best[j], (time.perf_counter() - t) / number)
+    return best
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the COGIRO FK search table")
@@ -54,8 +67,6 @@ def main(argv=None) -> int:
     rows.append(("one IK residual, float64 (baseline)", f"{base * 1e6:.0f} us", "", ""))
 
     # 1. warm-started Newton vs scipy hybr with a finite-difference Jacobian
-    t_newton = best_of(lambda: sd.newton(S, start, tol=1e-12), repeat=7, number=5)
-
     def hybr():
         r = scipy.optimize.root(lambda u: S.residual(u), start, method="hybr",
                                 options={"xtol": 1e-12})
@@ -63,11 +74,14 @@ def main(argv=None) -> int:
 
     r = hybr()
     assert r.success, r.message
-    t_hybr = best_of(hybr, repeat=7, number=5)
+    res = sd.newton(S, start, tol=1e-12)
+    assert res.converged, res.message
+    t_newton, t_hybr = best_of_interleaved(
+        [lambda: sd.newton(S, start, tol=1e-12), hybr])
     ratio = t_hybr / t_newton
     ok = ratio >= 5
     failures += not ok
-    rows.append(("warm IK Newton to 1e-12 vs scipy hybr (FD Jacobian)",
+    rows.append((f"warm IK Newton to 1e-12 vs scipy hybr (FD Jacobian, {r.nfev} residuals)",
                  f"{t_newton * 1e3:.2f} ms vs {t_hybr * 1e3:.2f} ms", f"x{ratio:.1f}",
                  "target >= 5" + ("" if ok else "  MISSED")))
 

@@ -361,15 +361,20 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                 z_pred = y / s + h * t_vec
                 z = z_pred.copy()
                 ok = False
+                A = None
                 for it in range(10):  # noqa: B007 (read after the loop)
                     yz = z * s
                     try:
                         F = aug.residual(yz) / aug.equation_scale
-                        Jz = (aug.jacobian(yz) * s) / aug.equation_scale[:, None]
+                        if A is None:
+                            # chord corrector: the bordered Jacobian at the predicted point
+                            # serves every iteration (the step is small: the contraction is
+                            # O(h)); a slow or failed correction halves h
+                            Jz = (aug.jacobian(yz) * s) / aug.equation_scale[:, None]
+                            A = np.vstack([Jz, t_vec])
                     except SageduError:
                         break
                     G = np.concatenate([F, [t_vec @ (z - z_pred)]])
-                    A = np.vstack([Jz, t_vec])
                     try:
                         dz = np.linalg.solve(A, -G)
                     except np.linalg.LinAlgError:

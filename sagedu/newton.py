@@ -18,7 +18,7 @@ import numpy as np
 from .backend import FLOAT, MPMATH, Backend
 from .errors import ConvergenceError, InvalidInputError, SageduError
 
-__all__ = ["NewtonResult", "newton", "polish", "solve_linear"]
+__all__ = ["NewtonResult", "linear_solver", "newton", "polish", "solve_linear"]
 
 
 @dataclass(frozen=True)
@@ -59,20 +59,38 @@ class NewtonResult:
         return self.converged
 
 
+def linear_solver(bk: Backend, A: np.ndarray):
+    """A function ``b -> A^{-1} b`` in the backend, factoring ``A`` once.
+
+    Raises ``ZeroDivisionError`` if A is singular (at the call for float64, at the first solve
+    for mpmath).
+    """
+    if bk.name == "float":
+        if not np.isfinite(A).all():
+            raise ZeroDivisionError("non-finite matrix")
+
+        def solve(b):
+            try:
+                x = np.linalg.solve(A, b)
+            except np.linalg.LinAlgError:
+                raise ZeroDivisionError("singular matrix") from None
+            if not np.isfinite(x).all():
+                raise ZeroDivisionError("singular matrix")
+            return x
+
+        return solve
+    M = mpmath.matrix(A.tolist())  # mpmath caches the LU factors of M between solves
+
+    def solve(b):
+        x = mpmath.lu_solve(M, mpmath.matrix(list(b)))
+        return np.array([x[i] for i in range(len(b))], dtype=object)
+
+    return solve
+
+
 def solve_linear(bk: Backend, A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve ``A x = b`` in the backend; raises ``ZeroDivisionError`` if A is singular."""
-    if bk.name == "float":
-        try:
-            x = np.linalg.solve(A, b)
-        except np.linalg.LinAlgError:
-            raise ZeroDivisionError("singular matrix") from None
-        if not np.isfinite(x).all():
-            raise ZeroDivisionError("singular matrix")
-        return x
-    M = mpmath.matrix(A.tolist())
-    v = mpmath.matrix(list(b))
-    x = mpmath.lu_solve(M, v)
-    return np.array([x[i] for i in range(len(b))], dtype=object)
+    return linear_solver(bk, A)(b)
 
 
 def _scaled_max(bk, v, scale) -> float:
@@ -95,7 +113,11 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
         mpmath decimal digits; ``None`` for float64.
     tol : float, optional
         Converged when the scaled Newton correction is below ``tol`` (default ``1e-13`` in
-        float64, ``10**(3 - dps)`` in mpmath) and the scaled residual is small.
+        float64, ``10**(3 - dps)`` in mpmath) and the scaled residual is small. Once the
+        residual is small, the simplified Newton step ``J(u_k)^-1 F(u_k+1)`` (the factors of
+        ``J(u_k)`` reused) estimates the error; when it is below ``tol`` the run stops, and
+        when one such step is predicted to reach ``tol`` it is taken instead of a new
+        Jacobian. ``step_norm`` is then that estimate.
     max_iter : int
     check_start : bool
         Raise :class:`InvalidInputError` if the start has some ``Fx <= 0`` or ``L0 <= 0``.
@@ -145,18 +167,36 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
     if not math.isfinite(rn):
         return fail("non-finite residual at the start", 0, rn, math.inf)
     sn = math.inf
+    solve = None  # factors of the last Jacobian
     for it in range(1, max_iter + 1):
-        try:
-            J = system.jacobian(u, bk)
-            du = solve_linear(bk, J, -F)
-        except ZeroDivisionError:
-            return fail("singular Jacobian", it, rn, sn)
-        except SageduError as exc:
-            return fail(str(exc), it, rn, sn)
+        du = None
+        if solve is not None and rn <= res_tol:
+            # The simplified Newton correction J(u_old)^-1 F(u) costs one solve with the factors
+            # at hand. Its size estimates the error of u, and its ratio to the last step is the
+            # contraction a step with the old factors gives: when that step alone reaches tol,
+            # take it and save a Jacobian (Newton with reuse of the last factors).
+            try:
+                du_bar = solve(-F)
+                sn_bar = _scaled_max(bk, du_bar, u_scale)
+            except ZeroDivisionError:  # pragma: no cover - these factors solved before
+                sn_bar = math.inf
+            if sn_bar <= float(tol):
+                return NewtonResult(u, True, it - 1, rn, sn_bar, "converged", dps)
+            if sn > 0 and sn_bar / sn * sn_bar <= float(tol):
+                du = du_bar
+        if du is None:
+            try:
+                solve = linear_solver(bk, system.jacobian(u, bk))
+                du = solve(-F)
+            except ZeroDivisionError:
+                return fail("singular Jacobian", it, rn, sn)
+            except SageduError as exc:
+                return fail(str(exc), it, rn, sn)
         t = 1.0
-        for k in pos:
-            if du[k] < 0:
-                t = min(t, float(0.9 * u[k] / -du[k]))
+        shrinking = pos[np.asarray(du[pos] < 0, dtype=bool)]
+        if len(shrinking):
+            # stop 10 % short of Fx = 0 or L0 = 0
+            t = min(t, min(float(0.9 * u[k] / -du[k]) for k in shrinking))
         sn_full = _scaled_max(bk, du, u_scale)
         accepted = False
         while t > 1e-12:

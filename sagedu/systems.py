@@ -36,6 +36,12 @@ from .kinematics import (
 from .pose import COORDINATES, Pose
 from .robot import Robot
 
+
+def _floats(a) -> np.ndarray:
+    """A float64 copy of an array of floats or mpmath numbers."""
+    a = np.asarray(a)
+    return a.astype(float) if a.dtype != object else np.vectorize(float, otypes=[float])(a)
+
 __all__ = ["System", "ik_system", "fk_system", "parameter_name"]
 
 
@@ -138,9 +144,12 @@ class System:
 
     # ------------------------------------------------------------- packing
     def _slices(self):
-        n, k = self.robot.n, len(self.layout.pose_unknowns)
-        out = {b: slice(k + j * n, k + (j + 1) * n) for j, b in enumerate(self.layout.blocks)}
-        return out
+        hit = self._cache.get("slices")
+        if hit is None:
+            n, k = self.robot.n, len(self.layout.pose_unknowns)
+            hit = {b: slice(k + j * n, k + (j + 1) * n) for j, b in enumerate(self.layout.blocks)}
+            self._cache["slices"] = hit
+        return hit
 
     def unpack(self, u, bk: Backend | None = None):
         """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``."""
@@ -153,11 +162,9 @@ class System:
         q = bk.asarray(self.q).copy()
         for j, c in enumerate(self.layout.pose_unknowns):
             q[COORDINATES.index(c)] = u[j]
-        full = {}
-        for b in BLOCKS:
-            full[b] = bk.asarray(getattr(self, b)).copy()
-        for b, sl in self._slices().items():
-            full[b] = u[sl].copy()
+        slices = self._slices()
+        full = {b: (u[slices[b]] if b in slices else bk.asarray(getattr(self, b))).copy()
+                for b in BLOCKS}
         base = len(self.layout.pose_unknowns) + len(self.layout.blocks) * self.robot.n
         for e, (b, i) in enumerate(self.layout.extra):
             full[b][i] = u[base + e]
@@ -199,9 +206,8 @@ class System:
 
     def state(self, u) -> dict:
         """The full state at ``u`` as a dict of float arrays (for reports and plots)."""
-        q, L0, Fx, Fz, alpha = self.unpack(u)
-        f = np.vectorize(float, otypes=[float])
-        return {"pose": f(q), "L0": f(L0), "Fx": f(Fx), "Fz": f(Fz), "alpha": f(alpha)}
+        q, L0, Fx, Fz, alpha = (_floats(a) for a in self.unpack(u))
+        return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
 
     # ------------------------------------------------------------- evaluation
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
@@ -232,7 +238,7 @@ class System:
     def unknown_scale(self, u) -> np.ndarray:
         """Natural size of each unknown: m for lengths and positions, rad for angles, and
         the larger force component of its cable (at least 1 N) for forces."""
-        q, L0, Fx, Fz, alpha = (np.vectorize(float, otypes=[float])(a) for a in self.unpack(u))
+        q, L0, Fx, Fz, alpha = (_floats(a) for a in self.unpack(u))
         force = np.maximum(np.maximum(np.abs(Fx), np.abs(Fz)), 1.0)
         per = {"L0": np.maximum(np.abs(L0), 1.0), "Fx": force, "Fz": force,
                "alpha": np.ones_like(L0)}
