@@ -359,8 +359,7 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
     if start is None:
         Fx, Fz = _start(bk, x, z, L0, EA, w)
     else:
-        Fx = np.broadcast_to(bk.asarray(start[0]), x.shape).copy()
-        Fz = np.broadcast_to(bk.asarray(start[1]), x.shape).copy()
+        Fx, Fz = (np.broadcast_to(bk.asarray(v), shape).reshape(-1).copy() for v in start)
         Fx = bk.where(_truth(Fx > 0), Fx, _start(bk, x, z, L0, EA, w)[0])
     one = bk.number(1.0)
     Fx = bk.where(vertical, one, Fx)

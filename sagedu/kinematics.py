@@ -37,6 +37,7 @@ __all__ = [
     "cable_geometry",
     "cable_angles",
     "residual",
+    "static_rows",
     "jacobian",
     "ik_residual",
     "ik_jacobian",
@@ -226,20 +227,27 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     parts = [E_I]
     if layout.alpha_rows:
         parts.append(-d[:, 0] * sa + d[:, 1] * ca)
-    f = np.stack([Fx * ca, Fx * sa, Fz], axis=1)
-    m = np.stack(
-        [
-            r[:, 1] * f[:, 2] - r[:, 2] * f[:, 1],
-            r[:, 2] * f[:, 0] - r[:, 0] * f[:, 2],
-            r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0],
-        ],
-        axis=1,
-    )
-    E_s = np.concatenate([f.sum(axis=0), m.sum(axis=0)])
-    # E_s = sum(f, r x f) - (F_ext, 0), F_ext = (0, 0, -m g): the sign that makes dE_s/dtau = J
-    E_s[2] = E_s[2] + bk.number(robot.weight)
-    parts.append(E_s)
+    parts.append(static_rows(r, ca, sa, Fx, Fz, bk.number(robot.weight)))
     return np.concatenate(parts)
+
+
+def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
+    """The six static equations ``E_s = sum_i (f_i, CB_i x f_i) - (F_ext, 0)`` (eq. 4 times -1).
+
+    ``f_i = (Fx_i cos(alpha_i), Fx_i sin(alpha_i), Fz_i)``, ``F_ext = (0, 0, -weight)``: the
+    sign that makes ``dE_s/dtau = J`` (eq. 5). ``r`` is ``(n, 3)``; ``ca, sa, Fx, Fz`` are
+    ``(..., n)`` with any leading batch dimensions (several states at one pose); the result is
+    ``(..., 6)``. Generic over backends.
+    """
+    f = (Fx * ca, Fx * sa, Fz)
+    m = (
+        r[:, 1] * f[2] - r[:, 2] * f[1],
+        r[:, 2] * f[0] - r[:, 0] * f[2],
+        r[:, 0] * f[1] - r[:, 1] * f[0],
+    )
+    E_s = np.stack([c.sum(axis=-1) for c in (*f, *m)], axis=-1)
+    E_s[..., 2] = E_s[..., 2] + weight
+    return E_s
 
 
 # ---------------------------------------------------------------- Jacobians

@@ -11,10 +11,12 @@ IK search (:func:`ik_solutions`)
     log-uniformly in ``[1e-4, max_slack]`` and sets ``L0 = chord (1 + s)``. Given ``L0``, each
     cable's forces follow from the one-cable inverse problem (:func:`sagedu.cable_forces`,
     unique), which leaves the 6 static equations in the 6 unknown lengths: a *reduced* Newton
-    on those is well behaved
-    because every iterate has exact catenaries. Its end point starts the full Newton, then the
-    certificate. The search stops after ``patience`` consecutive starts that bring nothing new,
-    or after ``max_starts``.
+    on those is well behaved because every iterate has exact catenaries. The reduced Newton
+    runs :data:`BATCH` starts side by side (each with its own steps: the results are those of
+    one start at a time). Its end point starts the full Newton; a root within
+    :data:`SAME_ROOT` of one already found counts as that one, any other is certified. The
+    search stops after ``patience`` consecutive starts that bring nothing new, or after
+    ``max_starts``.
 
 FK search (:func:`fk_solutions`)
     A start samples a pose near the workspace centre, solves the IK there (as above, with
@@ -38,7 +40,7 @@ import numpy as np
 
 from .cable import cable_forces
 from .certify import Certificate, certify
-from .errors import ConvergenceError, InvalidInputError, SageduError
+from .errors import InvalidInputError, SageduError
 from .kinematics import cable_geometry
 from .newton import NewtonResult, newton
 from .pose import Pose
@@ -179,81 +181,109 @@ def _geometry(robot: Robot, q):
     return xr, d[:, 2]
 
 
+BATCH = 32
+"""Starts whose reduced Newton runs side by side in :func:`ik_solutions`."""
+
+SAME_ROOT = 1e-8
+"""A converged start this close (scaled max norm) to a solution already found is that
+solution: it is counted as fruitless without a certificate of its own. Distinct solutions
+returned are still proved distinct (disjoint balls)."""
+
+
 def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11):
     """Solve the IK at a pose in the lengths only (module docstring); float64.
 
+    ``L0_start`` is one start ``(n,)`` or a batch ``(K, n)``: the K reduced Newton runs go
+    side by side, each with its own steps and line search, so that numpy's per-call cost is
+    shared (the answer for each start is the one it gets alone).
+
     Returns the full unknown vector of ``system`` at the end point, or None if the reduced
-    Newton fails. The result is only a start: the caller runs the full Newton and certifies.
+    Newton fails (a list of those for a batch). The result is only a start: the caller runs
+    the full Newton and certifies.
     """
     robot = system.robot
     n = robot.n
+    starts = np.asarray(L0_start, dtype=float)
+    single = starts.ndim == 1
+    starts = starts.reshape(-1, n)
+    K = len(starts)
     xr, z = _geometry(robot, system.q)
-    L0 = np.array(system.L0, dtype=float)
     free = [i for i in range(n) if "L0" in system.layout.blocks
             or ("L0", i) in system.layout.extra]
-    L0[free] = np.asarray(L0_start, dtype=float)[free]
+    L0 = np.tile(np.asarray(system.L0, dtype=float), (K, 1))
+    L0[:, free] = starts[:, free]
     EA, mu, g = robot.EA, robot.mu, robot.g
     from .cable import irvine_jacobian
-    from .kinematics import residual
+    from .kinematics import static_rows
 
-    lay_all = system.layout
+    _, r = cable_geometry(robot, system.q)
+    ca, sa = np.cos(system.alpha), np.sin(system.alpha)
+    scale = robot.weight
 
-    def evaluate(L0, start):
-        Fx, Fz = cable_forces(xr, z, L0, EA, mu, g, start=start)
-        if not (np.asarray(Fx) > 0).all():
-            raise ConvergenceError("a cable became vertical")
-        Es = residual(robot, lay_all, system.q, L0, Fx, Fz, system.alpha)[-6:]
-        return Fx, Fz, Es
-
-    try:
-        Fx, Fz, Es = evaluate(L0, None)
-    except SageduError:
-        return None
-    scale = np.array([robot.weight] * 6)
-    rn = float(np.max(np.abs(Es) / scale))
-    for _ in range(max_iter):
-        if rn < tol:
-            break
-        Ji = irvine_jacobian(Fx, Fz, L0, EA, mu, g)  # (n, 2, 3)
-        dF = -np.linalg.solve(Ji[:, :, :2], Ji[:, :, 2:3])[:, :, 0]  # d(Fx, Fz)/dL0
-        ca, sa = np.cos(system.alpha), np.sin(system.alpha)
-        _, r = cable_geometry(robot, system.q)
-        colx = np.concatenate([np.stack([ca, sa, 0 * ca]), np.cross(r, np.stack(
-            [ca, sa, 0 * ca], axis=1)).T])
-        colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
-                               np.cross(r, np.array([0.0, 0.0, 1.0])).T])
-        Jr = colx * dF[:, 0] + colz * dF[:, 1]
-        Jr = Jr[:, free]
+    def evaluate(L, guess):
+        """Forces (exact catenaries), static residual and its scaled max norm, per row;
+        a row outside the model's domain gets the norm inf."""
         try:
-            dL = np.linalg.lstsq(Jr, -Es, rcond=None)[0] if len(free) != 6 else \
-                np.linalg.solve(Jr, -Es)
-        except np.linalg.LinAlgError:
-            return None
-        t = 1.0
-        Lf = L0[free]
-        neg = dL < 0
-        if neg.any():
-            t = min(1.0, float(np.min(0.5 * Lf[neg] / -dL[neg])))
-        while t > 1e-8:
-            L_try = L0.copy()
-            L_try[free] = Lf + t * dL
-            # first-order prediction of the forces: cable_forces then needs a step or two
-            dLall = L_try - L0
-            guess = (np.maximum(Fx + dF[:, 0] * dLall, 0.5 * Fx), Fz + dF[:, 1] * dLall)
+            Fx, Fz = cable_forces(xr, z, L, EA, mu, g, start=guess)
+        except SageduError:
+            if len(L) == 1:
+                return np.ones_like(L), np.zeros_like(L), np.zeros((1, 6)), np.array([math.inf])
+            rows = [evaluate(L[i:i + 1], None if guess is None else
+                             (guess[0][i:i + 1], guess[1][i:i + 1])) for i in range(len(L))]
+            return tuple(np.concatenate(c) for c in zip(*rows, strict=True))
+        Es = static_rows(r, ca, sa, Fx, Fz, robot.weight)
+        rn = np.max(np.abs(Es), axis=1) / scale
+        rn[~(Fx > 0).all(axis=1)] = math.inf  # a cable became vertical
+        return Fx, Fz, Es, rn
+
+    Fx, Fz, Es, rn = evaluate(L0, None)
+    alive = np.isfinite(rn)
+    # the wrenches of unit changes of Fx_i and Fz_i (columns of eq. 5's J, split by component)
+    horizontal = np.stack([ca, sa, 0 * ca], axis=1)
+    colx = np.concatenate([horizontal.T, np.cross(r, horizontal).T])
+    colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
+                           np.cross(r, np.array([0.0, 0.0, 1.0])).T])
+    for _ in range(max_iter):
+        idx = np.flatnonzero(alive & (rn >= tol))
+        if not len(idx):
+            break
+        Ji = irvine_jacobian(Fx[idx], Fz[idx], L0[idx], EA, mu, g)  # (m, n, 2, 3)
+        dF = -np.linalg.solve(Ji[..., :2], Ji[..., 2:3])[..., 0]  # d(Fx, Fz)/dL0, (m, n, 2)
+        Jr = (colx * dF[:, None, :, 0] + colz * dF[:, None, :, 1])[:, :, free]
+        dL = np.full((len(idx), len(free)), np.nan)
+        for j, k in enumerate(idx):
             try:
-                Fx_t, Fz_t, Es_t = evaluate(L_try, guess)
-                rt = float(np.max(np.abs(Es_t) / scale))
-            except SageduError:
-                rt = math.inf
-            if rt < (1 - 1e-4 * t) * rn:
-                break
-            t /= 2
-        else:
-            return None
-        L0, Fx, Fz, Es, rn = L_try, Fx_t, Fz_t, Es_t, rt
-    if rn > 1e-6:
-        return None
-    return system.pack(L0=L0, Fx=Fx, Fz=Fz)
+                dL[j] = np.linalg.lstsq(Jr[j], -Es[k], rcond=None)[0] if len(free) != 6 \
+                    else np.linalg.solve(Jr[j], -Es[k])
+            except np.linalg.LinAlgError:
+                alive[k] = False
+        Lf = L0[idx][:, free]
+        # never more than half way to L0 = 0 in one step
+        cut = np.where(dL < 0, 0.5 * Lf / np.where(dL < 0, -dL, 1.0), np.inf)
+        t = np.minimum(1.0, np.min(cut, axis=1))
+        searching = alive[idx].copy()
+        while searching.any():
+            j = np.flatnonzero(searching)
+            k = idx[j]
+            L_try = L0[k].copy()
+            L_try[:, free] = Lf[j] + t[j, None] * dL[j]
+            # first-order prediction of the forces: cable_forces then needs a step or two
+            dLall = L_try - L0[k]
+            guess = (np.maximum(Fx[k] + dF[j, :, 0] * dLall, 0.5 * Fx[k]),
+                     Fz[k] + dF[j, :, 1] * dLall)
+            Fx_t, Fz_t, Es_t, rt = evaluate(L_try, guess)
+            ok = rt < (1 - 1e-4 * t[j]) * rn[k]
+            acc, kk = j[ok], k[ok]
+            L0[kk], Fx[kk], Fz[kk], Es[kk], rn[kk] = (L_try[ok], Fx_t[ok], Fz_t[ok], Es_t[ok],
+                                                      rt[ok])
+            searching[acc] = False
+            t[j[~ok]] /= 2
+            lost = j[~ok][t[j[~ok]] <= 1e-8]
+            alive[idx[lost]] = False
+            searching[lost] = False
+    out = [system.pack(L0=L0[k], Fx=Fx[k], Fz=Fz[k]) if alive[k] and rn[k] <= 1e-6 else None
+           for k in range(K)]
+    return out[0] if single else out
 
 
 def ideal_tensions(robot: Robot, pose) -> np.ndarray:
@@ -314,6 +344,11 @@ def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None):
     if max_length is not None and (st["L0"] > max_length).any():
         sols.reject("a cable longer than max_length")
         return None
+    scale = system.unknown_scale(res.u)
+    if any(float(np.max(np.abs(res.u - other.u) / scale)) < SAME_ROOT for other in sols):
+        # Newton came back to a root already certified: no new certificate needed to say so
+        sols.reject("already known")
+        return None
     cert = certify(system, res.u)
     if not cert.certified:
         sols.reject("not certified")
@@ -372,15 +407,29 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
     chord = np.hypot(xr, z)
     rng = np.random.default_rng(seed)
 
-    def attempt(k, sols):
+    def start_lengths(k):
         if k == 0 and not free:
             # first start: straight elastic cables carrying the ideal tensions
             tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
-            L0s = chord / (1 + tau / robot.EA)
+            return chord / (1 + tau / robot.EA)
+        slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
+        return chord * (1 + slack)
+
+    ahead: dict[int, np.ndarray | None] = {}
+
+    def attempt(k, sols):
+        if free:
+            u0 = _free_start(system, start_lengths(k), xr, z)
         else:
-            slack = 10.0 ** rng.uniform(-4, math.log10(max_slack), robot.n)
-            L0s = chord * (1 + slack)
-        u0 = _free_start(system, L0s, xr, z) if free else reduced_ik(system, L0s)
+            if k not in ahead:
+                # the reduced Newton runs BATCH starts side by side (same starts, same
+                # results as one by one, several times faster); the stopping rule still
+                # looks at them one at a time, in order
+                ks = range(k, min(k + BATCH, max_starts))
+                batch = reduced_ik(system, np.array([start_lengths(j) for j in ks]))
+                ahead.clear()
+                ahead.update(zip(ks, batch, strict=True))
+            u0 = ahead.pop(k)
         if u0 is None:
             sols.reject("reduced Newton failed")
             return None

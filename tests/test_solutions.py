@@ -87,18 +87,45 @@ def test_ik_without_length_limit_finds_four_fast():
     """``max_length = inf``, seed 0, ``patience = 30``: at least 4 certified,
     pairwise-distinct IK solutions, two of which have a cable longer than 190 m (very slack
     cables). (With ``patience = 30`` seeds 1 and 2 stop after 3 solutions: the 193 m one
-    needs more starts; the slow test runs the documented default search for 0, 1, 2.)"""
+    needs more starts; the tests below run the documented default search.)"""
     _check_four_without_limit(marionet_ik(max_length=math.inf, seed=0))
 
 
+def test_ik_default_search_finds_four():
+    """The documented default search (``patience = 150``), seed 0: the 4 solutions, with the
+    starts it used reported (172 here: the last new solution comes at start 22)."""
+    sols = sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)),
+                               max_length=math.inf, seed=0)
+    _check_four_without_limit(sols)
+    assert sols.starts > 150 and "150 consecutive" in sols.stopped
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_ik_without_length_limit_finds_four(seed):
-    """The same with the default search (``patience = 150``), for seeds 0, 1, 2 (20-40 s
-    each: slow)."""
+    """The same for other seeds (seed 1 finds the rarest solution only at start 105)."""
     sols = sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)),
                                max_length=math.inf, seed=seed)
     _check_four_without_limit(sols)
+
+
+def test_batched_reduced_ik_is_one_start_at_a_time():
+    """``reduced_ik`` on a batch of 24 random starts gives, start by start, the result of
+    running it on that start alone (same end point to 1e-12, same failures): the batch
+    only shares numpy's per-call cost."""
+    robot = marionet()
+    system = sagedu.ik_system(robot, sagedu.Pose(list(MARIONET_POSE)))
+    d, _ = sagedu.kinematics.cable_geometry(robot, system.q)
+    chord = np.linalg.norm(d, axis=1)
+    rng = np.random.default_rng(7)
+    starts = chord * (1 + 10.0 ** rng.uniform(-4, math.log10(60), (24, robot.n)))
+    batch = sagedu.solutions.reduced_ik(system, starts)
+    alone = [sagedu.solutions.reduced_ik(system, s) for s in starts]
+    assert sum(u is not None for u in alone) >= 12  # enough successes to compare
+    for b, a in zip(batch, alone, strict=True):
+        assert (a is None) == (b is None)
+        if a is not None:
+            assert np.max(np.abs(a - b) / np.maximum(np.abs(a), 1.0)) < 1e-12
 
 
 def test_ik_with_robot_length_limit_finds_two():
