@@ -30,7 +30,7 @@ import numpy as np
 
 from .certify import certify
 from .errors import ConvergenceError, InvalidInputError, SageduError
-from .kinematics import IK_LAYOUT, jacobian, wrench_matrix
+from .kinematics import IK_LAYOUT, jacobian
 from .newton import newton
 from .systems import System, parameter_name
 
@@ -113,14 +113,31 @@ def point_diagnostics(system: System, u) -> tuple[float, float, float]:
     q, L0, Fx, Fz, alpha = system.unpack(np.asarray(u).astype(float))
     robot = system.robot
     if system.kind == "IK" and robot.n == 6 and not system.layout.pose_unknowns:
-        Jsq = jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha)
+        layout = IK_LAYOUT
+        Jsq = jacobian(robot, layout, q, L0, Fx, Fz, alpha)
     else:
+        layout = system.layout
         Jsq = system.jacobian(np.asarray(u).astype(float),
                               wrt="twist" if system.kind == "FK" else "pose")
     det = float(np.linalg.det(Jsq)) if Jsq.shape[0] == Jsq.shape[1] else math.nan
-    W = wrench_matrix(robot, q, Fx, Fz)
+    W = _wrench_from_jacobian(layout, robot.n, Jsq, Fx, Fz)
     dJ = float(np.linalg.det(W)) if W.shape == (6, 6) else float(np.linalg.svd(W)[1][-1])
     return det, dJ, float(np.min(Fx))
+
+
+def _wrench_from_jacobian(layout, n: int, Jsq, Fx, Fz) -> np.ndarray:
+    """J of eq. 5 from the static rows of a Jacobian with Fx and Fz columns: ``J = V U``
+    (paper section II), ``V`` those rows' ``(Fx, Fz)`` columns and ``U`` the directions
+    ``(cos beta_i, sin beta_i)``; equal to :func:`sagedu.wrench_matrix` without a second
+    kernel call (tests check the two agree)."""
+    if "Fx" not in layout.blocks or "Fz" not in layout.blocks:
+        raise InvalidInputError("this system has no Fx and Fz unknowns")
+    k = len(layout.pose_unknowns)
+    cx = k + layout.blocks.index("Fx") * n
+    cz = k + layout.blocks.index("Fz") * n
+    tau = np.hypot(Fx, Fz)
+    static = Jsq[-6:]
+    return static[:, cx:cx + n] * (Fx / tau) + static[:, cz:cz + n] * (Fz / tau)
 
 
 def _point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:

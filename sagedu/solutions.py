@@ -25,9 +25,11 @@ FK search (:func:`fk_solutions`)
     followed in t by warm-started Newton with step halving. At ``t = 1`` Newton is deflated
     (Farrell et al.) so that it is pushed away from the roots already known; if that brings
     nothing new, deflated Newton also starts from the start state itself with the target
-    lengths. Every other start is *direct*: at the sampled pose each cable gets the exact
-    catenary of its target length (:func:`sagedu.cable_forces`), so that only the 6 static
-    equations are off, and deflated Newton goes from there. Same stopping rule.
+    lengths. Every other start is *direct*: a pose sampled anywhere below the anchors, where
+    each cable gets the exact catenary of its target length (:func:`sagedu.cable_forces`), so
+    that only the 6 static equations are off; a reduced Newton in the 6 pose coordinates
+    (:func:`reduced_fk`, every iterate with exact catenaries) goes from there, or deflated
+    Newton on the full system if it fails. Same stopping rule.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ from .pose import Pose
 from .robot import Robot
 from .systems import System, fk_system, ik_system
 
-__all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik",
+__all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik", "reduced_fk",
            "ideal_tensions", "default_fixed_lengths"]
 
 
@@ -530,9 +532,72 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
     return newton(system, u)
 
 
+def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
+               max_move: tuple[float, float] = (1.0, 0.5)):
+    """Solve the FK at given lengths in the pose only, from pose coordinates ``q0``; float64.
+
+    The FK analogue of :func:`reduced_ik`: at every iterate each cable is the exact catenary
+    of its length between its anchor and its attachment point (:func:`sagedu.cable_forces`),
+    so eq. 2 and eq. 3 hold and only the 6 static equations remain, in the 6 pose
+    coordinates. Their Jacobian is the Schur complement of the cable block of the FK
+    Jacobian: with rows (cables, statics) and columns (pose, cable unknowns),
+    ``J_r = D - C A^-1 B``. Steps move the position by at most ``max_move[0]`` m and the
+    angles by ``max_move[1]`` rad, with a backtracking line search on the static residual.
+
+    Returns the full unknown vector of ``system`` at the end point, or None; the caller runs
+    the full Newton and certifies.
+    """
+    robot = system.robot
+    n = robot.n
+    L0 = np.asarray(system.L0, dtype=float)
+    m = 3 * n  # the rows E_I and E_alpha, and the columns Fx, Fz, alpha
+
+    def evaluate(q):
+        d, _ = cable_geometry(robot, q)
+        if not (d[:, 2] < 0).all():
+            return None, None, math.inf
+        try:
+            Fx, Fz = cable_forces(np.hypot(d[:, 0], d[:, 1]), d[:, 2], L0, robot.EA, robot.mu,
+                                  robot.g)
+        except SageduError:
+            return None, None, math.inf
+        if not (Fx > 0).all():
+            return None, None, math.inf
+        u = system.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
+        Es = system.residual(u)[m:]
+        return u, Es, float(np.max(np.abs(Es))) / robot.weight
+
+    q = np.asarray(q0, dtype=float)
+    u, Es, rn = evaluate(q)
+    if u is None:
+        return None
+    for _ in range(max_iter):
+        if rn < tol:
+            break
+        try:
+            J = system.jacobian(u)
+            Jr = J[m:, :6] - J[m:, 6:] @ np.linalg.solve(J[:m, 6:], J[:m, :6])
+            dq = np.linalg.solve(Jr, -Es)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        big = max(np.max(np.abs(dq[:3])) / max_move[0], np.max(np.abs(dq[3:])) / max_move[1])
+        t = 1.0 if big <= 1 else 1.0 / big
+        while t > 1e-8:
+            u_t, Es_t, rt = evaluate(q + t * dq)
+            if rt < (1 - 1e-4 * t) * rn:
+                break
+            t /= 2
+        else:
+            return None
+        q, u, Es, rn = q + t * dq, u_t, Es_t, rt
+    return u if rn <= 1e-6 else None
+
+
 def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
     """Start the FK at a sampled pose with each cable's exact catenary of its target length
-    (:func:`sagedu.cable_forces`): only the 6 static equations are off; deflated Newton."""
+    (:func:`sagedu.cable_forces`): only the 6 static equations are off. The reduced Newton
+    in the pose (:func:`reduced_fk`) goes from there; if it fails, deflated Newton on the full
+    system."""
     robot = target.robot
     d, _ = cable_geometry(robot, q)
     if not (d[:, 2] < 0).all():
@@ -540,6 +605,9 @@ def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
         return None
     xr = np.hypot(d[:, 0], d[:, 1])
     alpha = np.arctan2(d[:, 1], d[:, 0])
+    u_r = reduced_fk(target, q)
+    if u_r is not None:
+        return _finish(target, u_r, sols, None)
     Fx, Fz = cable_forces(xr, d[:, 2], target.L0, robot.EA, robot.mu, robot.g)
     u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
     res = _deflated_newton(target, u0, known) if known else newton(target, u0)
@@ -551,7 +619,7 @@ def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
 
 def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                  patience: int = 60, center=None, spread=None, angle_spread: float = 0.15,
-                 deflation: bool = True,
+                 direct_angle: float = math.pi, deflation: bool = True,
                  progress: bool = False, time_limit: float | None = None) -> SolutionSet:
     """All the FK solutions at lengths ``L0`` that the seeded search finds (module docstring).
 
@@ -561,9 +629,13 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     L0 : array (n,)
     seed, max_starts, patience : as in :func:`ik_solutions`.
     center, spread : array (3,), optional
-        Where start poses are sampled: uniformly in ``center +- spread`` (position), with
-        angles uniform in ``+-angle_spread`` rad. Default: above the anchors' centroid at 40%
-        of their mean height, and a fifth of the anchors' extent.
+        Where the poses of homotopy starts are sampled: uniformly in ``center +- spread``
+        (position), with angles uniform in ``+-angle_spread`` rad. Default: above the
+        anchors' centroid at 40% of their mean height, and a fifth of the anchors' extent.
+    direct_angle : float
+        Direct starts sample their position in the whole region below the lowest anchor
+        (within the anchors' horizontal extent, at most the longest cable below it) and their
+        angles uniformly in ``+-direct_angle`` rad.
     deflation : bool
         Deflate the known roots in the final Newton at ``t = 1``.
     time_limit : float, optional
@@ -587,13 +659,22 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     rng = np.random.default_rng(seed)
     known: list[np.ndarray] = []
 
+    # direct starts sample the whole region a platform on these cables can reach: below the
+    # lowest anchor by at most the longest cable, inside the anchors' horizontal extent
+    low, high = robot.A.min(axis=0), robot.A.max(axis=0)
+    L0_max = float(np.max(np.asarray(target.L0, dtype=float)))
+    box_lo = np.array([low[0], low[1], low[2] - L0_max])
+    box_hi = np.array([high[0], high[1], low[2]])
+
     def attempt(k, sols):
-        q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
-                            rng.uniform(-angle_spread, angle_spread, 3)])
         if k % 2 == 1:
             # a direct start: catenaries of the target lengths at the sampled pose
+            q = np.concatenate([rng.uniform(box_lo, box_hi),
+                                rng.uniform(-direct_angle, direct_angle, 3)])
             found = _direct_fk_start(target, q, known, sols)
         else:
+            q = np.concatenate([center + spread * rng.uniform(-1, 1, 3),
+                                rng.uniform(-angle_spread, angle_spread, 3)])
             found = _homotopy_fk_start(target, q, rng, known, sols, deflation)
         if found is not None:
             known.append(np.array(found.u, dtype=float))

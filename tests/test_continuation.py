@@ -91,6 +91,24 @@ def test_arclength_point_recomputed_independently():
     assert np.max(np.abs(res.u - pt.u) / scale) < 1e-9
 
 
+def test_branch_diagnostics_match_direct_computation():
+    """The diagnostics stored with each branch point (det J_IK, det J, min Fx) equal those
+    computed from scratch at that point: det of ``sagedu.ik_jacobian`` and of
+    ``sagedu.wrench_matrix`` (the branch takes J from the static rows of J_IK, J = V U,
+    instead of a second kernel call), to 1e-10 relative."""
+    branch = marionet_arclength(0)
+    robot = branch.system.robot
+    for k in range(0, len(branch.points), 3):
+        pt = branch.points[k]
+        st = branch.system_at(k).state(pt.u)
+        pose = sagedu.Pose(st["pose"][:3], st["pose"][3:])
+        J_IK = sagedu.ik_jacobian(robot, pose, st["L0"], st["Fx"], st["Fz"])
+        W = sagedu.wrench_matrix(robot, pose, st["Fx"], st["Fz"])
+        assert pt.det == pytest.approx(np.linalg.det(J_IK), rel=1e-10)
+        assert pt.det_J == pytest.approx(np.linalg.det(W), rel=1e-10)
+        assert pt.min_Fx == np.min(st["Fx"])
+
+
 @pytest.mark.parametrize(("k", "other"), [(0, 1), (1, 0)])
 def test_the_two_ik_branches_meet(k, other):
     """Paper Fig. 4: the branches from the two IK solutions meet at the fold. Followed past

@@ -182,3 +182,55 @@ def test_fk_of_ik_lengths_contains_the_pose():
         assert (st["Fx"] > 0).all()
         for b in sols.solutions[i + 1:]:
             assert a.certificate.distinct_from(b.certificate)
+
+
+def test_reduced_fk_returns_to_the_ik_pose():
+    """``reduced_fk`` at the lengths of IK solution 0, started 5 cm and 0.05 rad away from
+    the IK pose: the end point (after the full Newton) is the IK pose within 1e-8, and every
+    iterate it returns satisfies eq. 2 and eq. 3 exactly (only the statics were solved for),
+    so its E_I and E_alpha rows are at rounding level before any full Newton."""
+    robot = marionet()
+    ik = marionet_ik()[0]
+    target = sagedu.fk_system(robot, ik.L0)
+    q_ik = np.array([*MARIONET_POSE, 0.0, 0.0, 0.0])
+    q0 = q_ik + np.array([0.05, -0.05, 0.05, 0.05, -0.05, 0.05])
+    u = sagedu.solutions.reduced_fk(target, q0)
+    assert u is not None
+    F = target.residual(u) / target.equation_scale
+    assert np.max(np.abs(F[:3 * robot.n])) < 1e-12
+    assert np.max(np.abs(F[3 * robot.n:])) < 1e-6
+    res = sagedu.newton(target, u)
+    assert res.converged
+    assert np.max(np.abs(target.state(res.u)["pose"] - q_ik)) < 1e-8
+
+
+def test_reduced_fk_refuses_a_pose_above_the_anchors():
+    """A start with the platform above an anchor is outside the model: None, not a result."""
+    robot = marionet()
+    target = sagedu.fk_system(robot, marionet_ik()[0].L0)
+    q0 = np.array([1.196, 11.83, 50.0, 0.0, 0.0, 0.0])
+    assert sagedu.solutions.reduced_fk(target, q0) is None
+
+
+def test_cogiro_fk_finds_a_second_solution():
+    """COGIRO at the lengths of its IK at (1, 0, 2), R = I (paper section IV.A; the paper,
+    with its own cable data, reports 50 FK solutions): within 30 starts the search finds the
+    IK pose itself and a second, certified solution in which four cables are taut
+    (Fx > 500 N) and four sag (Fx < 10 N), the kind of configuration the paper describes
+    for its FK solutions ("4 extremely taught cables while the 4 others are sagging").
+    Each is checked against eq. 2 at 80 digits and the statics written out in this file."""
+    robot = sagedu.robots.cogiro()
+    q_ik = np.array([1.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    ik = sagedu.ik_solutions(robot, sagedu.Pose(q_ik[:3]), patience=30, max_length=math.inf)
+    L0 = min(ik, key=lambda s: float(np.max(s.L0))).L0
+    sols = sagedu.fk_solutions(robot, L0, max_starts=30, patience=30)
+    assert len(sols) >= 2, (sols.rejected, sols.stopped)
+    poses = [s.state["pose"] for s in sols]
+    assert min(np.max(np.abs(q - q_ik)) for q in poses) < 1e-8
+    split = [s for s in sols if np.sum(s.Fx > 500) == 4 and np.sum(s.Fx < 10) == 4]
+    assert split, [np.round(s.Fx, 1) for s in sols]
+    for s in sols:
+        st = s.state
+        assert s.certificate.certified
+        geo, stat = independent_ik_residual(robot, st["pose"], L0, st["Fx"], st["Fz"])
+        assert np.abs(geo).max() < 1e-9 and np.abs(stat).max() < 1e-9, (geo, stat)
