@@ -113,9 +113,11 @@ def main(argv=None) -> int:
     t_fold = time.perf_counter() - t
     rows.append(("MARIONET fold to 30+ digits, certified", f"{t_fold:.2f} s",
                  f"{fold.digits} digits", "target 3 s"))
-    b2 = follow_arclength(S, sol.u, "x", h=0.002, h_max=0.002, max_steps=40,
-                          bounds=(1.1, 1.3))
-    t_step = b2.seconds / max(1, len(b2.points) - 1)
+    t_step = math.inf
+    for _ in range(5):  # best of 5 runs of 40 steps (each run's time includes its set-up)
+        b2 = follow_arclength(S, sol.u, "x", h=0.002, h_max=0.002, max_steps=40,
+                              bounds=(1.1, 1.3))
+        t_step = min(t_step, b2.seconds / max(1, len(b2.points) - 1))
     rows.append(("pseudo-arclength step, float64 (with diagnostics)",
                  f"{t_step * 1e6:.0f} us", f"{t_step / base:.0f} residuals", "target 1 ms"))
 
