@@ -29,25 +29,30 @@ JACOBIAN_RATIO_TARGET = 10.0
 IMPORT_TIME_TARGET = 2.0  # seconds
 
 
-def per_call(fn, repeats=7, min_time=0.2):
-    """Best and median seconds per call of ``fn()`` over ``repeats`` timed loops."""
-    fn()  # warm-up: kernels compiled, caches filled
-    number = 1
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        dt = time.perf_counter() - t0
-        if dt >= min_time:
-            break
-        number *= 2
-    times = [dt / number]
-    for _ in range(repeats - 1):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return min(times), statistics.median(times)
+def per_call_interleaved(fns, repeats=7, min_time=0.2):
+    """Best and median seconds per call of each of ``fns`` over ``repeats`` timed loops
+    (each long enough for the timer's resolution), the loops of the functions alternating so
+    that a change of the machine's speed during the measurement affects each alike."""
+    numbers = []
+    for fn in fns:
+        fn()
+        number = 1
+        while True:
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            if time.perf_counter() - t0 >= min_time:
+                break
+            number *= 2
+        numbers.append(number)
+    times = [[] for _ in fns]
+    for _ in range(repeats):
+        for fn, number, ts in zip(fns, numbers, times, strict=True):
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            ts.append((time.perf_counter() - t0) / number)
+    return [(min(ts), statistics.median(ts)) for ts in times]
 
 
 def bench_jacobian():
@@ -88,9 +93,8 @@ def bench_jacobian():
     scale = np.abs(J).max(axis=1, keepdims=True)
     agreement = float((np.abs(J - Jfd) / scale).max())
 
-    best_a, med_a = per_call(analytic)
-    best_f, med_f = per_call(finite_differences)
-    best_r, med_r = per_call(lambda: residual(y0))
+    (best_a, med_a), (best_f, med_f), (best_r, med_r) = per_call_interleaved(
+        [analytic, finite_differences, lambda: residual(y0)])
     return {
         "residual": (best_r, med_r),
         "analytic": (best_a, med_a),
