@@ -85,6 +85,22 @@ def main(argv=None) -> int:
                  f"{t_newton * 1e3:.2f} ms vs {t_hybr * 1e3:.2f} ms", f"x{ratio:.1f}",
                  "target >= 5" + ("" if ok else "  MISSED")))
 
+    # 1b. a slider step: the solution at x_g = 1.196 as the start at 1.190, next to the folds
+    S6 = S.with_values(x=1.19)
+    nat = sd.newton(S6, sol.u, damping="natural")
+    r6 = scipy.optimize.root(lambda u: S6.residual(u), sol.u, method="hybr",
+                             options={"xtol": 1e-12})
+    if nat.converged and r6.success:
+        t_nat, t_h6 = best_of_interleaved(
+            [lambda: sd.newton(S6, sol.u, damping="natural"),
+             lambda: scipy.optimize.root(lambda u: S6.residual(u), sol.u, method="hybr",
+                                         options={"xtol": 1e-12})], repeat=5, number=2)
+        res_damped = sd.newton(S6, sol.u)
+        rows.append(("6 mm slider step: Newton (natural damping) vs hybr",
+                     f"{t_nat * 1e3:.2f} ms vs {t_h6 * 1e3:.2f} ms", f"x{t_h6 / t_nat:.1f}",
+                     f"{nat.iterations} iterations; residual damping: "
+                     f"{'converged' if res_damped.converged else 'fails'}"))
+
     # 2. certificates
     t_cert = best_of(lambda: sd.certify(S, sol.u), repeat=5, number=3)
     rows.append(("Kantorovich certificate, 18 unknowns, float64 level",

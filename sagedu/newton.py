@@ -1,9 +1,12 @@
 """Newton's method for the kinematic systems, in float64 or at any mpmath precision.
 
 One implementation serves both: the backend (float64 arrays, or numpy object arrays of mpmath
-numbers at ``dps`` digits) is the only difference. Steps are damped by a backtracking line
-search on the scaled residual, and cut so that every ``Fx`` and ``L0`` stays > 0 (eq. 2 is
-only meaningful there). A run that does not converge says so: its :class:`NewtonResult` has
+numbers at ``dps`` digits) is the only difference. Steps are halved until the scaled residual
+decreases, or, with ``damping="natural"``, until the natural monotonicity test holds (P.
+Deuflhard, *Newton Methods for Nonlinear Problems*, 2004: the simplified Newton correction at
+the trial point, computed with the factors of the current Jacobian, is smaller than the
+Newton correction); they are cut so that every ``Fx`` and ``L0`` stays > 0 (eq. 2 is only
+meaningful there). A run that does not converge says so: its :class:`NewtonResult` has
 ``converged = False`` and :attr:`NewtonResult.solution` raises.
 """
 
@@ -100,7 +103,7 @@ def _scaled_max(bk, v, scale) -> float:
 
 
 def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
-           check_start: bool = True) -> NewtonResult:
+           check_start: bool = True, damping: str = "residual") -> NewtonResult:
     """Solve ``system.residual(u) = 0`` from ``u0``.
 
     Parameters
@@ -121,6 +124,12 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
     max_iter : int
     check_start : bool
         Raise :class:`InvalidInputError` if the start has some ``Fx <= 0`` or ``L0 <= 0``.
+    damping : {"residual", "natural"}
+        How a step is judged: ``"residual"`` (default) halves it until the scaled residual
+        decreases (Armijo), which keeps Newton close to the start's root; ``"natural"`` until
+        the natural monotonicity test holds (module docstring), which converges in a few
+        iterations where the Jacobian is nearly singular (a warm start next to a fold) but
+        goes further from the start, so it may reach another root.
 
     Returns
     -------
@@ -131,15 +140,18 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
             f"Newton needs a square system; this one has {system.n_equations} equations "
             f"and {system.n_unknowns} unknowns"
         )
+    if damping not in ("residual", "natural"):
+        raise InvalidInputError(f"damping must be 'residual' or 'natural', not {damping!r}")
+    natural = damping == "natural"
     if dps is None:
         return _newton(system, FLOAT, u0, 1e-13 if tol is None else tol, max_iter, check_start,
-                       None)
+                       None, natural)
     with mpmath.workdps(int(dps)):
         t = mpmath.mpf(10) ** (3 - int(dps)) if tol is None else mpmath.mpf(tol)
-        return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps))
+        return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps), natural)
 
 
-def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
+def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonResult:
     u = bk.asarray(u0).copy()
     if u.shape != (system.n_unknowns,):
         raise InvalidInputError(
@@ -168,22 +180,9 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
         return fail("non-finite residual at the start", 0, rn, math.inf)
     sn = math.inf
     solve = None  # factors of the last Jacobian
+    du = None  # the next correction, when it is a simplified one (old factors)
+    t_last = 1.0
     for it in range(1, max_iter + 1):
-        du = None
-        if solve is not None and rn <= res_tol:
-            # The simplified Newton correction J(u_old)^-1 F(u) costs one solve with the factors
-            # at hand. Its size estimates the error of u, and its ratio to the last step is the
-            # contraction a step with the old factors gives: when that step alone reaches tol,
-            # take it and save a Jacobian (Newton with reuse of the last factors).
-            try:
-                du_bar = solve(-F)
-                sn_bar = _scaled_max(bk, du_bar, u_scale)
-            except ZeroDivisionError:  # pragma: no cover - these factors solved before
-                sn_bar = math.inf
-            if sn_bar <= float(tol):
-                return NewtonResult(u, True, it - 1, rn, sn_bar, "converged", dps)
-            if sn > 0 and sn_bar / sn * sn_bar <= float(tol):
-                du = du_bar
         if du is None:
             try:
                 solve = linear_solver(bk, system.jacobian(u, bk))
@@ -192,7 +191,11 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
                 return fail("singular Jacobian", it, rn, sn)
             except SageduError as exc:
                 return fail(str(exc), it, rn, sn)
-        t = 1.0
+            # natural damping: after a damped step, try at most four times that damping
+            # (Deuflhard's rule of thumb), not the full step again
+            t = min(1.0, 4 * t_last) if natural else 1.0
+        else:
+            t = 1.0
         shrinking = pos[np.asarray(du[pos] < 0, dtype=bool)]
         if len(shrinking):
             # stop 10 % short of Fx = 0 or L0 = 0
@@ -201,23 +204,47 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps) -> NewtonResult:
         accepted = False
         while t > 1e-12:
             trial = u + du * (t if bk.name == "float" else mpmath.mpf(t))
+            du_bar = None
             try:
                 Ft = system.residual(trial, bk)
                 rt = _scaled_max(bk, Ft, eq_scale)
-            except SageduError:
-                rt = math.inf
-            if math.isfinite(rt) and (rt <= (1 - 1e-4 * t) * rn or rt == 0.0
+                if natural:
+                    # natural monotonicity test: the simplified correction at the trial
+                    # point, J(u)^-1 F(trial) with the factors at hand, must be smaller than
+                    # the Newton correction. It does not depend on how the equations are
+                    # scaled, and it accepts the long steps that a nearly singular Jacobian
+                    # (a nearby fold) needs, where a residual test halves them again and again
+                    du_bar = solve(-Ft)
+                    progress = _scaled_max(bk, du_bar, u_scale) <= (1 - t / 4) * sn_full
+                else:
+                    progress = rt <= (1 - 1e-4 * t) * rn
+            except (SageduError, ZeroDivisionError):
+                rt, progress = math.inf, False
+            if math.isfinite(rt) and (progress or rt == 0.0
                                       or (sn_full * t < float(tol) * 10 and rt <= 2 * rn)):
                 accepted = True
                 break
             t /= 2
         if not accepted:
-            return fail("line search failed: no decrease of the residual along the Newton "
-                        "direction (near a singularity, or no solution nearby)", it, rn, sn)
+            return fail("damping failed: no step along the Newton direction shows progress "
+                        "(near a singularity, or no solution nearby)", it, rn, sn)
         u, F, rn = trial, Ft, rt
         sn = sn_full * t
-        if t == 1.0 and sn <= float(tol) and rn <= res_tol:
-            return NewtonResult(u, True, it, rn, sn, "converged", dps)
+        t_last = t
+        du = None
+        if t == 1.0 and rn <= res_tol:
+            # the simplified correction estimates the error of the new point
+            try:
+                du_bar = solve(-F) if du_bar is None else du_bar
+                sn_bar = _scaled_max(bk, du_bar, u_scale)
+            except ZeroDivisionError:  # pragma: no cover - these factors solved before
+                sn_bar = math.inf
+            if sn_bar <= float(tol):
+                return NewtonResult(u, True, it, rn, sn_bar, "converged", dps)
+            if sn_bar / sn_full * sn_bar <= float(tol):
+                # its contraction says that one step with the old factors reaches tol: take
+                # it and save a Jacobian (Newton with reuse of the last factors)
+                du = du_bar
         if rn <= noise and sn <= float(tol) ** 0.5:
             # residual at rounding level: an ill-conditioned Jacobian keeps the correction
             # above tol, but no further step can improve the point

@@ -182,6 +182,38 @@ def test_fx_stays_positive_near_fx_zero(marionet):
     assert scaled_distance_mp(final.u, root, system.unknown_scale(u), 90) < 1e-11
 
 
+def test_natural_damping_next_to_the_fold(marionet):
+    """Warm start at x_g = 1.19 from the solution at 1.196 (6 mm away; this branch lies
+    between two folds, at x_g = 1.19895 and near 1.1856, so J_IK is nearly singular all
+    along it): residual damping halves the long steps again and again and does not converge
+    in 60 iterations; natural damping converges in at most 10, to the root that residual
+    Newton reaches when x_g goes down in 0.6 mm steps (each warm-started from the last), to
+    1e-10 scaled: the same root by another path."""
+    system, u, _ = marionet
+    target = system.with_values(x=1.19)
+    assert not sagedu.newton(target, u).converged
+    natural = sagedu.newton(target, u, damping="natural")
+    assert natural.converged and natural.iterations <= 10
+    v = u.copy()
+    for x in np.linspace(1.196, 1.19, 11)[1:]:
+        res = sagedu.newton(system.with_values(x=float(x)), v)
+        assert res.converged, (x, res.message)
+        v = res.u
+    assert np.max(np.abs(natural.u - v) / system.unknown_scale(v)) < 1e-10
+
+
+def test_damping_choices(marionet):
+    """Both dampings converge from 1e-4 away (3 iterations: the full steps are accepted); an
+    unknown damping is refused by name."""
+    system, u, _ = marionet
+    start = _start(system, u, 1e-4, 3)
+    for damping in ("residual", "natural"):
+        res = sagedu.newton(system, start, damping=damping)
+        assert res.converged and res.iterations <= 4, (damping, res.iterations)
+    with pytest.raises(InvalidInputError, match="damping"):
+        sagedu.newton(system, start, damping="armijo")
+
+
 # ----------------------------------------------------------------------------- polish
 
 
