@@ -241,7 +241,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
                 sn_bar = math.inf
             if sn_bar <= float(tol):
                 return NewtonResult(u, True, it, rn, sn_bar, "converged", dps)
-            if sn_bar / sn_full * sn_bar <= float(tol):
+            if sn_full > 0 and sn_bar / sn_full * sn_bar <= float(tol):
                 # its contraction says that one step with the old factors reaches tol: take
                 # it and save a Jacobian (Newton with reuse of the last factors)
                 du = du_bar

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .backend import Backend, backend_of
+from .backend import FLOAT, Backend, backend_of
 from .errors import InvalidInputError
 from .kinematics import (
     BLOCKS,
@@ -35,12 +35,6 @@ from .kinematics import (
 )
 from .pose import COORDINATES, Pose
 from .robot import Robot
-
-
-def _floats(a) -> np.ndarray:
-    """A float64 copy of an array of floats or mpmath numbers."""
-    a = np.asarray(a)
-    return a.astype(float) if a.dtype != object else np.vectorize(float, otypes=[float])(a)
 
 __all__ = ["System", "ik_system", "fk_system", "parameter_name"]
 
@@ -206,7 +200,7 @@ class System:
 
     def state(self, u) -> dict:
         """The full state at ``u`` as a dict of float arrays (for reports and plots)."""
-        q, L0, Fx, Fz, alpha = (_floats(a) for a in self.unpack(u))
+        q, L0, Fx, Fz, alpha = (FLOAT.asarray(a) for a in self.unpack(u))
         return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
 
     # ------------------------------------------------------------- evaluation
@@ -238,7 +232,7 @@ class System:
     def unknown_scale(self, u) -> np.ndarray:
         """Natural size of each unknown: m for lengths and positions, rad for angles, and
         the larger force component of its cable (at least 1 N) for forces."""
-        q, L0, Fx, Fz, alpha = (_floats(a) for a in self.unpack(u))
+        q, L0, Fx, Fz, alpha = (FLOAT.asarray(a) for a in self.unpack(u))
         force = np.maximum(np.maximum(np.abs(Fx), np.abs(Fz)), 1.0)
         per = {"L0": np.maximum(np.abs(L0), 1.0), "Fx": force, "Fz": force,
                "alpha": np.ones_like(L0)}
