@@ -357,38 +357,16 @@ class KinematicsExplorer(w.VBox):
 
     def _track(self, t: TrackedSolution, q: np.ndarray) -> None:
         from .certify import certify
-        from .newton import newton
 
         base = t.system.with_values(x=q[0], y=q[1], z=q[2])
-        q_from, u = t.pose, t.u
-        done, frac = 0.0, 1.0  # fraction of the move made, and of the next step
-        iterations, msg = 0, ""
-        min_frac = 0.5 ** self.max_halvings
-        res = None
-        for _ in range(NEWTON_RUNS):
-            if done >= 1.0:
-                break
-            nxt = min(1.0, done + frac)
-            p = q_from + nxt * (q - q_from)
-            sysp = base if nxt == 1.0 else t.system.with_values(x=p[0], y=p[1], z=p[2])
-            try:
-                res = newton(sysp, u, max_iter=NEWTON_ITERATIONS)
-            except SageduError as exc:
-                res, msg = None, str(exc)
-            if res is not None:
-                iterations += res.iterations
-                msg = res.message
-            if res is not None and res.converged:
-                done, u = nxt, res.u
-                frac = min(1.0, 2 * frac)
-            else:
-                frac /= 2
-                if frac < min_frac:
-                    res = None
-                    break
-        else:
-            if done < 1.0:
-                res, msg = None, f"{NEWTON_RUNS} Newton runs did not reach the pose"
+        q_from = t.pose
+
+        def system_at(f):
+            p = q_from + f * (q - q_from)
+            return base if f == 1.0 else t.system.with_values(x=p[0], y=p[1], z=p[2])
+
+        res, iterations, msg = _walk(system_at, t.u, self.max_halvings,
+                                     max_iter=NEWTON_ITERATIONS)
         t.iterations = iterations
         if res is None or not res.converged:
             t.ok, t.certificate = False, None
@@ -534,6 +512,43 @@ __all__ += ["SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
             "marionet_fold_explorer"]
 
 
+def _walk(system_at, u, max_halvings: int, max_iter: int = 60):
+    """Warm-started Newton from ``u``, a solution of ``system_at(0)``, to ``system_at(1)``.
+
+    The whole move is tried first; after a failure the next piece is halved (at most
+    ``max_halvings`` times, as the paper does with its increment), after a success doubled
+    again, for at most ``NEWTON_RUNS`` Newton runs. Returns ``(result, iterations, message)``
+    with ``result`` the converged :class:`NewtonResult` at ``system_at(1)``, or None.
+    """
+    from .newton import newton
+
+    done, frac = 0.0, 1.0  # fraction of the move made, and of the next step
+    iterations, msg = 0, ""
+    min_frac = 0.5 ** max_halvings
+    res = None
+    for _ in range(NEWTON_RUNS):
+        if done >= 1.0:
+            return res, iterations, msg
+        nxt = min(1.0, done + frac)
+        try:
+            res = newton(system_at(nxt), u, max_iter=max_iter)
+        except SageduError as exc:
+            res, msg = None, str(exc)
+        if res is not None:
+            iterations += res.iterations
+            msg = res.message
+        if res is not None and res.converged:
+            done, u = nxt, res.u
+            frac = min(1.0, 2 * frac)
+        else:
+            frac /= 2
+            if frac < min_frac:
+                return None, iterations, msg
+    if done < 1.0:
+        return None, iterations, f"{NEWTON_RUNS} Newton runs did not reach the end"
+    return res, iterations, msg
+
+
 def _png(figure, dpi: int) -> bytes:
     buf = io.BytesIO()
     figure.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
@@ -618,28 +633,20 @@ class SymmetricExplorer(w.VBox):
 
     def _solve(self, key):
         """Warm-started Newton on the FK system, from the nearest state already solved; the
-        move is cut in halves (at most 6 times) if Newton fails on the whole of it."""
-        from .newton import newton
-
+        move is cut in halves (at most 6 times) where Newton fails on the whole of it."""
         if key in self._solved:
             return self._solved[key], 0
         near = min(self._solved, key=lambda k: (k[0] - key[0]) ** 2 + (k[1] - key[1]) ** 2)
-        last = None
-        for halvings in range(7):
-            u, its, ok = self._solved[near], 0, True
-            for t in np.linspace(0, 1, 2 ** halvings + 1)[1:]:
-                sys_t = self._system_at(tuple(a + t * (b - a) for a, b in zip(near, key,
-                                                                              strict=True)))
-                r = newton(sys_t, u)
-                its += r.iterations
-                if not r.converged:
-                    ok, last = False, r.message
-                    break
-                u = r.u
-            if ok:
-                self._solved[key] = u
-                return u, its
-        raise SageduError(f"warm-started Newton on the FK did not converge: {last}")
+
+        def system_at(f):
+            return self._system_at(tuple(a + f * (b - a) for a, b in zip(near, key,
+                                                                           strict=True)))
+
+        res, its, msg = _walk(system_at, self._solved[near], 6)
+        if res is None:
+            raise SageduError(f"warm-started Newton on the FK did not converge: {msg}")
+        self._solved[key] = res.u
+        return res.u, its
 
     def _system_at(self, key):
         L0 = self.L0_symmetric.copy()
@@ -657,7 +664,9 @@ class SymmetricExplorer(w.VBox):
             u, its = self._solve(key)
             sys_k = self._system_at(key)
             st = sys_k.state(u)
-            c = classify(self.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
+            # float64 ranks only: the second-precision confirmation costs 0.2 s a move
+            c = classify(self.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"],
+                         confirm=False)
         except SageduError as exc:
             self.error = str(exc)
             self.readout.value = (
