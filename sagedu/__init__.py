@@ -11,11 +11,17 @@ cables: preliminary investigation", ICRA 2019. Modules follow the paper's concep
   in float64 and mpmath, Kantorovich and Krawczyk certificates in ball arithmetic;
 * :mod:`sagedu.solutions` -- all-solutions searches for the IK and the FK;
 * :mod:`sagedu.continuation`, :mod:`sagedu.singularity` -- branches, folds, classification;
-* :mod:`sagedu.plots`, :mod:`sagedu.widgets` -- figures (matplotlib) and notebook widgets
+* :mod:`sagedu.cable_models`, :mod:`sagedu.geometry` -- the three cable models side by side
+  (Fig. 1), a robot's shape and the tangents of its parallel equivalent robot;
+* :mod:`sagedu.paper`, :mod:`sagedu.reproduce`, :mod:`sagedu.figures` -- the paper's
+  experiments, its table of numbers and its figures;
+* :mod:`sagedu.plots`, :mod:`sagedu.widgets` -- drawing (matplotlib) and notebook apps
   (ipywidgets), imported on first use so that ``import sagedu`` needs neither;
 * :mod:`sagedu.nbutil` -- the notebooks' run mode (:func:`ci_mode`) and demonstrations;
 * :mod:`sagedu.cli` -- the ``sagedu`` command.
 """
+
+from importlib import metadata as _metadata
 
 from . import robots
 from .backend import backend_of
@@ -50,11 +56,14 @@ from .nbutil import ci_mode, sweep_points
 from .newton import NewtonResult, newton, polish
 from .pose import Pose
 from .robot import Robot
-from .singularity import Classification, Fold, classify, locate_fold
+from .singularity import Classification, Fold, classify, locate_fold, numerical_rank
 from .solutions import Solution, SolutionSet, fk_solutions, ik_solutions
 from .systems import System, fk_system, ik_system
 
-__version__ = "0.1.0"
+try:  # the version is pyproject.toml's, read from the installed metadata
+    __version__ = _metadata.version("sagedu")
+except _metadata.PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "robots",
@@ -110,12 +119,13 @@ __all__ = [
     "Fold",
     "classify",
     "locate_fold",
+    "numerical_rank",
 ]
 
 
 def __getattr__(name: str):
     # plots and widgets pull in matplotlib and ipywidgets: load them on first attribute access
-    if name in ("plots", "widgets"):
+    if name in ("plots", "widgets", "figures"):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)

@@ -22,7 +22,22 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["Backend", "FLOAT", "MPMATH", "backend_of", "get_backend"]
+__all__ = ["Backend", "FLOAT", "MPMATH", "backend_of", "get_backend", "as_bool"]
+
+
+def as_bool(a) -> np.ndarray:
+    """A comparison's result as a boolean array, whatever the backend produced.
+
+    Comparisons of object arrays (mpmath numbers, arb balls) give object arrays of bools;
+    this makes them usable as masks and in ``.all()`` / ``.any()``.
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> as_bool(np.array([mpmath.mpf(1), mpmath.mpf(-1)], dtype=object) > 0).tolist()
+    [True, False]
+    """
+    return np.asarray(a, dtype=bool)
 
 
 def _ufunc(fn):

@@ -34,12 +34,13 @@ import mpmath
 import numpy as np
 
 from . import symbolic
-from .backend import Backend, backend_of
+from .backend import Backend, as_bool, backend_of
 from .errors import ConvergenceError, InvalidInputError, IrvineSingularityError
 
 __all__ = [
     "G",
     "irvine",
+    "irvine_unchecked",
     "irvine_jacobian",
     "cable_shape",
     "CableEnds",
@@ -92,8 +93,30 @@ def _weight_terms(bk: Backend, Fz, mu, g, L0):
     return sub(wl, 0), sub(Fz, wl), sub(2 * Fz, wl)
 
 
-def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
-    """Eq. 2 without validation (inputs already arrays of the backend)."""
+def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
+    """Eq. 2 without validation: :func:`irvine` for callers that have checked their inputs.
+
+    Parameters
+    ----------
+    bk : Backend
+        The backend the inputs already belong to.
+    Fx, Fz, L0, EA, mu, g : arrays of the backend
+        As in :func:`irvine` (``Fx > 0``; ``Fx = 0`` gives ``x = 0``, the removable limit).
+
+    Returns
+    -------
+    x, z : arrays of the backend
+        The endpoint B in the cable's plane, m (cancellation-free in float64 and mpmath; the
+        plain formula in arb, whose balls enclose the exact value whatever the cancellation).
+
+    Examples
+    --------
+    >>> from sagedu.backend import FLOAT
+    >>> x, z = irvine_unchecked(FLOAT, np.array([10.0]), np.array([-2.0]), np.array([10.0]),
+    ...                         1.0e6, 0.08, 9.81)
+    >>> bool(0 < x[0] < 10 and z[0] < 0)
+    True
+    """
     if bk.name == "arb":
         # balls enclose the exact value whatever the cancellation: the plain formula is rigorous
         x, z = symbolic.irvine_kernel(0)(bk, Fx, Fz, L0, EA, mu * g)
@@ -108,9 +131,9 @@ def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
     z = s * L0 * (1 / (2 * EA) + 1 / rs)
 
     where = bk.where
-    pos = _truth(v >= 0)
-    neg = _truth(u <= 0)
-    zero = _truth(h == 0)
+    pos = as_bool(v >= 0)
+    neg = as_bool(u <= 0)
+    zero = as_bool(h == 0)
     one = bk.number(1.0)
     # every branch is evaluated on safe operands and the right one selected afterwards
     den_pos = where(pos & ~zero, v + r2, one)
@@ -123,10 +146,6 @@ def _irvine(bk: Backend, Fx, Fz, L0, EA, mu, g):
     x = h * L0 / EA + (h / w) * D
     x = where(zero, bk.number(0.0), x)
     return x, z
-
-
-def _truth(a):
-    return np.asarray(a, dtype=bool)
 
 
 def _prepare(names_values, allow_zero=("Fx",), positive=("L0", "EA", "mu", "g")):
@@ -149,9 +168,9 @@ def _prepare(names_values, allow_zero=("Fx",), positive=("L0", "EA", "mu", "g"))
             fin = _finite(bk, a)
             if not fin.all():
                 raise InvalidInputError(f"{name} has a non-finite value")
-            if name in positive and not _truth(a > 0).all():
+            if name in positive and not as_bool(a > 0).all():
                 raise InvalidInputError(f"{name} must be > 0")
-            if name in allow_zero and not _truth(a >= 0).all():
+            if name in allow_zero and not as_bool(a >= 0).all():
                 raise InvalidInputError(
                     f"{name} must be >= 0 (the horizontal force on the cable points away from A)"
                 )
@@ -203,7 +222,7 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
     precision ``mpmath.mp.dps``; the backend is chosen from the types of the inputs.
     """
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
-    x, z = _irvine(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"], a["g"])
+    x, z = irvine_unchecked(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"], a["g"])
     x = np.broadcast_to(x, shape)
     z = np.broadcast_to(z, shape)
     if bk.name == "float":
@@ -219,7 +238,7 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     :class:`IrvineSingularityError`.
     """
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
-    if bk.name != "arb" and _truth(a["Fx"] == 0).any():
+    if bk.name != "arb" and as_bool(a["Fx"] == 0).any():
         raise IrvineSingularityError("the Irvine partials are unbounded at Fx = 0")
     k = symbolic.irvine_kernel(1)
     vals = k(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"] * a["g"])
@@ -252,7 +271,7 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     s[-1] = L0  # exactly L0 (L0 * k / k can be off by one ulp)
     w = a["mu"][()] * a["g"][()]
     inner = s[1:]
-    x, z = _irvine(bk, a["Fx"][()] + 0 * inner, a["Fz"][()] - w * (L0 - inner), inner,
+    x, z = irvine_unchecked(bk, a["Fx"][()] + 0 * inner, a["Fz"][()] - w * (L0 - inner), inner,
                    a["EA"][()], a["mu"][()], a["g"][()])
     zero = bk.zeros(1)
     return s, np.concatenate([zero, x]), np.concatenate([zero, z])
@@ -294,7 +313,7 @@ def _start(bk: Backend, x, z, L0, EA, w):
     force at B then follows in closed form from ``z``.
     """
     chord = bk.hypot(x, z)
-    taut = _truth(chord >= L0)
+    taut = as_bool(chord >= L0)
     one = bk.number(1.0)
     chord_safe = bk.where(chord > 0, chord, one)
     # taut: start above the true tension (elastic tension plus the whole weight): from above,
@@ -303,8 +322,8 @@ def _start(bk: Backend, x, z, L0, EA, w):
     Fx_t, Fz_t = T * x / chord_safe, T * z / chord_safe + w * L0 / 2
     x_safe = bk.where(x > 0, x, one)
     lam2 = ((L0 * L0 - z * z) / (x_safe * x_safe) - 1) * 3
-    lam = bk.where(_truth(lam2 > 0.04), bk.sqrt(bk.where(lam2 > 0, lam2, one)), 0.2 * one)
-    lam = bk.where(_truth(lam > 50), 50 * one, lam)
+    lam = bk.where(as_bool(lam2 > 0.04), bk.sqrt(bk.where(lam2 > 0, lam2, one)), 0.2 * one)
+    lam = bk.where(as_bool(lam > 50), 50 * one, lam)
     Fx_s = w * x / (2 * lam)
     d, a = w * z, w * L0 / 2
     den = bk.where(taut, one, 4 * a * a - d * d)
@@ -355,24 +374,24 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
     if tol is None:
         tol = 1e-15 if bk.name == "float" else mpmath.mpf(10) ** (3 - mpmath.mp.dps)
     scale = abs(x) + abs(z) + L0
-    vertical = _truth(x == 0)
+    vertical = as_bool(x == 0)
     if start is None:
         Fx, Fz = _start(bk, x, z, L0, EA, w)
     else:
         Fx, Fz = (np.broadcast_to(bk.asarray(v), shape).reshape(-1).copy() for v in start)
-        Fx = bk.where(_truth(Fx > 0), Fx, _start(bk, x, z, L0, EA, w)[0])
+        Fx = bk.where(as_bool(Fx > 0), Fx, _start(bk, x, z, L0, EA, w)[0])
     one = bk.number(1.0)
     Fx = bk.where(vertical, one, Fx)
     k = symbolic.irvine_kernel(1)
 
     def norm(Fx, Fz):
-        xi, zi = _irvine(bk, Fx, Fz, L0, EA, mu, g)
+        xi, zi = irvine_unchecked(bk, Fx, Fz, L0, EA, mu, g)
         rx, rz = xi - x, zi - z
         return rx, rz, np.maximum(abs(rx), abs(rz)) if bk.name == "float" else \
             np.array([max(abs(p), abs(q)) for p, q in zip(rx, rz, strict=True)], dtype=object)
 
     rx, rz, nrm = norm(Fx, Fz)
-    done = vertical | _truth(nrm <= tol * scale)
+    done = vertical | as_bool(nrm <= tol * scale)
     for _ in range(max_iter):
         if done.all():
             break
@@ -383,19 +402,19 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
         dFx = -(jz2 * rx - jx2 * rz) / det
         dFz = -(-jz1 * rx + jx1 * rz) / det
         # never go more than 90% of the way to Fx = 0 in one step
-        t = bk.where(_truth(Fx + dFx <= 0), 0.9 * Fx / -bk.where(dFx < 0, dFx, -one), one)
+        t = bk.where(as_bool(Fx + dFx <= 0), 0.9 * Fx / -bk.where(dFx < 0, dFx, -one), one)
         t = bk.where(done, 0 * one, t)
         for _ls in range(40):
             nFx, nFz = Fx + t * dFx, Fz + t * dFz
             nrx, nrz, nn = norm(nFx, nFz)
-            ok = done | _truth(nn < (1 - 1e-4 * t) * nrm) | _truth(nn <= tol * scale)
+            ok = done | as_bool(nn < (1 - 1e-4 * t) * nrm) | as_bool(nn <= tol * scale)
             if ok.all():
                 break
             t = bk.where(ok, t, t / 2)
         else:
             # no decrease anywhere along the Newton direction: that is convergence if the
             # residual is already at the rounding level of the endpoint, failure otherwise
-            stalled = ~ok & _truth(nrm <= 1e3 * tol * scale)
+            stalled = ~ok & as_bool(nrm <= 1e3 * tol * scale)
             done = done | stalled
             if not (ok | stalled).all():
                 break
@@ -403,7 +422,7 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
             nFx, nFz = Fx + t * dFx, Fz + t * dFz
             nrx, nrz, nn = norm(nFx, nFz)
         Fx, Fz, rx, rz, nrm = nFx, nFz, nrx, nrz, nn
-        done = done | _truth(nrm <= tol * scale)
+        done = done | as_bool(nrm <= tol * scale)
     for i in np.flatnonzero(~done):
         # Newton stalled (strongly nonlinear sag of a taut or near-vertical cable): the nested
         # monotone solve always converges
@@ -451,7 +470,7 @@ def _Fz_at(bk, h, z, L0, EA, mu, g, tol):
     root is unique and a bracket found by doubling holds it.
     """
     def zf(Fz):
-        return _irvine(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)[1][()] - z
+        return irvine_unchecked(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)[1][()] - z
 
     w = mu * g
     lo, hi = -(w * L0 + abs(h) + 1), w * L0 + abs(h) + 1
@@ -476,7 +495,7 @@ def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
 
     def gx(xi):
         h = _exp_scalar(bk, xi)
-        return _irvine(bk, bk.asarray(h), bk.asarray(_Fz_at(bk, h, z, L0, EA, mu, g, tol)),
+        return irvine_unchecked(bk, bk.asarray(h), bk.asarray(_Fz_at(bk, h, z, L0, EA, mu, g, tol)),
                        L0, EA, mu, g)[0][()] - x
 
     xi0 = _log_scalar(bk, w * L0 + EA * 1e-6)
@@ -500,7 +519,7 @@ def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
     k = symbolic.irvine_kernel(1)
 
     def res(h, Fz):
-        xi_, zi_ = _irvine(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)
+        xi_, zi_ = irvine_unchecked(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)
         return xi_[()] - x, zi_[()] - z
 
     rx, rz = res(h, Fz)

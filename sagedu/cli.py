@@ -293,7 +293,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from .reproduce import figures
+    from .figures import figures
 
     for p in figures(args.out):
         print(p)

@@ -34,8 +34,8 @@ from .kinematics import IK_LAYOUT, jacobian
 from .newton import newton
 from .systems import System, parameter_name
 
-__all__ = ["BranchPoint", "Event", "Branch", "follow_certified", "follow_arclength",
-           "point_diagnostics"]
+__all__ = ["BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
+           "follow_arclength", "point_diagnostics", "walk"]
 
 
 @dataclass(frozen=True)
@@ -101,6 +101,36 @@ class Branch:
 
     def system_at(self, k: int) -> System:
         return self.system.with_values(**{self.parameter: self.points[k].parameter})
+
+
+def branch_values(branch: Branch, quantity: str) -> np.ndarray:
+    """A quantity along a branch, one value per point.
+
+    Parameters
+    ----------
+    branch : Branch
+    quantity : str
+        An unknown of the branch's system (``"L0_1"``, ``"Fx_3"`` ...), or ``"det"`` (the
+        square Jacobian's determinant, ``det J_IK`` for an IK branch), ``"det_J"`` (the wrench
+        matrix J of eq. 5) or ``"min_Fx"``.
+
+    Returns
+    -------
+    ndarray
+        One float per point of the branch.
+
+    Examples
+    --------
+    >>> branch_values(Branch(None, "x"), "det")
+    array([], dtype=float64)
+    """
+    if quantity == "det":
+        return branch.dets
+    if quantity == "det_J":
+        return branch.det_Js
+    if quantity == "min_Fx":
+        return np.array([p.min_Fx for p in branch.points])
+    return branch.values(quantity)
 
 
 def point_diagnostics(system: System, u) -> tuple[float, float, float]:
@@ -174,6 +204,104 @@ def _check_parameter(system: System, param) -> str:
     return name
 
 
+# ------------------------------------------------------------------ step-halving walk
+
+
+@dataclass
+class Walk:
+    """Where :func:`walk` stopped.
+
+    Attributes
+    ----------
+    t : float or mpmath number
+        The parameter value reached (of the last accepted step).
+    u : object
+        The solution there (what the last accepted ``advance`` returned).
+    h : float
+        The step that would have been tried next.
+    accepted, tries : int
+        Accepted steps, and calls of ``advance``.
+    stopped : str
+        ``"reached"`` (``t == t_end``), ``"step below h_min"``, ``"max_tries"`` or
+        ``"max_steps"``.
+    """
+
+    t: object
+    u: object
+    h: float
+    accepted: int
+    tries: int
+    stopped: str
+
+    @property
+    def reached(self) -> bool:
+        return self.stopped == "reached"
+
+
+def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.inf,
+         max_tries: int | None = None, max_steps: int | None = None) -> Walk:
+    """Move a solution from ``t`` towards ``t_end`` in steps that halve on failure.
+
+    The paper's increment rule (section III.A.2): try a step; if it fails, halve it, down to
+    ``h_min``; after a success, let ``advance`` say by how much the next step may grow (at
+    most ``h_max``). Every warm-started path of sagedu is this walk: the certified branch
+    following of :func:`follow_certified`, the FK homotopy of the searches and the widgets'
+    moves; only ``advance``, what a step is, differs.
+
+    Parameters
+    ----------
+    advance : callable
+        ``advance(t, t_new, u)`` returns ``None`` if the step from ``t`` to ``t_new`` fails,
+        else ``(u_new, grow)``: the solution at ``t_new`` and the factor for the next step.
+    u : object
+        The solution at ``t``.
+    t, t_end : float or mpmath number
+        Start and end of the walk; ``t_end`` may be infinite (then the walk ends only by
+        ``h_min``, ``max_tries`` or ``max_steps``). The last step is clipped to ``t_end``.
+    h, h_min, h_max : float
+        First, smallest and largest step (positive).
+    max_tries, max_steps : int, optional
+        Stop after that many calls of ``advance``, or accepted steps.
+
+    Returns
+    -------
+    Walk
+
+    Examples
+    --------
+    Halving until a step of at most 0.3 is accepted, then doubling:
+
+    >>> def advance(t, t_new, u):
+    ...     return (u + 1, 2.0) if t_new - t <= 0.3 else None
+    >>> w = walk(advance, 0, 0.0, 1.0, 1.0, h_min=1e-3)
+    >>> w.stopped, w.accepted, w.tries
+    ('reached', 3, 5)
+    """
+    sign = 1 if t_end >= t else -1
+    accepted = tries = 0
+    while True:
+        if (t_end - t) * sign <= 0:
+            return Walk(t, u, h, accepted, tries, "reached")
+        if max_steps is not None and accepted >= max_steps:
+            return Walk(t, u, h, accepted, tries, "max_steps")
+        if max_tries is not None and tries >= max_tries:
+            return Walk(t, u, h, accepted, tries, "max_tries")
+        t_new = t + sign * h
+        if (t_new - t_end) * sign > 0:
+            t_new = t_end
+        tries += 1
+        out = advance(t, t_new, u)
+        if out is None:
+            h /= 2
+            if h < h_min:
+                return Walk(t, u, h, accepted, tries, "step below h_min")
+        else:
+            u, grow = out
+            t = t_new
+            accepted += 1
+            h = min(h_max, h * grow)
+
+
 # ------------------------------------------------------------------ paper's scheme
 
 
@@ -223,43 +351,40 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
     branch = Branch(system, name)
     cert0 = certify(system, u)
     branch.points.append(_point(system, p, u, radius=cert0.existence_radius))
-    eps = float(step)
     bar = tqdm(total=None, desc=f"following {name}", disable=None if progress else True,
                leave=False)
+    last = {"h": float(step)}
+
+    def advance(p, p_new, u):
+        sys_new = system.with_values(**{name: p_new})
+        start = u if predictor == "previous" else _tangent_predict(system, name, p, u,
+                                                                  p_new - p, dps)
+        cert = certify(sys_new, start)
+        if not cert.certified:
+            return None
+        r = newton(sys_new, start, dps=dps)
+        if not (r.converged and cert.contains(r.u)):
+            return None
+        branch.points.append(_point(sys_new, p_new, r.u, radius=cert.existence_radius))
+        _detect(branch)
+        bar.update(1)
+        return r.u, 2.0
+
+    end = direction * math.inf if stop_at is None else stop_at
+    if (end - p) * direction < 0:
+        end = p  # already beyond stop_at: nothing to follow
     try:
-        while len(branch.points) < max_points:
-            if stop_at is not None and (float(p) - stop_at) * direction >= 0:
-                branch.stopped = f"reached {name} = {stop_at}"
-                break
-            p_new = p + direction * eps
-            if stop_at is not None and (float(p_new) - stop_at) * direction > 0:
-                p_new = stop_at
-            sys_new = system.with_values(**{name: p_new})
-            start = u if predictor == "previous" else _tangent_predict(system, name, p, u,
-                                                                      p_new - p, dps)
-            cert = certify(sys_new, start)
-            ok = cert.certified
-            if ok:
-                r = newton(sys_new, start, dps=dps)
-                ok = r.converged and cert.contains(r.u)
-            if ok:
-                p, u = p_new, r.u
-                branch.points.append(_point(sys_new, p, u, radius=cert.existence_radius))
-                _detect(branch)
-                bar.update(1)
-                eps = min(max_step, eps * 2)
-            else:
-                eps /= 2
-                if eps < min_step:
-                    branch.stopped = "close to a singularity"
-                    break
-        else:
-            branch.stopped = f"max_points = {max_points} reached"
+        done = walk(advance, u, p, end, float(step), h_min=min_step, h_max=max_step,
+                    max_steps=max_points - 1)
+        last["h"] = done.h
+        branch.stopped = {"reached": f"reached {name} = {stop_at}",
+                          "step below h_min": "close to a singularity",
+                          "max_steps": f"max_points = {max_points} reached"}[done.stopped]
     except KeyboardInterrupt:
         branch.stopped = "interrupted"
     finally:
         bar.close()
-    branch.last_step = eps
+    branch.last_step = last["h"]
     branch.seconds = time.perf_counter() - t0
     return branch
 

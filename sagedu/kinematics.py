@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import symbolic
-from .backend import Backend, backend_of
-from .cable import _irvine, _truth
+from .backend import Backend, as_bool, backend_of
+from .cable import irvine_unchecked
 from .errors import InvalidInputError, IrvineSingularityError
 from .pose import COORDINATES, Pose, angular_velocity_matrix, rotation_matrix
 from .robot import Robot, check_pose_below_anchors
@@ -36,6 +36,7 @@ __all__ = [
     "FK_LAYOUT",
     "cable_geometry",
     "cable_angles",
+    "pose_coordinates",
     "residual",
     "static_rows",
     "jacobian",
@@ -92,6 +93,49 @@ class Layout:
 
     def n_equations(self, n: int) -> int:
         return 2 * n + (n if self.alpha_rows else 0) + 6
+
+    def unknown_scale(self, L0, Fx, Fz) -> np.ndarray:
+        """Natural size of each unknown, in this layout's order.
+
+        m for lengths and positions, rad for angles, and the larger force component of its
+        cable (at least 1 N) for forces: dividing a Jacobian's columns by these (and its rows
+        by :meth:`equation_scale`) makes ranks and norms independent of units.
+
+        Parameters
+        ----------
+        L0, Fx, Fz : array_like (n,)
+            The state's rest lengths (m) and forces (N); converted to float64.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+
+        Examples
+        --------
+        >>> IK_LAYOUT.unknown_scale([10.0], [0.5], [-200.0]).tolist()
+        [10.0, 200.0, 200.0]
+        """
+        L0, Fx, Fz = (np.asarray(a, dtype=float).ravel() for a in (L0, Fx, Fz))
+        force = np.maximum(np.maximum(np.abs(Fx), np.abs(Fz)), 1.0)
+        per = {"L0": np.maximum(np.abs(L0), 1.0), "Fx": force, "Fz": force,
+               "alpha": np.ones_like(L0)}
+        out = [1.0 for _ in self.pose_unknowns]
+        for b in self.blocks:
+            out += list(per[b])
+        out += [per[b][i] for b, i in self.extra]
+        return np.array(out)
+
+    def equation_scale(self, weight: float, n: int) -> np.ndarray:
+        """Natural size of each equation: m for the geometric rows (E_I, E_alpha), the
+        platform weight (N) for the six static rows E_s.
+
+        Examples
+        --------
+        >>> FK_LAYOUT.equation_scale(981.0, 1).tolist()
+        [1.0, 1.0, 1.0, 981.0, 981.0, 981.0, 981.0, 981.0, 981.0]
+        """
+        geo = 2 * n + (n if self.alpha_rows else 0)
+        return np.concatenate([np.ones(geo), np.full(6, float(weight))])
 
     def unknown_names(self, n: int) -> list[str]:
         names = [c + "_g" if c in "xyz" else c for c in self.pose_unknowns]
@@ -155,14 +199,37 @@ def _per_cable(bk: Backend, x, name: str, n: int, positive=False, nonneg=False) 
         fin = np.isfinite(a) if bk.name == "float" else np.array([mpmath.isfinite(v) for v in a])
         if not fin.all():
             raise InvalidInputError(f"{name} has a non-finite value")
-        if positive and not _truth(a > 0).all():
+        if positive and not as_bool(a > 0).all():
             raise InvalidInputError(f"{name} must be > 0 for every cable")
-        if nonneg and not _truth(a >= 0).all():
+        if nonneg and not as_bool(a >= 0).all():
             raise InvalidInputError(f"{name} must be >= 0 for every cable")
     return a
 
 
-def _pose_coordinates(bk: Backend, pose) -> np.ndarray:
+def pose_coordinates(bk: Backend, pose) -> np.ndarray:
+    """The 6 pose coordinates ``(x, y, z, roll, pitch, yaw)`` as an array of ``bk``.
+
+    Parameters
+    ----------
+    bk : Backend
+    pose : Pose or sequence of 3 or 6 numbers
+        Three coordinates mean ``R = I``.
+
+    Returns
+    -------
+    ndarray (6,)
+
+    Raises
+    ------
+    InvalidInputError
+        Not 3 or 6 coordinates, or not finite.
+
+    Examples
+    --------
+    >>> from sagedu.backend import FLOAT
+    >>> pose_coordinates(FLOAT, [1.0, 2.0, 3.0]).tolist()
+    [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]
+    """
     if isinstance(pose, Pose):
         q = pose.coordinates
     else:
@@ -187,7 +254,7 @@ def _pose_coordinates(bk: Backend, pose) -> np.ndarray:
 def cable_geometry(robot: Robot, q, bk: Backend | None = None):
     """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q."""
     bk = bk or backend_of(q)
-    q = _pose_coordinates(bk, q)
+    q = pose_coordinates(bk, q)
     R = rotation_matrix(*q[3:], backend=bk)
     b = bk.asarray(robot.B_rel)
     r = b @ R.T
@@ -220,7 +287,7 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
         check_pose_below_anchors(robot, d[:, 2])
     ca, sa = bk.cos(alpha), bk.sin(alpha)
     EA, mu, g = bk.asarray(robot.EA), bk.asarray(robot.mu), bk.number(robot.g)
-    x_irv, z_irv = _irvine(bk, Fx, Fz, L0, EA, mu, g)
+    x_irv, z_irv = irvine_unchecked(bk, Fx, Fz, L0, EA, mu, g)
     E_I = np.empty(2 * n, dtype=x_irv.dtype)
     E_I[0::2] = x_irv - (d[:, 0] * ca + d[:, 1] * sa)
     E_I[1::2] = z_irv - d[:, 2]
@@ -326,10 +393,10 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     """
     bk = bk or backend_of(q, L0, Fx, Fz, alpha)
     n = robot.n
-    if bk.name != "arb" and not _truth(Fx != 0).all():
+    if bk.name != "arb" and not as_bool(Fx != 0).all():
         raise IrvineSingularityError("the Jacobian is unbounded at Fx = 0 (Irvine singularity)")
     shape = (layout.n_equations(n), layout.n_unknowns(n))
-    q = _pose_coordinates(bk, q)
+    q = pose_coordinates(bk, q)
     if wrt == "pose" or not layout.pose_unknowns:
         dk = _kernel_for("X", 1, layout)
         vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
@@ -350,7 +417,7 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
     ``E_s`` appear once per cable (their sum is the derivative).
     """
     n = robot.n
-    q = _pose_coordinates(bk, q)
+    q = pose_coordinates(bk, q)
     dk = _kernel_for("X", order, layout)
     vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
     rows_map, cols_map = layout.scatter(n, dk.variables)
@@ -375,7 +442,7 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
 def _ik_inputs(robot, pose, L0, Fx, Fz):
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz)
     n = robot.n
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     L0 = _per_cable(bk, L0, "L0", n, positive=True)
     Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
     Fz = _per_cable(bk, Fz, "Fz", n)
@@ -415,7 +482,7 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     ``C1^s`` is the wrench matrix ``J`` of eq. 5."""
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, tau, beta)
     n = robot.n
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     L0 = _per_cable(bk, L0, "L0", n, positive=True)
     tau = _per_cable(bk, tau, "tau", n, positive=True)
     beta = _per_cable(bk, beta, "beta", n)
@@ -428,7 +495,7 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
     bk = backend_of(L0, pose.coordinates if isinstance(pose, Pose) else pose, Fx, Fz, alpha)
     n = robot.n
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     L0 = _per_cable(bk, L0, "L0", n, positive=True)
     Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
     Fz = _per_cable(bk, Fz, "Fz", n)
@@ -464,11 +531,11 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, Fx, Fz)
     n = robot.n
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
     Fz = _per_cable(bk, Fz, "Fz", n)
     tau, beta = _tau_beta(bk, Fx, Fz)
-    if not _truth(tau > 0).all():
+    if not as_bool(tau > 0).all():
         raise InvalidInputError("a cable with zero force has no tangent: J is undefined")
     alpha = cable_angles(robot, q, bk)
     layout = Layout((), ("Fx",))  # the tau block, named after its position
@@ -489,12 +556,12 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool 
     """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz, alpha)
     n = robot.n
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     L0 = _per_cable(bk, L0, "L0", n, positive=True)
     Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
     Fz = _per_cable(bk, Fz, "Fz", n)
     alpha = cable_angles(robot, q, bk) if alpha is None else _per_cable(bk, alpha, "alpha", n)
-    if not _truth(Fx != 0).all():
+    if not as_bool(Fx != 0).all():
         raise IrvineSingularityError("the blocks of eq. 6 are unbounded at Fx = 0 "
                                      "(Irvine singularity)")
     layout = Layout(COORDINATES, BLOCKS)
@@ -521,7 +588,7 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool 
 def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
     """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`)."""
     bk = bk or backend_of(q)
-    q = _pose_coordinates(bk, q)
+    q = pose_coordinates(bk, q)
     T = bk.zeros((6, 6))
     for i in range(3):
         T[i, i] = bk.number(1.0)

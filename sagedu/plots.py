@@ -1,35 +1,17 @@
-"""Figures of one cable: the sagging (Irvine) cable next to the straight ideal and elastic ones.
+"""Drawing (matplotlib): one cable, a whole robot, branches and singular values.
 
-matplotlib is imported inside the drawing functions only, so importing this module (or
-``sagedu``) does not import it; :func:`cable_models` and :func:`tension_vs_length` are plain
-numerics that the widgets and the notebooks share.
+* one cable: :func:`plot_cable` / :func:`update_cable` draw the sagging (Irvine) cable next to
+  the straight ideal and elastic ones (:mod:`sagedu.cable_models`, paper Fig. 1), and
+  :func:`plot_tension_vs_length` the tension at B against the rest length;
+* a robot in 3D: :func:`plot_robot` / :func:`update_robot` (points from
+  :func:`sagedu.geometry.robot_geometry`), and :func:`plot_tangent_lines`, the legs of the
+  parallel equivalent robot (:func:`sagedu.geometry.tangent_lines`);
+* singularities: :func:`plot_branches` (a quantity along branches, paper Fig. 3 and 4) and
+  :func:`plot_singular_values` (with the rank threshold of :func:`sagedu.classify`).
 
-A whole robot is drawn in 3D by :func:`plot_robot` (anchors, platform, sagging cables and their
-chords) and moved by :func:`update_robot`; :func:`robot_geometry` computes its points.
-
-Comparing the three cable models
---------------------------------
-The paper's introduction (and its Fig. 1) contrasts three models of a cable from A to B:
-
-* **ideal**: straight segment, rest length ``L0 = ||AB||`` whatever the tension;
-* **elastic**: straight segment, ``rho = ||AB|| = L0 + tau / k`` with ``k = EA / L0``, i.e.
-  ``rho = L0 (1 + tau / EA)``;
-* **sagging** (Irvine, eq. 2): the elastic catenary, which depends on the weight ``w = mu g``.
-
-They are compared here **for the same endpoint B**, because that is the question of the
-inverse kinematics: for a given pose, what rest length must a winch pay out, and along which
-line does the cable pull the platform? Given the sagging cable's data ``(Fx, Fz, L0)``, its
-endpoint ``B = (x, z)`` from eq. 2 is the common endpoint; then
-
-* the ideal and the elastic cables have the same shape, the chord AB; they differ by their
-  rest lengths, ``L0_ideal = ||AB||`` and ``L0_elastic = ||AB|| / (1 + tau_B / EA)``, where the
-  elastic cable is taken to carry the tension ``tau_B = sqrt(Fx^2 + Fz^2)`` that the sagging
-  cable exerts on the platform (same load on the platform);
-* the straight cables pull the platform along BA, the sagging one along its tangent at B:
-  ``-(Fx, Fz)``. That tangent, not the chord, is the leg of the paper's *parallel equivalent
-  robot* (eq. 5);
-* the sagging cable's tension grows from ``tau_B`` at B to ``tau_A`` at A (its weight),
-  while a straight cable's tension is the same all along.
+The numbers drawn come from the modules of their concepts; this module only draws.
+matplotlib is imported inside the drawing functions only (and for annotations), so importing
+this module (or ``sagedu``) does not import it.
 """
 
 from __future__ import annotations
@@ -40,8 +22,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .cable import CableEnds, G, cable_ends, cable_forces, cable_shape, irvine
-from .kinematics import cable_geometry
+from .cable import G
+from .cable_models import CableModels, cable_models, tension_vs_length
+from .continuation import branch_values
+from .geometry import RobotGeometry, TangentLines, robot_geometry, tangent_lines
+from .singularity import RANK_RTOL, fold_value, numerical_rank
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
     from matplotlib.axes import Axes
@@ -52,118 +37,20 @@ if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this mod
     from .robot import Robot
 
 __all__ = [
-    "CableModels",
-    "cable_models",
     "CableArtists",
     "plot_cable",
     "update_cable",
-    "tension_vs_length",
     "plot_tension_vs_length",
-    "RobotGeometry",
-    "robot_geometry",
     "RobotArtists",
     "plot_robot",
     "update_robot",
+    "plot_branches",
+    "plot_singular_values",
+    "plot_tangent_lines",
 ]
 
 #: Length of the longest drawn force arrow, as a fraction of the figure's extent.
 ARROW_FRACTION = 0.25
-
-
-@dataclass(frozen=True)
-class CableModels:
-    """One cable under the three models, for the endpoint of the sagging cable.
-
-    Attributes
-    ----------
-    Fx, Fz, L0, EA, mu, g : float
-        Data of the sagging cable (force of the platform on the cable at B, N; rest length, m;
-        axial stiffness, N; linear density, kg/m; gravity, m/s^2).
-    x, z : float
-        Endpoint B in the cable frame (:func:`sagedu.irvine`, eq. 2), m.
-    s, x_shape, z_shape : ndarray
-        Unstretched arc length from A and the sagging cable's points (:func:`cable_shape`).
-    ends : CableEnds
-        Forces at both ends of the sagging cable (:func:`cable_ends`).
-    """
-
-    Fx: float
-    Fz: float
-    L0: float
-    EA: float
-    mu: float
-    g: float
-    x: float
-    z: float
-    s: np.ndarray
-    x_shape: np.ndarray
-    z_shape: np.ndarray
-    ends: CableEnds
-
-    @property
-    def chord(self) -> float:
-        """``||AB||``: the length of the straight ideal and elastic cables, m."""
-        return math.hypot(self.x, self.z)
-
-    @property
-    def tension_A(self) -> float:
-        """Tension of the sagging cable at A, ``||(Fx, Fz - w L0)||``, N."""
-        return float(self.ends.tension_A)
-
-    @property
-    def tension_B(self) -> float:
-        """Tension of the sagging cable at B, ``||(Fx, Fz)||``, N."""
-        return float(self.ends.tension_B)
-
-    @property
-    def L0_ideal(self) -> float:
-        """Rest length of the ideal cable ending at B: ``||AB||``, m."""
-        return self.chord
-
-    @property
-    def L0_elastic(self) -> float:
-        """Rest length of the straight elastic cable ending at B under ``tension_B``, m.
-
-        From ``rho = L0 + tau / k`` with ``k = EA / L0``: ``L0 = rho / (1 + tau / EA)``.
-        """
-        return self.chord / (1.0 + self.tension_B / self.EA)
-
-    @property
-    def angle_at_B(self) -> float:
-        """Angle between the sagging cable's pull ``-(Fx, Fz)`` and the chord BA, radians.
-
-        Zero for a massless cable; the line of the pull, not the chord, is the leg of the
-        parallel equivalent robot (eq. 5).
-        """
-        return abs(math.atan2(self.Fz, self.Fx) - math.atan2(self.z, self.x))
-
-
-def cable_models(Fx: float, Fz: float, L0: float, EA: float, mu: float, g: float = G,
-                 num: int = 101) -> CableModels:
-    """The sagging cable of data ``(Fx, Fz, L0)`` and the straight cables with its endpoint.
-
-    Parameters
-    ----------
-    Fx, Fz : float
-        Force applied by the platform on the cable at B, N (``Fx >= 0``), as in eq. 2.
-    L0 : float
-        Rest length of the sagging cable, m.
-    EA, mu, g : float
-        Axial stiffness (N), linear density (kg/m), gravity (m/s^2).
-    num : int
-        Number of points along the sagging cable.
-
-    Returns
-    -------
-    CableModels
-        See the module docstring for how the straight models are matched to it.
-    """
-    x, z = irvine(Fx, Fz, L0, EA, mu, g)
-    s, xs, zs = cable_shape(Fx, Fz, L0, EA, mu, g, num=num)
-    ends = cable_ends(Fx, Fz, L0, mu, g)
-    return CableModels(float(Fx), float(Fz), float(L0), float(EA), float(mu), float(g),
-                       float(x), float(z), np.asarray(s, float), np.asarray(xs, float),
-                       np.asarray(zs, float), ends)
 
 
 @dataclass
@@ -304,28 +191,6 @@ def _draw(a: CableArtists, m: CableModels) -> None:
 # ------------------------------------------------------------ tension against rest length
 
 
-def tension_vs_length(x: float, z: float, L0: np.ndarray, EA: float, mu: float,
-                      g: float = G) -> tuple[np.ndarray, np.ndarray]:
-    """Tension at B of a sagging and of a straight elastic cable ending at ``(x, z)``.
-
-    For each rest length, the sagging cable's forces solve eq. 2 (:func:`sagedu.cable_forces`)
-    and its tension at B is ``||(Fx, Fz)||``. The straight elastic cable of the same rest length
-    has ``tau = k (rho - L0)`` with ``k = EA / L0`` and ``rho = ||AB||``, and is slack
-    (``tau = 0``) when ``L0 >= rho``. The ideal cable exists only at ``L0 = rho``.
-
-    Returns
-    -------
-    sagging, elastic : ndarray
-        Tensions at B, N, one per rest length.
-    """
-    L0 = np.asarray(L0, dtype=float)
-    rho = math.hypot(x, z)
-    Fx, Fz = cable_forces(np.full_like(L0, x), np.full_like(L0, z), L0, EA, mu, g)
-    sag = np.hypot(Fx, Fz)
-    elastic = np.maximum(EA * (rho - L0) / L0, 0.0)
-    return sag, elastic
-
-
 def plot_tension_vs_length(ax: Axes, x: float, z: float, EA: float, mu: float, g: float = G,
                            *, excess: tuple[float, float] = (-0.002, 0.3),
                            num: int = 200) -> dict[str, Line2D]:
@@ -359,92 +224,6 @@ def plot_tension_vs_length(ax: Axes, x: float, z: float, EA: float, mu: float, g
 
 
 # ------------------------------------------------------------ a whole robot, in 3D
-
-
-@dataclass(frozen=True)
-class RobotGeometry:
-    """Where the parts of a robot are in a given state (world frame, m).
-
-    Attributes
-    ----------
-    anchors : ndarray (n, 3)
-        The winch exits ``A_i``.
-    attachments : ndarray (n, 3)
-        The attachment points ``B_i`` at the state's pose, ``C + R (b_i - c)``.
-    platform : ndarray (m, 3)
-        A closed polygon through the attachments (its first point repeated at the end).
-    cables : list of ndarray (num, 3)
-        The sagging shape of each cable, from ``A_i`` to its lower end.
-    ends : ndarray (n, 3)
-        The lower ends of the drawn cables. For a solution of eq. 2 they are the attachments;
-        :attr:`end_gap` measures how far they are from them otherwise.
-    """
-
-    anchors: np.ndarray
-    attachments: np.ndarray
-    platform: np.ndarray
-    cables: list
-    ends: np.ndarray
-
-    @property
-    def end_gap(self) -> float:
-        """Largest distance between a cable's drawn end and its attachment point, m."""
-        return float(np.max(np.linalg.norm(self.ends - self.attachments, axis=1)))
-
-    def points(self) -> np.ndarray:
-        """Every drawn point, ``(k, 3)`` (to fit a view)."""
-        return np.concatenate([self.anchors, self.attachments, *self.cables])
-
-
-def _platform_order(robot: Robot) -> np.ndarray:
-    """Attachments ordered by their angle about the platform's z axis through their centroid
-    (platform frame): a polygon around a roughly planar platform."""
-    b = np.asarray(robot.B, dtype=float)
-    c = b.mean(axis=0)
-    return np.argsort(np.arctan2(b[:, 1] - c[1], b[:, 0] - c[0]), kind="stable")
-
-
-def robot_geometry(robot: Robot, state: dict, num: int = 41,
-                   platform_order=None) -> RobotGeometry:
-    """The points :func:`plot_robot` draws for a state (plain numerics, no matplotlib).
-
-    Each cable is :func:`sagedu.cable_shape` in its vertical plane, mapped to the world frame
-    with its angle ``alpha_i`` (eq. 3): a point ``(x, z)`` of the plane of cable i is
-    ``A_i + x (cos alpha_i, sin alpha_i, 0) + z (0, 0, 1)``.
-
-    Parameters
-    ----------
-    robot : Robot
-    state : dict
-        ``pose`` (6 coordinates), ``L0``, ``Fx``, ``Fz``, ``alpha`` (arrays of n), as given by
-        :attr:`sagedu.Solution.state` or :meth:`sagedu.System.state`.
-    num : int
-        Points along each cable.
-    platform_order : sequence of int, optional
-        Order of the attachments along the platform polygon; default: by angle about their
-        centroid (:func:`_platform_order`).
-
-    Raises
-    ------
-    sagedu.InvalidInputError
-        If a cable cannot be evaluated (``Fx < 0`` or ``L0 <= 0``).
-    """
-    pose = np.asarray(state["pose"], dtype=float)
-    d, _ = cable_geometry(robot, pose)
-    A = np.asarray(robot.A, dtype=float)
-    B = A + np.asarray(d, dtype=float)
-    L0, Fx, Fz, alpha = (np.asarray(state[k], dtype=float) for k in ("L0", "Fx", "Fz", "alpha"))
-    up = np.array([0.0, 0.0, 1.0])
-    cables = []
-    for i in range(robot.n):
-        _, xs, zs = cable_shape(Fx[i], Fz[i], L0[i], robot.EA[i], robot.mu[i], robot.g, num=num)
-        across = np.array([math.cos(alpha[i]), math.sin(alpha[i]), 0.0])
-        cables.append(A[i] + np.outer(np.asarray(xs, float), across)
-                      + np.outer(np.asarray(zs, float), up))
-    order = _platform_order(robot) if platform_order is None else np.asarray(platform_order, int)
-    poly = B[np.concatenate([order, order[:1]])]
-    ends = np.array([c[-1] for c in cables])
-    return RobotGeometry(A, B, poly, cables, ends)
 
 
 @dataclass
@@ -606,42 +385,6 @@ def _fit_3d(ax3d: Axes, pts: np.ndarray, true_scale: bool = True, pad: float = 0
 # ------------------------------------------------------------ branches and singular values
 # (singularity notebooks: sagedu.widgets.symmetric_explorer, marionet_fold_explorer)
 
-__all__ += ["branch_values", "fold_value", "plot_branches", "plot_singular_values"]
-
-
-def _state_value(state: dict, name: str) -> float:
-    """``"L0_1"``, ``"Fx_3"`` ... read from a state dict (``L0``, ``Fx``, ``Fz``, ``alpha``)."""
-    block, _, index = name.rpartition("_")
-    return float(state[block][int(index) - 1])
-
-
-def branch_values(branch, quantity: str) -> np.ndarray:
-    """A quantity along a :class:`sagedu.Branch`, one value per point.
-
-    ``quantity`` is an unknown of the branch's system (``"L0_1"``, ``"Fx_3"`` ...), or
-    ``"det"`` (the square Jacobian's determinant, ``det J_IK`` for an IK branch), ``"det_J"``
-    (the wrench matrix J of eq. 5) or ``"min_Fx"``.
-    """
-    if quantity == "det":
-        return branch.dets
-    if quantity == "det_J":
-        return branch.det_Js
-    if quantity == "min_Fx":
-        return np.array([p.min_Fx for p in branch.points])
-    return branch.values(quantity)
-
-
-def fold_value(fold, quantity: str) -> float:
-    """The same quantities at a located fold (:class:`sagedu.Fold`): ``det`` is 0 there."""
-    if quantity == "det":
-        return 0.0
-    if quantity == "det_J":
-        return float(fold.classification.det_J) if fold.classification else math.nan
-    if quantity == "min_Fx":
-        return float(np.min(fold.state["Fx"]))
-    return _state_value(fold.state, quantity)
-
-
 #: axis labels of :func:`plot_branches`
 _BRANCH_LABELS = {"det": r"$|\mathbf{J}_{IK}|$", "det_J": r"$|\mathbf{J}|$",
                   "min_Fx": r"min $F_x$ (N)", "L0_1": r"$L_0^1$ (m)"}
@@ -695,7 +438,7 @@ def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False,
     return lines
 
 
-def plot_singular_values(ax: Axes, sv, *, tol: float = 1e-10, floor: float = 1e-20,
+def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float = 1e-20,
                          title: str | None = None, color: str = "C0"):
     """Bar chart (log scale) of singular values, with the rank threshold ``tol * sv[0]``.
 
@@ -709,8 +452,9 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = 1e-10, floor: float = 1e-
         The numerical rank drawn.
     """
     s = np.array([float(v) for v in sv])
+    rank = numerical_rank(s, tol)
     thr = tol * float(s[0]) if len(s) else 0.0
-    big = s > thr
+    big = np.arange(len(s)) < rank
     k = np.arange(1, len(s) + 1)
     ax.bar(k, np.maximum(s, floor), color=[color if b else "0.6" for b in big])
     ax.set_yscale("log")
@@ -719,67 +463,10 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = 1e-10, floor: float = 1e-
     ax.set_xticks(k)
     ax.set_xlabel("index of the singular value")
     ax.set_ylabel("singular value")
-    rank = int(big.sum())
     ax.set_title(title if title is not None else f"numerical rank {rank} of {len(s)}",
                  fontsize=9)
     ax.legend(fontsize=7, loc="lower left")
     return rank
-
-
-__all__ += ["TangentLines", "tangent_lines", "plot_tangent_lines"]
-
-
-@dataclass(frozen=True)
-class TangentLines:
-    """The cable tangents at the attachments: the legs of the parallel equivalent robot.
-
-    Attributes
-    ----------
-    B : ndarray (n, 3)
-        The attachment points, world frame, m.
-    n : ndarray (n, 3)
-        Unit tangents at ``B_i`` (the first three rows of the columns of ``J``, eq. 5).
-    axis_xy : ndarray (2,)
-        The vertical line they are compared with (default through the centre of mass).
-    closest : ndarray (n, 3)
-        For each tangent line, its point closest to that vertical line.
-    distance : ndarray (n,)
-        Distance from each tangent line to the vertical line, m (0: they meet).
-    """
-
-    B: np.ndarray
-    n: np.ndarray
-    axis_xy: np.ndarray
-    closest: np.ndarray
-    distance: np.ndarray
-
-
-def tangent_lines(robot: Robot, state: dict, axis_xy=None) -> TangentLines:
-    """The tangent lines of the cables at ``B_i`` and how they pass a vertical line.
-
-    The tangent of cable i at ``B_i`` is the line through ``B_i`` along ``n_i``, the force
-    direction of the parallel equivalent robot (:func:`sagedu.wrench_matrix`). For each, the
-    point closest to the vertical line through ``axis_xy`` (default: below the centre of
-    mass) solves a 2 x 2 least-squares problem; the distance is 0 when they meet.
-    """
-    from .kinematics import wrench_matrix
-
-    pose = np.asarray(state["pose"], dtype=float)
-    d, _ = cable_geometry(robot, pose)
-    B = np.asarray(robot.A, dtype=float) + np.asarray(d, dtype=float)
-    n = np.asarray(wrench_matrix(robot, pose, state["Fx"], state["Fz"]), dtype=float)[:3].T
-    xy = pose[:2] if axis_xy is None else np.asarray(axis_xy, dtype=float)
-    closest, dist = np.empty_like(B), np.empty(len(B))
-    up = np.array([0.0, 0.0, 1.0])
-    for i in range(len(B)):
-        # B + t n  versus  (xy, 0) + s up: minimise |B + t n - (xy, 0) - s up|
-        M = np.stack([n[i], -up], axis=1)
-        rhs = np.array([xy[0], xy[1], 0.0]) - B[i]
-        (t, s), *_ = np.linalg.lstsq(M, rhs, rcond=None)
-        p = B[i] + t * n[i]
-        closest[i] = p
-        dist[i] = float(np.linalg.norm(p - np.array([xy[0], xy[1], s])))
-    return TangentLines(B, n, np.asarray(xy, dtype=float), closest, dist)
 
 
 def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz",
@@ -803,3 +490,4 @@ def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz"
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     return tl
+

@@ -24,7 +24,6 @@ section IV's numbers are reported, not expected to agree.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass
 
@@ -32,16 +31,13 @@ import mpmath
 import numpy as np
 
 from . import robots
-from .continuation import Branch, follow_arclength
-from .errors import ConvergenceError, InvalidInputError
-from .pose import Pose
-from .singularity import Fold, classify, locate_fold
-from .solutions import fk_solutions, ik_solutions
+from .errors import InvalidInputError, NoSolutionError
+from .paper import cogiro_lengths, first_fold, marionet_branches, symmetric_solution
+from .singularity import classify
+from .solutions import fk_solutions
 
-__all__ = ["Row", "reproduce", "SECTIONS", "symmetric_solution", "marionet_branches",
-           "MARIONET_POSE", "PAPER"]
+__all__ = ["Row", "reproduce", "format_table", "SECTIONS", "PAPER"]
 
-MARIONET_POSE = (1.196, 11.83, 2.0)
 #: The paper's numbers, as printed.
 PAPER = {
     "III.A.1.rank_J": 3,
@@ -73,42 +69,6 @@ class Row:
 # ------------------------------------------------------------------ III.A.1
 
 
-def symmetric_solution(robot, height: float = 2.0):
-    """The equal-tension IK solution of the symmetric robot at its symmetric pose.
-
-    At ``(0, 0, height)``, ``R = I``, symmetry gives every cable the same forces; the static
-    equations (eq. 4) then reduce to ``6 Fz = -m g`` and the moments vanish for any ``Fx``, so
-    each cable solves eq. 2 for ``(Fx, L0)`` with ``Fz = -m g / 6``. Newton on the full IK
-    system cannot be used here: ``J_IK`` is singular at this pose, which is the point.
-
-    Returns ``(pose, L0, Fx, Fz)`` as float arrays.
-    """
-    from .cable import irvine, irvine_jacobian
-    from .kinematics import cable_geometry
-
-    pose = Pose([0.0, 0.0, height])
-    d, _ = cable_geometry(robot, pose.coordinates)
-    xr = np.hypot(d[:, 0], d[:, 1])
-    zr = d[:, 2]
-    n = robot.n
-    Fz = np.full(n, -robot.weight / n)
-    L0 = np.hypot(xr, zr)
-    Fx = -Fz * xr / np.abs(zr)
-    for _ in range(100):
-        x, z = irvine(Fx, Fz, L0, robot.EA, robot.mu, robot.g)
-        r = np.stack([x - xr, z - zr], axis=1)
-        if np.max(np.abs(r)) < 1e-14 * np.max(L0):
-            break
-        J = irvine_jacobian(Fx, Fz, L0, robot.EA, robot.mu, robot.g)
-        A = J[:, :, [0, 2]]  # unknowns (Fx, L0)
-        step = -np.linalg.solve(A, r[:, :, None])[:, :, 0]
-        Fx = np.maximum(Fx + step[:, 0], 0.5 * Fx)
-        L0 = L0 + step[:, 1]
-    else:
-        raise ConvergenceError("symmetric_solution: Newton did not converge")
-    return pose, L0, Fx, Fz
-
-
 def _rows_III_A_1() -> list[Row]:
     rob = robots.symmetric_six()
     pose, L0, Fx, Fz = symmetric_solution(rob)
@@ -126,29 +86,6 @@ def _rows_III_A_1() -> list[Row]:
 
 
 # ------------------------------------------------------------------ III.A.2
-
-
-def marionet_branches(max_length: float | None = None, seed: int = 0, h: float = 0.005,
-                      h_max: float = 0.02, bounds=(1.10, 1.30)) -> tuple[list, list[Branch]]:
-    """The IK solutions of MARIONET-CRANE at the paper's pose and their branches along x.
-
-    Returns ``(solutions, branches)``; each branch is followed by pseudo-arclength through its
-    first fold and back (paper Fig. 3 and 4).
-    """
-    rob = robots.marionet_crane()
-    sols = ik_solutions(rob, Pose(list(MARIONET_POSE)), max_length=max_length, seed=seed)
-    branches = [follow_arclength(s.system, s.u, "x", h=h, h_max=h_max, max_folds=1,
-                                 bounds=bounds) for s in sols]
-    return sols, branches
-
-
-def first_fold(branch: Branch, dps: int = 40) -> Fold:
-    """Locate and certify the first fold of a branch (:func:`sagedu.locate_fold`)."""
-    if not branch.folds:
-        raise InvalidInputError(f"the branch never folds in {branch.parameter} within the "
-                                f"range followed ({branch.stopped})")
-    k = branch.folds[0].index
-    return locate_fold(branch.system_at(k), branch.points[k].u, branch.parameter, dps=dps)
 
 
 def _rows_III_A_2(dps: int = 40) -> list[Row]:
@@ -193,11 +130,11 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
 
 def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
     rob = robots.cogiro()
-    sols = ik_solutions(rob, Pose([1.0, 0.0, 2.0]), max_length=math.inf, patience=40)
-    if not len(sols):
+    try:
+        normal, _ = cogiro_lengths(rob)
+    except NoSolutionError:
         return [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2)",
                     PAPER["IV.A.L0_1"], None, False, "no IK solution found")]
-    normal = min(sols, key=lambda s: float(np.max(s.L0)))
     L0 = normal.L0
     rows = [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2) (m)", PAPER["IV.A.L0_1"],
                 round(float(L0[0]), 8), False,
@@ -245,69 +182,19 @@ def format_table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
-# ------------------------------------------------------------------ figures
+# names that lived here before sagedu.paper and sagedu.figures existed
+_MOVED = {"symmetric_solution": "paper", "marionet_branches": "paper", "first_fold": "paper",
+          "MARIONET_POSE": "paper", "figure_3": "figures", "figure_4": "figures",
+          "figures": "figures"}
 
 
-def _up_to_fold(b: Branch) -> slice:
-    """The points of a branch from its start to its first fold (one branch of the paper's
-    figures; past the fold the path runs back along the other one)."""
-    return slice(0, b.folds[0].index + 1 if b.folds else len(b.points))
+def __getattr__(name: str):
+    if name in _MOVED:
+        import importlib
+        import warnings
 
-
-def figure_3(branches: list[Branch], path=None):
-    """Paper Fig. 3: det J_IK on both branches (left) and det J (right) against x_g."""
-    import matplotlib.pyplot as plt
-
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for k, b in enumerate(branches):
-        sl = _up_to_fold(b)
-        a1.plot(b.parameters[sl], b.dets[sl], ".-", ms=3, label=f"branch of IK solution {k + 1}")
-        a2.plot(b.parameters[sl], b.det_Js[sl], ".-", ms=3,
-                label=f"branch of IK solution {k + 1}")
-    for a in (a1, a2):
-        a.set_xlabel("$x_g$ (m)")
-        a.legend()
-        a.grid(alpha=0.3)
-    a1.axhline(0, color="k", lw=0.5)
-    a1.set_ylabel(r"$|\mathbf{J}_{IK}|$")
-    a2.set_ylabel(r"$|\mathbf{J}|$")
-    a1.set_title("det J_IK: the two branches meet where it vanishes")
-    a2.set_title("det J: not zero at the fold")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
-
-
-def figure_4(branches: list[Branch], path=None):
-    """Paper Fig. 4 (left): L0 of cable 1 on both branches against x_g."""
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    for k, b in enumerate(branches):
-        sl = _up_to_fold(b)
-        ax.plot(b.parameters[sl], b.values("L0_1")[sl], ".-", ms=3,
-                label=f"branch of IK solution {k + 1}")
-    ax.set_xlabel("$x_g$ (m)")
-    ax.set_ylabel("$L_0^1$ (m)")
-    ax.set_title("the two IK branches meet at the fold")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
-
-
-def figures(out_dir) -> list:
-    """Regenerate the paper's figures that sagedu reproduces into ``out_dir``."""
-    from pathlib import Path
-
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    _, branches = marionet_branches()
-    paths = [out / "fig3_det_JIK_det_J.png", out / "fig4_L0_1_branches.png"]
-    figure_3(branches, paths[0])
-    figure_4(branches, paths[1])
-    return paths
+        where = _MOVED[name]
+        warnings.warn(f"sagedu.reproduce.{name} moved to sagedu.{where}.{name}",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(f".{where}", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

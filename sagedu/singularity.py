@@ -27,15 +27,15 @@ from dataclasses import dataclass, field
 import mpmath
 import numpy as np
 
-from .backend import FLOAT, MPMATH, Backend, backend_of, get_backend
+from .backend import MPMATH, Backend, backend_of
 from .certify import Certificate, certify
 from .errors import ConvergenceError, InvalidInputError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
-from .newton import NewtonResult, newton, solve_linear
-from .systems import System
+from .newton import NewtonResult, newton
+from .systems import System, state_value
 
-__all__ = ["MooreSpence", "DeterminantSystem", "Fold", "locate_fold", "Classification",
-           "classify", "singular_values"]
+__all__ = ["MooreSpence", "DeterminantSystem", "Fold", "fold_value", "locate_fold",
+           "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL"]
 
 
 # ------------------------------------------------------------------ augmented systems
@@ -55,15 +55,6 @@ def _det_indices(aug: System, name: str):
         cols = [k for k in range(len(names)) if k != kp]
         rows = list(range(len(eqs)))
     return rows, cols
-
-
-def _sparse_to_dense2(rows, cols, vals, N_eq, N, bk: Backend):
-    """Dense ``H[i][a][b]`` (symmetric in a, b) from sorted-pair sparse entries; dict form."""
-    H: dict[tuple[int, int, int], object] = {}
-    for i, (a, b), v in zip(rows, cols, vals, strict=True):
-        for key in {(int(i), int(a), int(b)), (int(i), int(b), int(a))}:
-            H[key] = H.get(key, 0) + v
-    return H
 
 
 class MooreSpence:
@@ -340,6 +331,31 @@ class Fold:
         return d
 
 
+def fold_value(fold: Fold, quantity: str) -> float:
+    """A quantity at a located fold, as :func:`sagedu.continuation.branch_values` gives it
+    along a branch.
+
+    Parameters
+    ----------
+    fold : Fold
+    quantity : str
+        A cable quantity (``"L0_1"`` ...), ``"det"`` (0 at a fold), ``"det_J"`` or
+        ``"min_Fx"``.
+
+    Returns
+    -------
+    float
+        NaN for ``"det_J"`` when the fold was not classified.
+    """
+    if quantity == "det":
+        return 0.0
+    if quantity == "det_J":
+        return float(fold.classification.det_J) if fold.classification else math.nan
+    if quantity == "min_Fx":
+        return float(np.min(fold.state["Fx"]))
+    return state_value(fold.state, quantity)
+
+
 def _null_vector(A: np.ndarray) -> np.ndarray:
     _, _, Vt = np.linalg.svd(A)
     return Vt[-1]
@@ -407,8 +423,7 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         value = y[kp]
         # the paper's system, from the same start, for comparison
         ds = DeterminantSystem(aug, param, y0)
-        rd = newton(ds, MPMATH.asarray(y0) if False else MPMATH.asarray(ms.split(w)[0]),
-                    dps=dps, max_iter=30)
+        rd = newton(ds, MPMATH.asarray(ms.split(w)[0]), dps=dps, max_iter=30)
         det_value = rd.u[kp] if rd.converged else mpmath.nan
     if cert is not None and cert.certified:
         radius = cert.existence_radius * float(cert.scale[kp])
@@ -419,7 +434,6 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     else:
         radius, text, digits = math.inf, mpmath.nstr(value, 15), 0
         agree = bool(rd.converged and abs(det_value - value) <= 10.0 ** (10 - dps) * abs(value))
-    sys_fold = system.with_values(**{param: value})
     qf, L0f, Fxf, Fzf, af = aug.unpack(y)
     state = {"pose": np.vectorize(float, otypes=[float])(qf),
              "L0": np.vectorize(float, otypes=[float])(L0f),
@@ -434,7 +448,6 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
             fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
                                            kind=system.kind)
     fold.seconds = time.perf_counter() - t0
-    _ = sys_fold
     return fold
 
 
@@ -451,7 +464,35 @@ def singular_values(A, dps: int | None = None) -> np.ndarray:
         return np.array(vals, dtype=object)
 
 
-def _rank(sv, tol) -> int:
+#: Default relative threshold of a float64 numerical rank: a singular value at or below
+#: ``RANK_RTOL`` times the largest counts as zero (float64 Jacobians of the scaled systems are
+#: accurate to about 1e-13 relative, so a true zero lands far below and a regular one far above).
+RANK_RTOL = 1e-10
+
+
+def numerical_rank(sv, tol: float = RANK_RTOL) -> int:
+    """The number of singular values above ``tol`` times the largest.
+
+    The one rank decision of sagedu: :func:`classify`, the plots and the notebooks call it.
+
+    Parameters
+    ----------
+    sv : sequence of float or mpmath numbers
+        Singular values, largest first (:func:`singular_values`).
+    tol : float
+        Relative threshold.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> numerical_rank([2.0, 1.0, 1e-14])
+    2
+    >>> numerical_rank([])
+    0
+    """
     top = float(sv[0]) if len(sv) else 0.0
     return int(sum(1 for s in sv if float(s) > tol * top))
 
@@ -517,10 +558,10 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     if dps is None:
         dps = mpmath.mp.dps if bk.name == "mpmath" else 16
     if tol is None:
-        tol = 10.0 ** (-dps / 2) if bk.name == "mpmath" else 1e-10
-    from .kinematics import _pose_coordinates, cable_angles
+        tol = 10.0 ** (-dps / 2) if bk.name == "mpmath" else RANK_RTOL
+    from .kinematics import cable_angles, pose_coordinates
 
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     L0a, Fxa, Fza = bk.asarray(L0), bk.asarray(Fx), bk.asarray(Fz)
     f = np.vectorize(float, otypes=[float])
     mfx = float(min(f(Fxa)))
@@ -534,21 +575,21 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     W = wrench_matrix(robot, q, Fxa, Fza)
     JIK = jacobian(robot, IK_LAYOUT, q, L0a, Fxa, Fza, al, bk)
     JFK = jacobian(robot, FK_LAYOUT, q, L0a, Fxa, Fza, al, bk, wrt="twist")
-    force = np.maximum(np.maximum(np.abs(f(Fxa)), np.abs(f(Fza))), 1.0)
-    eq_ik = np.concatenate([np.ones(2 * n), np.full(6, robot.weight)])
-    col_ik = np.concatenate([np.maximum(f(L0a), 1.0), force, force])
-    eq_fk = np.concatenate([np.ones(3 * n), np.full(6, robot.weight)])
-    col_fk = np.concatenate([np.ones(6), force, force, np.ones(n)])
-    mats = {"J": W, "J_IK": _scaled(JIK, eq_ik, col_ik), "J_FK": _scaled(JFK, eq_fk, col_fk)}
+    w, cols = robot.weight, (f(L0a), f(Fxa), f(Fza))
+    # rows and columns scaled as the IK and FK systems scale them (FK columns: the twist)
+    ik_rows, ik_cols = IK_LAYOUT.equation_scale(w, n), IK_LAYOUT.unknown_scale(*cols)
+    fk_rows, fk_cols = FK_LAYOUT.equation_scale(w, n), FK_LAYOUT.unknown_scale(*cols)
+    mats = {"J": W, "J_IK": _scaled(JIK, ik_rows, ik_cols),
+            "J_FK": _scaled(JFK, fk_rows, fk_cols)}
     work = None if bk.name == "float" else dps
     sv1 = {k: singular_values(m, work) for k, m in mats.items()}
-    r1 = {k: _rank(v, tol) for k, v in sv1.items()}
+    r1 = {k: numerical_rank(v, tol) for k, v in sv1.items()}
     notes = []
     if confirm:
         hi = max(30, 2 * dps)
         with mpmath.workdps(hi):
             sv2 = {k: singular_values(m, hi) for k, m in mats.items()}
-        confirmed = r1 == {k: _rank(v, tol) for k, v in sv2.items()}
+        confirmed = r1 == {k: numerical_rank(v, tol) for k, v in sv2.items()}
     else:
         confirmed = False
         notes.append("float64 only: not confirmed at a second precision")
@@ -573,5 +614,3 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     return Classification(types, r1["J"], r1["J_IK"], r1["J_FK"], dJ, mfx, sv1["J"],
                           sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes)
 
-
-_ = (FLOAT, get_backend, solve_linear)

@@ -42,6 +42,7 @@ import numpy as np
 
 from .cable import cable_forces
 from .certify import Certificate, certify
+from .continuation import walk
 from .errors import InvalidInputError, SageduError
 from .kinematics import cable_geometry
 from .newton import NewtonResult, newton
@@ -472,29 +473,23 @@ def _ik_start_at(robot: Robot, q, rng, tries: int = 4, fixed_lengths=None):
 def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
     """Carry an FK solution at ``L0_from`` to ``L0_to`` (natural parameter t in [0, 1])."""
     base = fk_system(robot, L0_from)
-    u = base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
-    t, dt = 0.0, 0.05
-    prev = None
-    for _ in range(max_steps):
-        if t >= 1.0:
-            return u
-        t_new = min(1.0, t + dt)
+    prev: list = []  # the last accepted (t, u): a secant predictor for the next step
+
+    def advance(t, t_new, u):
         sys_new = base.with_values(L0=L0_from + t_new * (L0_to - L0_from))
-        guess = u if prev is None else u + (u - prev[1]) * ((t_new - t) / (t - prev[0]))
+        guess = u if not prev else u + (u - prev[1]) * ((t_new - t) / (t - prev[0]))
         try:
             res = newton(sys_new, guess, max_iter=12)
         except SageduError:
-            res = None
-        if res is not None and res.converged and res.iterations <= 8:
-            prev = (t, u)
-            t, u = t_new, res.u
-            if res.iterations <= 3:
-                dt = min(0.25, dt * 1.5)
-        else:
-            dt /= 2
-            if dt < 1e-6:
-                return None
-    return None
+            return None
+        if not (res.converged and res.iterations <= 8):
+            return None
+        prev[:] = [t, u]
+        return res.u, (1.5 if res.iterations <= 3 else 1.0)
+
+    done = walk(advance, base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha), 0.0, 1.0, 0.05,
+                h_min=1e-6, h_max=0.25, max_tries=max_steps)
+    return done.u if done.reached else None
 
 
 def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift: float = 1.0,

@@ -27,16 +27,16 @@ from .kinematics import (
     BLOCKS,
     FK_LAYOUT,
     Layout,
-    _pose_coordinates,
     cable_angles,
     hessian_entries,
     jacobian,
+    pose_coordinates,
     residual,
 )
 from .pose import COORDINATES, Pose
 from .robot import Robot
 
-__all__ = ["System", "ik_system", "fk_system", "parameter_name"]
+__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value"]
 
 
 def _arb_prec() -> int:
@@ -50,6 +50,29 @@ def parameter_name(param) -> str:
     if isinstance(param, tuple):
         return f"{param[0]}_{param[1] + 1}"
     return str(param)
+
+
+def state_value(state: dict, name: str) -> float:
+    """One cable quantity of a state dict, by its unknown's name.
+
+    Parameters
+    ----------
+    state : dict
+        ``L0``, ``Fx``, ``Fz``, ``alpha`` arrays (as :meth:`System.state` gives).
+    name : str
+        ``"L0_1"``, ``"Fx_3"`` ... (cables numbered from 1).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> state_value({"L0": [10.0, 12.5]}, "L0_2")
+    12.5
+    """
+    block, _, index = name.rpartition("_")
+    return float(state[block][int(index) - 1])
 
 
 def _parse_parameter(param, n: int):
@@ -189,7 +212,7 @@ class System:
         """The unknown vector from full quantities (missing ones taken from the system)."""
         vals = {"L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
         bk = backend_of(q, *vals.values())
-        qq = _pose_coordinates(bk, self.q if q is None else q)
+        qq = pose_coordinates(bk, self.q if q is None else q)
         parts = [bk.asarray([qq[COORDINATES.index(c)] for c in self.layout.pose_unknowns])]
         for b in self.layout.blocks:
             v = getattr(self, b) if vals[b] is None else vals[b]
@@ -230,24 +253,14 @@ class System:
         return hit
 
     def unknown_scale(self, u) -> np.ndarray:
-        """Natural size of each unknown: m for lengths and positions, rad for angles, and
-        the larger force component of its cable (at least 1 N) for forces."""
-        q, L0, Fx, Fz, alpha = (FLOAT.asarray(a) for a in self.unpack(u))
-        force = np.maximum(np.maximum(np.abs(Fx), np.abs(Fz)), 1.0)
-        per = {"L0": np.maximum(np.abs(L0), 1.0), "Fx": force, "Fz": force,
-               "alpha": np.ones_like(L0)}
-        out = [1.0 for _ in self.layout.pose_unknowns]
-        for b in self.layout.blocks:
-            out += list(per[b])
-        out += [per[b][i] for b, i in self.layout.extra]
-        return np.array(out)
+        """Natural size of each unknown (:meth:`sagedu.kinematics.Layout.unknown_scale`)."""
+        _, L0, Fx, Fz, _ = (FLOAT.asarray(a) for a in self.unpack(u))
+        return self.layout.unknown_scale(L0, Fx, Fz)
 
     @property
     def equation_scale(self) -> np.ndarray:
         """m for the geometric rows, the platform weight for the static ones."""
-        n = self.robot.n
-        geo = 2 * n + (n if self.layout.alpha_rows else 0)
-        return np.concatenate([np.ones(geo), np.full(6, self.robot.weight)])
+        return self.layout.equation_scale(self.robot.weight, self.robot.n)
 
     # ------------------------------------------------------------- derived systems
     def with_values(self, **values) -> System:
@@ -346,7 +359,7 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     """
     n = robot.n
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     from .kinematics import cable_geometry
     from .robot import check_pose_below_anchors
 
@@ -386,7 +399,7 @@ def ik_system_underdetermined(robot: Robot, pose) -> System:
     """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
     than equations), for continuation along the solution manifold."""
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
-    q = _pose_coordinates(bk, pose)
+    q = pose_coordinates(bk, pose)
     n = robot.n
     return System(robot, Layout((), ("L0", "Fx", "Fz")), q, np.ones(n), np.zeros(n),
                   np.zeros(n), cable_angles(robot, q, bk), "IK")

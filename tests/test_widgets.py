@@ -55,7 +55,7 @@ def test_plots_and_widgets_are_attributes_of_the_package():
 
 
 def test_cable_models_endpoint_and_straight_lengths():
-    m = sagedu.plots.cable_models(10.0, -2.0, 10.0, EA, MU)
+    m = sagedu.cable_models.cable_models(10.0, -2.0, 10.0, EA, MU)
     x, z = sagedu.irvine(10.0, -2.0, 10.0, EA, MU)
     assert (m.x, m.z) == (float(x), float(z))
     assert m.L0_ideal == pytest.approx(math.hypot(x, z))
@@ -73,7 +73,7 @@ def test_cable_models_endpoint_and_straight_lengths():
 def test_massless_limit_is_the_straight_elastic_cable():
     # as mu -> 0 the Irvine endpoint lies along (Fx, Fz) at distance L0 (1 + tau / EA)
     Fx, Fz, L0 = 300.0, -400.0, 10.0
-    m = sagedu.plots.cable_models(Fx, Fz, L0, EA, 1e-9)
+    m = sagedu.cable_models.cable_models(Fx, Fz, L0, EA, 1e-9)
     assert m.chord == pytest.approx(L0 * (1 + 500.0 / EA), rel=1e-9)
     assert m.L0_elastic == pytest.approx(L0, rel=1e-9)
     assert math.atan2(m.z, m.x) == pytest.approx(math.atan2(Fz, Fx), abs=1e-9)
@@ -133,7 +133,7 @@ def test_tension_vs_length_elastic_slack_sagging_not(ax):
     x, z = 8.0, -5.0
     rho = math.hypot(x, z)
     L0 = rho * np.array([0.999, 1.0, 1.05, 1.2])
-    sag, el = sagedu.plots.tension_vs_length(x, z, L0, EA, MU)
+    sag, el = sagedu.cable_models.tension_vs_length(x, z, L0, EA, MU)
     assert el[0] > 0 and (el[1:] == 0).all()
     assert (sag > 0).all()
     assert sag[0] == pytest.approx(el[0], rel=0.05)  # taut: the models agree
@@ -211,7 +211,7 @@ def test_endpoint_failure_shows_a_message(explorer, monkeypatch):
     def fail(*args, **kwargs):
         raise ConvergenceError("Newton did not reach the tolerance")
 
-    monkeypatch.setattr(sagedu.widgets, "cable_forces", fail)
+    monkeypatch.setattr(sagedu.widgets.cable, "cable_forces", fail)
     e.x.value = 4.0
     assert "Newton did not reach the tolerance" in e.error
     assert "Cannot draw this cable" in e.readout.value

@@ -60,7 +60,7 @@ def test_geometry_cables_end_at_the_attachments():
     rob, sols = marionet_solutions()
     for sol in sols:
         st = sol.state
-        geo = sagedu.plots.robot_geometry(rob, st, num=31)
+        geo = sagedu.geometry.robot_geometry(rob, st, num=31)
         # B_i = C + R (b_i - c), R = I here, written without sagedu.kinematics
         B = np.array(POSE) + (rob.B - rob.center_of_mass)
         np.testing.assert_allclose(geo.attachments, B, atol=1e-12)
@@ -87,7 +87,7 @@ def test_geometry_of_a_state_that_is_no_solution_shows_the_gap():
     rob, sols = marionet_solutions()
     st = dict(sols[0].state)
     st["L0"] = st["L0"] * 1.01  # longer cables: their ends drop below the platform
-    geo = sagedu.plots.robot_geometry(rob, st)
+    geo = sagedu.geometry.robot_geometry(rob, st)
     assert geo.end_gap > 0.05
 
 
@@ -139,7 +139,7 @@ def test_update_robot_moves_the_artists(ax3d):
         assert ln.get_visible()
     # solution 2's cable 6 is much longer than solution 1's: the drawings differ
     assert not np.allclose(a.geometry.cables[5][len(geo.cables[5]) // 2],
-                           sagedu.plots.robot_geometry(rob, sols[0].state).cables[5][
+                           sagedu.geometry.robot_geometry(rob, sols[0].state).cables[5][
                                len(geo.cables[5]) // 2])
 
 

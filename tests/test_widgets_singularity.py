@@ -14,7 +14,7 @@ import pytest
 
 import sagedu
 from sagedu import plots, widgets
-from sagedu.reproduce import first_fold, marionet_branches
+from sagedu.paper import first_fold, marionet_branches
 
 matplotlib.use("Agg")
 
@@ -215,7 +215,7 @@ def test_plot_branches_up_to_the_fold(marionet):
     ax2 = Figure().add_subplot()
     lines = plots.plot_branches(ax2, branches, "det")
     assert [len(ln.get_data()[0]) for ln in lines] == [len(b.points) for b in branches]
-    assert plots.fold_value(fold, "det") == 0.0
+    assert sagedu.singularity.fold_value(fold, "det") == 0.0
 
 
 def test_plot_singular_values_rank():

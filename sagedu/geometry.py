@@ -1,0 +1,164 @@
+"""Where the parts of a robot are at a state: cable curves, platform outline, cable tangents.
+
+* :func:`robot_geometry` -- the anchors ``A_i``, the attachments ``B_i`` at the pose, the
+  platform polygon and the sagging shape of every cable (eq. 2 and 3), for drawing
+  (:func:`sagedu.plots.plot_robot`) or for checking that a state closes;
+* :func:`tangent_lines` -- the tangents of the cables at ``B_i``: the legs of the paper's
+  *parallel equivalent robot*, whose Plucker vectors are the columns of ``J`` (eq. 5), and
+  how they pass a vertical line (they all meet it at the symmetric pose of section III.A.1).
+
+Plain numerics (no matplotlib).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cable import cable_shape
+from .kinematics import cable_geometry, wrench_matrix
+from .robot import Robot
+
+__all__ = ["RobotGeometry", "robot_geometry", "attachment_order", "TangentLines",
+           "tangent_lines"]
+
+
+@dataclass(frozen=True)
+class RobotGeometry:
+    """Where the parts of a robot are in a given state (world frame, m).
+
+    Attributes
+    ----------
+    anchors : ndarray (n, 3)
+        The winch exits ``A_i``.
+    attachments : ndarray (n, 3)
+        The attachment points ``B_i`` at the state's pose, ``C + R (b_i - c)``.
+    platform : ndarray (m, 3)
+        A closed polygon through the attachments (its first point repeated at the end).
+    cables : list of ndarray (num, 3)
+        The sagging shape of each cable, from ``A_i`` to its lower end.
+    ends : ndarray (n, 3)
+        The lower ends of the drawn cables. For a solution of eq. 2 they are the attachments;
+        :attr:`end_gap` measures how far they are from them otherwise.
+    """
+
+    anchors: np.ndarray
+    attachments: np.ndarray
+    platform: np.ndarray
+    cables: list
+    ends: np.ndarray
+
+    @property
+    def end_gap(self) -> float:
+        """Largest distance between a cable's drawn end and its attachment point, m."""
+        return float(np.max(np.linalg.norm(self.ends - self.attachments, axis=1)))
+
+    def points(self) -> np.ndarray:
+        """Every drawn point, ``(k, 3)`` (to fit a view)."""
+        return np.concatenate([self.anchors, self.attachments, *self.cables])
+
+
+def attachment_order(robot: Robot) -> np.ndarray:
+    """Attachments ordered by their angle about the platform's z axis through their centroid
+    (platform frame): a polygon around a roughly planar platform."""
+    b = np.asarray(robot.B, dtype=float)
+    c = b.mean(axis=0)
+    return np.argsort(np.arctan2(b[:, 1] - c[1], b[:, 0] - c[0]), kind="stable")
+
+
+def robot_geometry(robot: Robot, state: dict, num: int = 41,
+                   platform_order=None) -> RobotGeometry:
+    """The points :func:`plot_robot` draws for a state (plain numerics, no matplotlib).
+
+    Each cable is :func:`sagedu.cable_shape` in its vertical plane, mapped to the world frame
+    with its angle ``alpha_i`` (eq. 3): a point ``(x, z)`` of the plane of cable i is
+    ``A_i + x (cos alpha_i, sin alpha_i, 0) + z (0, 0, 1)``.
+
+    Parameters
+    ----------
+    robot : Robot
+    state : dict
+        ``pose`` (6 coordinates), ``L0``, ``Fx``, ``Fz``, ``alpha`` (arrays of n), as given by
+        :attr:`sagedu.Solution.state` or :meth:`sagedu.System.state`.
+    num : int
+        Points along each cable.
+    platform_order : sequence of int, optional
+        Order of the attachments along the platform polygon; default: by angle about their
+        centroid (:func:`attachment_order`).
+
+    Raises
+    ------
+    sagedu.InvalidInputError
+        If a cable cannot be evaluated (``Fx < 0`` or ``L0 <= 0``).
+    """
+    pose = np.asarray(state["pose"], dtype=float)
+    d, _ = cable_geometry(robot, pose)
+    A = np.asarray(robot.A, dtype=float)
+    B = A + np.asarray(d, dtype=float)
+    L0, Fx, Fz, alpha = (np.asarray(state[k], dtype=float) for k in ("L0", "Fx", "Fz", "alpha"))
+    up = np.array([0.0, 0.0, 1.0])
+    cables = []
+    for i in range(robot.n):
+        _, xs, zs = cable_shape(Fx[i], Fz[i], L0[i], robot.EA[i], robot.mu[i], robot.g, num=num)
+        across = np.array([math.cos(alpha[i]), math.sin(alpha[i]), 0.0])
+        cables.append(A[i] + np.outer(np.asarray(xs, float), across)
+                      + np.outer(np.asarray(zs, float), up))
+    order = (attachment_order(robot) if platform_order is None
+             else np.asarray(platform_order, int))
+    poly = B[np.concatenate([order, order[:1]])]
+    ends = np.array([c[-1] for c in cables])
+    return RobotGeometry(A, B, poly, cables, ends)
+
+
+@dataclass(frozen=True)
+class TangentLines:
+    """The cable tangents at the attachments: the legs of the parallel equivalent robot.
+
+    Attributes
+    ----------
+    B : ndarray (n, 3)
+        The attachment points, world frame, m.
+    n : ndarray (n, 3)
+        Unit tangents at ``B_i`` (the first three rows of the columns of ``J``, eq. 5).
+    axis_xy : ndarray (2,)
+        The vertical line they are compared with (default through the centre of mass).
+    closest : ndarray (n, 3)
+        For each tangent line, its point closest to that vertical line.
+    distance : ndarray (n,)
+        Distance from each tangent line to the vertical line, m (0: they meet).
+    """
+
+    B: np.ndarray
+    n: np.ndarray
+    axis_xy: np.ndarray
+    closest: np.ndarray
+    distance: np.ndarray
+
+
+def tangent_lines(robot: Robot, state: dict, axis_xy=None) -> TangentLines:
+    """The tangent lines of the cables at ``B_i`` and how they pass a vertical line.
+
+    The tangent of cable i at ``B_i`` is the line through ``B_i`` along ``n_i``, the force
+    direction of the parallel equivalent robot (:func:`sagedu.wrench_matrix`). For each, the
+    point closest to the vertical line through ``axis_xy`` (default: below the centre of
+    mass) solves a 2 x 2 least-squares problem; the distance is 0 when they meet.
+    """
+    pose = np.asarray(state["pose"], dtype=float)
+    d, _ = cable_geometry(robot, pose)
+    B = np.asarray(robot.A, dtype=float) + np.asarray(d, dtype=float)
+    n = np.asarray(wrench_matrix(robot, pose, state["Fx"], state["Fz"]), dtype=float)[:3].T
+    xy = pose[:2] if axis_xy is None else np.asarray(axis_xy, dtype=float)
+    closest, dist = np.empty_like(B), np.empty(len(B))
+    up = np.array([0.0, 0.0, 1.0])
+    for i in range(len(B)):
+        # B + t n  versus  (xy, 0) + s up: minimise |B + t n - (xy, 0) - s up|
+        M = np.stack([n[i], -up], axis=1)
+        rhs = np.array([xy[0], xy[1], 0.0]) - B[i]
+        (t, s), *_ = np.linalg.lstsq(M, rhs, rcond=None)
+        p = B[i] + t * n[i]
+        closest[i] = p
+        dist[i] = float(np.linalg.norm(p - np.array([xy[0], xy[1], s])))
+    return TangentLines(B, n, np.asarray(xy, dtype=float), closest, dist)
+

@@ -1,0 +1,244 @@
+"""The paper's experiments as reusable workflows, and the paper's constants.
+
+Everything that is specific to J-P. Merlet's ICRA 2019 experiments lives here, so that the
+paper table (:mod:`sagedu.reproduce`), the command line, the figures (:mod:`sagedu.figures`),
+the widgets and the notebooks run one and the same computation:
+
+* section III.A.1: :func:`symmetric_solution`, the equal-tension IK solution of the symmetric
+  6-cable robot at its symmetric pose (a parallel-robot singularity);
+* section III.A.2: :data:`MARIONET_POSE`, :func:`marionet_branches` (the IK solutions of
+  MARIONET-CRANE and their branches along ``x_g``) and :func:`first_fold` (the fold where they
+  meet, located and certified);
+* section IV.A: :data:`COGIRO_POSE` and :func:`cogiro_lengths`, the cable lengths of COGIRO from
+  its IK at the paper's pose, the start of the FK experiment.
+
+Robots come from :mod:`sagedu.robots`; the generic machinery (searches, continuation, fold
+location) from :mod:`sagedu.solutions`, :mod:`sagedu.continuation` and
+:mod:`sagedu.singularity`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import robots
+from .cable import irvine, irvine_jacobian
+from .continuation import Branch, follow_arclength
+from .errors import ConvergenceError, InvalidInputError, NoSolutionError
+from .kinematics import cable_geometry
+from .pose import Pose
+from .robot import Robot
+from .singularity import Fold, locate_fold
+from .solutions import Solution, SolutionSet, ik_solutions
+
+__all__ = ["MARIONET_POSE", "COGIRO_POSE", "symmetric_solution", "marionet_branches",
+           "first_fold", "up_to_fold", "cogiro_lengths"]
+
+#: The pose of section III.A.2: MARIONET-CRANE's centre of mass (m), ``R = I``.
+MARIONET_POSE = (1.196, 11.83, 2.0)
+#: The pose of section IV.A: COGIRO's centre of mass (m), ``R = I``.
+COGIRO_POSE = (1.0, 0.0, 2.0)
+
+
+# ------------------------------------------------------------------ III.A.1
+
+
+def symmetric_solution(robot: Robot, height: float = 2.0):
+    """The equal-tension IK solution of the symmetric robot at its symmetric pose (III.A.1).
+
+    At ``(0, 0, height)``, ``R = I``, symmetry gives every cable the same forces; the static
+    equations (eq. 4) then reduce to ``6 Fz = -m g`` and the moments vanish for any ``Fx``, so
+    each cable solves eq. 2 for ``(Fx, L0)`` with ``Fz = -m g / 6``. Newton on the full IK
+    system cannot be used here: ``J_IK`` is singular at this pose, which is the point.
+
+    Parameters
+    ----------
+    robot : Robot
+        A robot whose anchors and attachments are symmetric about the vertical axis, such as
+        :func:`sagedu.robots.symmetric_six`.
+    height : float
+        Height of the centre of mass, m.
+
+    Returns
+    -------
+    pose : Pose
+        The symmetric pose.
+    L0, Fx, Fz : ndarray
+        Rest lengths (m) and forces at the attachments (N), one per cable.
+
+    Raises
+    ------
+    ConvergenceError
+        The per-cable Newton did not converge.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> pose, L0, Fx, Fz = symmetric_solution(robots.symmetric_six())
+    >>> bool(np.allclose(Fz, Fz[0])), bool(np.allclose(L0, L0[0]))
+    (True, True)
+    """
+    pose = Pose([0.0, 0.0, height])
+    d, _ = cable_geometry(robot, pose.coordinates)
+    xr = np.hypot(d[:, 0], d[:, 1])
+    zr = d[:, 2]
+    n = robot.n
+    Fz = np.full(n, -robot.weight / n)
+    L0 = np.hypot(xr, zr)
+    Fx = -Fz * xr / np.abs(zr)
+    for _ in range(100):
+        x, z = irvine(Fx, Fz, L0, robot.EA, robot.mu, robot.g)
+        r = np.stack([x - xr, z - zr], axis=1)
+        if np.max(np.abs(r)) < 1e-14 * np.max(L0):
+            break
+        J = irvine_jacobian(Fx, Fz, L0, robot.EA, robot.mu, robot.g)
+        A = J[:, :, [0, 2]]  # unknowns (Fx, L0)
+        step = -np.linalg.solve(A, r[:, :, None])[:, :, 0]
+        Fx = np.maximum(Fx + step[:, 0], 0.5 * Fx)
+        L0 = L0 + step[:, 1]
+    else:
+        raise ConvergenceError("symmetric_solution: Newton did not converge")
+    return pose, L0, Fx, Fz
+
+
+# ------------------------------------------------------------------ III.A.2
+
+
+def marionet_branches(max_length: float | None = None, seed: int = 0, h: float = 0.005,
+                      h_max: float = 0.02,
+                      bounds: tuple[float, float] = (1.10, 1.30)
+                      ) -> tuple[SolutionSet, list[Branch]]:
+    """The IK solutions of MARIONET-CRANE at the paper's pose and their branches along x_g.
+
+    Parameters
+    ----------
+    max_length : float, optional
+        Longest rest length allowed in the search (default: the preset's 25 m).
+    seed : int
+        Seed of the search (:func:`sagedu.ik_solutions`).
+    h, h_max : float
+        First and largest arclength step of :func:`sagedu.follow_arclength`.
+    bounds : (float, float)
+        Range of ``x_g`` followed, m.
+
+    Returns
+    -------
+    solutions : SolutionSet
+        The certified IK solutions at :data:`MARIONET_POSE` (paper: 2 with L0 <= 25 m).
+    branches : list of Branch
+        One per solution, followed by pseudo-arclength through its first fold and back
+        (paper Fig. 3 and 4).
+
+    Examples
+    --------
+    >>> sols, branches = marionet_branches()  # doctest: +SKIP
+    >>> len(sols), [len(b.folds) for b in branches]  # doctest: +SKIP
+    (2, [1, 1])
+    """
+    rob = robots.marionet_crane()
+    sols = ik_solutions(rob, Pose(list(MARIONET_POSE)), max_length=max_length, seed=seed)
+    branches = [follow_arclength(s.system, s.u, "x", h=h, h_max=h_max, max_folds=1,
+                                 bounds=bounds) for s in sols]
+    return sols, branches
+
+
+def first_fold(branch: Branch, dps: int = 40) -> Fold:
+    """Locate and certify the first fold of a branch (:func:`sagedu.locate_fold`).
+
+    Parameters
+    ----------
+    branch : Branch
+        A branch from :func:`sagedu.follow_arclength` that detected at least one fold.
+    dps : int
+        Working digits of the location and of the certificate.
+
+    Returns
+    -------
+    Fold
+        The fold, its certified digits and its classification.
+
+    Raises
+    ------
+    InvalidInputError
+        The branch did not fold within the range followed.
+    ConvergenceError
+        The fold could not be located (see :func:`sagedu.locate_fold`).
+
+    Examples
+    --------
+    >>> _, branches = marionet_branches()  # doctest: +SKIP
+    >>> first_fold(branches[0]).value_string[:14]  # doctest: +SKIP
+    '1.198951043624'
+    """
+    if not branch.folds:
+        raise InvalidInputError(f"the branch never folds in {branch.parameter} within the "
+                                f"range followed ({branch.stopped})")
+    k = branch.folds[0].index
+    return locate_fold(branch.system_at(k), branch.points[k].u, branch.parameter, dps=dps)
+
+
+def up_to_fold(branch: Branch) -> slice:
+    """The points of a branch from its start to its first fold.
+
+    One branch of the paper's figures: past the fold the arclength path runs back along the
+    other branch.
+
+    Parameters
+    ----------
+    branch : Branch
+
+    Returns
+    -------
+    slice
+        Indices into ``branch.points`` (all of them if the branch never folds).
+
+    Examples
+    --------
+    >>> from sagedu.continuation import Branch
+    >>> up_to_fold(Branch(None, "x"))
+    slice(0, 0, None)
+    """
+    return slice(0, branch.folds[0].index + 1 if branch.folds else len(branch.points))
+
+
+# ------------------------------------------------------------------ IV.A
+
+
+def cogiro_lengths(robot: Robot | None = None) -> tuple[Solution, SolutionSet]:
+    """COGIRO's cable lengths at the start of section IV.A: the IK at :data:`COGIRO_POSE`.
+
+    COGIRO has 8 cables, so its IK is under-determined; the search fixes two lengths
+    (:func:`sagedu.solutions.default_fixed_lengths`) and returns several solutions. The one
+    with the shortest longest cable is the "normal" one, whose lengths the paper uses.
+
+    Parameters
+    ----------
+    robot : Robot, optional
+        Default :func:`sagedu.robots.cogiro`.
+
+    Returns
+    -------
+    normal : Solution
+        The IK solution whose ``L0`` starts the FK experiment.
+    solutions : SolutionSet
+        Every IK solution found.
+
+    Raises
+    ------
+    NoSolutionError
+        The IK search found no solution.
+
+    Examples
+    --------
+    >>> normal, _ = cogiro_lengths()  # doctest: +SKIP
+    >>> round(float(normal.L0[0]), 3)  # doctest: +SKIP
+    10.489
+    """
+    rob = robots.cogiro() if robot is None else robot
+    sols = ik_solutions(rob, Pose(list(COGIRO_POSE)), max_length=math.inf, patience=40)
+    if not len(sols):
+        raise NoSolutionError(f"no IK solution of {rob.name} at {COGIRO_POSE}")
+    normal = min(sols, key=lambda s: float(np.max(s.L0)))
+    return normal, sols

@@ -1,0 +1,28 @@
+"""Interactive widgets for the notebooks (ipywidgets), one module per notebook app.
+
+* :mod:`~sagedu.widgets.cable` -- notebook 01: :func:`cable_explorer`, one sagging cable;
+* :mod:`~sagedu.widgets.kinematics` -- notebook 02: :func:`kinematics_explorer`, the IK
+  solutions of a robot followed while sliders move the pose;
+* :mod:`~sagedu.widgets.symmetric` -- notebook 03: :func:`symmetric_explorer`, the symmetric
+  robot of section III.A.1 near its parallel-robot singularity;
+* :mod:`~sagedu.widgets.marionet_fold` -- notebook 04: :func:`marionet_fold_explorer`,
+  MARIONET-CRANE's two IK branches and their fold (section III.A.2);
+* :mod:`~sagedu.widgets.common` -- what they share (rendering, tables, warm-started moves).
+
+Figures are plain :class:`matplotlib.figure.Figure` objects rendered to PNG into an
+:class:`ipywidgets.Image`, so that the apps work with any matplotlib backend and their
+callbacks run without a front end: setting a slider's ``value`` in a test redraws the figure
+and the readout. The numerics come from the package (no logic lives here that a script would
+need).
+"""
+
+from .cable import ENDPOINT, FORCES, CableExplorer, cable_explorer
+from .common import NEWTON_RUNS
+from .kinematics import NEWTON_ITERATIONS, KinematicsExplorer, TrackedSolution, kinematics_explorer
+from .marionet_fold import MarionetFoldExplorer, marionet_fold_explorer
+from .symmetric import SymmetricExplorer, symmetric_explorer
+
+__all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT", "KinematicsExplorer",
+           "kinematics_explorer", "TrackedSolution", "NEWTON_ITERATIONS", "NEWTON_RUNS",
+           "SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
+           "marionet_fold_explorer"]

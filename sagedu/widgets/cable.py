@@ -1,0 +1,190 @@
+"""Notebook 01 (one sagging cable): :func:`cable_explorer`.
+
+One sagging cable next to the straight ideal and elastic cables of the same endpoint
+(:mod:`sagedu.cable_models`, drawn by :mod:`sagedu.plots`), driven either by the forces
+``(Fx, Fz)`` at B or by the endpoint ``(x, z)``.
+"""
+
+from __future__ import annotations
+
+import html
+
+import ipywidgets as w
+
+from ..cable import G, cable_forces
+from ..cable_models import CableModels
+from ..errors import SageduError
+from ..plots import plot_cable, update_cable
+from ..robots import CABLE_EA, CABLE_MU
+from .common import png
+
+__all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT"]
+
+FORCES, ENDPOINT = "forces", "endpoint"
+
+
+class CableExplorer(w.VBox):
+    """A sagging cable driven by sliders; see :func:`cable_explorer`.
+
+    Attributes
+    ----------
+    mode : ipywidgets.ToggleButtons
+        ``"forces"`` (sliders ``Fx``, ``Fz`` drive, eq. 2 gives the endpoint) or
+        ``"endpoint"`` (sliders ``x``, ``z`` drive, :func:`sagedu.cable_forces` gives the
+        forces).
+    L0, Fx, Fz, x, z : ipywidgets.FloatSlider
+        Rest length (m), force of the platform on the cable at B (N), endpoint (m). The
+        sliders that do not drive follow the result and are disabled.
+    image : ipywidgets.Image
+        The figure, as PNG.
+    readout : ipywidgets.HTML
+        Endpoint, forces and tensions at A and B, or the error message.
+    models : CableModels or None
+        What is drawn (``None`` before the first successful update).
+    error : str or None
+        The message of the last failed update, ``None`` if it succeeded.
+    """
+
+    def __init__(self, L0: float, Fx: float, Fz: float, EA: float, mu: float, g: float,
+                 dpi: int = 80):
+        from matplotlib.figure import Figure
+
+        self.EA, self.mu, self.g, self.dpi = float(EA), float(mu), float(g), dpi
+        self.models: CableModels | None = None
+        self.error: str | None = None
+        self._quiet = False  # set while the sliders are moved by the code, not by the user
+        style = {"description_width": "9em"}
+        layout = w.Layout(width="30em")
+
+        def slider(desc, value, lo, hi, step):
+            return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=desc,
+                                 continuous_update=False, readout_format=".4g", style=style,
+                                 layout=layout)
+
+        self.mode = w.ToggleButtons(options=[("drive by forces (Fx, Fz)", FORCES),
+                                             ("drive by endpoint (x, z)", ENDPOINT)],
+                                    value=FORCES)
+        self.L0 = slider("rest length L0 (m)", L0, 0.5, 30.0, 0.05)
+        self.Fx = slider("Fx (N)", Fx, 0.0, 200.0, 0.1)
+        self.Fz = slider("Fz (N)", Fz, -200.0, 50.0, 0.1)
+        self.x = slider("x of B (m)", 0.0, 0.0, 30.0, 0.01)
+        self.z = slider("z of B (m)", 0.0, -30.0, 10.0, 0.01)
+        self.image = w.Image(format="png")
+        self.readout = w.HTML()
+
+        self.figure = Figure(figsize=(6.0, 4.5))
+        ax = self.figure.add_subplot()
+        self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g)
+
+        for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
+            s.observe(self._on_change, names="value")
+        self.mode.observe(self._on_change, names="value")
+        controls = w.VBox([self.mode, self.L0, self.Fx, self.Fz, self.x, self.z, self.readout])
+        super().__init__([w.HBox([self.image, controls])])
+        self.update()
+
+    # ---------------------------------------------------------------- callbacks
+    def _on_change(self, change: dict) -> None:
+        if not self._quiet:
+            self.update()
+
+    def update(self) -> None:
+        """Recompute from the driving sliders, then redraw the figure and the readout."""
+        by_forces = self.mode.value == FORCES
+        for s in (self.Fx, self.Fz):
+            s.disabled = not by_forces
+        for s in (self.x, self.z):
+            s.disabled = by_forces
+        L0 = self.L0.value
+        try:
+            if by_forces:
+                Fx, Fz = self.Fx.value, self.Fz.value
+            else:
+                Fx, Fz = (float(f) for f in cable_forces(self.x.value, self.z.value, L0,
+                                                         self.EA, self.mu, self.g))
+            m = update_cable(self.artists, Fx, Fz, L0, self.EA, self.mu, self.g)
+        except SageduError as exc:
+            self._fail(exc, by_forces)
+            return
+        self.models, self.error = m, None
+        if by_forces:
+            self._follow(self.x, m.x)
+            self._follow(self.z, m.z)
+        else:
+            self._follow(self.Fx, m.Fx)
+            self._follow(self.Fz, m.Fz)
+        self._render()
+        self.readout.value = _readout(m)
+
+    def _fail(self, exc: SageduError, by_forces: bool) -> None:
+        """Keep the last figure and say what went wrong and what to do."""
+        what = ("eq. 2 cannot be evaluated for these forces" if by_forces else
+                "no forces found that put the cable's end at this (x, z) "
+                "(sagedu.cable_forces failed)")
+        self.error = f"{what}: {exc}"
+        self.readout.value = (
+            '<div style="color:#b00020"><b>Cannot draw this cable.</b><br>'
+            f"{html.escape(self.error)}<br>Move a slider back to a reachable value.</div>"
+        )
+
+    def _follow(self, s: w.FloatSlider, value: float) -> None:
+        """Show a computed value on a non-driving slider, widening its range if needed."""
+        self._quiet = True
+        try:
+            if value > s.max:
+                s.max = value
+            if value < s.min:
+                s.min = value
+            s.value = value
+        finally:
+            self._quiet = False
+
+    def _render(self) -> None:
+        self.image.value = png(self.figure, self.dpi)
+
+
+def _readout(m: CableModels) -> str:
+    """The numbers of a drawn cable, as HTML."""
+    fa = m.ends.force_on_anchor_A
+    rows = [
+        ("endpoint B", f"x = {m.x:.6g} m, z = {m.z:.6g} m  (||AB|| = {m.chord:.6g} m)"),
+        ("force on cable at B", f"Fx = {m.Fx:.6g} N, Fz = {m.Fz:.6g} N"),
+        ("tension at A", f"{m.tension_A:.6g} N  (pull on the winch ({float(fa[0]):.4g}, "
+                         f"{float(fa[1]):.4g}) N)"),
+        ("tension at B", f"{m.tension_B:.6g} N"),
+        ("rest length", f"sagging {m.L0:.6g} m, straight elastic {m.L0_elastic:.6g} m, "
+                        f"ideal {m.L0_ideal:.6g} m"),
+    ]
+    body = "".join(f"<tr><td style='padding-right:1em'>{k}</td><td>{html.escape(v)}</td></tr>"
+                   for k, v in rows)
+    return f"<table style='font-family:monospace;font-size:90%'>{body}</table>"
+
+
+def cable_explorer(L0: float = 10.0, Fx: float = 10.0, Fz: float = -2.0, EA: float = CABLE_EA,
+                   mu: float = CABLE_MU, g: float = G, dpi: int = 80) -> CableExplorer:
+    """An interactive sagging cable, next to the straight ideal and elastic cables.
+
+    Sliders set the rest length ``L0`` and either the force ``(Fx, Fz)`` that the platform
+    applies on the cable at B (the endpoint follows from eq. 2) or, with the toggle, the
+    endpoint ``(x, z)`` (the forces follow from :func:`sagedu.cable_forces`; its failure is
+    shown as a message). The figure is :func:`sagedu.plots.plot_cable`; the readout gives the
+    endpoint and the tensions at A and B.
+
+    Parameters
+    ----------
+    L0, Fx, Fz : float
+        Initial rest length (m) and forces (N).
+    EA, mu, g : float
+        Axial stiffness (N), linear density (kg/m), gravity (m/s^2); by default the cable of
+        the presets (:data:`sagedu.robots.CABLE_EA`, :data:`sagedu.robots.CABLE_MU`).
+    dpi : int
+        Resolution of the rendered figure.
+
+    Returns
+    -------
+    CableExplorer
+        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+    """
+    return CableExplorer(L0, Fx, Fz, EA, mu, g, dpi=dpi)
+
+

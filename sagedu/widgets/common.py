@@ -1,0 +1,102 @@
+"""What the notebook apps share: rendering a figure, an HTML table, a warm-started move."""
+
+from __future__ import annotations
+
+import html
+import io
+
+from ..continuation import walk
+from ..errors import SageduError
+from ..newton import newton
+
+__all__ = ["png", "html_table", "newton_walk", "NEWTON_RUNS"]
+
+#: Newton runs allowed per solution and move (keeps a slider callback well under a second).
+NEWTON_RUNS = 40
+
+
+def png(figure, dpi: int) -> bytes:
+    """The figure as PNG bytes, cropped to its content.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+    dpi : int
+
+    Returns
+    -------
+    bytes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> png(Figure(figsize=(1, 1)), 10)[:4]
+    b'\\x89PNG'
+    """
+    buf = io.BytesIO()
+    figure.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    return buf.getvalue()
+
+
+def html_table(rows) -> str:
+    """A two-column HTML table of ``(label, value)`` text pairs, escaped.
+
+    Examples
+    --------
+    >>> html_table([("rank J", "6 of 6")])[:6]
+    '<table'
+    """
+    body = "".join(f"<tr><td style='padding-right:1em'>{html.escape(k)}</td>"
+                   f"<td>{html.escape(v)}</td></tr>" for k, v in rows)
+    return f"<table style='font-family:monospace;font-size:90%'>{body}</table>"
+
+
+def newton_walk(system_at, u, max_halvings: int, max_iter: int = 60):
+    """Warm-started Newton from ``u``, a solution of ``system_at(0)``, to ``system_at(1)``.
+
+    The whole move is tried first; after a failure the next piece is halved (at most
+    ``max_halvings`` times, as the paper does with its increment), after a success doubled
+    again, for at most :data:`NEWTON_RUNS` Newton runs: :func:`sagedu.continuation.walk` with
+    Newton as the step.
+
+    Parameters
+    ----------
+    system_at : callable
+        ``system_at(f)`` is the system a fraction ``f`` in [0, 1] of the way.
+    u : ndarray
+        A solution of ``system_at(0)``.
+    max_halvings : int
+    max_iter : int
+        Newton iterations per run.
+
+    Returns
+    -------
+    result : NewtonResult or None
+        The converged result at ``system_at(1)``, or None if the move failed.
+    iterations : int
+        Newton iterations of every run.
+    message : str
+        The last Newton message (why it failed, if it did).
+    """
+    log = {"iterations": 0, "message": "", "result": None}
+
+    def advance(f, f_new, u):
+        try:
+            res = newton(system_at(f_new), u, max_iter=max_iter)
+        except SageduError as exc:
+            log["message"] = str(exc)
+            return None
+        log["iterations"] += res.iterations
+        log["message"] = res.message
+        if not res.converged:
+            return None
+        log["result"] = res
+        return res.u, 2.0
+
+    done = walk(advance, u, 0.0, 1.0, 1.0, h_min=0.5 ** max_halvings, h_max=1.0,
+                max_tries=NEWTON_RUNS)
+    if done.reached:
+        return log["result"], log["iterations"], log["message"]
+    if done.stopped == "max_tries":
+        return None, log["iterations"], f"{NEWTON_RUNS} Newton runs did not reach the end"
+    return None, log["iterations"], log["message"]

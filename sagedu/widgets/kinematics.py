@@ -1,0 +1,318 @@
+"""Notebook 02 (kinematics): :func:`kinematics_explorer`.
+
+Follows the IK solutions of a robot (by default MARIONET-CRANE at the paper's pose) while
+sliders move the platform: warm-started Newton and a Kantorovich certificate per solution at
+each move, drawn with :func:`sagedu.plots.plot_robot`.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+from dataclasses import dataclass
+
+import ipywidgets as w
+import numpy as np
+
+from ..certify import certify
+from ..errors import InvalidInputError
+from ..paper import MARIONET_POSE
+from ..plots import plot_robot, update_robot
+from ..pose import Pose
+from ..robots import marionet_crane
+from ..solutions import ik_solutions
+from .common import NEWTON_RUNS, newton_walk
+
+__all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
+           "NEWTON_RUNS"]
+
+#: Newton iterations allowed per step of :class:`KinematicsExplorer` (a warm start close to a
+#: regular solution needs a handful; near a fold the step is halved instead).
+NEWTON_ITERATIONS = 25
+
+
+@dataclass
+class TrackedSolution:
+    """One IK solution followed by :class:`KinematicsExplorer` as the pose moves.
+
+    Attributes
+    ----------
+    index : int
+        1-based number of the solution (as in the search).
+    system : sagedu.System
+        The IK system at the current pose.
+    u : ndarray
+        The last converged unknown vector (the warm start of the next move).
+    pose : ndarray (6,)
+        The pose at which ``u`` was found.
+    ok : bool
+        Whether the solution was found *and certified* at the sliders' pose.
+    message : str
+        What happened (``"certified"``, or why not).
+    certificate : sagedu.Certificate or None
+        Kantorovich certificate at the current pose (None if Newton failed).
+    iterations : int
+        Newton iterations of the last move (all its steps).
+    """
+
+    index: int
+    system: object
+    u: np.ndarray
+    pose: np.ndarray
+    ok: bool = True
+    message: str = "certified"
+    certificate: object = None
+    iterations: int = 0
+
+    @property
+    def state(self) -> dict:
+        return self.system.state(self.u)
+
+
+class KinematicsExplorer(w.VBox):
+    """The IK solutions of a robot, followed while sliders move the pose; see
+    :func:`kinematics_explorer`.
+
+    Attributes
+    ----------
+    x, y, z : ipywidgets.FloatSlider
+        Position of the centre of mass, m (the orientation stays that of the initial pose).
+    reset : ipywidgets.Button
+        Back to the initial pose and solutions.
+    image : ipywidgets.Image
+        One 3D view per solution (:func:`sagedu.plots.plot_robot`), as PNG.
+    readout : ipywidgets.HTML
+        Per solution: certified or not, ``h``, existence radius, guaranteed digits, lengths;
+        or why it was lost.
+    solutions : sagedu.SolutionSet
+        The search at the initial pose (done once).
+    tracked : list of TrackedSolution
+        The solutions at the sliders' pose.
+    """
+
+    def __init__(self, robot, q0, solutions, *, span, step, max_halvings: int, dpi: int,
+                 figsize_per_solution: float = 3.6):
+        from matplotlib.figure import Figure
+
+        self.robot, self.q0 = robot, np.array(q0, dtype=float)
+        self.solutions = solutions
+        self.max_halvings, self.dpi = int(max_halvings), dpi
+        self.max_length = robot.max_length
+        self._quiet = False
+        self.tracked = [TrackedSolution(k + 1, s.system, np.array(s.u, dtype=float),
+                                        self.q0.copy(), True, "certified", s.certificate)
+                        for k, s in enumerate(solutions)]
+        self._initial = [(t.system, t.u.copy(), t.certificate) for t in self.tracked]
+        spans = np.broadcast_to(np.asarray(span, dtype=float), (3,))
+        style = {"description_width": "6em"}
+        layout = w.Layout(width="28em")
+
+        def slider(name, k):
+            return w.FloatSlider(value=self.q0[k], min=self.q0[k] - spans[k],
+                                 max=self.q0[k] + spans[k], step=step, description=name,
+                                 continuous_update=False, readout_format=".4f", style=style,
+                                 layout=layout)
+
+        self.x = slider("x_g (m)", 0)
+        self.y = slider("y_g (m)", 1)
+        self.z = slider("z_g (m)", 2)
+        self.reset = w.Button(description="back to the initial pose")
+        self.image = w.Image(format="png")
+        self.readout = w.HTML()
+        m = max(1, len(self.tracked))
+        self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))
+        self.artists = []
+        for t in self.tracked:
+            ax = self.figure.add_subplot(1, m, t.index, projection="3d")
+            a = plot_robot(ax, robot, t.state, color=f"C{t.index - 1}")
+            ax.set_title(f"IK solution {t.index}", fontsize=9)
+            ax.tick_params(labelsize=6)
+            self.artists.append(a)
+        if not self.tracked:
+            self.figure.add_subplot().text(0.5, 0.5, "no IK solution found at this pose",
+                                           ha="center")
+        for s in (self.x, self.y, self.z):
+            s.observe(self._on_change, names="value")
+        self.reset.on_click(lambda _: self.back_to_start())
+        controls = w.VBox([self.x, self.y, self.z, self.reset])
+        super().__init__([w.HBox([controls, self.readout]), self.image])
+        self._redraw()
+
+    # ---------------------------------------------------------------- callbacks
+    @property
+    def pose(self) -> np.ndarray:
+        """The sliders' pose coordinates."""
+        q = self.q0.copy()
+        q[:3] = (self.x.value, self.y.value, self.z.value)
+        return q
+
+    def _on_change(self, change: dict) -> None:
+        if not self._quiet:
+            self.update()
+
+    def update(self) -> None:
+        """Re-solve every solution at the sliders' pose, then redraw and rewrite the readout.
+
+        Cheap by design: warm-started Newton (:func:`sagedu.newton`) from the last solution
+        found, straight to the new pose; if that fails, the step is halved (at most
+        ``max_halvings`` times, as the paper does with its increment) and the move is made in
+        pieces. Then one certificate (:func:`sagedu.certify`) per solution. No search, no
+        SymPy.
+        """
+        q = self.pose
+        before = [(t.system, t.u, t.pose) for t in self.tracked]
+        for t in self.tracked:
+            self._track(t, q)
+        # two solutions that reach the same root (one jumped to the other's branch): keep the
+        # first, and the other's warm start where it was
+        for j, t in enumerate(self.tracked):
+            for o in self.tracked[:j]:
+                if t.ok and o.ok and not t.certificate.distinct_from(o.certificate):
+                    t.system, t.u, t.pose = before[j]
+                    t.ok = False
+                    t.message = (f"Newton reached the same root as solution {o.index} "
+                                 "(it left its own branch)")
+        self._redraw()
+
+    def _track(self, t: TrackedSolution, q: np.ndarray) -> None:
+        base = t.system.with_values(x=q[0], y=q[1], z=q[2])
+        q_from = t.pose
+
+        def system_at(f):
+            p = q_from + f * (q - q_from)
+            return base if f == 1.0 else t.system.with_values(x=p[0], y=p[1], z=p[2])
+
+        res, iterations, msg = newton_walk(system_at, t.u, self.max_halvings,
+                                     max_iter=NEWTON_ITERATIONS)
+        t.iterations = iterations
+        if res is None or not res.converged:
+            t.ok, t.certificate = False, None
+            t.message = f"no solution found near the last one: Newton failed ({msg})"
+            return
+        cert = certify(base, res.u)
+        t.certificate = cert
+        if not cert.certified:
+            t.ok = False
+            t.message = f"Newton converged but the certificate refused: {cert.reason}"
+            return
+        t.system, t.u, t.pose = base, np.array(res.u, dtype=float), q.copy()
+        t.ok, t.message = True, "certified"
+
+    def back_to_start(self) -> None:
+        """Restore the initial pose and solutions (the search's)."""
+        for t, (system, u, cert) in zip(self.tracked, self._initial, strict=True):
+            t.system, t.u, t.pose, t.certificate = system, u.copy(), self.q0.copy(), cert
+            t.ok, t.message, t.iterations = True, "certified", 0
+        self._quiet = True
+        try:
+            self.x.value, self.y.value, self.z.value = self.q0[:3]
+        finally:
+            self._quiet = False
+        self._redraw()
+
+    # ---------------------------------------------------------------- drawing
+    def _redraw(self) -> None:
+        for t, a in zip(self.tracked, self.artists, strict=True):
+            if t.ok:
+                update_robot(a, self.robot, t.state)
+                a.ax.set_title(f"IK solution {t.index}", fontsize=9, color="k")
+            else:
+                a.set_visible(False)
+                a.ax.set_title(f"IK solution {t.index}: lost", fontsize=9, color="#b00020")
+        buf = io.BytesIO()
+        self.figure.savefig(buf, format="png", dpi=self.dpi)
+        self.image.value = buf.getvalue()
+        self.readout.value = self._readout()
+
+    def _readout(self) -> str:
+        q = self.pose
+        head = (f"<b>pose</b> x_g = {q[0]:.4f} m, y_g = {q[1]:.4f} m, z_g = {q[2]:.4f} m "
+                f"({len(self.tracked)} solutions of the search at the initial pose)")
+        rows = []
+        for t in self.tracked:
+            if t.ok:
+                c = t.certificate
+                st = t.state
+                L0 = ", ".join(f"{v:.4f}" for v in st["L0"])
+                note = ""
+                if self.max_length is not None and (st["L0"] > self.max_length).any():
+                    note = (f"<br><span style='color:#a05000'>a cable is longer than "
+                            f"max_length = {self.max_length:g} m: not reachable by this "
+                            "robot</span>")
+                rows.append(
+                    f"<tr><td>{t.index}</td><td style='color:#006000'>certified</td>"
+                    f"<td>{c.h:.2e}</td><td>{c.existence_radius:.1e}</td><td>{c.digits}</td>"
+                    f"<td>{min(st['Fx']):.4g}</td><td>{L0}{note}</td></tr>")
+            else:
+                rows.append(f"<tr><td>{t.index}</td><td colspan='6' style='color:#b00020'>"
+                            f"<b>not drawn:</b> {html.escape(t.message)}</td></tr>")
+        table = ("<table style='font-family:monospace;font-size:85%'><tr><th>sol.</th>"
+                 "<th>status</th><th>h</th><th>radius</th><th>digits</th><th>min Fx (N)</th>"
+                 "<th>L0 (m)</th></tr>" + "".join(rows) + "</table>")
+        return f"<div>{head}<br>{table}</div>"
+
+
+def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict | None = None,
+                        span=0.02, step: float = 0.0005, max_halvings: int = 6,
+                        dpi: int = 72) -> KinematicsExplorer:
+    """The IK solutions of a robot at a pose, followed while sliders move the platform.
+
+    The search (:func:`sagedu.ik_solutions`, with the robot's ``max_length``) runs once, at
+    ``pose``. Moving a slider re-solves each solution by Newton's method warm-started from its
+    last position (paper section III.A.2: the branches are followed by small increments of
+    the pose) and certifies it (:func:`sagedu.certify`); the readout gives, per solution,
+    the certificate's ``h``, existence radius and guaranteed digits. A solution that Newton
+    loses (past a fold of its branch, where it meets another one) or that cannot be certified
+    is not drawn, and the readout says why.
+
+    Parameters
+    ----------
+    robot : Robot, optional
+        Default: MARIONET-CRANE (:func:`sagedu.robots.marionet_crane`).
+    pose : Pose or 3 or 6 coordinates, optional
+        Default for MARIONET-CRANE: the paper's pose ``(1.196, 11.83, 2)``, ``R = I``.
+    solutions : sagedu.SolutionSet, optional
+        Solutions already found at ``pose`` (skips the search).
+    search : dict, optional
+        Keyword arguments of :func:`sagedu.ik_solutions` (``seed``, ``patience`` ...).
+    span : float or 3 floats
+        The sliders range over ``pose +- span`` (m). MARIONET-CRANE's solution 1 exists only
+        for ``x_g`` within about 1 cm of the paper's pose.
+    step : float
+        Slider step (m).
+    max_halvings : int
+        If Newton fails on the direct step to the new pose, the step is halved, at most that
+        many times (the smallest piece of a move is ``2**-max_halvings`` of it).
+    dpi : int
+        Resolution of the rendered figure.
+
+    Returns
+    -------
+    KinematicsExplorer
+        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+    """
+    if robot is None:
+        robot = marionet_crane()
+    if pose is None:
+        if robot.name != "marionet-crane":
+            raise InvalidInputError("give the pose at which to solve the IK of this robot")
+        pose = MARIONET_POSE
+    if isinstance(pose, Pose):
+        q0 = np.asarray(pose.coordinates, dtype=float)
+    else:
+        q0 = np.asarray(pose, dtype=float).reshape(-1)
+        if q0.shape == (3,):
+            q0 = np.concatenate([q0, np.zeros(3)])
+        if q0.shape != (6,):
+            raise InvalidInputError("the pose needs 3 (position) or 6 coordinates")
+    if solutions is None:
+        solutions = ik_solutions(robot, Pose.from_coordinates(q0), **(search or {}))
+    for s in solutions:
+        q = np.vectorize(float, otypes=[float])(s.system.q)
+        if s.system.kind != "IK" or not np.allclose(q, q0, rtol=0, atol=1e-12):
+            raise InvalidInputError(f"the solutions given are not IK solutions at the pose "
+                                    f"{tuple(float(v) for v in q0)}")
+    return KinematicsExplorer(robot, q0, solutions, span=span, step=step,
+                              max_halvings=max_halvings, dpi=dpi)
+
+
