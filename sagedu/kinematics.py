@@ -439,15 +439,21 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
 # ---------------------------------------------------------------- public API
 
 
-def _ik_inputs(robot, pose, L0, Fx, Fz):
-    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz)
+#: How each per-cable input of the IK is checked: (positive, non-negative)
+_CHECKS = {"Fx": (False, True), "Fz": (False, False), "tau": (True, False),
+           "beta": (False, False)}
+
+
+def _ik_inputs(robot, pose, L0, first, second, names=("Fx", "Fz")):
+    """Validated inputs of the IK functions: the forces as ``(Fx, Fz)`` or ``(tau, beta)``."""
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, first, second)
     n = robot.n
     q = pose_coordinates(bk, pose)
     L0 = _per_cable(bk, L0, "L0", n, positive=True)
-    Fx = _per_cable(bk, Fx, "Fx", n, nonneg=True)
-    Fz = _per_cable(bk, Fz, "Fz", n)
+    a, b = (_per_cable(bk, v, name, n, positive=_CHECKS[name][0], nonneg=_CHECKS[name][1])
+            for v, name in zip((first, second), names, strict=True))
     alpha = cable_angles(robot, q, bk)
-    return bk, q, L0, Fx, Fz, alpha
+    return bk, q, L0, a, b, alpha
 
 
 def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
@@ -480,13 +486,8 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     """Jacobian of :func:`ik_residual_tau_beta`, ``(2n + 6) x 3n``; its lower-middle block
     ``C1^s`` is the wrench matrix ``J`` of eq. 5."""
-    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, tau, beta)
+    bk, q, L0, tau, beta, alpha = _ik_inputs(robot, pose, L0, tau, beta, ("tau", "beta"))
     n = robot.n
-    q = pose_coordinates(bk, pose)
-    L0 = _per_cable(bk, L0, "L0", n, positive=True)
-    tau = _per_cable(bk, tau, "tau", n, positive=True)
-    beta = _per_cable(bk, beta, "beta", n)
-    alpha = cable_angles(robot, q, bk)
     dk = _kernel_for("TB", 1, IK_LAYOUT)
     vals = dk(bk, *_kernel_args_W(bk, robot, q, tau, beta, L0, alpha))
     return _scatter(bk, dk, IK_LAYOUT, n, vals, (2 * n + 6, 3 * n))
