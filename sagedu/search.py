@@ -1,0 +1,476 @@
+"""Seeded multistart searches in chunks, with a completeness estimate, in-process or on Dask.
+
+A search for all the solutions of a kinematic system (paper section IV.A needs every FK
+solution of COGIRO) is a multistart: many random starts, each run by Newton to a root or to
+nothing. This module is the engine every search shares:
+
+* **Chunks.** Starts are numbered; chunk ``k`` holds starts ``k * size ... (k + 1) * size - 1``
+  and draws its random numbers from ``numpy.random.default_rng([seed, k])`` alone, so that a
+  chunk gives the same roots wherever it runs. Chunks are merged in their order, and the
+  stopping rule is evaluated after each merge: the same seed and number of starts give the same
+  set of solutions whether the chunks run in this process or on a Dask cluster.
+* **Merging.** A converged start is polished and compared with the solutions kept: within
+  :data:`SAME_ROOT` (scaled) of one, it is a new *hit* of it (statistics, no claim); otherwise
+  it is certified (Kantorovich, :func:`sagedu.certify.certify`) and kept only if its
+  certificate proves it distinct from every kept one (:meth:`Certificate.distinct_from`).
+* **Knowing when to stop.** Each solution records how many starts reached it (``hits``) and the
+  first start that did (``first_found``). From the numbers ``f1`` and ``f2`` of solutions hit
+  once and twice among ``N`` successful starts, the Good-Turing estimate of the probability that
+  the next successful start finds a solution not yet seen is ``f1 / N`` (``coverage = 1 - f1 /
+  N``) and the bias-corrected Chao1 estimate of the number of solutions is ``S + f1 (f1 - 1) /
+  (2 (f2 + 1))``. The default stopping rule waits until both say that little is left.
+* **Scale-out.** ``workers=N`` runs the chunks on a :class:`dask.distributed.LocalCluster` bound
+  to 127.0.0.1; ``client=`` (a :class:`dask.distributed.Client`) or ``scheduler=`` (its
+  address) on an existing cluster. The default runs in this process: Dask is imported only when
+  asked for.
+
+The FK starts (:func:`fk_chunk`) follow what a complete search needs: a position drawn uniformly
+in the region where the platform can hang, an orientation drawn uniformly over all of SO(3)
+(a random unit quaternion), each cable the exact catenary of its target length at that pose
+(:func:`sagedu.cable_forces`), then the reduced Newton in the pose
+(:func:`sagedu.solutions.reduced_fk`) and, where it fails, damped Newton on the full system
+(:func:`sagedu.newton`), both keeping ``Fx > 0`` and ``L0 > 0``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .certify import certify
+from .errors import InvalidInputError, SageduError
+from .kinematics import cable_geometry
+from .newton import newton
+from .pose import angles_from_rotation
+from .robot import Robot
+
+__all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk",
+           "sample_rotations", "hanging_box", "run_chunks", "SAME_ROOT"]
+
+#: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
+#: as hits of one solution without a new certificate.
+SAME_ROOT = 1e-8
+
+
+# ------------------------------------------------------------------ completeness
+
+
+@dataclass(frozen=True)
+class Completeness:
+    """How complete a multistart search looks, from how often each solution was hit.
+
+    Attributes
+    ----------
+    found : int
+        Solutions found, ``S``.
+    successes : int
+        Starts that reached one of them, ``N``.
+    singletons, doubletons : int
+        ``f1`` and ``f2``: solutions hit exactly once and exactly twice.
+    coverage : float
+        Good-Turing coverage ``1 - f1 / N``: the estimated probability that the next successful
+        start lands on a solution already found (0 when ``N = 0``).
+    estimated_total : float
+        Bias-corrected Chao1 estimate of the number of solutions, ``S + f1 (f1 - 1) /
+        (2 (f2 + 1))``.
+    """
+
+    found: int
+    successes: int
+    singletons: int
+    doubletons: int
+    coverage: float
+    estimated_total: float
+
+    @property
+    def estimated_missing(self) -> float:
+        """``estimated_total - found``: solutions estimated not yet seen."""
+        return self.estimated_total - self.found
+
+
+def completeness(hits: Sequence[int]) -> Completeness:
+    """Good-Turing coverage and the Chao1 estimate from the hit counts of the solutions.
+
+    Parameters
+    ----------
+    hits : sequence of int
+        How many successful starts reached each solution found (each at least 1).
+
+    Returns
+    -------
+    Completeness
+
+    Examples
+    --------
+    Ten solutions, each hit many times: nothing seems missing.
+
+    >>> c = completeness([40] * 10)
+    >>> c.coverage, c.estimated_total
+    (1.0, 10.0)
+
+    Three singletons among 12 hits: a quarter of the next successes may be new.
+
+    >>> c = completeness([5, 4, 1, 1, 1])
+    >>> c.coverage, c.estimated_total
+    (0.75, 8.0)
+    """
+    h = np.asarray(list(hits), dtype=int)
+    if (h < 1).any():
+        raise InvalidInputError("hit counts must be >= 1")
+    S, N = len(h), int(h.sum())
+    f1, f2 = int((h == 1).sum()), int((h == 2).sum())
+    coverage = 1.0 - f1 / N if N else 0.0
+    return Completeness(S, N, f1, f2, coverage, S + f1 * (f1 - 1) / (2 * (f2 + 1)))
+
+
+@dataclass(frozen=True)
+class StopRule:
+    """When a multistart search stops by itself (besides its start and time limits).
+
+    After at least ``min_starts`` starts and ``min_successes`` successful ones, stop when the
+    Good-Turing probability of a new solution, ``1 - coverage``, is at most ``new_rate`` and the
+    Chao1 estimate of solutions not yet seen is at most ``missing``.
+
+    Examples
+    --------
+    >>> rule = StopRule(min_starts=100, min_successes=50, new_rate=0.01, missing=0.5)
+    >>> rule.done(200, completeness([30, 30, 30]))
+    True
+    >>> rule.done(200, completeness([30, 30, 1]))
+    False
+    """
+
+    min_starts: int = 200
+    min_successes: int = 100
+    new_rate: float = 0.005
+    missing: float = 0.5
+
+    def done(self, starts: int, c: Completeness) -> bool:
+        """Whether the search may stop after ``starts`` starts with completeness ``c``."""
+        return (starts >= self.min_starts and c.successes >= self.min_successes
+                and 1.0 - c.coverage <= self.new_rate and c.estimated_missing <= self.missing)
+
+
+# ------------------------------------------------------------------ FK starts
+
+
+@dataclass
+class ChunkResult:
+    """What one chunk of starts gave: converged roots and why the others failed.
+
+    Attributes
+    ----------
+    chunk : int
+    roots : list of (int, ndarray)
+        ``(start index, unknown vector)`` of every start that converged (float64).
+    rejected : dict
+        Reason -> count for the starts that did not.
+    seconds : float
+    """
+
+    chunk: int
+    roots: list = field(default_factory=list)
+    rejected: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def reject(self, reason: str) -> None:
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+
+
+def sample_rotations(rng: np.random.Generator, k: int) -> np.ndarray:
+    """``k`` rotation matrices drawn uniformly over SO(3) (Haar measure).
+
+    A unit quaternion with independent standard normal components is uniform on the 3-sphere,
+    and the sphere covers SO(3) twice, uniformly.
+
+    Returns
+    -------
+    ndarray (k, 3, 3)
+
+    Examples
+    --------
+    >>> R = sample_rotations(np.random.default_rng(0), 4)
+    >>> bool(np.allclose(R @ R.transpose(0, 2, 1), np.eye(3)))
+    True
+    >>> bool(np.allclose(np.linalg.det(R), 1))
+    True
+    """
+    q = rng.standard_normal((k, 4))
+    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], axis=1)
+
+
+def hanging_box(robot: Robot, L0) -> tuple[np.ndarray, np.ndarray]:
+    """The box where the centre of mass of a suspended platform on cables ``L0`` can be.
+
+    Inside the anchors' horizontal extent (a suspended platform hangs between them), below the
+    lowest anchor, and above it by at most the longest cable (plus the platform's size).
+
+    Returns
+    -------
+    lo, hi : ndarray (3,)
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> lo, hi = hanging_box(robots.marionet_crane(), [10.0] * 6)
+    >>> bool(hi[2] <= 8.649)
+    True
+    """
+    A = np.asarray(robot.A, dtype=float)
+    size = float(np.max(np.linalg.norm(np.asarray(robot.B_rel, dtype=float), axis=1)))
+    low, high = A.min(axis=0), A.max(axis=0)
+    depth = float(np.max(np.asarray(L0, dtype=float))) + size
+    return np.array([low[0], low[1], low[2] - depth]), np.array([high[0], high[1], low[2]])
+
+
+def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
+    """Run starts ``chunk * size`` to ``(chunk + 1) * size - 1`` of the FK search at ``L0``.
+
+    Each start: a position uniform in :func:`hanging_box`, an orientation uniform over SO(3)
+    (:func:`sample_rotations`), the exact catenary of each target length at that pose; then
+    :func:`sagedu.solutions.reduced_fk` (Newton in the 6 pose coordinates, eq. 2 and 3 held
+    exactly) and, if it fails, damped Newton on the full FK system. Everything a start uses
+    comes from ``default_rng([seed, chunk])``: a pure function of its arguments, so that it can
+    run anywhere (a Dask worker) and give the same roots.
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : array_like (n,)
+        The target rest lengths, m.
+    seed, chunk, size : int
+
+    Returns
+    -------
+    ChunkResult
+        Converged roots (not yet certified; :func:`run_chunks` certifies and merges).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> r = fk_chunk(robots.marionet_crane(), [13.97, 19.10, 18.39, 11.31, 8.77, 15.69], 0, 0, 2)
+    >>> len(r.roots) + sum(r.rejected.values())
+    2
+    """
+    from .cable import cable_forces
+    from .solutions import reduced_fk
+    from .systems import fk_system
+
+    t0 = time.perf_counter()
+    target = fk_system(robot, L0)
+    L0f = np.asarray(target.L0, dtype=float)
+    out = ChunkResult(chunk)
+    rng = np.random.default_rng([seed, chunk])
+    lo, hi = hanging_box(robot, L0f)
+    positions = rng.uniform(lo, hi, (size, 3))
+    rotations = sample_rotations(rng, size)
+    for j in range(size):
+        start = chunk * size + j
+        q = np.concatenate([positions[j], angles_from_rotation(rotations[j])])
+        d, _ = cable_geometry(robot, q)
+        if not (d[:, 2] < 0).all():
+            out.reject("start pose: an attachment above its anchor")
+            continue
+        try:
+            u = reduced_fk(target, q)
+            if u is None:
+                Fx, Fz = cable_forces(np.hypot(d[:, 0], d[:, 1]), d[:, 2], L0f, robot.EA,
+                                      robot.mu, robot.g)
+                u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
+                res = newton(target, u0)
+                u = res.u if res.converged else None
+        except SageduError:
+            out.reject("start outside the model's domain")
+            continue
+        if u is None:
+            out.reject("newton did not converge")
+            continue
+        out.roots.append((start, np.asarray(u, dtype=float)))
+    out.seconds = time.perf_counter() - t0
+    return out
+
+
+# ------------------------------------------------------------------ the engine
+
+
+class _Progress:
+    """Progress on stderr: a tqdm bar on a terminal, periodic plain lines otherwise."""
+
+    def __init__(self, enabled: bool, desc: str, every: float = 5.0):
+        self.enabled, self.desc, self.every = enabled, desc, every
+        self.bar = None
+        self.last = time.perf_counter()
+        if enabled and sys.stderr.isatty():
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(desc=desc, unit="start", leave=False, file=sys.stderr)
+
+    def update(self, starts_done: int, n_new: int, c: Completeness) -> None:
+        if not self.enabled:
+            return
+        text = (f"{c.found} solutions, coverage {c.coverage:.3f}, "
+                f"estimated total {c.estimated_total:.1f}")
+        if self.bar is not None:
+            self.bar.update(n_new)
+            self.bar.set_postfix_str(text)
+        elif time.perf_counter() - self.last >= self.every:
+            self.last = time.perf_counter()
+            print(f"{self.desc}: {starts_done} starts, {text}", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _client_for(workers: int | None, client, scheduler: str | None):
+    """``(client, cluster_to_close)`` for the options, or ``(None, None)`` in-process."""
+    if client is not None:
+        return client, None
+    if scheduler is None and not workers:
+        return None, None
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise InvalidInputError("running a search on Dask needs dask.distributed: "
+                                "pip install 'dask[distributed]'") from exc
+    if scheduler is not None:
+        return Client(scheduler), None
+    if workers < 1:
+        raise InvalidInputError(f"workers must be >= 1, not {workers}")
+    cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def run_chunks(chunk_fn: Callable[..., ChunkResult], args: tuple, merge: Callable,
+               *, seed: int, chunk_size: int, max_starts: int, stop: Callable[[int], bool],
+               time_limit: float | None = None, workers: int | None = None, client=None,
+               scheduler: str | None = None, on_chunk: Callable | None = None) -> dict:
+    """Run ``chunk_fn(*args, seed, k, chunk_size)`` for k = 0, 1, ... and merge in order.
+
+    Parameters
+    ----------
+    chunk_fn : callable
+        A pure, picklable function returning a :class:`ChunkResult`.
+    args : tuple
+        Its leading arguments (picklable).
+    merge : callable
+        ``merge(result)`` folds one chunk into the caller's state, in chunk order.
+    seed, chunk_size, max_starts : int
+        At most ``ceil(max_starts / chunk_size)`` chunks.
+    stop : callable
+        ``stop(starts_done)`` after each merge: True ends the search.
+    time_limit : float, optional
+        Seconds; checked after each merge.
+    workers, client, scheduler :
+        Where the chunks run (module docstring). With Dask, a few chunks more than the workers
+        are kept in flight and the unmerged ones are cancelled when the search stops.
+    on_chunk : callable, optional
+        ``on_chunk(starts_done)`` after each merge (progress).
+
+    Returns
+    -------
+    dict
+        ``starts`` (merged), ``chunks``, ``stopped`` (why), ``interrupted`` (bool).
+    """
+    if chunk_size < 1 or max_starts < 1:
+        raise InvalidInputError("chunk_size and max_starts must be >= 1")
+    n_chunks = -(-max_starts // chunk_size)
+    t0 = time.perf_counter()
+    dask_client, cluster = _client_for(workers, client, scheduler)
+    state = {"starts": 0, "chunks": 0, "stopped": f"max_starts = {max_starts} reached",
+             "interrupted": False}
+
+    def merged(res: ChunkResult) -> bool:
+        merge(res)
+        state["chunks"] += 1
+        state["starts"] = min(max_starts, state["chunks"] * chunk_size)
+        if on_chunk is not None:
+            on_chunk(state["starts"])
+        if stop(state["starts"]):
+            state["stopped"] = "completeness estimate reached"
+            return True
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            state["stopped"] = f"time limit {time_limit:g} s"
+            return True
+        return False
+
+    try:
+        if dask_client is None:
+            for k in range(n_chunks):
+                if merged(chunk_fn(*args, seed, k, chunk_size)):
+                    break
+        else:
+            ahead = 2 * max(1, len(dask_client.scheduler_info().get("workers", {})) or 1)
+            futures: dict[int, object] = {}
+            nxt = 0
+            try:
+                for k in range(n_chunks):
+                    while nxt < n_chunks and nxt < k + ahead:
+                        futures[nxt] = dask_client.submit(chunk_fn, *args, seed, nxt,
+                                                          chunk_size, pure=False)
+                        nxt += 1
+                    if merged(futures.pop(k).result()):
+                        break
+            finally:
+                for f in futures.values():
+                    f.cancel()
+    except KeyboardInterrupt:
+        state["stopped"], state["interrupted"] = "interrupted", True
+    finally:
+        if cluster is not None:
+            dask_client.close()
+            cluster.close()
+    state["seconds"] = time.perf_counter() - t0
+    return state
+
+
+def merge_root(system, u, solutions: list, hits: list, first: list, start: int,
+               rejected: dict) -> bool:
+    """Fold one converged start into the kept solutions (module docstring, "Merging").
+
+    Returns True if it is a new, certified, provably distinct solution (appended).
+    """
+    from .solutions import Solution
+
+    res = newton(system, u)
+    if not res.converged:
+        rejected["newton did not converge"] = rejected.get("newton did not converge", 0) + 1
+        return False
+    u = system.canonical(res.u)
+    res = newton(system, u)
+    if not res.converged:
+        rejected["newton did not converge"] = rejected.get("newton did not converge", 0) + 1
+        return False
+    u = res.u
+    st = system.state(u)
+    if (st["Fx"] <= 0).any() or (st["L0"] <= 0).any():
+        rejected["Fx or L0 not positive"] = rejected.get("Fx or L0 not positive", 0) + 1
+        return False
+    scale = system.unknown_scale(u)
+    for k, s in enumerate(solutions):
+        if float(np.max(np.abs(u - s.u) / scale)) < SAME_ROOT:
+            hits[k] += 1
+            return False
+    cert = certify(system, u)
+    if not cert.certified:
+        rejected["not certified"] = rejected.get("not certified", 0) + 1
+        return False
+    for k, s in enumerate(solutions):
+        if not cert.distinct_from(s.certificate):
+            hits[k] += 1
+            return False
+    solutions.append(Solution(u, system, cert))
+    hits.append(1)
+    first.append(start)
+    return True
+
