@@ -200,18 +200,38 @@ class DerivativeKernel:
     """Nonzero k-th derivatives of the 9 per-cable rows, evaluated for many cables at once.
 
     ``pattern[m] = (row, j1, ..., jk)`` with ``j1 <= ... <= jk`` (symmetry); calling the kernel
-    returns the values in the same order, each an array over cables (or a constant).
+    returns the values in the same order, each an array over cables (or a constant). The
+    pattern and the argument names are found by the derivation and cached on disk with the
+    kernel's source (:attr:`sagedu.codegen.Kernel.meta`): a new process reads them back
+    without SymPy.
     """
 
     name: str
     order: int
     variables: tuple[str, ...]
-    arguments: tuple[str, ...]
-    pattern: tuple[tuple[int, ...], ...]
     kernel: Kernel
+
+    @property
+    def pattern(self) -> tuple[tuple[int, ...], ...]:
+        return _meta_tuple(self.kernel, "pattern")
+
+    @property
+    def arguments(self) -> tuple[str, ...]:
+        return tuple(self.kernel.meta["arguments"])
 
     def __call__(self, backend, *args):
         return self.kernel(backend, *args)
+
+
+_META_CACHE: dict = {}
+
+
+def _meta_tuple(kern: Kernel, field: str):
+    hit = _META_CACHE.get((id(kern), field))
+    if hit is None:
+        hit = tuple(tuple(e) for e in kern.meta[field])
+        _META_CACHE[(id(kern), field)] = hit
+    return hit
 
 
 _FAMILIES = {
@@ -249,67 +269,56 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
     (tau, beta) parameterisation). For ``W`` and ``TB`` derivatives are taken at ``W = 0``.
     ``subset`` restricts the derivatives to some of the family's variables (names as in
     ``VARS_X`` ...); indices in the pattern still refer to the full variable list.
-    The pattern is computed symbolically on first use; the kernel's source is cached on disk.
+    The pattern is computed symbolically on first use; it is cached on disk with the kernel's
+    source, so that a later process derives nothing.
     """
-    import sympy as sp
-
     build_g, names = _FAMILIES[family]
-    g, variables, constants = build_g()
-    at = None
-    if family in ("W", "TB"):
-        s = _sym()
-        at = {c: 0 for c in (*s["v"], *s["om"])}
-    if order == 0:
-        entries = [(i,) for i in range(g.shape[0])]
-        exprs = [e.subs(at) if at else e for e in g]
-    else:
-        idx = None if subset is None else tuple(names.index(v) for v in subset)
-        entries, exprs = _derivatives(g, variables, order, at, idx)
-    args = [*variables, *constants]
     tag = "" if subset is None else "_" + "_".join(subset)
     name = f"cable_{family}_d{order}{tag}"
     # the key is the text of this module: any change to the equations regenerates the source
-    key = f"{name}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
+    key = f"{name}|{inspect.getsource(inspect.getmodule(kernel))}"
 
     def build():
-        return args, exprs
+        g, variables, constants = build_g()
+        at = None
+        if family in ("W", "TB"):
+            s = _sym()
+            at = {c: 0 for c in (*s["v"], *s["om"])}
+        if order == 0:
+            entries = [(i,) for i in range(g.shape[0])]
+            exprs = [e.subs(at) if at else e for e in g]
+        else:
+            idx = None if subset is None else tuple(names.index(v) for v in subset)
+            entries, exprs = _derivatives(g, variables, order, at, idx)
+        args = [*variables, *constants]
+        return args, exprs, {"pattern": entries, "arguments": [str(a) for a in args]}
 
-    kern = Kernel(name, build, key)
-    return DerivativeKernel(
-        name=name,
-        order=order,
-        variables=tuple(names),
-        arguments=tuple(str(a) for a in args),
-        pattern=tuple(entries),
-        kernel=kern,
-    )
+    return DerivativeKernel(name=name, order=order, variables=tuple(names),
+                            kernel=Kernel(name, build, key))
 
 
 @functools.cache
 def irvine_kernel(order: int) -> DerivativeKernel:
     """Derivatives of the Irvine ``(x, z)`` with respect to ``(Fx, Fz, L0)``; args ``Fx, Fz,
     L0, EA, w``. Order 0 is the plain formula of eq. 2 (used only for ball arithmetic)."""
-    import sympy as sp
+    def build():
+        import sympy as sp
 
-    s = _sym()
-    x, z = irvine_expressions()
-    g = sp.Matrix([x, z])
-    variables = [s["Fx"], s["Fz"], s["L0"]]
-    if order == 0:
-        entries, exprs = [(0,), (1,)], [x, z]
-    else:
-        entries, exprs = _derivatives(g, variables, order, None)
-    args = [*variables, s["EA"], s["w"]]
-    key = f"irvine|{order}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
-    kern = Kernel(f"irvine_d{order}", lambda: (args, exprs), key)
-    return DerivativeKernel(
-        name=f"irvine_d{order}",
-        order=order,
-        variables=("Fx", "Fz", "L0"),
-        arguments=tuple(str(a) for a in args),
-        pattern=tuple(entries),
-        kernel=kern,
-    )
+        s = _sym()
+        x, z = irvine_expressions()
+        g = sp.Matrix([x, z])
+        variables = [s["Fx"], s["Fz"], s["L0"]]
+        if order == 0:
+            entries, exprs = [(0,), (1,)], [x, z]
+        else:
+            entries, exprs = _derivatives(g, variables, order, None)
+        args = [*variables, s["EA"], s["w"]]
+        return args, exprs, {"pattern": entries, "arguments": [str(a) for a in args]}
+
+    key = f"irvine|{order}|{inspect.getsource(inspect.getmodule(kernel))}"
+    return DerivativeKernel(name=f"irvine_d{order}", order=order,
+                            variables=("Fx", "Fz", "L0"),
+                            kernel=Kernel(f"irvine_d{order}", build, key))
 
 
 def paper_blocks(tau_beta: bool = False):
