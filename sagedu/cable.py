@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
-from . import symbolic
+from . import jit, symbolic
 from .backend import Backend, backend_of
 from .errors import ConvergenceError, InvalidInputError, IrvineSingularityError
 
@@ -351,6 +351,16 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
                             allow_zero=("x",))
     x, z, L0, EA, mu, g = (np.broadcast_to(a[k], shape).reshape(-1) if shape else
                            a[k].reshape(1) for k in ("x", "z", "L0", "EA", "mu", "g"))
+    if bk.name == "float" and jit.enabled():
+        # the same iteration, one cable at a time, compiled (sagedu.jit)
+        if start is not None:
+            start = tuple(np.array(np.broadcast_to(bk.asarray(v), shape).reshape(-1),
+                                   dtype=float) for v in start)
+        Fx, Fz = jit.cable_forces(*(np.array(v, dtype=float) for v in (x, z, L0, EA, mu, g)),
+                                  1e-15 if tol is None else tol, max_iter, start)
+        if shape == ():
+            return Fx[0], Fz[0]
+        return Fx.reshape(shape), Fz.reshape(shape)
     w = mu * g
     if tol is None:
         tol = 1e-15 if bk.name == "float" else mpmath.mpf(10) ** (3 - mpmath.mp.dps)

@@ -18,8 +18,10 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
+from . import jit
 from .backend import FLOAT, MPMATH, Backend
 from .errors import ConvergenceError, InvalidInputError, SageduError
+from .systems import System
 
 __all__ = ["NewtonResult", "linear_solver", "newton", "polish", "solve_linear"]
 
@@ -144,14 +146,16 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
         raise InvalidInputError(f"damping must be 'residual' or 'natural', not {damping!r}")
     natural = damping == "natural"
     if dps is None:
-        return _newton(system, FLOAT, u0, 1e-13 if tol is None else tol, max_iter, check_start,
-                       None, natural)
+        tol = 1e-13 if tol is None else tol
+        if jit.enabled() and isinstance(system, System):
+            return _newton_compiled(system, u0, float(tol), max_iter, check_start, natural)
+        return _newton(system, FLOAT, u0, tol, max_iter, check_start, None, natural)
     with mpmath.workdps(int(dps)):
         t = mpmath.mpf(10) ** (3 - int(dps)) if tol is None else mpmath.mpf(tol)
         return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps), natural)
 
 
-def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonResult:
+def _checked_start(system, bk, u0, check_start) -> np.ndarray:
     u = bk.asarray(u0).copy()
     if u.shape != (system.n_unknowns,):
         raise InvalidInputError(
@@ -163,6 +167,18 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
     if check_start and len(pos) and not all(u[k] > 0 for k in pos):
         bad = [system.names[k] for k in pos if not u[k] > 0]
         raise InvalidInputError(f"the start has {', '.join(bad)} <= 0 (they must be > 0)")
+    return u
+
+
+def _newton_compiled(system, u0, tol, max_iter, check_start, natural) -> NewtonResult:
+    """The same iteration as :func:`_newton` in float64, compiled (:mod:`sagedu.jit`)."""
+    u = _checked_start(system, FLOAT, u0, check_start)
+    return jit.newton(system, np.ascontiguousarray(u, dtype=float), tol, int(max_iter), natural)
+
+
+def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonResult:
+    u = _checked_start(system, bk, u0, check_start)
+    pos = system.positive
     eq_scale = system.equation_scale
     u_scale = system.unknown_scale(u)
     res_tol = 1e-9 if bk.name == "float" else float(tol) ** 0.5

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
 from .errors import InvalidInputError, SageduError
@@ -245,6 +246,13 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     colx = np.concatenate([horizontal.T, np.cross(r, horizontal).T])
     colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
                            np.cross(r, np.array([0.0, 0.0, 1.0])).T])
+    if jit.enabled() and len(free) == 6:
+        # the same iteration, one start at a time, compiled (sagedu.jit)
+        L0, Fx, Fz, good = jit.reduced_ik(system, L0, free, xr, z, r, ca, sa, colx, colz,
+                                          max_iter, tol)
+        out = [system.pack(L0=L0[k], Fx=Fx[k], Fz=Fz[k]) if good[k] else None
+               for k in range(K)]
+        return out[0] if single else out
     for _ in range(max_iter):
         idx = np.flatnonzero(alive & (rn >= tol))
         if not len(idx):

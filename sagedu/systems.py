@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import jit
 from .backend import FLOAT, Backend, backend_of
 from .errors import InvalidInputError
 from .kinematics import (
@@ -205,11 +206,15 @@ class System:
 
     # ------------------------------------------------------------- evaluation
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
+        if _compiled(self, u, bk):
+            return jit.residual(self, u)
         bk = bk or backend_of(u)
         geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
+        if wrt == "pose" and _compiled(self, u, bk):
+            return jit.jacobian(self, u)
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
@@ -328,6 +333,12 @@ class System:
     def parameter_index(self, param) -> int:
         """Column of a freed parameter in ``u``."""
         return self.index(param)
+
+
+def _compiled(system: System, u, bk) -> bool:
+    """Whether a float64 evaluation at ``u`` runs compiled (:mod:`sagedu.jit`)."""
+    return ((bk is None or bk is FLOAT) and type(u) is np.ndarray and u.dtype == np.float64
+            and u.shape == (system.n_unknowns,) and jit.enabled())
 
 
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
