@@ -1,0 +1,342 @@
+"""The compiled float64 path (sagedu.jit) against the numpy path, and the kernel cache.
+
+Both paths run the same algorithms on the same generated kernel source; they may differ in
+the last bits (libm against numpy's elementary functions, a hand LU against LAPACK). The
+tests hold them to 1e-13, relative to the size of what is compared (for residual rows: the
+scale of the terms that cancel in them). The whole suite also runs with ``SAGEDU_JIT=0``
+(.ci/run); here a subprocess checks that the variable switches the path off.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import sagedu
+from sagedu import codegen, jit
+
+REL = 1e-13
+
+pytestmark = pytest.mark.skipif(not jit.available(), reason="numba is not installed")
+
+
+@pytest.fixture(scope="module")
+def marionet():
+    robot = sagedu.robots.marionet_crane()
+    sols = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), patience=30,
+                               max_length=math.inf)
+    return robot, sols
+
+
+def _close(a, b, scale):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.all(np.abs(a - b) <= REL * np.maximum(np.abs(b), scale))
+
+
+# ------------------------------------------------------------------ kernel cache
+
+
+def _toy_build(calls):
+    def build():
+        import sympy as sp
+
+        calls.append(1)
+        x = sp.Symbol("x")
+        return [x], [x + sp.Rational(1, 3), sp.sqrt(x)], {"pattern": [[0], [1]]}
+    return build
+
+
+def test_cache_key_changes_with_the_printer_and_a_stale_kernel_is_not_loaded(
+        tmp_path, monkeypatch):
+    monkeypatch.setenv("SAGEDU_CACHE", str(tmp_path))
+    calls = []
+    k1 = codegen.Kernel("toy", _toy_build(calls), "toy-key")
+    src1, path1 = k1.source, k1.path
+    assert path1.exists() and "_q(1, 3)" in src1 and calls == [1]
+    # same key, same generator: read back from disk, SymPy not called again, meta kept
+    k2 = codegen.Kernel("toy", _toy_build(calls), "toy-key")
+    assert k2.source == src1 and calls == [1] and k2.meta == {"pattern": [[0], [1]]}
+
+    old_printer = codegen._printer
+
+    def printer():
+        p = old_printer()
+
+        class Other(type(p)):
+            def _print_Rational(self, expr):  # rationals as plain divisions
+                return f"({expr.p}/{expr.q})"
+
+        return Other({"full_prec": True})
+
+    monkeypatch.setattr(codegen, "_printer", printer)
+    codegen._generator_fingerprint.cache_clear()
+    try:
+        k3 = codegen.Kernel("toy", _toy_build(calls), "toy-key")
+        assert k3.path != path1
+        assert "(1/3)" in k3.source and "_q(1, 3)" not in k3.source and calls == [1, 1]
+    finally:
+        monkeypatch.setattr(codegen, "_printer", old_printer)
+        codegen._generator_fingerprint.cache_clear()
+
+
+def test_cache_key_covers_generator_version_and_mode(monkeypatch):
+    d = codegen.cache_digest("k", "source")
+    assert d != codegen.cache_digest("k", "numba-0.0")
+    assert d != codegen.cache_digest("k2", "source")
+    monkeypatch.setattr(codegen, "GENERATOR_VERSION", codegen.GENERATOR_VERSION + 1)
+    codegen._generator_fingerprint.cache_clear()
+    try:
+        assert codegen.cache_digest("k", "source") != d
+    finally:
+        monkeypatch.undo()
+        codegen._generator_fingerprint.cache_clear()
+
+
+def test_derivative_pattern_comes_from_the_cache_without_sympy(tmp_path):
+    """A new process with a warm cache derives nothing: SymPy is never imported."""
+    code = (
+        "import sys, numpy as np, sagedu\n"
+        "from sagedu import symbolic\n"
+        "k = symbolic.kernel('X', 1, ('L0', 'Fx', 'Fz'))\n"
+        "print(len(k.pattern), 'sympy' in sys.modules)\n"
+    )
+    env = dict(os.environ, SAGEDU_CACHE=str(tmp_path))
+    first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True).stdout.split()
+    second = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                            text=True, check=True).stdout.split()
+    assert first[0] == second[0] and int(first[0]) > 0
+    assert first[1] == "True" and second[1] == "False"
+
+
+# ------------------------------------------------------------------ eq. 2 inverse
+
+
+@settings(max_examples=60)
+@given(x=st.one_of(st.just(0.0), st.floats(1e-3, 30.0)), z=st.floats(-30.0, 5.0),
+       slack=st.floats(-0.01, 3.0))
+def test_cable_forces_compiled_equals_numpy(x, z, slack):
+    chord = math.hypot(x, z)
+    L0 = max(chord * (1 + slack), 0.05)
+    args = (x, z, L0, 1.0e5, 0.5)
+    with jit.use(True):
+        Fx1, Fz1 = sagedu.cable_forces(*args)
+    with jit.use(False):
+        Fx0, Fz0 = sagedu.cable_forces(*args)
+    tension = max(math.hypot(Fx0, Fz0), 1.0)
+    # both solve eq. 2 to 1e-15 of the endpoint; the forces agree to the problem's condition
+    assert abs(Fx1 - Fx0) <= 1e-9 * tension and abs(Fz1 - Fz0) <= 1e-9 * tension
+    for Fx, Fz in ((Fx0, Fz0), (Fx1, Fz1)):
+        xe, ze = sagedu.irvine(Fx, Fz, L0, 1.0e5, 0.5)
+        assert abs(xe - x) + abs(ze - z) <= 1e-13 * (abs(x) + abs(z) + L0)
+
+
+def test_cable_forces_compiled_equals_numpy_on_arrays_with_warm_starts():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 20, 200)
+    z = rng.uniform(-20, 2, 200)
+    L0 = np.hypot(x, z) * (1 + 10 ** rng.uniform(-5, 0.5, 200))
+    x[:3] = 0.0  # vertical cables: Fx = 0
+    with jit.use(True):
+        a = sagedu.cable_forces(x, z, L0, 2e5, 0.3)
+        aw = sagedu.cable_forces(x, z, L0, 2e5, 0.3, start=(a[0] * 1.01, a[1] * 0.99))
+    with jit.use(False):
+        b = sagedu.cable_forces(x, z, L0, 2e5, 0.3)
+        bw = sagedu.cable_forces(x, z, L0, 2e5, 0.3, start=(a[0] * 1.01, a[1] * 0.99))
+    T = np.maximum(np.hypot(*b), 1.0)
+    for p, q in ((a, b), (aw, bw)):
+        assert np.all(np.abs(p[0] - q[0]) <= REL * T * 1e2)
+        assert np.all(np.abs(p[1] - q[1]) <= REL * T * 1e2)
+    assert (a[0][:3] == 0).all() and (b[0][:3] == 0).all()
+    assert a[0].shape == (200,) and np.isscalar(sagedu.cable_forces(1.0, -1.0, 2.0, 1e5, 1)[0])
+
+
+def test_cable_forces_bad_input_raises_the_same_both_ways():
+    for flag in (True, False):
+        with jit.use(flag), pytest.raises(sagedu.InvalidInputError, match="x must be >= 0"):
+            sagedu.cable_forces(-1.0, -1.0, 2.0, 1e5, 1.0)
+
+
+# ------------------------------------------------------------------ systems
+
+
+def _random_states(system, rng, k):
+    """Points around a solution: lengths, forces and (FK) pose perturbed."""
+    base = system.u
+    s = system.system.unknown_scale(base)
+    return [base + 1e-2 * s * rng.standard_normal(len(base)) for _ in range(k)]
+
+
+@pytest.mark.parametrize("which", ["ik", "fk", "ik_free_L0"])
+def test_residual_and_jacobian_compiled_equal_numpy(marionet, which):
+    robot, sols = marionet
+    sol = sols[0]
+    system = sol.system
+    u = sol.u
+    if which == "fk":
+        system = sagedu.fk_system(robot, sol.L0)
+        u = system.pack(q=sol.state["pose"], Fx=sol.Fx, Fz=sol.Fz, alpha=sol.alpha)
+    elif which == "ik_free_L0":
+        system = system.free("x")
+        u = system.pack(L0=sol.L0, Fx=sol.Fx, Fz=sol.Fz, alpha=sol.alpha)
+    rng = np.random.default_rng(0)
+    scale = system.unknown_scale(u)
+    for _ in range(5):
+        v = u + 1e-3 * scale * rng.standard_normal(len(u))
+        with jit.use(True):
+            F1, J1 = system.residual(v), system.jacobian(v)
+        with jit.use(False):
+            F0, J0 = system.residual(v), system.jacobian(v)
+        # residual rows are differences of terms of the size of the lengths / the weight
+        term = np.concatenate([np.full(len(F0) - 6, float(np.max(sol.L0))),
+                               np.full(6, robot.weight + float(np.max(np.abs(sol.Fz))))])
+        assert np.all(np.abs(F1 - F0) <= REL * term), np.abs(F1 - F0) / term
+        assert _close(J1, J0, REL * 0 + np.max(np.abs(J0), axis=1, keepdims=True))
+
+
+def test_compiled_residual_raises_like_numpy_outside_the_domain(marionet):
+    robot, sols = marionet
+    sol = sols[0]
+    system = sagedu.fk_system(robot, sol.L0)
+    q = sol.state["pose"].copy()
+    q[2] = 100.0  # above the anchors
+    u = system.pack(q=q, Fx=sol.Fx, Fz=sol.Fz, alpha=sol.alpha)
+    msgs = []
+    for flag in (True, False):
+        with jit.use(flag), pytest.raises(sagedu.InvalidInputError) as info:
+            system.residual(u)
+        msgs.append(str(info.value))
+    assert msgs[0] == msgs[1]
+
+
+# ------------------------------------------------------------------ Newton
+
+
+@pytest.mark.parametrize("damping", ["residual", "natural"])
+@pytest.mark.parametrize("x_new", [1.197, 1.19, 1.25])
+def test_newton_compiled_equals_numpy(marionet, damping, x_new):
+    robot, sols = marionet
+    for sol in sols:
+        system = sol.system.with_values(x=x_new)
+        with jit.use(True):
+            r1 = sagedu.newton(system, sol.u, damping=damping)
+        with jit.use(False):
+            r0 = sagedu.newton(system, sol.u, damping=damping)
+        assert r1.converged == r0.converged, (r1.message, r0.message)
+        # the last bits decide whether the final test is "correction below tol" or "residual
+        # at rounding level": the message of a converged run may differ, a failure's may not
+        assert r0.converged or r1.message == r0.message
+        assert abs(r1.iterations - r0.iterations) <= 1
+        if r0.converged:
+            s = system.unknown_scale(r0.u)
+            assert np.max(np.abs(r1.u - r0.u) / s) <= 1e2 * REL
+
+
+def test_newton_failures_say_the_same_both_ways(marionet):
+    robot, sols = marionet
+    sol = sols[0]
+    system = sagedu.fk_system(robot, sol.L0)
+    q = sol.state["pose"].copy()
+    q[2] = 100.0
+    u = system.pack(q=q, Fx=sol.Fx, Fz=sol.Fz, alpha=sol.alpha)
+    out = []
+    for flag in (True, False):
+        with jit.use(flag):
+            r = sagedu.newton(system, u)
+            out.append((r.converged, r.message, r.iterations))
+            r2 = sagedu.newton(sol.system, sol.u, max_iter=1, tol=1e-30)
+            out.append((r2.converged, r2.message, r2.iterations))
+    assert out[0] == out[2] and out[1] == out[3]
+    assert not out[0][0] and "outside the model's domain" in out[0][1]
+
+
+# ------------------------------------------------------------------ searches
+
+
+def test_reduced_ik_compiled_equals_numpy_and_batch_equals_single(marionet):
+    robot, sols = marionet
+    system = sols[0].system
+    rng = np.random.default_rng(5)
+    xr = np.hypot(*sagedu.kinematics.cable_geometry(robot, system.q)[0][:, :2].T)
+    z = sagedu.kinematics.cable_geometry(robot, system.q)[0][:, 2]
+    starts = np.hypot(xr, z) * (1 + 10 ** rng.uniform(-4, 1.5, (24, 6)))
+    with jit.use(True):
+        b1 = sagedu.solutions.reduced_ik(system, starts)
+        single = [sagedu.solutions.reduced_ik(system, s) for s in starts[:6]]
+    with jit.use(False):
+        b0 = sagedu.solutions.reduced_ik(system, starts)
+    assert [u is None for u in b1] == [u is None for u in b0]
+    assert sum(u is not None for u in b1) >= 5
+    for u1, u0 in zip(b1, b0, strict=True):
+        if u0 is not None:
+            s = system.unknown_scale(u0)
+            # the reduced Newton stops at 1e-11 of the weight: its end points agree far
+            # better than that, but not to the last bit (the full Newton then converges)
+            assert np.max(np.abs(u1 - u0) / s) <= 1e-8
+    for u, v in zip(single, b1[:6], strict=True):
+        assert (u is None and v is None) or np.array_equal(u, v)
+
+
+def test_ik_solutions_compiled_equals_numpy(marionet):
+    robot, sols = marionet
+    with jit.use(False):
+        ref = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), patience=30,
+                                  max_length=math.inf)
+    assert len(sols) == len(ref) and sols.starts == ref.starts
+    assert sols.rejected == ref.rejected
+    for a, b in zip(sols, ref, strict=True):
+        s = b.system.unknown_scale(b.u)
+        assert np.max(np.abs(a.u - b.u) / s) <= 1e2 * REL
+
+
+# ------------------------------------------------------------------ switch and import
+
+
+def test_sagedu_jit_0_selects_numpy_with_the_same_results(marionet, tmp_path):
+    robot, sols = marionet
+    sol = sols[0]
+    system = sol.system.with_values(x=1.197)
+    with jit.use(True):
+        r1 = sagedu.newton(system, sol.u)
+        F1 = system.residual(sol.u)
+    code = (
+        "import json, sys, numpy as np, sagedu\n"
+        "from sagedu import jit\n"
+        "u = np.array(json.loads(sys.argv[1]))\n"
+        "rob = sagedu.robots.marionet_crane()\n"
+        "S = sagedu.ik_system(rob, sagedu.Pose([1.197, 11.83, 2.0]))\n"
+        "r = sagedu.newton(S, u)\n"
+        "print(json.dumps({'enabled': jit.enabled(), 'numba': 'numba' in sys.modules,\n"
+        "                  'u': r.u.tolist(), 'it': r.iterations,\n"
+        "                  'F': S.residual(u).tolist()}))\n"
+    )
+    env = dict(os.environ, SAGEDU_JIT="0", SAGEDU_CACHE=os.environ.get(
+        "SAGEDU_CACHE", str(tmp_path)))
+    out = subprocess.run([sys.executable, "-c", code, json.dumps(sol.u.tolist())], env=env,
+                         capture_output=True, text=True, check=True)
+    got = json.loads(out.stdout)
+    assert got["enabled"] is False and got["numba"] is False
+    s = system.unknown_scale(r1.u)
+    assert np.max(np.abs(np.array(got["u"]) - r1.u) / s) <= 1e2 * REL
+    assert abs(got["it"] - r1.iterations) <= 1
+    term = np.concatenate([np.full(12, 30.0), np.full(6, robot.weight * 10)])
+    assert np.all(np.abs(np.array(got["F"]) - F1) <= REL * term)
+
+
+def test_import_sagedu_compiles_nothing():
+    code = ("import sys, time\nt = time.perf_counter()\nimport sagedu\n"
+            "print(time.perf_counter() - t, 'numba' in sys.modules, 'sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=dict(os.environ, PYTHONPATH=str(
+                             Path(sagedu.__file__).parent.parent)))
+    _, numba_loaded, sympy_loaded = out.stdout.split()
+    assert numba_loaded == "False" and sympy_loaded == "False"
