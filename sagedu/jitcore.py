@@ -770,3 +770,182 @@ def reduced_ik_batch(L0s, free, xr, zc, consts, par, ca, sa, dr0, colx, colz, ma
     for k in range(L0s.shape[0]):
         ok[k] = reduced_ik_one(L0s[k], free, xr, zc, consts, par, ca, sa, dr0, colx, colz,
                                max_iter, tol, Fx[k], Fz[k])
+
+
+# ------------------------------------------------------------------ reduced FK
+def fk_point(q, s, consts, par, iflags, dr, F):
+    """Exact catenaries of the lengths in ``s`` at pose ``q``: fills the state (pose, Fx, Fz,
+    alpha), the geometry and the residual; the scaled static residual, or inf outside the
+    model's domain (attachment not below its anchor, no catenary, a vertical cable)."""
+    n = consts.shape[0]
+    g = par[0]
+    for k in range(6):
+        s[k] = q[k]
+    geometry(q, consts, dr)
+    for i in range(n):
+        if not dr[i, 2] < 0:
+            return math.inf
+    for i in range(n):
+        xr = math.hypot(dr[i, 0], dr[i, 1])
+        a, b, st = cable_forces_one(xr, dr[i, 2], s[6 + i], consts[i, 6], consts[i, 7], g,
+                                    1e-15, 40, 0.0, 0.0, False)
+        if st or not a > 0:
+            return math.inf
+        s[6 + n + i] = a
+        s[6 + 2 * n + i] = b
+        s[6 + 3 * n + i] = math.atan2(dr[i, 1], dr[i, 0])
+    residual_into(s, dr, consts, par, iflags, F)
+    rn = 0.0
+    for k in range(6):
+        a = abs(F[3 * n + k])
+        if a > rn or a != a:
+            rn = a
+    return rn / par[1]
+
+
+def reduced_fk_one(q0, s0, consts, par, iflags, npat, src, target, max_iter, tol, move_p,
+                   move_a, s_out):
+    """:func:`sagedu.solutions.reduced_fk`: Newton in the pose on the static rows, every
+    iterate with exact catenaries; the reduced Jacobian is the Schur complement
+    ``D - C A^-1 B`` of the cable block of the FK Jacobian. True when the end point has a
+    scaled static residual of at most 1e-6 (its full state in ``s_out``)."""
+    n = consts.shape[0]
+    m = 3 * n
+    nu = m + 6
+    s = s0.copy()
+    s_t = s0.copy()
+    dr = np.empty((n, 6))
+    F = np.empty(nu)
+    F_t = np.empty(nu)
+    J = np.empty((nu, nu))
+    A = np.empty((m, m))
+    LU = np.empty((m, m))
+    piv = np.empty(m, np.int64)
+    col = np.empty(m)
+    sol = np.empty(m)
+    X = np.empty((m, 6))
+    Jr = np.empty((6, 6))
+    LU6 = np.empty((6, 6))
+    piv6 = np.empty(6, np.int64)
+    rhs = np.empty(6)
+    dq = np.empty(6)
+    q = q0.copy()
+    q_t = np.empty(6)
+    rn = fk_point(q, s, consts, par, iflags, dr, F)
+    if not math.isfinite(rn):
+        return False
+    for _ in range(max_iter):
+        if rn < tol:
+            break
+        if jacobian_into(s, consts, iflags, npat, src, target, J) != 0:
+            return False
+        for i in range(m):
+            for j in range(m):
+                A[i, j] = J[i, 6 + j]
+        if not lu_factor(A, LU, piv):
+            return False
+        for c in range(6):
+            for i in range(m):
+                col[i] = J[i, c]
+            if not lu_solve(LU, piv, col, sol):
+                return False
+            for i in range(m):
+                X[i, c] = sol[i]
+        for r in range(6):
+            for c in range(6):
+                acc = 0.0
+                for k in range(m):
+                    acc += J[m + r, 6 + k] * X[k, c]
+                Jr[r, c] = J[m + r, c] - acc
+            rhs[r] = -F[m + r]
+        if not lu_factor(Jr, LU6, piv6) or not lu_solve(LU6, piv6, rhs, dq):
+            return False
+        big = max(max(abs(dq[0]), abs(dq[1]), abs(dq[2])) / move_p,
+                  max(abs(dq[3]), abs(dq[4]), abs(dq[5])) / move_a)
+        t = 1.0 if big <= 1 else 1.0 / big
+        found = False
+        rt = math.inf
+        while t > 1e-8:
+            for k in range(6):
+                q_t[k] = q[k] + t * dq[k]
+            rt = fk_point(q_t, s_t, consts, par, iflags, dr, F_t)
+            if rt < (1 - 1e-4 * t) * rn:
+                found = True
+                break
+            t /= 2
+        if not found:
+            return False
+        for k in range(6):
+            q[k] = q_t[k]
+        for k in range(s.shape[0]):
+            s[k] = s_t[k]
+        for k in range(nu):
+            F[k] = F_t[k]
+        rn = rt
+    for k in range(s.shape[0]):
+        s_out[k] = s[k]
+    return rn <= 1e-6
+
+
+# ------------------------------------------------------------------ deflation
+def deflated_steps(u0, known, power, shift, max_iter, s0, upos, consts, par, iflags, dr0,
+                   npat, src, target, pos, out):
+    """The deflated iteration of :func:`sagedu.solutions._deflated_newton` (Farrell et al.),
+    Newton on ``m(u) F(u)`` with ``m = prod_k (1/||u - u_k||^p + shift)``. False where the
+    numpy code returns None (a residual outside the domain, a singular Jacobian, a known
+    root hit exactly); ``out`` receives the end point."""
+    n = consts.shape[0]
+    nu = u0.shape[0]
+    neq = nu
+    u = u0.copy()
+    F = np.empty(neq)
+    J = np.empty((neq, nu))
+    LU = np.empty((nu, nu))
+    piv = np.empty(nu, np.int64)
+    rhs = np.empty(nu)
+    d = np.empty(nu)
+    grad = np.empty(nu)
+    e = np.empty(nu)
+    step = np.empty(nu)
+    for _ in range(max_iter):
+        sc = unknown_scale(u, s0, upos, n)
+        if evaluate(u, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J, True):
+            return False
+        if not lu_factor(J, LU, piv):
+            return False
+        for i in range(nu):
+            rhs[i] = -F[i]
+        if not lu_solve(LU, piv, rhs, d):
+            return False
+        for i in range(nu):
+            grad[i] = 0.0
+        for k in range(known.shape[0]):
+            r2 = 0.0
+            for i in range(nu):
+                e[i] = (u[i] - known[k, i]) / sc[i]
+                r2 += e[i] * e[i]
+            if r2 == 0:
+                return False
+            r_p = r2 ** (-power / 2)
+            c = -power * r2 ** (-power / 2 - 1)
+            for i in range(nu):
+                grad[i] += (c * e[i] / sc[i]) / (r_p + shift)
+        gd = 0.0
+        for i in range(nu):
+            gd += grad[i] * d[i]
+        denom = 1 - gd
+        for i in range(nu):
+            step[i] = d[i] / denom if abs(denom) > 1e-12 else d[i]
+        t = 1.0
+        for k in pos:
+            if step[k] < 0:
+                t = min(t, 0.9 * u[k] / -step[k])
+        big = 0.0
+        for i in range(nu):
+            u[i] = u[i] + t * step[i]
+            big = max(big, abs(t * step[i]) / sc[i])
+        if big < 1e-10:
+            break
+    for i in range(nu):
+        out[i] = u[i]
+    return True

@@ -44,7 +44,7 @@ from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
 from .errors import InvalidInputError, SageduError
-from .kinematics import cable_geometry
+from .kinematics import FK_LAYOUT, cable_geometry
 from .newton import NewtonResult, newton
 from .pose import Pose
 from .robot import Robot
@@ -511,6 +511,10 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
     u = np.array(u0, dtype=float)
     if not known:
         return newton(system, u)
+    if jit.enabled() and system.is_square:
+        # the same iteration, compiled (sagedu.jit)
+        u = jit.deflated_steps(system, u, known, power, shift, max_iter)
+        return None if u is None else newton(system, u)
     pos = system.positive
     for _ in range(max_iter):
         s = system.unknown_scale(u)
@@ -557,6 +561,9 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
     """
     robot = system.robot
     n = robot.n
+    if jit.enabled() and system.layout == FK_LAYOUT:
+        # the same iteration, compiled (sagedu.jit)
+        return jit.reduced_fk(system, q0, max_iter, tol, max_move)
     L0 = np.asarray(system.L0, dtype=float)
     m = 3 * n  # the rows E_I and E_alpha, and the columns Fx, Fz, alpha
 

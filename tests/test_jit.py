@@ -340,3 +340,24 @@ def test_import_sagedu_compiles_nothing():
                              Path(sagedu.__file__).parent.parent)))
     _, numba_loaded, sympy_loaded = out.stdout.split()
     assert numba_loaded == "False" and sympy_loaded == "False"
+
+
+def test_reduced_fk_compiled_equals_numpy():
+    robot = sagedu.robots.cogiro()
+    ik = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=20,
+                             max_length=math.inf)
+    target = sagedu.fk_system(robot, ik[0].L0)
+    rng = np.random.default_rng(2)
+    results = []
+    for _ in range(12):
+        q = np.concatenate([[1.0, 0.0, 2.0] + rng.uniform(-2, 2, 3), rng.uniform(-0.3, 0.3, 3)])
+        with jit.use(True):
+            u1 = sagedu.solutions.reduced_fk(target, q)
+        with jit.use(False):
+            u0 = sagedu.solutions.reduced_fk(target, q)
+        assert (u1 is None) == (u0 is None)
+        if u0 is not None:
+            s = target.unknown_scale(u0)
+            assert np.max(np.abs(u1 - u0) / s) <= 1e-8
+            results.append(u0)
+    assert results
