@@ -347,6 +347,11 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
     ConvergenceError
         Newton did not reach ``tol``.
     """
+    if start is None and jit.enabled():
+        # float64 arrays of one shape that pass every check go straight to the compiled loop
+        fast = jit.cable_forces_checked(x, z, L0, EA, mu, g, tol, max_iter)
+        if fast is not None:
+            return fast
     bk, shape, a = _prepare({"x": x, "z": z, "L0": L0, "EA": EA, "mu": mu, "g": g},
                             allow_zero=("x",))
     x, z, L0, EA, mu, g = (np.broadcast_to(a[k], shape).reshape(-1) if shape else

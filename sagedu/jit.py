@@ -166,6 +166,33 @@ def cable_forces(x, z, L0, EA, mu, g, tol, max_iter, start):
     return Fx, Fz
 
 
+def cable_forces_checked(x, z, L0, EA, mu, g, tol, max_iter):
+    """:func:`cable_forces` for 1-D float64 arrays ``x, z, L0`` of one length (``EA``, ``mu``
+    arrays of that length or floats, ``g`` a float) that pass the checks of
+    :func:`sagedu.cable.cable_forces`; None for anything else (the caller then validates and
+    reports the problem)."""
+    if not (type(x) is np.ndarray and type(z) is np.ndarray and type(L0) is np.ndarray
+            and x.dtype == np.float64 and z.dtype == np.float64 and L0.dtype == np.float64
+            and x.ndim == 1 and x.shape == z.shape == L0.shape and isinstance(g, float)):
+        return None
+    n = x.shape[0]
+    per = []
+    for v in (EA, mu):
+        if isinstance(v, float):
+            per.append(np.full(n, v))
+        elif type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (n,):
+            per.append(np.array(v))
+        else:
+            return None
+    EA_, mu_ = per
+    allv = np.concatenate([x, z, L0, EA_, mu_, [g]])
+    if not (np.isfinite(allv).all() and (x >= 0).all() and (L0 > 0).all() and (EA_ > 0).all()
+            and (mu_ > 0).all() and g > 0):
+        return None
+    return cable_forces(np.array(x), np.array(z), np.array(L0), EA_, mu_, np.full(n, g),
+                        1e-15 if tol is None else tol, max_iter, None)
+
+
 # ------------------------------------------------------------------ systems
 class _Plan:
     """Everything the compiled evaluation of one System needs, as flat arrays."""
