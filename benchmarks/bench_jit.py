@@ -144,17 +144,20 @@ def bench_newton(sd, jit, rows):
         same = float(np.max(np.abs(hy.x - res.u) / scale))
         same_fd = float(np.max(np.abs(fd.x - res.u) / scale))
 
-        def np_newton():
+        def np_newton(S=S, u0=u0):
             with jit.use(False):
                 sd.newton(S, u0, tol=1e-12)
 
-        t_n, t_h, t_fd, t_np = interleaved(
-            [lambda: sd.newton(S, u0, tol=1e-12),
-             lambda: scipy.optimize.root(model.fun_jac, u0, jac=True, method="hybr",
-                                         options={"xtol": 1e-12}),
-             lambda: scipy.optimize.root(model.fun, u0, method="hybr",
-                                         options={"xtol": 1e-12}),
-             np_newton], repeat=9, number=3)
+        nat = sd.newton(S, u0, tol=1e-12, damping="natural")
+        t_n, t_h, t_fd, t_np, t_nat = interleaved(
+            [lambda S=S, u0=u0: sd.newton(S, u0, tol=1e-12),
+             lambda u0=u0: scipy.optimize.root(model.fun_jac, u0, jac=True, method="hybr",
+                                               options={"xtol": 1e-12}),
+             lambda u0=u0: scipy.optimize.root(model.fun, u0, method="hybr",
+                                               options={"xtol": 1e-12}),
+             np_newton,
+             lambda S=S, u0=u0: sd.newton(S, u0, tol=1e-12, damping="natural")],
+            repeat=9, number=3)
         rows.append((f"warm IK Newton 1.196 -> 1.197, solution {k + 1} ({res.iterations} it.)",
                      f"{t_n * 1e6:.0f} us",
                      f"x{t_h / t_n:.1f} vs hybr+J ({t_h * 1e6:.0f} us, {hy.nfev} evals)",
@@ -162,6 +165,8 @@ def bench_newton(sd, jit, rows):
         rows.append(("", "", f"x{t_fd / t_n:.1f} vs hybr FD ({t_fd * 1e6:.0f} us)",
                      f"same root: {same_fd:.1e}"))
         rows.append(("", "", f"x{t_np / t_n:.0f} vs numpy path ({t_np * 1e3:.2f} ms)", ""))
+        rows.append((f"  same with damping='natural' ({nat.iterations} it.)",
+                     f"{t_nat * 1e6:.0f} us", f"x{t_h / t_nat:.1f} vs hybr+J", ""))
 
 
 def bench_searches(sd, jit, rows, quick):
@@ -288,60 +293,61 @@ def bench_latency(sd, rows, first_compile):
 
 
 def bench_damping(sd, rows):
-    """Warm starts towards a fold at several distances: each damping's iterations, and
-    whether it reached the root of the start's branch (found by a stepped path)."""
+    """Warm starts towards and past a fold: each damping's iterations, and whether it reached
+    the root of the start's branch (followed in 400 small natural-damped steps; past the fold
+    that path ends, and any root reached is another one)."""
     from sagedu.continuation import follow_arclength
 
     cases = []
     rob = sd.robots.marionet_crane()
-    cases.append(("MARIONET-CRANE", rob, sd.ik_solutions(rob, sd.Pose([1.196, 11.83, 2.0]),
-                                                           seed=0)))
+    cases.append(("MARIONET-CRANE", sd.ik_solutions(rob, sd.Pose([1.196, 11.83, 2.0]), seed=0)))
     cog = sd.robots.cogiro()
-    cases.append(("COGIRO", cog, sd.ik_solutions(cog, sd.Pose([1.0, 0.0, 2.0]),
-                                                 max_length=math.inf, patience=40)))
+    cases.append(("COGIRO", sd.ik_solutions(cog, sd.Pose([1.0, 0.0, 2.0]),
+                                            max_length=math.inf, patience=40)))
     out = []
-    for name, _, sols in cases:
+    tally = {d: {"same": 0, "other": 0, "fails": 0, "it": []} for d in ("residual", "natural")}
+    for name, sols in cases:
         for k, sol in enumerate(sols):
             S = sol.system
             x0 = float(S.q[0])
+            folds = []
             for direction in (-1, 1):
-                br = follow_arclength(S, sol.u, "x", h=0.002, h_max=0.01, max_folds=1,
-                                      max_steps=400,
-                                      bounds=(x0 - 0.5, x0 + 0.5) if direction < 0 else
-                                      (x0 - 0.5, x0 + 0.5), direction=direction)
-                if not br.folds:
-                    continue
-                xf = br.folds[0].parameter
+                br = follow_arclength(S, sol.u, "x", direction=direction, h=0.002, h_max=0.01,
+                                      max_folds=1, max_steps=300, bounds=(x0 - 0.3, x0 + 0.3))
+                folds += [f.parameter for f in br.folds]
+            for xf in sorted(set(folds), key=lambda v: abs(v - x0))[:1]:
                 dist = xf - x0
-                for frac in (0.1, 0.5, 0.9, 0.99):
+                for frac in (0.1, 0.5, 0.9, 0.99, 2.0, 5.0):
                     xt = x0 + frac * dist
                     St = S.with_values(x=xt)
-                    # reference: the branch followed in 200 small warm steps
                     u = sol.u
-                    ok = True
-                    for xs in np.linspace(x0, xt, 201)[1:]:
-                        r = sd.newton(S.with_values(x=float(xs)), u)
+                    for xs in np.linspace(x0, xt, 401)[1:]:
+                        r = sd.newton(S.with_values(x=float(xs)), u, damping="natural")
                         if not r.converged:
-                            ok = False
+                            u = None
                             break
                         u = r.u
-                    if not ok:
-                        continue
-                    scale = St.unknown_scale(u)
                     row = [name, k + 1, f"{dist:+.4f}", frac]
                     for damping in ("residual", "natural"):
                         r = sd.newton(St, sol.u, damping=damping)
-                        if r.converged:
-                            jump = float(np.max(np.abs(r.u - u) / scale)) > 1e-6
-                            row.append(f"{r.iterations:>3} it" + (" OTHER ROOT" if jump else ""))
-                        else:
+                        if not r.converged:
+                            tally[damping]["fails"] += 1
                             row.append("fails")
+                            continue
+                        same = u is not None and float(
+                            np.max(np.abs(r.u - u) / St.unknown_scale(u))) < 1e-6
+                        tally[damping]["same" if same else "other"] += 1
+                        tally[damping]["it"].append(r.iterations)
+                        row.append(f"{r.iterations:>3} it" + ("" if same else " OTHER ROOT"))
                     out.append(row)
-    print("\nNewton damping, warm start from a solution towards its fold (x moves by frac of "
-          "the distance to the fold):")
+    print("\nNewton damping, warm start from a solution towards its nearest fold in x (frac of "
+          "the distance to the fold; > 1: past it, where the branch has no root):")
     print(f"{'robot':<15} {'sol':>3} {'fold dist':>10} {'frac':>5}  {'residual':<18} natural")
     for r in out:
         print(f"{r[0]:<15} {r[1]:>3} {r[2]:>10} {r[3]:>5}  {r[4]:<18} {r[5]}")
+    for d, t in tally.items():
+        print(f"{d:>9}: same root {t['same']}, another root {t['other']}, fails {t['fails']}, "
+              f"median iterations {statistics.median(t['it']) if t['it'] else math.nan}")
     return out
 
 
