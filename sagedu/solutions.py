@@ -40,11 +40,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
 from .continuation import walk
 from .errors import InvalidInputError, SageduError
-from .kinematics import cable_geometry
+from .kinematics import FK_LAYOUT, cable_geometry
 from .newton import NewtonResult, newton
 from .pose import Pose
 from .robot import Robot
@@ -246,6 +247,13 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     colx = np.concatenate([horizontal.T, np.cross(r, horizontal).T])
     colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
                            np.cross(r, np.array([0.0, 0.0, 1.0])).T])
+    if jit.enabled() and len(free) == 6:
+        # the same iteration, one start at a time, compiled (sagedu.jit)
+        L0, Fx, Fz, good = jit.reduced_ik(system, L0, free, xr, z, r, ca, sa, colx, colz,
+                                          max_iter, tol)
+        out = [system.pack(L0=L0[k], Fx=Fx[k], Fz=Fz[k]) if good[k] else None
+               for k in range(K)]
+        return out[0] if single else out
     for _ in range(max_iter):
         idx = np.flatnonzero(alive & (rn >= tol))
         if not len(idx):
@@ -498,6 +506,10 @@ def _deflated_newton(system: System, u0, known: list, power: float = 2.0, shift:
     u = np.array(u0, dtype=float)
     if not known:
         return newton(system, u)
+    if jit.enabled() and system.is_square:
+        # the same iteration, compiled (sagedu.jit)
+        u = jit.deflated_steps(system, u, known, power, shift, max_iter)
+        return None if u is None else newton(system, u)
     pos = system.positive
     for _ in range(max_iter):
         s = system.unknown_scale(u)
@@ -544,6 +556,9 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
     """
     robot = system.robot
     n = robot.n
+    if jit.enabled() and system.layout == FK_LAYOUT:
+        # the same iteration, compiled (sagedu.jit)
+        return jit.reduced_fk(system, q0, max_iter, tol, max_move)
     L0 = np.asarray(system.L0, dtype=float)
     m = 3 * n  # the rows E_I and E_alpha, and the columns Fx, Fz, alpha
 
