@@ -27,6 +27,7 @@ few units in the last place over the whole range of forces and lengths tested.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -35,7 +36,13 @@ import numpy as np
 
 from . import symbolic
 from .backend import Backend, backend_of
-from .errors import ConvergenceError, InvalidInputError, IrvineSingularityError
+from .errors import (
+    ConvergenceError,
+    FloatOverflowError,
+    InvalidInputError,
+    IrvineSingularityError,
+    SageduError,
+)
 
 __all__ = [
     "G",
@@ -129,8 +136,54 @@ def _truth(a):
     return np.asarray(a, dtype=bool)
 
 
+def _float64_guard(func):
+    """Float64 overflow in eq. 2 (inputs near 1e150 and beyond are squared or multiplied
+    together) is a :class:`FloatOverflowError` naming the function, not ``inf``, NaN and
+    numpy warnings."""
+    @functools.wraps(func)
+    def guarded(*args, **kwargs):
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                return func(*args, **kwargs)
+        except SageduError:
+            raise
+        except (FloatingPointError, OverflowError) as exc:
+            raise FloatOverflowError(
+                f"{func.__name__}: float64 cannot evaluate eq. 2 for these inputs ({exc}); "
+                "the values are too large for double precision (mpmath numbers are not "
+                "limited)") from None
+
+    return guarded
+
+
+def _check_number_type(name, value) -> None:
+    """Only numbers: a string, bytes or a bool is an error naming the argument.
+
+    Decimal strings are not parsed here: float("0.1") would round silently, and the exact
+    decimal reading belongs to the data-taking functions; ``mpmath.mpf("0.1")`` is the way
+    to pass a decimal at the working precision.
+    """
+    if isinstance(value, (str, bytes)):
+        raise InvalidInputError(f"{name} must be a number or an array of numbers, not the "
+                                f"string {value!r} (pass float({value!r}) or "
+                                f"mpmath.mpf({value!r}))")
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name} must be a number, not the bool {value!r}")
+    if isinstance(value, (list, tuple, np.ndarray)):
+        a = value if isinstance(value, np.ndarray) else np.asarray(value, dtype=object)
+        if a.dtype.kind in "USb":
+            raise InvalidInputError(f"{name} must be numbers, not an array of {a.dtype}")
+        if a.dtype == object:
+            for v in a.reshape(-1):
+                if isinstance(v, (str, bytes, bool, np.bool_)) or (
+                        isinstance(v, (list, tuple, np.ndarray))):
+                    _check_number_type(name, v)
+
+
 def _prepare(names_values, allow_zero=("Fx",), positive=("L0", "EA", "mu", "g")):
     """Broadcast, convert and validate inputs; the backend is picked from their types."""
+    for name, value in names_values.items():
+        _check_number_type(name, value)
     bk = backend_of(*names_values.values())
     arrays = {}
     for name, value in names_values.items():
@@ -170,6 +223,7 @@ def _unwrap(shape, *values):
     return values
 
 
+@_float64_guard
 def irvine(Fx, Fz, L0, EA, mu, g=G):
     """Endpoint ``(x, z)`` of a sagging elastic cable, paper eq. 2.
 
@@ -194,8 +248,13 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
     Raises
     ------
     InvalidInputError
-        Non-finite values, ``Fx < 0``, non-positive ``L0``, ``EA``, ``mu`` or ``g``, or shapes
-        that do not broadcast.
+        Non-finite values, ``Fx < 0``, non-positive ``L0``, ``EA``, ``mu`` or ``g``, shapes
+        that do not broadcast, or values that are not numbers: ``int``, ``float``, numpy
+        numbers and arrays, mpmath numbers (and python-flint ``arb`` balls) are accepted;
+        ``str``, ``bytes`` and ``bool`` are rejected (a decimal string would be rounded
+        silently: pass ``mpmath.mpf("0.1")`` for a decimal at the working precision).
+    FloatOverflowError
+        float64 overflows for these inputs (magnitudes near 1e150 and beyond).
 
     Notes
     -----
@@ -211,6 +270,7 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
     return _unwrap(shape, x, z)
 
 
+@_float64_guard
 def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
 
@@ -229,6 +289,7 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     return out
 
 
+@_float64_guard
 def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     """Points along the cable, from A (``s = 0``) to B (``s = L0``).
 
@@ -274,6 +335,7 @@ class CableEnds:
     tension_A: object
 
 
+@_float64_guard
 def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
     """Tension vectors at both ends of a cable (REFERENCE.md section 1)."""
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "mu": mu, "g": g},
@@ -312,6 +374,7 @@ def _start(bk: Backend, x, z, L0, EA, w):
     return bk.where(taut, Fx_t, Fx_s), bk.where(taut, Fz_t, Fz_s)
 
 
+@_float64_guard
 def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None):
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 

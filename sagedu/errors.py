@@ -14,6 +14,8 @@ __all__ = [
     "IrvineSingularityError",
     "ConvergenceError",
     "NoSolutionError",
+    "FloatOverflowError",
+    "Interrupted",
 ]
 
 
@@ -46,3 +48,26 @@ class ConvergenceError(SageduError, ArithmeticError):
 
 class NoSolutionError(SageduError):
     """A problem that provably, or by the documented search, has no solution."""
+
+
+class FloatOverflowError(SageduError, OverflowError):
+    """A float64 evaluation overflows (or turns invalid) for these inputs.
+
+    The values are too large for double precision in this formula; mpmath numbers (any
+    exponent) do not have that limit.
+    """
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a long computation, with what was completed before it.
+
+    A :class:`KeyboardInterrupt`, so that it stops the caller as Ctrl-C does; ``partial`` is
+    the part of the result that was complete (a :class:`sagedu.SolutionSet` marked
+    ``partial = True``, the rows done, ...), or None. The CLI prints it, says "interrupted" and
+    exits with status 130.
+    """
+
+    def __init__(self, partial=None, what: str = ""):
+        super().__init__(what or "interrupted")
+        self.partial = partial
+        self.what = what

@@ -42,7 +42,7 @@ import numpy as np
 
 from .cable import cable_forces
 from .certify import Certificate, certify
-from .errors import InvalidInputError, SageduError
+from .errors import Interrupted, InvalidInputError, SageduError
 from .kinematics import cable_geometry
 from .newton import NewtonResult, newton
 from .pose import Pose
@@ -102,7 +102,16 @@ class Solution:
 
 @dataclass
 class SolutionSet:
-    """The outcome of a search: solutions, starts used, time, and why it stopped."""
+    """The outcome of a search: solutions, starts used, time, and why it stopped.
+
+    ``singular`` lists the roots found at which the system's Jacobian is rank-deficient
+    (:class:`sagedu.singular_roots.SingularSolution`: not isolated or multiple, so not
+    certified; at most :data:`MAX_SINGULAR`, pairwise farther apart than :data:`SAME_ROOT`
+    times 100); ``singular_starts`` counts the starts that reached one. ``partial`` is True
+    for the part of an interrupted search (``stopped = "interrupted"``, carried by
+    :class:`sagedu.errors.Interrupted`). ``fruitless``, ``patience`` and ``max_starts`` are the
+    stopping rule's state, for progress reports.
+    """
 
     solutions: list[Solution] = field(default_factory=list)
     starts: int = 0
@@ -110,6 +119,13 @@ class SolutionSet:
     stopped: str = ""
     rejected: dict = field(default_factory=dict)
     history: list = field(default_factory=list)  # (start index, seconds, count) at each find
+    singular: list = field(default_factory=list)
+    singular_starts: int = 0
+    singular_tries: int = 0
+    partial: bool = False
+    fruitless: int = 0
+    patience: int = 0
+    max_starts: int = 0
 
     def __len__(self) -> int:
         return len(self.solutions)
@@ -131,47 +147,106 @@ class SolutionSet:
     def reject(self, reason: str):
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
+    def add_singular(self, sing) -> bool:
+        """Count a singular root; keep it if it is not close to one already kept."""
+        self.singular_starts += 1
+        for other in self.singular:
+            scale = sing.system.unknown_scale(sing.u)
+            if float(np.max(np.abs(sing.u - other.u) / scale)) < 100 * SAME_ROOT:
+                return False
+        if len(self.singular) >= MAX_SINGULAR:
+            return False
+        self.singular.append(sing)
+        return True
 
-def _run_search(attempt, max_starts: int, patience: int, progress: bool, desc: str,
+
+MAX_SINGULAR = 20
+"""Singular roots a search keeps (a manifold of roots would otherwise give one per start)."""
+
+SINGULAR_TRIES = 12
+"""Minimum-norm Gauss-Newton runs (:func:`sagedu.singular_roots.singular_root`) a search
+spends on starts where Newton failed: the first start, and starts whose full Newton did not
+converge, until this many have been tried."""
+
+
+def _run_search(attempt, max_starts: int, patience: int, progress, desc: str,
                 time_limit: float | None = None) -> SolutionSet:
     """The loop shared by the searches: ``attempt(k, sols)`` tries start k and returns the new
-    Solution or None; stop after ``patience`` fruitless starts in a row, ``max_starts``,
-    ``time_limit`` seconds, or Ctrl-C (what was found is kept)."""
-    from tqdm.auto import tqdm
+    Solution or None; stop after ``patience`` fruitless starts in a row, ``max_starts`` or
+    ``time_limit`` seconds. Ctrl-C raises :class:`Interrupted` carrying what was found
+    (``partial = True``).
 
-    sols = SolutionSet()
+    ``progress``: False, True (a tqdm bar: starts, solutions, fruitless starts) or a callable
+    ``progress(sols)`` called after every start (the CLI's status line).
+
+    Floating-point overflow or an invalid operation inside a start (float64 cannot represent
+    the model there) rejects that start instead of leaking a numpy warning or a NaN.
+    """
+    _check_search_limits(max_starts, patience, time_limit)
+    sols = SolutionSet(patience=patience, max_starts=max_starts)
+    callback = progress if callable(progress) else None
+    bar = None
+    if progress is True:
+        from tqdm.auto import tqdm
+
+        # no total: the search stops on patience, long before max_starts as a rule
+        bar = tqdm(total=None, desc=desc, unit=" starts", leave=False)
     t0 = time.perf_counter()
     fruitless = 0
-    bar = tqdm(total=max_starts, desc=desc, disable=None if progress else True, leave=False)
     try:
         for k in range(max_starts):
             if time_limit is not None and time.perf_counter() - t0 > time_limit:
                 sols.stopped = f"time limit {time_limit:g} s"
                 break
             sols.starts = k + 1
-            bar.update(1)
             try:
-                found = attempt(k, sols)
+                with np.errstate(over="raise", invalid="raise", divide="raise"):
+                    found = attempt(k, sols)
             except SageduError:
                 sols.reject("start outside the model's domain")
+                found = None
+            except FloatingPointError:
+                sols.reject("float64 overflow or invalid operation")
                 found = None
             if found is not None:
                 fruitless = 0
                 sols.history.append((k + 1, time.perf_counter() - t0, len(sols)))
-                bar.set_postfix(solutions=len(sols))
             else:
                 fruitless += 1
-                if fruitless >= patience:
-                    sols.stopped = f"{patience} consecutive starts found nothing new"
-                    break
+            sols.fruitless = fruitless
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(solutions=len(sols), singular=len(sols.singular),
+                                fruitless=f"{fruitless}/{patience}")
+            if callback is not None:
+                callback(sols)
+            if fruitless >= patience:
+                sols.stopped = f"{patience} consecutive starts found nothing new"
+                break
         else:
             sols.stopped = f"max_starts = {max_starts} reached"
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         sols.stopped = "interrupted"
+        sols.partial = True
+        sols.seconds = time.perf_counter() - t0
+        raise Interrupted(sols, desc) from exc
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
     sols.seconds = time.perf_counter() - t0
     return sols
+
+
+def _check_search_limits(max_starts, patience, time_limit) -> None:
+    """The stopping rule's parameters are checked before the first start."""
+    for name, v in (("max_starts", max_starts), ("patience", patience)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise InvalidInputError(f"{name} must be an integer >= 1, got {v!r}")
+    if time_limit is not None and (isinstance(time_limit, bool)
+                                   or not isinstance(time_limit, (int, float))
+                                   or not math.isfinite(time_limit) or time_limit <= 0):
+        raise InvalidInputError(f"time_limit must be a finite number of seconds > 0, "
+                                f"got {time_limit!r}")
 
 
 # ---------------------------------------------------------------------- IK
@@ -327,11 +402,37 @@ def default_fixed_lengths(robot: Robot, pose) -> dict:
     return out
 
 
-def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None):
+def _try_singular(system: System, u0, sols: SolutionSet, max_length):
+    """A start where Newton failed may lie next to a singular root (module
+    :mod:`sagedu.singular_roots`): minimum-norm Gauss-Newton from there, while the search's
+    budget of :data:`SINGULAR_TRIES` lasts. A singular root is kept in ``sols.singular`` (it
+    does not count as a new solution for the stopping rule); a regular root goes through
+    :func:`_finish`."""
+    from .singular_roots import singular_root
+
+    if sols.singular_tries >= SINGULAR_TRIES:
+        return None
+    sols.singular_tries += 1
+    u, sing = singular_root(system, u0)
+    if u is None:
+        return None
+    if sing is None:
+        return _finish(system, u, sols, max_length, singular=False)
+    if max_length is not None and (sing.L0 > max_length).any():
+        sols.reject("a cable longer than max_length")
+        return None
+    sols.add_singular(sing)
+    return None
+
+
+def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None,
+            singular: bool = True):
     """Full Newton, certificate, filters and distinctness for one start."""
     res: NewtonResult = newton(system, u0)
     if not res.converged:
         sols.reject("newton did not converge")
+        if singular:
+            _try_singular(system, res.u, sols, max_length)
         return None
     if system.layout.pose_unknowns or "alpha" in system.layout.blocks:
         # one representation per rotation, then a last Newton from there
@@ -364,8 +465,8 @@ def _finish(system: System, u0, sols: SolutionSet, max_length, digits=None):
 
 def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: int = 0,
                  max_starts: int = 2000, patience: int = 150, max_slack: float = 60.0,
-                 fixed_lengths: dict | None = None, free=(), progress: bool = False
-                 ) -> SolutionSet:
+                 fixed_lengths: dict | None = None, free=(), progress=False,
+                 time_limit: float | None = None) -> SolutionSet:
     """All the IK solutions at ``pose`` that the seeded search finds (module docstring).
 
     Parameters
@@ -386,22 +487,34 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
         For ``n > 6``; default :func:`default_fixed_lengths`.
     free : sequence of str
         For ``n < 6``: pose coordinates that become unknowns.
-    progress : bool
-        Show a tqdm progress bar.
+    progress : bool or callable
+        True: a tqdm bar; a callable: called with the SolutionSet after every start.
+    time_limit : float, optional
+        Stop after that many seconds.
 
     Returns
     -------
     SolutionSet
-        Certified, pairwise distinct solutions, in the order found. Interrupting (Ctrl-C)
-        returns what was found so far with ``stopped = "interrupted"``. A root at which the
-        Jacobian is singular (a parallel-robot singularity, for example the symmetric pose of
-        section III.A.1) cannot be certified and is not returned; ``rejected`` counts why
-        starts failed.
+        Certified, pairwise distinct solutions, in the order found. A root at which ``J_IK``
+        is singular (for example the symmetric pose of section III.A.1, where the solutions
+        are not isolated) cannot be certified: it is in ``singular``, with its ranks, not
+        among the solutions. ``rejected`` counts why starts failed.
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        On Ctrl-C (a KeyboardInterrupt); its ``partial`` is the SolutionSet found so far,
+        with ``partial = True``.
     """
     if max_length is None:
         max_length = robot.max_length
+    if max_length is not None and (isinstance(max_length, bool) or not isinstance(
+            max_length, (int, float)) or math.isnan(max_length) or max_length <= 0):
+        raise InvalidInputError(f"max_length must be a number > 0 (math.inf: no limit), got "
+                                f"{max_length!r}")
     if max_length is not None and math.isinf(max_length):
         max_length = None
+    _check_search_limits(max_starts, patience, time_limit)
     if robot.n > 6 and fixed_lengths is None:
         fixed_lengths = default_fixed_lengths(robot, pose)
     system = ik_system(robot, pose, fixed_lengths=fixed_lengths, free=free)
@@ -434,10 +547,16 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
             u0 = ahead.pop(k)
         if u0 is None:
             sols.reject("reduced Newton failed")
+            if k == 0 and not free:
+                # the straight-cable start with the ideal tensions fails where J_IK is
+                # singular at the roots (section III.A.1): look for a singular root there
+                L0s = start_lengths(0)
+                Fx0, Fz0 = cable_forces(xr, z, L0s, robot.EA, robot.mu, robot.g)
+                _try_singular(system, system.pack(L0=L0s, Fx=Fx0, Fz=Fz0), sols, max_length)
             return None
         return _finish(system, u0, sols, max_length)
 
-    return _run_search(attempt, max_starts, patience, progress, "IK starts")
+    return _run_search(attempt, max_starts, patience, progress, "IK starts", time_limit)
 
 
 def _free_start(system: System, L0s, xr, z):
@@ -620,7 +739,7 @@ def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
 def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
                  patience: int = 60, center=None, spread=None, angle_spread: float = 0.15,
                  direct_angle: float = math.pi, deflation: bool = True,
-                 progress: bool = False, time_limit: float | None = None) -> SolutionSet:
+                 progress=False, time_limit: float | None = None) -> SolutionSet:
     """All the FK solutions at lengths ``L0`` that the seeded search finds (module docstring).
 
     Parameters
@@ -641,12 +760,25 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     time_limit : float, optional
         Stop after that many seconds.
 
+    progress : bool or callable
+        As in :func:`ik_solutions`.
+
     Returns
     -------
     SolutionSet
-        ``history`` lists ``(start, seconds, solutions found)`` at each new solution.
+        ``history`` lists ``(start, seconds, solutions found)`` at each new solution; roots
+        where ``J_FK`` is singular are in ``singular`` (as in :func:`ik_solutions`).
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        On Ctrl-C, with the partial SolutionSet.
+    InvalidInputError
+        Lengths for which eq. 2 overflows float64 (:func:`_check_fk_lengths`).
     """
+    _check_search_limits(max_starts, patience, time_limit)
     target = fk_system(robot, L0)
+    _check_fk_lengths(robot, target.L0)
     if center is None:
         c = robot.A.mean(axis=0)
         center = np.array([c[0], c[1], 0.4 * c[2]])
@@ -681,6 +813,25 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
         return found
 
     return _run_search(attempt, max_starts, patience, progress, "FK starts", time_limit)
+
+
+def _check_fk_lengths(robot: Robot, L0) -> None:
+    """Reject lengths at which eq. 2 cannot be evaluated in float64, before any start.
+
+    Each cable is evaluated hanging vertically with the platform's whole weight (``Fx = 0``,
+    ``Fz = -m g``), the smallest forces of any start: if eq. 2 overflows there, every start
+    would, and the search would only reject them one by one.
+    """
+    from .cable import irvine
+    from .errors import FloatOverflowError
+
+    L = np.asarray(L0, dtype=float)
+    try:
+        irvine(np.zeros_like(L), np.full_like(L, -robot.weight), L, robot.EA, robot.mu,
+               robot.g)
+    except FloatOverflowError as exc:
+        raise FloatOverflowError(f"lengths L0 up to {float(np.max(L)):.3g} m are beyond what "
+                                 f"the float64 FK search can evaluate ({exc})") from None
 
 
 def _homotopy_fk_start(target: System, q, rng, known: list, sols: SolutionSet,
