@@ -11,6 +11,12 @@ Usage::
     sagedu reproduce [--only III] [--json]    # the paper's numbers, computed
     sagedu figures [--out figures]            # the paper's Fig. 3 and 4 (left)
 
+Every option is checked before any computation starts (a bad value is a usage error, exit
+status 2, with the reason). The long commands (ik, fk, fold, reproduce, figures) report their
+progress on stderr (a line redrawn on a terminal, a line every few seconds otherwise; nothing
+for the first 2 s); ``--quiet`` turns that off. Ctrl-C stops any command: it prints what was
+complete, says "interrupted" and exits with status 130.
+
 Adding a command
 ----------------
 A command group is a function ``add(subparsers)`` that adds its parser with
@@ -18,14 +24,18 @@ A command group is a function ``add(subparsers)`` that adds its parser with
 handler ``handler(args) -> int``; append it to :data:`COMMANDS`. Handlers print to
 ``sys.stdout`` and raise :class:`sagedu.SageduError` for bad input: :func:`main` turns that
 into ``sagedu: error: <message>`` on stderr and exit status 2, the same as argparse's own usage
-errors. Heavy imports go inside handlers so that ``sagedu --help`` stays fast.
+errors. A long handler reports progress through :func:`_progress` and, on Ctrl-C, prints what
+it completed before letting the ``KeyboardInterrupt`` go on to :func:`main`. Heavy imports go
+inside handlers so that ``sagedu --help`` stays fast.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 
 from .errors import SageduError
@@ -34,6 +44,94 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Exit status of a usage error or of a :class:`SageduError` (argparse's convention).
 EXIT_USAGE = 2
+#: Exit status after Ctrl-C (128 + SIGINT, the shell's convention).
+EXIT_INTERRUPTED = 130
+
+#: Digits accepted by ``fold --dps``: below 20 mpmath adds nothing to the float64 Newton
+#: (16 digits) that starts it; above 100 the run time grows fast (30 s at 100 digits, 460 s
+#: at 5000 on the test machine) and nothing beyond 100 is tested.
+DPS_RANGE = (20, 100)
+
+_COORDS = ["x", "y", "z", "roll", "pitch", "yaw"]
+
+
+# ------------------------------------------------------------------ option types
+# argparse calls these on the strings given; ArgumentTypeError becomes
+# "sagedu CMD: error: argument --opt: <message>", exit status 2, before anything runs
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r}: a finite number is required")
+    return v
+
+
+def _positive(text: str) -> float:
+    v = _finite(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be > 0")
+    return v
+
+
+def _count(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be >= 1")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: seeds are integers >= 0")
+    return v
+
+
+def _dps(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    lo, hi = DPS_RANGE
+    if not lo <= v <= hi:
+        raise argparse.ArgumentTypeError(
+            f"{v} is outside {lo}..{hi}: below {lo} digits mpmath adds nothing to the float64 "
+            f"start; above {hi} the run time grows fast and nothing is tested")
+    return v
+
+
+def _quiet_parent() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress reports on stderr")
+    return p
+
+
+def _progress(args: argparse.Namespace, desc: str):
+    """The status line of a long command (:class:`sagedu.progress.Progress`)."""
+    from .progress import Progress
+
+    return Progress(desc, enabled=not getattr(args, "quiet", False))
+
+
+def _search_status(bar, what: str) -> Callable:
+    """A search's progress callback: starts tried, solutions, the stopping rule's count."""
+    def update(sols) -> None:
+        extra = f" + {len(sols.singular)} singular" if sols.singular else ""
+        bar.set(f"{what}: {sols.starts} starts, {len(sols)} certified solution(s){extra}; "
+                f"{sols.fruitless} of {sols.patience} starts without a new one (then it stops)")
+
+    return update
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -121,46 +219,91 @@ def _json_default(o):
     return str(o)
 
 
+#: Printed under the table: what the numbers are.
+_LEGEND = ("h: the Kantorovich quantity beta*eta*gamma (a root is proved within the radius "
+           "when h <= 1/2); radius: of the existence ball, in the scaled max norm (relative "
+           "for lengths and forces). Forces: (Fx, Fz) applied by the platform on each cable at "
+           "B, in the cable's frame (x horizontal from A, z up), N; L0: unstretched lengths, "
+           "m; pose: m and rad.")
+
+
+def _state_lines(st: dict, kind: str) -> list[str]:
+    lines = []
+    if kind == "FK":
+        q = st["pose"]
+        lines.append("  pose x y z (m) roll pitch yaw (rad): "
+                     + " ".join(f"{v:.10g}" for v in q))
+    lines.append("  L0 (m): " + " ".join(f"{v:.10g}" for v in st["L0"]))
+    lines.append("  Fx (N): " + " ".join(f"{v:.6g}" for v in st["Fx"]))
+    lines.append("  Fz (N): " + " ".join(f"{v:.6g}" for v in st["Fz"]))
+    return lines
+
+
 def _solutions_table(sols, kind: str) -> str:
     lines = []
     for k, s in enumerate(sols, start=1):
-        st = s.state
         c = s.certificate
         lines.append(f"solution {k}: certified {c.certified} (h = {c.h:.2e}, radius "
                      f"{c.existence_radius:.1e}, {c.digits} digits)")
-        if kind == "FK":
-            q = st["pose"]
-            lines.append("  pose x y z roll pitch yaw: " + " ".join(f"{v:.10g}" for v in q))
-        lines.append("  L0: " + " ".join(f"{v:.10g}" for v in st["L0"]))
-        lines.append("  Fx: " + " ".join(f"{v:.6g}" for v in st["Fx"]))
-        lines.append("  Fz: " + " ".join(f"{v:.6g}" for v in st["Fz"]))
+        lines += _state_lines(s.state, kind)
+    for k, s in enumerate(getattr(sols, "singular", ()), start=1):
+        c = s.classification
+        lines.append(f"singular solution {k}: NOT certified (rank J = {c.rank_J}, rank "
+                     f"J_{kind} = {s.rank} of {s.n_unknowns}; residual {s.residual_norm:.1e}): "
+                     f"{s.reason}")
+        lines += _state_lines(s.state, kind)
+    if len(sols) or getattr(sols, "singular", ()):
+        lines.append(_LEGEND)
     return "\n".join(lines)
+
+
+def _search(args: argparse.Namespace, robot, kind: str, run, where: str = "") -> int:
+    """Run a search with a status line; print its report, also the part found before
+    Ctrl-C."""
+    from .errors import Interrupted
+
+    with _progress(args, f"sagedu {kind.lower()}") as bar:
+        try:
+            sols = run(_search_status(bar, f"{kind} search"))
+        except Interrupted as exc:
+            bar.close()
+            if exc.partial is not None:
+                _report(args, robot, exc.partial, kind, where)
+            raise
+    return _report(args, robot, sols, kind, where)
 
 
 def _ik(args: argparse.Namespace) -> int:
     """All IK solutions found at a pose."""
-    import math
-
     from .robots import load
     from .solutions import ik_solutions
 
     robot = load(args.robot)
     pose = _pose_from(args.pose)
-    max_length = args.max_length
-    sols = ik_solutions(robot, pose, max_length=math.inf if args.no_limit else max_length,
-                        seed=args.seed, free=tuple(args.free or ()), progress=not args.json)
-    return _report(args, robot, sols, "IK", f" at {pose}")
+    max_length = math.inf if args.no_limit else args.max_length
+    return _search(args, robot, "IK", lambda cb: ik_solutions(
+        robot, pose, max_length=max_length, seed=args.seed, free=tuple(args.free or ()),
+        max_starts=args.max_starts, time_limit=args.time_limit, progress=cb), f" at {pose}")
 
 
 def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -> int:
     """Print a search's solutions as JSON (``--json``) or as a table."""
+    stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
         _print_json({"robot": robot.name, "solutions": [s.to_dict() for s in sols],
-                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped})
+                     "singular_solutions": [s.to_dict() for s in sols.singular],
+                     "singular_starts": sols.singular_starts,
+                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
+                     "partial": sols.partial})
     else:
-        print(f"{robot.name}: {len(sols)} {kind} solution(s){where} ({sols.starts} starts, "
-              f"{sols.seconds:.1f} s; stopped: {sols.stopped})")
-        print(_solutions_table(sols, kind))
+        sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
+                f"not certified ({sols.singular_starts} starts reached one)"
+                if sols.singular else "")
+        print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
+              f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
+        table = _solutions_table(sols, kind)
+        if table:
+            print(table)
     return 0
 
 
@@ -170,49 +313,84 @@ def _fk(args: argparse.Namespace) -> int:
     from .solutions import fk_solutions
 
     robot = load(args.robot)
-    sols = fk_solutions(robot, args.L0, seed=args.seed, max_starts=args.max_starts,
-                        time_limit=args.time_limit, progress=not args.json)
-    return _report(args, robot, sols, "FK")
+    return _search(args, robot, "FK", lambda cb: fk_solutions(
+        robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
+        progress=cb))
+
+
+def _add_search_options(p: argparse.ArgumentParser, max_starts: int, patience: int) -> None:
+    p.add_argument("--seed", type=_seed, default=0,
+                   help="seed of the random starts (the search is reproducible; default 0)")
+    p.add_argument("--max-starts", type=_count, default=max_starts, metavar="N",
+                   help=f"try at most N starts (default {max_starts}; the search stops "
+                        f"earlier after {patience} starts in a row that find nothing new)")
+    p.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
+                   help="stop after that many seconds (default: no limit)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (solutions, singular solutions, starts, "
+                        "seconds, why it stopped)")
+
+
+_ROBOT_HELP = "a preset name (see 'sagedu robot list') or a .toml/.json robot file"
+
+
+def _add_length_limit(p: argparse.ArgumentParser) -> None:
+    limit = p.add_mutually_exclusive_group()
+    limit.add_argument("--max-length", type=_positive, default=None, metavar="M",
+                       help="keep only solutions with every L0 <= M metres (default: the "
+                            "robot's max_length, if it has one)")
+    limit.add_argument("--no-limit", action="store_true",
+                       help="ignore any length limit, the robot's included")
 
 
 def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     ik = subparsers.add_parser(
-        "ik", help="all IK solutions at a pose",
+        "ik", help="all IK solutions at a pose", parents=[_quiet_parent()],
         description="Search the IK solutions (L0, Fx, Fz) at a pose; each is certified by "
-                    "the Kantorovich theorem. ROBOT is a preset or a robot file.")
-    ik.add_argument("robot", metavar="ROBOT")
-    ik.add_argument("--pose", nargs="+", type=float, required=True, metavar="V",
+                    "the Kantorovich theorem. Roots where J_IK is singular (not isolated, "
+                    "as at the symmetric pose of the paper's section III.A.1) cannot be "
+                    "certified: they are reported apart, with the ranks of J and J_IK.")
+    ik.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    ik.add_argument("--pose", nargs="+", type=_finite, required=True, metavar="V",
                     help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
-    ik.add_argument("--max-length", type=float, default=None,
-                    help="keep solutions with every L0 <= M (default: the robot's limit)")
-    ik.add_argument("--no-limit", action="store_true", help="ignore any length limit")
-    ik.add_argument("--free", nargs="*", choices=["x", "y", "z", "roll", "pitch", "yaw"],
+    _add_length_limit(ik)
+    ik.add_argument("--free", nargs="*", choices=_COORDS,
                     help="pose coordinates that become unknowns (robots with < 6 cables)")
-    ik.add_argument("--seed", type=int, default=0)
-    ik.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_search_options(ik, 2000, 150)
     ik.set_defaults(func=_ik)
 
     fk = subparsers.add_parser(
-        "fk", help="all FK solutions at given cable lengths",
+        "fk", help="all FK solutions at given cable lengths", parents=[_quiet_parent()],
         description="Search the FK solutions (pose, Fx, Fz, alpha) at given lengths L0; each "
-                    "is certified. ROBOT is a preset or a robot file.")
-    fk.add_argument("robot", metavar="ROBOT")
-    fk.add_argument("--L0", nargs="+", type=float, required=True, metavar="L",
+                    "is certified (roots where J_FK is singular are reported apart, with "
+                    "their ranks).")
+    fk.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    fk.add_argument("--L0", nargs="+", type=_positive, required=True, metavar="L",
                     help="one unstretched length per cable (m)")
-    fk.add_argument("--seed", type=int, default=0)
-    fk.add_argument("--max-starts", type=int, default=400)
-    fk.add_argument("--time-limit", type=float, default=None, help="seconds")
-    fk.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_search_options(fk, 400, 60)
     fk.set_defaults(func=_fk)
 
 
 # ------------------------------------------------------------------------ fold
 
 
+def _fold_range(args: argparse.Namespace, c: float) -> tuple[float, float]:
+    """The range of the moving coordinate: in either order, not empty, around the pose."""
+    from .errors import InvalidInputError
+
+    if not args.range:
+        return c - 1.0, c + 1.0
+    lo, hi = sorted(args.range)
+    if lo == hi:
+        raise InvalidInputError(f"--range {lo:g} {hi:g} is empty: give two different values")
+    if not lo < c < hi:
+        raise InvalidInputError(f"--range [{lo:g}, {hi:g}] does not contain the pose's "
+                                f"{args.along} = {c:g}: the branch starts at the pose")
+    return lo, hi
+
+
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold."""
-    import math
-
     from .continuation import follow_arclength
     from .errors import NoSolutionError
     from .robots import load
@@ -221,32 +399,47 @@ def _fold(args: argparse.Namespace) -> int:
 
     robot = load(args.robot)
     pose = _pose_from(args.pose)
-    sols = ik_solutions(robot, pose, max_length=math.inf if args.no_limit else args.max_length,
-                        seed=args.seed)
-    if not len(sols):
-        raise NoSolutionError(f"no IK solution at {pose} ({sols.starts} starts): nothing to "
-                              "follow")
-    c = pose.coordinates[["x", "y", "z", "roll", "pitch", "yaw"].index(args.along)]
-    lo, hi = args.range if args.range else (c - 1.0, c + 1.0)
+    lo, hi = _fold_range(args, float(pose.coordinates[_COORDS.index(args.along)]))
     folds, missing = [], []
-    for k, s in enumerate(sols, start=1):
-        b = follow_arclength(s.system, s.u, args.along, direction=args.direction, h=args.step,
-                             max_folds=1, bounds=(lo, hi))
-        if not b.folds:
-            missing.append(f"branch {k}: no fold of {args.along} in [{lo:g}, {hi:g}] "
-                           f"({b.stopped})")
-            continue
-        i = b.folds[0].index
-        f = locate_fold(b.system_at(i), b.points[i].u, args.along, dps=args.dps)
-        folds.append(f.to_dict(branch=k))
+    with _progress(args, "sagedu fold") as bar:
+        try:
+            sols = ik_solutions(robot, pose, seed=args.seed,
+                                max_length=math.inf if args.no_limit else args.max_length,
+                                progress=_search_status(bar, "IK search"))
+            if not len(sols):
+                raise NoSolutionError(f"no IK solution at {pose} ({sols.starts} starts): "
+                                      "nothing to follow")
+            for k, s in enumerate(sols, start=1):
+                bar.set(f"branch {k} of {len(sols)}: following {args.along} in [{lo:g}, "
+                        f"{hi:g}] ({len(folds)} fold(s) located)")
+                b = follow_arclength(s.system, s.u, args.along, direction=args.direction,
+                                     h=args.step, max_folds=1, bounds=(lo, hi))
+                if not b.folds:
+                    missing.append(f"branch {k}: no fold of {args.along} in [{lo:g}, {hi:g}] "
+                                   f"({b.stopped})")
+                    continue
+                bar.set(f"branch {k} of {len(sols)}: locating the fold to {args.dps} digits "
+                        f"and classifying it ({len(folds)} fold(s) located)")
+                i = b.folds[0].index
+                f = locate_fold(b.system_at(i), b.points[i].u, args.along, dps=args.dps)
+                folds.append(f.to_dict(branch=k))
+        except KeyboardInterrupt:
+            bar.close()
+            _fold_report(args, robot, folds, missing, partial=True)
+            raise
+    return _fold_report(args, robot, folds, missing)
+
+
+def _fold_report(args: argparse.Namespace, robot, folds, missing, partial=False) -> int:
     if args.json:
-        _print_json({"robot": robot.name, "folds": folds, "no_fold": missing})
+        _print_json({"robot": robot.name, "folds": folds, "no_fold": missing,
+                     "partial": partial})
     else:
         for f in folds:
             print(f"branch {f['branch']}: fold at {f['parameter']} = {f['value']} "
                   f"({f['digits']} digits, certified {f['certified']}, radius "
                   f"{f['radius']:.1e}); type {f['type']}, det J = {f['det_J']:.6g}, "
-                  f"min Fx = {f['min_Fx']:.6g}")
+                  f"min Fx = {f['min_Fx']:.6g} N")
     for m in missing:
         print(f"sagedu: {m}", file=sys.stderr)
     return 1 if missing else 0
@@ -254,27 +447,35 @@ def _fold(args: argparse.Namespace) -> int:
 
 def _add_fold(subparsers: argparse._SubParsersAction) -> None:
     fold = subparsers.add_parser(
-        "fold", help="locate and certify where IK branches meet",
+        "fold", help="locate and certify where IK branches meet", parents=[_quiet_parent()],
         description="From each IK solution at the pose, follow its branch along one pose "
                     "coordinate (pseudo-arclength), locate the first fold to many digits "
                     "(Moore-Spence and the paper's determinant system), certify it "
                     "(Kantorovich) and classify it. Exit status 1 if a branch does not fold "
                     "within the range.")
-    fold.add_argument("robot", metavar="ROBOT")
-    fold.add_argument("--pose", nargs="+", type=float, required=True, metavar="V",
-                      help="X Y Z [ROLL PITCH YAW]")
-    fold.add_argument("--along", required=True,
-                      choices=["x", "y", "z", "roll", "pitch", "yaw"],
+    fold.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    fold.add_argument("--pose", nargs="+", type=_finite, required=True, metavar="V",
+                      help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
+    fold.add_argument("--along", required=True, choices=_COORDS,
                       help="the pose coordinate that moves")
-    fold.add_argument("--max-length", type=float, default=None)
-    fold.add_argument("--no-limit", action="store_true", help="ignore any length limit")
-    fold.add_argument("--range", nargs=2, type=float, metavar=("LO", "HI"),
-                      help="range of the coordinate to explore (default: +-1 around the pose)")
-    fold.add_argument("--direction", type=int, choices=[1, -1], default=1)
-    fold.add_argument("--step", type=float, default=0.01, help="initial arclength step")
-    fold.add_argument("--dps", type=int, default=40, help="digits of the fold location")
-    fold.add_argument("--seed", type=int, default=0)
-    fold.add_argument("--json", action="store_true")
+    _add_length_limit(fold)
+    fold.add_argument("--range", nargs=2, type=_finite, metavar=("LO", "HI"),
+                      help="range of the coordinate to explore, in either order, around the "
+                           "pose's value (default: +-1 around it)")
+    fold.add_argument("--direction", type=int, choices=[1, -1], default=1,
+                      help="which way to start along the branch: +1 (default) or -1 (the "
+                           "sign of the first arclength step in the coordinate)")
+    fold.add_argument("--step", type=_positive, default=0.01,
+                      help="initial arclength step (scaled units; default 0.01)")
+    lo, hi = DPS_RANGE
+    fold.add_argument("--dps", type=_dps, default=40,
+                      help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
+                           "about dps - 5 digits are certified)")
+    fold.add_argument("--seed", type=_seed, default=0,
+                      help="seed of the IK search's random starts (default 0)")
+    fold.add_argument("--json", action="store_true",
+                      help="print one JSON object: the folds (value, digits, certified, "
+                           "radius, type, det J, min Fx) and the branches without a fold")
     fold.set_defaults(func=_fold)
 
 
@@ -282,39 +483,80 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import format_table, reproduce
+    from .errors import Interrupted
+    from .reproduce import reproduce
 
-    rows = reproduce(only=args.only)
+    with _progress(args, "sagedu reproduce") as bar:
+        try:
+            rows = reproduce(only=args.only, progress=bar.set)
+        except Interrupted as exc:
+            bar.close()
+            if exc.partial:
+                _rows_report(args, exc.partial, partial=True)
+            raise
+    return _rows_report(args, rows)
+
+
+def _rows_report(args: argparse.Namespace, rows, partial: bool = False) -> int:
+    from .reproduce import format_table
+
     if args.json:
-        _print_json({"rows": [r.to_dict() for r in rows]})
+        _print_json({"rows": [r.to_dict() for r in rows], "partial": partial})
     else:
         print(format_table(rows))
     return 0
 
 
+def _out_dir(out: str):
+    """The figures' folder, created if need be; a file or an unwritable place is an error."""
+    import os
+    from pathlib import Path
+
+    from .errors import InvalidInputError
+
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise InvalidInputError(f"--out {out}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"--out {out}: cannot create the folder "
+                                f"({exc.strerror or exc})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"--out {out}: the folder is not writable")
+    return path
+
+
 def _figures(args: argparse.Namespace) -> int:
     from .reproduce import figures
 
-    for p in figures(args.out):
+    out = _out_dir(args.out)
+    with _progress(args, "sagedu figures") as bar:
+        bar.set("following both IK branches of MARIONET-CRANE along x, then drawing")
+        paths = figures(out)
+    for p in paths:
         print(p)
     return 0
 
 
 def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
     rep = subparsers.add_parser(
-        "reproduce", help="compute the paper's numbers and compare",
+        "reproduce", help="compute the paper's numbers and compare", parents=[_quiet_parent()],
         description="Compute every number of the paper that sagedu reproduces and print a "
                     "table (id, paper, computed, agreement, note). Ids are stable: see "
                     "sagedu.reproduce.")
     rep.add_argument("--only", metavar="SECTION",
                      help="a section or prefix: III, III.A.1, III.A.2, IV, IV.A")
-    rep.add_argument("--json", action="store_true")
+    rep.add_argument("--json", action="store_true",
+                     help="print one JSON object: the rows (id, quantity, paper, computed, "
+                          "agrees, note)")
     rep.set_defaults(func=_reproduce)
     fig = subparsers.add_parser(
-        "figures", help="regenerate the paper's figures",
+        "figures", help="regenerate the paper's figures", parents=[_quiet_parent()],
         description="Regenerate the paper's figures that sagedu reproduces (Fig. 3, Fig. 4 "
                     "left) as PNG files.")
-    fig.add_argument("--out", default="figures", help="output folder (default: figures)")
+    fig.add_argument("--out", default="figures",
+                     help="output folder, created if need be (default: figures)")
     fig.set_defaults(func=_figures)
 
 
@@ -363,21 +605,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on a usage error or a :class:`sagedu.SageduError` (printed as
-        ``sagedu: error: <message>`` on stderr).
+        0 on success, 2 on a usage error or a :class:`SageduError` (printed as
+        ``sagedu: error: <message>`` on stderr), 130 after Ctrl-C (what was complete is
+        printed first, then ``sagedu: interrupted`` on stderr). Python warnings (for example
+        a :class:`sagedu.robot.DegenerateRobotWarning`) are printed as
+        ``sagedu: warning: <message>``.
     """
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help, --version and usage errors: return, do not exit
-        if exc.code is None:
-            return 0
-        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
-    try:
-        return args.func(args)
-    except SageduError as exc:
-        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help, --version and usage errors: return, do not exit
+            if exc.code is None:
+                return 0
+            return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            try:
+                return args.func(args)
+            except SageduError as exc:
+                print(f"{parser.prog}: error: {exc}", file=sys.stderr)
+                return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("sagedu: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"sagedu: warning: {message}", file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

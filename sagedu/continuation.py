@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .certify import certify
-from .errors import ConvergenceError, InvalidInputError, SageduError
+from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from .kinematics import IK_LAYOUT, jacobian
 from .newton import newton
 from .systems import System, parameter_name
@@ -255,8 +255,11 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
                     break
         else:
             branch.stopped = f"max_points = {max_points} reached"
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        # Ctrl-C stops the caller too; the branch followed so far goes with it
         branch.stopped = "interrupted"
+        branch.seconds = time.perf_counter() - t0
+        raise Interrupted(branch, "branch") from exc
     finally:
         bar.close()
     branch.last_step = eps
@@ -431,8 +434,11 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                 break
         else:
             branch.stopped = f"max_steps = {max_steps} reached"
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        # Ctrl-C stops the caller too; the branch followed so far goes with it
         branch.stopped = "interrupted"
+        branch.seconds = time.perf_counter() - t0
+        raise Interrupted(branch, "branch") from exc
     finally:
         bar.close()
     branch.seconds = time.perf_counter() - t0

@@ -25,6 +25,7 @@ section IV's numbers are reported, not expected to agree.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import asdict, dataclass
 
@@ -212,23 +213,59 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
     return rows
 
 
-def reproduce(only: str | None = None, dps: int = 40, progress: bool = False) -> list[Row]:
-    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...)."""
+#: What each section computes (progress reports).
+_SECTION_WORK = {
+    "III.A.1": "ranks at the symmetric pose of symmetric-six",
+    "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
+    "IV.A": "COGIRO: IK at (1, 0, 2), then the FK search at its lengths (up to 120 s)",
+}
+
+
+def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Row]:
+    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
+
+    Parameters
+    ----------
+    only : str, optional
+        A section or a prefix of one (:data:`SECTIONS`).
+    dps : int
+        Digits of the fold of section III.A.2.
+    progress : bool or callable
+        True: a line on stderr after each section; a callable: called with a status string
+        (rows done of rows, the section running) before and after each section.
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        On Ctrl-C; its ``partial`` is the list of the rows of the sections completed.
+    """
+    from .errors import Interrupted
+
     wanted = [s for s in SECTIONS if only is None or s.startswith(only)]
     if not wanted:
         raise InvalidInputError(f"unknown section {only!r}; sections are "
                                 f"{', '.join(SECTIONS)} (or a prefix such as III)")
+    total = sum(1 for k in PAPER if any(k.startswith(s + ".") for s in wanted))
+    report = progress if callable(progress) else None
     rows: list[Row] = []
-    for s in wanted:
-        t0 = time.perf_counter()
-        if s == "III.A.1":
-            rows += _rows_III_A_1()
-        elif s == "III.A.2":
-            rows += _rows_III_A_2(dps)
-        elif s == "IV.A":
-            rows += _rows_IV_A()
-        if progress:
-            print(f"[{s}: {time.perf_counter() - t0:.1f} s]")
+    try:
+        for s in wanted:
+            t0 = time.perf_counter()
+            if report is not None:
+                report(f"{len(rows)} of {total} rows done; section {s}: {_SECTION_WORK[s]}")
+            if s == "III.A.1":
+                rows += _rows_III_A_1()
+            elif s == "III.A.2":
+                rows += _rows_III_A_2(dps)
+            elif s == "IV.A":
+                rows += _rows_IV_A()
+            if progress is True:
+                print(f"[{s}: {len(rows)} of {total} rows, {time.perf_counter() - t0:.1f} s]",
+                      file=sys.stderr)
+            if report is not None:
+                report(f"{len(rows)} of {total} rows done")
+    except KeyboardInterrupt as exc:
+        raise Interrupted(rows, "reproduce") from exc
     return rows
 
 

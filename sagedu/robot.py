@@ -15,8 +15,14 @@ File format (TOML; JSON with the same keys is accepted)::
     A = [-3.259, -0.475, 8.826]        # base anchor, world frame, m
     B = [-0.10, -0.93, -0.03]          # attachment, platform frame, m
 
-``suspended = false`` at the top level lifts the check that every anchor is above its
-attachment point (the Irvine frame of eq. 2 assumes B below A, paper section II).
+``suspended = false`` (a boolean, not a string) at the top level lifts the check that every
+anchor is above its attachment point (the Irvine frame of eq. 2 assumes B below A, paper
+section II).
+
+Two cables with the same anchor A *and* the same attachment B are one cable entered twice:
+the statics could not tell how they share the load (``J_IK`` would be singular at every
+pose), so that robot is rejected. Two cables sharing only their anchor are legal (winches
+side by side) but degenerate: a :class:`DegenerateRobotWarning` says which.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from __future__ import annotations
 import json
 import math
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,7 +39,11 @@ import numpy as np
 from .cable import G
 from .errors import InvalidInputError, InvalidRobotError
 
-__all__ = ["Robot"]
+__all__ = ["Robot", "DegenerateRobotWarning"]
+
+
+class DegenerateRobotWarning(UserWarning):
+    """A legal robot whose geometry is degenerate (for example two cables from one anchor)."""
 
 _TOP_KEYS = {"name", "g", "platform", "cable", "cables", "suspended", "description"}
 _CABLE_KEYS = {"A", "B", "EA", "mu", "max_length", "name"}
@@ -92,6 +103,10 @@ class Robot:
             or self.max_length <= 0
         ):
             raise InvalidRobotError(f"max_length must be > 0, got {self.max_length!r}")
+        if not isinstance(self.suspended, (bool, np.bool_)):
+            raise InvalidRobotError(f"suspended must be true or false (a boolean), got "
+                                    f"{self.suspended!r}")
+        _check_distinct_cables(A, B)
         if self.suspended and not (A[:, 2] > (B[:, 2] - c[2]).max()).all():
             low = int(np.argmin(A[:, 2]))
             raise InvalidRobotError(
@@ -102,6 +117,7 @@ class Robot:
         for k, v in (("A", A), ("B", B), ("EA", EA), ("mu", mu), ("center_of_mass", c)):
             v.setflags(write=False)
             object.__setattr__(self, k, v)
+        object.__setattr__(self, "suspended", bool(self.suspended))
         object.__setattr__(self, "mass", float(self.mass))
         object.__setattr__(self, "g", float(self.g))
 
@@ -167,6 +183,18 @@ class Robot:
                 if value is None:
                     raise InvalidRobotError(f"{source}: cable {i}: {key} is not given")
                 out.append(_positive(value, f"{source}: cable {i}: {key}"))
+        # checked here, each message naming the file once; what the constructor checks gets
+        # the file name below
+        mass = _positive(platform["mass"], f"{source}: platform mass")
+        center = np.array(_point(platform.get("center_of_mass", [0.0, 0.0, 0.0]),
+                                 f"{source}: center_of_mass"))
+        g = _positive(data.get("g", G), f"{source}: g")
+        max_length = (None if defaults.get("max_length") is None
+                      else _positive(defaults["max_length"], f"{source}: max_length"))
+        suspended = data.get("suspended", True)
+        if not isinstance(suspended, bool):
+            raise InvalidRobotError(f"{source}: suspended must be true or false (a boolean, "
+                                    f"not {type(suspended).__name__} {suspended!r})")
         try:
             return cls(
                 name=str(data.get("name", Path(source).stem)),
@@ -174,15 +202,11 @@ class Robot:
                 B=np.array(B),
                 EA=np.array(EA),
                 mu=np.array(mu),
-                mass=_positive(platform["mass"], f"{source}: platform mass"),
-                center_of_mass=np.array(
-                    _point(platform.get("center_of_mass", [0.0, 0.0, 0.0]),
-                           f"{source}: center_of_mass")
-                ),
-                g=_positive(data.get("g", G), f"{source}: g"),
-                max_length=(None if defaults.get("max_length") is None
-                            else _positive(defaults["max_length"], f"{source}: max_length")),
-                suspended=bool(data.get("suspended", True)),
+                mass=mass,
+                center_of_mass=center,
+                g=g,
+                max_length=max_length,
+                suspended=suspended,
                 description=str(data.get("description", "")),
             )
         except InvalidRobotError as exc:
@@ -259,6 +283,24 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, n={self.n}, mass={self.mass:g})"
+
+
+def _check_distinct_cables(A: np.ndarray, B: np.ndarray) -> None:
+    """A cable entered twice is an error; two cables from one anchor a warning (module
+    docstring)."""
+    n = len(A)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if (A[i] == A[j]).all() and (B[i] == B[j]).all():
+                raise InvalidRobotError(
+                    f"cables {i + 1} and {j + 1} are the same cable (same A and B): the "
+                    "statics cannot tell how they share the load (J_IK singular at every "
+                    "pose); enter it once")
+            if (A[i] == A[j]).all():
+                warnings.warn(f"cables {i + 1} and {j + 1} share the anchor A = "
+                              f"{A[i].tolist()}: legal, but the robot is degenerate (fewer "
+                              "independent wrenches near that anchor)", DegenerateRobotWarning,
+                              stacklevel=4)
 
 
 def _array(x, what, shape) -> np.ndarray:
