@@ -86,9 +86,10 @@ def test_fold_json_gives_the_certified_fold_of_section_III_A_2(capsys):
 
 
 def test_fold_reports_a_branch_that_does_not_fold_and_invents_nothing(capsys):
-    """Within [1.0, 1.1] no branch folds: exit status 1, a message, no fold."""
+    """Within [1.0, 1.198] no branch folds (the fold is at 1.19895...): exit status 1, a
+    message, no fold. (The range must contain the pose's x = 1.196: issue 12.)"""
     status, out, err = run(capsys, "fold", "marionet-crane", "--pose", *POSE, "--along", "x",
-                           "--range", "1.0", "1.1", "--json")
+                           "--range", "1.0", "1.198", "--json")
     assert status == 1
     data = json.loads(out)
     assert data["folds"] == []
