@@ -504,6 +504,8 @@ def _rows_report(args: argparse.Namespace, rows, partial: bool = False) -> int:
         _print_json({"rows": [r.to_dict() for r in rows], "partial": partial})
     else:
         print(format_table(rows))
+        if partial:
+            print(f"(interrupted: the {len(rows)} rows above are the sections completed)")
     return 0
 
 

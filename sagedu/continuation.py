@@ -18,6 +18,9 @@ component (a fold), of ``det J`` (the wrench matrix of eq. 5: parallel-robot sin
 any ``Fx`` reaching 0 (Irvine singularity).
 
 The parameter is a pose coordinate (``"x"``, ..., ``"yaw"``) or one cable quantity (``"L0_1"``).
+
+Ctrl-C during either raises :class:`sagedu.errors.Interrupted` (a ``KeyboardInterrupt``) whose
+``partial`` is the branch followed so far, ``stopped = "interrupted"``.
 """
 
 from __future__ import annotations

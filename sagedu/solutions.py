@@ -732,7 +732,8 @@ def _direct_fk_start(target: System, q, known: list, sols: SolutionSet):
     res = _deflated_newton(target, u0, known) if known else newton(target, u0)
     if res is None or not res.converged:
         sols.reject("newton did not converge")
-        return None
+        # next to a root where J_FK is singular Newton fails as it does here
+        return _try_singular(target, u0 if res is None else res.u, sols, None)
     return _finish(target, res.u, sols, None)
 
 
@@ -858,6 +859,7 @@ def _homotopy_fk_start(target: System, q, rng, known: list, sols: SolutionSet,
             found = _finish(target, res.u, sols, None)
         else:
             sols.reject("newton did not converge")
+            found = _try_singular(target, res.u, sols, None)
     if found is None and deflation and known:
         # the start state itself, lengths replaced by the target's, is a start in another
         # basin: deflated Newton from there
