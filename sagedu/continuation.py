@@ -18,6 +18,9 @@ component (a fold), of ``det J`` (the wrench matrix of eq. 5: parallel-robot sin
 any ``Fx`` reaching 0 (Irvine singularity).
 
 The parameter is a pose coordinate (``"x"``, ..., ``"yaw"``) or one cable quantity (``"L0_1"``).
+
+Ctrl-C during either raises :class:`sagedu.errors.Interrupted` (a ``KeyboardInterrupt``) whose
+``partial`` is the branch followed so far, ``stopped = "interrupted"``.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .certify import certify
-from .errors import ConvergenceError, InvalidInputError, SageduError
+from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from .kinematics import IK_LAYOUT, jacobian
 from .newton import newton
 from .systems import System, parameter_name
@@ -380,8 +383,11 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
         branch.stopped = {"reached": f"reached {name} = {stop_at}",
                           "step below h_min": "close to a singularity",
                           "max_steps": f"max_points = {max_points} reached"}[done.stopped]
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        # Ctrl-C stops the caller too; the branch followed so far goes with it
         branch.stopped = "interrupted"
+        branch.seconds = time.perf_counter() - t0
+        raise Interrupted(branch, "branch") from exc
     finally:
         bar.close()
     branch.last_step = last["h"]
@@ -556,8 +562,11 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                 break
         else:
             branch.stopped = f"max_steps = {max_steps} reached"
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        # Ctrl-C stops the caller too; the branch followed so far goes with it
         branch.stopped = "interrupted"
+        branch.seconds = time.perf_counter() - t0
+        raise Interrupted(branch, "branch") from exc
     finally:
         bar.close()
     branch.seconds = time.perf_counter() - t0
