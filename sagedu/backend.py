@@ -31,6 +31,16 @@ def as_bool(a) -> np.ndarray:
     Comparisons of object arrays (mpmath numbers, arb balls) give object arrays of bools;
     this makes them usable as masks and in ``.all()`` / ``.any()``.
 
+    Parameters
+    ----------
+    a : bool, array of bool or object array of bools
+        The result of a comparison.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``dtype=bool``, same shape as ``a``.
+
     Examples
     --------
     >>> import mpmath
@@ -56,6 +66,17 @@ class Backend:
     namespace : dict
         Names used by generated kernels (``sqrt``, ``asinh``, ``sin``, ``cos``, ``log``,
         ``_q`` for exact rationals).
+
+    Examples
+    --------
+    The same expression in float64 and at 30 digits:
+
+    >>> import mpmath
+    >>> for bk in (FLOAT, MPMATH):
+    ...     with mpmath.workdps(30):
+    ...         print(bk.name, bk.asinh(bk.asarray([1.0]))[0])
+    float 0.881373587019543
+    mpmath 0.881373587019543025232609324979
     """
 
     name: str
@@ -69,10 +90,50 @@ class Backend:
             raise AttributeError(item) from None
 
     def asarray(self, x) -> np.ndarray:
-        """Convert ``x`` to an array of this backend's numbers."""
+        """Convert ``x`` to an array of this backend's numbers.
+
+        Parameters
+        ----------
+        x : number, sequence or array
+            Floats, ints, strings (mpmath reads them at the working precision), mpmath
+            numbers or arb balls.
+
+        Returns
+        -------
+        numpy.ndarray
+            float64 for the float backend, an object array otherwise.
+
+        Raises
+        ------
+        InvalidInputError
+            (arb) A non-finite value, which no ball encloses.
+
+        Examples
+        --------
+        >>> MPMATH.asarray(["0.1", 2]).tolist()
+        [mpf('0.10000000000000001'), mpf('2.0')]
+        >>> FLOAT.asarray([1, 2]).dtype
+        dtype('float64')
+        """
         return self.namespace["_asarray"](x)
 
     def zeros(self, shape) -> np.ndarray:
+        """An array of this backend's zeros.
+
+        Parameters
+        ----------
+        shape : int or tuple of int
+
+        Returns
+        -------
+        numpy.ndarray
+            float64 zeros, or an object array filled with the backend's zero.
+
+        Examples
+        --------
+        >>> MPMATH.zeros((1, 2))
+        array([[mpf('0.0'), mpf('0.0')]], dtype=object)
+        """
         if self.name == "float":
             return np.zeros(shape)
         out = np.empty(shape, dtype=object)
@@ -81,7 +142,25 @@ class Backend:
         return out
 
     def number(self, x):
-        """One number of this backend from a float, int or string."""
+        """One number of this backend from a float, int or string.
+
+        Parameters
+        ----------
+        x : float, int, str or a number of another backend
+
+        Returns
+        -------
+        float, mpmath.mpf or flint.arb
+
+        Examples
+        --------
+        >>> import mpmath
+        >>> with mpmath.workdps(25):
+        ...     print(MPMATH.number("0.1") * 3)
+        0.3
+        >>> FLOAT.number(3)
+        3.0
+        """
         return self.namespace["_from_float"](x)
 
 
@@ -212,7 +291,31 @@ def __getattr__(name: str):
 
 
 def get_backend(name: str) -> Backend:
-    """The backend called ``name`` (``"float"``, ``"mpmath"`` or ``"arb"``)."""
+    """The backend called ``name`` (``"float"``, ``"mpmath"`` or ``"arb"``).
+
+    Parameters
+    ----------
+    name : str
+        ``"float"``, ``"mpmath"`` or ``"arb"`` (the arb backend is built, and flint imported,
+        on first request).
+
+    Returns
+    -------
+    Backend
+
+    Raises
+    ------
+    InvalidInputError
+        Any other name.
+
+    Examples
+    --------
+    >>> get_backend("mpmath") is MPMATH
+    True
+    >>> ball = get_backend("arb").number(0.1)
+    >>> bool(ball.mid() == 0.1 and ball.rad() == 0)
+    True
+    """
     global _ARB
     if name == "float":
         return FLOAT
@@ -246,7 +349,27 @@ def _kind(x) -> str:
 
 
 def backend_of(*values) -> Backend:
-    """The backend that the given inputs call for: arb > mpmath > float."""
+    """The backend that the given inputs call for: arb > mpmath > float.
+
+    Parameters
+    ----------
+    *values : numbers, arrays, lists or tuples (``None`` is skipped)
+        Inputs of a computation; arrays and sequences are inspected element by element.
+
+    Returns
+    -------
+    Backend
+        arb if any input holds an arb ball, else mpmath if any holds an mpmath number, else
+        float.
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> backend_of(1.0, np.zeros(3)).name
+    'float'
+    >>> backend_of(1.0, [2.0, mpmath.mpf(3)], None).name
+    'mpmath'
+    """
     kinds = {_kind(v) for v in values if v is not None}
     if "arb" in kinds:
         return get_backend("arb")
