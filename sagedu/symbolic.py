@@ -35,6 +35,7 @@ from __future__ import annotations
 import functools
 import inspect
 import itertools
+import sys
 from dataclasses import dataclass
 
 from .codegen import Kernel
@@ -87,6 +88,28 @@ def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None):
     platform applies on the cable at B (REFERENCE.md section 1). This is the form a reader
     sees; the numerical evaluation of ``(x, z)`` in :func:`sagedu.cable.irvine` is the same
     function rewritten without cancellation.
+
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, w : SymPy expressions or numbers, optional
+        What to put in place of the symbols ``F_x, F_z, L_0, EA, w`` (each defaults to its
+        symbol).
+
+    Returns
+    -------
+    x, z : SymPy expressions
+        Coordinates of B in the cable frame.
+
+    Examples
+    --------
+    The printed form and the cancellation-free evaluation of :func:`sagedu.cable.irvine`
+    agree:
+
+    >>> from sagedu.cable import irvine
+    >>> x, z = irvine_expressions(3, 2, 4, 10**4, 0.5)
+    >>> xc, zc = irvine(3.0, 2.0, 4.0, 1e4, 0.5, g=1.0)
+    >>> bool(abs(float(x) - xc) < 1e-14 and abs(float(z) - zc) < 1e-14)
+    True
     """
     import sympy as sp
 
@@ -106,7 +129,26 @@ def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None):
 
 
 def irvine_partials():
-    """2 x 3 SymPy matrix of the partials of (x, z) with respect to (Fx, Fz, L0)."""
+    """2 x 3 SymPy matrix of the partials of (x, z) with respect to (Fx, Fz, L0).
+
+    The entries of the cable's blocks ``A'``, ``C1``, ``C2`` of eq. 6, before the chain rule
+    through the cable angle.
+
+    Returns
+    -------
+    sympy.Matrix
+        ``[[dx/dFx, dx/dFz, dx/dL0], [dz/dFx, dz/dFz, dz/dL0]]``.
+
+    Examples
+    --------
+    The flexibility matrix ``d(x, z)/d(Fx, Fz)`` is symmetric (REFERENCE.md section 1):
+
+    >>> import sympy as sp
+    >>> P = irvine_partials()
+    >>> Fx = sp.Symbol("F_x", real=True)
+    >>> sp.simplify((P[0, 1] - P[1, 0]).subs(Fx, 3))
+    0
+    """
     import sympy as sp
 
     s = _sym()
@@ -115,7 +157,32 @@ def irvine_partials():
 
 
 def rotation_matrix(roll, pitch, yaw):
-    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` as a SymPy matrix."""
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` as a SymPy matrix.
+
+    The symbolic twin of :func:`sagedu.pose.rotation_matrix`.
+
+    Parameters
+    ----------
+    roll, pitch, yaw : SymPy expressions or numbers
+        Angles about the fixed x, y and z axes, rad.
+
+    Returns
+    -------
+    sympy.Matrix
+        3 x 3 rotation matrix.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> rotation_matrix(0, 0, sp.pi / 2)
+    Matrix([
+    [0, -1, 0],
+    [1,  0, 0],
+    [0,  0, 1]])
+    >>> R = rotation_matrix(0.3, -1.2, 2.0)
+    >>> bool((R.T * R - sp.eye(3)).norm() < 1e-15)
+    True
+    """
     import sympy as sp
 
     cr, sr = sp.cos(roll), sp.sin(roll)
@@ -148,8 +215,23 @@ def _g(Fx, Fz, L0, alpha, d, r):
 def cable_residual_X():
     """Per-cable rows as functions of the pose coordinates (``VARS_X``).
 
-    Returns ``(g, variables, constants)``; ``d = x_g + R b - A`` and ``r = R b`` with ``b``
-    the attachment point relative to the centre of mass, in the platform frame.
+    ``d = x_g + R b - A`` and ``r = R b`` with ``b`` the attachment point relative to the
+    centre of mass, in the platform frame.
+
+    Returns
+    -------
+    g : sympy.Matrix
+        The 9 rows of the module docstring (eq. 2-4 for one cable).
+    variables : list of sympy.Symbol
+        ``VARS_X``: ``L0, Fx, Fz, alpha, x_g, y_g, z_g, roll, pitch, yaw``.
+    constants : list of sympy.Symbol
+        ``A_x, A_y, A_z, b_x, b_y, b_z, EA, w``.
+
+    Examples
+    --------
+    >>> g, variables, constants = cable_residual_X()
+    >>> g.shape, [str(v) for v in variables[:4]], [str(c) for c in constants[-2:]]
+    ((9, 1), ['L_0', 'F_x', 'F_z', 'alpha'], ['EA', 'w'])
     """
     s = _sym()
     R = rotation_matrix(*s["ang"])
@@ -168,6 +250,30 @@ def cable_residual_W(tau_beta: bool = False):
     order, which is all a first derivative sees). Derivatives at ``W = 0`` are the paper's
     ``B_1 = dE_I/dW``, ``B_2 = dE_alpha/dW`` (eq. 6).
     With ``tau_beta``, ``Fx = tau cos(beta)``, ``Fz = tau sin(beta)`` (paper section II).
+
+    Parameters
+    ----------
+    tau_beta : bool, optional
+        Use the (tau, beta) parameterisation of the force instead of (Fx, Fz).
+
+    Returns
+    -------
+    g : sympy.Matrix
+        The 9 rows of the module docstring.
+    variables : list of sympy.Symbol
+        ``VARS_W`` (or ``VARS_TB``): ``L0``, the two force variables, ``alpha``, ``v``,
+        ``omega``.
+    constants : list of sympy.Symbol
+        ``d_x, d_y, d_z, r_x, r_y, r_z, EA, w`` (``d = A_i B_i``, ``r = C B_i``).
+
+    Examples
+    --------
+    A translation ``v`` moves B_i by ``v``: ``dE_alpha/dv_x = -sin(alpha)``.
+
+    >>> import sympy as sp
+    >>> g, variables, _ = cable_residual_W()
+    >>> sp.diff(g[2], variables[4])
+    -sin(alpha)
     """
     import sympy as sp
 
@@ -188,7 +294,18 @@ def cable_residual_W(tau_beta: bool = False):
 
 
 def cable_residual_TB():
-    """:func:`cable_residual_W` in the (tau, beta, alpha) parameterisation."""
+    """:func:`cable_residual_W` in the (tau, beta, alpha) parameterisation.
+
+    Returns
+    -------
+    g, variables, constants
+        As :func:`cable_residual_W` with ``tau_beta=True``.
+
+    Examples
+    --------
+    >>> [str(v) for v in cable_residual_TB()[1][:3]]
+    ['L_0', 'tau', 'beta']
+    """
     return cable_residual_W(tau_beta=True)
 
 
@@ -201,6 +318,36 @@ class DerivativeKernel:
 
     ``pattern[m] = (row, j1, ..., jk)`` with ``j1 <= ... <= jk`` (symmetry); calling the kernel
     returns the values in the same order, each an array over cables (or a constant).
+
+    Attributes
+    ----------
+    name : str
+        Name of the generated function (and of its cached source).
+    order : int
+        Derivative order ``k`` (0: the rows themselves).
+    variables : tuple of str
+        The variables the indices ``j`` refer to.
+    arguments : tuple of str
+        The kernel's arguments, in call order: the variables, then the constants.
+    pattern : tuple of tuple of int
+        ``(row, j1, ..., jk)`` of each nonzero value.
+    kernel : sagedu.codegen.Kernel
+        The generated function.
+
+    Examples
+    --------
+    ``dz/dL0 = (Fz - w L0) (1/EA + 1/r2)`` (REFERENCE.md section 1), from the kernel:
+
+    >>> import numpy as np
+    >>> from sagedu.backend import FLOAT
+    >>> k = irvine_kernel(1)
+    >>> k.arguments
+    ('F_x', 'F_z', 'L_0', 'EA', 'w')
+    >>> Fx, Fz, L0, EA, w = 3.0, 2.0, 4.0, 1e4, 0.5
+    >>> values = dict(zip(k.pattern, k(FLOAT, Fx, Fz, L0, EA, w)))
+    >>> r2 = np.hypot(Fx, Fz - w * L0)
+    >>> bool(np.isclose(values[(1, 2)], (Fz - w * L0) * (1 / EA + 1 / r2), rtol=1e-14))
+    True
     """
 
     name: str
@@ -250,6 +397,30 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
     ``subset`` restricts the derivatives to some of the family's variables (names as in
     ``VARS_X`` ...); indices in the pattern still refer to the full variable list.
     The pattern is computed symbolically on first use; the kernel's source is cached on disk.
+
+    Parameters
+    ----------
+    family : {"X", "W", "TB"}
+        The variables of differentiation.
+    order : int
+        0, 1 or 2.
+    subset : tuple of str, optional
+        Differentiate only with respect to these variables.
+
+    Returns
+    -------
+    DerivativeKernel
+
+    Examples
+    --------
+    The static rows (3-8) do not depend on ``L0``, nor the geometric rows (0-2) on the pose
+    in the twist family's force variables:
+
+    >>> k = kernel("W", 1)
+    >>> k.variables[:4]
+    ('L0', 'Fx', 'Fz', 'alpha')
+    >>> sorted({j for row, j in k.pattern if row >= 3})
+    [1, 2, 3, 7, 8, 9]
     """
     import sympy as sp
 
@@ -269,7 +440,7 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
     tag = "" if subset is None else "_" + "_".join(subset)
     name = f"cable_{family}_d{order}{tag}"
     # the key is the text of this module: any change to the equations regenerates the source
-    key = f"{name}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
+    key = f"{name}|{sp.__version__}|{inspect.getsource(sys.modules[__name__])}"
 
     def build():
         return args, exprs
@@ -288,7 +459,32 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
 @functools.cache
 def irvine_kernel(order: int) -> DerivativeKernel:
     """Derivatives of the Irvine ``(x, z)`` with respect to ``(Fx, Fz, L0)``; args ``Fx, Fz,
-    L0, EA, w``. Order 0 is the plain formula of eq. 2 (used only for ball arithmetic)."""
+    L0, EA, w``. Order 0 is the plain formula of eq. 2 (used only for ball arithmetic).
+
+    Parameters
+    ----------
+    order : int
+        0 (eq. 2 itself), 1 (the 2 x 3 partials) or 2.
+
+    Returns
+    -------
+    DerivativeKernel
+        Its pattern entries are ``(row, j1, ..., jk)`` with row 0 for ``x``, 1 for ``z`` and
+        ``j`` indexing ``(Fx, Fz, L0)``.
+
+    Examples
+    --------
+    Order 1 against a central difference of order 0:
+
+    >>> from sagedu.backend import FLOAT
+    >>> args = (2.0, -1.0, 3.0, 1e3, 0.4)
+    >>> d = dict(zip(irvine_kernel(1).pattern, irvine_kernel(1)(FLOAT, *args)))
+    >>> h = 1e-6
+    >>> xp, _ = irvine_kernel(0)(FLOAT, args[0] + h, *args[1:])
+    >>> xm, _ = irvine_kernel(0)(FLOAT, args[0] - h, *args[1:])
+    >>> bool(abs((xp - xm) / (2 * h) - d[(0, 0)]) < 1e-7)
+    True
+    """
     import sympy as sp
 
     s = _sym()
@@ -300,7 +496,7 @@ def irvine_kernel(order: int) -> DerivativeKernel:
     else:
         entries, exprs = _derivatives(g, variables, order, None)
     args = [*variables, s["EA"], s["w"]]
-    key = f"irvine|{order}|{sp.__version__}|{inspect.getsource(inspect.getmodule(kernel))}"
+    key = f"irvine|{order}|{sp.__version__}|{inspect.getsource(sys.modules[__name__])}"
     kern = Kernel(f"irvine_d{order}", lambda: (args, exprs), key)
     return DerivativeKernel(
         name=f"irvine_d{order}",
@@ -320,6 +516,26 @@ def paper_blocks(tau_beta: bool = False):
     ``C1^alpha`` (1 x 1), ``C1^s``, ``C2^s``, ``C3^s`` (6 x 1 each, one column of the robot's
     6 x n matrix) and ``B^s`` (6 x 6, this cable's term of dE_s/dW, which eq. 6-7 omit).
     In the (tau, beta) parameterisation ``C1^s`` is the column ``(n_i, CB_i x n_i)`` of J.
+
+    Parameters
+    ----------
+    tau_beta : bool, optional
+        The (tau, beta) parameterisation of the force (eq. 5) instead of (Fx, Fz).
+
+    Returns
+    -------
+    dict of str to sympy.Matrix
+
+    Examples
+    --------
+    ``C1^s = dE_s/dFx`` is the unit horizontal direction of the cable and its moment:
+
+    >>> import sympy as sp
+    >>> blocks = paper_blocks()
+    >>> blocks["C1^s"][:3, 0].T
+    Matrix([[cos(alpha), sin(alpha), 0]])
+    >>> blocks["B1"].shape, blocks["B^s"].shape
+    ((2, 6), (6, 6))
     """
     import sympy as sp
 
