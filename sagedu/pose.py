@@ -37,7 +37,29 @@ COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
 def rotation_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
-    """``Rz(yaw) Ry(pitch) Rx(roll)`` as a 3 x 3 array of the backend's numbers."""
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` as a 3 x 3 array of the backend's numbers.
+
+    Parameters
+    ----------
+    roll, pitch, yaw : float or mpmath number
+        Angles about the fixed x, y and z axes, rad.
+    backend : Backend, optional
+        The arithmetic; by default chosen from the angles' types.
+
+    Returns
+    -------
+    numpy.ndarray
+        3 x 3, float64 or object (mpmath numbers); maps platform to world coordinates.
+
+    Examples
+    --------
+    >>> R = rotation_matrix(0.0, 0.0, np.pi / 2)
+    >>> np.round(R @ [1.0, 0.0, 0.0], 12) + 0.0
+    array([0., 1., 0.])
+    >>> R = rotation_matrix(0.3, -0.2, 1.1)
+    >>> bool(np.allclose(R @ R.T, np.eye(3)) and np.isclose(np.linalg.det(R), 1.0))
+    True
+    """
     bk = backend or backend_of(roll, pitch, yaw)
     a = bk.asarray([roll, pitch, yaw])
     c, s = bk.cos(a), bk.sin(a)
@@ -55,7 +77,31 @@ def rotation_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndar
 
 
 def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
-    """``E`` with ``omega = E d(roll, pitch, yaw)/dt`` (module docstring)."""
+    """``E`` with ``omega = E d(roll, pitch, yaw)/dt`` (module docstring).
+
+    Parameters
+    ----------
+    roll, pitch, yaw : float or mpmath number
+        The current angles, rad (``E`` does not depend on ``roll``).
+    backend : Backend, optional
+        The arithmetic; by default chosen from the angles' types.
+
+    Returns
+    -------
+    numpy.ndarray
+        3 x 3, float64 or object; ``det E = cos(pitch)``.
+
+    Examples
+    --------
+    ``omega`` is the axial vector of ``dR/dt R^T``; against a central difference:
+
+    >>> q, dq, h = np.array([0.3, -0.2, 1.1]), np.array([0.5, 1.0, -2.0]), 1e-6
+    >>> dR = (rotation_matrix(*(q + h * dq)) - rotation_matrix(*(q - h * dq))) / (2 * h)
+    >>> S = dR @ rotation_matrix(*q).T
+    >>> omega = np.array([S[2, 1], S[0, 2], S[1, 0]])
+    >>> bool(np.allclose(angular_velocity_matrix(*q) @ dq, omega, atol=1e-8))
+    True
+    """
     bk = backend or backend_of(roll, pitch, yaw)
     a = bk.asarray([pitch, yaw])
     (cp, cy), (sp, sy) = bk.cos(a), bk.sin(a)
@@ -67,7 +113,33 @@ def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) ->
 
 
 def angles_from_rotation(R) -> tuple[float, float, float]:
-    """Roll, pitch, yaw of a rotation matrix (float64), inverse of :func:`rotation_matrix`."""
+    """Roll, pitch, yaw of a rotation matrix (float64), inverse of :func:`rotation_matrix`.
+
+    Parameters
+    ----------
+    R : array_like, 3 x 3
+        A rotation matrix (orthogonal to 1e-9, determinant +1).
+
+    Returns
+    -------
+    roll, pitch, yaw : float
+        Angles in rad, ``pitch`` in ``[-pi/2, pi/2]``.
+
+    Raises
+    ------
+    InvalidInputError
+        ``R`` is not a finite 3 x 3 rotation matrix.
+
+    Examples
+    --------
+    >>> angles = angles_from_rotation(rotation_matrix(0.3, -0.2, 1.1))
+    >>> bool(np.allclose(angles, (0.3, -0.2, 1.1)))
+    True
+    >>> angles_from_rotation(np.diag([1.0, 1.0, -1.0]))
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: the 3 x 3 matrix given as rotation is not a rotation
+    """
     R = np.asarray(R, dtype=float)
     if R.shape != (3, 3) or not np.isfinite(R).all():
         raise InvalidInputError("a rotation must be a finite 3 x 3 matrix")
@@ -90,10 +162,25 @@ class Pose:
         ``None`` for ``R = I``; three numbers are roll, pitch, yaw in radians; a matrix is
         converted to those angles.
 
+    Raises
+    ------
+    InvalidInputError
+        A position or rotation of the wrong shape or with a non-finite value, or a matrix
+        that is not a rotation.
+
+    Attributes
+    ----------
+    position : numpy.ndarray
+        ``(x, y, z)`` of C, m.
+    angles : numpy.ndarray
+        ``(roll, pitch, yaw)``, rad (object arrays of mpmath numbers if any input was one).
+
     Examples
     --------
     >>> Pose([1.196, 11.83, 2.0]).coordinates
     array([ 1.196, 11.83 ,  2.   ,  0.   ,  0.   ,  0.   ])
+    >>> Pose([0, 0, 1], rotation_matrix(0.1, 0.0, 0.0))
+    Pose(position=[0, 0, 1], rotation=[0.1, 0, 0])
     """
 
     __slots__ = ("position", "angles")
@@ -116,7 +203,28 @@ class Pose:
 
     @classmethod
     def from_coordinates(cls, q) -> Pose:
-        """Pose from ``(x, y, z, roll, pitch, yaw)``."""
+        """Pose from ``(x, y, z, roll, pitch, yaw)``.
+
+        Parameters
+        ----------
+        q : sequence of 6 numbers
+            Position of C (m) and roll, pitch, yaw (rad).
+
+        Returns
+        -------
+        Pose
+
+        Raises
+        ------
+        InvalidInputError
+            Not 6 finite numbers.
+
+        Examples
+        --------
+        >>> q = [1.0, 2.0, 3.0, 0.1, 0.2, 0.3]
+        >>> Pose.from_coordinates(q).coordinates.tolist() == q
+        True
+        """
         q = _vector(q, "pose coordinates", 6)
         return cls(q[:3], q[3:])
 
@@ -131,7 +239,27 @@ class Pose:
         return rotation_matrix(*self.angles)
 
     def replace(self, **coords) -> Pose:
-        """A copy with some coordinates changed: ``pose.replace(x=1.2)``."""
+        """A copy with some coordinates changed: ``pose.replace(x=1.2)``.
+
+        Parameters
+        ----------
+        **coords : float or mpmath number
+            New values, by name: ``x, y, z, roll, pitch, yaw``.
+
+        Returns
+        -------
+        Pose
+
+        Raises
+        ------
+        InvalidInputError
+            An unknown coordinate name or a non-finite value.
+
+        Examples
+        --------
+        >>> Pose([1.0, 2.0, 3.0]).replace(z=2.5, yaw=0.1)
+        Pose(position=[1, 2, 2.5], rotation=[0, 0, 0.1])
+        """
         q = self.coordinates.copy()
         for name, value in coords.items():
             if name not in COORDINATES:
@@ -151,7 +279,7 @@ class Pose:
             a == b for a, b in zip(self.coordinates, other.coordinates, strict=True)
         )
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # mutable arrays inside: not hashable
 
 
 def _has_mp(x) -> bool:
