@@ -58,6 +58,30 @@ class Robot:
         Gravitational acceleration, m/s^2.
     max_length : float or None
         Longest usable unstretched cable length, m.
+    suspended : bool
+        Every anchor must be above the attachment points (the Irvine frame of eq. 2).
+    name, description : str
+        For messages and tables.
+
+    The constructor also accepts one number for ``EA`` or ``mu``, shared by every cable.
+
+    Raises
+    ------
+    InvalidRobotError
+        Fewer than 3 cables, shapes that do not match, non-finite or non-positive data, or
+        (``suspended``) an anchor that is not above the attachment points.
+
+    Examples
+    --------
+    Three cables from a triangle of anchors, 5 m up, to one point of a 10 kg platform:
+
+    >>> A = [[2.0, 0.0, 5.0], [-1.0, 1.7, 5.0], [-1.0, -1.7, 5.0]]
+    >>> robot = Robot("tripod", A=A, B=np.zeros((3, 3)), EA=np.full(3, 1e5),
+    ...               mu=np.full(3, 0.05), mass=10.0)
+    >>> robot
+    Robot('tripod', n=3, mass=10)
+    >>> robot.w.tolist(), robot.weight
+    ([0.4905, 0.4905, 0.4905], 98.10000000000001)
     """
 
     name: str
@@ -129,7 +153,39 @@ class Robot:
     # -------------------------------------------------------------- files
     @classmethod
     def from_dict(cls, data: dict, source: str = "robot") -> Robot:
-        """Build a robot from the dictionary of a robot file (see the module docstring)."""
+        """Build a robot from the dictionary of a robot file (see the module docstring).
+
+        Parameters
+        ----------
+        data : dict
+            The parsed file: keys ``name``, ``g``, ``platform``, ``cable``, ``cables``,
+            ``suspended``, ``description``.
+        source : str, optional
+            Where the data came from, for the messages (and the default name).
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        InvalidRobotError
+            Unknown keys, a missing mass, cable, anchor, attachment, ``EA`` or ``mu``, or data
+            the constructor rejects; the message starts with ``source``.
+
+        Examples
+        --------
+        >>> data = {"platform": {"mass": 10.0}, "cable": {"EA": 1e5, "mu": 0.05},
+        ...         "cables": [{"A": [2.0, 0.0, 5.0], "B": [0.0, 0.0, 0.0]},
+        ...                    {"A": [-1.0, 1.7, 5.0], "B": [0.0, 0.0, 0.0]},
+        ...                    {"A": [-1.0, -1.7, 5.0], "B": [0.0, 0.0, 0.0]}]}
+        >>> Robot.from_dict(data, source="tripod.toml")
+        Robot('tripod', n=3, mass=10)
+        >>> Robot.from_dict({**data, "platform": {}}, source="tripod.toml")
+        Traceback (most recent call last):
+        ...
+        sagedu.errors.InvalidRobotError: tripod.toml: [platform] with a mass is required
+        """
         if not isinstance(data, dict):
             raise InvalidRobotError(f"{source}: the top level must be a table")
         unknown = set(data) - _TOP_KEYS
@@ -150,7 +206,10 @@ class Robot:
         cables = data.get("cables")
         if not isinstance(cables, list) or not cables:
             raise InvalidRobotError(f"{source}: at least one [[cables]] entry is required")
-        A, B, EA, mu = [], [], [], []
+        A: list[list[float]] = []
+        B: list[list[float]] = []
+        EA: list[float] = []
+        mu: list[float] = []
         for i, c in enumerate(cables, start=1):
             if not isinstance(c, dict):
                 raise InvalidRobotError(f"{source}: cable {i} must be a table")
@@ -190,7 +249,37 @@ class Robot:
 
     @classmethod
     def from_file(cls, path) -> Robot:
-        """Read a robot from a ``.toml`` or ``.json`` file."""
+        """Read a robot from a ``.toml`` or ``.json`` file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            JSON if the name ends in ``.json``, TOML otherwise.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        InvalidRobotError
+            The file cannot be read or parsed, or :meth:`from_dict` rejects its content.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> from sagedu.robots import marionet_crane
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     path = pathlib.Path(tmp) / "crane.toml"
+        ...     _ = path.write_text(marionet_crane().to_toml())
+        ...     robot = Robot.from_file(path)
+        >>> robot.n, bool((robot.A == marionet_crane().A).all())
+        (6, True)
+        >>> Robot.from_file("no-such-robot.toml")
+        Traceback (most recent call last):
+        ...
+        sagedu.errors.InvalidRobotError: cannot read robot file no-such-robot.toml: ...
+        """
         path = Path(path)
         try:
             text = path.read_bytes()
@@ -206,7 +295,22 @@ class Robot:
         return cls.from_dict(data, source=str(path))
 
     def to_dict(self) -> dict:
-        """The robot as the dictionary of a robot file (every cable's data written out)."""
+        """The robot as the dictionary of a robot file (every cable's data written out).
+
+        Returns
+        -------
+        dict
+            JSON-serialisable; :meth:`from_dict` reads it back.
+
+        Examples
+        --------
+        >>> from sagedu.robots import marionet_crane
+        >>> d = marionet_crane().to_dict()
+        >>> d["cables"][0]["A"], d["cables"][0]["mu"]
+        ([-3.259, -0.475, 8.826], 0.079)
+        >>> Robot.from_dict(d).to_dict() == d
+        True
+        """
         d = {
             "name": self.name,
             "g": self.g,
@@ -223,7 +327,22 @@ class Robot:
         return d
 
     def to_toml(self) -> str:
-        """The robot as a TOML robot file."""
+        """The robot as a TOML robot file.
+
+        Returns
+        -------
+        str
+            Every number written with ``repr``, so that reading it back is exact.
+
+        Examples
+        --------
+        >>> import tomllib
+        >>> from sagedu.robots import cogiro
+        >>> robot = cogiro()
+        >>> again = Robot.from_dict(tomllib.loads(robot.to_toml()))
+        >>> again.to_dict() == robot.to_dict()
+        True
+        """
         def vec(v):
             return "[" + ", ".join(repr(float(x)) for x in v) + "]"
 
@@ -241,7 +360,20 @@ class Robot:
         return "\n".join(lines)
 
     def describe(self) -> str:
-        """A human-readable table of the robot."""
+        """A human-readable table of the robot.
+
+        Returns
+        -------
+        str
+            A header, then one line per cable: ``A`` (world frame), ``B`` (platform frame),
+            ``EA`` and ``mu``.
+
+        Examples
+        --------
+        >>> from sagedu.robots import marionet_crane
+        >>> print(marionet_crane().describe().splitlines()[0])
+        robot marionet-crane: 6 cables, platform mass 100 kg, g = 9.81 m/s^2
+        """
         out = [f"robot {self.name}: {self.n} cables, platform mass {self.mass:g} kg, "
                f"g = {self.g:g} m/s^2"]
         if self.description:
@@ -305,7 +437,27 @@ def _positive(x, what) -> float:
 
 
 def check_pose_below_anchors(robot: Robot, d_z) -> None:
-    """Raise if a cable's attachment is not below its anchor (suspended robots only)."""
+    """Raise if a cable's attachment is not below its anchor (suspended robots only).
+
+    Parameters
+    ----------
+    robot : Robot
+    d_z : sequence of numbers
+        ``z(B_i) - z(A_i)`` for each cable, m (the z component of ``A_i B_i``).
+
+    Raises
+    ------
+    InvalidInputError
+        ``robot.suspended`` and some ``d_z >= 0`` (the first such cable is named).
+
+    Examples
+    --------
+    >>> from sagedu.robots import marionet_crane
+    >>> check_pose_below_anchors(marionet_crane(), [-1.0] * 5 + [0.5])
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: the pose puts attachment B6 at or above its anchor A6 ...
+    """
     if not robot.suspended:
         return
     bad = [i for i, dz in enumerate(d_z) if not dz < 0]
@@ -316,5 +468,3 @@ def check_pose_below_anchors(robot: Robot, d_z) -> None:
             f"(z_B - z_A = {float(d_z[i]):.6g} m): the model assumes a suspended robot"
         )
 
-
-_ = InvalidInputError  # re-exported for check_pose_below_anchors users
