@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InvalidRobotError, UnknownPresetError
+from .errors import UnknownPresetError
 from .robot import Robot
 
 __all__ = ["PRESETS", "marionet_crane", "cogiro", "symmetric_six", "preset", "load"]
@@ -33,12 +33,36 @@ def _data(name: str) -> Robot:
 
 
 def marionet_crane() -> Robot:
-    """MARIONET-CRANE (paper Table I); cable and mass data as documented in its file."""
+    """MARIONET-CRANE (paper Table I); cable and mass data as documented in its file.
+
+    Returns
+    -------
+    Robot
+        6 cables, ``sagedu/data/marionet-crane.toml``.
+
+    Examples
+    --------
+    >>> robot = marionet_crane()
+    >>> robot.n, robot.A[0].tolist()
+    (6, [-3.259, -0.475, 8.826])
+    """
     return _data("marionet-crane")
 
 
 def cogiro() -> Robot:
-    """COGIRO (paper Table II); cable, mass and centre of mass are assumptions (see file)."""
+    """COGIRO (paper Table II); cable, mass and centre of mass are assumptions (see file).
+
+    Returns
+    -------
+    Robot
+        8 cables, ``sagedu/data/cogiro.toml``.
+
+    Examples
+    --------
+    >>> robot = cogiro()
+    >>> robot.n, robot.suspended
+    (8, True)
+    """
     return _data("cogiro")
 
 
@@ -59,6 +83,33 @@ def symmetric_six(
     of mass), turned by ``phase_B`` radians. With ``phase_B = 0`` every cable plane contains the
     z axis; with the platform on that axis and ``R = I``, the six equal cables' tangents at
     ``B_i`` meet at one point of the axis and ``J`` has rank 3 (paper [23]).
+
+    Parameters
+    ----------
+    radius_A, radius_B : float
+        Radii of the anchor and attachment circles, m.
+    height_A : float
+        Height of the anchors, m.
+    phase_B : float
+        Turn of the attachment circle relative to the anchors, rad.
+    mass : float
+        Platform mass, kg.
+    EA, mu : float
+        Axial stiffness (N) and linear density (kg/m) of every cable.
+
+    Returns
+    -------
+    Robot
+
+    Examples
+    --------
+    Anchors and attachments are on the circles, every 60 degrees:
+
+    >>> robot = symmetric_six(phase_B=0.1)
+    >>> np.hypot(robot.A[:, 0], robot.A[:, 1]).round(12).tolist()
+    [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]
+    >>> round(float(np.arctan2(robot.B[1, 1], robot.B[1, 0])), 12)
+    1.147197551197
     """
     k = np.arange(6)
     ta = 2 * math.pi * k / 6
@@ -69,8 +120,8 @@ def symmetric_six(
         name="symmetric-six",
         A=A,
         B=B,
-        EA=EA,
-        mu=mu,
+        EA=np.full(6, EA),
+        mu=np.full(6, mu),
         mass=mass,
         description=(
             f"symmetric 6-cable robot of section III.A.1: radius_A = {radius_A:g} m, "
@@ -87,7 +138,28 @@ PRESETS = {
 
 
 def preset(name: str) -> Robot:
-    """The preset robot called ``name`` (``marionet-crane``, ``cogiro``, ``symmetric-six``)."""
+    """The preset robot called ``name`` (``marionet-crane``, ``cogiro``, ``symmetric-six``).
+
+    Parameters
+    ----------
+    name : str
+        Case-insensitive; ``_`` and ``-`` are the same.
+
+    Returns
+    -------
+    Robot
+        A new robot built by the preset's function with its defaults.
+
+    Raises
+    ------
+    UnknownPresetError
+        No such preset.
+
+    Examples
+    --------
+    >>> preset("Marionet_Crane").name
+    'marionet-crane'
+    """
     key = name.strip().lower().replace("_", "-")
     try:
         return PRESETS[key]()
@@ -98,7 +170,33 @@ def preset(name: str) -> Robot:
 
 
 def load(name_or_path) -> Robot:
-    """A preset by name, or a robot file by path (``.toml`` or ``.json``)."""
+    """A preset by name, or a robot file by path (``.toml`` or ``.json``).
+
+    Parameters
+    ----------
+    name_or_path : str, os.PathLike or Robot
+        A preset name (as :func:`preset`), a file path, or a robot (returned as is).
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    UnknownPresetError
+        Neither a preset nor a path that exists or ends in ``.toml``/``.json``.
+    InvalidRobotError
+        The file cannot be read or is not a valid robot file.
+
+    Examples
+    --------
+    >>> load("cogiro").n
+    8
+    >>> load("cogiro.yaml")
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.UnknownPresetError: 'cogiro.yaml' is neither a preset (...) nor a robot file
+    """
     if isinstance(name_or_path, Robot):
         return name_or_path
     text = str(name_or_path)
@@ -112,5 +210,3 @@ def load(name_or_path) -> Robot:
         f"{text!r} is neither a preset ({', '.join(PRESETS)}) nor a robot file"
     )
 
-
-_ = InvalidRobotError
