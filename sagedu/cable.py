@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -220,6 +221,26 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
     -----
     Vectorised over any broadcastable shapes. mpmath inputs are evaluated at the working
     precision ``mpmath.mp.dps``; the backend is chosen from the types of the inputs.
+
+    Examples
+    --------
+    >>> x, z = irvine(100.0, 50.0, 10.0, 1e6, 0.1)
+    >>> round(float(x), 12), round(float(z), 12)
+    (9.115472783715, 4.107886346848)
+
+    A nearly massless cable is a straight spring along the force, ``L0 (1 + tau / EA)`` long:
+
+    >>> x, z = irvine(3.0, 4.0, 10.0, 1e4, 1e-9, g=1.0)
+    >>> bool(np.isclose(x / z, 3 / 4) and np.isclose(np.hypot(x, z), 10 * (1 + 5 / 1e4)))
+    True
+
+    mpmath numbers select the mpmath backend, at the working precision:
+
+    >>> import mpmath
+    >>> with mpmath.workdps(30):
+    ...     x, z = irvine(mpmath.mpf(100), mpmath.mpf(50), mpmath.mpf(10), 1e6, 0.1)
+    >>> x
+    mpf('9.11547278371536525561203661685195')
     """
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
     x, z = irvine_unchecked(bk, a["Fx"], a["Fz"], a["L0"], a["EA"], a["mu"], a["g"])
@@ -235,7 +256,37 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
 
     The expressions are SymPy's derivatives of :func:`sagedu.symbolic.irvine_expressions`.
     They are unbounded at ``Fx = 0`` (the Irvine singularity), where this raises
-    :class:`IrvineSingularityError`.
+    :class:`IrvineSingularityError`. They fill the cable's blocks of eq. 6 (``A'``, ``C1``,
+    ``C2``).
+
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, mu, g : as in :func:`irvine`
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., 2, 3)`` (the broadcast shape of the inputs, then the matrix):
+        ``[[dx/dFx, dx/dFz, dx/dL0], [dz/dFx, dz/dFz, dz/dL0]]``; an object array for
+        mpmath inputs.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`irvine`.
+    IrvineSingularityError
+        Some ``Fx = 0``.
+
+    Examples
+    --------
+    The flexibility block is symmetric, and ``dx/dL0 = Fx (1/EA + 1/r2)``:
+
+    >>> J = irvine_jacobian(100.0, 50.0, 10.0, 1e6, 0.1)
+    >>> bool(np.isclose(J[0, 1], J[1, 0]))
+    True
+    >>> r2 = np.hypot(100.0, 50.0 - 0.1 * 9.81 * 10.0)
+    >>> bool(np.isclose(J[0, 2], 100.0 * (1 / 1e6 + 1 / r2), rtol=1e-14))
+    True
     """
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
     if bk.name != "arb" and as_bool(a["Fx"] == 0).any():
@@ -255,10 +306,32 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     an Irvine cable of length ``s``, pulled at its lower end by the rest of the cable with the
     force ``(Fx, Fz - w (L0 - s))``; its endpoint is the point sought.
 
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, mu, g : scalars, as in :func:`irvine`
+    num : int, optional
+        Number of points, at least 2.
+
     Returns
     -------
     s, x, z : arrays of shape ``(num,)``
         Unstretched arc length from A and the point's coordinates in the cable frame, m.
+
+    Raises
+    ------
+    InvalidInputError
+        ``num < 2``, arrays instead of scalars, or data that :func:`irvine` rejects.
+
+    Examples
+    --------
+    The curve runs from A to the endpoint of eq. 2:
+
+    >>> s, x, z = cable_shape(100.0, 50.0, 10.0, 1e6, 0.1, num=5)
+    >>> s.tolist()
+    [0.0, 2.5, 5.0, 7.5, 10.0]
+    >>> xB, zB = irvine(100.0, 50.0, 10.0, 1e6, 0.1)
+    >>> bool(x[0] == z[0] == 0 and np.isclose(x[-1], xB) and np.isclose(z[-1], zB))
+    True
     """
     if int(num) < 2:
         raise InvalidInputError("num must be at least 2")
@@ -285,16 +358,48 @@ class CableEnds:
     ``force_on_anchor_A``: what the cable exerts on the winch at A, ``(Fx, Fz - w L0)``.
     ``tension_B``, ``tension_A``: their magnitudes; ``tension_A - tension_B`` never exceeds the
     cable weight ``w L0``.
+
+    Examples
+    --------
+    >>> ends = cable_ends(100.0, 50.0, 10.0, 0.1)
+    >>> [float(f) for f in ends.force_on_anchor_A]
+    [100.0, 40.19]
+    >>> bool(abs(ends.tension_A - ends.tension_B) <= 0.1 * 9.81 * 10.0)
+    True
     """
 
     force_on_platform_B: tuple
     force_on_anchor_A: tuple
-    tension_B: object
-    tension_A: object
+    tension_B: Any
+    tension_A: Any
 
 
 def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
-    """Tension vectors at both ends of a cable (REFERENCE.md section 1)."""
+    """Tension vectors at both ends of a cable (REFERENCE.md section 1).
+
+    Parameters
+    ----------
+    Fx, Fz, L0, mu, g : as in :func:`irvine`
+        (``EA`` is not needed: the forces at the ends do not depend on it.)
+
+    Returns
+    -------
+    CableEnds
+        Scalars for scalar inputs, arrays of the broadcast shape otherwise.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`irvine`.
+
+    Examples
+    --------
+    The vertical forces at the two ends differ by the cable's weight ``w L0``:
+
+    >>> ends = cable_ends(30.0, -12.0, 5.0, 0.2, g=10.0)
+    >>> float(ends.force_on_platform_B[1] + ends.force_on_anchor_A[1])
+    -10.0
+    """
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "mu": mu, "g": g},
                             positive=("L0", "mu", "g"))
     _, v, _ = _weight_terms(bk, a["Fz"], a["mu"], a["g"], a["L0"])
@@ -365,6 +470,22 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
         data.
     ConvergenceError
         Newton did not reach ``tol``.
+
+    Examples
+    --------
+    The inverse of :func:`irvine`:
+
+    >>> x, z = irvine(100.0, 50.0, 10.0, 1e6, 0.1)
+    >>> Fx, Fz = cable_forces(x, z, 10.0, 1e6, 0.1)
+    >>> bool(np.isclose(Fx, 100.0, rtol=1e-12) and np.isclose(Fz, 50.0, rtol=1e-12))
+    True
+
+    Arrays are solved element by element, here a slack and a taut cable:
+
+    >>> Fx, Fz = cable_forces(np.array([6.0, 9.0]), np.array([-3.0, -4.0]), 9.5, 1e6, 0.1)
+    >>> x, z = irvine(Fx, Fz, 9.5, 1e6, 0.1)
+    >>> bool(np.allclose(x, [6.0, 9.0], atol=1e-12) and np.allclose(z, [-3.0, -4.0], atol=1e-12))
+    True
     """
     bk, shape, a = _prepare({"x": x, "z": z, "L0": L0, "EA": EA, "mu": mu, "g": g},
                             allow_zero=("x",))
