@@ -55,6 +55,18 @@ class CableModels:
         Unstretched arc length from A and the sagging cable's points (:func:`cable_shape`).
     ends : CableEnds
         Forces at both ends of the sagging cable (:func:`cable_ends`).
+
+    Examples
+    --------
+    The ideal cable is the chord; the elastic one, stretched by the same tension, is shorter
+    at rest; the sagging cable pulls at an angle to the chord, which its last segment shows:
+
+    >>> m = cable_models(100.0, 50.0, 10.0, 1e6, 0.1, num=10001)
+    >>> bool(m.L0_elastic < m.L0_ideal < m.L0)
+    True
+    >>> last = np.arctan2(m.z_shape[-1] - m.z_shape[-2], m.x_shape[-1] - m.x_shape[-2])
+    >>> round(m.angle_at_B, 4), bool(abs(m.angle_at_B - abs(last - np.arctan2(m.z, m.x))) < 1e-5)
+    (0.0403, True)
     """
 
     Fx: float
@@ -127,6 +139,19 @@ def cable_models(Fx: float, Fz: float, L0: float, EA: float, mu: float, g: float
     -------
     CableModels
         See the module docstring for how the straight models are matched to it.
+
+    Raises
+    ------
+    sagedu.InvalidInputError
+        Data that :func:`sagedu.irvine` rejects.
+
+    Examples
+    --------
+    >>> m = cable_models(100.0, 50.0, 10.0, 1e6, 0.1, num=11)
+    >>> m.s.shape, bool(np.isclose(m.x_shape[-1], m.x) and np.isclose(m.z_shape[-1], m.z))
+    ((11,), True)
+    >>> round(m.tension_B - m.tension_A, 6)
+    4.029394
     """
     x, z = irvine(Fx, Fz, L0, EA, mu, g)
     s, xs, zs = cable_shape(Fx, Fz, L0, EA, mu, g, num=num)
@@ -145,10 +170,35 @@ def tension_vs_length(x: float, z: float, L0: np.ndarray, EA: float, mu: float,
     has ``tau = k (rho - L0)`` with ``k = EA / L0`` and ``rho = ||AB||``, and is slack
     (``tau = 0``) when ``L0 >= rho``. The ideal cable exists only at ``L0 = rho``.
 
+    Parameters
+    ----------
+    x, z : float
+        The common endpoint B in the cable frame, m (``x >= 0``).
+    L0 : array_like
+        Rest lengths, m.
+    EA, mu, g : float
+        Axial stiffness (N), linear density (kg/m), gravity (m/s^2).
+
     Returns
     -------
     sagging, elastic : ndarray
         Tensions at B, N, one per rest length.
+
+    Raises
+    ------
+    sagedu.InvalidInputError
+        Data that :func:`sagedu.cable_forces` rejects.
+    sagedu.ConvergenceError
+        The forces of some rest length were not found.
+
+    Examples
+    --------
+    Shorter than the chord (5 m), both cables are taut and nearly agree; longer, only the
+    sagging cable carries a load:
+
+    >>> sag, elastic = tension_vs_length(4.0, -3.0, [4.99, 5.5], 1e5, 0.1)
+    >>> bool(abs(sag[0] - elastic[0]) < 0.01 * elastic[0]), float(elastic[1]), bool(sag[1] > 0)
+    (True, 0.0, True)
     """
     L0 = np.asarray(L0, dtype=float)
     rho = math.hypot(x, z)
