@@ -42,6 +42,23 @@ class RobotGeometry:
     ends : ndarray (n, 3)
         The lower ends of the drawn cables. For a solution of eq. 2 they are the attachments;
         :attr:`end_gap` measures how far they are from them otherwise.
+
+    Examples
+    --------
+    At an IK solution (the symmetric robot's, section III.A.1) every cable ends at its
+    attachment:
+
+    >>> from sagedu import cable_angles, robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> state = {"pose": pose.coordinates, "L0": L0, "Fx": Fx, "Fz": Fz,
+    ...          "alpha": cable_angles(robot, pose)}
+    >>> geometry = robot_geometry(robot, state, num=11)
+    >>> len(geometry.cables), geometry.cables[0].shape, geometry.platform.shape
+    (6, (11, 3), (7, 3))
+    >>> bool(geometry.end_gap < 1e-12)
+    True
     """
 
     anchors: np.ndarray
@@ -56,13 +73,44 @@ class RobotGeometry:
         return float(np.max(np.linalg.norm(self.ends - self.attachments, axis=1)))
 
     def points(self) -> np.ndarray:
-        """Every drawn point, ``(k, 3)`` (to fit a view)."""
+        """Every drawn point, ``(k, 3)`` (to fit a view).
+
+        Returns
+        -------
+        numpy.ndarray
+            The anchors, the attachments, then the points of every cable.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> robot = robots.symmetric_six()
+        >>> state = {"pose": [0, 0, 2, 0, 0, 0], "L0": [7.0] * 6, "Fx": [100.0] * 6,
+        ...          "Fz": [-160.0] * 6, "alpha": np.linspace(0, 2 * np.pi, 6, endpoint=False)}
+        >>> robot_geometry(robot, state, num=5).points().shape
+        (42, 3)
+        """
         return np.concatenate([self.anchors, self.attachments, *self.cables])
 
 
 def attachment_order(robot: Robot) -> np.ndarray:
     """Attachments ordered by their angle about the platform's z axis through their centroid
-    (platform frame): a polygon around a roughly planar platform."""
+    (platform frame): a polygon around a roughly planar platform.
+
+    Parameters
+    ----------
+    robot : Robot
+
+    Returns
+    -------
+    numpy.ndarray
+        A permutation of ``range(robot.n)``, by increasing angle in ``(-pi, pi]``.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> attachment_order(robots.symmetric_six()).tolist()
+    [4, 5, 0, 1, 2, 3]
+    """
     b = np.asarray(robot.B, dtype=float)
     c = b.mean(axis=0)
     return np.argsort(np.arctan2(b[:, 1] - c[1], b[:, 0] - c[0]), kind="stable")
@@ -88,10 +136,25 @@ def robot_geometry(robot: Robot, state: dict, num: int = 41,
         Order of the attachments along the platform polygon; default: by angle about their
         centroid (:func:`attachment_order`).
 
+    Returns
+    -------
+    RobotGeometry
+
     Raises
     ------
     sagedu.InvalidInputError
         If a cable cannot be evaluated (``Fx < 0`` or ``L0 <= 0``).
+
+    Examples
+    --------
+    A state that is not a solution is drawn too; its cables miss their attachments:
+
+    >>> from sagedu import robots
+    >>> robot = robots.symmetric_six()
+    >>> state = {"pose": [0, 0, 2, 0, 0, 0], "L0": [7.0] * 6, "Fx": [100.0] * 6,
+    ...          "Fz": [-160.0] * 6, "alpha": np.linspace(0, 2 * np.pi, 6, endpoint=False)}
+    >>> bool(robot_geometry(robot, state).end_gap > 0.1)
+    True
     """
     pose = np.asarray(state["pose"], dtype=float)
     d, _ = cable_geometry(robot, pose)
@@ -128,6 +191,10 @@ class TangentLines:
         For each tangent line, its point closest to that vertical line.
     distance : ndarray (n,)
         Distance from each tangent line to the vertical line, m (0: they meet).
+
+    Examples
+    --------
+    See :func:`tangent_lines`.
     """
 
     B: np.ndarray
@@ -144,6 +211,35 @@ def tangent_lines(robot: Robot, state: dict, axis_xy=None) -> TangentLines:
     direction of the parallel equivalent robot (:func:`sagedu.wrench_matrix`). For each, the
     point closest to the vertical line through ``axis_xy`` (default: below the centre of
     mass) solves a 2 x 2 least-squares problem; the distance is 0 when they meet.
+
+    Parameters
+    ----------
+    robot : Robot
+    state : dict
+        ``pose``, ``Fx``, ``Fz`` (as for :func:`robot_geometry`).
+    axis_xy : sequence of 2 floats, optional
+        Horizontal position of the vertical line, m.
+
+    Returns
+    -------
+    TangentLines
+
+    Examples
+    --------
+    At the symmetric robot's symmetric pose the six tangents meet on the vertical axis, at
+    one height (section III.A.1: ``J`` has rank 3 there):
+
+    >>> from sagedu import cable_angles, robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> state = {"pose": pose.coordinates, "L0": L0, "Fx": Fx, "Fz": Fz,
+    ...          "alpha": cable_angles(robot, pose)}
+    >>> lines = tangent_lines(robot, state)
+    >>> bool(lines.distance.max() < 1e-12), bool(np.ptp(lines.closest[:, 2]) < 1e-12)
+    (True, True)
+    >>> bool(np.allclose(np.linalg.norm(lines.n, axis=1), 1.0))
+    True
     """
     pose = np.asarray(state["pose"], dtype=float)
     d, _ = cable_geometry(robot, pose)
