@@ -42,6 +42,8 @@ __all__ = [
     "jacobian",
     "ik_residual",
     "ik_jacobian",
+    "ik_residual_tau_beta",
+    "ik_jacobian_tau_beta",
     "fk_residual",
     "fk_jacobian",
     "wrench_matrix",
@@ -63,6 +65,29 @@ class Layout:
     blocks : tuple of str
         Per-cable quantities that are unknowns, a subsequence of ``("L0", "Fx", "Fz",
         "alpha")``. ``E_alpha`` rows are present exactly when ``alpha`` is unknown.
+    extra : tuple of (str, int)
+        Single-cable quantities outside the blocks that are unknowns too, as ``(name, i)``
+        with ``i`` the cable's index from 0 (for example the ``L0`` of the cable whose length
+        is the parameter of a fold, appended after the blocks).
+
+    Raises
+    ------
+    InvalidInputError
+        An unknown pose coordinate or block name, a coordinate listed twice, blocks out of
+        order, or an ``extra`` quantity that is in the blocks.
+
+    Examples
+    --------
+    The FK of section IV: 6 pose unknowns and three blocks, ``3n + 6`` unknowns and equations:
+
+    >>> FK_LAYOUT.n_unknowns(8), FK_LAYOUT.n_equations(8)
+    (30, 30)
+    >>> Layout(("z",), ("Fx", "Fz"), extra=(("L0", 0),)).unknown_names(2)
+    ['z_g', 'Fx_1', 'Fx_2', 'Fz_1', 'Fz_2', 'L0_1']
+    >>> Layout((), ("Fz", "Fx"))
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: blocks must be an ordered subset of ('L0', 'Fx', 'Fz', 'alpha')
     """
 
     pose_unknowns: tuple[str, ...] = ()
@@ -86,12 +111,45 @@ class Layout:
 
     @property
     def alpha_rows(self) -> bool:
+        """Whether the ``E_alpha`` rows (eq. 3) are equations: exactly when alpha is unknown."""
         return "alpha" in self.blocks
 
     def n_unknowns(self, n: int) -> int:
+        """Number of unknowns for a robot of ``n`` cables.
+
+        Parameters
+        ----------
+        n : int
+            Number of cables.
+
+        Returns
+        -------
+        int
+
+        Examples
+        --------
+        >>> IK_LAYOUT.n_unknowns(6)
+        18
+        """
         return len(self.pose_unknowns) + n * len(self.blocks) + len(self.extra)
 
     def n_equations(self, n: int) -> int:
+        """Number of equations for ``n`` cables: ``2n`` (E_I), ``n`` (E_alpha) if present, 6.
+
+        Parameters
+        ----------
+        n : int
+            Number of cables.
+
+        Returns
+        -------
+        int
+
+        Examples
+        --------
+        >>> IK_LAYOUT.n_equations(6), FK_LAYOUT.n_equations(6)
+        (18, 24)
+        """
         return 2 * n + (n if self.alpha_rows else 0) + 6
 
     def unknown_scale(self, L0, Fx, Fz) -> np.ndarray:
@@ -129,6 +187,17 @@ class Layout:
         """Natural size of each equation: m for the geometric rows (E_I, E_alpha), the
         platform weight (N) for the six static rows E_s.
 
+        Parameters
+        ----------
+        weight : float
+            Platform weight ``m g``, N.
+        n : int
+            Number of cables.
+
+        Returns
+        -------
+        ndarray (n_equations,)
+
         Examples
         --------
         >>> FK_LAYOUT.equation_scale(981.0, 1).tolist()
@@ -138,18 +207,75 @@ class Layout:
         return np.concatenate([np.ones(geo), np.full(6, float(weight))])
 
     def unknown_names(self, n: int) -> list[str]:
+        """Names of the unknowns in order (``x_g``, ..., ``L0_1``, ...; cables from 1).
+
+        Parameters
+        ----------
+        n : int
+            Number of cables.
+
+        Returns
+        -------
+        list of str
+
+        Examples
+        --------
+        >>> IK_LAYOUT.unknown_names(2)
+        ['L0_1', 'L0_2', 'Fx_1', 'Fx_2', 'Fz_1', 'Fz_2']
+        """
         names = [c + "_g" if c in "xyz" else c for c in self.pose_unknowns]
         for b in self.blocks:
             names += [f"{b}_{i + 1}" for i in range(n)]
         return names + [f"{b}_{i + 1}" for b, i in self.extra]
 
     def equation_names(self, n: int) -> list[str]:
+        """Names of the equations in order (module docstring; cables from 1).
+
+        Parameters
+        ----------
+        n : int
+            Number of cables.
+
+        Returns
+        -------
+        list of str
+
+        Examples
+        --------
+        >>> FK_LAYOUT.equation_names(1)
+        ['E_I_x_1', 'E_I_z_1', 'E_alpha_1',
+         'E_s_fx', 'E_s_fy', 'E_s_fz', 'E_s_mx', 'E_s_my', 'E_s_mz']
+        """
         names = [f"E_I_{c}_{i + 1}" for i in range(n) for c in "xz"]
         if self.alpha_rows:
             names += [f"E_alpha_{i + 1}" for i in range(n)]
         return names + ["E_s_fx", "E_s_fy", "E_s_fz", "E_s_mx", "E_s_my", "E_s_mz"]
 
     def scatter(self, n: int, variables: tuple[str, ...]):
+        """Where a per-cable kernel's entries go in this layout's matrices.
+
+        Parameters
+        ----------
+        n : int
+            Number of cables.
+        variables : tuple of str
+            The kernel's variables (:attr:`sagedu.symbolic.DerivativeKernel.variables`).
+
+        Returns
+        -------
+        rows : ndarray (9, n) of int
+            Global equation of each local row (module docstring of :mod:`sagedu.symbolic`)
+            and cable; -1 where the row is not an equation of the layout.
+        cols : ndarray (len(variables), n) of int
+            Global unknown of each local variable and cable; -1 where it is not an unknown.
+
+        Examples
+        --------
+        >>> from sagedu.symbolic import VARS_X
+        >>> rows, cols = IK_LAYOUT.scatter(2, VARS_X)
+        >>> rows[:, 1].tolist(), cols[:4, 1].tolist()
+        ([2, 3, -1, 4, 5, 6, 7, 8, 9], [1, 3, 5, -1])
+        """
         return _layout_scatter(self, n, variables)
 
 
@@ -252,10 +378,36 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
 
 
 def cable_geometry(robot: Robot, q, bk: Backend | None = None):
-    """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q."""
+    """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q.
+
+    Parameters
+    ----------
+    robot : Robot
+    q : Pose or sequence of 3 or 6 numbers
+        The pose (:func:`pose_coordinates`).
+    bk : Backend, optional
+        The arithmetic; by default chosen from ``q``.
+
+    Returns
+    -------
+    d, r : ndarray (n, 3)
+        ``d = C + R (b_i - c) - A_i`` and ``r = R (b_i - c)``.
+
+    Raises
+    ------
+    InvalidInputError
+        An invalid pose.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> d, r = cable_geometry(robots.symmetric_six(), [0.0, 0.0, 2.0])
+    >>> d[0].tolist(), r[0].tolist()
+    ([-4.5, 0.0, -6.0], [0.5, 0.0, 0.0])
+    """
     bk = bk or backend_of(q)
     q = pose_coordinates(bk, q)
-    R = rotation_matrix(*q[3:], backend=bk)
+    R = rotation_matrix(q[3], q[4], q[5], backend=bk)
     b = bk.asarray(robot.B_rel)
     r = b @ R.T
     d = q[:3] + r - bk.asarray(robot.A)
@@ -263,7 +415,36 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None):
 
 
 def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
-    """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable)."""
+    """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or sequence of 3 or 6 numbers
+    bk : Backend, optional
+        The arithmetic; by default chosen from ``pose``.
+
+    Returns
+    -------
+    ndarray (n,)
+        Angle of the horizontal direction from ``A_i`` towards ``B_i``, rad, in
+        ``(-pi, pi]``.
+
+    Raises
+    ------
+    InvalidInputError
+        An invalid pose.
+
+    Examples
+    --------
+    At the centre of the symmetric robot, cable i points back to the axis, away from its
+    anchor at angle ``(i - 1) 60`` degrees:
+
+    >>> from sagedu import robots
+    >>> alpha = cable_angles(robots.symmetric_six(), [0.0, 0.0, 2.0])
+    >>> (np.degrees(alpha).round(9) + 0.0).tolist()
+    [180.0, -120.0, -60.0, 0.0, 60.0, 120.0]
+    """
     bk = bk or backend_of(pose)
     d, _ = cable_geometry(robot, pose, bk)
     return bk.atan2(d[:, 1], d[:, 0])
@@ -279,6 +460,39 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     All arguments are given in full (pose coordinates ``q`` of length 6 and per-cable arrays);
     the layout only decides which rows are returned. ``geometry`` may pass ``(d, r)`` of
     :func:`cable_geometry` when the pose is fixed and they are already known.
+
+    Parameters
+    ----------
+    robot : Robot
+    layout : Layout
+    q : array (6,)
+        Pose coordinates.
+    L0, Fx, Fz, alpha : arrays (n,)
+        Per-cable values, already in the backend (unchecked: see :func:`ik_residual` and
+        :func:`fk_residual` for the validating versions).
+    bk : Backend, optional
+        By default chosen from the inputs.
+    geometry : (d, r), optional
+
+    Returns
+    -------
+    ndarray (layout.n_equations(n),)
+
+    Raises
+    ------
+    InvalidInputError
+        (suspended robots) A pose that puts an attachment at or above its anchor.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> alpha = cable_angles(robot, pose)
+    >>> F = residual(robot, FK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
+    >>> F.shape, bool(np.abs(F).max() < 1e-10)
+    ((24,), True)
     """
     bk = bk or backend_of(q, L0, Fx, Fz, alpha)
     n = robot.n
@@ -305,6 +519,37 @@ def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
     sign that makes ``dE_s/dtau = J`` (eq. 5). ``r`` is ``(n, 3)``; ``ca, sa, Fx, Fz`` are
     ``(..., n)`` with any leading batch dimensions (several states at one pose); the result is
     ``(..., 6)``. Generic over backends.
+
+    Parameters
+    ----------
+    r : array (n, 3)
+        ``C B_i``, world frame (:func:`cable_geometry`).
+    ca, sa : arrays (..., n)
+        ``cos(alpha_i)``, ``sin(alpha_i)``.
+    Fx, Fz : arrays (..., n)
+        Forces of the platform on the cables, N.
+    weight : number
+        Platform weight ``m g``, N.
+
+    Returns
+    -------
+    ndarray (..., 6)
+        Force rows, then moment rows about C.
+
+    Examples
+    --------
+    One state solves the statics, the same state with the forces doubled does not:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> _, r = cable_geometry(robot, pose)
+    >>> alpha = cable_angles(robot, pose)
+    >>> E = static_rows(r, np.cos(alpha), np.sin(alpha), np.stack([Fx, 2 * Fx]),
+    ...                 np.stack([Fz, 2 * Fz]), robot.weight)
+    >>> E.shape, bool(np.abs(E[0]).max() < 1e-10), round(float(E[1, 2]), 6)
+    ((2, 6), True, -981.0)
     """
     f = (Fx * ca, Fx * sa, Fz)
     m = (
@@ -325,14 +570,15 @@ def _scatter_plan(dk, layout: Layout, n: int):
     """Flat target indices of a kernel's values in the matrix, and which values are kept."""
     rows, cols = layout.scatter(n, dk.variables)
     ncol = layout.n_unknowns(n)
-    keep, target = [], []
+    keeps: list[np.ndarray] = []
+    targets: list[np.ndarray] = []
     for (row, var) in dk.pattern:
         rr, cc = rows[row], cols[var]
         ok = (rr >= 0) & (cc >= 0)
-        keep.append(ok)
-        target.append(np.where(ok, rr * ncol + cc, -1))
-    keep = np.concatenate(keep)
-    target = np.concatenate(target)[keep]
+        keeps.append(ok)
+        targets.append(np.where(ok, rr * ncol + cc, -1))
+    keep = np.concatenate(keeps)
+    target = np.concatenate(targets)[keep]
     unique = len(np.unique(target)) == len(target)
     return keep, target, unique
 
@@ -390,6 +636,33 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     ``wrt="pose"``: derivatives with respect to the pose coordinates (what Newton uses);
     ``wrt="twist"``: with respect to the twist ``W`` (the paper's eq. 6-7 blocks). The two
     differ by ``T = diag(I, E)`` on the pose columns (:mod:`sagedu.pose`).
+
+    Parameters
+    ----------
+    robot, layout, q, L0, Fx, Fz, alpha, bk : as in :func:`residual`
+    wrt : {"pose", "twist"}
+
+    Returns
+    -------
+    ndarray (layout.n_equations(n), layout.n_unknowns(n))
+
+    Raises
+    ------
+    IrvineSingularityError
+        Some ``Fx = 0``.
+    InvalidInputError
+        ``wrt`` is neither ``"pose"`` nor ``"twist"``.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> alpha = cable_angles(robot, pose)
+    >>> J = jacobian(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
+    >>> J.shape, int(np.linalg.matrix_rank(J))
+    ((18, 18), 15)
     """
     bk = bk or backend_of(q, L0, Fx, Fz, alpha)
     n = robot.n
@@ -415,6 +688,37 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
     Returns ``(rows, cols, vals)``: ``rows[m]`` the global equation, ``cols[m]`` a tuple of
     ``order`` global unknown indices (sorted), ``vals[m]`` the value. Pose-shared entries of
     ``E_s`` appear once per cable (their sum is the derivative).
+
+    Parameters
+    ----------
+    robot, layout, q, L0, Fx, Fz, alpha, bk : as in :func:`residual` (``bk`` required)
+    order : int
+        Derivative order, 2 for the Hessians.
+
+    Returns
+    -------
+    rows : ndarray (m,) of int
+    cols : ndarray (m, order) of int
+    vals : ndarray (m,)
+
+    Examples
+    --------
+    ``d2 z_irv / dFz2`` of cable 1 (equation 1, unknown ``Fz_1`` = column 12 of the IK)
+    against a central difference of the Jacobian:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.backend import FLOAT
+    >>> alpha = cable_angles(robot, pose)
+    >>> rows, cols, vals = hessian_entries(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz,
+    ...                                    alpha, FLOAT)
+    >>> m = (rows == 1) & (cols[:, 0] == 12) & (cols[:, 1] == 12)
+    >>> h = 1e-3
+    >>> Jp, Jm = (ik_jacobian(robot, pose, L0, Fx, Fz + s * h * np.eye(6)[0]) for s in (1, -1))
+    >>> bool(np.isclose(vals[m].sum(), (Jp[1, 12] - Jm[1, 12]) / (2 * h), rtol=1e-6))
+    True
     """
     n = robot.n
     q = pose_coordinates(bk, q)
@@ -460,13 +764,77 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     """Residual of the IK system at a pose: ``(E_I, E_s)``, ``2n + 6`` values (eq. 2, 4).
 
     ``alpha_i`` are computed from the pose (eq. 3), so ``E_alpha`` holds by construction.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or sequence of 3 or 6 numbers
+    L0, Fx, Fz : sequences of n numbers
+        Rest lengths (m, > 0) and forces of the platform on the cables (N, ``Fx >= 0``);
+        floats or mpmath numbers.
+
+    Returns
+    -------
+    ndarray (2n + 6,)
+        ``x_1, z_1, ..., x_n, z_n`` (m) then the six static rows (N, N m).
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong lengths, non-finite values, ``L0 <= 0``, ``Fx < 0``, or (suspended robots) an
+        attachment at or above its anchor.
+
+    Examples
+    --------
+    The symmetric robot's equal-tension solution (section III.A.1) solves it:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> F = ik_residual(robot, pose, L0, Fx, Fz)
+    >>> F.shape, bool(np.abs(F).max() < 1e-10)
+    ((18,), True)
     """
     bk, q, L0, Fx, Fz, alpha = _ik_inputs(robot, pose, L0, Fx, Fz)
     return residual(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
 
 def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
-    """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III)."""
+    """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III).
+
+    Parameters
+    ----------
+    robot, pose, L0, Fx, Fz : as in :func:`ik_residual`
+
+    Returns
+    -------
+    ndarray (2n + 6, 3n)
+        Columns ``L0_1..n, Fx_1..n, Fz_1..n``.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`ik_residual`.
+    IrvineSingularityError
+        Some ``Fx = 0``.
+
+    Examples
+    --------
+    Against central differences of :func:`ik_residual`; at the symmetric pose ``J_IK`` is
+    singular (rank 15 of 18, section III.A.1):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> J = ik_jacobian(robot, pose, L0, Fx, Fz)
+    >>> u, h = np.concatenate([L0, Fx, Fz]), 1e-6
+    >>> F = lambda u: ik_residual(robot, pose, u[:6], u[6:12], u[12:])
+    >>> fd = np.array([(F(u + h * e) - F(u - h * e)) / (2 * h) for e in np.eye(18)]).T
+    >>> bool(np.abs(fd - J).max() < 1e-7), int(np.linalg.matrix_rank(J))
+    (True, 15)
+    """
     bk, q, L0, Fx, Fz, alpha = _ik_inputs(robot, pose, L0, Fx, Fz)
     return jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
@@ -476,7 +844,36 @@ def _tau_beta(bk, Fx, Fz):
 
 
 def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
-    """The IK residual in the ``(L0, tau, beta)`` unknowns (``Fx = tau cos beta``, ...)."""
+    """The IK residual in the ``(L0, tau, beta)`` unknowns (``Fx = tau cos beta``, ...).
+
+    Parameters
+    ----------
+    robot, pose, L0 : as in :func:`ik_residual`
+    tau, beta : sequences of n numbers
+        Tension at B (N, > 0) and angle of the force above the horizontal (rad), paper
+        section II.
+
+    Returns
+    -------
+    ndarray (2n + 6,)
+        The same values as :func:`ik_residual` at ``Fx = tau cos(beta)``,
+        ``Fz = tau sin(beta)``.
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong lengths, non-finite values, ``tau <= 0`` or an invalid pose.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> F = ik_residual_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
+    >>> bool(np.abs(F - ik_residual(robot, pose, L0, Fx, Fz)).max() < 1e-10)
+    True
+    """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, tau, beta)
     tau = _per_cable(bk, tau, "tau", robot.n, positive=True)
     beta = _per_cable(bk, beta, "beta", robot.n)
@@ -485,7 +882,32 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
 def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     """Jacobian of :func:`ik_residual_tau_beta`, ``(2n + 6) x 3n``; its lower-middle block
-    ``C1^s`` is the wrench matrix ``J`` of eq. 5."""
+    ``C1^s`` is the wrench matrix ``J`` of eq. 5.
+
+    Parameters
+    ----------
+    robot, pose, L0, tau, beta : as in :func:`ik_residual_tau_beta`
+
+    Returns
+    -------
+    ndarray (2n + 6, 3n)
+        Columns ``L0_1..n, tau_1..n, beta_1..n``.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`ik_residual_tau_beta`.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> J_tb = ik_jacobian_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
+    >>> bool(np.allclose(J_tb[12:, 6:12], wrench_matrix(robot, pose, Fx, Fz)))
+    True
+    """
     bk, q, L0, tau, beta, alpha = _ik_inputs(robot, pose, L0, tau, beta, ("tau", "beta"))
     n = robot.n
     dk = _kernel_for("TB", 1, IK_LAYOUT)
@@ -505,7 +927,38 @@ def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
 
 
 def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
-    """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4)."""
+    """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4).
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : sequence of n numbers
+        The given rest lengths, m.
+    pose : Pose or sequence of 3 or 6 numbers
+    Fx, Fz, alpha : sequences of n numbers
+        Forces (N) and cable angles (rad), unknowns of the FK.
+
+    Returns
+    -------
+    ndarray (3n + 6,)
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong lengths, non-finite values, ``L0 <= 0``, ``Fx < 0`` or an invalid pose.
+
+    Examples
+    --------
+    An IK solution with its cable angles is an FK solution:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> F = fk_residual(robot, L0, pose, Fx, Fz, cable_angles(robot, pose))
+    >>> F.shape, bool(np.abs(F).max() < 1e-10)
+    ((24,), True)
+    """
     bk, q, L0, Fx, Fz, alpha = _fk_inputs(robot, L0, pose, Fx, Fz, alpha)
     return residual(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
@@ -517,6 +970,35 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     ``wrt="pose"`` (default) the derivative of :func:`fk_residual` with respect to the pose
     coordinates. Unlike the printed eq. 7, the rows ``E_s`` do depend on the orientation (the
     moment arms ``C B_i`` turn with the platform): that block, ``B^s``, is kept here.
+
+    Parameters
+    ----------
+    robot, L0, pose, Fx, Fz, alpha : as in :func:`fk_residual`
+    wrt : {"pose", "twist"}
+
+    Returns
+    -------
+    ndarray (3n + 6, 3n + 6)
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`fk_residual`, or an unknown ``wrt``.
+    IrvineSingularityError
+        Some ``Fx = 0``.
+
+    Examples
+    --------
+    At ``R = I`` the pose and twist columns coincide (``T = I``):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> alpha = cable_angles(robot, pose)
+    >>> J = fk_jacobian(robot, L0, pose, Fx, Fz, alpha)
+    >>> J.shape, bool(np.allclose(J, fk_jacobian(robot, L0, pose, Fx, Fz, alpha, wrt="twist")))
+    ((24, 24), True)
     """
     bk, q, L0, Fx, Fz, alpha = _fk_inputs(robot, L0, pose, Fx, Fz, alpha)
     return jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk, wrt=wrt)
@@ -529,6 +1011,36 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     i at B_i (pointing along the force that the platform applies on the cable), and
     ``J tau = (F_ext, 0)`` at equilibrium. It is SymPy's ``dE_s/dtau`` (``C1^s`` in the
     ``(tau, beta, alpha)`` parameterisation).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or sequence of 3 or 6 numbers
+    Fx, Fz : sequences of n numbers
+        Forces of the platform on the cables, N.
+
+    Returns
+    -------
+    ndarray (6, n)
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong lengths, non-finite values, ``Fx < 0``, a cable with no force, or an invalid
+        pose.
+
+    Examples
+    --------
+    At the symmetric pose the six legs meet on the axis: ``J`` has rank 3 (section III.A.1);
+    ``J tau`` balances the weight:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> J = wrench_matrix(robot, pose, Fx, Fz)
+    >>> int(np.linalg.matrix_rank(J)), (J @ np.hypot(Fx, Fz)).round(9).tolist()
+    (3, [0.0, 0.0, -981.0, 0.0, 0.0, 0.0])
     """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, Fx, Fz)
     n = robot.n
@@ -554,6 +1066,38 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool 
     dependence of E_s on the orientation that eq. 6-7 leave out). With ``tau_beta`` the
     second and third blocks are with respect to ``tau`` and ``beta`` (``C1^s = J``).
     ``alpha`` defaults to the angles of the pose (eq. 3).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or sequence of 3 or 6 numbers
+    L0, Fx, Fz : sequences of n numbers
+    alpha : sequence of n numbers, optional
+    tau_beta : bool
+        Force columns for ``(tau, beta)`` instead of ``(Fx, Fz)``.
+
+    Returns
+    -------
+    dict of str to ndarray
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong lengths, non-finite values, ``L0 <= 0``, ``Fx < 0`` or an invalid pose.
+    IrvineSingularityError
+        Some ``Fx = 0``.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> blocks = kinematic_blocks(robot, pose, L0, Fx, Fz, tau_beta=True)
+    >>> blocks["A'"].shape, blocks["B1"].shape, blocks["C1^s"].shape
+    ((12, 6), (12, 6), (6, 6))
+    >>> bool(np.allclose(blocks["C1^s"], wrench_matrix(robot, pose, Fx, Fz)))
+    True
     """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose, L0, Fx, Fz, alpha)
     n = robot.n
@@ -587,18 +1131,56 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool 
 
 
 def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
-    """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`)."""
+    """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`).
+
+    Parameters
+    ----------
+    q : Pose or sequence of 3 or 6 numbers
+    bk : Backend, optional
+
+    Returns
+    -------
+    ndarray (6, 6)
+
+    Raises
+    ------
+    InvalidInputError
+        An invalid pose.
+
+    Examples
+    --------
+    >>> T = pose_to_twist_matrix([0.1, 0.2, 2.0, 0.1, 0.3, -0.2])
+    >>> bool(np.isclose(np.linalg.det(T), np.cos(0.3)))
+    True
+    """
     bk = bk or backend_of(q)
     q = pose_coordinates(bk, q)
     T = bk.zeros((6, 6))
     for i in range(3):
         T[i, i] = bk.number(1.0)
-    T[3:, 3:] = angular_velocity_matrix(*q[3:], backend=bk)
+    T[3:, 3:] = angular_velocity_matrix(q[3], q[4], q[5], backend=bk)
     return T
 
 
 def as_mpmatrix(a):
-    """A numpy array (float or object) as an ``mpmath.matrix``."""
+    """A numpy array (float or object) as an ``mpmath.matrix``.
+
+    Parameters
+    ----------
+    a : array_like, 1-D or 2-D
+        Floats or mpmath numbers.
+
+    Returns
+    -------
+    mpmath.matrix
+        A column for a 1-D array.
+
+    Examples
+    --------
+    >>> M = as_mpmatrix(np.array([[1.0, 2.0], [3.0, 4.0]]))
+    >>> M.rows, M.cols, float(M[1, 0])
+    (2, 2, 3.0)
+    """
     import mpmath
 
     a = np.asarray(a)
