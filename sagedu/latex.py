@@ -73,20 +73,70 @@ PER_CABLE_ASSEMBLY = [
 
 
 def piece(name: str) -> str:
-    """LaTeX of cable i's piece of a block of :func:`sagedu.symbolic.paper_blocks`:
-    ``[B_1]_i`` (brackets, because some block symbols already carry sub- and superscripts)."""
+    r"""LaTeX of cable i's piece of a block of :func:`sagedu.symbolic.paper_blocks`:
+    ``[B_1]_i`` (brackets, because some block symbols already carry sub- and superscripts).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`BLOCK_SYMBOLS` (``"A'"``, ``"B1"``, ..., ``"B^s"``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    KeyError
+        An unknown block name.
+
+    Examples
+    --------
+    >>> print(piece("C1^alpha"))
+    \left[\mathbf{C}_1^{\alpha}\right]_i
+    """
     return rf"\left[{BLOCK_SYMBOLS[name]}\right]_i"
 
 
 def latex(expr) -> str:
-    """``sympy.latex`` with round matrix delimiters (the paper's)."""
+    r"""``sympy.latex`` with round matrix delimiters (the paper's).
+
+    Parameters
+    ----------
+    expr : SymPy expression or matrix
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> print(latex(sp.Matrix([[1, sp.Symbol("alpha")]])))
+    \left(\begin{matrix}1 & \alpha\end{matrix}\right)
+    """
     import sympy as sp
 
     return sp.latex(expr, mat_delim="(")
 
 
 def show(lhs: str, expr) -> None:
-    """Display ``lhs = expr`` as an equation in a notebook (IPython's ``Math``)."""
+    """Display ``lhs = expr`` as an equation in a notebook (IPython's ``Math``).
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side.
+    expr : SymPy expression or str
+        The right-hand side; a string is taken as LaTeX already.
+
+    Examples
+    --------
+    Outside a notebook IPython prints the object's repr:
+
+    >>> show("x", "1")
+    <IPython.core.display.Math object>
+    """
     from IPython.display import Math, display
 
     display(Math(f"{lhs} = {latex(expr) if not isinstance(expr, str) else expr}"))
@@ -94,7 +144,21 @@ def show(lhs: str, expr) -> None:
 
 @dataclass
 class Section:
-    """A titled list of equations ``lhs = rhs`` (both LaTeX) with a short explanation."""
+    r"""A titled list of equations ``lhs = rhs`` (both LaTeX) with a short explanation.
+
+    Attributes
+    ----------
+    title, text : str
+        Section title and its paragraph (LaTeX).
+    equations : list of (str, str)
+        ``(lhs, rhs)``; an empty ``lhs`` prints ``rhs`` alone on its line.
+
+    Examples
+    --------
+    >>> sec = Section("Eq. 5", "The wrench matrix.", [("J", r"\mathbf{C}_1^{s}")])
+    >>> sec.equations[0][0]
+    'J'
+    """
 
     title: str
     text: str
@@ -119,7 +183,21 @@ def _blocks_section(tau_beta: bool) -> Section:
 
 
 def sections() -> list[Section]:
-    """Every section of ``equations.tex``, in order."""
+    """Every section of ``equations.tex``, in order.
+
+    Returns
+    -------
+    list of Section
+        Eq. 2, its partials, the nine rows of a cable (eq. 2-4), the blocks of eq. 6 in both
+        parameterisations, and the assembly of ``J_IK`` and ``J_FK`` (eq. 7).
+
+    Examples
+    --------
+    Derives every block (a few seconds):
+
+    >>> [len(sec.equations) for sec in sections()]  # doctest: +SKIP
+    [2, 6, 9, 11, 11, 8]
+    """
     import sympy as sp
 
     from . import symbolic
@@ -163,7 +241,28 @@ def sections() -> list[Section]:
 
 
 def document(secs: list[Section] | None = None) -> str:
-    """A standalone LaTeX document of :func:`sections` (``derivations/equations.tex``)."""
+    r"""A standalone LaTeX document of :func:`sections` (``derivations/equations.tex``).
+
+    Parameters
+    ----------
+    secs : list of Section, optional
+        The sections to print (default: :func:`sections`).
+
+    Returns
+    -------
+    str
+        The document's text; its second line names the SymPy version.
+
+    Examples
+    --------
+    >>> text = document([Section("Eq. 3", "The angle.", [("E_\\alpha", "0")])])
+    >>> print(text[text.index("\\section"):text.index("\\end{document}")].strip())
+    \section*{Eq. 3}
+    The angle.
+    \begin{align*}
+      E_\alpha &= 0
+    \end{align*}
+    """
     import sympy as sp
 
     secs = sections() if secs is None else secs
