@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -40,13 +41,30 @@ __all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value"]
 
 
 def _arb_prec() -> int:
+    """Working precision of python-flint's arb, in bits."""
     import flint
 
     return flint.ctx.prec
 
 
-def parameter_name(param) -> str:
-    """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``."""
+def parameter_name(param: str | tuple[str, int]) -> str:
+    """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``.
+
+    Parameters
+    ----------
+    param : str or (str, int)
+        A name (returned as it is) or a pair ``(block, i)`` with a 0-based cable index.
+
+    Returns
+    -------
+    str
+        The name, with the cable numbered from 1.
+
+    Examples
+    --------
+    >>> parameter_name(("L0", 2)), parameter_name("x")
+    ('L0_3', 'x')
+    """
     if isinstance(param, tuple):
         return f"{param[0]}_{param[1] + 1}"
     return str(param)
@@ -65,6 +83,14 @@ def state_value(state: dict, name: str) -> float:
     Returns
     -------
     float
+        The value of that quantity.
+
+    Raises
+    ------
+    KeyError
+        ``state`` has no such block.
+    IndexError
+        The cable number is beyond the arrays.
 
     Examples
     --------
@@ -115,6 +141,30 @@ class System:
         Cable quantities; those in ``layout.blocks`` / ``layout.extra`` come from ``u``.
     kind : str
         ``"IK"`` or ``"FK"`` (what the system solves for; used in reports).
+
+    See Also
+    --------
+    ik_system, fk_system : the usual constructors.
+
+    Examples
+    --------
+    The IK of the symmetric robot at its symmetric pose (section III.A.1): the equal-tension
+    solution solves the 18 equations, and ``J_IK`` is singular there, the paper's point.
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> system = ik_system(robot, pose)
+    >>> system.n_unknowns, system.n_equations, system.is_square
+    (18, 18, True)
+    >>> system.names[:2], system.equation_names[:2]
+    (['L0_1', 'L0_2'], ['E_I_x_1', 'E_I_z_1'])
+    >>> u = system.pack(L0=L0, Fx=Fx, Fz=Fz)
+    >>> bool(np.abs(system.residual(u)).max() < 1e-9)
+    True
+    >>> int(np.linalg.matrix_rank(system.jacobian(u))) < 18
+    True
     """
 
     robot: Robot
@@ -130,14 +180,17 @@ class System:
     # ------------------------------------------------------------- shape
     @property
     def n_unknowns(self) -> int:
+        """Length of the unknown vector ``u``."""
         return self.layout.n_unknowns(self.robot.n)
 
     @property
     def n_equations(self) -> int:
+        """Number of equations (rows of the residual)."""
         return self.layout.n_equations(self.robot.n)
 
     @property
     def is_square(self) -> bool:
+        """Whether there are as many equations as unknowns."""
         return self.n_unknowns == self.n_equations
 
     @property
@@ -147,10 +200,35 @@ class System:
 
     @property
     def equation_names(self) -> list[str]:
+        """Names of the equations, in order (``E_I_x_1``, ..., ``E_s_...``)."""
         return self.layout.equation_names(self.robot.n)
 
-    def index(self, name) -> int:
-        """Position of an unknown in ``u`` (``"Fx_2"``, ``"x"``, ``("L0", 0)`` ...)."""
+    def index(self, name: str | tuple[str, int]) -> int:
+        """Position of an unknown in ``u`` (``"Fx_2"``, ``"x"``, ``("L0", 0)`` ...).
+
+        Parameters
+        ----------
+        name : str or (str, int)
+            The unknown's name; ``"x"``, ``"y"``, ``"z"`` also find ``x_g`` ...
+
+        Returns
+        -------
+        int
+            Its 0-based position in ``u``.
+
+        Raises
+        ------
+        InvalidInputError
+            ``name`` is not an unknown of this system.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> system.index("Fx_2"), system.index(("L0", 0)), system.free("x").index("x")
+        (7, 0, 0)
+        """
         key = parameter_name(name)
         names = self.names
         alias = key + "_g" if key in ("x", "y", "z") else key
@@ -160,7 +238,8 @@ class System:
         raise InvalidInputError(f"{name!r} is not an unknown of this system ({', '.join(names)})")
 
     # ------------------------------------------------------------- packing
-    def _slices(self):
+    def _slices(self) -> dict[str, slice]:
+        """Where each unknown block sits in ``u``."""
         hit = self._cache.get("slices")
         if hit is None:
             n, k = self.robot.n, len(self.layout.pose_unknowns)
@@ -168,8 +247,41 @@ class System:
             self._cache["slices"] = hit
         return hit
 
-    def unpack(self, u, bk: Backend | None = None):
-        """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``."""
+    def unpack(self, u, bk: Backend | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
+
+        For an IK system whose angles are not unknowns, ``alpha`` follows from the pose (eq. 3),
+        in the backend of ``u``.
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector (floats, mpmath or arb numbers).
+        bk : Backend, optional
+            The arithmetic (default: the one of ``u``).
+
+        Returns
+        -------
+        q : array (6,)
+            Pose coordinates.
+        L0, Fx, Fz, alpha : arrays (n,)
+            Cable quantities.
+
+        Raises
+        ------
+        InvalidInputError
+            ``u`` has the wrong length.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> q, L0, Fx, Fz, alpha = system.unpack(np.arange(1.0, 19.0))
+        >>> L0.tolist(), float(Fz[0]), float(q[0])
+        ([1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 13.0, 1.196)
+        """
         bk = bk or backend_of(u)
         u = bk.asarray(u)
         if u.shape != (self.n_unknowns,):
@@ -192,7 +304,7 @@ class System:
                 else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
 
-    def _fixed_pose_values(self, bk: Backend):
+    def _fixed_pose_values(self, bk: Backend) -> Any:
         """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
         import mpmath
 
@@ -209,7 +321,31 @@ class System:
         return hit
 
     def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
-        """The unknown vector from full quantities (missing ones taken from the system)."""
+        """The unknown vector from full quantities (missing ones taken from the system).
+
+        The inverse of :meth:`unpack`.
+
+        Parameters
+        ----------
+        q : array (6,) or Pose, optional
+            Pose coordinates.
+        L0, Fx, Fz, alpha : arrays (n,), optional
+            Cable quantities.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            In the backend of the values given.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> bool(np.array_equal(system.pack(*system.unpack(u)), u))
+        True
+        """
         vals = {"L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
         bk = backend_of(q, *vals.values())
         qq = pose_coordinates(bk, self.q if q is None else q)
@@ -222,29 +358,154 @@ class System:
         return np.concatenate([p.reshape(-1) for p in parts])
 
     def state(self, u) -> dict:
-        """The full state at ``u`` as a dict of float arrays (for reports and plots)."""
+        """The full state at ``u`` as a dict of float arrays (for reports and plots).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector, in any backend.
+
+        Returns
+        -------
+        dict
+            ``pose`` (6,), ``L0``, ``Fx``, ``Fz``, ``alpha`` (n,), float64.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> state = system.state(np.arange(1.0, 19.0))
+        >>> sorted(state), state_value(state, "Fx_1")
+        (['Fx', 'Fz', 'L0', 'alpha', 'pose'], 7.0)
+        """
         q, L0, Fx, Fz, alpha = (FLOAT.asarray(a) for a in self.unpack(u))
         return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
 
     # ------------------------------------------------------------- evaluation
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
+        """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        bk : Backend, optional
+            The arithmetic (default: the one of ``u``).
+
+        Returns
+        -------
+        ndarray (n_equations,)
+            In the order of :attr:`equation_names`.
+
+        Raises
+        ------
+        InvalidInputError
+            ``u`` has the wrong length.
+
+        Examples
+        --------
+        The equal-tension solution of section III.A.1 solves the FK at its own lengths too:
+
+        >>> from sagedu import robots
+        >>> from sagedu.paper import symmetric_solution
+        >>> robot = robots.symmetric_six()
+        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+        >>> fk = fk_system(robot, L0)
+        >>> alpha = ik_system(robot, pose).alpha
+        >>> F = fk.residual(fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=alpha))
+        >>> F.shape, bool(np.abs(F).max() < 1e-9)
+        ((24,), True)
+        """
         bk = bk or backend_of(u)
         geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
+        """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        bk : Backend, optional
+            The arithmetic (default: the one of ``u``).
+        wrt : str
+            ``"pose"``: columns of pose unknowns are derivatives with respect to the
+            coordinates; see :func:`sagedu.kinematics.jacobian` for the twist variant.
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Raises
+        ------
+        IrvineSingularityError
+            Some ``Fx`` is 0, where the Jacobian is unbounded.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> J = system.jacobian(u)
+        >>> e = np.zeros(18); e[6] = 1e-6  # Fx_1
+        >>> fd = (system.residual(u + e) - system.residual(u - e)) / 2e-6
+        >>> J.shape, bool(np.allclose(J[:, 6], fd, atol=1e-6))
+        ((18, 18), True)
+        """
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
     def derivatives(self, u, order: int, bk: Backend | None = None):
-        """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``."""
+        """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
+
+        Used by the certificates (:mod:`sagedu.certify`) to bound the second derivatives.
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        order : int
+            2 for the Hessian entries, 3 ...
+        bk : Backend, optional
+            The arithmetic (default: the one of ``u``).
+
+        Returns
+        -------
+        rows : ndarray (k,)
+            Equation of each nonzero entry.
+        cols : ndarray (k, order)
+            Unknowns it is differentiated by.
+        vals : ndarray (k,)
+            The values.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> rows, cols, vals = system.derivatives(u, 2)
+        >>> cols.shape[1], len(rows) == len(vals)
+        (2, True)
+        """
         bk = bk or backend_of(u)
         return hessian_entries(self.robot, self.layout, *self.unpack(u, bk), bk, order=order)
 
     # ------------------------------------------------------------- scales
     @property
     def positive(self) -> np.ndarray:
-        """Indices of unknowns that must stay > 0 (every ``L0`` and ``Fx``)."""
+        """Indices of unknowns that must stay > 0 (every ``L0`` and ``Fx``).
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> [system.names[k] for k in system.positive][:2]
+        ['Fx_1', 'Fx_2']
+        """
         hit = self._cache.get("positive")
         if hit is None:
             hit = np.array([k for k, s in enumerate(self.names)
@@ -253,21 +514,82 @@ class System:
         return hit
 
     def unknown_scale(self, u) -> np.ndarray:
-        """Natural size of each unknown (:meth:`sagedu.kinematics.Layout.unknown_scale`)."""
+        """Natural size of each unknown (:meth:`sagedu.kinematics.Layout.unknown_scale`).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The state whose lengths and forces set the scales.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            Positive float64 scales.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> s = system.unknown_scale(u)
+        >>> s.shape, bool((s > 0).all())
+        ((18,), True)
+        """
         _, L0, Fx, Fz, _ = (FLOAT.asarray(a) for a in self.unpack(u))
         return self.layout.unknown_scale(L0, Fx, Fz)
 
     @property
     def equation_scale(self) -> np.ndarray:
-        """m for the geometric rows, the platform weight for the static ones."""
+        """m for the geometric rows, the platform weight for the static ones.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> robot = robots.marionet_crane()
+        >>> scale = fk_system(robot, np.full(6, 12.0)).equation_scale
+        >>> float(scale[0]), bool(scale[-1] == robot.weight)
+        (1.0, True)
+        """
         return self.layout.equation_scale(self.robot.weight, self.robot.n)
 
     # ------------------------------------------------------------- derived systems
     def with_values(self, **values) -> System:
         """A copy with fixed values changed: pose coordinates by name (``x=1.2``), or
-        ``L0=array``, or a single length ``L0_1=10.4``."""
+        ``L0=array``, or a single length ``L0_1=10.4``.
+
+        For an IK system whose angles are fixed, ``alpha`` is recomputed from the new pose
+        (eq. 3).
+
+        Parameters
+        ----------
+        **values
+            New fixed values by name.
+
+        Returns
+        -------
+        System
+            A new system; this one is unchanged.
+
+        Raises
+        ------
+        InvalidInputError
+            A name is neither a pose coordinate nor a cable quantity of this robot.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> moved = system.with_values(x=1.2)
+        >>> float(moved.q[0]), bool((moved.alpha != system.alpha).all())
+        (1.2, True)
+        >>> float(system.with_values(L0_2=10.4).L0[1])
+        10.4
+        """
         q = np.array(self.q, dtype=object if self.q.dtype == object else float)
-        arrays = {b: np.array(getattr(self, b), dtype=getattr(self, b).dtype) for b in BLOCKS}
+        arrays: dict[str, Any] = {b: np.array(getattr(self, b), dtype=getattr(self, b).dtype)
+                                  for b in BLOCKS}
         for key, value in values.items():
             if key in COORDINATES:
                 q[COORDINATES.index(key)] = value
@@ -288,6 +610,25 @@ class System:
         do cable angles ``alpha`` that differ by whole turns. Canonical: roll and yaw in
         ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, alpha in ``(-pi, pi]`` (when only some
         angles are unknowns, each is only brought into ``(-pi, pi]``).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector (float).
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            A copy; only angle entries differ from ``u``.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> u = np.r_[0, 0, 2, 2 * np.pi + 0.1, 0, 0, np.ones(12), np.full(6, 7.0)]
+        >>> v = system.canonical(u)
+        >>> round(float(v[3]), 12), round(float(v[-1]), 12)
+        (0.1, 0.71681469282)
         """
         from .pose import angles_from_rotation, rotation_matrix
 
@@ -311,16 +652,64 @@ class System:
                 u[k] = math.remainder(float(u[k]), 2 * math.pi)
         return u
 
-    def parameter_value(self, param):
+    def parameter_value(self, param: str | tuple[str, int]):
+        """The fixed value of a parameter (pose coordinate or cable quantity).
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            ``"x"``, ``"z_g"``, ``"L0_1"``, ``("L0", 0)`` ...
+
+        Returns
+        -------
+        number
+            As stored (float, or mpmath/arb for a high-precision system).
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` is not a parameter of this robot.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
+        (11.83, 1.0)
+        """
         kind, i = _parse_parameter(param, self.robot.n)
         return self.q[i] if kind == "pose" else getattr(self, kind)[i]
 
-    def free(self, param) -> System:
+    def free(self, param: str | tuple[str, int]) -> System:
         """The system with ``param`` (a pose coordinate or ``L0_i`` ...) as an extra unknown.
 
         Freeing a pose coordinate of an IK system also makes ``alpha`` unknown, with the
         equations ``E_alpha`` (eq. 3): the angles then move with the pose (paper section III.A.2,
         system G).
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            The parameter to free.
+
+        Returns
+        -------
+        System
+            One more unknown than equations (plus ``n`` of each for the angles).
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` is not a parameter, or is already an unknown.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> g = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> g.names[0], g.n_unknowns, g.n_equations
+        ('x_g', 25, 24)
         """
         kind, i = _parse_parameter(param, self.robot.n)
         lay = self.layout
@@ -338,8 +727,30 @@ class System:
             new = Layout(lay.pose_unknowns, lay.blocks, (*lay.extra, (kind, i)))
         return replace(self, layout=new, _cache={})
 
-    def parameter_index(self, param) -> int:
-        """Column of a freed parameter in ``u``."""
+    def parameter_index(self, param: str | tuple[str, int]) -> int:
+        """Column of a freed parameter in ``u``.
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            A freed parameter.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` is not an unknown of this system.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0)).free("L0_1")
+        >>> fk.parameter_index("L0_1") == fk.n_unknowns - 1
+        True
+        """
         return self.index(param)
 
 
@@ -356,6 +767,32 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
         follows from the equations).
     free : sequence of pose coordinate names
         For ``n < 6``: the ``6 - n`` pose coordinates that become unknowns.
+
+    Returns
+    -------
+    System
+        Square, ``kind="IK"``; the angles ``alpha`` are fixed by the pose (eq. 3).
+
+    Raises
+    ------
+    InvalidInputError
+        The system would not be square, a fixed length is not positive or names no cable, or
+        the pose is not below the anchors.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+    >>> system.kind, system.n_unknowns
+    ('IK', 18)
+    >>> ik_system(robots.cogiro(), [1.0, 0.0, 2.0])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: the IK of a 8-cable robot ... give 2 lengths with fixed_lengths
+    >>> square = ik_system(robots.cogiro(), [1.0, 0.0, 2.0], fixed_lengths={6: 10.0, 7: 10.0})
+    >>> square.is_square, square.names[-1], "L0_7" in square.names
+    (True, 'L0_6', False)
     """
     n = robot.n
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
@@ -397,7 +834,25 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
 
 def ik_system_underdetermined(robot: Robot, pose) -> System:
     """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
-    than equations), for continuation along the solution manifold."""
+    than equations), for continuation along the solution manifold.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or 6 coordinates
+
+    Returns
+    -------
+    System
+        Unknowns ``(L0, Fx, Fz)``, ``2n + 6`` equations.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> system = ik_system_underdetermined(robots.cogiro(), [1.0, 0.0, 2.0])
+    >>> system.n_unknowns, system.n_equations
+    (24, 22)
+    """
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
     q = pose_coordinates(bk, pose)
     n = robot.n
@@ -406,7 +861,38 @@ def ik_system_underdetermined(robot: Robot, pose) -> System:
 
 
 def fk_system(robot: Robot, L0) -> System:
-    """The FK system at lengths ``L0``: unknowns ``(X, Fx, Fz, alpha)``, 3n + 6 equations."""
+    """The FK system at lengths ``L0``: unknowns ``(X, Fx, Fz, alpha)``, 3n + 6 equations.
+
+    Section IV: ``F_FK(X, Fx, Fz, alpha) = 0`` with ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) and
+    ``E_s`` (eq. 4); its Jacobian is ``J_FK`` (eq. 7).
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : array (n,)
+        Rest lengths, m (floats, mpmath or arb numbers).
+
+    Returns
+    -------
+    System
+        Square, ``kind="FK"``.
+
+    Raises
+    ------
+    InvalidInputError
+        ``L0`` has the wrong length, or a value that is not finite and positive.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+    >>> system.names[:3], system.n_unknowns, system.is_square
+    (['x_g', 'y_g', 'z_g'], 24, True)
+    >>> fk_system(robots.marionet_crane(), np.full(6, -1.0))
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: L0 must be > 0 for every cable
+    """
     n = robot.n
     bk = backend_of(L0)
     L0a = bk.asarray(L0)
