@@ -13,6 +13,7 @@ meaningful there). A run that does not converge says so: its :class:`NewtonResul
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mpmath
@@ -41,6 +42,18 @@ class NewtonResult:
     message : str
     dps : int or None
         Working precision (None for float64).
+
+    Examples
+    --------
+    A result is true when it converged; :attr:`solution` refuses one that did not:
+
+    >>> r = NewtonResult(np.zeros(2), False, 60, 1e-3, 1e-2, "no convergence in 60 iterations")
+    >>> bool(r)
+    False
+    >>> r.solution
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.ConvergenceError: Newton did not converge: no convergence in 60 iterations
     """
 
     u: np.ndarray
@@ -53,20 +66,59 @@ class NewtonResult:
 
     @property
     def solution(self) -> np.ndarray:
-        """``u`` if converged, else raise :class:`ConvergenceError` with the reason."""
+        """``u`` if converged, else raise :class:`ConvergenceError` with the reason.
+
+        Raises
+        ------
+        ConvergenceError
+            The run did not converge.
+
+        Examples
+        --------
+        >>> NewtonResult(np.ones(2), True, 3, 0.0, 0.0, "converged").solution.tolist()
+        [1.0, 1.0]
+        """
         if not self.converged:
             raise ConvergenceError(f"Newton did not converge: {self.message}")
         return self.u
 
     def __bool__(self) -> bool:
+        """Whether the run converged."""
         return self.converged
 
 
-def linear_solver(bk: Backend, A: np.ndarray):
+def linear_solver(bk: Backend, A: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """A function ``b -> A^{-1} b`` in the backend, factoring ``A`` once.
 
-    Raises ``ZeroDivisionError`` if A is singular (at the call for float64, at the first solve
-    for mpmath).
+    Parameters
+    ----------
+    bk : Backend
+        :data:`~sagedu.backend.FLOAT` or :data:`~sagedu.backend.MPMATH` (at the current
+        ``mpmath.mp.dps``).
+    A : ndarray (m, m)
+        The matrix, float64 or an object array of mpmath numbers.
+
+    Returns
+    -------
+    callable
+        ``solve(b)`` for right-hand sides ``b`` of length ``m``, in the backend.
+
+    Raises
+    ------
+    ZeroDivisionError
+        ``A`` is singular or not finite (raised by the returned function; for a non-finite
+        float64 matrix already here).
+
+    Examples
+    --------
+    >>> from sagedu.backend import FLOAT
+    >>> solve = linear_solver(FLOAT, np.array([[2.0, 0.0], [1.0, 4.0]]))
+    >>> solve(np.array([2.0, 9.0])).tolist()
+    [1.0, 2.0]
+    >>> linear_solver(FLOAT, np.ones((2, 2)))(np.ones(2))
+    Traceback (most recent call last):
+    ...
+    ZeroDivisionError: singular matrix
     """
     if bk.name == "float":
         if not np.isfinite(A).all():
@@ -84,19 +136,47 @@ def linear_solver(bk: Backend, A: np.ndarray):
         return solve
     M = mpmath.matrix(A.tolist())  # mpmath caches the LU factors of M between solves
 
-    def solve(b):
+    def solve_mp(b):
         x = mpmath.lu_solve(M, mpmath.matrix(list(b)))
         return np.array([x[i] for i in range(len(b))], dtype=object)
 
-    return solve
+    return solve_mp
 
 
 def solve_linear(bk: Backend, A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve ``A x = b`` in the backend; raises ``ZeroDivisionError`` if A is singular."""
+    """Solve ``A x = b`` in the backend; raises ``ZeroDivisionError`` if A is singular.
+
+    Parameters
+    ----------
+    bk : Backend
+        The arithmetic, as for :func:`linear_solver`.
+    A : ndarray (m, m)
+    b : ndarray (m,)
+
+    Returns
+    -------
+    ndarray (m,)
+        ``x``, in the backend.
+
+    Raises
+    ------
+    ZeroDivisionError
+        ``A`` is singular.
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> from sagedu.backend import MPMATH
+    >>> A = np.array([[mpmath.mpf(3), 0], [0, 1]], dtype=object)
+    >>> x = solve_linear(MPMATH, A, np.array([1, 1], dtype=object))
+    >>> bool(abs(3 * x[0] - 1) < 1e-15), x[1]
+    (True, mpf('1.0'))
+    """
     return linear_solver(bk, A)(b)
 
 
 def _scaled_max(bk, v, scale) -> float:
+    """``max_i |v_i| / scale_i`` in the backend, as a float (0 for an empty vector)."""
     if bk.name == "float":
         return float(np.max(np.abs(v) / scale)) if len(v) else 0.0
     return float(max(abs(x) / s for x, s in zip(v, scale, strict=True))) if len(v) else 0.0
@@ -134,6 +214,33 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
     Returns
     -------
     NewtonResult
+        Converged or not, with the reason (:attr:`NewtonResult.message`).
+
+    Raises
+    ------
+    InvalidInputError
+        The system is not square, ``damping`` is unknown, or the start has the wrong length,
+        a non-finite value, or (with ``check_start``) some ``Fx <= 0`` or ``L0 <= 0``.
+
+    Examples
+    --------
+    The FK of the symmetric robot at the lengths of its equal-tension IK solution (section
+    III.A.1), started 1 cm off in position, returns to that pose:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> result = newton(fk, u + np.r_[0.01, 0.01, 0.01, np.zeros(21)])
+    >>> result.converged, bool(np.allclose(result.solution, u, atol=1e-8))
+    (True, True)
+    >>> newton(fk, -u)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: the start has Fx_1, ... <= 0 (they must be > 0)
     """
     if not system.is_square:
         raise InvalidInputError(
@@ -152,6 +259,7 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
 
 
 def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonResult:
+    """The iteration of :func:`newton` in one backend (arguments checked by the caller)."""
     u = bk.asarray(u0).copy()
     if u.shape != (system.n_unknowns,):
         raise InvalidInputError(
@@ -179,7 +287,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
     if not math.isfinite(rn):
         return fail("non-finite residual at the start", 0, rn, math.inf)
     sn = math.inf
-    solve = None  # factors of the last Jacobian
+    solve: Callable[[np.ndarray], np.ndarray] | None = None  # factors of the last Jacobian
     du = None  # the next correction, when it is a simplified one (old factors)
     t_last = 1.0
     for it in range(1, max_iter + 1):
@@ -196,6 +304,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
             t = min(1.0, 4 * t_last) if natural else 1.0
         else:
             t = 1.0
+        assert solve is not None  # factored in the first iteration, before any reuse
         shrinking = pos[np.asarray(du[pos] < 0, dtype=bool)]
         if len(shrinking):
             # stop 10 % short of Fx = 0 or L0 = 0
@@ -259,6 +368,47 @@ def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
     """Refine a (float64) solution to ``digits`` significant digits by mpmath Newton.
 
     Works at ``digits + 10`` decimal digits; quadratic convergence means a handful of steps.
+
+    Parameters
+    ----------
+    system : sagedu.systems.System
+        A square system.
+    u : array
+        A float64 solution (or close to one).
+    digits : int
+        Significant digits wanted, >= 1.
+    max_iter : int
+        Iterations allowed.
+
+    Returns
+    -------
+    NewtonResult
+        In mpmath numbers, ``dps = digits + 10``.
+
+    Raises
+    ------
+    InvalidInputError
+        ``digits < 1``, or as :func:`newton`.
+
+    Examples
+    --------
+    A float64 FK solution refined to 16 digits: the exact FK at the rounded lengths lies within
+    float64 rounding of it, and the residual vanishes to the working precision:
+
+    >>> import mpmath
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> fine = polish(fk, u + 1e-9, 16)
+    >>> fine.converged, fine.dps, bool(abs(fine.solution[2] - 2) < 1e-13)
+    (True, 26, True)
+    >>> with mpmath.workdps(26):
+    ...     bool(max(abs(fk.residual(fine.u))) < 1e-20)
+    True
     """
     if digits < 1:
         raise InvalidInputError("digits must be >= 1")
