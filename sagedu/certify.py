@@ -40,6 +40,7 @@ __all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_so
 
 @contextmanager
 def _arb_precision(bits: int):
+    """Set python-flint's working precision to ``bits`` inside the block."""
     import flint
 
     old = flint.ctx.prec
@@ -69,10 +70,12 @@ def _upper(x) -> float:
 
 
 def _mid_float_matrix(A) -> np.ndarray:
+    """Midpoints of an ``arb_mat`` as a float64 array."""
     return np.array([[float(A[i, j].mid()) for j in range(A.ncols())] for i in range(A.nrows())])
 
 
 def _mat(rows):
+    """An ``arb_mat`` from rows of arb numbers."""
     import flint
 
     return flint.arb_mat([list(r) for r in rows])
@@ -130,6 +133,26 @@ class Certificate:
     center : array
         The point certified.
     reason : str
+        Why it was certified (``"h <= 1/2"``) or refused.
+
+    Examples
+    --------
+    The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1),
+    certified in float64 ball arithmetic:
+
+    >>> from sagedu import robots
+    >>> from sagedu.newton import newton
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> cert = certify(fk, newton(fk, u).solution)
+    >>> cert.certified, cert.h <= 0.5, cert.digits >= 10
+    (True, True, True)
+    >>> cert.existence_radius < cert.uniqueness_radius <= cert.domain_radius
+    True
     """
 
     certified: bool
@@ -146,23 +169,98 @@ class Certificate:
     reason: str
 
     def radius_of(self, k: int) -> float:
-        """Absolute radius of the enclosure of unknown k."""
+        """Absolute radius of the enclosure of unknown k.
+
+        Parameters
+        ----------
+        k : int
+            Position of the unknown in ``u``.
+
+        Returns
+        -------
+        float
+            In the unknown's unit (m, N or rad).
+
+        Examples
+        --------
+        >>> c = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1.0, 1.0, np.array([10.0, 1.0]),
+        ...                 8, np.array([12.0, 0.5]), "h <= 1/2")
+        >>> c.radius_of(0)
+        2e-08
+        """
         return self.existence_radius * float(self.scale[k])
 
     def contains(self, u) -> bool:
-        """Whether ``u`` lies in the existence ball (scaled max norm)."""
+        """Whether ``u`` lies in the existence ball (scaled max norm).
+
+        Parameters
+        ----------
+        u : array
+            A point of the same length as :attr:`center`.
+
+        Returns
+        -------
+        bool
+
+        Examples
+        --------
+        >>> c = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1.0, 1.0, np.array([10.0, 1.0]),
+        ...                 8, np.array([12.0, 0.5]), "h <= 1/2")
+        >>> c.contains([12.0 + 1e-8, 0.5]), c.contains([12.0, 0.5 + 1e-8])
+        (True, False)
+        """
         return _scaled_distance(self.center, u, self.scale) <= self.existence_radius
 
     def same_root(self, other: Certificate) -> bool:
         """Whether two certificates provably enclose the same zero (one's existence ball lies
-        inside the other's uniqueness ball)."""
+        inside the other's uniqueness ball).
+
+        Parameters
+        ----------
+        other : Certificate
+            A certificate for the same system.
+
+        Returns
+        -------
+        bool
+            True only when proved (``self`` must be certified for that).
+
+        Examples
+        --------
+        >>> a = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1e-3, 1e-3, np.ones(2),
+        ...                 8, np.array([12.0, 0.5]), "h <= 1/2")
+        >>> b = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1e-3, 1e-3, np.ones(2),
+        ...                 8, np.array([12.0 + 1e-12, 0.5]), "h <= 1/2")
+        >>> a.same_root(b), a.distinct_from(b)
+        (True, False)
+        """
         d = _scaled_distance(self.center, other.center, self.scale)
         return d + other.existence_radius * float(np.max(other.scale / self.scale)) \
             <= self.uniqueness_radius
 
     def distinct_from(self, other: Certificate) -> bool:
         """Whether two certificates provably enclose different zeros (disjoint existence
-        balls, each root unique in its own ball)."""
+        balls, each root unique in its own ball).
+
+        Parameters
+        ----------
+        other : Certificate
+            A certificate for the same system.
+
+        Returns
+        -------
+        bool
+            True when some component of the two enclosures cannot overlap.
+
+        Examples
+        --------
+        >>> a = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1e-3, 1e-3, np.ones(2),
+        ...                 8, np.array([12.0, 0.5]), "h <= 1/2")
+        >>> b = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1e-3, 1e-3, np.ones(2),
+        ...                 8, np.array([12.0, 0.6]), "h <= 1/2")
+        >>> a.distinct_from(b), a.same_root(b)
+        (True, False)
+        """
         lo = np.abs(np.array([float(a) - float(b) for a, b in
                               zip(self.center, other.center, strict=True)]))
         reach = self.existence_radius * self.scale + other.existence_radius * other.scale
@@ -170,6 +268,7 @@ class Certificate:
 
 
 def _scaled_distance(a, b, scale) -> float:
+    """``max_k |a_k - b_k| / scale_k`` in float64."""
     return max(abs(float(x) - float(y)) / float(s) for x, y, s in zip(a, b, scale, strict=True))
 
 
@@ -206,6 +305,32 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
     Certificate
         ``certified`` is False (with the reason) when the theorem's hypotheses cannot be
         proved: never a false positive, but sometimes a refusal of a true root.
+
+    Raises
+    ------
+    InvalidInputError
+        The system is not square, or ``domain_factor < 2``.
+
+    Examples
+    --------
+    The FK of the symmetric robot (section III.A.1): the float64 Newton solution is certified;
+    a point 0.5 m off in height is refused, with the reason:
+
+    >>> from sagedu import robots
+    >>> from sagedu.newton import newton
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
+    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> cert = certify(fk, u)
+    >>> cert.certified, bool(abs(u[2] - 2.0) <= cert.radius_of(2) + 1e-12)
+    (True, True)
+    >>> far = u.copy(); far[2] += 0.5
+    >>> certify(fk, far).certified
+    False
     """
     if not system.is_square:
         raise InvalidInputError("a certificate needs a square system")
@@ -218,6 +343,7 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
     center = np.asarray(u).copy()
 
     def refuse(reason, **kw):
+        """A refusal with the bounds known so far."""
         base = dict(beta=math.inf, eta=math.inf, gamma=math.inf, h=math.inf)
         base.update(kw)
         return Certificate(False, base["beta"], base["eta"], base["gamma"], base["h"], math.inf,
@@ -291,7 +417,30 @@ def _gamma(system, box, M, S_arb, ARB) -> float:
 @dataclass(frozen=True)
 class KrawczykResult:
     """Outcome of :func:`krawczyk`: ``certified`` means exactly one zero in the box of
-    (scaled) radius ``radius`` around ``center``."""
+    (scaled) radius ``radius`` around ``center``.
+
+    Attributes
+    ----------
+    certified : bool
+        ``K(X)`` was proved inside ``X``.
+    radius : float
+        Scaled radius of the box ``X`` (0 if not certified).
+    contraction : float
+        Upper bound of ``||I - M J(X)||`` at the last box tried (< 1 for a useful box).
+    scale : array
+        Natural sizes of the unknowns (the box's component k has radius
+        ``radius * scale[k]``).
+    center : array
+        The point tested.
+    reason : str
+        Why it was certified or refused.
+
+    Examples
+    --------
+    >>> r = KrawczykResult(False, 0.0, 2.0, np.ones(1), np.zeros(1), "J(u) singular")
+    >>> r.certified, r.reason
+    (False, 'J(u) singular')
+    """
 
     certified: bool
     radius: float
@@ -306,6 +455,46 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
 
     Tries the scaled box radii ``radii`` (default: 1.5, 2, 4 and 16 times the Newton step
     length) and returns the first that proves existence and uniqueness.
+
+    Parameters
+    ----------
+    system : sagedu.systems.System
+        A square system.
+    u : array
+        The approximate zero (float64 or mpmath numbers).
+    radii : sequence of float, optional
+        Scaled box radii to try, in order.
+    dps : int, optional
+        Decimal digits of the ball arithmetic; default: enough for ``u``'s own precision.
+
+    Returns
+    -------
+    KrawczykResult
+        Not certified (with the reason) when no radius works.
+
+    Raises
+    ------
+    InvalidInputError
+        The system is not square.
+
+    Examples
+    --------
+    The FK of the symmetric robot (section III.A.1), an independent check of :func:`certify`:
+
+    >>> from sagedu import robots
+    >>> from sagedu.newton import newton
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
+    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> k = krawczyk(fk, u)
+    >>> k.certified, k.contraction < 1, k.reason
+    (True, True, 'K(X) inside X')
+    >>> krawczyk(fk, u, radii=[1e-300]).certified
+    False
     """
     import flint
 
@@ -354,13 +543,49 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
         return KrawczykResult(False, 0.0, kappa, s, center, last)
 
 
-def certified_solution(system, u, digits: int):
+def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]:
     """Refine ``u`` by mpmath Newton and certify it to ``digits`` significant digits.
 
     Returns ``(u_mp, certificate)``; the certificate's ``digits >= digits`` is checked, and a
     :class:`~sagedu.errors.ConvergenceError` is raised if Newton or the certificate fails.
     This is the paper's ALIAS claim made checkable: every component of the root is within
     ``existence_radius * scale`` of the returned value.
+
+    Parameters
+    ----------
+    system : sagedu.systems.System
+        A square system.
+    u : array
+        A float64 approximate zero.
+    digits : int
+        Significant digits wanted (the paper reports 50).
+
+    Returns
+    -------
+    u_mp : ndarray of mpmath numbers
+        The refined zero.
+    certificate : Certificate
+        Certified, with ``digits >= digits``.
+
+    Raises
+    ------
+    ConvergenceError
+        Newton did not converge, or the certificate failed or gave fewer digits.
+    InvalidInputError
+        ``digits < 1``, or the system is not square.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> u_mp, cert = certified_solution(fk, u, 20)
+    >>> cert.certified, cert.digits >= 20, type(u_mp[0]).__name__
+    (True, True, 'mpf')
     """
     from .errors import ConvergenceError
     from .newton import polish
