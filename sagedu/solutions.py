@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -56,7 +57,35 @@ __all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_i
 
 @dataclass(frozen=True)
 class Solution:
-    """One certified solution: the unknown vector, its state and its certificate."""
+    """One certified solution: the unknown vector, its state and its certificate.
+
+    Attributes
+    ----------
+    u : ndarray
+        The unknown vector of ``system``.
+    system : sagedu.systems.System
+        The IK or FK system it solves.
+    certificate : sagedu.certify.Certificate
+        Its Kantorovich certificate.
+
+    Examples
+    --------
+    The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1):
+
+    >>> from sagedu import robots
+    >>> from sagedu.certify import certify
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
+    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> sol = Solution(u, fk, certify(fk, u))
+    >>> sol.pose.position.round(9).tolist(), bool(np.allclose(sol.Fz, Fz))
+    ([0.0, 0.0, 2.0], True)
+    >>> sorted(sol.state)
+    ['Fx', 'Fz', 'L0', 'alpha', 'pose']
+    """
 
     u: np.ndarray
     system: System
@@ -64,30 +93,57 @@ class Solution:
 
     @property
     def state(self) -> dict:
+        """The full state, float64 (:meth:`sagedu.systems.System.state`)."""
         return self.system.state(self.u)
 
     @property
     def L0(self) -> np.ndarray:
+        """Rest lengths, m."""
         return self.state["L0"]
 
     @property
     def Fx(self) -> np.ndarray:
+        """Horizontal forces at the attachments, N."""
         return self.state["Fx"]
 
     @property
     def Fz(self) -> np.ndarray:
+        """Vertical forces at the attachments, N."""
         return self.state["Fz"]
 
     @property
     def alpha(self) -> np.ndarray:
+        """Angles of the cable planes (eq. 3), rad."""
         return self.state["alpha"]
 
     @property
     def pose(self) -> Pose:
+        """The platform's pose."""
         return Pose.from_coordinates(self.state["pose"])
 
     def to_dict(self) -> dict:
-        """JSON-ready description (the CLI's ``--json`` entries)."""
+        """JSON-ready description (the CLI's ``--json`` entries).
+
+        Returns
+        -------
+        dict
+            ``L0``, ``Fx``, ``Fz`` lists (and ``pose``, ``alpha`` for an FK solution), with the
+            certificate's ``certified``, ``radius``, ``uniqueness_radius``, ``digits``, ``h``.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.certify import certify
+        >>> from sagedu.paper import symmetric_solution
+        >>> robot = robots.symmetric_six()
+        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+        >>> fk = fk_system(robot, L0)
+        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
+        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> d = Solution(u, fk, certify(fk, u)).to_dict()
+        >>> import json; d["certified"], round(json.loads(json.dumps(d))["pose"]["z"], 9)
+        (True, 2.0)
+        """
         st = self.state
         c = self.certificate
         d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
@@ -103,7 +159,30 @@ class Solution:
 
 @dataclass
 class SolutionSet:
-    """The outcome of a search: solutions, starts used, time, and why it stopped."""
+    """The outcome of a search: solutions, starts used, time, and why it stopped.
+
+    Attributes
+    ----------
+    solutions : list of Solution
+        Certified and pairwise provably distinct, in the order found.
+    starts : int
+        Starts used.
+    seconds : float
+        Wall time of the search.
+    stopped : str
+        Why the search stopped.
+    rejected : dict
+        Count of failed starts per reason.
+    history : list of (int, float, int)
+        ``(start index, seconds, count)`` at each new solution.
+
+    Examples
+    --------
+    >>> sols = SolutionSet()
+    >>> sols.reject("newton did not converge"); sols.reject("newton did not converge")
+    >>> len(sols), sols.rejected
+    (0, {'newton did not converge': 2})
+    """
 
     solutions: list[Solution] = field(default_factory=list)
     starts: int = 0
@@ -122,14 +201,46 @@ class SolutionSet:
         return self.solutions[k]
 
     def add(self, sol: Solution) -> bool:
-        """Keep ``sol`` if it is provably distinct from every kept solution."""
+        """Keep ``sol`` if it is provably distinct from every kept solution.
+
+        Parameters
+        ----------
+        sol : Solution
+            A certified solution.
+
+        Returns
+        -------
+        bool
+            Whether it was kept.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.certify import certify
+        >>> from sagedu.paper import symmetric_solution
+        >>> robot = robots.symmetric_six()
+        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+        >>> fk = fk_system(robot, L0)
+        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
+        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> sols = SolutionSet()
+        >>> sols.add(Solution(u, fk, certify(fk, u))), sols.add(Solution(u, fk, certify(fk, u)))
+        (True, False)
+        """
         for other in self.solutions:
             if not sol.certificate.distinct_from(other.certificate):
                 return False
         self.solutions.append(sol)
         return True
 
-    def reject(self, reason: str):
+    def reject(self, reason: str) -> None:
+        """Count one failed start under ``reason`` (see the class example).
+
+        Parameters
+        ----------
+        reason : str
+            Why the start failed.
+        """
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
 
@@ -179,6 +290,7 @@ def _run_search(attempt, max_starts: int, patience: int, progress: bool, desc: s
 
 
 def _geometry(robot: Robot, q):
+    """Horizontal and vertical reach ``(x_r, z_r)`` of each cable at pose coordinates q."""
     d, _ = cable_geometry(robot, q)
     xr = np.hypot(d[:, 0], d[:, 1])
     return xr, d[:, 2]
@@ -203,6 +315,39 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     Returns the full unknown vector of ``system`` at the end point, or None if the reduced
     Newton fails (a list of those for a batch). The result is only a start: the caller runs
     the full Newton and certifies.
+
+    Parameters
+    ----------
+    system : System
+        An IK system (:func:`sagedu.systems.ik_system`); its lengths that are not unknowns
+        stay fixed.
+    L0_start : array (n,) or (K, n)
+        Start lengths, m.
+    max_iter : int
+        Iterations per start.
+    tol : float
+        Converged when the static residual, relative to the weight, is below ``tol``.
+
+    Returns
+    -------
+    ndarray or None, or a list of those
+        The unknown vector at the end point of each start.
+
+    Examples
+    --------
+    MARIONET-CRANE at the pose of section III.A.2, from cables 1 % longer than their chords;
+    the end point solves the full IK (eq. 2 exactly, eq. 4 to the tolerance):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> robot = robots.marionet_crane()
+    >>> system = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, system.q)
+    >>> u = reduced_ik(system, 1.01 * np.linalg.norm(d, axis=1))
+    >>> bool(np.abs(system.residual(u) / system.equation_scale).max() < 1e-9)
+    True
+    >>> len(reduced_ik(system, np.full((3, 6), 15.0)))
+    3
     """
     robot = system.robot
     n = robot.n
@@ -246,6 +391,9 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     colx = np.concatenate([horizontal.T, np.cross(r, horizontal).T])
     colz = np.concatenate([np.stack([0 * ca, 0 * ca, 1 + 0 * ca]),
                            np.cross(r, np.array([0.0, 0.0, 1.0])).T])
+    # j, k: a start's row in a loop, then the rows of a batch's line search
+    j: Any
+    k: Any
     for _ in range(max_iter):
         idx = np.flatnonzero(alive & (rn >= tol))
         if not len(idx):
@@ -294,6 +442,27 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
 
     Used only to pick the ``n - 6`` fixed lengths of an over-actuated robot
     (:func:`default_fixed_lengths`).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or 6 coordinates
+
+    Returns
+    -------
+    ndarray (n,)
+        Tensions, N, positive when a cable pulls; the least-squares solution of
+        ``J^-T tau = (0, 0, m g, 0, 0, 0)``.
+
+    Examples
+    --------
+    Without sag the symmetric robot at its symmetric pose shares the weight equally:
+
+    >>> from sagedu import robots
+    >>> robot = robots.symmetric_six()
+    >>> tau = ideal_tensions(robot, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    >>> bool(np.allclose(tau, tau[0])), bool(tau[0] > robot.weight / 6)
+    (True, True)
     """
     d, r = cable_geometry(robot, pose)
     u = -d / np.linalg.norm(d, axis=1)[:, None]  # the cable pulls the platform towards A
@@ -310,6 +479,31 @@ def default_fixed_lengths(robot: Robot, pose) -> dict:
     mean so that no chosen cable is slack): the inextensible catenary with horizontal force
     ``H`` through A and B has length ``sqrt(z^2 + (2 H / w sinh(w x / (2 H)))^2)``, shortened
     by the elastic stretch ``tau / EA``. Any other choice is allowed through ``fixed_lengths``.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or 6 coordinates
+
+    Returns
+    -------
+    dict
+        ``{cable index (0-based): L0}`` for cables 7 ... n; empty for ``n <= 6``.
+
+    Examples
+    --------
+    COGIRO (8 cables) at the pose of section IV.A: cables 7 and 8 carry large ideal tensions
+    there, so their lengths are close to their chords:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import COGIRO_POSE
+    >>> robot = robots.cogiro()
+    >>> fixed = default_fixed_lengths(robot, COGIRO_POSE)
+    >>> d, _ = cable_geometry(robot, COGIRO_POSE)
+    >>> sorted(fixed), all(abs(fixed[i] / np.linalg.norm(d[i]) - 1) < 0.01 for i in fixed)
+    ([6, 7], True)
+    >>> default_fixed_lengths(robots.marionet_crane(), [1.196, 11.83, 2.0])
+    {}
     """
     n = robot.n
     if n <= 6:
@@ -398,6 +592,24 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
         Jacobian is singular (a parallel-robot singularity, for example the symmetric pose of
         section III.A.1) cannot be certified and is not returned; ``rejected`` counts why
         starts failed.
+
+    Raises
+    ------
+    InvalidInputError
+        The pose or the options are invalid (as :func:`sagedu.systems.ik_system`).
+
+    Examples
+    --------
+    Two starts at the pose of section III.A.2 already find two of MARIONET-CRANE's IK
+    solutions (the full search finds the paper's count: ``sagedu reproduce``):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> sols = ik_solutions(robots.marionet_crane(), MARIONET_POSE, max_starts=3)
+    >>> len(sols) >= 2, sols.starts, all(s.certificate.certified for s in sols)
+    (True, 3, True)
+    >>> sols[0].certificate.distinct_from(sols[1].certificate)
+    True
     """
     if max_length is None:
         max_length = robot.max_length
@@ -411,6 +623,7 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
     rng = np.random.default_rng(seed)
 
     def start_lengths(k):
+        """Start k's lengths: the straight elastic cables first, then random slack."""
         if k == 0 and not free:
             # first start: straight elastic cables carrying the ideal tensions
             tau = np.maximum(ideal_tensions(robot, system.q), 0.0)
@@ -421,6 +634,7 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
     ahead: dict[int, np.ndarray | None] = {}
 
     def attempt(k, sols):
+        """Start k of the IK search."""
         if free:
             u0 = _free_start(system, start_lengths(k), xr, z)
         else:
@@ -442,6 +656,7 @@ def ik_solutions(robot: Robot, pose, max_length: float | None = None, *, seed: i
 
 
 def _free_start(system: System, L0s, xr, z):
+    """A start of an IK with free pose coordinates: exact catenaries of lengths L0s."""
     Fx, Fz = cable_forces(xr, z, L0s, system.robot.EA, system.robot.mu, system.robot.g)
     return system.pack(L0=L0s, Fx=Fx, Fz=Fz, alpha=system.alpha)
 
@@ -476,6 +691,7 @@ def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
     prev: list = []  # the last accepted (t, u): a secant predictor for the next step
 
     def advance(t, t_new, u):
+        """One homotopy step from t to t_new (a secant predictor, then Newton)."""
         sys_new = base.with_values(L0=L0_from + t_new * (L0_to - L0_from))
         guess = u if not prev else u + (u - prev[1]) * ((t_new - t) / (t - prev[0]))
         try:
@@ -541,6 +757,37 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
 
     Returns the full unknown vector of ``system`` at the end point, or None; the caller runs
     the full Newton and certifies.
+
+    Parameters
+    ----------
+    system : System
+        An FK system (:func:`sagedu.systems.fk_system`).
+    q0 : array (6,)
+        Start pose coordinates.
+    max_iter : int
+        Iterations allowed.
+    tol : float
+        Converged when the static residual, relative to the weight, is below ``tol``.
+    max_move : (float, float)
+        Largest move per step of the position (m) and of the angles (rad).
+
+    Returns
+    -------
+    ndarray or None
+        The unknown vector at the end point.
+
+    Examples
+    --------
+    The symmetric robot at the lengths of its equal-tension solution (section III.A.1), from a
+    pose 10 cm off, returns to the symmetric pose:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> u = reduced_fk(fk_system(robot, L0), [0.1, 0.1, 1.9, 0.0, 0.0, 0.0])
+    >>> bool(np.allclose(u[:6], pose.coordinates, atol=1e-9))
+    True
     """
     robot = system.robot
     n = robot.n
@@ -548,6 +795,7 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
     m = 3 * n  # the rows E_I and E_alpha, and the columns Fx, Fz, alpha
 
     def evaluate(q):
+        """Unknown vector with exact catenaries at q, its static rows and their norm."""
         d, _ = cable_geometry(robot, q)
         if not (d[:, 2] < 0).all():
             return None, None, math.inf
@@ -640,6 +888,25 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     -------
     SolutionSet
         ``history`` lists ``(start, seconds, solutions found)`` at each new solution.
+
+    Raises
+    ------
+    InvalidInputError
+        ``L0`` is invalid (as :func:`sagedu.systems.fk_system`), or ``center``/``spread``
+        do not have 3 components.
+
+    Examples
+    --------
+    The FK of COGIRO at the lengths of its IK at the paper's pose (section IV.A; a search of
+    a minute or more, see the README):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import cogiro_lengths
+    >>> normal, _ = cogiro_lengths()  # doctest: +SKIP
+    >>> sols = fk_solutions(robots.cogiro(), normal.L0, time_limit=60)  # doctest: +SKIP
+    >>> any(np.allclose(s.pose.position, [1.0, 0.0, 2.0], atol=1e-6)
+    ...     for s in sols)  # doctest: +SKIP
+    True
     """
     target = fk_system(robot, L0)
     if center is None:
@@ -662,6 +929,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     box_hi = np.array([high[0], high[1], low[2]])
 
     def attempt(k, sols):
+        """Start k of the FK search: odd starts direct, even ones by homotopy."""
         if k % 2 == 1:
             # a direct start: catenaries of the target lengths at the sampled pose
             q = np.concatenate([rng.uniform(box_lo, box_hi),
