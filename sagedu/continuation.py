@@ -40,7 +40,33 @@ __all__ = ["BranchPoint", "Event", "Branch", "branch_values", "follow_certified"
 
 @dataclass(frozen=True)
 class BranchPoint:
-    """One point of a branch (float64 values, for plots and event detection)."""
+    """One point of a branch (float64 values, for plots and event detection).
+
+    Attributes
+    ----------
+    parameter : float
+        The parameter's value.
+    u : ndarray
+        Unknowns of the system at that fixed parameter.
+    det : float
+        Determinant of the square system's Jacobian (``J_IK`` or ``J_FK``, eq. 7).
+    det_J : float
+        Determinant of the wrench matrix J (eq. 5) for ``n = 6``, else its smallest singular
+        value.
+    min_Fx : float
+        Smallest ``Fx``, N (0 is the Irvine singularity).
+    tangent_p : float
+        Parameter component of the unit tangent (pseudo-arclength only; its sign change is a
+        fold).
+    certified_radius : float
+        Existence radius of the point's certificate (certified following only).
+
+    Examples
+    --------
+    >>> p = BranchPoint(1.2, np.zeros(18), det=-3.0, det_J=0.5, min_Fx=12.0)
+    >>> p.parameter, bool(np.isnan(p.tangent_p))
+    (1.2, True)
+    """
 
     parameter: float
     u: np.ndarray            # unknowns of the system at fixed parameter
@@ -53,7 +79,26 @@ class BranchPoint:
 
 @dataclass(frozen=True)
 class Event:
-    """Something that happens between two consecutive points ``index - 1`` and ``index``."""
+    """Something that happens between two consecutive points ``index - 1`` and ``index``.
+
+    Attributes
+    ----------
+    kind : str
+        ``"fold"`` (the parameter turns back), ``"det_sign"`` (the square Jacobian changes
+        sign), ``"det_J_sign"`` (the wrench matrix of eq. 5 changes sign: a parallel-robot
+        singularity) or ``"Fx_zero"`` (an Irvine singularity).
+    index : int
+        The later of the two points.
+    parameter : float
+        Midpoint of the two parameter values.
+    note : str
+        A sentence for reports.
+
+    Examples
+    --------
+    >>> Event("fold", 12, 1.2413).kind
+    'fold'
+    """
 
     kind: str                # "fold", "det_sign", "det_J_sign", "Fx_zero"
     index: int
@@ -63,7 +108,49 @@ class Event:
 
 @dataclass
 class Branch:
-    """A followed branch: its points, events and why it stopped."""
+    """A followed branch: its points, events and why it stopped.
+
+    Attributes
+    ----------
+    system : System
+        The square system at the starting parameter value.
+    parameter : str
+        The parameter's canonical name (``"x"``, ``"L0_1"`` ...).
+    points : list of BranchPoint
+        In the order followed.
+    events : list of Event
+        Folds, sign changes and Irvine singularities between consecutive points.
+    stopped : str
+        Why the following stopped.
+    seconds : float
+        Wall time.
+    last_step : float
+        The step that would have been tried next (certified following).
+
+    Examples
+    --------
+    A few pseudo-arclength steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose
+    of section III.A.2:
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
+    >>> len(branch.points), branch.stopped, branch.folds
+    (4, 'max_steps = 3 reached', [])
+    >>> bool(np.all(np.diff(branch.parameters) > 0)), branch.values("L0_1").shape
+    (True, (4,))
+    >>> bool(np.allclose(branch.state(3)["pose"][0], branch.parameters[3]))
+    True
+    >>> bool(float(branch.system_at(3).q[0]) == branch.parameters[3])
+    True
+    """
 
     system: System
     parameter: str
@@ -75,31 +162,91 @@ class Branch:
 
     @property
     def parameters(self) -> np.ndarray:
+        """The parameter's values, one per point."""
         return np.array([p.parameter for p in self.points])
 
     def values(self, name: str) -> np.ndarray:
-        """An unknown's values along the branch (``"L0_1"``, ``"Fx_3"`` ...)."""
+        """An unknown's values along the branch (``"L0_1"``, ``"Fx_3"`` ...).
+
+        Parameters
+        ----------
+        name : str
+            An unknown of :attr:`system`.
+
+        Returns
+        -------
+        ndarray
+            One float per point.
+
+        Raises
+        ------
+        InvalidInputError
+            ``name`` is not an unknown of the system.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.systems import fk_system
+        >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> points = [BranchPoint(12.0 + k, np.arange(24.0) + k, 1.0, 1.0, 1.0) for k in range(3)]
+        >>> Branch(fk, "L0_1", points).values("z_g").tolist()
+        [2.0, 3.0, 4.0]
+        """
         k = self.system.index(name)
         return np.array([float(p.u[k]) for p in self.points])
 
     @property
     def dets(self) -> np.ndarray:
+        """Determinants of the square Jacobian (``J_IK`` or ``J_FK``), one per point."""
         return np.array([p.det for p in self.points])
 
     @property
     def det_Js(self) -> np.ndarray:
+        """Determinants of the wrench matrix J (eq. 5), one per point."""
         return np.array([p.det_J for p in self.points])
 
     @property
     def folds(self) -> list[Event]:
+        """The fold events."""
         return [e for e in self.events if e.kind == "fold"]
 
     def state(self, k: int) -> dict:
-        """Full state at point k."""
+        """Full state at point k.
+
+        Parameters
+        ----------
+        k : int
+            Index of the point.
+
+        Returns
+        -------
+        dict
+            As :meth:`sagedu.systems.System.state`, with the parameter at its value there.
+
+        Examples
+        --------
+        See the class example.
+        """
         sys_k = self.system.with_values(**{self.parameter: self.points[k].parameter})
         return sys_k.state(self.points[k].u)
 
     def system_at(self, k: int) -> System:
+        """The square system at point k's parameter value.
+
+        Parameters
+        ----------
+        k : int
+            Index of the point.
+
+        Returns
+        -------
+        System
+            :attr:`system` with the parameter set; ``points[k].u`` solves it.
+
+        Examples
+        --------
+        See the class example.
+        """
         return self.system.with_values(**{self.parameter: self.points[k].parameter})
 
 
@@ -138,6 +285,42 @@ def point_diagnostics(system: System, u) -> tuple[float, float, float]:
 
     The square Jacobian is ``J_IK`` for an IK system (the paper's 3n x 3n matrix, with
     ``alpha`` from the pose) and ``J_FK`` (eq. 7, twist columns) for an FK system.
+
+    Parameters
+    ----------
+    system : System
+        The system ``u`` solves.
+    u : array
+        A state (any backend; evaluated in float64).
+
+    Returns
+    -------
+    det : float
+        ``det J_IK`` or ``det J_FK`` (nan if the system is not square).
+    det_J : float
+        ``det J`` of eq. 5 for 6 cables, else its smallest singular value.
+    min_Fx : float
+        Smallest ``Fx``, N.
+
+    Raises
+    ------
+    InvalidInputError
+        The system has no ``Fx`` and ``Fz`` unknowns.
+
+    Examples
+    --------
+    The symmetric pose of section III.A.1 is a parallel-robot singularity: ``det J`` vanishes
+    to rounding (relative to the forces' scale, about 100 N per entry):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> ik = ik_system(robot, pose)
+    >>> det, det_J, min_Fx = point_diagnostics(ik, ik.pack(L0=L0, Fx=Fx, Fz=Fz))
+    >>> bool(abs(det_J) < 1e-30), bool(np.isclose(min_Fx, Fx.min()))
+    (True, True)
     """
     # diagnostics are for plots and sign changes: float64 is enough
     q, L0, Fx, Fz, alpha = system.unpack(np.asarray(u).astype(float))
@@ -171,6 +354,7 @@ def _wrench_from_jacobian(layout, n: int, Jsq, Fx, Fz) -> np.ndarray:
 
 
 def _point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:
+    """A BranchPoint with its diagnostics."""
     det, dJ, mfx = point_diagnostics(system_at_p, u)
     return BranchPoint(float(p), np.array(u, dtype=float), det, dJ, mfx, tangent_p, radius)
 
@@ -194,6 +378,7 @@ def _detect(branch: Branch):
 
 
 def _check_parameter(system: System, param) -> str:
+    """The canonical name of ``param``, refused if it is not a fixed value of the system."""
     name = parameter_name(param)
     try:
         system.parameter_value(name)
@@ -224,6 +409,14 @@ class Walk:
     stopped : str
         ``"reached"`` (``t == t_end``), ``"step below h_min"``, ``"max_tries"`` or
         ``"max_steps"``.
+
+    Examples
+    --------
+    >>> w = walk(lambda t, t_new, u: (u, 1.0), None, 0.0, 1.0, 0.5, h_min=0.1)
+    >>> w.reached, w.t, w.accepted
+    (True, 1.0, 2)
+    >>> walk(lambda t, t_new, u: None, None, 0.0, 1.0, 0.5, h_min=0.1).reached
+    False
     """
 
     t: object
@@ -235,6 +428,7 @@ class Walk:
 
     @property
     def reached(self) -> bool:
+        """Whether the walk got to ``t_end``."""
         return self.stopped == "reached"
 
 
@@ -266,6 +460,7 @@ def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.in
     Returns
     -------
     Walk
+        Where it stopped and why.
 
     Examples
     --------
@@ -275,7 +470,7 @@ def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.in
     ...     return (u + 1, 2.0) if t_new - t <= 0.3 else None
     >>> w = walk(advance, 0, 0.0, 1.0, 1.0, h_min=1e-3)
     >>> w.stopped, w.accepted, w.tries
-    ('reached', 3, 5)
+    ('reached', 4, 8)
     """
     sign = 1 if t_end >= t else -1
     accepted = tries = 0
@@ -336,6 +531,38 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
     Branch
         ``stopped`` says why: ``"close to a singularity"`` when ``eps < min_step`` failed, with
         the last certified point as the branch's last point.
+
+    Raises
+    ------
+    InvalidInputError
+        ``param`` is not a parameter of the system, or ``direction`` is not +1 or -1.
+    ConvergenceError
+        ``u0`` is not a solution (Newton from it does not converge).
+
+    Examples
+    --------
+    Three certified steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose of
+    section III.A.2 (the paper's experiment, which goes on to the fold):
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> branch = follow_certified(ik, u, "x", step=1e-3, max_points=4)
+    >>> len(branch.points), branch.stopped
+    (4, 'max_points = 4 reached')
+    >>> all(0 < p.certified_radius < 1e-3 for p in branch.points)
+    True
+    >>> F = branch.system_at(3).residual(branch.points[3].u)
+    >>> bool(np.abs(F / ik.equation_scale).max() < 1e-9)
+    True
+    >>> bool(np.all(np.diff(branch.parameters) > 0))
+    True
     """
     from tqdm.auto import tqdm
 
@@ -356,6 +583,7 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
     last = {"h": float(step)}
 
     def advance(p, p_new, u):
+        """One certified step: certify the predicted start at p_new, then Newton."""
         sys_new = system.with_values(**{name: p_new})
         start = u if predictor == "previous" else _tangent_predict(system, name, p, u,
                                                                   p_new - p, dps)
@@ -418,6 +646,8 @@ def _tangent_predict(system: System, name: str, p, u, dp, dps):
 
 
 class _null:
+    """A context manager that does nothing (float64: no mpmath precision to set)."""
+
     def __enter__(self):
         return None
 
@@ -455,6 +685,35 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
         Points carry the tangent's parameter component; the ``u`` of each point is the
         unknown vector of ``system`` (parameter fixed) so that branches of both schemes read
         alike.
+
+    Raises
+    ------
+    InvalidInputError
+        ``param`` is not a parameter of the system, or ``direction`` is not +1 or -1.
+    ConvergenceError
+        ``u0`` is not a solution (Newton from it does not converge).
+
+    Examples
+    --------
+    From an IK solution of MARIONET-CRANE at the pose of section III.A.2 (see
+    :func:`sagedu.paper.marionet_branches` for the full branches and their fold):
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
+    >>> all(p.tangent_p > 0 for p in branch.points), branch.stopped
+    (True, 'max_steps = 3 reached')
+    >>> follow_arclength(ik, u, "roll", direction=2)
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: direction must be +1 or -1
     """
     from tqdm.auto import tqdm
 
@@ -473,11 +732,13 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
     branch = Branch(system, name)
 
     def base_u(yv):
+        """The system at the parameter of yv, and yv's unknowns in it."""
         qv, L0v, Fxv, Fzv, av = aug.unpack(yv)
         sys_p = system.with_values(**{name: float(yv[kp])})
         return sys_p, sys_p.pack(q=qv, L0=L0v, Fx=Fxv, Fz=Fzv, alpha=av)
 
     def tangent(yv, prev):
+        """Unit tangent at yv (scaled), oriented by the previous tangent."""
         Jz = aug.jacobian(yv) * s
         A = np.vstack([Jz, prev])
         rhs = np.zeros(len(yv))
