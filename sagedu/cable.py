@@ -156,12 +156,26 @@ def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
     return x, z
 
 
+#: Largest magnitude of a float64 input of eq. 2: products of three inputs (``w L0^2``,
+#: ``Fx^2 + Fz^2`` times a length) stay far from float64's 1.8e308 below it. Checked before
+#: either path (numpy or compiled) runs, so that both refuse the same inputs.
+FLOAT64_INPUT_LIMIT = 1e100
+
+
 def _float64_guard(func):
     """Float64 overflow in eq. 2 (inputs near 1e150 and beyond are squared or multiplied
     together) is a :class:`FloatOverflowError` naming the function, not ``inf``, NaN and
     numpy warnings."""
     @functools.wraps(func)
     def guarded(*args, **kwargs):
+        for v in (*args, *kwargs.values()):
+            if isinstance(v, (float, np.floating, np.ndarray)) and np.asarray(v).dtype.kind \
+                    == "f" and np.asarray(v).size and \
+                    float(np.max(np.abs(v))) > FLOAT64_INPUT_LIMIT:
+                raise FloatOverflowError(
+                    f"{func.__name__}: float64 cannot evaluate eq. 2 for these inputs (a value "
+                    f"beyond {FLOAT64_INPUT_LIMIT:g}); the values are too large for double "
+                    "precision (mpmath numbers are not limited)")
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 return func(*args, **kwargs)

@@ -128,8 +128,14 @@ def _search_status(bar, what: str) -> Callable:
     """A search's progress callback: starts tried, solutions, the stopping rule's count."""
     def update(sols) -> None:
         extra = f" + {len(sols.singular)} singular" if sols.singular else ""
+        if sols.hits:  # the complete search: its completeness estimate
+            rule = (f"coverage {sols.coverage:.3f}, estimated total "
+                    f"{sols.estimated_total:.1f} (it stops when nothing seems missing)")
+        else:
+            rule = (f"{sols.fruitless} of {sols.patience} starts without a new one (then it "
+                    "stops)")
         bar.set(f"{what}: {sols.starts} starts, {len(sols)} certified solution(s){extra}; "
-                f"{sols.fruitless} of {sols.patience} starts without a new one (then it stops)")
+                f"{rule}")
 
     return update
 
@@ -290,32 +296,47 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
     """Print a search's solutions as JSON (``--json``) or as a table."""
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
-        _print_json({"robot": robot.name, "solutions": [s.to_dict() for s in sols],
+        entries = [s.to_dict() for s in sols]
+        for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
+            d.update(hits=h, first_found=f)  # the complete search's statistics
+        _print_json({"robot": robot.name, "solutions": entries,
                      "singular_solutions": [s.to_dict() for s in sols.singular],
                      "singular_starts": sols.singular_starts,
                      "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
-                     "partial": sols.partial})
+                     "partial": sols.partial, **_completeness_json(sols)})
     else:
         sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
                 f"not certified ({sols.singular_starts} starts reached one)"
                 if sols.singular else "")
         print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
               f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
+        if sols.hits:
+            print(f"completeness: Good-Turing coverage {sols.coverage:.4f}, Chao1 estimate "
+                  f"{sols.estimated_total:.1f} solutions; hits per solution "
+                  f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
+                  "by branch hopping)")
         table = _solutions_table(sols, kind)
         if table:
             print(table)
     return 0
 
 
+def _completeness_json(sols) -> dict:
+    """The complete search's statistics for ``--json`` (nothing for the IK search)."""
+    if not sols.hits:
+        return {}
+    return {"coverage": sols.coverage, "estimated_total": sols.estimated_total}
+
+
 def _fk(args: argparse.Namespace) -> int:
-    """All FK solutions found at given lengths."""
+    """All FK solutions at given lengths: the complete search (:func:`sagedu.fk_search`)."""
     from .robots import load
-    from .solutions import fk_solutions
+    from .search import fk_search
 
     robot = load(args.robot)
-    return _search(args, robot, "FK", lambda cb: fk_solutions(
+    return _search(args, robot, "FK", lambda cb: fk_search(
         robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
-        progress=cb))
+        hop=not args.no_hop, workers=args.workers, scheduler=args.scheduler, progress=cb))
 
 
 def _add_search_options(p: argparse.ArgumentParser, max_starts: int, patience: int) -> None:
@@ -367,7 +388,28 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     fk.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
     fk.add_argument("--L0", nargs="+", type=_positive, required=True, metavar="L",
                     help="one unstretched length per cable (m)")
-    _add_search_options(fk, 400, 60)
+    fk.add_argument("--seed", type=_seed, default=0,
+                    help="seed of the random starts: the same seed and number of starts give "
+                         "the same solutions, in this process or on Dask (default 0)")
+    fk.add_argument("--max-starts", type=_count, default=100_000, metavar="N",
+                    help="try at most N starts (default 100000; the search stops earlier "
+                         "when its completeness estimate says nothing is missing: Good-Turing "
+                         "coverage and Chao1, see sagedu.search)")
+    fk.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
+                    help="stop after that many seconds (default: no limit)")
+    fk.add_argument("--no-hop", action="store_true",
+                    help="do not follow the solutions' branches through their folds back to "
+                         "the lengths (branch hopping finds solutions random starts miss)")
+    where = fk.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, default=None, metavar="N",
+                       help="run the starts on a Dask LocalCluster of N worker processes on "
+                            "127.0.0.1 (default: in this process)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run the starts on an existing Dask cluster, e.g. "
+                            "tcp://127.0.0.1:8786")
+    fk.add_argument("--json", action="store_true",
+                    help="print one JSON object (solutions with hits and first_found, starts, "
+                         "seconds, coverage, estimated_total, why it stopped)")
     fk.set_defaults(func=_fk)
 
 

@@ -49,7 +49,8 @@ from .pose import angles_from_rotation
 from .robot import Robot
 
 __all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk",
-           "sample_rotations", "hanging_box", "run_chunks", "SAME_ROOT"]
+           "sample_rotations", "hanging_box", "run_chunks", "merge_root", "hop_branches",
+           "fk_search", "SAME_ROOT"]
 
 #: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
 #: as hits of one solution without a new certificate.
@@ -98,7 +99,8 @@ def completeness(hits: Sequence[int]) -> Completeness:
     Parameters
     ----------
     hits : sequence of int
-        How many successful starts reached each solution found (each at least 1).
+        How many successful starts reached each solution found; 0 for a solution found
+        otherwise (by branch hopping): it counts as found, not as sampled.
 
     Returns
     -------
@@ -119,8 +121,8 @@ def completeness(hits: Sequence[int]) -> Completeness:
     (0.75, 8.0)
     """
     h = np.asarray(list(hits), dtype=int)
-    if (h < 1).any():
-        raise InvalidInputError("hit counts must be >= 1")
+    if (h < 0).any():
+        raise InvalidInputError("hit counts must be >= 0")
     S, N = len(h), int(h.sum())
     f1, f2 = int((h == 1).sum()), int((h == 2).sum())
     coverage = 1.0 - f1 / N if N else 0.0
@@ -434,43 +436,244 @@ def run_chunks(chunk_fn: Callable[..., ChunkResult], args: tuple, merge: Callabl
     return state
 
 
-def merge_root(system, u, solutions: list, hits: list, first: list, start: int,
-               rejected: dict) -> bool:
+def merge_root(system, u, solutions: list, rejected: dict) -> tuple[int, bool]:
     """Fold one converged start into the kept solutions (module docstring, "Merging").
 
-    Returns True if it is a new, certified, provably distinct solution (appended).
+    Parameters
+    ----------
+    system : System
+        The square system the roots solve.
+    u : ndarray
+        A converged (float64) unknown vector.
+    solutions : list of Solution
+        The kept solutions; a new one is appended.
+    rejected : dict
+        Reason -> count, updated when ``u`` is not kept.
+
+    Returns
+    -------
+    index : int
+        The solution ``u`` is (or became), -1 if it was rejected.
+    new : bool
+        Whether it is a new, certified, provably distinct solution.
     """
     from .solutions import Solution
 
+    def reject(reason):
+        rejected[reason] = rejected.get(reason, 0) + 1
+        return -1, False
+
     res = newton(system, u)
+    if res.converged:
+        res = newton(system, system.canonical(res.u))  # one representation per rotation
     if not res.converged:
-        rejected["newton did not converge"] = rejected.get("newton did not converge", 0) + 1
-        return False
-    u = system.canonical(res.u)
-    res = newton(system, u)
-    if not res.converged:
-        rejected["newton did not converge"] = rejected.get("newton did not converge", 0) + 1
-        return False
+        return reject("newton did not converge")
     u = res.u
     st = system.state(u)
     if (st["Fx"] <= 0).any() or (st["L0"] <= 0).any():
-        rejected["Fx or L0 not positive"] = rejected.get("Fx or L0 not positive", 0) + 1
-        return False
+        return reject("Fx or L0 not positive")
     scale = system.unknown_scale(u)
     for k, s in enumerate(solutions):
         if float(np.max(np.abs(u - s.u) / scale)) < SAME_ROOT:
-            hits[k] += 1
-            return False
+            return k, False
     cert = certify(system, u)
     if not cert.certified:
-        rejected["not certified"] = rejected.get("not certified", 0) + 1
-        return False
+        return reject("not certified")
     for k, s in enumerate(solutions):
         if not cert.distinct_from(s.certificate):
-            hits[k] += 1
-            return False
+            return k, False
     solutions.append(Solution(u, system, cert))
-    hits.append(1)
-    first.append(start)
-    return True
+    return len(solutions) - 1, True
 
+
+# ------------------------------------------------------------------ branch hopping
+
+
+def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: int = 3,
+                 max_steps: int = 600, h_max: float = 0.1) -> list[np.ndarray]:
+    """Roots at the same lengths reached by following a solution's branches through folds.
+
+    Section IV follows FK branches in one length; a branch that folds turns back, and where it
+    crosses the original length again it is at another FK solution of the original lengths
+    (new or known). For each length ``L0_i`` and both directions, the branch is followed by
+    pseudo-arclength (:func:`sagedu.follow_arclength`) through up to ``max_folds`` folds;
+    every crossing of the original value after a fold is corrected by Newton at the original
+    lengths.
+
+    Parameters
+    ----------
+    solution : Solution
+        A solution of an FK system.
+    lengths : sequence of int, optional
+        Cable indices (0-based) to move; default all.
+    max_folds, max_steps : int
+        Per branch.
+    h_max : float
+        Largest arclength step (scaled units).
+
+    Returns
+    -------
+    list of ndarray
+        Converged unknown vectors at the original lengths (not certified; see
+        :func:`merge_root`).
+    """
+    from .continuation import follow_arclength
+
+    system = solution.system
+    L0 = np.asarray(system.L0, dtype=float)
+    out = []
+    for i in range(system.robot.n) if lengths is None else lengths:
+        name = f"L0_{i + 1}"
+        target = float(L0[i])
+        for direction in (1, -1):
+            try:
+                b = follow_arclength(system, solution.u, name, direction=direction, h=0.02,
+                                     h_max=h_max, bounds=(0.05 * target, 3.0 * target),
+                                     max_steps=max_steps, max_folds=max_folds)
+            except SageduError:
+                continue
+            if not b.folds:
+                continue
+            p = b.parameters
+            first = b.folds[0].index
+            for k in range(first, len(p) - 1):
+                if (p[k] - target) * (p[k + 1] - target) > 0 or p[k] == p[k + 1]:
+                    continue
+                t = (target - p[k]) / (p[k + 1] - p[k])
+                guess = (1 - t) * b.points[k].u + t * b.points[k + 1].u
+                try:
+                    res = newton(system, guess)
+                except SageduError:
+                    continue
+                if res.converged:
+                    out.append(np.asarray(res.u, dtype=float))
+    return out
+
+
+# ------------------------------------------------------------------ the FK search
+
+
+def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
+              max_starts: int = 100_000, stop: StopRule | None = None,
+              time_limit: float | None = None, hop: bool = True,
+              methods: tuple[str, ...] = ("reduced", "full"), workers: int | None = None,
+              client=None, scheduler: str | None = None, progress=False):
+    """Every FK solution at lengths ``L0`` that a complete multistart finds (section IV.A).
+
+    Chunks of :func:`fk_chunk` starts run in order (in this process, or on Dask with
+    ``workers``, ``client`` or ``scheduler``) and are merged by certificates; then, with
+    ``hop``, every solution found seeds more by :func:`hop_branches`. The search stops by
+    ``stop`` (default :class:`StopRule`), ``max_starts`` or ``time_limit``.
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : array_like (n,)
+        Rest lengths, m.
+    seed : int
+        The same seed and number of starts give the same solutions wherever the chunks run.
+    chunk_size, max_starts : int
+    stop : StopRule, optional
+    time_limit : float, optional
+        Seconds, checked after each chunk.
+    hop : bool
+        Follow every solution's branches through their folds back to ``L0``.
+    methods : tuple of str
+        Newton runs per start: ``"reduced"`` (pose only) and/or ``"full"``.
+    workers, client, scheduler :
+        Dask scale-out (module docstring).
+    progress : bool or callable
+        True: progress on stderr (a bar on a terminal, periodic lines otherwise); a callable
+        is called with the SolutionSet after each chunk.
+
+    Returns
+    -------
+    SolutionSet
+        ``hits`` and ``first_found`` per solution, ``coverage`` and ``estimated_total``
+        (:func:`completeness`), ``starts``, ``seconds``, ``stopped``.
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        On Ctrl-C, with the SolutionSet found so far (``partial = True``).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> L0 = [13.97, 19.10, 18.39, 11.31, 8.77, 15.69]
+    >>> sols = fk_search(robots.marionet_crane(), L0, max_starts=100, hop=False)  # doctest: +SKIP
+    >>> len(sols) >= 1, sols.coverage > 0  # doctest: +SKIP
+    (True, True)
+    """
+    from .errors import Interrupted
+    from .solutions import SolutionSet
+    from .systems import fk_system
+
+    target = fk_system(robot, L0)
+    stop = StopRule() if stop is None else stop
+    sols = SolutionSet(max_starts=max_starts)
+    found, hits, first = sols.solutions, sols.hits, sols.first_found
+    t0 = time.perf_counter()
+    callback = progress if callable(progress) else None
+    bar = _Progress(progress is True, "FK search")
+    done = {"starts": 0}
+
+    def merge(res: ChunkResult) -> None:
+        for reason, count in res.rejected.items():
+            sols.rejected[reason] = sols.rejected.get(reason, 0) + count
+        reached: dict[int, set] = {}  # start -> the solutions its roots are
+        for start, u in res.roots:
+            try:
+                k, new = merge_root(target, u, found, sols.rejected)
+            except SageduError:
+                sols.reject("start outside the model's domain")
+                continue
+            if new:
+                hits.append(0)
+                first.append(start)
+                sols.history.append((start + 1, time.perf_counter() - t0, len(found)))
+            if k >= 0:
+                reached.setdefault(start, set()).add(k)
+        for ks in reached.values():
+            for k in ks:
+                hits[k] += 1
+
+    def status(starts: int) -> None:
+        c = completeness(hits)
+        sols.starts, sols.coverage, sols.estimated_total = starts, c.coverage, c.estimated_total
+        bar.update(starts, starts - done["starts"], c)
+        done["starts"] = starts
+        if callback is not None:
+            callback(sols)
+
+    def should_stop(starts: int) -> bool:
+        return bool(hits) and stop.done(starts, completeness(hits))
+
+    try:
+        state = run_chunks(fk_chunk, (robot, np.asarray(target.L0, dtype=float)), merge,
+                           seed=seed, chunk_size=chunk_size, max_starts=max_starts,
+                           stop=should_stop, time_limit=time_limit, workers=workers,
+                           client=client, scheduler=scheduler, on_chunk=status)
+        interrupted = state["interrupted"]
+        sols.stopped = state["stopped"]
+        if hop and not interrupted:
+            k = 0
+            while k < len(found):  # solutions found by hopping hop in turn
+                for u in hop_branches(found[k]):
+                    j, new = merge_root(target, u, found, sols.rejected)
+                    if new:  # found by hopping: no start reached it (hits stay 0)
+                        hits.append(0)
+                        first.append(-1)
+                        sols.history.append((-1, time.perf_counter() - t0, len(found)))
+                k += 1
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    c = completeness(hits)
+    sols.coverage, sols.estimated_total = c.coverage, c.estimated_total
+    sols.seconds = time.perf_counter() - t0
+    if interrupted:
+        sols.stopped, sols.partial = "interrupted", True
+        raise Interrupted(sols, "FK search")
+    return sols

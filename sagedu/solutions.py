@@ -206,6 +206,10 @@ class SolutionSet:
     fruitless: int = 0
     patience: int = 0
     max_starts: int = 0
+    hits: list = field(default_factory=list)  # starts that reached each solution
+    first_found: list = field(default_factory=list)  # the first start that did (-1: hopping)
+    coverage: float = math.nan  # Good-Turing (sagedu.search.completeness)
+    estimated_total: float = math.nan  # Chao1
 
     def __len__(self) -> int:
         return len(self.solutions)
