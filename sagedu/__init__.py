@@ -56,6 +56,7 @@ from .nbutil import ci_mode, sweep_points
 from .newton import NewtonResult, newton, polish
 from .pose import Pose
 from .robot import Robot
+from .search import fk_search
 from .singularity import Classification, Fold, classify, locate_fold, numerical_rank
 from .solutions import Solution, SolutionSet, fk_solutions, ik_solutions
 from .systems import System, fk_system, ik_system
@@ -112,6 +113,7 @@ __all__ = [
     "SolutionSet",
     "ik_solutions",
     "fk_solutions",
+    "fk_search",
     "Branch",
     "follow_certified",
     "follow_arclength",

@@ -34,8 +34,8 @@ import numpy as np
 from . import robots
 from .errors import InvalidInputError, NoSolutionError
 from .paper import cogiro_lengths, first_fold, marionet_branches, symmetric_solution
+from .search import fk_search
 from .singularity import classify
-from .solutions import fk_solutions
 
 __all__ = ["Row", "reproduce", "format_table", "SECTIONS", "PAPER"]
 
@@ -142,11 +142,13 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
                 "not expected to agree: the paper's cable data, mass and tension distribution "
                 "are unknown; sagedu assumes the MARIONET cable, 100 kg, and fixes the lengths "
                 "of cables 7 and 8 (sagedu.solutions.default_fixed_lengths)")]
-    fk = fk_solutions(rob, L0, time_limit=time_limit)
+    fk = fk_search(rob, L0, time_limit=time_limit)
     rows.append(Row("IV.A.fk_solutions", "COGIRO FK solutions at those lengths",
                     PAPER["IV.A.fk_solutions"], len(fk), False,
-                    f"{fk.starts} starts in {fk.seconds:.0f} s, stopped: {fk.stopped}; "
-                    "different data, so a different count is expected"))
+                    f"complete search (sagedu.fk_search): {fk.starts} starts in "
+                    f"{fk.seconds:.0f} s, stopped: {fk.stopped}; Good-Turing coverage "
+                    f"{fk.coverage:.4f}, Chao1 estimate {fk.estimated_total:.1f}; hits per "
+                    f"solution {fk.hits}; different data, so a different count is expected"))
     return rows
 
 
@@ -154,7 +156,7 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
 _SECTION_WORK = {
     "III.A.1": "ranks at the symmetric pose of symmetric-six",
     "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
-    "IV.A": "COGIRO: IK at (1, 0, 2), then the FK search at its lengths (up to 120 s)",
+    "IV.A": "COGIRO: IK at (1, 0, 2), then the complete FK search at its lengths (up to 120 s)",
 }
 
 
