@@ -133,28 +133,41 @@ def completeness(hits: Sequence[int]) -> Completeness:
 class StopRule:
     """When a multistart search stops by itself (besides its start and time limits).
 
-    After at least ``min_starts`` starts and ``min_successes`` successful ones, stop when the
-    Good-Turing probability of a new solution, ``1 - coverage``, is at most ``new_rate`` and the
-    Chao1 estimate of solutions not yet seen is at most ``missing``.
+    Stop when all of these hold:
+
+    * at least ``min_starts`` starts and ``min_successes`` successful ones;
+    * the Good-Turing probability of a new solution, ``1 - coverage``, is at most
+      ``new_rate``, and the Chao1 estimate of solutions not yet seen is at most ``missing``;
+    * at least ``factor`` times as many starts as when the last new solution was found.
+
+    The last condition is there because the two estimates only see the solutions already hit:
+    a rare solution (one start in a thousand reaches it) leaves no trace in them until it is
+    found. Running ``factor`` times longer than the last discovery keeps searching in
+    proportion to how long discoveries have been taking.
 
     Examples
     --------
-    >>> rule = StopRule(min_starts=100, min_successes=50, new_rate=0.01, missing=0.5)
-    >>> rule.done(200, completeness([30, 30, 30]))
+    >>> rule = StopRule(min_starts=100, min_successes=50, new_rate=0.01, missing=0.5, factor=3)
+    >>> rule.done(300, completeness([30, 30, 30]), last_new=100)
     True
-    >>> rule.done(200, completeness([30, 30, 1]))
+    >>> rule.done(299, completeness([30, 30, 30]), last_new=100)
+    False
+    >>> rule.done(300, completeness([30, 30, 1]), last_new=100)
     False
     """
 
-    min_starts: int = 200
+    min_starts: int = 2000
     min_successes: int = 100
     new_rate: float = 0.005
     missing: float = 0.5
+    factor: float = 3.0
 
-    def done(self, starts: int, c: Completeness) -> bool:
-        """Whether the search may stop after ``starts`` starts with completeness ``c``."""
+    def done(self, starts: int, c: Completeness, last_new: int = 0) -> bool:
+        """Whether the search may stop after ``starts`` starts with completeness ``c``, the
+        last new solution having been found at start ``last_new``."""
         return (starts >= self.min_starts and c.successes >= self.min_successes
-                and 1.0 - c.coverage <= self.new_rate and c.estimated_missing <= self.missing)
+                and 1.0 - c.coverage <= self.new_rate and c.estimated_missing <= self.missing
+                and starts >= self.factor * last_new)
 
 
 # ------------------------------------------------------------------ FK starts
@@ -647,7 +660,8 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
             callback(sols)
 
     def should_stop(starts: int) -> bool:
-        return bool(hits) and stop.done(starts, completeness(hits))
+        last_new = max((f + 1 for f in first), default=0)
+        return bool(hits) and stop.done(starts, completeness(hits), last_new)
 
     try:
         state = run_chunks(fk_chunk, (robot, np.asarray(target.L0, dtype=float)), merge,

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import sagedu
@@ -25,9 +25,17 @@ from sagedu.search import (
     sample_rotations,
 )
 
-#: MARIONET-CRANE lengths of the paper's pose (IK solution of section III.A.2, rounded to cm):
-#: a 6-cable FK that is fast enough for many tests
+#: MARIONET-CRANE lengths near those of the paper's pose (section III.A.2, rounded to cm): a
+#: 6-cable FK that is fast enough for many tests
 MARIONET_L0 = [13.97, 19.10, 18.39, 11.31, 8.77, 15.69]
+#: The paper's pose of section III.A.2 as 6 coordinates
+MARIONET_Q = np.array([1.196, 11.83, 2.0, 0.0, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def marionet_ik():
+    """MARIONET-CRANE's IK solutions at the paper's pose (the FK's exact lengths)."""
+    return sagedu.ik_solutions(robots.marionet_crane(), sagedu.Pose(list(MARIONET_Q[:3])))
 
 
 # ------------------------------------------------------------------ completeness
@@ -63,12 +71,13 @@ def test_completeness_refuses_negative_counts():
 
 
 def test_stop_rule_needs_every_condition():
-    rule = StopRule(min_starts=100, min_successes=20, new_rate=0.01, missing=0.5)
+    rule = StopRule(min_starts=100, min_successes=20, new_rate=0.01, missing=0.5, factor=2)
     good = completeness([30, 30])
-    assert rule.done(100, good)
+    assert rule.done(100, good, last_new=50)
     assert not rule.done(99, good)  # too few starts
     assert not rule.done(500, completeness([5, 5]))  # too few successes
     assert not rule.done(500, completeness([30, 30, 1]))  # a singleton: 1/61 > 1%
+    assert not rule.done(100, good, last_new=51)  # a discovery too recent
 
 
 # ------------------------------------------------------------------ starts
@@ -113,24 +122,23 @@ def test_a_chunk_is_a_pure_function_of_its_seed():
 # ------------------------------------------------------------------ searches
 
 
-def _search(**kw):
+def _search(L0=MARIONET_L0, **kw):
     never = StopRule(min_starts=10**9)  # a fixed number of starts, whatever the hits
-    return fk_search(robots.marionet_crane(), MARIONET_L0, chunk_size=10, max_starts=60,
+    return fk_search(robots.marionet_crane(), L0, chunk_size=10, max_starts=60,
                      stop=never, hop=False, **kw)
 
 
-def test_fk_search_finds_certified_distinct_solutions_with_statistics():
-    """60 starts at the lengths of the paper's pose: every solution certified, pairwise
-    provably distinct, a residual at rounding level; the IK pose (1.196, 11.83, 2, R = I) is
-    among them within 1 cm (the lengths are rounded to cm); hits add up to at most the
-    successful starts, each solution has a first start, coverage and Chao1 are reported."""
-    sols = _search()
+def test_fk_search_finds_certified_distinct_solutions_with_statistics(marionet_ik):
+    """60 starts at the lengths of the first IK solution at the paper's pose: every solution
+    certified, pairwise provably distinct, a residual at rounding level; the IK pose (1.196,
+    11.83, 2, R = I) is among them within 1e-8 (m, rad; the FK Jacobian is moderately
+    conditioned); each solution has hits and a first start; coverage and Chao1 reported."""
+    sols = _search(marionet_ik[0].L0)
     assert len(sols) >= 1 and sols.starts == 60
     assert len(sols.hits) == len(sols.first_found) == len(sols)
     assert all(h >= 1 for h in sols.hits) and all(0 <= f < 60 for f in sols.first_found)
     assert 0 <= sols.coverage <= 1 and sols.estimated_total >= len(sols)
-    target = np.array([1.196, 11.83, 2.0, 0.0, 0.0, 0.0])
-    assert min(np.max(np.abs(s.state["pose"] - target)) for s in sols) < 0.01
+    assert min(np.max(np.abs(s.state["pose"] - MARIONET_Q)) for s in sols) < 1e-8
     for i, a in enumerate(sols):
         F = a.system.residual(a.u) / a.system.equation_scale
         assert np.max(np.abs(F)) < 1e-9
@@ -182,13 +190,12 @@ def test_run_chunks_stops_on_the_rule_and_refuses_bad_sizes():
                    stop=lambda s: False)
 
 
-def test_fk_of_each_marionet_ik_solution_finds_its_pose():
+def test_fk_of_each_marionet_ik_solution_finds_its_pose(marionet_ik):
     """Benchmark item of the FK-search issue, as a test: at the lengths of each of
     MARIONET-CRANE's two IK solutions at the paper's pose, the default search (with its
     completeness rule) finds that IK pose within 1e-8."""
     rob = robots.marionet_crane()
-    ik = sagedu.ik_solutions(rob, sagedu.Pose([1.196, 11.83, 2.0]))
-    target = np.array([1.196, 11.83, 2.0, 0.0, 0.0, 0.0])
-    for s in ik:
+    assert len(marionet_ik) == 2
+    for s in marionet_ik:
         sols = fk_search(rob, s.L0, hop=False, max_starts=3000)
-        assert min(np.max(np.abs(f.state["pose"] - target)) for f in sols) < 1e-8
+        assert min(np.max(np.abs(f.state["pose"] - MARIONET_Q)) for f in sols) < 1e-8
