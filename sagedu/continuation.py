@@ -664,6 +664,34 @@ class _null:
 # ------------------------------------------------------------------ pseudo-arclength
 
 
+#: A cable closer than this (m) to its anchor's height, or with ``Fx`` below this fraction of
+#: its force scale, explains why a branch could not be continued.
+_LIMIT_MARGIN = 1e-6
+
+
+def _why_stalled(aug: System, y) -> str:
+    """Why the arclength corrector failed at ``y`` for every step down to ``h_min``.
+
+    Where the branch reaches the edge of the model, say so: an attachment at the height of its
+    anchor (the suspended model's Irvine frame needs B below A), or some ``Fx -> 0`` (the Irvine
+    singularity). Otherwise the augmented system is (nearly) singular there.
+    """
+    from .kinematics import cable_geometry
+
+    q, L0, Fx, Fz, _ = aug.unpack(y)
+    dz = np.asarray(cable_geometry(aug.robot, np.asarray(q, dtype=float))[0][:, 2], float)
+    if aug.robot.suspended and float(np.max(dz)) > -_LIMIT_MARGIN * 1e3:
+        i = int(np.argmax(dz))
+        return (f"cable {i + 1} reaches the height of its anchor (B {-dz[i]:.1e} m below A): "
+                "the edge of the suspended model")
+    force = np.maximum(np.abs(np.asarray(Fx, float)), np.abs(np.asarray(Fz, float)))
+    ratio = np.asarray(Fx, float) / np.maximum(force, 1.0)
+    if float(np.min(ratio)) < _LIMIT_MARGIN * 1e3:
+        i = int(np.argmin(ratio))
+        return f"cable {i + 1}: Fx -> 0 (Fx = {float(Fx[i]):.2e} N, the Irvine singularity)"
+    return "step became too small (singular augmented system?)"
+
+
 def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0.01,
                      h_max: float = 0.2, h_min: float = 1e-9, bounds=None,
                      max_steps: int = 2000, max_folds: int | None = None,
@@ -797,7 +825,7 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                     break
                 h /= 2
             if not accepted:
-                branch.stopped = "step became too small (singular augmented system?)"
+                branch.stopped = _why_stalled(aug, y)
                 break
             y_new = z * s
             try:
