@@ -63,6 +63,46 @@ class MooreSpence:
 
     It offers what :func:`sagedu.newton.newton` and :func:`sagedu.certify.certify` need
     (residual, Jacobian, sparse second derivatives, scales), in every backend.
+
+    Parameters
+    ----------
+    aug : System
+        The augmented system, ``system.free(param)``.
+    param : str
+        The freed parameter.
+    y0 : array
+        A point of ``aug`` near the fold: sets the scales of ``y``.
+    v0 : array (aug.n_equations,)
+        An approximate null vector of ``F_u`` there: sets ``l = v0 / |v0|^2`` and the scale
+        of ``v``.
+
+    Examples
+    --------
+    Away from a fold (an IK solution of MARIONET-CRANE, section III.A.2) the system is
+    well defined and its Jacobian agrees with central differences of its residual:
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> aug = ik.free("x")
+    >>> y0 = aug.pack(*ik.unpack(u))
+    >>> ms = MooreSpence(aug, "x", y0, np.ones(aug.n_equations))
+    >>> w = ms.pack(y0, np.ones(aug.n_equations))
+    >>> ms.n_unknowns, ms.n_equations, ms.names[-1]
+    (49, 49, 'v_24')
+    >>> R, J = ms.residual(w), ms.jacobian(w)
+    >>> bool(abs(R[-1]) < 1e-15), bool(np.abs(R[:24] / aug.equation_scale).max() < 1e-9)
+    (True, True)
+    >>> k = aug.index("Fx_1"); e = np.zeros(49); e[k] = 1e-4
+    >>> fd = (ms.residual(w + e) - ms.residual(w - e)) / 2e-4
+    >>> bool(np.allclose(fd, J[:, k], atol=1e-7))
+    True
     """
 
     kind = "fold"
@@ -88,38 +128,112 @@ class MooreSpence:
     # shape ------------------------------------------------------------
     @property
     def n_unknowns(self) -> int:
+        """Length of ``w = (y, v)``."""
         return self.aug.n_unknowns + self.N
 
     @property
     def n_equations(self) -> int:
+        """``F``, ``F_u v`` and the normalisation: ``2 N + 1``."""
         return 2 * self.N + 1
 
     is_square = True
 
     @property
     def names(self) -> list[str]:
+        """The names of ``aug``'s unknowns, then ``v_1`` ... ``v_N``."""
         return self.aug.names + [f"v_{k + 1}" for k in range(self.N)]
 
     @property
     def positive(self) -> np.ndarray:
+        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
         return self.aug.positive
 
     @property
     def equation_scale(self) -> np.ndarray:
+        """Scales of ``F`` (``aug``'s), of ``F_u v`` (``|F_u| |v0|``) and 1."""
         return np.concatenate([self.aug.equation_scale, self._gscale, [1.0]])
 
     def unknown_scale(self, w) -> np.ndarray:
+        """Natural sizes of ``y`` (fixed at ``y0``) and of ``v`` (``max |v0|``).
+
+        Parameters
+        ----------
+        w : array
+            Ignored: the scales are fixed at construction.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+
+        Examples
+        --------
+        See the class example; ``ms.unknown_scale(w)[-1]`` is ``max |v0|``.
+        """
         return np.concatenate([self._yscale, self._vscale])
 
     def split(self, w):
+        """``(y, v)`` from ``w``.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+
+        Returns
+        -------
+        y, v : arrays
+            Views into ``w``.
+
+        Examples
+        --------
+        See :meth:`pack`.
+        """
         n = self.aug.n_unknowns
         return w[:n], w[n:]
 
     def pack(self, y, v) -> np.ndarray:
+        """``w`` from ``(y, v)``; the inverse of :meth:`split`.
+
+        Parameters
+        ----------
+        y : array (aug.n_unknowns,)
+        v : array (aug.n_equations,)
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import ik_system
+        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
+        >>> ms = MooreSpence(aug, "x", y0, np.ones(24))
+        >>> y, v = ms.split(ms.pack(y0, np.arange(24.0)))
+        >>> bool(np.array_equal(y, y0)), v[:3].tolist()
+        (True, [0.0, 1.0, 2.0])
+        """
         return np.concatenate([np.asarray(y), np.asarray(v)])
 
     # evaluation -------------------------------------------------------
     def residual(self, w, bk: Backend | None = None) -> np.ndarray:
+        """``(F(y), F_u(y) v, l . v - 1)``.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``w``).
+
+        Returns
+        -------
+        ndarray (n_equations,)
+
+        Examples
+        --------
+        See the class example.
+        """
         bk = bk or backend_of(w)
         w = bk.asarray(w)
         y, v = self.split(w)
@@ -131,6 +245,23 @@ class MooreSpence:
         return np.concatenate([F, G, np.array([lv], dtype=F.dtype)])
 
     def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
+        """Jacobian of :meth:`residual`: ``F_u v`` differentiated with ``F``'s second
+        derivatives.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``w``).
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Examples
+        --------
+        See the class example (checked against central differences).
+        """
         bk = bk or backend_of(w)
         w = bk.asarray(w)
         y, v = self.split(w)
@@ -159,7 +290,45 @@ class MooreSpence:
         return vf
 
     def derivatives(self, w, order: int, bk: Backend | None = None):
-        """Sparse second derivatives of the residual (for the Kantorovich certificate)."""
+        """Sparse second derivatives of the residual (for the Kantorovich certificate).
+
+        The rows ``F_u v`` need ``F``'s third derivatives.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        order : int
+            Must be 2.
+        bk : Backend, optional
+            The arithmetic (default: the one of ``w``).
+
+        Returns
+        -------
+        rows, cols, vals
+            As :meth:`sagedu.systems.System.derivatives`, ``cols`` pairs ``(a, b)`` with
+            ``a <= b``.
+
+        Raises
+        ------
+        InvalidInputError
+            ``order`` is not 2.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import ik_system
+        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
+        >>> ms = MooreSpence(aug, "x", y0, np.ones(24))
+        >>> ms.derivatives(ms.pack(y0, np.ones(24)), 3)
+        Traceback (most recent call last):
+        ...
+        sagedu.errors.InvalidInputError: MooreSpence provides second derivatives only
+        >>> rows, cols, vals = ms.derivatives(ms.pack(y0, np.ones(24)), 2)  # doctest: +SKIP
+        >>> bool((cols[:, 0] <= cols[:, 1]).all())  # doctest: +SKIP
+        True
+        """
         if order != 2:
             raise InvalidInputError("MooreSpence provides second derivatives only")
         bk = bk or backend_of(w)
@@ -171,6 +340,7 @@ class MooreSpence:
         R, C, V = [], [], []
 
         def add(i, a, b, val):
+            """One entry, its pair of columns sorted."""
             R.append(i)
             C.append((a, b) if a <= b else (b, a))
             V.append(val)
@@ -204,7 +374,47 @@ class MooreSpence:
 
 class DeterminantSystem:
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
-    the determinant's gradient from Jacobi's formula."""
+    the determinant's gradient from Jacobi's formula.
+
+    ``M`` is ``J_IK`` (IK) or ``J_FK`` (FK) inside ``aug``'s Jacobian; ``D_ref`` is Hadamard's
+    bound on ``|det M|`` at ``y0``, so that the last equation is of order 1.
+
+    Parameters
+    ----------
+    aug : System
+        The augmented system, ``system.free(param)``.
+    param : str
+        The freed parameter.
+    y0 : array
+        A point of ``aug`` (sets ``D_ref`` and the scales).
+
+    Examples
+    --------
+    At an IK solution of MARIONET-CRANE (section III.A.2) the last equation is
+    ``det J_IK / D_ref`` and the last Jacobian row agrees with central differences:
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> aug = ik.free("x")
+    >>> y0 = aug.pack(*ik.unpack(u))
+    >>> ds = DeterminantSystem(aug, "x", y0)
+    >>> ds.n_unknowns, ds.n_equations, len(ds.rows), len(ds.cols)
+    (25, 25, 18, 18)
+    >>> M = aug.jacobian(y0)[np.ix_(ds.rows, ds.cols)]
+    >>> bool(np.isclose(ds.residual(y0)[-1], np.linalg.det(M) / ds.D_ref))
+    True
+    >>> k = aug.index("Fx_1"); e = np.zeros(25); e[k] = 1e-2
+    >>> fd = (ds.residual(y0 + e) - ds.residual(y0 - e)) / 2e-2
+    >>> bool(np.isclose(fd[-1], ds.jacobian(y0)[-1, k], rtol=1e-5))
+    True
+    """
 
     kind = "fold-det"
 
@@ -220,35 +430,64 @@ class DeterminantSystem:
 
     @property
     def n_unknowns(self) -> int:
+        """Those of ``aug``."""
         return self.aug.n_unknowns
 
     @property
     def n_equations(self) -> int:
+        """Those of ``aug`` and the determinant."""
         return self.aug.n_equations + 1
 
     is_square = True
 
     @property
-    def names(self):
+    def names(self) -> list[str]:
+        """The names of ``aug``'s unknowns."""
         return self.aug.names
 
     @property
-    def positive(self):
+    def positive(self) -> np.ndarray:
+        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
         return self.aug.positive
 
     @property
-    def equation_scale(self):
+    def equation_scale(self) -> np.ndarray:
+        """``aug``'s equation scales, and 1 for the scaled determinant."""
         return np.concatenate([self.aug.equation_scale, [1.0]])
 
-    def unknown_scale(self, y):
+    def unknown_scale(self, y) -> np.ndarray:
+        """Natural sizes of the unknowns, fixed at ``y0``.
+
+        Parameters
+        ----------
+        y : array
+            Ignored.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import ik_system
+        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
+        >>> ds = DeterminantSystem(aug, "x", y0)
+        >>> bool(np.array_equal(ds.unknown_scale(None), aug.unknown_scale(y0)))
+        True
+        """
         return self._yscale
 
     def _M(self, y, bk):
+        """``aug``'s Jacobian at y and its square block M."""
         J = self.aug.jacobian(y, bk)
         return J, J[np.ix_(self.rows, self.cols)]
 
     @staticmethod
     def _det_inv(M, bk):
+        """``det M`` and ``M^-1`` in the backend."""
         if bk.name == "float":
             return float(np.linalg.det(M)), np.linalg.inv(M)
         A = mpmath.matrix(M.tolist())
@@ -256,7 +495,23 @@ class DeterminantSystem:
         Ai = mpmath.inverse(A)
         return d, np.array(Ai.tolist(), dtype=object)
 
-    def residual(self, y, bk: Backend | None = None):
+    def residual(self, y, bk: Backend | None = None) -> np.ndarray:
+        """``(F(y), det M(y) / D_ref)``.
+
+        Parameters
+        ----------
+        y : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``y``).
+
+        Returns
+        -------
+        ndarray (n_equations,)
+
+        Examples
+        --------
+        See the class example.
+        """
         bk = bk or backend_of(y)
         y = bk.asarray(y)
         F = self.aug.residual(y, bk)
@@ -265,7 +520,24 @@ class DeterminantSystem:
             M.tolist()))
         return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
 
-    def jacobian(self, y, bk: Backend | None = None):
+    def jacobian(self, y, bk: Backend | None = None) -> np.ndarray:
+        """``aug``'s Jacobian and the determinant's gradient, ``trace(adj(M) dM/dy_b) /
+        D_ref`` (Jacobi's formula, the paper's row-replacement sum).
+
+        Parameters
+        ----------
+        y : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``y``).
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Examples
+        --------
+        See the class example (checked against central differences).
+        """
         bk = bk or backend_of(y)
         y = bk.asarray(y)
         J, M = self._M(y, bk)
@@ -300,6 +572,43 @@ class Fold:
     digits, ``radius`` the proved bound on ``|value - true fold|``. ``det_value`` is the
     parameter from the paper's determinant system and ``agree`` whether it lies within the
     Moore-Spence enclosure (plus its own Newton accuracy).
+
+    Attributes
+    ----------
+    parameter : str
+    value : mpmath number
+    value_string : str
+    digits : int
+        Certified significant digits of ``value``.
+    radius : float
+        Proved bound on ``|value - true fold|`` (inf if not certified).
+    certified : bool
+    certificate : Certificate or None
+        The Kantorovich certificate of the Moore-Spence system.
+    det_value : mpmath number
+        The fold's parameter from the paper's system ``G_1`` (nan if Newton failed there).
+    agree : bool
+    state : dict
+        Float64 ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` at the fold.
+    aug : System
+        The augmented system (parameter free).
+    y, v : ndarray
+        The fold point of ``aug`` and the null vector (mpmath numbers).
+    classification : Classification or None
+    seconds : float
+    dps : int
+        Working digits.
+
+    Examples
+    --------
+    The fold of MARIONET-CRANE's first two branches in ``x_g`` (section III.A.2; a search and
+    a continuation of some seconds):
+
+    >>> from sagedu.paper import first_fold, marionet_branches
+    >>> _, branches = marionet_branches()  # doctest: +SKIP
+    >>> fold = first_fold(branches[0])  # doctest: +SKIP
+    >>> fold.certified, fold.agree, fold.digits >= 30  # doctest: +SKIP
+    (True, True, True)
     """
 
     parameter: str
@@ -320,6 +629,30 @@ class Fold:
     dps: int = 40
 
     def to_dict(self, branch: int | None = None) -> dict:
+        """JSON-ready description (the CLI's ``--json`` fold entries).
+
+        Parameters
+        ----------
+        branch : int, optional
+            Branch number, put first when given.
+
+        Returns
+        -------
+        dict
+            ``parameter``, ``value`` (the certified digits), ``digits``, ``type``, ``det_J``,
+            ``min_Fx``, ``certified``, ``radius``, ``paper_system_value``, ``methods_agree``.
+
+        Examples
+        --------
+        A hand-made fold (values invented) shows the layout:
+
+        >>> state = {"Fx": np.array([3.0, 1.5]), "L0": np.array([10.0, 12.0])}
+        >>> fold = Fold("x", mpmath.mpf("1.25"), "1.25", 3, 1e-3, True, None,
+        ...             mpmath.mpf("1.25"), True, state, None, np.zeros(0), np.zeros(0))
+        >>> d = fold.to_dict(branch=1)
+        >>> list(d)[:3], d["min_Fx"], d["type"]
+        (['branch', 'parameter', 'value'], 1.5, None)
+        """
         c = self.classification
         d = {"parameter": self.parameter, "value": self.value_string, "digits": self.digits,
              "type": c.type if c else None, "det_J": c.det_J if c else None,
@@ -346,6 +679,18 @@ def fold_value(fold: Fold, quantity: str) -> float:
     -------
     float
         NaN for ``"det_J"`` when the fold was not classified.
+
+    Examples
+    --------
+    A hand-made fold (values invented):
+
+    >>> state = {"Fx": np.array([3.0, 1.5]), "L0": np.array([10.0, 12.0])}
+    >>> fold = Fold("x", mpmath.mpf("1.25"), "1.25", 3, 1e-3, True, None,
+    ...             mpmath.mpf("1.25"), True, state, None, np.zeros(0), np.zeros(0))
+    >>> fold_value(fold, "L0_2"), fold_value(fold, "det"), fold_value(fold, "min_Fx")
+    (12.0, 0.0, 1.5)
+    >>> math.isnan(fold_value(fold, "det_J"))
+    True
     """
     if quantity == "det":
         return 0.0
@@ -357,6 +702,7 @@ def fold_value(fold: Fold, quantity: str) -> float:
 
 
 def _null_vector(A: np.ndarray) -> np.ndarray:
+    """The right singular vector of the smallest singular value."""
     _, _, Vt = np.linalg.svd(A)
     return Vt[-1]
 
@@ -387,12 +733,45 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         The branch's parameter; it becomes an unknown.
     dps : int
         mpmath digits of the Newton runs and of the certificate.
+    certify_fold : bool
+        Certify the Moore-Spence solution (Kantorovich, in ball arithmetic).
+    classify_fold : bool
+        Classify the fold's state (:func:`classify`).
+
+    Returns
+    -------
+    Fold
+        The fold's parameter value with its certified digits, the paper's determinant system's
+        value for comparison, and the state there.
 
     Raises
     ------
     ConvergenceError
         Newton on the Moore-Spence system did not converge: no fold near this point (nothing is
         invented).
+
+    Examples
+    --------
+    From the last point of MARIONET-CRANE's first branch before its fold (section III.A.2;
+    :func:`sagedu.paper.first_fold` does this):
+
+    >>> from sagedu.paper import marionet_branches, up_to_fold
+    >>> _, branches = marionet_branches()  # doctest: +SKIP
+    >>> b = up_to_fold(branches[0])  # doctest: +SKIP
+    >>> fold = locate_fold(b.system_at(len(b.points) - 1), b.points[-1].u, "x")  # doctest: +SKIP
+    >>> fold.certified, fold.classification.type  # doctest: +SKIP
+    (True, 'full IK')
+
+    The parameter must be one of the system's fixed values:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.systems import ik_system
+    >>> ik = ik_system(robots.marionet_crane(), MARIONET_POSE)
+    >>> locate_fold(ik, np.ones(18), "L0_1")
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: L0_1 is already an unknown
     """
     t0 = time.perf_counter()
     aug = system.free(param)
@@ -455,7 +834,27 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
 
 
 def singular_values(A, dps: int | None = None) -> np.ndarray:
-    """Singular values, largest first, in float64 or in mpmath at ``dps`` digits."""
+    """Singular values, largest first, in float64 or in mpmath at ``dps`` digits.
+
+    Parameters
+    ----------
+    A : array (m, k)
+        Float64 or mpmath entries.
+    dps : int, optional
+        mpmath decimal digits; None for float64 (LAPACK).
+
+    Returns
+    -------
+    ndarray (min(m, k),)
+        Float64, or an object array of mpmath numbers.
+
+    Examples
+    --------
+    >>> singular_values(np.diag([3.0, 1.0, 2.0])).tolist()
+    [3.0, 2.0, 1.0]
+    >>> singular_values(np.diag([3.0, 1.0, 2.0]), dps=30)[-1]
+    mpf('1.0')
+    """
     if dps is None:
         return np.linalg.svd(np.asarray(A, dtype=float), compute_uv=False)
     with mpmath.workdps(dps):
@@ -505,6 +904,39 @@ class Classification:
     ``"full IK"``, ``"full FK"``, ``"combined"``; ``type`` is the one to report (``"regular"``
     if none). ``sv_*`` are the singular values (scaled matrices) at two precisions: a rank
     decision is kept only if both precisions make it.
+
+    Attributes
+    ----------
+    types : list of str
+    rank_J, rank_J_IK, rank_J_FK : int
+        Numerical ranks of J (eq. 5), ``J_IK`` and ``J_FK`` (eq. 7); -1 at an Irvine
+        singularity (not computed).
+    det_J : float
+        ``det J`` for 6 cables, else J's smallest singular value.
+    min_Fx : float
+        Smallest ``Fx``, N.
+    sv_J, sv_J_IK, sv_J_FK : ndarray
+        Singular values of the scaled matrices, largest first.
+    confirmed : bool
+        The second precision gave the same ranks.
+    tol : float
+        Relative rank threshold used.
+    notes : list of str
+        Caveats for reports.
+
+    Examples
+    --------
+    The symmetric pose of section III.A.1 is a parallel-robot singularity (rank J = 3):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> c = classify(robot, pose, L0, Fx, Fz, confirm=False)
+    >>> c.type, c.rank_J, c.rank_J_IK
+    ('parallel robot', 3, 15)
+    >>> c.summary()[:40]
+    'parallel robot: rank J = 3, rank J_IK = '
     """
 
     types: list[str]
@@ -522,6 +954,8 @@ class Classification:
 
     @property
     def type(self) -> str:
+        """The kind to report: ``"combined"`` first, then parallel robot, full IK, full FK,
+        Irvine; ``"regular"`` if none."""
         if not self.types:
             return "regular"
         for t in ("combined", "parallel robot", "full IK", "full FK", "Irvine"):
@@ -530,12 +964,23 @@ class Classification:
         return self.types[0]
 
     def summary(self) -> str:
+        """One line: the type, the three ranks, ``det J`` and ``min Fx``.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        See the class example.
+        """
         return (f"{self.type}: rank J = {self.rank_J}, rank J_IK = {self.rank_J_IK}, "
                 f"rank J_FK = {self.rank_J_FK}, det J = {self.det_J:.6g}, "
                 f"min Fx = {self.min_Fx:.6g}")
 
 
 def _scaled(A, row_scale, col_scale):
+    """``diag(1 / row_scale) A diag(col_scale)``."""
     A = np.asarray(A)
     return (A / np.asarray(row_scale, dtype=float)[:, None]) * np.asarray(col_scale,
                                                                            dtype=float)[None, :]
@@ -553,6 +998,52 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     that only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
     default tolerance. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
     unbounded there, so only that is reported.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or 6 coordinates
+    L0, Fx, Fz : arrays (n,)
+        The state (float64 or mpmath numbers).
+    alpha : array (n,), optional
+        Cable angles; default: from the pose (eq. 3).
+    kind : str
+        ``"IK"`` or ``"FK"``: the kind of system the state comes from (kept for the callers;
+        both Jacobians are examined).
+    tol : float, optional
+        Relative rank threshold.
+    dps : int, optional
+        Digits of the first computation for mpmath inputs.
+    confirm : bool
+        Recompute the ranks in mpmath at ``max(30, 2 dps)`` digits.
+
+    Returns
+    -------
+    Classification
+
+    Examples
+    --------
+    An IK solution of MARIONET-CRANE at the pose of section III.A.2 is regular; the symmetric
+    pose of the symmetric robot (III.A.1) is a parallel-robot singularity:
+
+    >>> from sagedu import robots
+    >>> from sagedu.kinematics import cable_geometry
+    >>> from sagedu.paper import MARIONET_POSE, symmetric_solution
+    >>> from sagedu.solutions import reduced_ik
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.marionet_crane()
+    >>> ik = ik_system(robot, MARIONET_POSE)
+    >>> d, _ = cable_geometry(robot, ik.q)
+    >>> st = ik.state(newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution)
+    >>> classify(robot, MARIONET_POSE, st["L0"], st["Fx"], st["Fz"], confirm=False).type
+    'regular'
+    >>> sym = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(sym)
+    >>> c = classify(sym, pose, L0, Fx, Fz)  # doctest: +SKIP
+    >>> c.type, c.confirmed  # doctest: +SKIP
+    ('parallel robot', True)
+    >>> classify(sym, pose, L0, np.zeros(6), Fz).type
+    'Irvine'
     """
     bk = backend_of(pose, L0, Fx, Fz, alpha)
     if dps is None:
