@@ -55,6 +55,30 @@ SECTIONS = ("III.A.1", "III.A.2", "IV.A")
 
 @dataclass(frozen=True)
 class Row:
+    """One number of the paper and sagedu's value of it.
+
+    Attributes
+    ----------
+    id : str
+        Stable identifier (module docstring), e.g. ``"III.A.2.fold_x"``.
+    quantity : str
+        What the number is.
+    paper : object
+        The paper's value, as printed (:data:`PAPER`).
+    computed : object
+        sagedu's value (None if it could not be computed).
+    agrees : bool
+        Whether it agrees to the tolerance stated in ``note``.
+    note : str
+        How it was computed, and why that tolerance.
+
+    Examples
+    --------
+    >>> row = Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled, tolerance 1e-10")
+    >>> row.to_dict()["computed"], row.agrees
+    (3, True)
+    """
+
     id: str
     quantity: str
     paper: object
@@ -63,6 +87,18 @@ class Row:
     note: str
 
     def to_dict(self) -> dict:
+        """The row as a JSON-ready dict (the CLI's ``reproduce --json``).
+
+        Returns
+        -------
+        dict
+            Keys ``id``, ``quantity``, ``paper``, ``computed``, ``agrees``, ``note``.
+
+        Examples
+        --------
+        >>> list(Row("IV.A.L0_1", "L0_1", 10.48, 10.49, False, "").to_dict())
+        ['id', 'quantity', 'paper', 'computed', 'agrees', 'note']
+        """
         return asdict(self)
 
 
@@ -70,6 +106,7 @@ class Row:
 
 
 def _rows_III_A_1() -> list[Row]:
+    """Section III.A.1: the ranks at the symmetric pose."""
     rob = robots.symmetric_six()
     pose, L0, Fx, Fz = symmetric_solution(rob)
     with mpmath.workdps(30):
@@ -89,6 +126,7 @@ def _rows_III_A_1() -> list[Row]:
 
 
 def _rows_III_A_2(dps: int = 40) -> list[Row]:
+    """Section III.A.2: MARIONET-CRANE's IK solutions and their fold."""
     sols, branches = marionet_branches()
     rows = [Row("III.A.2.ik_solutions", "IK solutions with L0 <= 25 m at (1.196, 11.83, 2)",
                 PAPER["III.A.2.ik_solutions"], len(sols), len(sols) == 2,
@@ -111,6 +149,7 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
         f"{same}; |computed - paper| = {diff:.1e} (must be <= 1e-13: the paper's last digits "
         "are float noise, and the preset cable data were fitted to the paper)"))
     c = f.classification
+    assert c is not None  # first_fold classifies the fold
     rows.append(Row("III.A.2.fold_det_J", "|J| at the fold", PAPER["III.A.2.fold_det_J"],
                     round(c.det_J, 6), abs(c.det_J - 0.08538) < 5e-5,
                     "the paper prints 4 significant digits: agreement to 5e-5"))
@@ -129,6 +168,7 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
 
 
 def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
+    """Section IV.A: COGIRO's lengths and its FK solutions there."""
     rob = robots.cogiro()
     try:
         normal, _ = cogiro_lengths(rob)
@@ -150,7 +190,40 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
 
 
 def reproduce(only: str | None = None, dps: int = 40, progress: bool = False) -> list[Row]:
-    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...)."""
+    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
+
+    Parameters
+    ----------
+    only : str, optional
+        A section of :data:`SECTIONS` or a prefix of some; default: all of them.
+    dps : int
+        Working digits of the fold location (III.A.2).
+    progress : bool
+        Print each section's time.
+
+    Returns
+    -------
+    list of Row
+        In the order of :data:`SECTIONS`.
+
+    Raises
+    ------
+    InvalidInputError
+        ``only`` matches no section.
+
+    Examples
+    --------
+    Section III.A.1, the ranks at the symmetric pose (some seconds: the ranks are confirmed at
+    60 digits):
+
+    >>> rows = reproduce("III.A.1")  # doctest: +SKIP
+    >>> [(r.id, r.computed, r.agrees) for r in rows]  # doctest: +SKIP
+    [('III.A.1.rank_J', 3, True), ('III.A.1.rank_J_IK', 15, True)]
+    >>> reproduce("V")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: unknown section 'V'; sections are III.A.1, III.A.2, IV.A ...
+    """
     wanted = [s for s in SECTIONS if only is None or s.startswith(only)]
     if not wanted:
         raise InvalidInputError(f"unknown section {only!r}; sections are "
@@ -170,7 +243,27 @@ def reproduce(only: str | None = None, dps: int = 40, progress: bool = False) ->
 
 
 def format_table(rows: list[Row]) -> str:
-    """A plain-text table of the rows."""
+    """A plain-text table of the rows.
+
+    Parameters
+    ----------
+    rows : list of Row
+
+    Returns
+    -------
+    str
+        A header, a rule, then per row one line of values and one indented line with its note.
+
+    Examples
+    --------
+    >>> table = format_table([Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled")])
+    >>> for line in table.splitlines():
+    ...     print(line.rstrip())
+    id              paper  computed  agrees
+    --------------  -----  --------  ------
+    III.A.1.rank_J  3      3         yes
+        scaled
+    """
     head = ("id", "paper", "computed", "agrees")
     data = [(r.id, str(r.paper), str(r.computed), "yes" if r.agrees else "no") for r in rows]
     widths = [max(len(h), *(len(d[k]) for d in data)) for k, h in enumerate(head)]
@@ -189,6 +282,7 @@ _MOVED = {"symmetric_solution": "paper", "marionet_branches": "paper", "first_fo
 
 
 def __getattr__(name: str):
+    """The names that moved to :mod:`sagedu.paper` and :mod:`sagedu.figures`, with a warning."""
     if name in _MOVED:
         import importlib
         import warnings

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -577,7 +578,9 @@ class Fold:
     ----------
     parameter : str
     value : mpmath number
+        The parameter at the fold.
     value_string : str
+        Its certified digits.
     digits : int
         Certified significant digits of ``value``.
     radius : float
@@ -612,13 +615,13 @@ class Fold:
     """
 
     parameter: str
-    value: object
+    value: Any
     value_string: str
     digits: int
     radius: float
     certified: bool
     certificate: Certificate | None
-    det_value: object
+    det_value: Any
     agree: bool
     state: dict
     aug: System
