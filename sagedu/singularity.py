@@ -755,15 +755,16 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
 
     Examples
     --------
-    From the last point of MARIONET-CRANE's first branch before its fold (section III.A.2;
-    :func:`sagedu.paper.first_fold` does this):
+    From the point of MARIONET-CRANE's first branch where the arclength tangent turned
+    (section III.A.2; :func:`sagedu.paper.first_fold` does this):
 
-    >>> from sagedu.paper import marionet_branches, up_to_fold
+    >>> from sagedu.paper import marionet_branches
     >>> _, branches = marionet_branches()  # doctest: +SKIP
-    >>> b = up_to_fold(branches[0])  # doctest: +SKIP
-    >>> fold = locate_fold(b.system_at(len(b.points) - 1), b.points[-1].u, "x")  # doctest: +SKIP
-    >>> fold.certified, fold.classification.type  # doctest: +SKIP
-    (True, 'full IK')
+    >>> b = branches[0]  # doctest: +SKIP
+    >>> k = b.folds[0].index  # doctest: +SKIP
+    >>> fold = locate_fold(b.system_at(k), b.points[k].u, "x")  # doctest: +SKIP
+    >>> fold.certified, fold.value_string[:14], fold.classification.type  # doctest: +SKIP
+    (True, '1.198951043624', 'full IK')
 
     The parameter must be one of the system's fixed values:
 
