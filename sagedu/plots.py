@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +33,8 @@ if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this mod
     from matplotlib.lines import Line2D
     from matplotlib.quiver import Quiver
     from matplotlib.text import Text
+    from mpl_toolkits.mplot3d.art3d import Line3D
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
     from .robot import Robot
 
@@ -74,6 +76,14 @@ class CableArtists:
         arrow is :data:`ARROW_FRACTION` of the figure.
     models : CableModels or None
         What is drawn now.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> artists = plot_cable(Figure().add_subplot(), 100.0, -50.0, 10.0, 1e5, 0.1)
+    >>> xs, zs = artists.sagging.get_data()
+    >>> bool(np.isclose(xs[-1], artists.models.x)), bool(np.isclose(zs[-1], artists.models.z))
+    (True, True)
     """
 
     ax: Axes
@@ -118,13 +128,30 @@ def plot_cable(ax: Axes, Fx: float, Fz: float, L0: float, EA: float, mu: float,
     -------
     CableArtists
         The artists, to be passed to :func:`update_cable`.
+
+    Raises
+    ------
+    InvalidInputError
+        Invalid cable data (as :func:`sagedu.cable_models.cable_models`).
+
+    Examples
+    --------
+    The force on the platform at B is ``-(Fx, Fz)``, with tension ``hypot(Fx, Fz)``:
+
+    >>> from matplotlib.figure import Figure
+    >>> artists = plot_cable(Figure().add_subplot(), 100.0, -50.0, 10.0, 1e5, 0.1)
+    >>> bool(np.isclose(artists.models.tension_B, np.hypot(100.0, 50.0)))
+    True
+    >>> len(artists.sagging.get_xdata()), artists.ax.get_aspect()
+    (101, 1.0)
     """
     (sagging,) = ax.plot([], [], "-", color="C0", lw=2, label="sagging (Irvine, eq. 2)")
     (chord,) = ax.plot([], [], "--", color="C1", lw=1.5,
                        label="ideal and elastic (straight)")
     (points,) = ax.plot([], [], "o", color="k", ms=4)
     # the pulls lie along the cable (its tangents) and the chord: draw them on top
-    quiver = {"angles": "xy", "scale_units": "xy", "scale": 1.0, "width": 0.008, "zorder": 3}
+    quiver: dict[str, Any] = {"angles": "xy", "scale_units": "xy", "scale": 1.0,
+                              "width": 0.008, "zorder": 3}
     pulls = ax.quiver([0, 0], [0, 0], [0, 0], [0, 0], color="C3", label="sagging cable's pulls",
                       **quiver)
     straight_pull = ax.quiver([0], [0], [0], [0], color="C1", alpha=0.7,
@@ -147,6 +174,41 @@ def update_cable(artists: CableArtists, Fx: float, Fz: float, L0: float, EA: flo
 
     Raises whatever :func:`cable_models` raises (:class:`sagedu.InvalidInputError` for
     invalid data), leaving the artists as they were.
+
+    Parameters
+    ----------
+    artists : CableArtists
+        From :func:`plot_cable`.
+    Fx, Fz, L0, EA, mu, g : float
+        The new cable, as in :func:`plot_cable`.
+    num : int
+        Points along the cable.
+
+    Returns
+    -------
+    CableModels
+        The models drawn.
+
+    Raises
+    ------
+    InvalidInputError
+        Invalid cable data.
+
+    Examples
+    --------
+    A larger horizontal force pulls the same cable straighter, so B moves away from A:
+
+    >>> from matplotlib.figure import Figure
+    >>> artists = plot_cable(Figure().add_subplot(), 100.0, -50.0, 10.0, 1e5, 0.1)
+    >>> x_before = artists.models.x
+    >>> bool(update_cable(artists, 200.0, -50.0, 10.0, 1e5, 0.1).x > x_before)
+    True
+    >>> update_cable(artists, -1.0, -50.0, 10.0, 1e5, 0.1)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: Fx must be >= 0 ...
+    >>> artists.models.Fx  # unchanged
+    200.0
     """
     m = cable_models(Fx, Fz, L0, EA, mu, g, num=num)
     _draw(artists, m)
@@ -168,7 +230,7 @@ def _draw(a: CableArtists, m: CableModels) -> None:
     a.sagging.set_data(m.x_shape, m.z_shape)
     a.chord.set_data([0.0, m.x], [0.0, m.z])
     a.points.set_data([0.0, m.x], [0.0, m.z])
-    a.pulls.set_offsets([[0.0, 0.0], B])
+    a.pulls.set_offsets(np.array([[0.0, 0.0], B]))
     U = scale * np.array([on_anchor[0], on_platform[0]])
     V = scale * np.array([on_anchor[1], on_platform[1]])
     a.pulls.set_UVC(U, V)
@@ -201,10 +263,33 @@ def plot_tension_vs_length(ax: Axes, x: float, z: float, EA: float, mu: float, g
     tension drops to zero (slack), while the sagging cable keeps a finite tension: its weight
     still has to be carried.
 
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    x, z : float
+        Where the cable ends, relative to A (m, ``x > 0`` horizontal, ``z`` up).
+    EA, mu, g : float
+        Cable data, as in :func:`sagedu.cable_models.cable_models`.
+    excess : (float, float)
+        Range of ``L0 / ||AB|| - 1``.
+    num : int
+        Rest lengths drawn.
+
     Returns
     -------
     dict
         ``"sagging"``, ``"elastic"`` and ``"ideal"`` (the vertical line ``L0 = ||AB||``).
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> lines = plot_tension_vs_length(ax, 8.0, -3.0, 1e5, 0.1)
+    >>> sorted(lines), ax.get_yscale()
+    (['elastic', 'ideal', 'sagging'], 'log')
+    >>> bool((lines["sagging"].get_ydata() > 0).all())  # a sagging cable is never slack
+    True
     """
     rho = math.hypot(x, z)
     e = np.linspace(excess[0], excess[1], int(num))
@@ -252,14 +337,33 @@ class RobotArtists:
         Whether the anchors are shown (:meth:`set_visible` keeps them hidden otherwise).
     true_scale : bool
         See :func:`plot_robot`.
+
+    Examples
+    --------
+    The symmetric robot at its equal-tension solution (section III.A.1):
+
+    >>> from matplotlib.figure import Figure
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> ik = ik_system(robot, pose)
+    >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot,
+    ...                      ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    >>> len(artists.cables), len(artists.chords), len(artists.lines)
+    (6, 6, 15)
+    >>> artists.set_visible(False)
+    >>> any(line.get_visible() for line in artists.lines)
+    False
     """
 
-    ax: Axes
-    anchors: Line2D
-    attachments: Line2D
-    platform: Line2D
-    cables: list
-    chords: list
+    ax: Axes3D
+    anchors: Line3D
+    attachments: Line3D
+    platform: Line3D
+    cables: list[Line3D]
+    chords: list[Line3D]
     fit: bool
     num: int
     platform_order: np.ndarray | None = None
@@ -269,17 +373,27 @@ class RobotArtists:
 
     @property
     def lines(self) -> list:
-        """Every artist, in drawing order."""
+        """Every artist, in drawing order (see the class example)."""
         return [self.anchors, self.attachments, self.platform, *self.cables, *self.chords]
 
     def set_visible(self, visible: bool) -> None:
-        """Show or hide the whole robot (a widget hides a state it could not solve)."""
+        """Show or hide the whole robot (a widget hides a state it could not solve).
+
+        Parameters
+        ----------
+        visible : bool
+            The anchors stay hidden if :func:`plot_robot` was told not to draw them.
+
+        Examples
+        --------
+        See the class example.
+        """
         for line in self.lines:
             line.set_visible(bool(visible))
         self.anchors.set_visible(bool(visible) and self.show_anchors)
 
 
-def plot_robot(ax3d: Axes, robot: Robot, state: dict, *, num: int = 41, chords: bool = True,
+def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords: bool = True,
                color: str = "C0", label: str | None = None, anchors: bool = True,
                fit: bool = True, true_scale: bool = True, platform_color: str = "k",
                platform_order=None) -> RobotArtists:
@@ -320,6 +434,30 @@ def plot_robot(ax3d: Axes, robot: Robot, state: dict, *, num: int = 41, chords: 
     -------
     RobotArtists
         To be passed to :func:`update_robot`.
+
+    Raises
+    ------
+    InvalidInputError
+        The state does not fit the robot (as :func:`robot_geometry`).
+
+    Examples
+    --------
+    Each drawn cable runs from its anchor ``A_i`` to its attachment ``B_i``:
+
+    >>> from matplotlib.figure import Figure
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> ik = ik_system(robot, pose)
+    >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot,
+    ...                      ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    >>> geo = artists.geometry
+    >>> bool(np.allclose(geo.cables[0][0], geo.anchors[0]))
+    True
+    >>> bool(np.allclose(geo.cables[0][-1], geo.attachments[0], atol=1e-9))
+    True
     """
     geo = robot_geometry(robot, state, num=num, platform_order=platform_order)
     (anc,) = ax3d.plot(*geo.anchors.T, "^", color="k", ms=5, label="anchors A_i" if anchors
@@ -354,6 +492,40 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     """Move the artists of :func:`plot_robot` to a new state, show them, and return it.
 
     Raises what :func:`robot_geometry` raises, leaving the artists as they were.
+
+    Parameters
+    ----------
+    artists : RobotArtists
+        From :func:`plot_robot`.
+    robot : Robot
+    state : dict
+        As for :func:`plot_robot`.
+
+    Returns
+    -------
+    RobotGeometry
+        The points drawn.
+
+    Raises
+    ------
+    InvalidInputError
+        The state does not fit the robot.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> ik = ik_system(robot, pose)
+    >>> state = ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz))
+    >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot, state)
+    >>> artists.set_visible(False)
+    >>> geo = update_robot(artists, robot, state)
+    >>> artists.cables[0].get_visible(), geo.attachments.shape
+    (True, (6, 3))
     """
     geo = robot_geometry(robot, state, num=artists.num, platform_order=artists.platform_order)
     artists.anchors.set_data_3d(*geo.anchors.T)
@@ -371,7 +543,7 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     return geo
 
 
-def _fit_3d(ax3d: Axes, pts: np.ndarray, true_scale: bool = True, pad: float = 0.05) -> None:
+def _fit_3d(ax3d: Axes3D, pts: np.ndarray, true_scale: bool = True, pad: float = 0.05) -> None:
     """Limits around the points; a box aspect at true scale, or a cube."""
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     span = np.maximum(hi - lo, 1e-3 * max(float(np.max(hi - lo)), 1e-9))
@@ -408,11 +580,25 @@ def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False,
         where the branches join.
     labels : sequence of str, optional
         One per branch; default ``"from IK solution k"``.
+    marker : str
+        matplotlib format string of the curves.
 
     Returns
     -------
     list of Line2D
         One per branch.
+
+    Examples
+    --------
+    A hand-made branch of three points whose determinant changes sign:
+
+    >>> from matplotlib.figure import Figure
+    >>> from sagedu.continuation import Branch, BranchPoint
+    >>> points = [BranchPoint(1.0 + 0.1 * k, np.zeros(3), k - 1.0, 1.0, 2.0) for k in range(3)]
+    >>> ax = Figure().add_subplot()
+    >>> (line,) = plot_branches(ax, [Branch(None, "x", points)], "det")
+    >>> line.get_ydata().tolist(), ax.get_xlabel()
+    ([-1.0, 0.0, 1.0], '$x_g$ (m)')
     """
     lines = []
     for k, b in enumerate(branches):
@@ -446,10 +632,32 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float =
     :func:`sagedu.classify` (same default ``tol``); they are drawn in grey, and values below
     ``floor`` are drawn at ``floor`` (a log axis has no 0).
 
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    sv : sequence of float or mpmath numbers
+        Singular values, largest first.
+    tol : float
+        Relative rank threshold (:data:`sagedu.singularity.RANK_RTOL`).
+    floor : float
+        Smallest value drawn.
+    title : str, optional
+        Default: the numerical rank.
+    color : str
+        Colour of the values above the threshold.
+
     Returns
     -------
     int
         The numerical rank drawn.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> plot_singular_values(ax, [3.0, 1.0, 1e-14]), len(ax.patches), ax.get_title()
+    (2, 3, 'numerical rank 2 of 3')
     """
     s = np.array([float(v) for v in sv])
     rank = numerical_rank(s, tol)
@@ -472,7 +680,52 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float =
 def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz",
                        num: int = 41) -> TangentLines:
     """Side view (``plane`` ``"xz"`` or ``"yz"``) of the cables and of their tangents at
-    ``B_i`` drawn up to their closest points to the vertical through the centre of mass."""
+    ``B_i`` drawn up to their closest points to the vertical through the centre of mass.
+
+    The tangents are the legs of the parallel equivalent robot
+    (:func:`sagedu.geometry.tangent_lines`).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    robot : Robot
+    state : dict
+        ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha``.
+    plane : {"xz", "yz"}
+        The vertical plane drawn.
+    num : int
+        Points along each cable.
+
+    Returns
+    -------
+    TangentLines
+        The tangents drawn.
+
+    Raises
+    ------
+    KeyError
+        ``plane`` is neither ``"xz"`` nor ``"yz"``.
+
+    Examples
+    --------
+    At the symmetric pose (section III.A.1) the six tangents meet the vertical through the
+    centre of mass at one height, the parallel-robot singularity of that section:
+
+    >>> from matplotlib.figure import Figure
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> ik = ik_system(robot, pose)
+    >>> tl = plot_tangent_lines(Figure().add_subplot(), robot,
+    ...                         ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    >>> bool(np.allclose(tl.closest[:, :2], 0.0, atol=1e-9))
+    True
+    >>> bool(np.allclose(tl.closest[:, 2], tl.closest[0, 2]))
+    True
+    """
     geo = robot_geometry(robot, state, num=num)
     tl = tangent_lines(robot, state)
     k = {"xz": 0, "yz": 1}[plane]
