@@ -99,6 +99,7 @@ def _add_robot(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _pose_from(values: list[float]):
+    """The Pose of ``--pose X Y Z [ROLL PITCH YAW]``."""
     from .errors import InvalidInputError
     from .pose import Pose
 
@@ -108,10 +109,12 @@ def _pose_from(values: list[float]):
 
 
 def _print_json(obj) -> None:
+    """Print ``obj`` as indented JSON (numpy values converted)."""
     print(json.dumps(obj, indent=2, default=_json_default))
 
 
 def _json_default(o):
+    """JSON form of what ``json`` cannot encode: numpy arrays and scalars, else ``str``."""
     import numpy as np
 
     if isinstance(o, np.ndarray):
@@ -122,6 +125,7 @@ def _json_default(o):
 
 
 def _solutions_table(sols, kind: str) -> str:
+    """Plain-text listing of IK or FK solutions with their certificates."""
     lines = []
     for k, s in enumerate(sols, start=1):
         st = s.state
@@ -176,6 +180,7 @@ def _fk(args: argparse.Namespace) -> int:
 
 
 def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``ik`` and ``fk`` commands."""
     ik = subparsers.add_parser(
         "ik", help="all IK solutions at a pose",
         description="Search the IK solutions (L0, Fx, Fz) at a pose; each is certified by "
@@ -253,6 +258,7 @@ def _fold(args: argparse.Namespace) -> int:
 
 
 def _add_fold(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``fold`` command."""
     fold = subparsers.add_parser(
         "fold", help="locate and certify where IK branches meet",
         description="From each IK solution at the pose, follow its branch along one pose "
@@ -282,6 +288,7 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    """``sagedu reproduce``: the paper's numbers, as a table or JSON."""
     from .reproduce import format_table, reproduce
 
     rows = reproduce(only=args.only)
@@ -293,6 +300,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _figures(args: argparse.Namespace) -> int:
+    """``sagedu figures``: write the paper's figures, print their paths."""
     from .figures import figures
 
     for p in figures(args.out):
@@ -301,6 +309,7 @@ def _figures(args: argparse.Namespace) -> int:
 
 
 def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` and ``figures`` commands."""
     rep = subparsers.add_parser(
         "reproduce", help="compute the paper's numbers and compare",
         description="Compute every number of the paper that sagedu reproduces and print a "
@@ -328,6 +337,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
 def _needs_subcommand(parser: argparse.ArgumentParser) -> Handler:
     """A handler for a group invoked without a command: usage on stderr, status 2."""
     def handler(args: argparse.Namespace) -> int:
+        """Print the usage and the error; return the usage status."""
         parser.print_usage(sys.stderr)
         print(f"{parser.prog}: error: a command is required", file=sys.stderr)
         return EXIT_USAGE
@@ -336,7 +346,19 @@ def _needs_subcommand(parser: argparse.ArgumentParser) -> Handler:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``sagedu`` argument parser with every command group of :data:`COMMANDS`."""
+    """The ``sagedu`` argument parser with every command group of :data:`COMMANDS`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Each leaf command sets ``func``, its handler ``handler(args) -> int``.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["ik", "marionet-crane", "--pose", "1.196", "11.83", "2"])
+    >>> args.robot, args.pose
+    ('marionet-crane', [1.196, 11.83, 2.0])
+    """
     from . import __version__
 
     parser = argparse.ArgumentParser(
@@ -365,6 +387,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         0 on success, 2 on a usage error or a :class:`sagedu.SageduError` (printed as
         ``sagedu: error: <message>`` on stderr).
+
+    Examples
+    --------
+    >>> main(["robot", "list"])  # doctest: +ELLIPSIS
+    marionet-crane   6 cables  MARIONET-CRANE, 6 cables, paper Table I; ...
+    0
+    >>> main(["robot", "show", "no-such-robot"])  # the message goes to stderr
+    2
     """
     parser = build_parser()
     try:

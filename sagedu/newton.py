@@ -125,6 +125,7 @@ def linear_solver(bk: Backend, A: np.ndarray) -> Callable[[np.ndarray], np.ndarr
             raise ZeroDivisionError("non-finite matrix")
 
         def solve(b):
+            """``A^-1 b`` in float64."""
             try:
                 x = np.linalg.solve(A, b)
             except np.linalg.LinAlgError:
@@ -137,6 +138,7 @@ def linear_solver(bk: Backend, A: np.ndarray) -> Callable[[np.ndarray], np.ndarr
     M = mpmath.matrix(A.tolist())  # mpmath caches the LU factors of M between solves
 
     def solve_mp(b):
+        """``A^-1 b`` in mpmath, with the cached LU factors."""
         x = mpmath.lu_solve(M, mpmath.matrix(list(b)))
         return np.array([x[i] for i in range(len(b))], dtype=object)
 
@@ -277,6 +279,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
     noise = 1e-13 if bk.name == "float" else float(tol) * 1e-2
 
     def fail(msg, it, rn, sn):
+        """A result that did not converge, with the reason."""
         return NewtonResult(u, False, it, rn, sn, msg, dps)
 
     try:
