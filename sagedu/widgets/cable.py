@@ -43,6 +43,17 @@ class CableExplorer(w.VBox):
         What is drawn (``None`` before the first successful update).
     error : str or None
         The message of the last failed update, ``None`` if it succeeded.
+
+    Examples
+    --------
+    In endpoint mode the forces follow from :func:`sagedu.cable_forces`, and the drawn cable
+    ends where the sliders put it:
+
+    >>> e = cable_explorer(dpi=20)
+    >>> e.mode.value = ENDPOINT
+    >>> e.x.value = 8.0
+    >>> e.error, round(e.models.x, 9), e.Fx.disabled
+    (None, 8.0, True)
     """
 
     def __init__(self, L0: float, Fx: float, Fz: float, EA: float, mu: float, g: float,
@@ -57,6 +68,7 @@ class CableExplorer(w.VBox):
         layout = w.Layout(width="30em")
 
         def slider(desc, value, lo, hi, step):
+            """One of the explorer's sliders."""
             return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=desc,
                                  continuous_update=False, readout_format=".4g", style=style,
                                  layout=layout)
@@ -85,11 +97,23 @@ class CableExplorer(w.VBox):
 
     # ---------------------------------------------------------------- callbacks
     def _on_change(self, change: dict) -> None:
+        """A slider moved: update, unless the code itself moved it."""
         if not self._quiet:
             self.update()
 
     def update(self) -> None:
-        """Recompute from the driving sliders, then redraw the figure and the readout."""
+        """Recompute from the driving sliders, then redraw the figure and the readout.
+
+        The sliders' callbacks call it; a failure keeps the last figure and puts the message
+        in :attr:`error` and the readout.
+
+        Examples
+        --------
+        >>> e = cable_explorer(dpi=20)
+        >>> e.Fx.value = 20.0  # calls update
+        >>> e.models.Fx, bool(e.x.value == e.models.x)
+        (20.0, True)
+        """
         by_forces = self.mode.value == FORCES
         for s in (self.Fx, self.Fz):
             s.disabled = not by_forces
@@ -140,6 +164,7 @@ class CableExplorer(w.VBox):
             self._quiet = False
 
     def _render(self) -> None:
+        """The figure into the image widget."""
         self.image.value = png(self.figure, self.dpi)
 
 
@@ -184,6 +209,12 @@ def cable_explorer(L0: float = 10.0, Fx: float = 10.0, Fz: float = -2.0, EA: flo
     -------
     CableExplorer
         An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+
+    Examples
+    --------
+    >>> e = cable_explorer(L0=10.0, Fx=10.0, Fz=-2.0, dpi=20)
+    >>> e.error, e.image.value[:4] == b"\\x89PNG", e.models.L0
+    (None, True, 10.0)
     """
     return CableExplorer(L0, Fx, Fz, EA, mu, g, dpi=dpi)
 

@@ -41,10 +41,22 @@ def png(figure, dpi: int) -> bytes:
 def html_table(rows) -> str:
     """A two-column HTML table of ``(label, value)`` text pairs, escaped.
 
+    Parameters
+    ----------
+    rows : iterable of (str, str)
+        Labels and values (plain text: ``<``, ``&`` ... are escaped).
+
+    Returns
+    -------
+    str
+        The HTML.
+
     Examples
     --------
     >>> html_table([("rank J", "6 of 6")])[:6]
     '<table'
+    >>> "&lt;b&gt;" in html_table([("x", "<b>")])
+    True
     """
     body = "".join(f"<tr><td style='padding-right:1em'>{html.escape(k)}</td>"
                    f"<td>{html.escape(v)}</td></tr>" for k, v in rows)
@@ -77,10 +89,29 @@ def newton_walk(system_at, u, max_halvings: int, max_iter: int = 60):
         Newton iterations of every run.
     message : str
         The last Newton message (why it failed, if it did).
+
+    Examples
+    --------
+    The FK of the symmetric robot (section III.A.1) carried to cable 1 lengthened by 5 cm:
+
+    >>> import numpy as np
+    >>> from sagedu import robots
+    >>> from sagedu.paper import symmetric_solution
+    >>> from sagedu.systems import fk_system, ik_system
+    >>> robot = robots.symmetric_six()
+    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> fk = fk_system(robot, L0)
+    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> target = fk.with_values(L0_1=L0[0] + 0.05)
+    >>> res, iterations, message = newton_walk(
+    ...     lambda f: target if f == 1.0 else fk.with_values(L0_1=L0[0] + 0.05 * f), u, 4)
+    >>> res.converged, bool(np.abs(target.residual(res.u)).max() < 1e-9)
+    (True, True)
     """
     log = {"iterations": 0, "message": "", "result": None}
 
     def advance(f, f_new, u):
+        """One Newton run from the solution at f to the system at f_new."""
         try:
             res = newton(system_at(f_new), u, max_iter=max_iter)
         except SageduError as exc:

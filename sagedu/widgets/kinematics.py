@@ -14,13 +14,14 @@ from dataclasses import dataclass
 import ipywidgets as w
 import numpy as np
 
-from ..certify import certify
+from ..certify import Certificate, certify
 from ..errors import InvalidInputError
 from ..paper import MARIONET_POSE
 from ..plots import plot_robot, update_robot
 from ..pose import Pose
 from ..robots import marionet_crane
 from ..solutions import ik_solutions
+from ..systems import System
 from .common import NEWTON_RUNS, newton_walk
 
 __all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
@@ -53,19 +54,24 @@ class TrackedSolution:
         Kantorovich certificate at the current pose (None if Newton failed).
     iterations : int
         Newton iterations of the last move (all its steps).
+
+    Examples
+    --------
+    See :func:`kinematics_explorer`; :attr:`state` is ``system.state(u)``.
     """
 
     index: int
-    system: object
+    system: System
     u: np.ndarray
     pose: np.ndarray
     ok: bool = True
     message: str = "certified"
-    certificate: object = None
+    certificate: Certificate | None = None
     iterations: int = 0
 
     @property
     def state(self) -> dict:
+        """The full state at ``u`` (:meth:`sagedu.systems.System.state`)."""
         return self.system.state(self.u)
 
 
@@ -88,6 +94,10 @@ class KinematicsExplorer(w.VBox):
         The search at the initial pose (done once).
     tracked : list of TrackedSolution
         The solutions at the sliders' pose.
+
+    Examples
+    --------
+    See :func:`kinematics_explorer`.
     """
 
     def __init__(self, robot, q0, solutions, *, span, step, max_halvings: int, dpi: int,
@@ -108,6 +118,7 @@ class KinematicsExplorer(w.VBox):
         layout = w.Layout(width="28em")
 
         def slider(name, k):
+            """The slider of pose coordinate k."""
             return w.FloatSlider(value=self.q0[k], min=self.q0[k] - spans[k],
                                  max=self.q0[k] + spans[k], step=step, description=name,
                                  continuous_update=False, readout_format=".4f", style=style,
@@ -141,12 +152,13 @@ class KinematicsExplorer(w.VBox):
     # ---------------------------------------------------------------- callbacks
     @property
     def pose(self) -> np.ndarray:
-        """The sliders' pose coordinates."""
+        """The sliders' pose coordinates (see :func:`kinematics_explorer`)."""
         q = self.q0.copy()
         q[:3] = (self.x.value, self.y.value, self.z.value)
         return q
 
     def _on_change(self, change: dict) -> None:
+        """A slider moved: update, unless the code itself moved it."""
         if not self._quiet:
             self.update()
 
@@ -158,6 +170,10 @@ class KinematicsExplorer(w.VBox):
         ``max_halvings`` times, as the paper does with its increment) and the move is made in
         pieces. Then one certificate (:func:`sagedu.certify`) per solution. No search, no
         SymPy.
+
+        Examples
+        --------
+        See :func:`kinematics_explorer` (moving a slider calls it).
         """
         q = self.pose
         before = [(t.system, t.u, t.pose) for t in self.tracked]
@@ -167,7 +183,8 @@ class KinematicsExplorer(w.VBox):
         # first, and the other's warm start where it was
         for j, t in enumerate(self.tracked):
             for o in self.tracked[:j]:
-                if t.ok and o.ok and not t.certificate.distinct_from(o.certificate):
+                if (t.ok and o.ok and t.certificate is not None and o.certificate is not None
+                        and not t.certificate.distinct_from(o.certificate)):
                     t.system, t.u, t.pose = before[j]
                     t.ok = False
                     t.message = (f"Newton reached the same root as solution {o.index} "
@@ -175,10 +192,12 @@ class KinematicsExplorer(w.VBox):
         self._redraw()
 
     def _track(self, t: TrackedSolution, q: np.ndarray) -> None:
+        """Carry one solution to pose q (halved steps) and certify it there."""
         base = t.system.with_values(x=q[0], y=q[1], z=q[2])
         q_from = t.pose
 
         def system_at(f):
+            """The IK system a fraction f of the way to q."""
             p = q_from + f * (q - q_from)
             return base if f == 1.0 else t.system.with_values(x=p[0], y=p[1], z=p[2])
 
@@ -199,7 +218,12 @@ class KinematicsExplorer(w.VBox):
         t.ok, t.message = True, "certified"
 
     def back_to_start(self) -> None:
-        """Restore the initial pose and solutions (the search's)."""
+        """Restore the initial pose and solutions (the search's).
+
+        Examples
+        --------
+        See :func:`kinematics_explorer`.
+        """
         for t, (system, u, cert) in zip(self.tracked, self._initial, strict=True):
             t.system, t.u, t.pose, t.certificate = system, u.copy(), self.q0.copy(), cert
             t.ok, t.message, t.iterations = True, "certified", 0
@@ -212,6 +236,7 @@ class KinematicsExplorer(w.VBox):
 
     # ---------------------------------------------------------------- drawing
     def _redraw(self) -> None:
+        """Draw the solutions found (hide the lost ones), render, rewrite the readout."""
         for t, a in zip(self.tracked, self.artists, strict=True):
             if t.ok:
                 update_robot(a, self.robot, t.state)
@@ -225,6 +250,7 @@ class KinematicsExplorer(w.VBox):
         self.readout.value = self._readout()
 
     def _readout(self) -> str:
+        """The readout's HTML: per solution its certificate and lengths, or why it was lost."""
         q = self.pose
         head = (f"<b>pose</b> x_g = {q[0]:.4f} m, y_g = {q[1]:.4f} m, z_g = {q[2]:.4f} m "
                 f"({len(self.tracked)} solutions of the search at the initial pose)")
@@ -232,6 +258,7 @@ class KinematicsExplorer(w.VBox):
         for t in self.tracked:
             if t.ok:
                 c = t.certificate
+                assert c is not None  # a solution is ok only once certified
                 st = t.state
                 L0 = ", ".join(f"{v:.4f}" for v in st["L0"])
                 note = ""
@@ -290,6 +317,32 @@ def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict |
     -------
     KinematicsExplorer
         An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+
+    Raises
+    ------
+    InvalidInputError
+        No pose for a robot other than MARIONET-CRANE, a pose of the wrong length, or
+        solutions that are not IK solutions at the pose.
+
+    Examples
+    --------
+    MARIONET-CRANE at the paper's pose (a short search; some seconds with the rendering):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> sols = ik_solutions(robot, MARIONET_POSE, max_starts=3)  # doctest: +SKIP
+    >>> e = kinematics_explorer(robot, MARIONET_POSE, solutions=sols, dpi=20)  # doctest: +SKIP
+    >>> e.x.value = 1.197  # doctest: +SKIP
+    >>> [t.message for t in e.tracked]  # doctest: +SKIP
+    ['certified', 'certified']
+    >>> e.back_to_start(); float(e.pose[0])  # doctest: +SKIP
+    1.196
+    >>> kinematics_explorer(robots.cogiro())
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: give the pose at which to solve the IK of this robot
     """
     if robot is None:
         robot = marionet_crane()

@@ -57,6 +57,10 @@ class MarionetFoldExplorer(w.VBox):
     fold : sagedu.Fold
     fold_tolerance : float
         ``|x_g - fold| <=`` this counts as the fold (half a slider step).
+
+    Examples
+    --------
+    See :func:`marionet_fold_explorer`.
     """
 
     def __init__(self, branches, fold, step: float, dpi: int, quantity: str = "L0_1"):
@@ -123,7 +127,12 @@ class MarionetFoldExplorer(w.VBox):
                 "classification": c, "how": how}
 
     def update(self) -> None:
-        """Place the markers at the slider's x_g and say what is there."""
+        """Place the markers at the slider's x_g and say what is there.
+
+        Examples
+        --------
+        See :func:`marionet_fold_explorer` (moving the slider calls it).
+        """
         x = float(self.x.value)
         f = self.fold
         if x > self.x_fold + self.fold_tolerance:
@@ -149,6 +158,7 @@ class MarionetFoldExplorer(w.VBox):
         self.readout.value = self._readout(x)
 
     def _readout(self, x: float) -> str:
+        """The readout's HTML at x_g = x."""
         f = self.fold
         if self.status == "no solution":
             return (f"<p><b>x_g = {x:.6f} m: no IK solution.</b> Beyond the fold at x_g = "
@@ -203,6 +213,28 @@ def marionet_fold_explorer(branches=None, fold=None, step: float = 1e-5, dpi: in
         What the left plot shows against ``x_g`` (:func:`sagedu.continuation.branch_values`):
         ``"L0_1"`` as in the paper's Fig. 4; with the preset data the two branches' ``L0_1``
         differ by only about 2e-5 m, ``"L0_3"`` and ``"L0_6"`` by metres.
+
+    Returns
+    -------
+    MarionetFoldExplorer
+        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+
+    Raises
+    ------
+    InvalidInputError
+        A branch did not fold (from :func:`~sagedu.paper.first_fold`).
+
+    Examples
+    --------
+    The branches and the fold take some ten seconds to compute:
+
+    >>> e = marionet_fold_explorer(dpi=20)  # doctest: +SKIP
+    >>> e.x.value = e.x_fold - 1e-3  # doctest: +SKIP
+    >>> e.status, [p["classification"].type for p in e.points]  # doctest: +SKIP
+    ('two solutions', ['regular', 'regular'])
+    >>> e.x.value = e.x_fold + 1e-3  # doctest: +SKIP
+    >>> e.status, e.points  # doctest: +SKIP
+    ('no solution', [])
     """
     if branches is None:
         _, branches = marionet_branches()

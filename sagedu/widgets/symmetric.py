@@ -16,7 +16,7 @@ from ..kinematics import cable_angles
 from ..paper import symmetric_solution
 from ..plots import plot_singular_values
 from ..robots import symmetric_six
-from ..singularity import classify
+from ..singularity import Classification, classify
 from ..systems import fk_system
 from .common import html_table, newton_walk, png
 
@@ -46,6 +46,10 @@ class SymmetricExplorer(w.VBox):
         Newton iterations of the last move (0 at the symmetric pose: no Newton there).
     error : str or None
         Why the last move failed (the figure and readout then keep the previous state).
+
+    Examples
+    --------
+    See :func:`symmetric_explorer`.
     """
 
     def __init__(self, robot, height: float, span_mm: float, step_mm: float, dpi: int):
@@ -62,11 +66,12 @@ class SymmetricExplorer(w.VBox):
         self.error: str | None = None
         self.iterations = 0
         self.state: dict = {}
-        self.classification = None
+        self.classification: Classification | None = None
         style = {"description_width": "12em"}
         layout = w.Layout(width="32em")
 
         def slider(desc):
+            """A length slider, mm."""
             return w.FloatSlider(value=0.0, min=-span_mm, max=span_mm, step=step_mm,
                                  description=desc, continuous_update=False,
                                  readout_format=".1f", style=style, layout=layout)
@@ -86,6 +91,7 @@ class SymmetricExplorer(w.VBox):
         self.update()
 
     def _reset(self) -> None:
+        """Both sliders back to 0 (the symmetric pose)."""
         self.dL1.value = 0.0
         self.dL2.value = 0.0
 
@@ -97,6 +103,7 @@ class SymmetricExplorer(w.VBox):
         near = min(self._solved, key=lambda k: (k[0] - key[0]) ** 2 + (k[1] - key[1]) ** 2)
 
         def system_at(f):
+            """The FK system a fraction f of the way from the nearest solved lengths."""
             return self._system_at(tuple(a + f * (b - a) for a, b in zip(near, key,
                                                                            strict=True)))
 
@@ -107,13 +114,19 @@ class SymmetricExplorer(w.VBox):
         return res.u, its
 
     def _system_at(self, key):
+        """The FK system at the symmetric lengths changed by ``key`` (m) on cables 1, 2."""
         L0 = self.L0_symmetric.copy()
         L0[0] += key[0]
         L0[1] += key[1]
         return self.system.with_values(L0=L0)
 
     def update(self) -> None:
-        """Solve the FK at the sliders' lengths, classify, redraw."""
+        """Solve the FK at the sliders' lengths, classify, redraw.
+
+        Examples
+        --------
+        See :func:`symmetric_explorer` (moving a slider calls it).
+        """
         key = (self.dL1.value * 1e-3, self.dL2.value * 1e-3)
         try:
             u, its = self._solve(key)
@@ -141,7 +154,9 @@ class SymmetricExplorer(w.VBox):
         self.readout.value = self._readout()
 
     def _readout(self) -> str:
+        """The readout's HTML: pose change, ranks, type, how it was solved."""
         st, c = self.state, self.classification
+        assert c is not None  # written after a successful update only
         dq = st["pose"] - self.q_symmetric
         if (self.dL1.value, self.dL2.value) == (0.0, 0.0):
             how = ("the symmetric solution (sagedu.paper.symmetric_solution): no Newton, "
@@ -193,6 +208,29 @@ def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
         Slider range (``+- span_mm``) and step, mm.
     dpi : int
         Resolution of the rendered figure.
+
+    Returns
+    -------
+    SymmetricExplorer
+        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+
+    Raises
+    ------
+    ConvergenceError
+        The symmetric solution could not be computed (see
+        :func:`sagedu.paper.symmetric_solution`).
+
+    Examples
+    --------
+    At the symmetric pose ``J`` has rank 3; lengthening cables 1 and 2 breaks every symmetry
+    and ``J`` recovers rank 6 (some seconds: warm-started Newton on the 24 FK unknowns):
+
+    >>> e = symmetric_explorer(dpi=20)  # doctest: +SKIP
+    >>> e.classification.type, e.classification.rank_J  # doctest: +SKIP
+    ('parallel robot', 3)
+    >>> e.dL1.value = 5.0; e.dL2.value = 3.0  # doctest: +SKIP
+    >>> e.error, e.classification.rank_J  # doctest: +SKIP
+    (None, 6)
     """
     return SymmetricExplorer(symmetric_six() if robot is None else robot, height, span_mm,
                              step_mm, dpi)
