@@ -56,6 +56,30 @@ SECTIONS = ("III.A.1", "III.A.2", "IV.A")
 
 @dataclass(frozen=True)
 class Row:
+    """One number of the paper and sagedu's value of it.
+
+    Attributes
+    ----------
+    id : str
+        Stable identifier (module docstring), e.g. ``"III.A.2.fold_x"``.
+    quantity : str
+        What the number is.
+    paper : object
+        The paper's value, as printed (:data:`PAPER`).
+    computed : object
+        sagedu's value (None if it could not be computed).
+    agrees : bool
+        Whether it agrees to the tolerance stated in ``note``.
+    note : str
+        How it was computed, and why that tolerance.
+
+    Examples
+    --------
+    >>> row = Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled, tolerance 1e-10")
+    >>> row.to_dict()["computed"], row.agrees
+    (3, True)
+    """
+
     id: str
     quantity: str
     paper: object
@@ -64,6 +88,18 @@ class Row:
     note: str
 
     def to_dict(self) -> dict:
+        """The row as a JSON-ready dict (the CLI's ``reproduce --json``).
+
+        Returns
+        -------
+        dict
+            Keys ``id``, ``quantity``, ``paper``, ``computed``, ``agrees``, ``note``.
+
+        Examples
+        --------
+        >>> list(Row("IV.A.L0_1", "L0_1", 10.48, 10.49, False, "").to_dict())
+        ['id', 'quantity', 'paper', 'computed', 'agrees', 'note']
+        """
         return asdict(self)
 
 
@@ -71,6 +107,7 @@ class Row:
 
 
 def _rows_III_A_1() -> list[Row]:
+    """Section III.A.1: the ranks at the symmetric pose."""
     rob = robots.symmetric_six()
     pose, L0, Fx, Fz = symmetric_solution(rob)
     with mpmath.workdps(30):
@@ -90,6 +127,7 @@ def _rows_III_A_1() -> list[Row]:
 
 
 def _rows_III_A_2(dps: int = 40) -> list[Row]:
+    """Section III.A.2: MARIONET-CRANE's IK solutions and their fold."""
     sols, branches = marionet_branches()
     rows = [Row("III.A.2.ik_solutions", "IK solutions with L0 <= 25 m at (1.196, 11.83, 2)",
                 PAPER["III.A.2.ik_solutions"], len(sols), len(sols) == 2,
@@ -112,6 +150,7 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
         f"{same}; |computed - paper| = {diff:.1e} (must be <= 1e-13: the paper's last digits "
         "are float noise, and the preset cable data were fitted to the paper)"))
     c = f.classification
+    assert c is not None  # first_fold classifies the fold
     rows.append(Row("III.A.2.fold_det_J", "|J| at the fold", PAPER["III.A.2.fold_det_J"],
                     round(c.det_J, 6), abs(c.det_J - 0.08538) < 5e-5,
                     "the paper prints 4 significant digits: agreement to 5e-5"))
@@ -130,6 +169,7 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
 
 
 def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
+    """Section IV.A: COGIRO's lengths and its FK solutions there."""
     rob = robots.cogiro()
     try:
         normal, _ = cogiro_lengths(rob)
@@ -173,10 +213,30 @@ def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Ro
         True: a line on stderr after each section; a callable: called with a status string
         (rows done of rows, the section running) before and after each section.
 
+    Returns
+    -------
+    list of Row
+        In the order of :data:`SECTIONS`.
+
     Raises
     ------
+    InvalidInputError
+        ``only`` matches no section.
     sagedu.errors.Interrupted
         On Ctrl-C; its ``partial`` is the list of the rows of the sections completed.
+
+    Examples
+    --------
+    Section III.A.1, the ranks at the symmetric pose (some seconds: the ranks are confirmed at
+    60 digits):
+
+    >>> rows = reproduce("III.A.1")  # doctest: +SKIP
+    >>> [(r.id, r.computed, r.agrees) for r in rows]  # doctest: +SKIP
+    [('III.A.1.rank_J', 3, True), ('III.A.1.rank_J_IK', 15, True)]
+    >>> reproduce("V")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: unknown section 'V'; sections are III.A.1, III.A.2, IV.A ...
     """
     from .errors import Interrupted
 
@@ -209,7 +269,27 @@ def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Ro
 
 
 def format_table(rows: list[Row]) -> str:
-    """A plain-text table of the rows."""
+    """A plain-text table of the rows.
+
+    Parameters
+    ----------
+    rows : list of Row
+
+    Returns
+    -------
+    str
+        A header, a rule, then per row one line of values and one indented line with its note.
+
+    Examples
+    --------
+    >>> table = format_table([Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled")])
+    >>> for line in table.splitlines():
+    ...     print(line.rstrip())
+    id              paper  computed  agrees
+    --------------  -----  --------  ------
+    III.A.1.rank_J  3      3         yes
+        scaled
+    """
     head = ("id", "paper", "computed", "agrees")
     data = [(r.id, str(r.paper), str(r.computed), "yes" if r.agrees else "no") for r in rows]
     widths = [max(len(h), *(len(d[k]) for d in data)) for k, h in enumerate(head)]
@@ -228,6 +308,7 @@ _MOVED = {"symmetric_solution": "paper", "marionet_branches": "paper", "first_fo
 
 
 def __getattr__(name: str):
+    """The names that moved to :mod:`sagedu.paper` and :mod:`sagedu.figures`, with a warning."""
     if name in _MOVED:
         import importlib
         import warnings
