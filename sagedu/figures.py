@@ -65,16 +65,8 @@ def figure_3(branches: list[Branch], path=None):
 def figure_4(branches: list[Branch], path=None):
     """Paper Fig. 4 (left): L0 of cable 1 on both branches against x_g.
 
-    Parameters
-    ----------
-    branches : list of Branch
-        The branches of :func:`sagedu.paper.marionet_branches`.
-    path : str or Path, optional
-        Where to save the figure (PNG, 120 dpi).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    The arguments and the result are those of :func:`figure_3`: the branches of
+    :func:`sagedu.paper.marionet_branches`, where to save the PNG, and the figure.
 
     Examples
     --------
