@@ -38,6 +38,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -359,6 +360,7 @@ def _client_for(workers: int | None, client, scheduler: str | None):
                                 "pip install 'dask[distributed]'") from exc
     if scheduler is not None:
         return Client(scheduler), None
+    assert workers is not None  # (not scheduler and not workers) returned above
     if workers < 1:
         raise InvalidInputError(f"workers must be >= 1, not {workers}")
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
@@ -402,8 +404,8 @@ def run_chunks(chunk_fn: Callable[..., ChunkResult], args: tuple, merge: Callabl
     n_chunks = -(-max_starts // chunk_size)
     t0 = time.perf_counter()
     dask_client, cluster = _client_for(workers, client, scheduler)
-    state = {"starts": 0, "chunks": 0, "stopped": f"max_starts = {max_starts} reached",
-             "interrupted": False}
+    state: dict[str, Any] = {"starts": 0, "chunks": 0, "interrupted": False,
+                             "stopped": f"max_starts = {max_starts} reached"}
 
     def merged(res: ChunkResult) -> bool:
         merge(res)
@@ -426,7 +428,7 @@ def run_chunks(chunk_fn: Callable[..., ChunkResult], args: tuple, merge: Callabl
                     break
         else:
             ahead = 2 * max(1, len(dask_client.scheduler_info().get("workers", {})) or 1)
-            futures: dict[int, object] = {}
+            futures: dict[int, Any] = {}
             nxt = 0
             try:
                 for k in range(n_chunks):

@@ -39,7 +39,7 @@ def _correct(under: System, y: np.ndarray, tol: float = 1e-13, max_iter: int = 3
 
 
 def min_tension_ik(robot: Robot, pose, L0, Fx, Fz, *, tol: float = 1e-10,
-                   max_iter: int = 200) -> System:
+                   max_iter: int = 200) -> tuple[System, np.ndarray]:
     """The IK solution at ``pose`` with the smallest tension norm, from a solution nearby.
 
     Parameters

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 import io
+from typing import Any
 
 from ..continuation import walk
 from ..errors import SageduError
@@ -108,7 +109,7 @@ def newton_walk(system_at, u, max_halvings: int, max_iter: int = 60):
     >>> res.converged, bool(np.abs(target.residual(res.u)).max() < 1e-9)
     (True, True)
     """
-    log = {"iterations": 0, "message": "", "result": None}
+    log: dict[str, Any] = {"iterations": 0, "message": "", "result": None}
 
     def advance(f, f_new, u):
         """One Newton run from the solution at f to the system at f_new."""
