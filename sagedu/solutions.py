@@ -30,6 +30,16 @@ FK search (:func:`fk_solutions`)
     that only the 6 static equations are off; a reduced Newton in the 6 pose coordinates
     (:func:`reduced_fk`, every iterate with exact catenaries) goes from there, or deflated
     Newton on the full system if it fails. Same stopping rule.
+
+Singular roots
+    Where the system's Jacobian is singular at the roots (the symmetric pose of section III.A.1:
+    rank J_IK = 15 of 18, the IK solutions are not isolated) Newton fails and no certificate
+    can exist. The first IK start and starts whose Newton fails (up to
+    :data:`SINGULAR_TRIES` per search) are handed to a minimum-norm Gauss-Newton
+    (:func:`sagedu.singular_roots.singular_root`); a root it reaches with a rank-deficient
+    Jacobian is kept in ``SolutionSet.singular`` with its ranks, flagged singular and not
+    certified. It does not reset the stopping rule's count (a manifold of roots would keep
+    the search going).
 """
 
 from __future__ import annotations
