@@ -503,3 +503,26 @@ def test_item14_text_output_gives_units_and_explains_h(capsys):
     assert status == 0
     assert "L0 (m):" in out and "Fx (N):" in out and "Fz (N):" in out
     assert "h: the Kantorovich quantity" in out
+
+
+# ------------------------------------------------------------------ 15: README
+
+
+def test_item15_readme_commands_parse_and_timings_name_the_machine():
+    """Every command line of the README's CLI section is accepted by the parser as written
+    (optional parts in brackets dropped), and the timings say on what machine."""
+    import re
+    import shlex
+
+    from sagedu.cli import build_parser
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Command line", 1)[1].split("```", 2)[1]
+    lines = [ln.split("#")[0].strip() for ln in block.splitlines() if ln.startswith("sagedu ")]
+    assert len(lines) >= 8
+    parser = build_parser()
+    for line in lines:
+        argv = shlex.split(re.sub(r"\[[^\]]*\]", "", line))[1:]
+        parser.parse_args(argv)  # SystemExit (a failing test) if the README is wrong
+    timings = text.split("## What sagedu computes for the paper", 1)[1][:600]
+    assert "2-core Intel Xeon" in timings and "load average" in timings
