@@ -438,13 +438,16 @@ def _wait_for(proc, fragment, timeout=240.0) -> list[str]:
 def test_items12_13_sigint_during_ik_stops_it_and_exits_130():
     """A real Ctrl-C (SIGINT) once the search's progress line (stderr, not a terminal) shows
     it working: the partial result is printed, "interrupted", status 130."""
-    proc = _spawn("ik", "marionet-crane", "--pose", *POSE)
-    lines = _wait_for(proc, "IK search:")
-    assert "starts" in lines[-1] and "certified solution(s)" in lines[-1]
+    # the symmetric pose: a long search (about 150 slow starts), the first of which finds
+    # the singular solution, so that the partial result has something in it
+    proc = _spawn("ik", "symmetric-six", "--pose", "0", "0", "2")
+    lines = _wait_for(proc, " singular; ")
+    assert "IK search:" in lines[-1] and "starts without a new one" in lines[-1]
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, (out, err)
     assert "stopped: interrupted (partial result)" in out
+    assert "singular solution 1: NOT certified (rank J = 3, rank J_IK = 15 of 18" in out
     assert err.endswith("sagedu: interrupted\n") and "Traceback" not in err
 
 
