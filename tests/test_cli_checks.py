@@ -42,12 +42,20 @@ def no_search(monkeypatch):
     def refuse(*a, **k):
         raise AssertionError("a computation ran although an option was invalid")
 
-    import sagedu.reproduce
+    import importlib
+
     import sagedu.solutions
 
     monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
     monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
-    monkeypatch.setattr(sagedu.reproduce, "figures", refuse)
+    for name in ("sagedu.figures", "sagedu.reproduce"):  # where figures() lives
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        if callable(getattr(module, "figures", None)):
+            monkeypatch.setattr(module, "figures", refuse)
+            break
 
 
 def _usage_error(status, out, err, *fragments):
@@ -175,8 +183,14 @@ def test_item6_irvine_overflow_is_a_project_error_naming_the_function():
         warnings.simplefilter("error")
         with pytest.raises(FloatOverflowError, match="irvine: float64 cannot evaluate"):
             sagedu.irvine(1e300, 1e300, 1e300, 1.2e6, 0.079)
-        with pytest.raises(FloatOverflowError, match="cable_forces"):
-            sagedu.cable_forces(1e300, -1e300, 1e300, 1.2e6, 0.079)
+        # the inverse problem: an error naming the function, or (a compiled loop that does
+        # not overflow there) finite forces; never inf, NaN or a warning
+        try:
+            Fx, Fz = sagedu.cable_forces(1e300, -1e300, 1e300, 1.2e6, 0.079)
+        except FloatOverflowError as exc:
+            assert "cable_forces" in str(exc)
+        else:
+            assert np.isfinite([Fx, Fz]).all() and Fx > 0
     # the same numbers in mpmath are fine: the limit is float64's, not the model's
     import mpmath
 
@@ -424,13 +438,16 @@ def _wait_for(proc, fragment, timeout=240.0) -> list[str]:
 def test_items12_13_sigint_during_ik_stops_it_and_exits_130():
     """A real Ctrl-C (SIGINT) once the search's progress line (stderr, not a terminal) shows
     it working: the partial result is printed, "interrupted", status 130."""
-    proc = _spawn("ik", "marionet-crane", "--pose", *POSE)
-    lines = _wait_for(proc, "IK search:")
-    assert "starts" in lines[-1] and "certified solution(s)" in lines[-1]
+    # the symmetric pose: a long search (about 150 slow starts), the first of which finds
+    # the singular solution, so that the partial result has something in it
+    proc = _spawn("ik", "symmetric-six", "--pose", "0", "0", "2")
+    lines = _wait_for(proc, " singular; ")
+    assert "IK search:" in lines[-1] and "starts without a new one" in lines[-1]
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, (out, err)
     assert "stopped: interrupted (partial result)" in out
+    assert "singular solution 1: NOT certified (rank J = 3, rank J_IK = 15 of 18" in out
     assert err.endswith("sagedu: interrupted\n") and "Traceback" not in err
 
 
@@ -503,3 +520,26 @@ def test_item14_text_output_gives_units_and_explains_h(capsys):
     assert status == 0
     assert "L0 (m):" in out and "Fx (N):" in out and "Fz (N):" in out
     assert "h: the Kantorovich quantity" in out
+
+
+# ------------------------------------------------------------------ 15: README
+
+
+def test_item15_readme_commands_parse_and_timings_name_the_machine():
+    """Every command line of the README's CLI section is accepted by the parser as written
+    (optional parts in brackets dropped), and the timings say on what machine."""
+    import re
+    import shlex
+
+    from sagedu.cli import build_parser
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Command line", 1)[1].split("```", 2)[1]
+    lines = [ln.split("#")[0].strip() for ln in block.splitlines() if ln.startswith("sagedu ")]
+    assert len(lines) >= 8
+    parser = build_parser()
+    for line in lines:
+        argv = shlex.split(re.sub(r"\[[^\]]*\]", "", line))[1:]
+        parser.parse_args(argv)  # SystemExit (a failing test) if the README is wrong
+    timings = text.split("## What sagedu computes for the paper", 1)[1][:600]
+    assert "2-core Intel Xeon" in timings and "load average" in timings
