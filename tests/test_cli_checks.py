@@ -183,14 +183,10 @@ def test_item6_irvine_overflow_is_a_project_error_naming_the_function():
         warnings.simplefilter("error")
         with pytest.raises(FloatOverflowError, match="irvine: float64 cannot evaluate"):
             sagedu.irvine(1e300, 1e300, 1e300, 1.2e6, 0.079)
-        # the inverse problem: an error naming the function, or (a compiled loop that does
-        # not overflow there) finite forces; never inf, NaN or a warning
-        try:
-            Fx, Fz = sagedu.cable_forces(1e300, -1e300, 1e300, 1.2e6, 0.079)
-        except FloatOverflowError as exc:
-            assert "cable_forces" in str(exc)
-        else:
-            assert np.isfinite([Fx, Fz]).all() and Fx > 0
+        # the inverse problem too, on the compiled and on the numpy path alike: inputs beyond
+        # sagedu.cable.FLOAT64_INPUT_LIMIT are refused before either runs
+        with pytest.raises(FloatOverflowError, match="cable_forces"):
+            sagedu.cable_forces(1e300, -1e300, 1e300, 1.2e6, 0.079)
     # the same numbers in mpmath are fine: the limit is float64's, not the model's
     import mpmath
 
