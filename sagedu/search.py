@@ -53,6 +53,9 @@ __all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk"
            "sample_rotations", "hanging_box", "run_chunks", "merge_root", "hop_branches",
            "fk_search", "SAME_ROOT"]
 
+#: Failed starts per chunk whose last iterate is kept for the singular-root fallback
+FAILED_KEPT = 2
+
 #: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
 #: as hits of one solution without a new certificate.
 SAME_ROOT = 1e-8
@@ -183,6 +186,9 @@ class ChunkResult:
     chunk : int
     roots : list of (int, ndarray)
         ``(start index, unknown vector)`` of every start that converged (float64).
+    failed : list of (int, ndarray)
+        The last iterate of the first few starts whose Newton failed: a singular root (where
+        Newton loses its quadratic convergence) may be next to them.
     rejected : dict
         Reason -> count for the starts that did not.
     seconds : float
@@ -192,6 +198,7 @@ class ChunkResult:
     roots: list = field(default_factory=list)
     rejected: dict = field(default_factory=dict)
     seconds: float = 0.0
+    failed: list = field(default_factory=list)  # (start, last iterate): a few, see fk_chunk
 
     def reject(self, reason: str) -> None:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
@@ -304,6 +311,8 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
                 u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
                 res = newton(target, u0)
                 u = res.u if res.converged else None
+                if u is None and len(out.failed) < FAILED_KEPT:
+                    out.failed.append((start, np.asarray(res.u, dtype=float)))
         except SageduError:
             out.reject("start outside the model's domain")
             continue
@@ -570,8 +579,7 @@ def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: i
 
 def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
               max_starts: int = 100_000, stop: StopRule | None = None,
-              time_limit: float | None = None, hop: bool = True,
-              methods: tuple[str, ...] = ("reduced", "full"), workers: int | None = None,
+              time_limit: float | None = None, hop: bool = True, workers: int | None = None,
               client=None, scheduler: str | None = None, progress=False):
     """Every FK solution at lengths ``L0`` that a complete multistart finds (section IV.A).
 
@@ -593,8 +601,6 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
         Seconds, checked after each chunk.
     hop : bool
         Follow every solution's branches through their folds back to ``L0``.
-    methods : tuple of str
-        Newton runs per start: ``"reduced"`` (pose only) and/or ``"full"``.
     workers, client, scheduler :
         Dask scale-out (module docstring).
     progress : bool or callable
@@ -652,6 +658,29 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
         for ks in reached.values():
             for k in ks:
                 hits[k] += 1
+        for start, u in res.failed:
+            singular_fallback(start, u)
+
+    def singular_fallback(start: int, u) -> None:
+        # a start next to a root where J_FK is rank-deficient: kept apart, with its ranks
+        # (sagedu.singular_roots), within the searches' budget of tries
+        from .singular_roots import singular_root
+        from .solutions import SINGULAR_TRIES
+
+        if sols.singular_tries >= SINGULAR_TRIES:
+            return
+        sols.singular_tries += 1
+        try:
+            root, sing = singular_root(target, u)
+        except SageduError:
+            return
+        if sing is not None:
+            sols.add_singular(sing)
+        elif root is not None:
+            k, new = merge_root(target, root, found, sols.rejected)
+            if new:
+                hits.append(1)
+                first.append(start)
 
     def status(starts: int) -> None:
         c = completeness(hits)
