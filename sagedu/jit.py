@@ -403,3 +403,15 @@ def deflated_steps(system, u0, known, power: float, shift: float, max_iter: int)
                                  int(max_iter), p.s0, p.upos, p.consts, p.par, p.iflags,
                                  p.dr0, p.npat, p.src, p.target, p.pos, out)
     return out if ok else None
+
+
+def homotopy_fk(base, u, L0_from, L0_to, max_steps: int):
+    """:func:`sagedu.solutions._homotopy` compiled: ``base`` is the FK system at ``L0_from``;
+    the end point at ``L0_to``, or None."""
+    p = plan(base)
+    out = np.empty(p.nu)
+    ok = p.module.homotopy_fk(np.array(u, dtype=float), np.array(L0_from, dtype=float),
+                              np.array(L0_to, dtype=float), p.s0, p.upos, p.consts, p.par,
+                              p.iflags, p.dr0, p.npat, p.src, p.target, p.eq_scale, p.pos,
+                              int(max_steps), out)
+    return out if ok else None

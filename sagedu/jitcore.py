@@ -949,3 +949,63 @@ def deflated_steps(u0, known, power, shift, max_iter, s0, upos, consts, par, ifl
     for i in range(nu):
         out[i] = u[i]
     return True
+
+
+# ------------------------------------------------------------------ FK length homotopy
+def homotopy_fk(u0, L_from, L_to, s0, upos, consts, par, iflags, dr0, npat, src, target,
+                eq_scale, pos, max_steps, out):
+    """:func:`sagedu.solutions._homotopy`: an FK solution at lengths ``L_from`` carried to
+    ``L_to`` along ``L0(t) = L_from + t (L_to - L_from)``, warm-started Newton (at most 12
+    iterations, a step kept if at most 8) with a secant predictor and step halving. True
+    with the end point in ``out``; False where the numpy code returns None."""
+    n = consts.shape[0]
+    nu = u0.shape[0]
+    u = u0.copy()
+    prev_u = np.empty(nu)
+    prev_t = 0.0
+    have_prev = False
+    s = s0.copy()
+    guess = np.empty(nu)
+    res_u = np.empty(nu)
+    t, dt = 0.0, 0.05
+    for _ in range(max_steps):
+        if t >= 1.0:
+            for i in range(nu):
+                out[i] = u[i]
+            return True
+        t_new = min(1.0, t + dt)
+        for i in range(n):
+            s[6 + i] = L_from[i] + t_new * (L_to[i] - L_from[i])
+        if have_prev:
+            ratio = (t_new - t) / (t - prev_t)
+            for i in range(nu):
+                guess[i] = u[i] + (u[i] - prev_u[i]) * ratio
+        else:
+            for i in range(nu):
+                guess[i] = u[i]
+        ok = True
+        for i in range(nu):
+            if not math.isfinite(guess[i]):
+                ok = False
+        for k in pos:
+            if not guess[k] > 0:
+                ok = False  # the numpy code's newton refuses such a start
+        it = 0
+        if ok:
+            code, it, rn, sn = newton_solve(guess, s, upos, consts, par, iflags, dr0, npat, src,
+                                            target, eq_scale, pos, 1e-13, 12, False, res_u)
+            ok = code <= 2 and it <= 8
+        if ok:
+            for i in range(nu):
+                prev_u[i] = u[i]
+                u[i] = res_u[i]
+            prev_t = t
+            have_prev = True
+            t = t_new
+            if it <= 3:
+                dt = min(0.25, dt * 1.5)
+        else:
+            dt /= 2
+            if dt < 1e-6:
+                return False
+    return False

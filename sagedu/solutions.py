@@ -481,6 +481,10 @@ def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
     """Carry an FK solution at ``L0_from`` to ``L0_to`` (natural parameter t in [0, 1])."""
     base = fk_system(robot, L0_from)
     u = base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
+    if jit.enabled():
+        # the same steps, compiled (sagedu.jit)
+        return jit.homotopy_fk(base, u, np.asarray(L0_from, dtype=float),
+                               np.asarray(L0_to, dtype=float), max_steps)
     t, dt = 0.0, 0.05
     prev = None
     for _ in range(max_steps):
