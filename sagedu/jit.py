@@ -43,8 +43,14 @@ _override: bool | None = None
 
 @functools.cache
 def available() -> bool:
-    """True if numba can be imported (checked without importing it)."""
-    return importlib.util.find_spec("numba") is not None
+    """True if numba is installed and imports (a broken installation means the numpy path)."""
+    if importlib.util.find_spec("numba") is None:
+        return False
+    try:
+        import numba  # noqa: F401
+    except Exception:  # pragma: no cover - numba present but unusable (e.g. numpy too new)
+        return False
+    return True
 
 
 def enabled() -> bool:

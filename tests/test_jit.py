@@ -389,3 +389,36 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
             v = sagedu.newton(sol.system.with_values(x=float(x)), v).solution
         assert res.converged
         assert np.max(np.abs(res.u - v) / target.unknown_scale(v)) < 1e-10
+
+
+def test_fk_homotopy_and_deflation_compiled_equal_numpy():
+    """The FK search's length homotopy and deflated iteration end at the same points both
+    ways (COGIRO: an IK solution at one pose carried to the lengths of another)."""
+    from sagedu.solutions import _deflated_newton, _homotopy
+
+    robot = sagedu.robots.cogiro()
+    a = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,
+                            max_length=math.inf)[0]
+    b = sagedu.ik_solutions(robot, sagedu.Pose([1.3, 0.2, 2.1]), patience=10,
+                            max_length=math.inf)[0]
+    st = a.state
+    args = (robot, st["L0"], b.L0, st["pose"], st["Fx"], st["Fz"], st["alpha"])
+    with jit.use(True):
+        u1 = _homotopy(*args)
+    with jit.use(False):
+        u0 = _homotopy(*args)
+    assert u0 is not None and u1 is not None
+    target = sagedu.fk_system(robot, b.L0)
+    s = target.unknown_scale(u0)
+    assert np.max(np.abs(u1 - u0) / s) <= 1e2 * REL
+    known = [u0]
+    start = target.pack(q=st["pose"], Fx=st["Fx"], Fz=st["Fz"], alpha=st["alpha"])
+    with jit.use(True):
+        d1 = _deflated_newton(target, start, known)
+    with jit.use(False):
+        d0 = _deflated_newton(target, start, known)
+    assert (d1 is None) == (d0 is None)
+    if d0 is not None:
+        assert d1.converged == d0.converged
+        if d0.converged:
+            assert np.max(np.abs(d1.u - d0.u) / target.unknown_scale(d0.u)) <= 1e-8
