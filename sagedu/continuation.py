@@ -114,7 +114,10 @@ def point_diagnostics(system: System, u) -> tuple[float, float, float]:
     robot = system.robot
     if system.kind == "IK" and robot.n == 6 and not system.layout.pose_unknowns:
         layout = IK_LAYOUT
-        Jsq = jacobian(robot, layout, q, L0, Fx, Fz, alpha)
+        if system.layout == IK_LAYOUT:  # the same matrix, through the compiled path
+            Jsq = system.jacobian(np.asarray(u).astype(float))
+        else:
+            Jsq = jacobian(robot, layout, q, L0, Fx, Fz, alpha)
     else:
         layout = system.layout
         Jsq = system.jacobian(np.asarray(u).astype(float),
