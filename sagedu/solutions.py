@@ -825,6 +825,11 @@ def _ik_start_at(robot: Robot, q, rng, tries: int = 4, fixed_lengths=None):
 def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
     """Carry an FK solution at ``L0_from`` to ``L0_to`` (natural parameter t in [0, 1])."""
     base = fk_system(robot, L0_from)
+    u0 = base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha)
+    if jit.enabled():
+        # the same steps, compiled (sagedu.jit)
+        return jit.homotopy_fk(base, u0, np.asarray(L0_from, dtype=float),
+                               np.asarray(L0_to, dtype=float), max_steps)
     prev: list = []  # the last accepted (t, u): a secant predictor for the next step
 
     def advance(t, t_new, u):
@@ -840,8 +845,7 @@ def _homotopy(robot: Robot, L0_from, L0_to, q, Fx, Fz, alpha, max_steps=400):
         prev[:] = [t, u]
         return res.u, (1.5 if res.iterations <= 3 else 1.0)
 
-    done = walk(advance, base.pack(q=q, Fx=Fx, Fz=Fz, alpha=alpha), 0.0, 1.0, 0.05,
-                h_min=1e-6, h_max=0.25, max_tries=max_steps)
+    done = walk(advance, u0, 0.0, 1.0, 0.05, h_min=1e-6, h_max=0.25, max_tries=max_steps)
     return done.u if done.reached else None
 
 
