@@ -37,6 +37,21 @@ def ci_mode() -> bool:
         ``True`` when ``SAGEDU_CI`` is set to anything but ``0``/``false``/``no``/``off``,
         or, when ``SAGEDU_CI`` is unset, when ``CI`` is ``true`` or ``1`` (what CI services
         set). ``SAGEDU_CI=0`` forces full runs even under CI.
+
+    Examples
+    --------
+    >>> import os
+    >>> saved = os.environ.get("SAGEDU_CI")
+    >>> os.environ["SAGEDU_CI"] = "off"
+    >>> ci_mode()
+    False
+    >>> os.environ["SAGEDU_CI"] = "1"
+    >>> ci_mode()
+    True
+    >>> if saved is None:
+    ...     del os.environ["SAGEDU_CI"]
+    ... else:
+    ...     os.environ["SAGEDU_CI"] = saved
     """
     own = os.environ.get("SAGEDU_CI")
     if own is not None:
@@ -49,6 +64,20 @@ def sweep_points(full: int, short: int) -> int:
 
     Only figures and ignored outputs may depend on this number: a notebook's checked outputs
     must be the same in both modes.
+
+    Parameters
+    ----------
+    full, short : int
+        The number of points of the interactive and of the CI run.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> sweep_points(400, 40) == (40 if ci_mode() else 400)
+    True
     """
     return int(short) if ci_mode() else int(full)
 
@@ -74,10 +103,34 @@ def naive_irvine(Fx, Fz, L0, EA, mu, g=G):
     ``sqrt(Fx^2 + Fz^2) - sqrt(Fx^2 + (Fz - w L0)^2)`` subtract nearly equal numbers and lose
     about ``log10(|Fz| / (w L0))`` digits. ``Fx = 0`` is not allowed (division by zero).
 
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, mu, g : as in :func:`sagedu.irvine` (float64 only)
+
     Returns
     -------
     x, z : float or ndarray
         Endpoint of the cable in its frame, m.
+
+    Raises
+    ------
+    InvalidInputError
+        Some ``Fx <= 0``.
+
+    Examples
+    --------
+    A near-vertical cable carrying 5 kN, ``log10(Fz / (w L0))`` = 4.8: the printed formula
+    loses about that many digits of ``z``, :func:`sagedu.irvine` none:
+
+    >>> import mpmath
+    >>> from sagedu import irvine
+    >>> _, z = naive_irvine(1e-2, 5e3, 0.1, 1e6, 0.079)
+    >>> _, z_sagedu = irvine(1e-2, 5e3, 0.1, 1e6, 0.079)
+    >>> with mpmath.workdps(40):
+    ...     _, z_ref = irvine(mpmath.mpf(1e-2), mpmath.mpf(5e3), mpmath.mpf(0.1), 1e6, 0.079)
+    ...     errors = [float(abs((mpmath.mpf(float(v)) - z_ref) / z_ref)) for v in (z, z_sagedu)]
+    >>> bool(1e-13 < errors[0] < 1e-10), bool(errors[1] < 1e-15)
+    (True, True)
     """
     args = [np.asarray(a, dtype=float) for a in (Fx, Fz, L0, EA)]
     if np.any(args[0] <= 0):
@@ -99,6 +152,10 @@ class CancellationStudy:
         is :func:`sagedu.irvine` in mpmath at ``dps`` digits.
     dps : int
         Digits of the reference.
+
+    Examples
+    --------
+    See :func:`cancellation_study`.
     """
 
     n: int
@@ -114,6 +171,20 @@ class CancellationStudy:
 
         The median over many cables, unlike one cable's error, does not move when a libm
         rounds one ``asinh`` differently; errors below 1e-17 count as 1e-17.
+
+        Parameters
+        ----------
+        errors : ndarray
+            Relative errors.
+
+        Returns
+        -------
+        int
+
+        Examples
+        --------
+        >>> CancellationStudy.order(np.array([1e-10, 3e-10, 1e-9])), CancellationStudy.order([0.0])
+        (-10, -17)
         """
         return round(math.log10(max(float(np.median(errors)), 1e-17)))
 
@@ -130,12 +201,24 @@ def cancellation_study(n: int = 200, seed: int = 0, dps: int = 50, EA: float = 4
     ----------
     n : int
         Number of random cables (fixed ``seed``: the same cables every run).
+    seed : int
+        Seed of the random cables.
     dps : int
         Decimal digits of the mpmath reference.
+    EA, mu, g : float
+        The cables' axial stiffness (N), linear density (kg/m) and gravity (m/s^2).
 
     Returns
     -------
     CancellationStudy
+
+    Examples
+    --------
+    The printed formula loses five or more digits; sagedu's keeps all but the last:
+
+    >>> study = cancellation_study(n=20)
+    >>> study.order(study.naive_x) >= -12, study.order(study.sagedu_x) <= -15
+    (True, True)
     """
     rng = np.random.default_rng(seed)
     Fx = 10 ** rng.uniform(-3, 0, n)
@@ -144,8 +227,9 @@ def cancellation_study(n: int = 200, seed: int = 0, dps: int = 50, EA: float = 4
     nx, nz = naive_irvine(Fx, Fz, L0, EA, mu, g)
     sx, sz = irvine(Fx, Fz, L0, EA, mu, g)
     with mpmath.workdps(dps):
-        mp = [np.array([mpmath.mpf(float(v)) for v in a], dtype=object) for a in (Fx, Fz, L0)]
-        rx, rz = irvine(*mp, mpmath.mpf(EA), mpmath.mpf(mu), mpmath.mpf(g))
+        Fx_mp, Fz_mp, L0_mp = (np.array([mpmath.mpf(float(v)) for v in a], dtype=object)
+                               for a in (Fx, Fz, L0))
+        rx, rz = irvine(Fx_mp, Fz_mp, L0_mp, mpmath.mpf(EA), mpmath.mpf(mu), mpmath.mpf(g))
 
         def rel(approx, ref):
             return np.array([float(abs((mpmath.mpf(float(a)) - r) / r))
