@@ -141,7 +141,7 @@ class Backend:
         out.fill(zero)
         return out
 
-    def number(self, x):
+    def number(self, x: Any) -> Any:
         """One number of this backend from a float, int or string.
 
         Parameters

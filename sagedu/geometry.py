@@ -13,6 +13,7 @@ Plain numerics (no matplotlib).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -117,7 +118,7 @@ def attachment_order(robot: Robot) -> np.ndarray:
 
 
 def robot_geometry(robot: Robot, state: dict, num: int = 41,
-                   platform_order=None) -> RobotGeometry:
+                   platform_order: Sequence[int] | np.ndarray | None = None) -> RobotGeometry:
     """The points :func:`plot_robot` draws for a state (plain numerics, no matplotlib).
 
     Each cable is :func:`sagedu.cable_shape` in its vertical plane, mapped to the world frame
@@ -204,7 +205,8 @@ class TangentLines:
     distance: np.ndarray
 
 
-def tangent_lines(robot: Robot, state: dict, axis_xy=None) -> TangentLines:
+def tangent_lines(robot: Robot, state: dict,
+                  axis_xy: Sequence[float] | np.ndarray | None = None) -> TangentLines:
     """The tangent lines of the cables at ``B_i`` and how they pass a vertical line.
 
     The tangent of cable i at ``B_i`` is the line through ``B_i`` along ``n_i``, the force

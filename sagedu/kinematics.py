@@ -251,7 +251,7 @@ class Layout:
             names += [f"E_alpha_{i + 1}" for i in range(n)]
         return names + ["E_s_fx", "E_s_fy", "E_s_fz", "E_s_mx", "E_s_my", "E_s_mz"]
 
-    def scatter(self, n: int, variables: tuple[str, ...]):
+    def scatter(self, n: int, variables: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
         """Where a per-cable kernel's entries go in this layout's matrices.
 
         Parameters
@@ -377,7 +377,7 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
     return q
 
 
-def cable_geometry(robot: Robot, q, bk: Backend | None = None):
+def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q.
 
     Parameters
@@ -454,7 +454,7 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 
 
 def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
-             geometry=None):
+             geometry=None) -> np.ndarray:
     """Residual of the equations of ``layout`` (module docstring), generic over backends.
 
     All arguments are given in full (pose coordinates ``q`` of length 6 and per-cable arrays);
@@ -630,7 +630,7 @@ def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
 
 
 def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
-             wrt: str = "pose"):
+             wrt: str = "pose") -> np.ndarray:
     """Jacobian of :func:`residual` for ``layout``.
 
     ``wrt="pose"``: derivatives with respect to the pose coordinates (what Newton uses);
@@ -682,7 +682,7 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
 
 def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend,
-                    order: int = 2):
+                    order: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nonzero ``order``-th derivatives of the residual, for the certificates.
 
     Returns ``(rows, cols, vals)``: ``rows[m]`` the global equation, ``cols[m]`` a tuple of
@@ -1058,7 +1058,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     return full[2 * n:, :]
 
 
-def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None, tau_beta: bool = False):
+def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
+                     tau_beta: bool = False) -> dict[str, np.ndarray]:
     """The numerical blocks of eq. 6 for the whole robot, as a dict of arrays.
 
     Keys ``A'`` (2n x n), ``B1`` (2n x 6), ``B2`` (n x 6), ``C1``, ``C2``, ``C3`` (2n x n),

@@ -10,6 +10,7 @@ expression the numerical code is generated from.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 __all__ = [
     "BLOCK_SYMBOLS",
@@ -98,7 +99,7 @@ def piece(name: str) -> str:
     return rf"\left[{BLOCK_SYMBOLS[name]}\right]_i"
 
 
-def latex(expr) -> str:
+def latex(expr: Any) -> str:
     r"""``sympy.latex`` with round matrix delimiters (the paper's).
 
     Parameters
@@ -120,7 +121,7 @@ def latex(expr) -> str:
     return sp.latex(expr, mat_delim="(")
 
 
-def show(lhs: str, expr) -> None:
+def show(lhs: str, expr: Any) -> None:
     """Display ``lhs = expr`` as an equation in a notebook (IPython's ``Math``).
 
     Parameters

@@ -29,10 +29,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import tomllib
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -272,7 +275,7 @@ class Robot:
             raise InvalidRobotError(f"{source}: {exc}") from None
 
     @classmethod
-    def from_file(cls, path) -> Robot:
+    def from_file(cls, path: str | os.PathLike[str]) -> Robot:
         """Read a robot from a ``.toml`` or ``.json`` file.
 
         Parameters
@@ -478,7 +481,7 @@ def _positive(x, what) -> float:
     return float(x)
 
 
-def check_pose_below_anchors(robot: Robot, d_z) -> None:
+def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> None:
     """Raise if a cable's attachment is not below its anchor (suspended robots only).
 
     Parameters

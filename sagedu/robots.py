@@ -10,6 +10,7 @@ Each file states which of its numbers come from the paper and which are assumpti
 from __future__ import annotations
 
 import math
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -169,7 +170,7 @@ def preset(name: str) -> Robot:
         ) from None
 
 
-def load(name_or_path) -> Robot:
+def load(name_or_path: str | os.PathLike[str] | Robot) -> Robot:
     """A preset by name, or a robot file by path (``.toml`` or ``.json``).
 
     Parameters

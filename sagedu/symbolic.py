@@ -37,6 +37,7 @@ import inspect
 import itertools
 import sys
 from dataclasses import dataclass
+from typing import Any
 
 from .codegen import Kernel
 
@@ -81,7 +82,7 @@ def _sym():
     return s
 
 
-def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None):
+def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any, Any]:
     """The Irvine elastic catenary, paper eq. 2, as SymPy expressions ``(x, z)``.
 
     ``w = mu g`` is the weight per unit unstretched length; ``(Fx, Fz)`` is the force that the
@@ -128,7 +129,7 @@ def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None):
     return x, z
 
 
-def irvine_partials():
+def irvine_partials() -> Any:
     """2 x 3 SymPy matrix of the partials of (x, z) with respect to (Fx, Fz, L0).
 
     The entries of the cable's blocks ``A'``, ``C1``, ``C2`` of eq. 6, before the chain rule
@@ -156,7 +157,7 @@ def irvine_partials():
     return sp.Matrix([[sp.diff(e, v) for v in (s["Fx"], s["Fz"], s["L0"])] for e in (x, z)])
 
 
-def rotation_matrix(roll, pitch, yaw):
+def rotation_matrix(roll, pitch, yaw) -> Any:
     """``R = Rz(yaw) Ry(pitch) Rx(roll)`` as a SymPy matrix.
 
     The symbolic twin of :func:`sagedu.pose.rotation_matrix`.
@@ -212,7 +213,7 @@ def _g(Fx, Fz, L0, alpha, d, r):
     return sp.Matrix(rows)
 
 
-def cable_residual_X():
+def cable_residual_X() -> tuple[Any, list[Any], list[Any]]:
     """Per-cable rows as functions of the pose coordinates (``VARS_X``).
 
     ``d = x_g + R b - A`` and ``r = R b`` with ``b`` the attachment point relative to the
@@ -243,7 +244,7 @@ def cable_residual_X():
     return g, variables, constants
 
 
-def cable_residual_W(tau_beta: bool = False):
+def cable_residual_W(tau_beta: bool = False) -> tuple[Any, list[Any], list[Any]]:
     """Per-cable rows as functions of a twist ``W = (v, omega)`` applied at the current pose.
 
     A twist moves B_i by ``v + omega x r`` and turns ``r = C B_i`` by ``omega x r`` (to first
@@ -293,7 +294,7 @@ def cable_residual_W(tau_beta: bool = False):
     return g, variables, constants
 
 
-def cable_residual_TB():
+def cable_residual_TB() -> tuple[Any, list[Any], list[Any]]:
     """:func:`cable_residual_W` in the (tau, beta, alpha) parameterisation.
 
     Returns
@@ -517,7 +518,7 @@ def irvine_kernel(order: int) -> DerivativeKernel:
                             kernel=Kernel(f"irvine_d{order}", build, key))
 
 
-def paper_blocks(tau_beta: bool = False):
+def paper_blocks(tau_beta: bool = False) -> dict[str, Any]:
     """The per-cable pieces of the paper's eq. 6 blocks, as SymPy matrices.
 
     Returns a dict with, for one cable (rows as in the module docstring):
