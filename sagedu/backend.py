@@ -123,6 +123,7 @@ class Backend:
         Parameters
         ----------
         shape : int or tuple of int
+            Shape of the array.
 
         Returns
         -------
@@ -147,6 +148,7 @@ class Backend:
         Parameters
         ----------
         x : float, int, str or a number of another backend
+            The value; a string is read at the working precision.
 
         Returns
         -------

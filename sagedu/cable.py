@@ -335,7 +335,8 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
 
     Parameters
     ----------
-    Fx, Fz, L0, EA, mu, g : as in :func:`irvine`
+    Fx, Fz, L0, EA, mu, g
+        As in :func:`irvine`.
 
     Returns
     -------
@@ -383,7 +384,8 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
 
     Parameters
     ----------
-    Fx, Fz, L0, EA, mu, g : scalars, as in :func:`irvine`
+    Fx, Fz, L0, EA, mu, g
+        Scalars, as in :func:`irvine`.
     num : int, optional
         Number of points, at least 2.
 
@@ -429,10 +431,14 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
 class CableEnds:
     """Forces at both ends of one cable (cable frame, N).
 
-    ``force_on_platform_B``: what the cable exerts on the platform at B, ``-(Fx, Fz)``.
-    ``force_on_anchor_A``: what the cable exerts on the winch at A, ``(Fx, Fz - w L0)``.
-    ``tension_B``, ``tension_A``: their magnitudes; ``tension_A - tension_B`` never exceeds the
-    cable weight ``w L0``.
+    Attributes
+    ----------
+    force_on_platform_B : tuple
+        What the cable exerts on the platform at B, ``-(Fx, Fz)``.
+    force_on_anchor_A : tuple
+        What the cable exerts on the winch at A, ``(Fx, Fz - w L0)``.
+    tension_B, tension_A : number or array
+        Their magnitudes; ``tension_A - tension_B`` never exceeds the cable weight ``w L0``.
 
     Examples
     --------
@@ -455,7 +461,8 @@ def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
 
     Parameters
     ----------
-    Fx, Fz, L0, mu, g : as in :func:`irvine`
+    Fx, Fz, L0, mu, g
+        As in :func:`irvine`.
         (``EA`` is not needed: the forces at the ends do not depend on it.)
 
     Returns
@@ -529,10 +536,13 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
     ----------
     x, z : float, array or mpmath number
         Endpoint in the cable frame, m; ``x >= 0``.
-    L0, EA, mu, g : as in :func:`irvine`.
+    L0, EA, mu, g
+        As in :func:`irvine`.
     tol : float, optional
         Relative tolerance on the endpoint (relative to ``|x| + |z| + L0``); default ``1e-15``
         in float64 and ``10**(3 - mp.dps)`` in mpmath.
+    max_iter : int, optional
+        Newton iterations before the bracketed solve takes over.
     start : (Fx, Fz), optional
         A warm start (for example the forces of a nearby solution).
 

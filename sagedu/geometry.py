@@ -100,6 +100,7 @@ def attachment_order(robot: Robot) -> np.ndarray:
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
 
     Returns
     -------
@@ -128,6 +129,7 @@ def robot_geometry(robot: Robot, state: dict, num: int = 41,
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     state : dict
         ``pose`` (6 coordinates), ``L0``, ``Fx``, ``Fz``, ``alpha`` (arrays of n), as given by
         :attr:`sagedu.Solution.state` or :meth:`sagedu.System.state`.
@@ -217,6 +219,7 @@ def tangent_lines(robot: Robot, state: dict,
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     state : dict
         ``pose``, ``Fx``, ``Fz`` (as for :func:`robot_geometry`).
     axis_xy : sequence of 2 floats, optional

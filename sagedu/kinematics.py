@@ -338,6 +338,7 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
     Parameters
     ----------
     bk : Backend
+        The arithmetic of the result.
     pose : Pose or sequence of 3 or 6 numbers
         Three coordinates mean ``R = I``.
 
@@ -383,6 +384,7 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     q : Pose or sequence of 3 or 6 numbers
         The pose (:func:`pose_coordinates`).
     bk : Backend, optional
@@ -420,7 +422,9 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     pose : Pose or sequence of 3 or 6 numbers
+        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
     bk : Backend, optional
         The arithmetic; by default chosen from ``pose``.
 
@@ -464,7 +468,9 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     layout : Layout
+        Which quantities are unknowns and which equations are present, in order.
     q : array (6,)
         Pose coordinates.
     L0, Fx, Fz, alpha : arrays (n,)
@@ -473,6 +479,7 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     bk : Backend, optional
         By default chosen from the inputs.
     geometry : (d, r), optional
+        :func:`cable_geometry` at ``q``, if already computed.
 
     Returns
     -------
@@ -639,8 +646,10 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Parameters
     ----------
-    robot, layout, q, L0, Fx, Fz, alpha, bk : as in :func:`residual`
+    robot, layout, q, L0, Fx, Fz, alpha, bk
+        As in :func:`residual`.
     wrt : {"pose", "twist"}
+        Pose columns for the pose coordinates, or for the twist ``W``.
 
     Returns
     -------
@@ -691,7 +700,8 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
 
     Parameters
     ----------
-    robot, layout, q, L0, Fx, Fz, alpha, bk : as in :func:`residual` (``bk`` required)
+    robot, layout, q, L0, Fx, Fz, alpha, bk
+        As in :func:`residual` (``bk`` required).
     order : int
         Derivative order, 2 for the Hessians.
 
@@ -768,7 +778,9 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     pose : Pose or sequence of 3 or 6 numbers
+        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
     L0, Fx, Fz : sequences of n numbers
         Rest lengths (m, > 0) and forces of the platform on the cables (N, ``Fx >= 0``);
         floats or mpmath numbers.
@@ -805,7 +817,8 @@ def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
     Parameters
     ----------
-    robot, pose, L0, Fx, Fz : as in :func:`ik_residual`
+    robot, pose, L0, Fx, Fz
+        As in :func:`ik_residual`.
 
     Returns
     -------
@@ -848,7 +861,8 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Parameters
     ----------
-    robot, pose, L0 : as in :func:`ik_residual`
+    robot, pose, L0
+        As in :func:`ik_residual`.
     tau, beta : sequences of n numbers
         Tension at B (N, > 0) and angle of the force above the horizontal (rad), paper
         section II.
@@ -886,7 +900,8 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Parameters
     ----------
-    robot, pose, L0, tau, beta : as in :func:`ik_residual_tau_beta`
+    robot, pose, L0, tau, beta
+        As in :func:`ik_residual_tau_beta`.
 
     Returns
     -------
@@ -932,9 +947,11 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     L0 : sequence of n numbers
         The given rest lengths, m.
     pose : Pose or sequence of 3 or 6 numbers
+        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
     Fx, Fz, alpha : sequences of n numbers
         Forces (N) and cable angles (rad), unknowns of the FK.
 
@@ -973,8 +990,10 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
 
     Parameters
     ----------
-    robot, L0, pose, Fx, Fz, alpha : as in :func:`fk_residual`
+    robot, L0, pose, Fx, Fz, alpha
+        As in :func:`fk_residual`.
     wrt : {"pose", "twist"}
+        Pose columns for the pose coordinates, or for the twist ``W``.
 
     Returns
     -------
@@ -1015,7 +1034,9 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     pose : Pose or sequence of 3 or 6 numbers
+        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
     Fx, Fz : sequences of n numbers
         Forces of the platform on the cables, N.
 
@@ -1071,9 +1092,13 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     pose : Pose or sequence of 3 or 6 numbers
+        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
     L0, Fx, Fz : sequences of n numbers
+        Rest lengths (m) and forces of the platform on the cables (N).
     alpha : sequence of n numbers, optional
+        Cable angles (rad).
     tau_beta : bool
         Force columns for ``(tau, beta)`` instead of ``(Fx, Fz)``.
 
@@ -1137,7 +1162,9 @@ def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
     Parameters
     ----------
     q : Pose or sequence of 3 or 6 numbers
+        The pose (:func:`pose_coordinates`).
     bk : Backend, optional
+        The arithmetic; by default chosen from the inputs.
 
     Returns
     -------

@@ -105,6 +105,7 @@ def latex(expr: Any) -> str:
     Parameters
     ----------
     expr : SymPy expression or matrix
+        What to print.
 
     Returns
     -------

@@ -105,7 +105,8 @@ def naive_irvine(Fx, Fz, L0, EA, mu, g=G):
 
     Parameters
     ----------
-    Fx, Fz, L0, EA, mu, g : as in :func:`sagedu.irvine` (float64 only)
+    Fx, Fz, L0, EA, mu, g
+        As in :func:`sagedu.irvine` (float64 only).
 
     Returns
     -------

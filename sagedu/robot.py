@@ -487,6 +487,7 @@ def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> N
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     d_z : sequence of numbers
         ``z(B_i) - z(A_i)`` for each cable, m (the z component of ``A_i B_i``).
 
