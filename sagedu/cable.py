@@ -583,8 +583,9 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
         if start is not None:
             start = tuple(np.array(np.broadcast_to(bk.asarray(v), shape).reshape(-1),
                                    dtype=float) for v in start)
-        Fx, Fz = jit.cable_forces(*(np.array(v, dtype=float) for v in (x, z, L0, EA, mu, g)),
-                                  1e-15 if tol is None else tol, max_iter, start)
+        xf, zf, L0f, EAf, muf, gf = (np.array(v, dtype=float) for v in (x, z, L0, EA, mu, g))
+        Fx, Fz = jit.cable_forces(xf, zf, L0f, EAf, muf, gf, 1e-15 if tol is None else tol,
+                                  max_iter, start)
         if shape == ():
             return Fx[0], Fz[0]
         return Fx.reshape(shape), Fz.reshape(shape)

@@ -139,6 +139,19 @@ class FloatOverflowError(SageduError, OverflowError):
 
     The values are too large for double precision in this formula; mpmath numbers (any
     exponent) do not have that limit.
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> from sagedu import irvine
+    >>> try:
+    ...     irvine(1e200, 1e200, 1e200, 1e6, 0.1)
+    ... except FloatOverflowError as exc:
+    ...     print(str(exc).split(";")[0])
+    irvine: float64 cannot evaluate eq. 2 for these inputs (overflow encountered in multiply)
+    >>> x, z = irvine(mpmath.mpf(1e200), mpmath.mpf(1e200), mpmath.mpf(1e200), 1e6, 0.1)
+    >>> bool(x > 0)
+    True
     """
 
 
@@ -149,6 +162,21 @@ class Interrupted(KeyboardInterrupt):
     the part of the result that was complete (a :class:`sagedu.SolutionSet` marked
     ``partial = True``, the rows done, ...), or None. The CLI prints it, says "interrupted" and
     exits with status 130.
+
+    Parameters
+    ----------
+    partial : object, optional
+        The completed part of the result.
+    what : str, optional
+        What was interrupted (the message).
+
+    Examples
+    --------
+    >>> try:
+    ...     raise Interrupted(partial=[1, 2], what="IK search")
+    ... except KeyboardInterrupt as exc:
+    ...     print(exc, exc.partial)
+    IK search [1, 2]
     """
 
     def __init__(self, partial=None, what: str = ""):

@@ -46,7 +46,19 @@ __all__ = ["Robot", "DegenerateRobotWarning"]
 
 
 class DegenerateRobotWarning(UserWarning):
-    """A legal robot whose geometry is degenerate (for example two cables from one anchor)."""
+    """A legal robot whose geometry is degenerate (for example two cables from one anchor).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> A = [[2.0, 0.0, 5.0], [2.0, 0.0, 5.0], [-1.0, -1.7, 5.0]]
+    >>> B = [[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0], [0.0, 0.1, 0.0]]
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     robot = Robot("v", A=A, B=B, EA=np.full(3, 1e5), mu=np.full(3, 0.05), mass=10.0)
+    >>> [w.category.__name__ for w in caught], str(caught[0].message).split(":")[0]
+    (['DegenerateRobotWarning'], 'cables 1 and 2 share the anchor A = [2.0, 0.0, 5.0]')
+    """
 
 _TOP_KEYS = {"name", "g", "platform", "cable", "cables", "suspended", "description"}
 _CABLE_KEYS = {"A", "B", "EA", "mu", "max_length", "name"}

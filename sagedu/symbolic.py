@@ -142,12 +142,14 @@ def irvine_partials() -> Any:
 
     Examples
     --------
-    The flexibility matrix ``d(x, z)/d(Fx, Fz)`` is symmetric (REFERENCE.md section 1):
+    The flexibility matrix ``d(x, z)/d(Fx, Fz)`` is symmetric (REFERENCE.md section 1); in
+    exact arithmetic at a point:
 
     >>> import sympy as sp
     >>> P = irvine_partials()
-    >>> Fx = sp.Symbol("F_x", real=True)
-    >>> sp.simplify((P[0, 1] - P[1, 0]).subs(Fx, 3))
+    >>> Fx, Fz, L0 = sp.symbols("F_x F_z L_0", real=True)
+    >>> EA, w = sp.symbols("EA w", positive=True)
+    >>> (P[0, 1] - P[1, 0]).subs({Fx: 3, Fz: 2, L0: 4, EA: 10**4, w: sp.Rational(1, 2)})
     0
     """
     import sympy as sp
@@ -361,10 +363,12 @@ class DerivativeKernel:
 
     @property
     def pattern(self) -> tuple[tuple[int, ...], ...]:
+        """``(row, j1, ..., jk)`` of each nonzero value, in the order the kernel returns them."""
         return _meta_tuple(self.kernel, "pattern")
 
     @property
     def arguments(self) -> tuple[str, ...]:
+        """The kernel's argument names, in call order."""
         return tuple(self.kernel.meta["arguments"])
 
     def __call__(self, backend, *args):
