@@ -18,11 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import SageduError
 from .pose import Pose
+
+if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
+    from .singularity import Classification
+    from .systems import System
 
 __all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL", "RANK_TOL"]
 
@@ -52,10 +57,10 @@ class SingularSolution:
     """
 
     u: np.ndarray
-    system: object
+    system: System
     rank: int
     residual_norm: float
-    classification: object
+    classification: Classification
 
     certified = False  # Kantorovich needs an invertible Jacobian
     singular = True
