@@ -30,6 +30,7 @@ import functools
 import importlib.util
 import inspect
 import os
+from typing import Any
 
 import numpy as np
 
@@ -199,6 +200,21 @@ class _Plan:
 
     __slots__ = ("module", "s0", "upos", "consts", "par", "iflags", "dr0", "npat", "src",
                  "target", "eq_scale", "pos", "neq", "nu")
+
+    module: Any
+    s0: np.ndarray
+    upos: np.ndarray
+    consts: np.ndarray
+    par: np.ndarray
+    iflags: np.ndarray
+    dr0: np.ndarray
+    npat: int
+    src: np.ndarray
+    target: np.ndarray
+    eq_scale: np.ndarray
+    pos: np.ndarray
+    neq: int
+    nu: int
 
 
 _LAYOUT_PLANS: dict = {}
