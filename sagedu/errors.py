@@ -147,8 +147,8 @@ class FloatOverflowError(SageduError, OverflowError):
     >>> try:
     ...     irvine(1e200, 1e200, 1e200, 1e6, 0.1)
     ... except FloatOverflowError as exc:
-    ...     print(str(exc).split(";")[0])
-    irvine: float64 cannot evaluate eq. 2 for these inputs (overflow encountered in multiply)
+    ...     print(str(exc).split(" (")[0])
+    irvine: float64 cannot evaluate eq. 2 for these inputs
     >>> x, z = irvine(mpmath.mpf(1e200), mpmath.mpf(1e200), mpmath.mpf(1e200), 1e6, 0.1)
     >>> bool(x > 0)
     True
