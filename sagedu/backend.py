@@ -123,6 +123,7 @@ class Backend:
         Parameters
         ----------
         shape : int or tuple of int
+            Shape of the array.
 
         Returns
         -------
@@ -141,12 +142,13 @@ class Backend:
         out.fill(zero)
         return out
 
-    def number(self, x):
+    def number(self, x: Any) -> Any:
         """One number of this backend from a float, int or string.
 
         Parameters
         ----------
         x : float, int, str or a number of another backend
+            The value; a string is read at the working precision.
 
         Returns
         -------

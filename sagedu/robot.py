@@ -29,10 +29,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import tomllib
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -43,7 +46,19 @@ __all__ = ["Robot", "DegenerateRobotWarning"]
 
 
 class DegenerateRobotWarning(UserWarning):
-    """A legal robot whose geometry is degenerate (for example two cables from one anchor)."""
+    """A legal robot whose geometry is degenerate (for example two cables from one anchor).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> A = [[2.0, 0.0, 5.0], [2.0, 0.0, 5.0], [-1.0, -1.7, 5.0]]
+    >>> B = [[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0], [0.0, 0.1, 0.0]]
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     robot = Robot("v", A=A, B=B, EA=np.full(3, 1e5), mu=np.full(3, 0.05), mass=10.0)
+    >>> [w.category.__name__ for w in caught], str(caught[0].message).split(":")[0]
+    (['DegenerateRobotWarning'], 'cables 1 and 2 share the anchor A = [2.0, 0.0, 5.0]')
+    """
 
 _TOP_KEYS = {"name", "g", "platform", "cable", "cables", "suspended", "description"}
 _CABLE_KEYS = {"A", "B", "EA", "mu", "max_length", "name"}
@@ -272,7 +287,7 @@ class Robot:
             raise InvalidRobotError(f"{source}: {exc}") from None
 
     @classmethod
-    def from_file(cls, path) -> Robot:
+    def from_file(cls, path: str | os.PathLike[str]) -> Robot:
         """Read a robot from a ``.toml`` or ``.json`` file.
 
         Parameters
@@ -478,12 +493,13 @@ def _positive(x, what) -> float:
     return float(x)
 
 
-def check_pose_below_anchors(robot: Robot, d_z) -> None:
+def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> None:
     """Raise if a cable's attachment is not below its anchor (suspended robots only).
 
     Parameters
     ----------
     robot : Robot
+        Anchors, attachments, cable data and platform.
     d_z : sequence of numbers
         ``z(B_i) - z(A_i)`` for each cable, m (the z component of ``A_i B_i``).
 
