@@ -179,6 +179,7 @@ class Kernel:
         """``def name(...)``: the generated source (the meta line removed)."""
         if self._source is None:
             self._load()
+        assert self._source is not None  # _load sets it or raises
         return self._source
 
     @property
@@ -186,6 +187,7 @@ class Kernel:
         """What ``build`` returned besides the expressions, cached with the source."""
         if self._meta is None:
             self._load()
+        assert self._meta is not None  # _load sets it or raises
         return self._meta
 
     def for_backend(self, backend: Backend) -> Callable:
@@ -231,6 +233,8 @@ def compiled_module(name: str, source: str, mode: str) -> ModuleType:
         with os.fdopen(fd, "w") as fh:
             fh.write(source)
         spec = importlib.util.spec_from_file_location(modname, tmp)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load the generated module {modname}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[modname] = module
     spec.loader.exec_module(module)
