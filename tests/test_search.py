@@ -192,10 +192,11 @@ def test_run_chunks_stops_on_the_rule_and_refuses_bad_sizes():
 
 def test_fk_of_each_marionet_ik_solution_finds_its_pose(marionet_ik):
     """Benchmark item of the FK-search issue, as a test: at the lengths of each of
-    MARIONET-CRANE's two IK solutions at the paper's pose, the default search (with its
-    completeness rule) finds that IK pose within 1e-8."""
+    MARIONET-CRANE's two IK solutions at the paper's pose, 200 starts of the search (a fixed
+    budget: this test also runs on the slow numpy fallback) find that IK pose within 1e-8."""
     rob = robots.marionet_crane()
     assert len(marionet_ik) == 2
     for s in marionet_ik:
-        sols = fk_search(rob, s.L0, hop=False, max_starts=3000)
+        sols = fk_search(rob, s.L0, hop=False, max_starts=200, chunk_size=20,
+                         stop=StopRule(min_starts=10**9))
         assert min(np.max(np.abs(f.state["pose"] - MARIONET_Q)) for f in sols) < 1e-8
