@@ -301,8 +301,9 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
         entries = [s.to_dict() for s in sols]
-        for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
-            d.update(hits=h, first_found=f)  # the complete search's statistics
+        if sols.hits:  # the complete search's statistics, per solution
+            for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
+                d.update(hits=h, first_found=f)
         _print_json({"robot": robot.name, "solutions": entries,
                      "singular_solutions": [s.to_dict() for s in sols.singular],
                      "singular_starts": sols.singular_starts,
