@@ -169,9 +169,10 @@ def _float64_guard(func):
     @functools.wraps(func)
     def guarded(*args, **kwargs):
         for v in (*args, *kwargs.values()):
-            if isinstance(v, (float, np.floating, np.ndarray)) and np.asarray(v).dtype.kind \
-                    == "f" and np.asarray(v).size and \
-                    float(np.max(np.abs(v))) > FLOAT64_INPUT_LIMIT:
+            a = np.asarray(v) if isinstance(v, (float, np.floating, np.ndarray)) else None
+            # non-finite values are the input checks' to report, with the argument's name
+            if a is not None and a.dtype.kind == "f" and \
+                    bool((np.abs(a[np.isfinite(a)]) > FLOAT64_INPUT_LIMIT).any()):
                 raise FloatOverflowError(
                     f"{func.__name__}: float64 cannot evaluate eq. 2 for these inputs (a value "
                     f"beyond {FLOAT64_INPUT_LIMIT:g}); the values are too large for double "
