@@ -262,7 +262,7 @@ def _solutions_table(sols, kind: str) -> str:
                      f"J_{kind} = {s.rank} of {s.n_unknowns}; residual {s.residual_norm:.1e}): "
                      f"{s.reason}")
         lines += _state_lines(s.state, kind)
-    if len(sols) or getattr(sols, "singular", ()):
+    if len(sols) or len(getattr(sols, "singular", ())):
         lines.append(_LEGEND)
     return "\n".join(lines)
 
@@ -447,7 +447,8 @@ def _fold(args: argparse.Namespace) -> int:
     robot = load(args.robot)
     pose = _pose_from(args.pose)
     lo, hi = _fold_range(args, float(pose.coordinates[_COORDS.index(args.along)]))
-    folds, missing = [], []
+    folds: list[dict] = []
+    missing: list[str] = []
     with _progress(args, "sagedu fold") as bar:
         try:
             sols = ik_solutions(robot, pose, seed=args.seed,
