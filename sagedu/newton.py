@@ -7,7 +7,8 @@ Deuflhard, *Newton Methods for Nonlinear Problems*, 2004: the simplified Newton 
 the trial point, computed with the factors of the current Jacobian, is smaller than the
 Newton correction); they are cut so that every ``Fx`` and ``L0`` stays > 0 (eq. 2 is only
 meaningful there). A run that does not converge says so: its :class:`NewtonResult` has
-``converged = False`` and :attr:`NewtonResult.solution` raises.
+``converged = False`` and :attr:`NewtonResult.solution` raises. In float64 the same iteration
+runs compiled (:mod:`sagedu.jit`) unless ``SAGEDU_JIT=0``.
 """
 
 from __future__ import annotations
@@ -131,7 +132,11 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
         decreases (Armijo), which keeps Newton close to the start's root; ``"natural"`` until
         the natural monotonicity test holds (module docstring), which converges in a few
         iterations where the Jacobian is nearly singular (a warm start next to a fold) but
-        goes further from the start, so it may reach another root.
+        goes further from the start, so it may reach another root. The default is chosen on
+        ``benchmarks/bench_jit.py --damping`` (warm starts towards and past folds, both
+        presets): natural damping converges where residual damping fails, in a few
+        iterations, but past a fold it reached another branch's root where residual damping
+        (never seen to jump) fails, as a warm start there should.
 
     Returns
     -------
