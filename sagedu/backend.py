@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
 from typing import Any
 
 import mpmath
@@ -97,13 +99,17 @@ def _float_asarray(x) -> np.ndarray:
 def _mp_scalar(x):
     if isinstance(x, mpmath.mpf):
         return x
-    if isinstance(x, str):
-        return mpmath.mpf(x)
+    if isinstance(x, (str, Fraction, Decimal)) or type(x).__module__.startswith("sympy"):
+        # exact data (a decimal as written): one rounding at the working precision
+        from .exact import to_backend
+
+        return to_backend(x, MPMATH)[()]
     try:
         import flint
 
         if isinstance(x, flint.arb):
-            return mpmath.mpf(x.mid().str(40, radius=False))
+            man, exp = x.mid().man_exp()  # the exact midpoint, rounded once
+            return mpmath.mpf((int(man), int(exp)))
     except ImportError:  # pragma: no cover
         pass
     return mpmath.mpf(x)
@@ -173,6 +179,11 @@ def _make_arb() -> Backend:
             if not math.isfinite(x):
                 raise InvalidInputError(f"cannot enclose non-finite value {x!r} in a ball")
             return flint.arb(x)
+        if isinstance(x, (str, Fraction, Decimal)) or type(x).__module__.startswith("sympy"):
+            # a ball that contains the exact value as written (flint.arb("-3.259") alike)
+            from .exact import to_backend
+
+            return to_backend(x, get_backend("arb"))[()]
         return flint.arb(x)
 
     def asarray(x):

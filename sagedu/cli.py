@@ -98,7 +98,21 @@ def _add_robot(subparsers: argparse._SubParsersAction) -> None:
 # ------------------------------------------------------------------------ ik, fk
 
 
-def _pose_from(values: list[float]):
+def _decimal(text: str) -> str:
+    """A number on the command line, kept as its text: a pose is used as written (its
+    float64 rounding is not the pose of a high-precision certificate)."""
+    from decimal import Decimal, InvalidOperation
+
+    try:
+        ok = Decimal(text).is_finite()
+    except InvalidOperation:
+        ok = False
+    if not ok:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return text
+
+
+def _pose_from(values: list[str]):
     from .errors import InvalidInputError
     from .pose import Pose
 
@@ -181,7 +195,7 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
         description="Search the IK solutions (L0, Fx, Fz) at a pose; each is certified by "
                     "the Kantorovich theorem. ROBOT is a preset or a robot file.")
     ik.add_argument("robot", metavar="ROBOT")
-    ik.add_argument("--pose", nargs="+", type=float, required=True, metavar="V",
+    ik.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
                     help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
     ik.add_argument("--max-length", type=float, default=None,
                     help="keep solutions with every L0 <= M (default: the robot's limit)")
@@ -261,7 +275,7 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
                     "(Kantorovich) and classify it. Exit status 1 if a branch does not fold "
                     "within the range.")
     fold.add_argument("robot", metavar="ROBOT")
-    fold.add_argument("--pose", nargs="+", type=float, required=True, metavar="V",
+    fold.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
                       help="X Y Z [ROLL PITCH YAW]")
     fold.add_argument("--along", required=True,
                       choices=["x", "y", "z", "roll", "pitch", "yaw"],
@@ -284,7 +298,7 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
 def _reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_table, reproduce
 
-    rows = reproduce(only=args.only)
+    rows = reproduce(only=args.only, dps=args.dps)
     if args.json:
         _print_json({"rows": [r.to_dict() for r in rows]})
     else:
@@ -308,6 +322,8 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
                     "sagedu.reproduce.")
     rep.add_argument("--only", metavar="SECTION",
                      help="a section or prefix: III, III.A.1, III.A.2, IV, IV.A")
+    rep.add_argument("--dps", type=int, default=40,
+                     help="digits of the section III computations (default 40)")
     rep.add_argument("--json", action="store_true")
     rep.set_defaults(func=_reproduce)
     fig = subparsers.add_parser(

@@ -231,7 +231,8 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
     [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]
     """
     if isinstance(pose, Pose):
-        q = pose.coordinates
+        # the pose as written: float64 rounds it once, mpmath and arb convert the exact values
+        q = pose.coordinates if bk.name == "float" else pose.exact
     else:
         q = np.asarray(pose, dtype=object)
         if q.shape == (3,):
@@ -256,9 +257,9 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None):
     bk = bk or backend_of(q)
     q = pose_coordinates(bk, q)
     R = rotation_matrix(*q[3:], backend=bk)
-    b = bk.asarray(robot.B_rel)
-    r = b @ R.T
-    d = q[:3] + r - bk.asarray(robot.A)
+    data = robot.numbers(bk)  # the robot as written, at the working precision
+    r = data.B_rel @ R.T
+    d = q[:3] + r - data.A
     return d, r
 
 
@@ -286,7 +287,8 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     if bk.name != "arb":
         check_pose_below_anchors(robot, d[:, 2])
     ca, sa = bk.cos(alpha), bk.sin(alpha)
-    EA, mu, g = bk.asarray(robot.EA), bk.asarray(robot.mu), bk.number(robot.g)
+    data = robot.numbers(bk)
+    EA, mu, g = data.EA, data.mu, data.g
     x_irv, z_irv = irvine_unchecked(bk, Fx, Fz, L0, EA, mu, g)
     E_I = np.empty(2 * n, dtype=x_irv.dtype)
     E_I[0::2] = x_irv - (d[:, 0] * ca + d[:, 1] * sa)
@@ -294,7 +296,7 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     parts = [E_I]
     if layout.alpha_rows:
         parts.append(-d[:, 0] * sa + d[:, 1] * ca)
-    parts.append(static_rows(r, ca, sa, Fx, Fz, bk.number(robot.weight)))
+    parts.append(static_rows(r, ca, sa, Fx, Fz, data.weight))
     return np.concatenate(parts)
 
 
@@ -368,17 +370,15 @@ def _kernel_for(family: str, order: int, layout: Layout):
 
 
 def _kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha):
-    A = bk.asarray(robot.A)
-    b = bk.asarray(robot.B_rel)
-    EA = bk.asarray(robot.EA)
-    w = bk.asarray(robot.mu) * bk.number(robot.g)
+    data = robot.numbers(bk)
+    A, b, EA, w = data.A, data.B_rel, data.EA, data.w
     return (L0, Fx, Fz, alpha, *q, A[:, 0], A[:, 1], A[:, 2], b[:, 0], b[:, 1], b[:, 2], EA, w)
 
 
 def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
     d, r = cable_geometry(robot, q, bk)
-    EA = bk.asarray(robot.EA)
-    w = bk.asarray(robot.mu) * bk.number(robot.g)
+    data = robot.numbers(bk)
+    EA, w = data.EA, data.w
     z = bk.number(0.0)
     return (L0, p1, p2, alpha, z, z, z, z, z, z, *d.T, *r.T, EA, w)
 

@@ -33,11 +33,14 @@ from .robot import Robot
 from .singularity import Fold, locate_fold
 from .solutions import Solution, SolutionSet, ik_solutions
 
-__all__ = ["MARIONET_POSE", "COGIRO_POSE", "symmetric_solution", "marionet_branches",
-           "first_fold", "up_to_fold", "cogiro_lengths"]
+__all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "COGIRO_POSE", "symmetric_solution",
+           "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths"]
 
-#: The pose of section III.A.2: MARIONET-CRANE's centre of mass (m), ``R = I``.
-MARIONET_POSE = (1.196, 11.83, 2.0)
+#: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
+#: workflows compute with (a certificate is about this pose, not its float64 rounding).
+MARIONET_POSE_TEXT = ("1.196", "11.83", "2")
+#: The same pose in float64, MARIONET-CRANE's centre of mass (m).
+MARIONET_POSE = tuple(float(v) for v in MARIONET_POSE_TEXT)
 #: The pose of section IV.A: COGIRO's centre of mass (m), ``R = I``.
 COGIRO_POSE = (1.0, 0.0, 2.0)
 
@@ -45,7 +48,7 @@ COGIRO_POSE = (1.0, 0.0, 2.0)
 # ------------------------------------------------------------------ III.A.1
 
 
-def symmetric_solution(robot: Robot, height: float = 2.0):
+def symmetric_solution(robot: Robot, height: float = 2.0, dps: int | None = None):
     """The equal-tension IK solution of the symmetric robot at its symmetric pose (III.A.1).
 
     At ``(0, 0, height)``, ``R = I``, symmetry gives every cable the same forces; the static
@@ -60,13 +63,16 @@ def symmetric_solution(robot: Robot, height: float = 2.0):
         :func:`sagedu.robots.symmetric_six`.
     height : float
         Height of the centre of mass, m.
+    dps : int, optional
+        Solve at this many digits (mpmath, from the robot's exact data) instead of float64.
 
     Returns
     -------
     pose : Pose
         The symmetric pose.
     L0, Fx, Fz : ndarray
-        Rest lengths (m) and forces at the attachments (N), one per cable.
+        Rest lengths (m) and forces at the attachments (N), one per cable (mpmath numbers
+        with ``dps``).
 
     Raises
     ------
@@ -100,7 +106,45 @@ def symmetric_solution(robot: Robot, height: float = 2.0):
         L0 = L0 + step[:, 1]
     else:
         raise ConvergenceError("symmetric_solution: Newton did not converge")
+    if dps is not None:
+        L0, Fx, Fz = _symmetric_refined(robot, pose, L0, Fx, dps)
     return pose, L0, Fx, Fz
+
+
+def _symmetric_refined(robot: Robot, pose: Pose, L0, Fx, dps: int):
+    """Newton on each cable's eq. 2 in mpmath at ``dps`` digits, on the exact data (the
+    angles 2 pi k / 6 of :func:`sagedu.robots.symmetric_six` evaluated at that precision), so
+    that the solution is symmetric to ``dps`` digits, not to float64's."""
+    import mpmath
+
+    from .backend import MPMATH
+
+    n = robot.n
+    with mpmath.workdps(dps + 10):
+        data = robot.numbers(MPMATH)
+        d, _ = cable_geometry(robot, pose, MPMATH)
+        xr = MPMATH.hypot(d[:, 0], d[:, 1])
+        zr = d[:, 2]
+        Fz = np.array([-data.weight / n] * n, dtype=object)
+        L0 = MPMATH.asarray(L0)
+        Fx = MPMATH.asarray(Fx)
+        tol = mpmath.mpf(10) ** (-dps - 3) * max(L0)
+        for _ in range(60):
+            x, z = irvine(Fx, Fz, L0, data.EA, data.mu, data.g)
+            r = [(x[i] - xr[i], z[i] - zr[i]) for i in range(n)]
+            if max(max(abs(a), abs(b)) for a, b in r) < tol:
+                break
+            J = irvine_jacobian(Fx, Fz, L0, data.EA, data.mu, data.g)
+            for i in range(n):
+                A = mpmath.matrix([[J[i, 0, 0], J[i, 0, 2]], [J[i, 1, 0], J[i, 1, 2]]])
+                step = mpmath.lu_solve(A, mpmath.matrix([-r[i][0], -r[i][1]]))
+                Fx[i] = Fx[i] + step[0]
+                L0[i] = L0[i] + step[1]
+        else:
+            raise ConvergenceError(f"symmetric_solution: Newton did not converge at {dps} "
+                                   "digits")
+    with mpmath.workdps(dps):
+        return tuple(np.array([+v for v in a], dtype=object) for a in (L0, Fx, Fz))
 
 
 # ------------------------------------------------------------------ III.A.2
@@ -138,7 +182,7 @@ def marionet_branches(max_length: float | None = None, seed: int = 0, h: float =
     (2, [1, 1])
     """
     rob = robots.marionet_crane()
-    sols = ik_solutions(rob, Pose(list(MARIONET_POSE)), max_length=max_length, seed=seed)
+    sols = ik_solutions(rob, Pose(list(MARIONET_POSE_TEXT)), max_length=max_length, seed=seed)
     branches = [follow_arclength(s.system, s.u, "x", h=h, h_max=h_max, max_folds=1,
                                  bounds=bounds) for s in sols]
     return sols, branches

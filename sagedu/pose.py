@@ -96,28 +96,38 @@ class Pose:
     array([ 1.196, 11.83 ,  2.   ,  0.   ,  0.   ,  0.   ])
     """
 
-    __slots__ = ("position", "angles")
+    __slots__ = ("position", "angles", "exact")
 
     def __init__(self, position, rotation=None):
+        from .exact import exact_array
+
+        pos_exact = _exact_vector(position, "position")
         pos = _vector(position, "position")
         if rotation is None:
             ang = np.zeros(3)
+            ang_exact = exact_array(ang)
         else:
-            rot = np.asarray(rotation, dtype=object if _has_mp(rotation) else float)
-            if rot.shape == (3, 3):
+            rot = np.asarray(rotation, dtype=object if _has_mp(rotation) else float) \
+                if not _is_text(rotation) else None
+            if rot is not None and rot.shape == (3, 3):
                 ang = np.array(angles_from_rotation(rot.astype(float)))
+                ang_exact = exact_array(ang)
             else:
+                ang_exact = _exact_vector(rotation, "rotation angles")
                 ang = _vector(rotation, "rotation angles")
         if pos.dtype == object or ang.dtype == object:
             pos = np.array([mpmath.mpf(v) for v in pos], dtype=object)
             ang = np.array([mpmath.mpf(v) for v in ang], dtype=object)
         self.position = pos
         self.angles = ang
+        #: the six coordinates as written (:mod:`sagedu.exact`): what mpmath and arb use
+        self.exact = np.concatenate([pos_exact, ang_exact])
 
     @classmethod
     def from_coordinates(cls, q) -> Pose:
         """Pose from ``(x, y, z, roll, pitch, yaw)``."""
-        q = _vector(q, "pose coordinates", 6)
+        _vector(q, "pose coordinates", 6)  # validates
+        q = list(q)
         return cls(q[:3], q[3:])
 
     @property
@@ -132,7 +142,8 @@ class Pose:
 
     def replace(self, **coords) -> Pose:
         """A copy with some coordinates changed: ``pose.replace(x=1.2)``."""
-        q = self.coordinates.copy()
+        # from the exact coordinates (a pose as written stays as written), unless mpmath
+        q = self.coordinates.copy() if self.position.dtype == object else self.exact.copy()
         for name, value in coords.items():
             if name not in COORDINATES:
                 raise InvalidInputError(
@@ -158,10 +169,34 @@ def _has_mp(x) -> bool:
     return backend_of(x).name == "mpmath"
 
 
+def _is_text(x) -> bool:
+    from .exact import is_exact_input
+
+    try:
+        return any(is_exact_input(v) for v in x)
+    except TypeError:
+        return False
+
+
+def _exact_vector(x, what: str, size: int = 3) -> np.ndarray:
+    from .exact import exact_array
+
+    a = np.asarray(x, dtype=object)
+    if a.shape != (size,):
+        raise InvalidInputError(f"{what} must have {size} components, got shape {a.shape}")
+    return exact_array(a, what)
+
+
 def _vector(x, what: str, size: int = 3) -> np.ndarray:
     mp = _has_mp(x)
     try:
-        a = np.asarray(x, dtype=object if mp else float)
+        if _is_text(x):
+            from .backend import FLOAT
+            from .exact import to_backend
+
+            a = to_backend(_exact_vector(x, what, size), FLOAT)
+        else:
+            a = np.asarray(x, dtype=object if mp else float)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{what} must be {size} numbers") from exc
     if a.shape != (size,):

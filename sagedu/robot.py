@@ -25,7 +25,10 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -73,23 +76,30 @@ class Robot:
     description: str = ""
 
     def __post_init__(self):
-        A = _array(self.A, "A", (-1, 3))
-        B = _array(self.B, "B", (-1, 3))
+        # the data as written (decimals, fractions, exact constants), and their float64 values
+        exact = {"A": _exact(self.A, "A"), "B": _exact(self.B, "B"),
+                 "EA": _exact(self.EA, "EA"), "mu": _exact(self.mu, "mu"),
+                 "center_of_mass": _exact(self.center_of_mass, "center_of_mass")}
+        A = _array(exact["A"], "A", (-1, 3))
+        B = _array(exact["B"], "B", (-1, 3))
         n = A.shape[0]
         if B.shape[0] != n:
             raise InvalidRobotError(f"{n} anchors A but {B.shape[0]} attachment points B")
         if n < 3:
             raise InvalidRobotError(f"a robot needs at least 3 cables, this one has {n}")
-        EA = _per_cable(self.EA, "EA", n)
-        mu = _per_cable(self.mu, "mu", n)
-        c = _array(self.center_of_mass, "center_of_mass", (3,))
+        if exact["EA"].shape == ():
+            exact["EA"] = np.full(n, exact["EA"][()], dtype=object)
+        if exact["mu"].shape == ():
+            exact["mu"] = np.full(n, exact["mu"][()], dtype=object)
+        EA = _per_cable(exact["EA"], "EA", n)
+        mu = _per_cable(exact["mu"], "mu", n)
+        c = _array(exact["center_of_mass"], "center_of_mass", (3,))
         for name, value in (("mass", self.mass), ("g", self.g)):
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            if not _is_number(value) or not _finite_positive(value):
                 raise InvalidRobotError(f"{name} must be a finite number > 0, got {value!r}")
+            exact[name] = _exact(value, name)[()]
         if self.max_length is not None and (
-            not isinstance(self.max_length, (int, float))
-            or not math.isfinite(self.max_length)
-            or self.max_length <= 0
+            not _is_number(self.max_length) or not _finite_positive(self.max_length)
         ):
             raise InvalidRobotError(f"max_length must be > 0, got {self.max_length!r}")
         if self.suspended and not (A[:, 2] > (B[:, 2] - c[2]).max()).all():
@@ -102,8 +112,59 @@ class Robot:
         for k, v in (("A", A), ("B", B), ("EA", EA), ("mu", mu), ("center_of_mass", c)):
             v.setflags(write=False)
             object.__setattr__(self, k, v)
-        object.__setattr__(self, "mass", float(self.mass))
-        object.__setattr__(self, "g", float(self.g))
+        from .exact import to_exact, to_float
+
+        object.__setattr__(self, "mass", to_float(exact["mass"]))
+        object.__setattr__(self, "g", to_float(exact["g"]))
+        if self.max_length is not None:
+            object.__setattr__(self, "max_length", to_float(to_exact(self.max_length)))
+        object.__setattr__(self, "_exact", exact)
+        object.__setattr__(self, "_numbers", {})
+
+    @property
+    def exact(self) -> dict:
+        """The data as written: ``A``, ``B``, ``EA``, ``mu``, ``center_of_mass`` (object
+        arrays) and ``mass``, ``g``, as :class:`fractions.Fraction` (or SymPy expressions for
+        irrational constants); see :mod:`sagedu.exact`."""
+        return self._exact
+
+    def numbers(self, bk) -> SimpleNamespace:
+        """The robot's data as numbers of the backend ``bk``, converted from the exact data.
+
+        Attributes ``A``, ``B_rel`` (``B - center_of_mass``), ``EA``, ``mu``, ``g``, ``w``
+        (``mu g``) and ``weight`` (``m g``). float64: the float attributes (one rounding of
+        each datum, what the fast paths use); mpmath: every datum (and the exact products
+        ``B - c``, ``mu g``, ``m g``) rounded once at the working precision; arb: balls that
+        contain the exact values. Cached per backend and precision.
+        """
+        import mpmath
+
+        if bk.name == "float":
+            key = ("float", 0)
+        elif bk.name == "mpmath":
+            key = ("mpmath", mpmath.mp.prec)
+        else:
+            import flint
+
+            key = ("arb", flint.ctx.prec)
+        hit = self._numbers.get(key)
+        if hit is not None:
+            return hit
+        if bk.name == "float":
+            hit = SimpleNamespace(A=self.A, B_rel=self.B_rel, EA=self.EA, mu=self.mu, g=self.g,
+                                  w=self.mu * self.g, weight=self.weight)
+        else:
+            from .exact import to_backend
+
+            e = self._exact
+            g = e["g"]
+            hit = SimpleNamespace(
+                A=to_backend(e["A"], bk), B_rel=to_backend(e["B"] - e["center_of_mass"], bk),
+                EA=to_backend(e["EA"], bk), mu=to_backend(e["mu"], bk),
+                g=to_backend(g, bk)[()], w=to_backend(e["mu"] * g, bk),
+                weight=to_backend(e["mass"] * g, bk)[()])
+        self._numbers[key] = hit
+        return hit
 
     # -------------------------------------------------------------- derived
     @property
@@ -198,9 +259,9 @@ class Robot:
             raise InvalidRobotError(f"cannot read robot file {path}: {exc.strerror}") from None
         try:
             if path.suffix.lower() == ".json":
-                data = json.loads(text)
+                data = json.loads(text, parse_float=Decimal)  # the decimals as written
             else:
-                data = tomllib.loads(text.decode())
+                data = tomllib.loads(text.decode(), parse_float=Decimal)
         except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InvalidRobotError(f"{path}: not a valid robot file: {exc}") from None
         return cls.from_dict(data, source=str(path))
@@ -223,21 +284,28 @@ class Robot:
         return d
 
     def to_toml(self) -> str:
-        """The robot as a TOML robot file."""
-        def vec(v):
-            return "[" + ", ".join(repr(float(x)) for x in v) + "]"
+        """The robot as a TOML robot file (the exact data written out, see
+        :func:`sagedu.exact.exact_text`)."""
+        from .exact import exact_text
 
+        def num(x):
+            return exact_text(x)
+
+        def vec(v):
+            return "[" + ", ".join(num(x) for x in v) + "]"
+
+        e = self._exact
         lines = [f"name = {json.dumps(self.name)}"]
         if self.description:
             lines.append(f"description = {json.dumps(self.description)}")
-        lines += [f"g = {self.g!r}", f"suspended = {str(self.suspended).lower()}", "",
-                  "[platform]", f"mass = {self.mass!r}",
-                  f"center_of_mass = {vec(self.center_of_mass)}", ""]
+        lines += [f"g = {num(e['g'])}", f"suspended = {str(self.suspended).lower()}", "",
+                  "[platform]", f"mass = {num(e['mass'])}",
+                  f"center_of_mass = {vec(e['center_of_mass'])}", ""]
         if self.max_length is not None:
             lines += ["[cable]", f"max_length = {self.max_length!r}", ""]
-        for a, b, ea, m in zip(self.A, self.B, self.EA, self.mu, strict=True):
+        for a, b, ea, m in zip(e["A"], e["B"], e["EA"], e["mu"], strict=True):
             lines += ["[[cables]]", f"A = {vec(a)}", f"B = {vec(b)}",
-                      f"EA = {float(ea)!r}", f"mu = {float(m)!r}", ""]
+                      f"EA = {num(ea)}", f"mu = {num(m)}", ""]
         return "\n".join(lines)
 
     def describe(self) -> str:
@@ -261,10 +329,44 @@ class Robot:
         return f"Robot({self.name!r}, n={self.n}, mass={self.mass:g})"
 
 
-def _array(x, what, shape) -> np.ndarray:
+def _is_number(x) -> bool:
+    """A real number given as a number or as exact data (not a bool, not a container)."""
+    if isinstance(x, bool):
+        return False
+    if isinstance(x, (int, float, Decimal, Fraction, str, np.integer, np.floating)):
+        return True
+    mod = type(x).__module__
+    return mod.startswith(("mpmath", "sympy"))
+
+
+def _finite_positive(x) -> bool:
+    from .exact import to_exact, to_float
+
     try:
-        a = np.array(x, dtype=float)
+        v = to_float(to_exact(x))
+    except InvalidInputError:
+        return False
+    return math.isfinite(v) and v > 0
+
+
+def _exact(x, what) -> np.ndarray:
+    from .exact import exact_array
+
+    try:
+        return exact_array(x, what)
+    except InvalidInputError as exc:
+        raise InvalidRobotError(str(exc)) from None
     except (TypeError, ValueError):
+        raise InvalidRobotError(f"{what} must be numbers") from None
+
+
+def _array(x, what, shape) -> np.ndarray:
+    from .backend import FLOAT
+    from .exact import to_backend
+
+    try:
+        a = to_backend(x, FLOAT)
+    except (TypeError, ValueError, InvalidInputError):
         raise InvalidRobotError(f"{what} must be numbers") from None
     if shape == (-1, 3):
         if a.ndim != 2 or a.shape[1] != 3:
@@ -277,7 +379,10 @@ def _array(x, what, shape) -> np.ndarray:
 
 
 def _per_cable(x, what, n) -> np.ndarray:
-    a = np.array(x, dtype=float)
+    from .backend import FLOAT
+    from .exact import to_backend
+
+    a = to_backend(x, FLOAT)
     if a.shape == ():
         a = np.full(n, float(a))
     if a.shape != (n,):
@@ -287,21 +392,26 @@ def _per_cable(x, what, n) -> np.ndarray:
     return a
 
 
-def _point(x, what) -> list[float]:
+def _point(x, what) -> list:
     if not isinstance(x, (list, tuple)) or len(x) != 3:
         raise InvalidRobotError(f"{what} must be a list of 3 numbers")
     out = []
     for v in x:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        if not _file_number(v) or not math.isfinite(v):
             raise InvalidRobotError(f"{what} must be 3 finite numbers, got {x!r}")
-        out.append(float(v))
+        out.append(v)
     return out
 
 
-def _positive(x, what) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
+def _file_number(x) -> bool:
+    # numbers of a robot file: TOML/JSON integers and floats, read as Decimal (the text kept)
+    return not isinstance(x, bool) and isinstance(x, (int, float, Decimal, Fraction))
+
+
+def _positive(x, what):
+    if not _file_number(x) or not math.isfinite(x) or x <= 0:
         raise InvalidRobotError(f"{what} must be a finite number > 0, got {x!r}")
-    return float(x)
+    return x
 
 
 def check_pose_below_anchors(robot: Robot, d_z) -> None:

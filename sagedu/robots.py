@@ -13,8 +13,6 @@ import math
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
-
 from .errors import InvalidRobotError, UnknownPresetError
 from .robot import Robot
 
@@ -60,11 +58,22 @@ def symmetric_six(
     z axis; with the platform on that axis and ``R = I``, the six equal cables' tangents at
     ``B_i`` meet at one point of the axis and ``J`` has rank 3 (paper [23]).
     """
-    k = np.arange(6)
-    ta = 2 * math.pi * k / 6
-    tb = ta + phase_B
-    A = np.stack([radius_A * np.cos(ta), radius_A * np.sin(ta), np.full(6, height_A)], axis=1)
-    B = np.stack([radius_B * np.cos(tb), radius_B * np.sin(tb), np.zeros(6)], axis=1)
+    # exact data: the angles 2 pi k / 6 stay symbolic, so that the robot is symmetric at
+    # every working precision (cos and sin of multiples of pi/3 are rationals and sqrt(3)/2)
+    import sympy
+
+    from .exact import to_exact
+
+    def sym(x):
+        v = to_exact(x)
+        return v if isinstance(v, sympy.Basic) else sympy.Rational(v.numerator, v.denominator)
+
+    rA, rB, hA, ph = sym(radius_A), sym(radius_B), sym(height_A), sym(phase_B)
+    A, B = [], []
+    for k in range(6):
+        ta = sympy.pi * k / 3
+        A.append([rA * sympy.cos(ta), rA * sympy.sin(ta), hA])
+        B.append([rB * sympy.cos(ta + ph), rB * sympy.sin(ta + ph), sympy.Integer(0)])
     return Robot(
         name="symmetric-six",
         A=A,
@@ -73,8 +82,9 @@ def symmetric_six(
         mu=mu,
         mass=mass,
         description=(
-            f"symmetric 6-cable robot of section III.A.1: radius_A = {radius_A:g} m, "
-            f"radius_B = {radius_B:g} m, height_A = {height_A:g} m, phase_B = {phase_B:g} rad"
+            f"symmetric 6-cable robot of section III.A.1: radius_A = {float(radius_A):g} m, "
+            f"radius_B = {float(radius_B):g} m, height_A = {float(height_A):g} m, "
+            f"phase_B = {float(phase_B):g} rad"
         ),
     )
 

@@ -126,6 +126,9 @@ class System:
     alpha: np.ndarray
     kind: str = "IK"
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    #: the fixed pose coordinates as written (exact, :mod:`sagedu.exact`); mpmath and arb
+    #: evaluations convert these, not the float64 ``q``
+    q_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     # ------------------------------------------------------------- shape
     @property
@@ -176,7 +179,7 @@ class System:
             raise InvalidInputError(
                 f"the unknown vector must have {self.n_unknowns} values, got shape {u.shape}"
             )
-        q = bk.asarray(self.q).copy()
+        q = self._q(bk).copy()
         for j, c in enumerate(self.layout.pose_unknowns):
             q[COORDINATES.index(c)] = u[j]
         slices = self._slices()
@@ -192,6 +195,22 @@ class System:
                 else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
 
+    def _q(self, bk: Backend) -> np.ndarray:
+        """The fixed pose coordinates in ``bk``: the exact ones converted at the working
+        precision (mpmath, arb), the float64 ones otherwise."""
+        if bk.name == "float" or self.q_exact is None:
+            return bk.asarray(self.q)
+        import mpmath
+
+        key = ("q", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
+        hit = self._cache.get(key)
+        if hit is None:
+            from .exact import to_backend
+
+            hit = to_backend(self.q_exact, bk)
+            self._cache[key] = hit
+        return hit
+
     def _fixed_pose_values(self, bk: Backend):
         """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
         import mpmath
@@ -202,7 +221,7 @@ class System:
                _arb_prec() if bk.name == "arb" else 0)
         hit = self._cache.get(key)
         if hit is None:
-            q = bk.asarray(self.q)
+            q = self._q(bk)
             geo = cable_geometry(self.robot, q, bk)
             hit = (bk.atan2(geo[0][:, 1], geo[0][:, 0]), geo)
             self._cache[key] = hit
@@ -267,10 +286,15 @@ class System:
         """A copy with fixed values changed: pose coordinates by name (``x=1.2``), or
         ``L0=array``, or a single length ``L0_1=10.4``."""
         q = np.array(self.q, dtype=object if self.q.dtype == object else float)
+        q_exact = None if self.q_exact is None else self.q_exact.copy()
         arrays = {b: np.array(getattr(self, b), dtype=getattr(self, b).dtype) for b in BLOCKS}
         for key, value in values.items():
             if key in COORDINATES:
                 q[COORDINATES.index(key)] = value
+                if q_exact is not None:
+                    from .exact import to_exact
+
+                    q_exact[COORDINATES.index(key)] = to_exact(value, key)
             elif key in BLOCKS:
                 arrays[key] = np.asarray(value, dtype=arrays[key].dtype)
             else:
@@ -278,7 +302,7 @@ class System:
                 arrays[name][i] = value
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
-        return replace(self, q=q, _cache={}, **arrays)
+        return replace(self, q=q, _cache={}, q_exact=q_exact, **arrays)
 
     def canonical(self, u) -> np.ndarray:
         """``u`` with its angles brought to one representation of each rotation.
@@ -343,6 +367,31 @@ class System:
         return self.index(param)
 
 
+def exact_coordinates(pose) -> np.ndarray:
+    """The 6 pose coordinates as written (exact numbers, :mod:`sagedu.exact`).
+
+    Parameters
+    ----------
+    pose : Pose or sequence of 3 or 6 numbers (floats, decimal strings, Decimal, Fraction,
+        mpmath numbers)
+
+    Returns
+    -------
+    ndarray (6,) of objects
+    """
+    from .exact import exact_array
+
+    if isinstance(pose, Pose):
+        return pose.exact.copy()
+    q = list(np.asarray(pose, dtype=object).ravel())
+    if len(q) == 3:
+        q += [0, 0, 0]
+    if len(q) != 6:
+        raise InvalidInputError("a pose is a sagedu.Pose or 6 coordinates (x, y, z, roll, "
+                                "pitch, yaw)")
+    return exact_array(q, "pose")
+
+
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
     """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
 
@@ -375,7 +424,8 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
         if not np.isfinite(value) or value <= 0:
             raise InvalidInputError(f"fixed length of cable {int(i) + 1} must be > 0")
         L0[int(i)] = value
-    sys = System(robot, Layout((), ("L0", "Fx", "Fz")), q, L0, zeros, zeros.copy(), alpha, "IK")
+    sys = System(robot, Layout((), ("L0", "Fx", "Fz")), q, L0, zeros, zeros.copy(), alpha, "IK",
+                 q_exact=exact_coordinates(pose))
     if fixed_lengths:
         # the chosen lengths leave the L0 block: keep the others as single unknowns
         keep = [i for i in range(n) if i not in fixed_lengths]
@@ -402,7 +452,7 @@ def ik_system_underdetermined(robot: Robot, pose) -> System:
     q = pose_coordinates(bk, pose)
     n = robot.n
     return System(robot, Layout((), ("L0", "Fx", "Fz")), q, np.ones(n), np.zeros(n),
-                  np.zeros(n), cable_angles(robot, q, bk), "IK")
+                  np.zeros(n), cable_angles(robot, q, bk), "IK", q_exact=exact_coordinates(pose))
 
 
 def fk_system(robot: Robot, L0) -> System:
