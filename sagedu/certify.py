@@ -58,14 +58,51 @@ def _bits_for(u) -> int:
 
 
 def _upper(x) -> float:
-    """A float >= every point of the ball x (inf if x is not finite)."""
+    """A float >= every point of ``|x|``, x a ball (inf if x is not finite).
+
+    The ball's upper bound is rounded *up* to a float (never to nearest: a bound half an ulp
+    too small is not a bound)."""
     import flint
 
     if not isinstance(x, flint.arb):
         return float(x)
     if not x.is_finite():
         return math.inf
-    return float(abs(x).upper())
+    u = abs(x).upper()
+    v = float(u)
+    if math.isfinite(v) and flint.arb(v) < u:
+        v = math.nextafter(v, math.inf)
+    return v
+
+
+def _lower(x) -> float:
+    """A float <= every point of the ball x (-inf if x is not finite), rounded down."""
+    import flint
+
+    if not isinstance(x, flint.arb):
+        return float(x)
+    if not x.is_finite():
+        return -math.inf
+    lo = x.lower()
+    v = float(lo)
+    if math.isfinite(v) and flint.arb(v) > lo:
+        v = math.nextafter(v, -math.inf)
+    return v
+
+
+def _row_sum_upper(A, nrows: int, ncols: int, weights=None) -> float:
+    """``max_i sum_j w_j |A_ij|`` bounded above: the sums are taken in ball arithmetic and
+    rounded up once (a float sum of upper bounds can round below the true sum)."""
+    import flint
+
+    best = 0.0
+    for i in range(nrows):
+        acc = flint.arb(0)
+        for j in range(ncols):
+            a = abs(A[i, j])
+            acc = acc + (a if weights is None else a * weights[j])
+        best = max(best, _upper(acc))
+    return best
 
 
 def _mid_float_matrix(A) -> np.ndarray:
@@ -150,27 +187,61 @@ class Certificate:
         return self.existence_radius * float(self.scale[k])
 
     def contains(self, u) -> bool:
-        """Whether ``u`` lies in the existence ball (scaled max norm)."""
-        return _scaled_distance(self.center, u, self.scale) <= self.existence_radius
+        """Whether ``u`` provably lies in the existence ball (scaled max norm): compared in
+        ball arithmetic from the exact values of ``u``, the centre, the radius and the scales
+        (no float rounding can turn an outside point into an inside one)."""
+        with _compare_context(self.center, u):
+            c, x, sc = _balls(self.center), _balls(u), _balls(self.scale)
+            r = _ball(self.existence_radius)
+            return all(bool(abs(xk - ck) <= r * sk)
+                       for ck, xk, sk in zip(c, x, sc, strict=True))
 
     def same_root(self, other: Certificate) -> bool:
-        """Whether two certificates provably enclose the same zero (one's existence ball lies
-        inside the other's uniqueness ball)."""
-        d = _scaled_distance(self.center, other.center, self.scale)
-        return d + other.existence_radius * float(np.max(other.scale / self.scale)) \
-            <= self.uniqueness_radius
+        """Whether two certificates provably enclose the same zero: ``other``'s existence box
+        lies inside this one's uniqueness box, component by component, in exact (ball)
+        arithmetic."""
+        if not (self.certified and other.certified):
+            return False
+        with _compare_context(self.center, other.center):
+            c1, c2 = _balls(self.center), _balls(other.center)
+            s1, s2 = _balls(self.scale), _balls(other.scale)
+            ru, r2 = _ball(self.uniqueness_radius), _ball(other.existence_radius)
+            return all(bool(abs(a - b) + r2 * t <= ru * s)
+                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
 
     def distinct_from(self, other: Certificate) -> bool:
-        """Whether two certificates provably enclose different zeros (disjoint existence
-        balls, each root unique in its own ball)."""
-        lo = np.abs(np.array([float(a) - float(b) for a, b in
-                              zip(self.center, other.center, strict=True)]))
-        reach = self.existence_radius * self.scale + other.existence_radius * other.scale
-        return bool((lo > reach * (1 + 1e-12)).any())
+        """Whether two certificates provably enclose different zeros: their existence boxes are
+        disjoint in some component, proved in exact (ball) arithmetic."""
+        if not (self.certified and other.certified):
+            return False
+        with _compare_context(self.center, other.center):
+            c1, c2 = _balls(self.center), _balls(other.center)
+            s1, s2 = _balls(self.scale), _balls(other.scale)
+            r1, r2 = _ball(self.existence_radius), _ball(other.existence_radius)
+            return any(bool(abs(a - b) > r1 * s + r2 * t)
+                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
 
 
-def _scaled_distance(a, b, scale) -> float:
-    return max(abs(float(x) - float(y)) / float(s) for x, y, s in zip(a, b, scale, strict=True))
+@contextmanager
+def _compare_context(*centres):
+    """Precision for comparing exact centres: enough that differences of their numbers are
+    exact in practice (a ball otherwise, and the comparison stays rigorous)."""
+    bits = 53
+    for c in centres:
+        for x in np.asarray(c).ravel():
+            if isinstance(x, mpmath.mpf):
+                bits = max(bits, x._mpf_[3])
+    with _arb_precision(2 * bits + 64):
+        yield
+
+
+def _ball(x):
+    """A number (float, int, mpmath, arb) as a ball containing it exactly."""
+    return get_backend("arb").number(x)
+
+
+def _balls(v) -> list:
+    return [_ball(x) for x in np.asarray(v).ravel()]
 
 
 def _digits(center, scale, radius) -> int:
@@ -236,7 +307,7 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
             Pinv = P.inv()
         except ZeroDivisionError:
             return refuse("could not prove J(u) nonsingular")
-        beta = max(sum(_upper(Pinv[i, j]) for j in range(N)) for i in range(N))
+        beta = _row_sum_upper(Pinv, N, N)
         step = Pinv * (M * Fcol)
         eta = max(_upper(step[i, 0]) for i in range(N))
         if not (math.isfinite(beta) and math.isfinite(eta)):
@@ -261,7 +332,7 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
         t_star = _upper(2 * flint.arb(eta) / (1 + root))
         if gamma > 0:
             uniq = (1 + root) / (flint.arb(beta) * flint.arb(gamma))
-            r_u = min(rho, float(uniq.lower()))
+            r_u = min(rho, _lower(uniq))
         else:
             r_u = rho
     return Certificate(True, beta, eta, gamma, h, t_star, r_u, rho, s,
@@ -284,8 +355,8 @@ def _gamma(system, box, M, S_arb, ARB) -> float:
         p = pairs[(int(j), int(k))]
         H[int(l_)][p] = H[int(l_)][p] + v * S_arb[int(j)] * S_arb[int(k)]
     MH = M * flint.arb_mat(H)
-    mult = [1 if j == k else 2 for (j, k) in pairs]
-    return max(sum(m * _upper(MH[i, p]) for p, m in enumerate(mult)) for i in range(N))
+    mult = [flint.arb(1 if j == k else 2) for (j, k) in pairs]
+    return _row_sum_upper(MH, N, len(pairs), mult)
 
 
 @dataclass(frozen=True)
@@ -344,7 +415,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
             for i in range(N):
                 Z[i, i] = flint.arb(1)
             Z = Z - M * JXS
-            kappa = max(sum(_upper(Z[i, j]) for j in range(N)) for i in range(N))
+            kappa = _row_sum_upper(Z, N, N)
             Y = flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
             K = -g0 + Z * Y
             worst = max(_upper(K[i, 0]) for i in range(N))

@@ -35,7 +35,8 @@ from .newton import NewtonResult, newton
 from .systems import System, state_value
 
 __all__ = ["MooreSpence", "DeterminantSystem", "Fold", "fold_value", "locate_fold",
-           "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL"]
+           "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL",
+           "prove_ranks", "certified_minor"]
 
 
 # ------------------------------------------------------------------ augmented systems
@@ -503,8 +504,9 @@ class Classification:
 
     ``types`` lists every applicable kind among ``"Irvine"``, ``"parallel robot"``,
     ``"full IK"``, ``"full FK"``, ``"combined"``; ``type`` is the one to report (``"regular"``
-    if none). ``sv_*`` are the singular values (scaled matrices) at two precisions: a rank
-    decision is kept only if both precisions make it.
+    if none). ``sv_*`` are the singular values of the scaled matrices; ``gaps`` the ratio
+    ``sigma_r / sigma_{r+1}`` at each reported rank; ``proofs`` what ball arithmetic proved
+    (``confirmed``: every reported rank r is proved to be at least r).
     """
 
     types: list[str]
@@ -519,6 +521,12 @@ class Classification:
     confirmed: bool
     tol: float
     notes: list[str] = field(default_factory=list)
+    #: per matrix (``"J"``, ``"J_IK"``, ``"J_FK"``): ``sigma_r / sigma_{r+1}``, the gap at the
+    #: reported rank r (inf at full rank)
+    gaps: dict = field(default_factory=dict)
+    #: per matrix: what ball arithmetic proved about its rank (text), e.g. ``"rank >= 17
+    #: (certified 17 x 17 minor)"``; a rank deficiency not listed here is only numerical
+    proofs: dict = field(default_factory=dict)
 
     @property
     def type(self) -> str:
@@ -547,11 +555,15 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
 
     Ranks are numerical ranks of the matrices scaled by the natural sizes of equations and
     unknowns, with relative tolerance ``tol`` (default ``10**(-dps/2)`` for mpmath inputs,
-    ``1e-10`` for float64). With ``confirm`` (default) they are recomputed in mpmath at twice
-    the digits (at least 30) and ``confirmed`` says whether both computations give the same
-    ranks; ``confirm=False`` is the float64-only version for slider callbacks. Note that a zero
-    that only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
-    default tolerance. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
+    ``1e-10`` for float64). With ``confirm`` (default) every reported rank r is then proved
+    to be at least r in ball arithmetic (:func:`prove_ranks`: a certified nonzero r x r minor
+    at the state, the robot's data as written) and ``confirmed`` says whether all three
+    proofs succeeded; a rank *deficiency* is numerical (its evidence, the gap
+    ``sigma_r / sigma_{r+1}``, is in ``gaps`` and ``notes``) unless proved otherwise, as
+    :func:`locate_fold` does for a fold's corank. ``confirm=False`` is the float64-only version
+    for slider callbacks. For a deficiency that holds by symmetry, give the data exactly (e.g.
+    :func:`sagedu.robots.symmetric_six`) and the state at the working precision: float64 data
+    break the symmetry at ~1e-16. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
     unbounded there, so only that is reported.
     """
     bk = backend_of(pose, L0, Fx, Fz, alpha)
@@ -584,15 +596,26 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     work = None if bk.name == "float" else dps
     sv1 = {k: singular_values(m, work) for k, m in mats.items()}
     r1 = {k: numerical_rank(v, tol) for k, v in sv1.items()}
+    gaps = {k: _gap(v, r1[k]) for k, v in sv1.items()}
     notes = []
+    proofs: dict = {}
     if confirm:
-        hi = max(30, 2 * dps)
-        with mpmath.workdps(hi):
-            sv2 = {k: singular_values(m, hi) for k, m in mats.items()}
-        confirmed = r1 == {k: numerical_rank(v, tol) for k, v in sv2.items()}
+        # the rank lower bounds, proved in ball arithmetic from the state's exact numbers
+        # (a different computation from the SVD: a certified nonzero r x r minor)
+        from .pose import Pose
+
+        qx = pose.exact if isinstance(pose, Pose) else q
+        proofs = prove_ranks(robot, qx, L0a, Fxa, Fza, al, r1, mats)
+        confirmed = all(not p.startswith("not proved") for p in proofs.values())
     else:
         confirmed = False
-        notes.append("float64 only: not confirmed at a second precision")
+        notes.append("float64 only: no rank proved")
+    for k, r in r1.items():
+        size = mats[k].shape[0] if k == "J_FK" else min(mats[k].shape)
+        if r < size:
+            notes.append(f"rank {k} <= {r} is numerical: sigma_{r + 1} / sigma_1 = "
+                         f"{_ratio(sv1[k], r):.1e} at {dps} digits, gap sigma_{r} / "
+                         f"sigma_{r + 1} = {gaps[k]:.1e}")
     full = {"J": min(W.shape), "J_IK": min(JIK.shape), "J_FK": JFK.shape[0]}
     types = []
     par = r1["J"] < full["J"]
@@ -612,5 +635,95 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
             types.append("full FK")
     dJ = float(np.linalg.det(f(W))) if W.shape == (6, 6) else float(sv1["J"][-1])
     return Classification(types, r1["J"], r1["J_IK"], r1["J_FK"], dJ, mfx, sv1["J"],
-                          sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes)
+                          sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes, gaps, proofs)
+
+
+def _gap(sv, r: int) -> float:
+    """``sigma_r / sigma_{r+1}`` (inf at full rank or if ``sigma_{r+1} = 0``)."""
+    if r <= 0 or r >= len(sv):
+        return math.inf
+    lo = float(sv[r])
+    return math.inf if lo == 0 else float(sv[r - 1]) / lo
+
+
+def _ratio(sv, r: int) -> float:
+    return float(sv[r]) / float(sv[0]) if len(sv) > r and float(sv[0]) > 0 else 0.0
+
+
+def _pivots(A: np.ndarray, r: int) -> tuple[list[int], list[int]]:
+    """Rows and columns of an r x r minor of ``A`` likely to be far from singular: Gaussian
+    elimination with complete pivoting, r steps (float64)."""
+    B = np.array(A, dtype=float)
+    rows: list[int] = []
+    cols: list[int] = []
+    for _ in range(r):
+        C = np.abs(B)
+        C[rows, :] = -1.0
+        C[:, cols] = -1.0
+        i, j = np.unravel_index(int(np.argmax(C)), C.shape)
+        if C[i, j] <= 0:
+            break
+        rows.append(int(i))
+        cols.append(int(j))
+        B = B - np.outer(B[:, j], B[i, :]) / B[i, j]
+    return rows, cols
+
+
+def certified_minor(M_arb, A_float, r: int):
+    """A ball enclosing the determinant of an r x r minor of ``M_arb`` (the minor chosen by
+    pivoting on ``A_float``, a float approximation of the same matrix, scaled as the ranks
+    are). Returns ``(det_ball, rows, cols)``; ``rank M >= r`` is proved when the ball
+    excludes 0. ``M_arb`` may be evaluated over a box of states: the proof then holds at
+    every state of the box."""
+    import flint
+
+    if r == 0:
+        return flint.arb(1), [], []
+    rows, cols = _pivots(A_float, r)
+    if len(rows) < r:
+        return flint.arb(0, math.inf), rows, cols
+    from .backend import get_backend
+
+    ARB = get_backend("arb")
+    sub = flint.arb_mat([[ARB.number(M_arb[i, j]) for j in cols] for i in rows])
+    return sub.det(), rows, cols
+
+
+def prove_ranks(robot, q, L0, Fx, Fz, alpha, ranks: dict, mats_float: dict,
+                bits: int | None = None) -> dict:
+    """Prove ``rank >= r`` for J, J_IK and J_FK in ball arithmetic (:func:`certified_minor`).
+
+    ``q, L0, Fx, Fz, alpha`` may be exact numbers (floats, mpmath: the state itself) or arb
+    balls (a box of states, e.g. a fold's certified enclosure: then the bound holds at every
+    state of the box); the robot's data enter as balls that contain them as written. Returns
+    a dict of texts per matrix: ``"full rank (...)"``, ``"rank >= r (...)"`` or
+    ``"not proved: ..."``.
+    """
+    from .backend import get_backend
+    from .certify import _arb_precision
+    from .errors import SageduError
+
+    ARB = get_backend("arb")
+    if bits is None:
+        bits = max(mpmath.mp.prec, 53) + 32
+    out = {}
+    with _arb_precision(bits):
+        try:
+            qa, L0b, Fxb, Fzb, ab = (ARB.asarray(v) for v in (q, L0, Fx, Fz, alpha))
+            W = wrench_matrix(robot, qa, Fxb, Fzb)
+            JIK = jacobian(robot, IK_LAYOUT, qa, L0b, Fxb, Fzb, ab, ARB)
+            JFK = jacobian(robot, FK_LAYOUT, qa, L0b, Fxb, Fzb, ab, ARB, wrt="twist")
+        except (SageduError, ValueError, ZeroDivisionError) as exc:
+            return {k: f"not proved: ball evaluation failed ({exc})" for k in ranks}
+        arb_mats = {"J": W, "J_IK": JIK, "J_FK": JFK}
+        for k, r in ranks.items():
+            M = arb_mats[k]
+            size = M.shape[0] if k == "J_FK" else min(M.shape)
+            d, _, _ = certified_minor(M, np.vectorize(float, otypes=[float])(mats_float[k]), r)
+            if d.is_finite() and not d.contains(0):
+                what = "full rank" if r == size else f"rank >= {r}"
+                out[k] = f"{what} (certified {r} x {r} minor, |det| >= {float(abs(d).lower()):.2e})"
+            else:
+                out[k] = f"not proved: the {r} x {r} minor's enclosure contains 0"
+    return out
 

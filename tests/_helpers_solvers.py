@@ -19,7 +19,8 @@ import numpy as np
 import sagedu
 from sagedu.backend import MPMATH
 
-#: The pose of paper section III.A.2 (R = I).
+#: The pose of paper section III.A.2 (R = I), as the paper writes it and in float64.
+MARIONET_POSE_TEXT = ("1.196", "11.83", "2")
 MARIONET_POSE = (1.196, 11.83, 2.0)
 #: Fold location of the preset data (the issue's value; the paper prints 1.1989510436242703461).
 MARIONET_FOLD = mpmath.mpf("1.19895104362426953")
@@ -31,8 +32,9 @@ def marionet():
 
 @functools.cache
 def marionet_ik(max_length: float | None = None, seed: int = 0):
-    """``ik_solutions`` at the paper's pose, ``patience = 30`` (several seconds: cached)."""
-    return sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)),
+    """``ik_solutions`` at the paper's pose as written, ``patience = 30`` (several seconds:
+    cached)."""
+    return sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE_TEXT)),
                                max_length=max_length, seed=seed, patience=30)
 
 
@@ -106,6 +108,20 @@ def random_six_cable_robot(rng):
     )
 
 
+def random_decimal_robot(rng):
+    """:func:`random_six_cable_robot` with its data written as short decimals (strings:
+    millimetres, 6 significant digits of EA, ...), as a robot file would give them."""
+    r = random_six_cable_robot(rng)
+    return sagedu.Robot(
+        name="random-decimal-six",
+        A=[[f"{v:.3f}" for v in row] for row in r.A],
+        B=[[f"{v:.3f}" for v in row] for row in r.B],
+        EA=[f"{v:.6g}" for v in r.EA],
+        mu=[f"{v:.4f}" for v in r.mu],
+        mass=f"{r.mass:.2f}",
+    )
+
+
 def random_pose_under_anchors(rng):
     """Centre of mass within 1 m of the axis at heights 0-2.5 m, angles within 0.1 rad."""
     return np.concatenate([rng.uniform(-1.0, 1.0, 2), rng.uniform(0.0, 2.5, 1),
@@ -138,16 +154,21 @@ def straight_cable_start(system):
     return system.pack(L0=L0, Fx=Fx, Fz=Fz)
 
 
-def random_ik_root(rng):
+def random_ik_root(rng, decimal: bool = False):
     """A random robot, a pose and a float IK solution ``(system, u)`` with every Fx > 0.
+
+    With ``decimal``, the robot's data and the pose are short decimals (strings), so that
+    the robot as written is not its float64 rounding.
 
     The root is found by sagedu's Newton from :func:`straight_cable_start` (these are only
     the inputs of the certificate tests; that they are roots is checked by the tests
     themselves, at 50 digits). Returns None when the draw gives nothing (the caller draws
     again).
     """
-    robot = random_six_cable_robot(rng)
+    robot = random_decimal_robot(rng) if decimal else random_six_cable_robot(rng)
     q = random_pose_under_anchors(rng)
+    if decimal:
+        q = [f"{v:.3f}" for v in q[:3]] + [f"{v:.4f}" for v in q[3:]]
     try:
         system = sagedu.ik_system(robot, q)
     except sagedu.SageduError:
@@ -164,12 +185,12 @@ def random_ik_root(rng):
     return None
 
 
-def random_roots(seed: int, count: int):
+def random_roots(seed: int, count: int, decimal: bool = False):
     """``count`` random ``(system, u)`` roots, reproducibly from ``seed``."""
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < count:
-        r = random_ik_root(rng)
+        r = random_ik_root(rng, decimal)
         if r is not None:
             out.append(r)
     return out

@@ -129,8 +129,9 @@ def _soundness(cases, starts_per_root, far_per_root, seed):
                 stats["far_kraw"] += far
                 stats["near_kraw"] += near
                 if c.certified:
-                    # same centre: both contain the same (50-digit) root, checked above
-                    pass
+                    # the exact (ball arithmetic) containment test of the certificate must
+                    # agree with this independent 60-digit check (both hold the root)
+                    assert c.contains(root), (rel, ek)
     stats["worst"] = (worst_k, worst_u, worst_w)
     return stats
 
@@ -190,8 +191,16 @@ def test_kantorovich_and_krawczyk_agree(fast_roots):
             both += 1
             assert _excess(root, a, c.existence_radius, c.scale) <= 1
             assert _excess(root, b, w.radius, w.scale) <= 1
-            reach = c.existence_radius * c.scale + w.radius * w.scale
-            assert (np.abs(a - b) <= reach * (1 + 1e-12)).all()
+            # and neither inflates its radius: both are within a small factor of the true
+            # distance to the root (Kantorovich: t* <= 2 eta, eta ~ the Newton step;
+            # Krawczyk: the first of 1.5, 2, 4, 16 Newton steps that works), wherever that
+            # distance is well above the float64 noise of the root itself (1e-14)
+            da = float(scaled_distance_mp(root, a, c.scale))
+            db = float(scaled_distance_mp(root, b, w.scale))
+            if ra >= 1e-11:
+                assert c.existence_radius <= 3.0 * da, (ra, c.existence_radius, da)
+            if rb >= 1e-11:
+                assert w.radius <= 20.0 * db, (rb, w.radius, db)
     assert both >= 50
 
 
@@ -373,3 +382,220 @@ def test_certificates_between_two_close_roots(near_fold):
         inside = [_excess(r, start, c.uniqueness_radius, c.scale) <= 1 for r in refs]
         assert not all(inside)
     assert certified >= 2  # at least the two roots themselves
+
+
+# ----------------------------------------------------------------------------- data as written
+
+
+def _as_written_roots(seed, count):
+    """MARIONET-CRANE's two IK roots at the paper's pose as written (decimal strings, the
+    preset file's decimals), and ``count`` random robots whose data and poses are short
+    decimals; each root recomputed at 50 digits on the decimal data."""
+    cases = []
+    for k in (0, 1):
+        system, u = marionet_solution(k)
+        cases.append((system, u, _reference_root(system, u)))
+    return cases + _roots_with_references_decimal(seed, count)
+
+
+def _roots_with_references_decimal(seed, count):
+    return [(s, u, _reference_root(s, u)) for s, u in random_roots(seed, count, decimal=True)]
+
+
+def _unsound_count(cases, starts_per_root, seed):
+    """Certify (float64) at starts 1e-13 ... 1e-9 from each root; count the certificates
+    whose existence ball misses the 50-digit root of the data as written."""
+    rng = np.random.default_rng(seed)
+    total = certified = unsound = 0
+    for system, u, root in cases:
+        scale = system.unknown_scale(u)
+        for rel in 10.0 ** rng.uniform(-13, -9, starts_per_root):
+            start = u + rel * scale * random_direction(rng, len(u))
+            c = sagedu.certify(system, start)
+            total += 1
+            if c.certified:
+                certified += 1
+                miss = _excess(root, start, c.existence_radius, c.scale) > 1
+                assert c.contains(root) == (not miss)
+                unsound += miss
+    return total, certified, unsound
+
+
+def test_soundness_as_written():
+    """The robot as written is the robot certified: 204 float64 certificates at starts
+    within 1e-13 ... 1e-9 of MARIONET-CRANE's roots (data and pose as decimals) and of random
+    decimal robots; none misses the root recomputed at 50 digits on the decimal data (when
+    the data were rounded to floats first, about one in six did), and most are certified."""
+    total, certified, unsound = _unsound_count(_as_written_roots(31, 4), 34, seed=3)
+    assert total >= 200
+    assert certified >= 0.9 * total
+    assert unsound == 0
+
+
+@pytest.mark.slow
+def test_soundness_as_written_slow():
+    """2016 starts (MARIONET-CRANE's two roots and 40 random decimal robots, 48 each)."""
+    total, certified, unsound = _unsound_count(_as_written_roots(32, 40), 48, seed=4)
+    assert total >= 2000
+    assert certified >= 0.9 * total
+    assert unsound == 0
+
+
+def _marionet_roots_at(rng, count):
+    """``count`` poses near the paper's, as decimals (x in [1.100, 1.190], y and z within
+    5 cm), with MARIONET-CRANE's two IK roots at each (Newton from the two solutions at the
+    paper's pose); poses where Newton gives the same root twice or fails are drawn again."""
+    (s0, u0), (_, u1) = marionet_solution(0), marionet_solution(1)
+    out = []
+    while len(out) < count:
+        pose = [f"{rng.uniform(1.100, 1.190):.3f}", f"{11.83 + rng.uniform(-0.05, 0.05):.3f}",
+                f"{2 + rng.uniform(-0.05, 0.05):.3f}"]
+        system = sagedu.ik_system(s0.robot, sagedu.Pose(pose))
+        r0, r1 = sagedu.newton(system, u0), sagedu.newton(system, u1)
+        if not (r0.converged and r1.converged):
+            continue
+        a, b = np.array(r0.u, dtype=float), np.array(r1.u, dtype=float)
+        if np.max(np.abs(a - b) / system.unknown_scale(a)) < 1e-6:
+            continue
+        out.append((system, a, b))
+    return out
+
+
+def _pair(system, u):
+    cf = sagedu.certify(system, u)
+    u50 = sagedu.polish(system, u, 50).u
+    with mpmath.workdps(60):
+        ch = sagedu.certify(system, u50)
+    return cf, ch, u50
+
+
+def test_float_and_high_precision_certificates_agree():
+    """200 random roots (MARIONET-CRANE's two IK roots at 100 random decimal poses): a float64
+    certificate and a 50-digit certificate of the same root are never called
+    ``distinct_from`` each other, ``same_root`` proves them one root and the float ball holds
+    the 50-digit centre; certificates of the two different roots of a system are
+    ``distinct_from`` each other (float with float, float with 50-digit), never
+    ``same_root``."""
+    rng = np.random.default_rng(8)
+    for system, a, b in _marionet_roots_at(rng, 100):
+        (fa, ha, a50), (fb, hb, b50) = _pair(system, a), _pair(system, b)
+        for cf, ch, r50 in ((fa, ha, a50), (fb, hb, b50)):
+            assert cf.certified and ch.certified and ch.digits >= 45, (cf.reason, ch.reason)
+            assert not cf.distinct_from(ch) and not ch.distinct_from(cf)
+            assert cf.same_root(ch)
+            assert cf.contains(r50)
+        for x, y in ((fa, fb), (fa, hb), (ha, fb), (ha, hb)):
+            assert x.distinct_from(y) and y.distinct_from(x)
+            assert not x.same_root(y)
+
+
+def test_bounds_rounded_up():
+    """Every bound that leaves ball arithmetic is rounded up (down for lower bounds): the float
+    is >= (<=) the ball's exact upper (lower) end, including when round-to-nearest would go
+    the other way."""
+    import flint
+
+    from sagedu.certify import _lower, _upper
+
+    from sagedu.certify import _arb_precision
+
+    rng = np.random.default_rng(4)
+    above = below = 0
+    with _arb_precision(200):  # balls much narrower than a float's ulp
+        for _ in range(500):
+            x = flint.arb(1) / int(rng.integers(3, 10**9)) * flint.arb(float(rng.uniform(1, 2)))
+            up, lo = _upper(x), _lower(x)
+            assert flint.arb(up) >= abs(x).upper() and flint.arb(lo) <= x.lower()
+            assert up - lo <= 2 * math.ulp(up)  # one float on each side, no more
+            nearest = float(x.mid())
+            above += nearest > x.upper()
+            below += nearest < x.lower()
+    assert above > 50 and below > 50  # round-to-nearest would have failed both ways
+    # a third: round-to-nearest of 1/3 is below it
+    third = flint.arb(1) / 3
+    assert _upper(third) > 1 / 3 >= _lower(third)
+
+
+def test_arb_enclosures_contain_sampled_values(fast_roots):
+    """The ball evaluation of the residual and the Jacobian over a box contains their 40-digit
+    values at points sampled in the box (corners and random points): the enclosures that the
+    certificates rely on, exercised directly. The robot's data balls contain the decimals."""
+    import flint
+
+    from sagedu.backend import get_backend
+
+    ARB = get_backend("arb")
+    rng = np.random.default_rng(6)
+    system, u, _ = fast_roots[0]
+    s = system.unknown_scale(u)
+    rad = 1e-4
+    box = np.array([flint.arb(float(x), rad * float(sk)) for x, sk in zip(u, s, strict=True)],
+                   dtype=object)
+    F = system.residual(box, ARB)
+    J = system.jacobian(box, ARB)
+    with mpmath.workdps(40):
+        for _ in range(6):
+            # corners of the box and random interior points
+            t = rng.choice([-1.0, 1.0], len(u)) if _ % 2 else rng.uniform(-1, 1, len(u))
+            y = np.array([mpmath.mpf(float(x)) + mpmath.mpf(float(tk)) * rad * float(sk)
+                          for x, tk, sk in zip(u, t, s, strict=True)], dtype=object)
+            Fy = system.residual(y, sagedu.backend.MPMATH)
+            Jy = system.jacobian(y, sagedu.backend.MPMATH)
+            for a, b in zip(F, Fy, strict=True):
+                assert a.contains(ARB.number(b))
+            for a, b in zip(J.ravel(), Jy.ravel(), strict=True):
+                assert ARB.number(a).contains(ARB.number(b))  # (exact constants may be ints)
+    robot = sagedu.robots.marionet_crane()
+    with mpmath.workdps(50):
+        data = robot.numbers(ARB)
+        assert data.A[0, 0].contains(flint.arb("-3.259"))
+        assert data.A[0, 0].contains(flint.arb(flint.fmpq(-3259, 1000)))
+        assert not flint.arb(-3.259).contains(flint.arb(flint.fmpq(-3259, 1000)))
+
+
+def _JG(system, u, s, rho, Mm, t):
+    """``M J(u + rho S t) S`` at the working mpmath precision."""
+    from sagedu.backend import MPMATH
+
+    N = len(u)
+    y = np.array([mpmath.mpf(float(u[k])) + mpmath.mpf(float(t[k])) * rho * float(s[k])
+                  for k in range(N)], dtype=object)
+    J = system.jacobian(y, MPMATH)
+    return Mm * mpmath.matrix([[J[i, j] * float(s[j]) for j in range(N)] for i in range(N)])
+
+
+def test_gamma_is_a_lipschitz_bound(fast_roots):
+    """``_gamma`` bounds the Lipschitz constant of ``J_G(y) = M J(S y) S`` on the ball: on
+    random balls (radii 1e-8 ... 1e-2) around random roots, the largest ratio
+    ``||J_G(y) - J_G(y')||_inf / ||y - y'||_inf`` over sampled pairs of the ball (a lower bound
+    of the Lipschitz constant, computed at 30 digits) never exceeds it, and is not absurdly
+    below it (a gamma inflated by 1e6 would be sound but useless)."""
+    import flint
+
+    from sagedu.backend import get_backend
+    from sagedu.certify import _arb_precision, _gamma, _preconditioned
+
+    ARB = get_backend("arb")
+    rng = np.random.default_rng(10)
+    ratios = []
+    for system, u, _ in fast_roots[:4]:
+        N = system.n_unknowns
+        for rho in 10.0 ** rng.uniform(-8, -2, 3):
+            with _arb_precision(64):
+                s, S_arb, uc, _, _, M = _preconditioned(system, u, 64)
+                box = np.array([flint.arb(uc[k], flint.arb(rho) * S_arb[k]) for k in range(N)],
+                               dtype=object)
+                gamma = _gamma(system, box, M, S_arb, ARB)
+            Mf = np.array([[float(M[i, j].mid()) for j in range(N)] for i in range(N)])
+            best = 0.0
+            with mpmath.workdps(30):
+                Mm = mpmath.matrix(Mf.tolist())
+                for _ in range(4):
+                    t1, t2 = rng.uniform(-1, 1, N), rng.uniform(-1, 1, N)
+                    D = _JG(system, u, s, rho, Mm, t1) - _JG(system, u, s, rho, Mm, t2)
+                    num = max(sum(abs(D[i, j]) for j in range(N)) for i in range(N))
+                    den = rho * float(np.max(np.abs(t1 - t2)))
+                    best = max(best, float(num / den))
+            assert best <= gamma, (rho, best, gamma)
+            ratios.append(best / gamma)
+    assert max(ratios) > 1e-3, ratios
