@@ -69,20 +69,28 @@ class Row:
 # ------------------------------------------------------------------ III.A.1
 
 
-def _rows_III_A_1() -> list[Row]:
+def _rows_III_A_1(dps: int = 40) -> list[Row]:
     rob = robots.symmetric_six()
-    pose, L0, Fx, Fz = symmetric_solution(rob)
-    with mpmath.workdps(30):
+    # the data exact and the solution at the working precision: the symmetry (the rank
+    # deficiency) holds to dps digits, not to float64's
+    pose, L0, Fx, Fz = symmetric_solution(rob, dps=dps)
+    with mpmath.workdps(dps):
         c = classify(rob, pose, L0, Fx, Fz)
-    note = (f"symmetric_six() defaults (dimensions not in the paper); ranks of the scaled "
-            f"matrices at relative tolerance {c.tol:g}, same decision at 60 digits: "
-            f"{c.confirmed}; type: {c.type}")
+    note = (f"symmetric_six() defaults (dimensions not in the paper), solved at {dps} digits "
+            f"from the exact data; numerical ranks of the scaled matrices at relative "
+            f"tolerance {c.tol:g}; proved (ball arithmetic): {_proofs_text(c)}; numerical: "
+            f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}; "
+            f"type: {c.type}")
     return [
         Row("III.A.1.rank_J", "rank J at the symmetric pose", PAPER["III.A.1.rank_J"],
             c.rank_J, c.rank_J == 3, note),
         Row("III.A.1.rank_J_IK", "rank J_IK (18 x 18) at the symmetric pose",
             PAPER["III.A.1.rank_J_IK"], c.rank_J_IK, c.rank_J_IK == 15, note),
     ]
+
+
+def _proofs_text(c) -> str:
+    return "; ".join(f"{k}: {v}" for k, v in c.proofs.items()) or "nothing"
 
 
 # ------------------------------------------------------------------ III.A.2
@@ -121,7 +129,9 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
                     "reported as computed, not tuned: the preset cable data (fitted to the "
                     "fold location) give about 1.11170, 1e-4 relative from the paper's value"))
     rows.append(Row("III.A.2.fold_type", "singularity type at the fold",
-                    PAPER["III.A.2.fold_type"], c.type, c.type == "full IK", c.summary()))
+                    PAPER["III.A.2.fold_type"], c.type, c.type == "full IK",
+                    f"{c.summary()} ({f.dps} digits); proved: {_proofs_text(c)}; numerical: "
+                    f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}"))
     return rows
 
 
@@ -150,7 +160,10 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
 
 
 def reproduce(only: str | None = None, dps: int = 40, progress: bool = False) -> list[Row]:
-    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...)."""
+    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
+
+    ``dps``: working digits of section III (the symmetric solution, the fold, their
+    classifications); ranks and types do not depend on it (30, 50 and 80 agree)."""
     wanted = [s for s in SECTIONS if only is None or s.startswith(only)]
     if not wanted:
         raise InvalidInputError(f"unknown section {only!r}; sections are "
@@ -159,7 +172,7 @@ def reproduce(only: str | None = None, dps: int = 40, progress: bool = False) ->
     for s in wanted:
         t0 = time.perf_counter()
         if s == "III.A.1":
-            rows += _rows_III_A_1()
+            rows += _rows_III_A_1(dps)
         elif s == "III.A.2":
             rows += _rows_III_A_2(dps)
         elif s == "IV.A":

@@ -29,7 +29,7 @@ import numpy as np
 
 from .backend import MPMATH, Backend, backend_of
 from .certify import Certificate, certify
-from .errors import ConvergenceError, InvalidInputError
+from .errors import ConvergenceError, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import NewtonResult, newton
 from .systems import System, state_value
@@ -448,8 +448,67 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         with mpmath.workdps(dps):
             fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
                                            kind=system.kind)
+            if cert is not None and cert.certified:
+                _prove_fold_ranks(fold, ms, cert)
     fold.seconds = time.perf_counter() - t0
     return fold
+
+
+def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
+    """Turn the fold's rank statements into theorems, on the whole certified enclosure.
+
+    The Moore-Spence certificate proves that a point ``(y*, v*)`` of the enclosure solves
+    ``F(y*) = 0, F_u(y*) v* = 0, l . v* = 1``: ``F_u(y*)`` is singular (``v* != 0``). With
+    ``alpha`` unknown, ``F_u`` is block triangular, ``[[J_IK, C3], [0, D]]`` with ``D`` the
+    diagonal ``dE_alpha / dalpha``; if ``D`` is nonsingular on the enclosure, ``J_IK(y*)`` is
+    singular. A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
+    gives corank exactly 1, and certified full-rank minors of J and J_FK on it make the type
+    (full IK) a theorem about the true fold of the robot as written.
+    """
+    import flint
+
+    from .backend import get_backend
+    from .certify import _arb_precision
+
+    c = fold.classification
+    if c is None:
+        return
+    ARB = get_backend("arb")
+    aug = fold.aug
+    n_y = aug.n_unknowns
+    bits = max(mpmath.mp.prec, 53) + 32
+    with _arb_precision(bits):
+        r = flint.arb(cert.existence_radius)
+        y_box = np.array([flint.arb(ARB.number(cert.center[k]), r * flint.arb(
+            float(cert.scale[k]))) for k in range(n_y)], dtype=object)
+        try:
+            qb, L0b, Fxb, Fzb, ab = aug.unpack(y_box, ARB)
+            Jb = aug.jacobian(y_box, ARB)
+        except SageduError:
+            return
+        names, eqs = aug.names, aug.equation_names
+        arows = [i for i, e in enumerate(eqs) if e.startswith("E_alpha")]
+        acols = [k for k, nm in enumerate(names) if nm.startswith("alpha_")]
+        D_ok = bool(arows) and len(arows) == len(acols) and all(
+            not ARB.number(Jb[i, j]).contains(0) for i, j in zip(arows, acols, strict=True)) \
+            and all(ARB.number(Jb[i, j]).is_zero() for i in arows for j in range(n_y)
+                    if j not in acols and names[j] != fold.parameter
+                    and not names[j].endswith("_g") and names[j] not in
+                    ("roll", "pitch", "yaw"))
+    ranks = {"J": c.rank_J, "J_IK": c.rank_J_IK, "J_FK": c.rank_J_FK}
+    box = prove_ranks(aug.robot, qb, L0b, Fxb, Fzb, ab, ranks, None, bits=bits)
+    N_ik = 3 * aug.robot.n
+    for k, text in box.items():
+        if text.startswith("not proved"):
+            continue
+        if k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
+            c.proofs[k] = (f"rank = {N_ik - 1} exactly at the fold: singular there (the "
+                           "certified Moore-Spence enclosure holds a null vector) and "
+                           + text + " on the whole enclosure")
+            c.notes = [m for m in c.notes if not m.startswith("rank J_IK <=")]
+        else:
+            c.proofs[k] = text + " on the whole certified enclosure"
+    c.confirmed = all(not p.startswith("not proved") for p in c.proofs.values())
 
 
 # ------------------------------------------------------------------ classification
@@ -545,6 +604,11 @@ class Classification:
 
 def _scaled(A, row_scale, col_scale):
     A = np.asarray(A)
+    if A.dtype == object:
+        # mpmath entries: the scales as mpf (exact), so that no product falls back to float64
+        r = np.array([mpmath.mpf(float(v)) for v in row_scale], dtype=object)
+        c = np.array([mpmath.mpf(float(v)) for v in col_scale], dtype=object)
+        return (A / r[:, None]) * c[None, :]
     return (A / np.asarray(row_scale, dtype=float)[:, None]) * np.asarray(col_scale,
                                                                            dtype=float)[None, :]
 
@@ -563,8 +627,8 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     :func:`locate_fold` does for a fold's corank. ``confirm=False`` is the float64-only version
     for slider callbacks. For a deficiency that holds by symmetry, give the data exactly (e.g.
     :func:`sagedu.robots.symmetric_six`) and the state at the working precision: float64 data
-    break the symmetry at ~1e-16. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
-    unbounded there, so only that is reported.
+    break the symmetry at ~1e-16. A cable with ``Fx = 0`` is an Irvine singularity: the
+    Jacobians are unbounded there, so only that is reported.
     """
     bk = backend_of(pose, L0, Fx, Fz, alpha)
     if dps is None:
@@ -669,6 +733,12 @@ def _pivots(A: np.ndarray, r: int) -> tuple[list[int], list[int]]:
     return rows, cols
 
 
+def _equilibrated(A: np.ndarray) -> np.ndarray:
+    """Rows, then columns, divided by their largest entry (for choosing pivots)."""
+    A = A / np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
+    return A / np.maximum(np.abs(A).max(axis=0, keepdims=True), 1e-300)
+
+
 def certified_minor(M_arb, A_float, r: int):
     """A ball enclosing the determinant of an r x r minor of ``M_arb`` (the minor chosen by
     pivoting on ``A_float``, a float approximation of the same matrix, scaled as the ranks
@@ -719,7 +789,12 @@ def prove_ranks(robot, q, L0, Fx, Fz, alpha, ranks: dict, mats_float: dict,
         for k, r in ranks.items():
             M = arb_mats[k]
             size = M.shape[0] if k == "J_FK" else min(M.shape)
-            d, _, _ = certified_minor(M, np.vectorize(float, otypes=[float])(mats_float[k]), r)
+            if mats_float is None:
+                A = _equilibrated(np.vectorize(lambda x: float(ARB.number(x).mid()),
+                                               otypes=[float])(M))
+            else:
+                A = np.vectorize(float, otypes=[float])(mats_float[k])
+            d, _, _ = certified_minor(M, A, r)
             if d.is_finite() and not d.contains(0):
                 what = "full rank" if r == size else f"rank >= {r}"
                 out[k] = f"{what} (certified {r} x {r} minor, |det| >= {float(abs(d).lower()):.2e})"

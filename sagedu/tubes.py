@@ -1,0 +1,297 @@
+"""Certified path tracking: a tube around the branch over every parameter step, proved.
+
+The paper's scheme (:func:`sagedu.continuation.follow_certified`, ``mode="paper"``) certifies
+one point per step: Newton from the previous solution converges to the unique root near it. That
+does not exclude that between two steps the branch followed is left for another one. Here every
+step ``P = [p, p + h]`` is a theorem about *all* parameter values of the step:
+
+* **parametric Krawczyk test.** With ``c`` a float point near the branch at the step's middle
+  ``p_m``, ``S`` the natural sizes of the unknowns, ``M`` an approximate inverse of
+  ``F_u(c, p_m) S`` and ``X = c + S [-r, r]^N``, the mean-value form gives for every
+  ``p`` in ``P`` and ``u`` in ``X``
+
+      K(X, P) = -M (F(c, p_m) + F_p(X, P) (P - p_m)) + (I - M F_u(X, P) S) [-r, r]^N
+
+  (in scaled coordinates), evaluated in ball arithmetic (python-flint) with ``p`` as the
+  interval ``P`` and the robot's data as balls that contain them as written. If ``K`` lies in
+  the interior of ``[-r, r]^N``, then for every ``p`` in ``P`` the box ``X`` holds exactly one
+  root (Krawczyk), and ``c + S K`` encloses the root curve over the step: the *tube*. The
+  Jacobian is then nonsingular on ``X x P``, so the root is a continuous function of ``p``.
+* **linked tubes.** The same operator with ``P`` replaced by the step's end point ``p + h``
+  encloses the root there; the next step is accepted only if that enclosure lies inside the
+  next box ``X'``, where the root at ``p + h`` is unique. The roots of consecutive tubes are
+  therefore the same root: the tubes are one branch, which cannot jump.
+
+A failed test halves the step (the walk of :func:`sagedu.continuation.walk`); near a fold, where
+``F_u`` becomes singular, the steps shrink geometrically and the walk stops at ``min_step``,
+reported as *close to a singularity* with the last proved parameter value.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .backend import get_backend
+from .certify import _arb_precision, _upper
+from .errors import ConvergenceError, InvalidInputError, SageduError
+from .systems import System
+
+__all__ = ["Tube", "TubeBranch", "follow_tubes"]
+
+
+@dataclass(frozen=True)
+class Tube:
+    """One proved step: for every parameter in ``[p_lo, p_hi]`` exactly one root lies in the
+    box ``center +- radius * scale`` (unknowns of the system at fixed parameter, the
+    parameter's own column left out); ``width`` is the scaled half-width of the enclosure
+    of the root curve over the step (at most ``radius``)."""
+
+    p_lo: float
+    p_hi: float
+    center: np.ndarray
+    radius: float
+    scale: np.ndarray
+    width: float
+
+
+@dataclass
+class TubeBranch:
+    """The outcome of :func:`follow_tubes`.
+
+    Attributes
+    ----------
+    tubes : list of Tube
+        Consecutive, linked (module docstring).
+    parameter : str
+    start, reached : float
+        First parameter value and the last one proved.
+    steps, tries : int
+        Accepted steps and Krawczyk tests run.
+    stopped : str
+    seconds : float
+    """
+
+    system: System
+    parameter: str
+    start: float
+    reached: float = math.nan
+    tubes: list[Tube] = field(default_factory=list)
+    steps: int = 0
+    tries: int = 0
+    stopped: str = ""
+    seconds: float = 0.0
+
+
+def _solve(J, b):
+    return np.linalg.solve(J, b)
+
+
+def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e-3,
+                 max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
+                 max_points: int = 10_000, bits: int = 64) -> TubeBranch:
+    """Follow a branch with a proved tube over every step (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        Square system at the starting parameter value; ``u0`` a solution (float64).
+    param : str
+        The parameter (a pose coordinate or one cable quantity).
+    direction : +1 or -1
+    step, max_step, min_step : float
+        First, largest and smallest parameter step.
+    stop_at : float, optional
+        Stop when the parameter reaches this value.
+    max_points : int
+        Most steps.
+    bits : int
+        Precision of the ball arithmetic.
+
+    Returns
+    -------
+    TubeBranch
+    """
+    from .continuation import _check_parameter, walk
+    from .newton import newton
+
+    name = _check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    t0 = time.perf_counter()
+    res = newton(system, u0)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    aug = system.free(name)
+    kp = aug.index(name)
+    ucols = [k for k in range(aug.n_unknowns) if k != kp]
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(res.u, dtype=float))
+    y0 = np.asarray(aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha), dtype=float)
+    p0 = float(system.parameter_value(name))
+    out = TubeBranch(system, name, p0, p0)
+    ARB = get_backend("arb")
+    N = len(ucols)
+
+    def correct(y, p):
+        """Float Newton at fixed parameter p on the augmented system (a centre near the
+        branch; nothing is proved here)."""
+        y = y.copy()
+        y[kp] = p
+        s = aug.unknown_scale(y)[ucols]
+        for _ in range(12):
+            try:
+                F = aug.residual(y)
+                J = aug.jacobian(y)[:, ucols]
+                d = _solve(J, -F)
+            except (SageduError, np.linalg.LinAlgError):
+                return None
+            if not np.isfinite(d).all():
+                return None
+            y[ucols] = y[ucols] + d
+            if np.max(np.abs(d) / s) < 1e-15:
+                break
+        return y
+
+    def tangent(y):
+        J = aug.jacobian(y)
+        return _solve(J[:, ucols], -J[:, kp])
+
+    def _predict(y, dy, dp):
+        z = y.copy()
+        z[kp] = y[kp] + dp
+        z[ucols] = y[ucols] + dp * dy
+        return z
+
+    def krawczyk_step(y, p, p1, link):
+        """The parametric test over [p, p1]; returns (tube, end enclosure, y at p1)."""
+        import flint
+
+        pm = 0.5 * (p + p1)
+        try:
+            ym = y.copy()
+            ym[ucols] = y[ucols] + (pm - p) * tangent(y)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        ym = correct(ym, pm)
+        if ym is None:
+            return None
+        s = aug.unknown_scale(ym)[ucols]
+        try:
+            Ju = aug.jacobian(ym)[:, ucols] * s
+            M = np.linalg.inv(Ju)
+            dy = tangent(ym)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        if not (np.isfinite(M).all() and np.isfinite(dy).all()):
+            return None
+        # the box: the tangent motion over the half step, with a margin
+        half = 0.5 * abs(p1 - p)
+        r = 2.0 * float(np.max(np.abs(dy) / s)) * half + 1e-13
+        with _arb_precision(bits):
+            lo, hi = min(p, p1), max(p, p1)
+            P = flint.arb(lo) + (flint.arb(hi) - flint.arb(lo)) * flint.arb(0.5, 0.5)
+            S = [flint.arb(float(v)) for v in s]
+            Mb = flint.arb_mat([[flint.arb(float(v)) for v in row] for row in M])
+            yc = ARB.asarray(ym)
+            box = yc.copy()
+            box[kp] = P
+            rb = flint.arb(r)
+            for j, k in enumerate(ucols):
+                box[k] = flint.arb(yc[k], rb * S[j])
+            try:
+                Fc = aug.residual(yc, ARB)
+                Jb = aug.jacobian(box, ARB)
+            except SageduError:
+                return None
+            pmb = ARB.number(pm)
+            Fcol = flint.arb_mat([[ARB.number(f)] for f in Fc])
+            Jp = flint.arb_mat([[ARB.number(Jb[i, kp])] for i in range(N)])
+            JuS = flint.arb_mat([[ARB.number(Jb[i, k]) * S[j] for j, k in enumerate(ucols)]
+                                 for i in range(N)])
+            Z = flint.arb_mat(N, N)
+            for i in range(N):
+                Z[i, i] = flint.arb(1)
+            Z = Z - Mb * JuS
+            Y = flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
+            ZY = Z * Y
+            K = -(Mb * (Fcol + Jp * (P - pmb))) + ZY
+            width = max(_upper(K[i, 0]) for i in range(N))
+            if not width < r:
+                return None
+            # the root at the step's end, enclosed by the same operator with p = p1
+            E = -(Mb * (Fcol + Jp * (ARB.number(p1) - pmb))) + ZY
+            end = [yc[k] + E[j, 0] * S[j] for j, k in enumerate(ucols)]
+            if link is not None:
+                # the previous tube's root at p (its end) must lie in this box: same root
+                for j, k in enumerate(ucols):
+                    d = link[j] - yc[k]
+                    if not (abs(d) < rb * S[j]):
+                        return None
+        y1 = correct(_predict(ym, dy, p1 - pm), p1)
+        if y1 is None:
+            return None
+        tube = Tube(lo, hi, ym[ucols].copy(), r, s, width)
+        return tube, end, y1
+
+    def advance(p, p1, state):
+        y, link = state
+        got = krawczyk_step(y, p, p1, link)
+        if got is None:
+            return None
+        tube, end, y1 = got
+        out.tubes.append(tube)
+        return (y1, end), 1.5
+
+    link0 = _start_enclosure(system, aug, ucols, res.u, bits)
+    if link0 is None:
+        raise ConvergenceError("the start could not be certified: no tube can start there")
+    end = direction * math.inf if stop_at is None else float(stop_at)
+    if (end - p0) * direction < 0:
+        end = p0
+    done = walk(advance, (y0, link0), p0, end, float(step), h_min=min_step, h_max=max_step,
+                max_steps=max_points)
+    out.reached = float(done.t)
+    out.steps, out.tries = done.accepted, done.tries
+    out.stopped = {"reached": f"reached {name} = {stop_at}",
+                   "step below h_min": "close to a singularity",
+                   "max_steps": f"max_points = {max_points} reached"}.get(done.stopped,
+                                                                         done.stopped)
+    out.seconds = time.perf_counter() - t0
+    return out
+
+
+def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
+    """Balls around the start's root, in the augmented unknowns without the parameter: the
+    Kantorovich existence box for the system's unknowns, the exact cable angles of the pose
+    (arb) for ``alpha``. The first tube must contain them (it then holds the start's root)."""
+    import flint
+
+    from .certify import certify
+    from .kinematics import cable_angles
+
+    cert = certify(system, np.asarray(u, dtype=float))
+    if not cert.certified:
+        return None
+    ARB = get_backend("arb")
+    names = aug.names
+    own = {nm: k for k, nm in enumerate(system.names)}
+    with _arb_precision(bits):
+        angles = None
+        out = []
+        for k in ucols:
+            nm = names[k]
+            if nm in own:
+                j = own[nm]
+                out.append(flint.arb(ARB.number(float(u[j])),
+                                     flint.arb(cert.existence_radius) * flint.arb(
+                                         float(cert.scale[j]))))
+            elif nm.startswith("alpha_"):
+                if angles is None:
+                    angles = cable_angles(system.robot, system._q(ARB), ARB)
+                out.append(angles[int(nm.split("_")[1]) - 1])
+            else:
+                return None
+    return out
