@@ -210,3 +210,116 @@ def marionet_fold():
     branch = marionet_arclength(0)
     k = branch.folds[0].index
     return sagedu.locate_fold(branch.system_at(k), branch.points[k].u, "x")
+
+
+# ----------------------------------------------------------------------------- independent fold
+
+
+def _preset_decimals(name: str) -> dict:
+    """A preset robot file read with every number kept as its decimal text."""
+    import tomllib
+
+    with open(sagedu.__path__[0] + f"/data/{name}.toml", "rb") as fh:
+        return tomllib.load(fh, parse_float=str)
+
+
+def independent_fold(x0: float, u0, dps: int = 30):
+    """MARIONET-CRANE's fold in x at (x, 11.83, 2), R = I, computed without sagedu.
+
+    The robot and pose come from the decimal strings of the preset file and of the paper; eq. 2
+    written as printed (asinh form, fine at 30 digits), its partials as derived in
+    REFERENCE.md, the statics ``sum f_i + (0, 0, m g) = 0`` and ``sum b_i x f_i = 0``; the
+    fold is the paper's augmented system ``(F(x, u) = 0, det J_IK(x, u) = 0)`` in the 19
+    unknowns ``(x, L0, Fx, Fz)``, solved by Newton with a central-difference Jacobian at
+    ``dps + 4`` digits. ``(x0, u0)``, floats, is only the start. Returns ``(x, L0, Fx, Fz)``
+    as mpf numbers.
+    """
+    data = _preset_decimals("marionet-crane")
+    with mpmath.workdps(dps + 4):
+        mpf = mpmath.mpf
+        g = mpf(data["g"])
+        m = mpf(data["platform"]["mass"])
+        EA = mpf(data["cable"]["EA"])
+        w = mpf(data["cable"]["mu"]) * g
+        A = [[mpf(v) for v in c["A"]] for c in data["cables"]]
+        B = [[mpf(v) for v in c["B"]] for c in data["cables"]]
+        y_c, z_c = mpf("11.83"), mpf("2")
+        n = len(A)
+
+        def geometry(x):
+            out = []
+            for a, b in zip(A, B, strict=True):
+                d = [x + b[0] - a[0], y_c + b[1] - a[1], z_c + b[2] - a[2]]
+                out.append((mpmath.atan2(d[1], d[0]), mpmath.hypot(d[0], d[1]), d[2], b))
+            return out
+
+        def equations(v):
+            x, L0, Fx, Fz = v[0], v[1:1 + n], v[1 + n:1 + 2 * n], v[1 + 2 * n:]
+            geo = geometry(x)
+            F, J = [], mpmath.zeros(3 * n, 3 * n)
+            for i, (_al, xr, zr, _) in enumerate(geo):
+                L, h, V = L0[i], Fx[i], Fz[i]
+                r1, r2 = mpmath.hypot(h, V), mpmath.hypot(h, V - w * L)
+                D = mpmath.asinh(V / h) - mpmath.asinh((V - w * L) / h)
+                F.append(h * L / EA + h / w * D - xr)
+                F.append(V * L / EA - w * L**2 / (2 * EA) + (r1 - r2) / w - zr)
+                Q = (V / r1 - (V - w * L) / r2) / w
+                J[2 * i, i] = h * (1 / EA + 1 / r2)
+                J[2 * i, n + i] = L / EA + D / w - Q
+                J[2 * i, 2 * n + i] = h / w * (1 / r1 - 1 / r2)
+                J[2 * i + 1, i] = (V - w * L) * (1 / EA + 1 / r2)
+                J[2 * i + 1, n + i] = h / w * (1 / r1 - 1 / r2)
+                J[2 * i + 1, 2 * n + i] = L / EA + Q
+            force, moment = [mpf(0)] * 3, [mpf(0)] * 3
+            for i, (al, _, _, b) in enumerate(geo):
+                c, s = mpmath.cos(al), mpmath.sin(al)
+                f = [Fx[i] * c, Fx[i] * s, Fz[i]]
+                mom = [b[1] * f[2] - b[2] * f[1], b[2] * f[0] - b[0] * f[2],
+                       b[0] * f[1] - b[1] * f[0]]
+                force = [p + q for p, q in zip(force, f, strict=True)]
+                moment = [p + q for p, q in zip(moment, mom, strict=True)]
+                e1 = [c, s, mpf(0)]
+                col_fx = e1 + [b[1] * 0 - b[2] * s, b[2] * c - b[0] * 0, b[0] * s - b[1] * c]
+                col_fz = [mpf(0), mpf(0), mpf(1), b[1], -b[0], mpf(0)]
+                for k in range(6):
+                    J[2 * n + k, n + i] = col_fx[k]
+                    J[2 * n + k, 2 * n + i] = col_fz[k]
+            force[2] += m * g
+            F += force + moment
+            # rows in metres and in the weight, columns in metres and in newtons (as a
+            # Hadamard-bounded quantity the determinant is then O(1))
+            scale_r = [1] * (2 * n) + [m * g] * 6
+            scale_c = [10] * n + [100] * (2 * n)
+            Js = mpmath.matrix(3 * n, 3 * n)
+            for p in range(3 * n):
+                for q in range(3 * n):
+                    Js[p, q] = J[p, q] / scale_r[p] * scale_c[q]
+            return F + [mpmath.det(Js)]
+
+        v = [mpf(x0)] + [mpf(float(t)) for t in u0]
+        h = mpf(10) ** (-(dps + 4) // 2)
+        for _ in range(8):
+            F0 = equations(v)
+            Jn = mpmath.matrix(len(v), len(v))
+            for k in range(len(v)):
+                step = h * max(abs(v[k]), 1)
+                vp, vm = list(v), list(v)
+                vp[k] += step
+                vm[k] -= step
+                Fp, Fm = equations(vp), equations(vm)
+                for i in range(len(v)):
+                    Jn[i, k] = (Fp[i] - Fm[i]) / (2 * step)
+            d = mpmath.lu_solve(Jn, mpmath.matrix([-f for f in F0]))
+            v = [a + b for a, b in zip(v, d, strict=True)]
+            if max(abs(d[k]) / max(abs(v[k]), 1) for k in range(len(v))) < mpf(10) ** (-dps - 2):
+                break
+        return v[0], v[1:1 + n], v[1 + n:1 + 2 * n], v[1 + 2 * n:]
+
+
+@functools.cache
+def marionet_independent_fold():
+    """:func:`independent_fold` started from the float state of sagedu's located fold."""
+    fold = marionet_fold()
+    st = fold.state
+    u0 = np.concatenate([st["L0"], st["Fx"], st["Fz"]])
+    return independent_fold(float(fold.value), u0, 30)

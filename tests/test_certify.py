@@ -495,9 +495,7 @@ def test_bounds_rounded_up():
     the other way."""
     import flint
 
-    from sagedu.certify import _lower, _upper
-
-    from sagedu.certify import _arb_precision
+    from sagedu.certify import _arb_precision, _lower, _upper
 
     rng = np.random.default_rng(4)
     above = below = 0

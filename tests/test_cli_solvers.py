@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import json
 
+import mpmath
 import pytest
+from _helpers_solvers import marionet_independent_fold
 
 from sagedu.cli import main
 
@@ -69,17 +71,20 @@ def test_fk_wrong_number_of_lengths_is_an_error(capsys):
 
 
 def test_fold_json_gives_the_certified_fold_of_section_III_A_2(capsys):
-    """The fold at x_g = 1.19895104362426... (paper: 1.1989510436242703461, float noise in
-    its last digits), >= 30 certified digits, type full IK, |J| ~ 0.085387."""
+    """The fold at x_g = 1.19895104362426953539... (paper: 1.1989510436242703461), equal to
+    25 digits to an independent computation on the robot and pose as written, >= 30 certified
+    digits, type full IK, |J| ~ 0.085387."""
     status, out, _ = run(capsys, "fold", "marionet-crane", "--pose", *POSE, "--along", "x",
                          "--json")
     assert status == 0
     folds = json.loads(out)["folds"]
     assert len(folds) == 2  # one from each IK solution: the two branches meet there
+    x_ind = marionet_independent_fold()[0]
     for f in folds:
         assert f["parameter"] == "x"
         assert f["value"].startswith("1.1989510436242")
-        assert abs(float(f["value"]) - 1.19895104362426953) < 1e-13
+        # the independent 30-digit computation on the same decimals (_helpers_solvers)
+        assert abs(mpmath.mpf(f["value"]) - x_ind) < mpmath.mpf(10) ** -25
         assert f["digits"] >= 30 and f["certified"] is True and f["radius"] < 1e-30
         assert f["type"] == "full IK"
         assert abs(f["det_J"] - 0.085387) < 1e-5

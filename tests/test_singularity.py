@@ -14,6 +14,7 @@ from _helpers_solvers import (
     marionet,
     marionet_fold,
     marionet_ik,
+    marionet_independent_fold,
     marionet_solution,
 )
 from conftest import fd_jacobian, irvine_reference
@@ -31,14 +32,20 @@ PAPER_FOLD = mpmath.mpf("1.1989510436242703461")
 def test_fold_location_certified():
     """Paper section III.A.2 locates the full IK singularity at x_g = 1.1989510436242703461
     (ALIAS, with |J_IK| < 1e-200). sagedu's preset data (its cable and mass data are fitted,
-    see the robot file) put it at 1.19895104362426953 (the issue's value): the two differ by
-    about 8e-16, float noise of the data. From the arclength point where the tangent turned,
-    ``locate_fold`` must give that value within 1e-13, certified (Moore-Spence system,
+    see the robot file), as written (decimals), put it at 1.19895104362426953539910...: the
+    two differ by about 8e-16. From the arclength point where the tangent turned,
+    ``locate_fold`` must agree to 25 digits with an independent 30-digit computation on the
+    same decimals (:func:`independent_fold`: its own Irvine equations, partials, statics and
+    the paper's determinant system, no sagedu code), be certified (Moore-Spence system,
     Kantorovich in ball arithmetic) with at least 30 digits and a radius <= 1e-30, and the
     paper's own augmented system (F, det J_IK = 0) must agree."""
     fold = marionet_fold()
     assert fold.parameter == "x"
-    assert abs(fold.value - MARIONET_FOLD) < 1e-13
+    x_ind = marionet_independent_fold()[0]
+    with mpmath.workdps(40):
+        assert abs(fold.value - x_ind) < mpmath.mpf(10) ** -25 * abs(x_ind)
+        assert abs(fold.value - x_ind) <= fold.radius + mpmath.mpf(10) ** -28
+    assert abs(fold.value - MARIONET_FOLD) < 1e-17
     assert abs(fold.value - PAPER_FOLD) < 1e-14  # the paper's digits, up to the data's noise
     assert fold.certified
     assert fold.certificate is not None and fold.certificate.certified
@@ -86,9 +93,10 @@ def test_fold_point_is_singular_independently():
 def test_fold_classification():
     """The fold is a *full IK* singularity (paper: |J| = 0.08538 is not 0): rank J = 6,
     rank J_IK = 17 (one dimension lost: two branches meet), det J within 1e-4 of 0.085387
-    (paper 0.08538), and the smallest Fx within 1e-3 of 1.11170 N. The paper prints 1.1115666
-    N for the latter; the preset's fitted cable data give 1.11170 (a 1e-4 relative
-    difference, consistent with data fitted to the fold location only)."""
+    (paper 0.08538), and the smallest Fx equal to that of the independent fold computation
+    (to 1e-12 N). The paper prints 1.1115666 N; the preset's fitted cable data give
+    1.1116980 (a 1e-4 relative difference, consistent with data fitted to the fold location
+    only): the test tells the two apart. The ranks are proved on the certified enclosure."""
     c = marionet_fold().classification
     assert c is not None
     assert c.type == "full IK"
@@ -97,8 +105,13 @@ def test_fold_classification():
     assert c.rank_J_IK == 17
     assert abs(c.det_J - 0.085387) < 1e-4
     assert abs(c.det_J - 0.08538) < 1e-4
-    assert abs(c.min_Fx - 1.11170) < 1e-3
+    ind_Fx = marionet_independent_fold()[2]
+    assert abs(c.min_Fx - float(min(ind_Fx))) < 1e-12
+    assert abs(c.min_Fx - 1.1115666) > 1e-4  # not the paper's value: different cable data
     assert c.confirmed
+    assert c.proofs["J_IK"].startswith("rank = 17 exactly at the fold")
+    assert "whole certified enclosure" in c.proofs["J"]
+    assert "whole certified enclosure" in c.proofs["J_FK"]
 
 
 def test_regular_point_classified_regular():
@@ -406,17 +419,28 @@ def test_symmetric_robot_rotated_has_rank_six(q):
 
 
 def test_symmetric_solution_moved_to_x03(symmetric):
-    """The brief's check: Newton from the symmetric solution at ``x = 0.3`` (system
-    ``with_values(x=0.3)``). Whatever it returns, it must not claim a regular solution
-    there: every IK solution at that pose has rank J <= 5 (previous test). If it converges,
-    the classification must say "parallel robot" with rank J = 5."""
-    robot, system, u = symmetric
+    """The brief's check: an IK solution of the symmetric robot at ``x = 0.3`` must be a
+    parallel-robot singularity (previous test: rank J = 5 there for any forces). Newton from
+    the symmetric solution does not converge there (J_IK is singular along the whole family
+    of solutions), so the solution is found by Gauss-Newton with pseudo-inverse steps from
+    straight cables carrying ideal tensions (written here): it must reach a scaled residual
+    below 1e-10, every Fx > 0, and ``classify`` must then say "parallel robot", rank J = 5,
+    with the rank lower bound proved and the deficiency reported as numerical."""
+    from _helpers_solvers import scaled_residual, straight_cable_start
+
+    robot, system, _ = symmetric
     moved = system.with_values(x=0.3)
-    res = sagedu.newton(moved, u)
-    if res.converged:
-        st = moved.state(res.u)
-        c = sagedu.classify(robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
-        assert c.rank_J == 5 and c.type == "parallel robot"
-    else:
-        with pytest.raises(sagedu.ConvergenceError):
-            _ = res.solution
+    u = straight_cable_start(moved)
+    assert u is not None
+    s, e = moved.unknown_scale(u), moved.equation_scale
+    for _ in range(60):
+        F = moved.residual(u) / e
+        J = moved.jacobian(u) / e[:, None] * s[None, :]
+        u = u - s * (np.linalg.pinv(J, rcond=1e-12) @ F)
+    assert scaled_residual(moved, u) < 1e-10
+    st = moved.state(u)
+    assert (st["Fx"] > 0).all()
+    c = sagedu.classify(robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
+    assert c.rank_J == 5 and c.type == "parallel robot"
+    assert c.proofs["J"].startswith("rank >= 5")
+    assert any(m.startswith("rank J <= 5 is numerical") for m in c.notes)

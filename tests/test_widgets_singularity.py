@@ -177,6 +177,15 @@ def test_fold_explorer_callback_uses_no_mpmath_and_no_sympy(fold_explorer, monke
 
 
 def test_float_classification_agrees_with_classify(marionet, symmetric):
+    """The widgets' float64-only classification (``confirm=False``) against two independent
+    decisions: along MARIONET's branches, the ranks that ``classify`` proves in ball
+    arithmetic (certified minors, not an SVD: each full rank proved); at the symmetric pose,
+    the classification of the symmetric solution recomputed at 30 digits from the exact data
+    (where the rank deficiency holds to 30 digits, not to float64's)."""
+    import mpmath
+
+    from sagedu.paper import symmetric_solution
+
     branches, _ = marionet
     robot = branches[0].system.robot
     for b in branches:
@@ -184,15 +193,21 @@ def test_float_classification_agrees_with_classify(marionet, symmetric):
             st = b.state(k)
             args = (st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
             c1, c2 = sagedu.classify(robot, *args), sagedu.classify(robot, *args, confirm=False)
-            assert (c1.types, c1.rank_J, c1.rank_J_IK, c1.rank_J_FK) == \
-                (c2.types, c2.rank_J, c2.rank_J_IK, c2.rank_J_FK)
+            assert c1.confirmed
+            assert all(p.startswith("full rank") for p in c1.proofs.values()), c1.proofs
+            assert (c2.types, c2.rank_J, c2.rank_J_IK, c2.rank_J_FK) == ([], 6, 18, 24)
             assert c2.det_J == pytest.approx(c1.det_J, rel=1e-12)
+            assert not c2.confirmed and not c2.proofs
     symmetric.reset.click()
     st = symmetric.state
     args = (st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
-    c1 = sagedu.classify(symmetric.robot, *args)
     c2 = sagedu.classify(symmetric.robot, *args, confirm=False)
-    assert (c1.types, c1.rank_J, c1.rank_J_IK) == (c2.types, c2.rank_J, c2.rank_J_IK)
+    pose, L0, Fx, Fz = symmetric_solution(symmetric.robot, dps=30)
+    with mpmath.workdps(30):
+        c30 = sagedu.classify(symmetric.robot, pose, L0, Fx, Fz)
+    assert (c2.types, c2.rank_J, c2.rank_J_IK, c2.rank_J_FK) == \
+        (c30.types, c30.rank_J, c30.rank_J_IK, c30.rank_J_FK)
+    assert c30.type == "parallel robot" and c30.confirmed
     assert not c2.confirmed
 
 
