@@ -308,7 +308,8 @@ def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.in
 def follow_certified(system: System, u0, param, direction: int = 1, step: float = 1e-3,
                      max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
                      max_points: int = 10_000, dps: int | None = None,
-                     predictor: str = "tangent", progress: bool = False) -> Branch:
+                     predictor: str = "tangent", progress: bool = False,
+                     mode: str = "paper"):
     """Follow a branch by certified steps (the paper's scheme; module docstring).
 
     Parameters
@@ -331,12 +332,26 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
     dps : int, optional
         Work in mpmath at ``dps`` digits (certificates at that precision).
 
+    mode : ``"paper"`` or ``"tubes"``
+        ``"paper"``: one certified point per step (the paper's scheme, module docstring);
+        ``"tubes"``: a parametric Krawczyk test proves every step for all parameter values in
+        it, consecutive tubes linked (:func:`sagedu.tubes.follow_tubes`, which is returned).
+
     Returns
     -------
     Branch
         ``stopped`` says why: ``"close to a singularity"`` when ``eps < min_step`` failed, with
         the last certified point as the branch's last point.
     """
+    if mode == "tubes":
+        # every step a theorem over the whole parameter interval (sagedu.tubes)
+        from .tubes import follow_tubes
+
+        return follow_tubes(system, u0, param, direction=direction, step=step,
+                            max_step=max_step, min_step=min_step, stop_at=stop_at,
+                            max_points=max_points)
+    if mode != "paper":
+        raise InvalidInputError(f"mode must be 'paper' or 'tubes', not {mode!r}")
     from tqdm.auto import tqdm
 
     name = _check_parameter(system, param)

@@ -42,17 +42,20 @@ from .systems import System
 
 __all__ = ["Tube", "TubeBranch", "follow_tubes"]
 
+_DEBUG = False  # print each test (development aid)
+
 
 @dataclass(frozen=True)
 class Tube:
-    """One proved step: for every parameter in ``[p_lo, p_hi]`` exactly one root lies in the
-    box ``center +- radius * scale`` (unknowns of the system at fixed parameter, the
-    parameter's own column left out); ``width`` is the scaled half-width of the enclosure
-    of the root curve over the step (at most ``radius``)."""
+    """One proved step: for every parameter ``p`` in ``[p_lo, p_hi]`` exactly one root lies in
+    the box ``center + (p - p_mid) tangent +- radius * scale`` (the augmented unknowns without
+    the parameter's own column, ``p_mid`` the middle of the step); ``width`` (at most
+    ``radius``) bounds the scaled distance of the root to the box's centre line."""
 
     p_lo: float
     p_hi: float
     center: np.ndarray
+    tangent: np.ndarray
     radius: float
     scale: np.ndarray
     width: float
@@ -171,8 +174,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
 
         pm = 0.5 * (p + p1)
         try:
-            ym = y.copy()
-            ym[ucols] = y[ucols] + (pm - p) * tangent(y)
+            ym = _predict(y, tangent(y), pm - p)
         except (SageduError, np.linalg.LinAlgError):
             return None
         ym = correct(ym, pm)
@@ -182,58 +184,89 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
         try:
             Ju = aug.jacobian(ym)[:, ucols] * s
             M = np.linalg.inv(Ju)
-            dy = tangent(ym)
+            t = tangent(ym)
         except (SageduError, np.linalg.LinAlgError):
             return None
-        if not (np.isfinite(M).all() and np.isfinite(dy).all()):
+        if not (np.isfinite(M).all() and np.isfinite(t).all()):
             return None
-        # the box: the tangent motion over the half step, with a margin
-        half = 0.5 * abs(p1 - p)
-        r = 2.0 * float(np.max(np.abs(dy) / s)) * half + 1e-13
         with _arb_precision(bits):
             lo, hi = min(p, p1), max(p, p1)
             P = flint.arb(lo) + (flint.arb(hi) - flint.arb(lo)) * flint.arb(0.5, 0.5)
+            pmb = ARB.number(pm)
+            dP = P - pmb
             S = [flint.arb(float(v)) for v in s]
+            T = [flint.arb(float(v)) for v in t]
             Mb = flint.arb_mat([[flint.arb(float(v)) for v in row] for row in M])
             yc = ARB.asarray(ym)
-            box = yc.copy()
-            box[kp] = P
-            rb = flint.arb(r)
-            for j, k in enumerate(ucols):
-                box[k] = flint.arb(yc[k], rb * S[j])
             try:
                 Fc = aug.residual(yc, ARB)
-                Jb = aug.jacobian(box, ARB)
             except SageduError:
                 return None
-            pmb = ARB.number(pm)
             Fcol = flint.arb_mat([[ARB.number(f)] for f in Fc])
-            Jp = flint.arb_mat([[ARB.number(Jb[i, kp])] for i in range(N)])
-            JuS = flint.arb_mat([[ARB.number(Jb[i, k]) * S[j] for j, k in enumerate(ucols)]
-                                 for i in range(N)])
-            Z = flint.arb_mat(N, N)
+            MF = Mb * Fcol
+            eye = flint.arb_mat(N, N)
             for i in range(N):
-                Z[i, i] = flint.arb(1)
-            Z = Z - Mb * JuS
-            Y = flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
-            ZY = Z * Y
-            K = -(Mb * (Fcol + Jp * (P - pmb))) + ZY
-            width = max(_upper(K[i, 0]) for i in range(N))
-            if not width < r:
+                eye[i, i] = flint.arb(1)
+            # the previous tube's root at p must fit in this tube at p (checked below)
+            d0 = ARB.number(p) - pmb
+            r_link = 0.0
+            if link is not None:
+                r_link = max(_upper((link[j] - (yc[k] + d0 * T[j])) / S[j])
+                             for j, k in enumerate(ucols))
+            # epsilon-inflation of the sheared box X(p) = c + (p - p_m) t + S [-r, r]^N
+            r = max(2.0 * max(_upper(MF[i, 0]) for i in range(N)), 1.25 * r_link, 1e-14)
+            for _ in range(6):
+                rb = flint.arb(r)
+                box = yc.copy()
+                box[kp] = P
+                for j, k in enumerate(ucols):
+                    box[k] = yc[k] + dP * T[j] + flint.arb(0, 1) * rb * S[j]
+                try:
+                    Jb = aug.jacobian(box, ARB)
+                except SageduError:
+                    return None
+                JuS = flint.arb_mat([[ARB.number(Jb[i, k]) * S[j]
+                                      for j, k in enumerate(ucols)] for i in range(N)])
+                # d/dp of F(c + (p - p_m) t + S z, p): F_p + F_u t, small along the branch
+                Gp = flint.arb_mat([[ARB.number(Jb[i, kp]) + sum(
+                    (ARB.number(Jb[i, k]) * T[j] for j, k in enumerate(ucols)), flint.arb(0))]
+                    for i in range(N)])
+                Z = eye - Mb * JuS
+                ZY = Z * flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
+                MG = Mb * Gp
+                K = -(MF + MG * dP) + ZY
+                width = max(_upper(K[i, 0]) for i in range(N))
+                if _DEBUG:
+                    print("step", p, p1, "r", r, "width", width)
+                if width < r:
+                    break
+                if not math.isfinite(width):
+                    return None
+                r = 1.5 * width + 1e-14
+            else:
                 return None
             # the root at the step's end, enclosed by the same operator with p = p1
-            E = -(Mb * (Fcol + Jp * (ARB.number(p1) - pmb))) + ZY
-            end = [yc[k] + E[j, 0] * S[j] for j, k in enumerate(ucols)]
+            # (z* = -M G(0, p1) + Z z* for the root z*, by the mean value theorem on the
+            # segment [0, z*] of the box: so iterating from K stays an enclosure)
+            d1 = ARB.number(p1) - pmb
+            G1 = -(MF + MG * d1)
+            E = G1 + ZY
+            for _ in range(3):
+                E = G1 + Z * E
+            end = [yc[k] + d1 * T[j] + E[j, 0] * S[j] for j, k in enumerate(ucols)]
             if link is not None:
-                # the previous tube's root at p (its end) must lie in this box: same root
+                # the previous tube's root at p (its end) must lie in this tube at p: then
+                # it is this tube's (unique) root, and the two tubes are one branch
                 for j, k in enumerate(ucols):
-                    d = link[j] - yc[k]
+                    d = link[j] - (yc[k] + d0 * T[j])
                     if not (abs(d) < rb * S[j]):
+                        if _DEBUG:
+                            print("link fails", j, d, rb * S[j])
                         return None
-        y1 = correct(_predict(ym, dy, p1 - pm), p1)
+        y1 = correct(_predict(ym, t, p1 - pm), p1)
         if y1 is None:
             return None
-        tube = Tube(lo, hi, ym[ucols].copy(), r, s, width)
+        tube = Tube(lo, hi, ym[ucols].copy(), t.copy(), r, s, width)
         return tube, end, y1
 
     def advance(p, p1, state):
