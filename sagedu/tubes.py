@@ -200,8 +200,18 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
             yc = ARB.asarray(ym)
             try:
                 Fc = aug.residual(yc, ARB)
+                Jc = aug.jacobian(yc, ARB)
             except SageduError:
                 return None
+            n_aug = aug.n_unknowns
+            w = [flint.arb(0)] * n_aug  # the direction of the centre line, d(u, p)/dp
+            w[kp] = flint.arb(1)
+            sz = [flint.arb(0)] * n_aug  # the box's half-widths per unit of r
+            for j, k in enumerate(ucols):
+                w[k] = T[j]
+                sz[k] = S[j]
+            Jc_w = [sum((ARB.number(Jc[i, k]) * w[k] for k in range(n_aug)), flint.arb(0))
+                    for i in range(N)]
             Fcol = flint.arb_mat([[ARB.number(f)] for f in Fc])
             MF = Mb * Fcol
             eye = flint.arb_mat(N, N)
@@ -222,15 +232,37 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
                 for j, k in enumerate(ucols):
                     box[k] = yc[k] + dP * T[j] + flint.arb(0, 1) * rb * S[j]
                 try:
-                    Jb = aug.jacobian(box, ARB)
+                    hr, hc, hv = aug.derivatives(box, 2, ARB)
                 except SageduError:
                     return None
-                JuS = flint.arb_mat([[ARB.number(Jb[i, k]) * S[j]
-                                      for j, k in enumerate(ucols)] for i in range(N)])
-                # d/dp of F(c + (p - p_m) t + S z, p): F_p + F_u t, small along the branch
-                Gp = flint.arb_mat([[ARB.number(Jb[i, kp]) + sum(
-                    (ARB.number(Jb[i, k]) * T[j] for j, k in enumerate(ucols)), flint.arb(0))]
-                    for i in range(N)])
+                # centred form: J(u, p) in J(c) + (p - p_m) D + R over the box, with
+                # D = H(box) . (1, t) (the second derivatives contracted with the centre
+                # line's direction before any magnitude is taken) and R = |H(box)| S r
+                D = [[flint.arb(0)] * n_aug for _ in range(N)]
+                Ra = [[flint.arb(0)] * n_aug for _ in range(N)]
+                for i, (a_, b_), v in zip(hr, hc, hv, strict=True):
+                    i, a_, b_ = int(i), int(a_), int(b_)
+                    v = ARB.number(v)
+                    D[i][a_] = D[i][a_] + v * w[b_]
+                    Ra[i][a_] = Ra[i][a_] + abs(v) * sz[b_]
+                    if a_ != b_:
+                        D[i][b_] = D[i][b_] + v * w[a_]
+                        Ra[i][b_] = Ra[i][b_] + abs(v) * sz[a_]
+
+                def entry(i, k, D=D, Ra=Ra, r=r):
+                    return (ARB.number(Jc[i, k]) + dP * D[i][k]
+                            + flint.arb(0, _upper(Ra[i][k]) * r))
+
+                JuS = flint.arb_mat([[entry(i, k) * S[j] for j, k in enumerate(ucols)]
+                                     for i in range(N)])
+                # d/dp of F(c + (p - p_m) t + S z, p) = J (1, t): 0 at the centre, small
+                # along the branch
+                Gp = flint.arb_mat([[Jc_w[i] + dP * sum((D[i][k] * w[k] for k in range(n_aug)),
+                                                        flint.arb(0))
+                                     + flint.arb(0, _upper(sum((Ra[i][k] * abs(w[k])
+                                                                for k in range(n_aug)),
+                                                               flint.arb(0))) * r)]
+                                    for i in range(N)])
                 Z = eye - Mb * JuS
                 ZY = Z * flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
                 MG = Mb * Gp
