@@ -211,7 +211,7 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
         description="Search the FK solutions (pose, Fx, Fz, alpha) at given lengths L0; each "
                     "is certified. ROBOT is a preset or a robot file.")
     fk.add_argument("robot", metavar="ROBOT")
-    fk.add_argument("--L0", nargs="+", type=float, required=True, metavar="L",
+    fk.add_argument("--L0", nargs="+", type=_decimal, required=True, metavar="L",
                     help="one unstretched length per cable (m)")
     fk.add_argument("--seed", type=int, default=0)
     fk.add_argument("--max-starts", type=int, default=400)

@@ -129,6 +129,8 @@ class System:
     #: the fixed pose coordinates as written (exact, :mod:`sagedu.exact`); mpmath and arb
     #: evaluations convert these, not the float64 ``q``
     q_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
+    #: the fixed rest lengths as written (FK lengths, chosen lengths of the IK), likewise
+    L0_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     # ------------------------------------------------------------- shape
     @property
@@ -183,7 +185,7 @@ class System:
         for j, c in enumerate(self.layout.pose_unknowns):
             q[COORDINATES.index(c)] = u[j]
         slices = self._slices()
-        full = {b: (u[slices[b]] if b in slices else bk.asarray(getattr(self, b))).copy()
+        full = {b: (u[slices[b]] if b in slices else self._fixed(b, bk)).copy()
                 for b in BLOCKS}
         base = len(self.layout.pose_unknowns) + len(self.layout.blocks) * self.robot.n
         for e, (b, i) in enumerate(self.layout.extra):
@@ -194,6 +196,21 @@ class System:
             full["alpha"] = self._fixed_pose_values(bk)[0] if not self.layout.pose_unknowns \
                 else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
+
+    def _fixed(self, b: str, bk: Backend) -> np.ndarray:
+        """A fixed per-cable block in ``bk`` (the exact lengths for mpmath and arb)."""
+        if b != "L0" or bk.name == "float" or self.L0_exact is None:
+            return bk.asarray(getattr(self, b))
+        import mpmath
+
+        key = ("L0", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
+        hit = self._cache.get(key)
+        if hit is None:
+            from .exact import to_backend
+
+            hit = to_backend(self.L0_exact, bk)
+            self._cache[key] = hit
+        return hit
 
     def _q(self, bk: Backend) -> np.ndarray:
         """The fixed pose coordinates in ``bk``: the exact ones converted at the working
@@ -287,6 +304,7 @@ class System:
         ``L0=array``, or a single length ``L0_1=10.4``."""
         q = np.array(self.q, dtype=object if self.q.dtype == object else float)
         q_exact = None if self.q_exact is None else self.q_exact.copy()
+        L0_exact = None if self.L0_exact is None else self.L0_exact.copy()
         arrays = {b: np.array(getattr(self, b), dtype=getattr(self, b).dtype) for b in BLOCKS}
         for key, value in values.items():
             if key in COORDINATES:
@@ -297,12 +315,20 @@ class System:
                     q_exact[COORDINATES.index(key)] = to_exact(value, key)
             elif key in BLOCKS:
                 arrays[key] = np.asarray(value, dtype=arrays[key].dtype)
+                if key == "L0" and L0_exact is not None:
+                    from .exact import exact_array
+
+                    L0_exact = exact_array(value, "L0")
             else:
                 name, i = _parse_parameter(key, self.robot.n)
                 arrays[name][i] = value
+                if name == "L0" and L0_exact is not None:
+                    from .exact import to_exact
+
+                    L0_exact[i] = to_exact(value, key)
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
-        return replace(self, q=q, _cache={}, q_exact=q_exact, **arrays)
+        return replace(self, q=q, _cache={}, q_exact=q_exact, L0_exact=L0_exact, **arrays)
 
     def canonical(self, u) -> np.ndarray:
         """``u`` with its angles brought to one representation of each rotation.
@@ -424,8 +450,12 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
         if not np.isfinite(value) or value <= 0:
             raise InvalidInputError(f"fixed length of cable {int(i) + 1} must be > 0")
         L0[int(i)] = value
+    from .exact import to_exact
+
+    L0_exact = np.array([to_exact(fixed_lengths.get(i, 1)) if i in fixed_lengths else
+                         to_exact(1) for i in range(n)], dtype=object) if fixed_lengths else None
     sys = System(robot, Layout((), ("L0", "Fx", "Fz")), q, L0, zeros, zeros.copy(), alpha, "IK",
-                 q_exact=exact_coordinates(pose))
+                 q_exact=exact_coordinates(pose), L0_exact=L0_exact)
     if fixed_lengths:
         # the chosen lengths leave the L0 block: keep the others as single unknowns
         keep = [i for i in range(n) if i not in fixed_lengths]
@@ -468,4 +498,7 @@ def fk_system(robot: Robot, L0) -> System:
     if (vals <= 0).any():
         raise InvalidInputError("L0 must be > 0 for every cable")
     zeros = np.zeros(n)
-    return System(robot, FK_LAYOUT, np.zeros(6), L0a, zeros, zeros.copy(), zeros.copy(), "FK")
+    from .exact import exact_array
+
+    return System(robot, FK_LAYOUT, np.zeros(6), L0a, zeros, zeros.copy(), zeros.copy(), "FK",
+                  L0_exact=exact_array(np.asarray(L0, dtype=object).ravel(), "L0"))
