@@ -461,32 +461,43 @@ def _marionet_roots_at(rng, count):
     return out
 
 
-def _pair(system, u):
+def _pair(system, u, digits):
     cf = sagedu.certify(system, u)
-    u50 = sagedu.polish(system, u, 50).u
-    with mpmath.workdps(60):
-        ch = sagedu.certify(system, u50)
-    return cf, ch, u50
+    uh = sagedu.polish(system, u, digits).u
+    with mpmath.workdps(digits + 4):
+        ch = sagedu.certify(system, uh)
+    return cf, ch, uh
 
 
-def test_float_and_high_precision_certificates_agree():
-    """200 random roots (MARIONET-CRANE's two IK roots at 100 random decimal poses): a float64
-    certificate and a 50-digit certificate of the same root are never called
-    ``distinct_from`` each other, ``same_root`` proves them one root and the float ball holds
-    the 50-digit centre; certificates of the two different roots of a system are
-    ``distinct_from`` each other (float with float, float with 50-digit), never
-    ``same_root``."""
-    rng = np.random.default_rng(8)
-    for system, a, b in _marionet_roots_at(rng, 100):
-        (fa, ha, a50), (fb, hb, b50) = _pair(system, a), _pair(system, b)
+def _agreement(pairs, digits, seed):
+    rng = np.random.default_rng(seed)
+    for system, a, b in _marionet_roots_at(rng, pairs):
+        (fa, ha, a50), (fb, hb, b50) = _pair(system, a, digits), _pair(system, b, digits)
         for cf, ch, r50 in ((fa, ha, a50), (fb, hb, b50)):
-            assert cf.certified and ch.certified and ch.digits >= 45, (cf.reason, ch.reason)
+            assert cf.certified and ch.certified and ch.digits >= digits - 5, \
+                (cf.reason, ch.reason)
             assert not cf.distinct_from(ch) and not ch.distinct_from(cf)
             assert cf.same_root(ch)
             assert cf.contains(r50)
         for x, y in ((fa, fb), (fa, hb), (ha, fb), (ha, hb)):
             assert x.distinct_from(y) and y.distinct_from(x)
             assert not x.same_root(y)
+
+
+def test_float_and_high_precision_certificates_agree():
+    """200 random roots (MARIONET-CRANE's two IK roots at 100 random decimal poses): a float64
+    certificate and a 30-digit certificate of the same root are never called
+    ``distinct_from`` each other, ``same_root`` proves them one root and the float ball holds
+    the 30-digit centre; certificates of the two different roots of a system are
+    ``distinct_from`` each other (float with float, float with 30-digit), never
+    ``same_root``."""
+    _agreement(100, 30, seed=8)
+
+
+@pytest.mark.slow
+def test_float_and_50_digit_certificates_agree():
+    """The same with 50-digit certificates, 200 more roots."""
+    _agreement(100, 50, seed=9)
 
 
 def test_bounds_rounded_up():

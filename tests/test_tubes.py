@@ -62,3 +62,20 @@ def test_paper_mode_is_the_default():
     assert len(b.points) == 3
     with pytest.raises(sagedu.InvalidInputError):
         sagedu.follow_certified(system, u, "x", mode="other")
+
+
+@pytest.mark.slow
+def test_tubes_reach_the_fold():
+    """From x = 1.196 to the fold (x* = 1.19895104362426953539...): the proved tubes get
+    within 1e-6 of it, and never beyond it (past the fold there is no root near the branch:
+    a tube there would be a false theorem). Contiguous all the way."""
+    from _helpers_solvers import marionet_fold
+
+    system, u = marionet_solution(0)
+    tb = follow_tubes(system, u, "x", step=1e-6, min_step=1e-13, max_points=20_000)
+    x_fold = marionet_fold().value
+    assert tb.stopped == "close to a singularity"
+    assert tb.reached < x_fold
+    assert x_fold - tb.reached < 1e-6
+    for a, b in zip(tb.tubes, tb.tubes[1:], strict=False):
+        assert a.p_hi == b.p_lo
