@@ -202,8 +202,32 @@ def _add_robot(subparsers: argparse._SubParsersAction) -> None:
 # ------------------------------------------------------------------------ ik, fk
 
 
-def _pose_from(values: list[float]):
-    """The Pose of ``--pose X Y Z [ROLL PITCH YAW]``."""
+def _decimal(text: str) -> str:
+    """A number on the command line, kept as its text: a pose is used as written (its
+    float64 rounding is not the pose of a high-precision certificate)."""
+    from decimal import Decimal, InvalidOperation
+
+    try:
+        ok = Decimal(text).is_finite()
+    except InvalidOperation:
+        ok = False
+    if not ok:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return text
+
+
+def _positive_decimal(text: str) -> str:
+    """A positive finite number, kept as its text (a length as written)."""
+    from decimal import Decimal
+
+    _decimal(text)
+    if not Decimal(text) > 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be > 0")
+    return text
+
+
+def _pose_from(values: list[str]):
+    """The Pose of ``--pose X Y Z [ROLL PITCH YAW]``, as written."""
     from .errors import InvalidInputError
     from .pose import Pose
 
@@ -378,7 +402,7 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
                     "as at the symmetric pose of the paper's section III.A.1) cannot be "
                     "certified: they are reported apart, with the ranks of J and J_IK.")
     ik.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    ik.add_argument("--pose", nargs="+", type=_finite, required=True, metavar="V",
+    ik.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
                     help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
     _add_length_limit(ik)
     ik.add_argument("--free", nargs="*", choices=_COORDS,
@@ -392,7 +416,7 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
                     "is certified (roots where J_FK is singular are reported apart, with "
                     "their ranks).")
     fk.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    fk.add_argument("--L0", nargs="+", type=_positive, required=True, metavar="L",
+    fk.add_argument("--L0", nargs="+", type=_positive_decimal, required=True, metavar="L",
                     help="one unstretched length per cable (m)")
     fk.add_argument("--seed", type=_seed, default=0,
                     help="seed of the random starts: the same seed and number of starts give "
@@ -504,7 +528,7 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
                     "(Kantorovich) and classify it. Exit status 1 if a branch does not fold "
                     "within the range.")
     fold.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    fold.add_argument("--pose", nargs="+", type=_finite, required=True, metavar="V",
+    fold.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
                       help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
     fold.add_argument("--along", required=True, choices=_COORDS,
                       help="the pose coordinate that moves")
@@ -539,7 +563,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     with _progress(args, "sagedu reproduce") as bar:
         try:
-            rows = reproduce(only=args.only, progress=bar.set)
+            rows = reproduce(only=args.only, dps=args.dps, progress=bar.set)
         except Interrupted as exc:
             bar.close()
             if exc.partial:
@@ -550,6 +574,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 def _rows_report(args: argparse.Namespace, rows, partial: bool = False) -> int:
     from .reproduce import format_table
+
 
     if args.json:
         _print_json({"rows": [r.to_dict() for r in rows], "partial": partial})
@@ -602,6 +627,9 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
                     "sagedu.reproduce.")
     rep.add_argument("--only", metavar="SECTION",
                      help="a section or prefix: III, III.A.1, III.A.2, IV, IV.A")
+    rep.add_argument("--dps", type=_dps, default=40,
+                     help="working digits of the section III computations (default 40, within "
+                          "the supported 20..100; the ranks and types do not depend on it)")
     rep.add_argument("--json", action="store_true",
                      help="print one JSON object: the rows (id, quantity, paper, computed, "
                           "agrees, note)")

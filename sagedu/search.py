@@ -627,10 +627,11 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     (True, True)
     """
     from .errors import Interrupted
-    from .solutions import SolutionSet
+    from .solutions import SolutionSet, check_fk_lengths
     from .systems import fk_system
 
     target = fk_system(robot, L0)
+    check_fk_lengths(robot, target.L0)  # lengths float64 cannot evaluate: an error up front
     stop = StopRule() if stop is None else stop
     sols = SolutionSet(max_starts=max_starts)
     found, hits, first = sols.solutions, sols.hits, sols.first_found

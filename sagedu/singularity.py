@@ -30,13 +30,14 @@ import numpy as np
 
 from .backend import MPMATH, Backend, backend_of
 from .certify import Certificate, certify
-from .errors import ConvergenceError, InvalidInputError
+from .errors import ConvergenceError, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import NewtonResult, newton
 from .systems import System, state_value
 
 __all__ = ["MooreSpence", "DeterminantSystem", "Fold", "fold_value", "locate_fold",
-           "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL"]
+           "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL",
+           "prove_ranks", "certified_minor"]
 
 
 # ------------------------------------------------------------------ augmented systems
@@ -830,8 +831,67 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         with mpmath.workdps(dps):
             fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
                                            kind=system.kind)
+            if cert is not None and cert.certified:
+                _prove_fold_ranks(fold, ms, cert)
     fold.seconds = time.perf_counter() - t0
     return fold
+
+
+def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
+    """Turn the fold's rank statements into theorems, on the whole certified enclosure.
+
+    The Moore-Spence certificate proves that a point ``(y*, v*)`` of the enclosure solves
+    ``F(y*) = 0, F_u(y*) v* = 0, l . v* = 1``: ``F_u(y*)`` is singular (``v* != 0``). With
+    ``alpha`` unknown, ``F_u`` is block triangular, ``[[J_IK, C3], [0, D]]`` with ``D`` the
+    diagonal ``dE_alpha / dalpha``; if ``D`` is nonsingular on the enclosure, ``J_IK(y*)`` is
+    singular. A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
+    gives corank exactly 1, and certified full-rank minors of J and J_FK on it make the type
+    (full IK) a theorem about the true fold of the robot as written.
+    """
+    import flint
+
+    from .backend import get_backend
+    from .certify import _arb_precision
+
+    c = fold.classification
+    if c is None:
+        return
+    ARB = get_backend("arb")
+    aug = fold.aug
+    n_y = aug.n_unknowns
+    bits = max(mpmath.mp.prec, 53) + 32
+    with _arb_precision(bits):
+        r = flint.arb(cert.existence_radius)
+        y_box = np.array([flint.arb(ARB.number(cert.center[k]), r * flint.arb(
+            float(cert.scale[k]))) for k in range(n_y)], dtype=object)
+        try:
+            qb, L0b, Fxb, Fzb, ab = aug.unpack(y_box, ARB)
+            Jb = aug.jacobian(y_box, ARB)
+        except SageduError:
+            return
+        names, eqs = aug.names, aug.equation_names
+        arows = [i for i, e in enumerate(eqs) if e.startswith("E_alpha")]
+        acols = [k for k, nm in enumerate(names) if nm.startswith("alpha_")]
+        D_ok = bool(arows) and len(arows) == len(acols) and all(
+            not ARB.number(Jb[i, j]).contains(0) for i, j in zip(arows, acols, strict=True)) \
+            and all(ARB.number(Jb[i, j]).is_zero() for i in arows for j in range(n_y)
+                    if j not in acols and names[j] != fold.parameter
+                    and not names[j].endswith("_g") and names[j] not in
+                    ("roll", "pitch", "yaw"))
+    ranks = {"J": c.rank_J, "J_IK": c.rank_J_IK, "J_FK": c.rank_J_FK}
+    box = prove_ranks(aug.robot, qb, L0b, Fxb, Fzb, ab, ranks, None, bits=bits)
+    N_ik = 3 * aug.robot.n
+    for k, text in box.items():
+        if text.startswith("not proved"):
+            continue
+        if k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
+            c.proofs[k] = (f"rank = {N_ik - 1} exactly at the fold: singular there (the "
+                           "certified Moore-Spence enclosure holds a null vector) and "
+                           + text + " on the whole enclosure")
+            c.notes = [m for m in c.notes if not m.startswith("rank J_IK <=")]
+        else:
+            c.proofs[k] = text + " on the whole certified enclosure"
+    c.confirmed = all(not p.startswith("not proved") for p in c.proofs.values())
 
 
 # ------------------------------------------------------------------ classification
@@ -906,8 +966,9 @@ class Classification:
 
     ``types`` lists every applicable kind among ``"Irvine"``, ``"parallel robot"``,
     ``"full IK"``, ``"full FK"``, ``"combined"``; ``type`` is the one to report (``"regular"``
-    if none). ``sv_*`` are the singular values (scaled matrices) at two precisions: a rank
-    decision is kept only if both precisions make it.
+    if none). ``sv_*`` are the singular values of the scaled matrices; ``gaps`` the ratio
+    ``sigma_r / sigma_{r+1}`` at each reported rank; ``proofs`` what ball arithmetic proved
+    (``confirmed``: every reported rank r is proved to be at least r).
 
     Attributes
     ----------
@@ -955,6 +1016,12 @@ class Classification:
     confirmed: bool
     tol: float
     notes: list[str] = field(default_factory=list)
+    #: per matrix (``"J"``, ``"J_IK"``, ``"J_FK"``): ``sigma_r / sigma_{r+1}``, the gap at the
+    #: reported rank r (inf at full rank)
+    gaps: dict = field(default_factory=dict)
+    #: per matrix: what ball arithmetic proved about its rank (text), e.g. ``"rank >= 17
+    #: (certified 17 x 17 minor)"``; a rank deficiency not listed here is only numerical
+    proofs: dict = field(default_factory=dict)
 
     @property
     def type(self) -> str:
@@ -986,6 +1053,11 @@ class Classification:
 def _scaled(A, row_scale, col_scale):
     """``diag(1 / row_scale) A diag(col_scale)``."""
     A = np.asarray(A)
+    if A.dtype == object:
+        # mpmath entries: the scales as mpf (exact), so that no product falls back to float64
+        r = np.array([mpmath.mpf(float(v)) for v in row_scale], dtype=object)
+        c = np.array([mpmath.mpf(float(v)) for v in col_scale], dtype=object)
+        return (A / r[:, None]) * c[None, :]
     return (A / np.asarray(row_scale, dtype=float)[:, None]) * np.asarray(col_scale,
                                                                            dtype=float)[None, :]
 
@@ -996,12 +1068,16 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
 
     Ranks are numerical ranks of the matrices scaled by the natural sizes of equations and
     unknowns, with relative tolerance ``tol`` (default ``10**(-dps/2)`` for mpmath inputs,
-    ``1e-10`` for float64). With ``confirm`` (default) they are recomputed in mpmath at twice
-    the digits (at least 30) and ``confirmed`` says whether both computations give the same
-    ranks; ``confirm=False`` is the float64-only version for slider callbacks. Note that a zero
-    that only the *data* breaks (robot coordinates rounded to float64, ~1e-16) is a zero at the
-    default tolerance. A cable with ``Fx = 0`` is an Irvine singularity: the Jacobians are
-    unbounded there, so only that is reported.
+    ``1e-10`` for float64). With ``confirm`` (default) every reported rank r is then proved
+    to be at least r in ball arithmetic (:func:`prove_ranks`: a certified nonzero r x r minor
+    at the state, the robot's data as written) and ``confirmed`` says whether all three
+    proofs succeeded; a rank *deficiency* is numerical (its evidence, the gap
+    ``sigma_r / sigma_{r+1}``, is in ``gaps`` and ``notes``) unless proved otherwise, as
+    :func:`locate_fold` does for a fold's corank. ``confirm=False`` is the float64-only version
+    for slider callbacks. For a deficiency that holds by symmetry, give the data exactly (e.g.
+    :func:`sagedu.robots.symmetric_six`) and the state at the working precision: float64 data
+    break the symmetry at ~1e-16. A cable with ``Fx = 0`` is an Irvine singularity: the
+    Jacobians are unbounded there, so only that is reported.
 
     Parameters
     ----------
@@ -1079,15 +1155,26 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
     work = None if bk.name == "float" else dps
     sv1 = {k: singular_values(m, work) for k, m in mats.items()}
     r1 = {k: numerical_rank(v, tol) for k, v in sv1.items()}
+    gaps = {k: _gap(v, r1[k]) for k, v in sv1.items()}
     notes = []
+    proofs: dict = {}
     if confirm:
-        hi = max(30, 2 * dps)
-        with mpmath.workdps(hi):
-            sv2 = {k: singular_values(m, hi) for k, m in mats.items()}
-        confirmed = r1 == {k: numerical_rank(v, tol) for k, v in sv2.items()}
+        # the rank lower bounds, proved in ball arithmetic from the state's exact numbers
+        # (a different computation from the SVD: a certified nonzero r x r minor)
+        from .pose import Pose
+
+        qx = pose.exact if isinstance(pose, Pose) else q
+        proofs = prove_ranks(robot, qx, L0a, Fxa, Fza, al, r1, mats)
+        confirmed = all(not p.startswith("not proved") for p in proofs.values())
     else:
         confirmed = False
-        notes.append("float64 only: not confirmed at a second precision")
+        notes.append("float64 only: no rank proved")
+    for k, r in r1.items():
+        size = mats[k].shape[0] if k == "J_FK" else min(mats[k].shape)
+        if r < size:
+            notes.append(f"rank {k} <= {r} is numerical: sigma_{r + 1} / sigma_1 = "
+                         f"{_ratio(sv1[k], r):.1e} at {dps} digits, gap sigma_{r} / "
+                         f"sigma_{r + 1} = {gaps[k]:.1e}")
     full = {"J": min(W.shape), "J_IK": min(JIK.shape), "J_FK": JFK.shape[0]}
     types = []
     par = r1["J"] < full["J"]
@@ -1107,5 +1194,106 @@ def classify(robot, pose, L0, Fx, Fz, alpha=None, kind: str = "IK", tol: float |
             types.append("full FK")
     dJ = float(np.linalg.det(f(W))) if W.shape == (6, 6) else float(sv1["J"][-1])
     return Classification(types, r1["J"], r1["J_IK"], r1["J_FK"], dJ, mfx, sv1["J"],
-                          sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes)
+                          sv1["J_IK"], sv1["J_FK"], confirmed, tol, notes, gaps, proofs)
+
+
+def _gap(sv, r: int) -> float:
+    """``sigma_r / sigma_{r+1}`` (inf at full rank or if ``sigma_{r+1} = 0``)."""
+    if r <= 0 or r >= len(sv):
+        return math.inf
+    lo = float(sv[r])
+    return math.inf if lo == 0 else float(sv[r - 1]) / lo
+
+
+def _ratio(sv, r: int) -> float:
+    return float(sv[r]) / float(sv[0]) if len(sv) > r and float(sv[0]) > 0 else 0.0
+
+
+def _pivots(A: np.ndarray, r: int) -> tuple[list[int], list[int]]:
+    """Rows and columns of an r x r minor of ``A`` likely to be far from singular: Gaussian
+    elimination with complete pivoting, r steps (float64)."""
+    B = np.array(A, dtype=float)
+    rows: list[int] = []
+    cols: list[int] = []
+    for _ in range(r):
+        C = np.abs(B)
+        C[rows, :] = -1.0
+        C[:, cols] = -1.0
+        i, j = np.unravel_index(int(np.argmax(C)), C.shape)
+        if C[i, j] <= 0:
+            break
+        rows.append(int(i))
+        cols.append(int(j))
+        B = B - np.outer(B[:, j], B[i, :]) / B[i, j]
+    return rows, cols
+
+
+def _equilibrated(A: np.ndarray) -> np.ndarray:
+    """Rows, then columns, divided by their largest entry (for choosing pivots)."""
+    A = A / np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
+    return A / np.maximum(np.abs(A).max(axis=0, keepdims=True), 1e-300)
+
+
+def certified_minor(M_arb, A_float, r: int):
+    """A ball enclosing the determinant of an r x r minor of ``M_arb`` (the minor chosen by
+    pivoting on ``A_float``, a float approximation of the same matrix, scaled as the ranks
+    are). Returns ``(det_ball, rows, cols)``; ``rank M >= r`` is proved when the ball
+    excludes 0. ``M_arb`` may be evaluated over a box of states: the proof then holds at
+    every state of the box."""
+    import flint
+
+    if r == 0:
+        return flint.arb(1), [], []
+    rows, cols = _pivots(A_float, r)
+    if len(rows) < r:
+        return flint.arb(0, math.inf), rows, cols
+    from .backend import get_backend
+
+    ARB = get_backend("arb")
+    sub = flint.arb_mat([[ARB.number(M_arb[i, j]) for j in cols] for i in rows])
+    return sub.det(), rows, cols
+
+
+def prove_ranks(robot, q, L0, Fx, Fz, alpha, ranks: dict, mats_float: dict | None,
+                bits: int | None = None) -> dict:
+    """Prove ``rank >= r`` for J, J_IK and J_FK in ball arithmetic (:func:`certified_minor`).
+
+    ``q, L0, Fx, Fz, alpha`` may be exact numbers (floats, mpmath: the state itself) or arb
+    balls (a box of states, e.g. a fold's certified enclosure: then the bound holds at every
+    state of the box); the robot's data enter as balls that contain them as written. Returns
+    a dict of texts per matrix: ``"full rank (...)"``, ``"rank >= r (...)"`` or
+    ``"not proved: ..."``.
+    """
+    from .backend import get_backend
+    from .certify import _arb_precision
+    from .errors import SageduError
+
+    ARB = get_backend("arb")
+    if bits is None:
+        bits = max(mpmath.mp.prec, 53) + 32
+    out = {}
+    with _arb_precision(bits):
+        try:
+            qa, L0b, Fxb, Fzb, ab = (ARB.asarray(v) for v in (q, L0, Fx, Fz, alpha))
+            W = wrench_matrix(robot, qa, Fxb, Fzb)
+            JIK = jacobian(robot, IK_LAYOUT, qa, L0b, Fxb, Fzb, ab, ARB)
+            JFK = jacobian(robot, FK_LAYOUT, qa, L0b, Fxb, Fzb, ab, ARB, wrt="twist")
+        except (SageduError, ValueError, ZeroDivisionError) as exc:
+            return {k: f"not proved: ball evaluation failed ({exc})" for k in ranks}
+        arb_mats = {"J": W, "J_IK": JIK, "J_FK": JFK}
+        for k, r in ranks.items():
+            M = arb_mats[k]
+            size = M.shape[0] if k == "J_FK" else min(M.shape)
+            if mats_float is None:
+                A = _equilibrated(np.vectorize(lambda x: float(ARB.number(x).mid()),
+                                               otypes=[float])(M))
+            else:
+                A = np.vectorize(float, otypes=[float])(mats_float[k])
+            d, _, _ = certified_minor(M, A, r)
+            if d.is_finite() and not d.contains(0):
+                what = "full rank" if r == size else f"rank >= {r}"
+                out[k] = f"{what} (certified {r} x {r} minor, |det| >= {float(abs(d).lower()):.2e})"
+            else:
+                out[k] = f"not proved: the {r} x {r} minor's enclosure contains 0"
+    return out
 

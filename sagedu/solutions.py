@@ -1047,7 +1047,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     sagedu.errors.Interrupted
         On Ctrl-C, with the partial SolutionSet.
     InvalidInputError
-        Lengths for which eq. 2 overflows float64 (:func:`_check_fk_lengths`).
+        Lengths for which eq. 2 overflows float64 (:func:`check_fk_lengths`).
         ``L0`` is invalid (as :func:`sagedu.systems.fk_system`), or ``center``/``spread``
         do not have 3 components.
 
@@ -1066,7 +1066,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     """
     _check_search_limits(max_starts, patience, time_limit)
     target = fk_system(robot, L0)
-    _check_fk_lengths(robot, target.L0)
+    check_fk_lengths(robot, target.L0)
     if center is None:
         c = robot.A.mean(axis=0)
         center = np.array([c[0], c[1], 0.4 * c[2]])
@@ -1104,7 +1104,7 @@ def fk_solutions(robot: Robot, L0, *, seed: int = 0, max_starts: int = 400,
     return _run_search(attempt, max_starts, patience, progress, "FK starts", time_limit)
 
 
-def _check_fk_lengths(robot: Robot, L0) -> None:
+def check_fk_lengths(robot: Robot, L0) -> None:
     """Reject lengths at which eq. 2 cannot be evaluated in float64, before any start.
 
     Each cable is evaluated hanging vertically with the platform's whole weight (``Fx = 0``,
