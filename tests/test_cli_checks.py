@@ -83,7 +83,6 @@ def test_item1_fold_help_states_the_dps_range(capsys):
     assert "20 to 100" in " ".join(out.split())
 
 
-@pytest.mark.xfail(strict=True, reason="precision-dependent classification: issue 8")
 def test_item1_fold_type_does_not_depend_on_dps(capsys):
     """The certified fold of section III.A.2 is the same point at every precision, so its
     type must be too (the paper: full IK)."""
