@@ -234,11 +234,11 @@ def _layout_plan(system) -> _Plan:
     hit = _LAYOUT_PLANS.get(key)
     if hit is not None and hit[0] is robot:
         return hit[1]
-    from .kinematics import BLOCKS, _kernel_for, _scatter_plan
+    from .kinematics import BLOCKS, kernel_for, scatter_plan
     from .pose import COORDINATES
 
     n = robot.n
-    dk = _kernel_for("X", 1, lay)
+    dk = kernel_for("X", 1, lay)
     p = _Plan()
     p.module = _module(dk)
     upos = [COORDINATES.index(c) for c in lay.pose_unknowns]
@@ -250,7 +250,7 @@ def _layout_plan(system) -> _Plan:
     p.consts = np.ascontiguousarray(np.column_stack(
         [robot.A, robot.B_rel, robot.EA, robot.mu, w]).astype(float))
     p.par = np.array([robot.g, robot.weight, 1.0 if robot.suspended else 0.0])
-    keep, target, unique = _scatter_plan(dk, lay, n)
+    keep, target, unique = scatter_plan(dk, lay, n)
     alpha_from_pose = system.kind == "IK" and "alpha" not in lay.blocks
     p.iflags = np.array([1 if alpha_from_pose else 0, 0 if lay.pose_unknowns else 1,
                          1 if lay.alpha_rows else 0, 1 if unique else 0], dtype=np.int64)

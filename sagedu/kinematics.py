@@ -49,6 +49,8 @@ __all__ = [
     "wrench_matrix",
     "kinematic_blocks",
     "as_mpmatrix",
+    "kernel_for",
+    "scatter_plan",
 ]
 
 BLOCKS = ("L0", "Fx", "Fz", "alpha")
@@ -575,8 +577,22 @@ def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
 
 
 @functools.cache
-def _scatter_plan(dk, layout: Layout, n: int):
-    """Flat target indices of a kernel's values in the matrix, and which values are kept."""
+def scatter_plan(dk, layout: Layout, n: int):
+    """Where a derivative kernel's values go in a Jacobian of ``layout``.
+
+    Parameters
+    ----------
+    dk : sagedu.symbolic.DerivativeKernel
+    layout : Layout
+    n : int
+        Number of cables.
+
+    Returns
+    -------
+    tuple
+        Flat target indices of the kept values in the ``(equations, unknowns)`` matrix, and
+        which of the kernel's values are kept (the compiled path scatters with the same plan).
+    """
     rows, cols = layout.scatter(n, dk.variables)
     ncol = layout.n_unknowns(n)
     keeps: list[np.ndarray] = []
@@ -594,7 +610,7 @@ def _scatter_plan(dk, layout: Layout, n: int):
 
 def _scatter(bk: Backend, dk, layout: Layout, n: int, vals, shape) -> np.ndarray:
     """Assemble per-cable kernel values into a global matrix (summing shared pose columns)."""
-    keep, target, unique = _scatter_plan(dk, layout, n)
+    keep, target, unique = scatter_plan(dk, layout, n)
     V = np.empty((len(dk.pattern), n), dtype=float if bk.name == "float" else object)
     for k, val in enumerate(vals):
         V[k] = val
@@ -609,7 +625,20 @@ def _scatter(bk: Backend, dk, layout: Layout, n: int, vals, shape) -> np.ndarray
 
 
 @functools.cache
-def _kernel_for(family: str, order: int, layout: Layout):
+def kernel_for(family: str, order: int, layout: Layout):
+    """The derivative kernel of ``family`` and ``order`` restricted to ``layout``'s unknowns.
+
+    Parameters
+    ----------
+    family : {"X", "W", "TB"}
+        The per-cable rows' variables (:func:`sagedu.symbolic.kernel`).
+    order : int
+    layout : Layout
+
+    Returns
+    -------
+    sagedu.symbolic.DerivativeKernel
+    """
     names = {"X": symbolic.VARS_X, "W": symbolic.VARS_W, "TB": symbolic.VARS_TB}[family]
     wanted = []
     for j, name in enumerate(names):
@@ -680,10 +709,10 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     shape = (layout.n_equations(n), layout.n_unknowns(n))
     q = pose_coordinates(bk, q)
     if wrt == "pose" or not layout.pose_unknowns:
-        dk = _kernel_for("X", 1, layout)
+        dk = kernel_for("X", 1, layout)
         vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
     elif wrt == "twist":
-        dk = _kernel_for("W", 1, layout)
+        dk = kernel_for("W", 1, layout)
         vals = dk(bk, *_kernel_args_W(bk, robot, q, Fx, Fz, L0, alpha))
     else:
         raise InvalidInputError(f"wrt must be 'pose' or 'twist', not {wrt!r}")
@@ -732,7 +761,7 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
     """
     n = robot.n
     q = pose_coordinates(bk, q)
-    dk = _kernel_for("X", order, layout)
+    dk = kernel_for("X", order, layout)
     vals = dk(bk, *_kernel_args_X(bk, robot, q, L0, Fx, Fz, alpha))
     rows_map, cols_map = layout.scatter(n, dk.variables)
     R, C, V = [], [], []
@@ -925,7 +954,7 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     """
     bk, q, L0, tau, beta, alpha = _ik_inputs(robot, pose, L0, tau, beta, ("tau", "beta"))
     n = robot.n
-    dk = _kernel_for("TB", 1, IK_LAYOUT)
+    dk = kernel_for("TB", 1, IK_LAYOUT)
     vals = dk(bk, *_kernel_args_W(bk, robot, q, tau, beta, L0, alpha))
     return _scatter(bk, dk, IK_LAYOUT, n, vals, (2 * n + 6, 3 * n))
 
@@ -1073,7 +1102,7 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
         raise InvalidInputError("a cable with zero force has no tangent: J is undefined")
     alpha = cable_angles(robot, q, bk)
     layout = Layout((), ("Fx",))  # the tau block, named after its position
-    dk = _kernel_for("TB", 1, layout)
+    dk = kernel_for("TB", 1, layout)
     vals = dk(bk, *_kernel_args_W(bk, robot, q, tau, beta, bk.asarray(np.ones(n)), alpha))
     full = _scatter(bk, dk, layout, n, vals, (2 * n + 6, n))
     return full[2 * n:, :]
@@ -1138,10 +1167,10 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     layout = Layout(COORDINATES, BLOCKS)
     if tau_beta:
         p1, p2 = _tau_beta(bk, Fx, Fz)
-        dk = _kernel_for("TB", 1, layout)
+        dk = kernel_for("TB", 1, layout)
     else:
         p1, p2 = Fx, Fz
-        dk = _kernel_for("W", 1, layout)
+        dk = kernel_for("W", 1, layout)
     vals = dk(bk, *_kernel_args_W(bk, robot, q, p1, p2, L0, alpha))
     J = _scatter(bk, dk, layout, n, vals, (layout.n_equations(n), layout.n_unknowns(n)))
     I, Ia, Is = slice(0, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 3 * n + 6)
