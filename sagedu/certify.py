@@ -39,7 +39,7 @@ __all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_so
 
 
 @contextmanager
-def _arb_precision(bits: int):
+def arb_precision(bits: int):
     """Set python-flint's working precision to ``bits`` inside the block."""
     import flint
 
@@ -58,7 +58,7 @@ def _bits_for(u) -> int:
     return 53 + 11
 
 
-def _upper(x) -> float:
+def upper_bound(x) -> float:
     """A float >= every point of ``|x|``, x a ball (inf if x is not finite).
 
     The ball's upper bound is rounded *up* to a float (never to nearest: a bound half an ulp
@@ -102,7 +102,7 @@ def _row_sum_upper(A, nrows: int, ncols: int, weights=None) -> float:
         for j in range(ncols):
             a = abs(A[i, j])
             acc = acc + (a if weights is None else a * weights[j])
-        best = max(best, _upper(acc))
+        best = max(best, upper_bound(acc))
     return best
 
 
@@ -272,7 +272,7 @@ def _compare_context(*centres):
         for x in np.asarray(c).ravel():
             if isinstance(x, mpmath.mpf):
                 bits = max(bits, x._mpf_[3])
-    with _arb_precision(2 * bits + 64):
+    with arb_precision(2 * bits + 64):
         yield
 
 
@@ -362,7 +362,7 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
         return Certificate(False, base["beta"], base["eta"], base["gamma"], base["h"], math.inf,
                            0.0, 0.0, system.unknown_scale(center), 0, center, reason)
 
-    with _arb_precision(bits):
+    with arb_precision(bits):
         try:
             pre = _preconditioned(system, center, bits)
         except SageduError as exc:
@@ -377,7 +377,7 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
             return refuse("could not prove J(u) nonsingular")
         beta = _row_sum_upper(Pinv, N, N)
         step = Pinv * (M * Fcol)
-        eta = max(_upper(step[i, 0]) for i in range(N))
+        eta = max(upper_bound(step[i, 0]) for i in range(N))
         if not (math.isfinite(beta) and math.isfinite(eta)):
             return refuse("non-finite bounds at the point", beta=beta, eta=eta)
         rho = max(domain_factor * eta * (1 + 1e-9), 1e-300)
@@ -392,12 +392,12 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
         if not math.isfinite(gamma):
             return refuse("the second derivatives are unbounded on the ball", beta=beta, eta=eta)
         hb = flint.arb(beta) * flint.arb(gamma) * flint.arb(eta)
-        h = _upper(hb)
+        h = upper_bound(hb)
         if not h <= 0.5:
             return refuse(f"h = {h:.3g} > 1/2: the point is not close enough to a root for "
                           "the theorem", beta=beta, eta=eta, gamma=gamma, h=h)
         root = (1 - 2 * flint.arb(h)).sqrt()
-        t_star = _upper(2 * flint.arb(eta) / (1 + root))
+        t_star = upper_bound(2 * flint.arb(eta) / (1 + root))
         if gamma > 0:
             uniq = (1 + root) / (flint.arb(beta) * flint.arb(gamma))
             r_u = min(rho, _lower(uniq))
@@ -517,7 +517,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
     N = system.n_unknowns
     center = np.asarray(u).copy()
     s = system.unknown_scale(center)
-    with _arb_precision(bits):
+    with arb_precision(bits):
         try:
             pre = _preconditioned(system, center, bits)
         except SageduError as exc:
@@ -526,7 +526,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
             return KrawczykResult(False, 0.0, math.inf, s, center, "J(u) singular")
         s, S_arb, uc, Fcol, J0S, M = pre
         g0 = M * Fcol
-        step = max(_upper(g0[i, 0]) for i in range(N))
+        step = max(upper_bound(g0[i, 0]) for i in range(N))
         if radii is None:
             radii = [f * step for f in (1.5, 2.0, 4.0, 16.0)] if step > 0 else [1e-300]
         ARB = get_backend("arb")
@@ -549,7 +549,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
             kappa = _row_sum_upper(Z, N, N)
             Y = flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
             K = -g0 + Z * Y
-            worst = max(_upper(K[i, 0]) for i in range(N))
+            worst = max(upper_bound(K[i, 0]) for i in range(N))
             if worst < r:
                 return KrawczykResult(True, r, kappa, s, center, "K(X) inside X")
             last = f"K(X) not inside X at radius {r:.3g} (max |K| = {worst:.3g})"

@@ -383,7 +383,7 @@ def _detect(branch: Branch):
         branch.events.append(Event("fold", k, pm, "the parameter turns back: two branches meet"))
 
 
-def _check_parameter(system: System, param) -> str:
+def check_parameter(system: System, param) -> str:
     """The canonical name of ``param``, refused if it is not a fixed value of the system."""
     name = parameter_name(param)
     try:
@@ -587,7 +587,7 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
         raise InvalidInputError(f"mode must be 'paper' or 'tubes', not {mode!r}")
     from tqdm.auto import tqdm
 
-    name = _check_parameter(system, param)
+    name = check_parameter(system, param)
     if direction not in (1, -1):
         raise InvalidInputError("direction must be +1 or -1")
     t0 = time.perf_counter()
@@ -769,7 +769,7 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
     """
     from tqdm.auto import tqdm
 
-    name = _check_parameter(system, param)
+    name = check_parameter(system, param)
     if direction not in (1, -1):
         raise InvalidInputError("direction must be +1 or -1")
     t0 = time.perf_counter()

@@ -851,7 +851,7 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     import flint
 
     from .backend import get_backend
-    from .certify import _arb_precision
+    from .certify import arb_precision
 
     c = fold.classification
     if c is None:
@@ -860,7 +860,7 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     aug = fold.aug
     n_y = aug.n_unknowns
     bits = max(mpmath.mp.prec, 53) + 32
-    with _arb_precision(bits):
+    with arb_precision(bits):
         r = flint.arb(cert.existence_radius)
         y_box = np.array([flint.arb(ARB.number(cert.center[k]), r * flint.arb(
             float(cert.scale[k]))) for k in range(n_y)], dtype=object)
@@ -1265,14 +1265,14 @@ def prove_ranks(robot, q, L0, Fx, Fz, alpha, ranks: dict, mats_float: dict | Non
     ``"not proved: ..."``.
     """
     from .backend import get_backend
-    from .certify import _arb_precision
+    from .certify import arb_precision
     from .errors import SageduError
 
     ARB = get_backend("arb")
     if bits is None:
         bits = max(mpmath.mp.prec, 53) + 32
     out = {}
-    with _arb_precision(bits):
+    with arb_precision(bits):
         try:
             qa, L0b, Fxb, Fzb, ab = (ARB.asarray(v) for v in (q, L0, Fx, Fz, alpha))
             W = wrench_matrix(robot, qa, Fxb, Fzb)

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .backend import get_backend
-from .certify import _arb_precision, _upper
+from .certify import arb_precision, upper_bound
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .systems import System
 
@@ -118,10 +118,10 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
     -------
     TubeBranch
     """
-    from .continuation import _check_parameter, walk
+    from .continuation import check_parameter, walk
     from .newton import newton
 
-    name = _check_parameter(system, param)
+    name = check_parameter(system, param)
     if direction not in (1, -1):
         raise InvalidInputError("direction must be +1 or -1")
     t0 = time.perf_counter()
@@ -189,7 +189,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
             return None
         if not (np.isfinite(M).all() and np.isfinite(t).all()):
             return None
-        with _arb_precision(bits):
+        with arb_precision(bits):
             lo, hi = min(p, p1), max(p, p1)
             P = flint.arb(lo) + (flint.arb(hi) - flint.arb(lo)) * flint.arb(0.5, 0.5)
             pmb = ARB.number(pm)
@@ -221,10 +221,10 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
             d0 = ARB.number(p) - pmb
             r_link = 0.0
             if link is not None:
-                r_link = max(_upper((link[j] - (yc[k] + d0 * T[j])) / S[j])
+                r_link = max(upper_bound((link[j] - (yc[k] + d0 * T[j])) / S[j])
                              for j, k in enumerate(ucols))
             # epsilon-inflation of the sheared box X(p) = c + (p - p_m) t + S [-r, r]^N
-            r = max(2.0 * max(_upper(MF[i, 0]) for i in range(N)), 1.25 * r_link, 1e-14)
+            r = max(2.0 * max(upper_bound(MF[i, 0]) for i in range(N)), 1.25 * r_link, 1e-14)
             for _ in range(6):
                 rb = flint.arb(r)
                 box = yc.copy()
@@ -251,7 +251,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
 
                 def entry(i, k, D=D, Ra=Ra, r=r):
                     return (ARB.number(Jc[i, k]) + dP * D[i][k]
-                            + flint.arb(0, _upper(Ra[i][k]) * r))
+                            + flint.arb(0, upper_bound(Ra[i][k]) * r))
 
                 JuS = flint.arb_mat([[entry(i, k) * S[j] for j, k in enumerate(ucols)]
                                      for i in range(N)])
@@ -259,7 +259,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
                 # along the branch
                 Gp = flint.arb_mat([[Jc_w[i] + dP * sum((D[i][k] * w[k] for k in range(n_aug)),
                                                         flint.arb(0))
-                                     + flint.arb(0, _upper(sum((Ra[i][k] * abs(w[k])
+                                     + flint.arb(0, upper_bound(sum((Ra[i][k] * abs(w[k])
                                                                 for k in range(n_aug)),
                                                                flint.arb(0))) * r)]
                                     for i in range(N)])
@@ -267,7 +267,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
                 ZY = Z * flint.arb_mat([[flint.arb(0, r)] for _ in range(N)])
                 MG = Mb * Gp
                 K = -(MF + MG * dP) + ZY
-                width = max(_upper(K[i, 0]) for i in range(N))
+                width = max(upper_bound(K[i, 0]) for i in range(N))
                 if _DEBUG:
                     print("step", p, p1, "r", r, "width", width)
                 if width < r:
@@ -343,7 +343,7 @@ def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
     ARB = get_backend("arb")
     names = aug.names
     own = {nm: k for k, nm in enumerate(system.names)}
-    with _arb_precision(bits):
+    with arb_precision(bits):
         angles = None
         out = []
         for k in ucols:

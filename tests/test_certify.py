@@ -506,14 +506,14 @@ def test_bounds_rounded_up():
     the other way."""
     import flint
 
-    from sagedu.certify import _arb_precision, _lower, _upper
+    from sagedu.certify import _lower, arb_precision, upper_bound
 
     rng = np.random.default_rng(4)
     above = below = 0
-    with _arb_precision(200):  # balls much narrower than a float's ulp
+    with arb_precision(200):  # balls much narrower than a float's ulp
         for _ in range(500):
             x = flint.arb(1) / int(rng.integers(3, 10**9)) * flint.arb(float(rng.uniform(1, 2)))
-            up, lo = _upper(x), _lower(x)
+            up, lo = upper_bound(x), _lower(x)
             assert flint.arb(up) >= abs(x).upper() and flint.arb(lo) <= x.lower()
             assert up - lo <= 2 * math.ulp(up)  # one float on each side, no more
             nearest = float(x.mid())
@@ -522,7 +522,7 @@ def test_bounds_rounded_up():
     assert above > 50 and below > 50  # round-to-nearest would have failed both ways
     # a third: round-to-nearest of 1/3 is below it
     third = flint.arb(1) / 3
-    assert _upper(third) > 1 / 3 >= _lower(third)
+    assert upper_bound(third) > 1 / 3 >= _lower(third)
 
 
 def test_arb_enclosures_contain_sampled_values(fast_roots):
@@ -582,7 +582,7 @@ def test_gamma_is_a_lipschitz_bound(fast_roots):
     import flint
 
     from sagedu.backend import get_backend
-    from sagedu.certify import _arb_precision, _gamma, _preconditioned
+    from sagedu.certify import _gamma, _preconditioned, arb_precision
 
     ARB = get_backend("arb")
     rng = np.random.default_rng(10)
@@ -590,7 +590,7 @@ def test_gamma_is_a_lipschitz_bound(fast_roots):
     for system, u, _ in fast_roots[:4]:
         N = system.n_unknowns
         for rho in 10.0 ** rng.uniform(-8, -2, 3):
-            with _arb_precision(64):
+            with arb_precision(64):
                 s, S_arb, uc, _, _, M = _preconditioned(system, u, 64)
                 box = np.array([flint.arb(uc[k], flint.arb(rho) * S_arb[k]) for k in range(N)],
                                dtype=object)
