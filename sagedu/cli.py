@@ -565,8 +565,15 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
 # ------------------------------------------------------------------------ driver
 
 #: Command groups, each a function adding its subparser (see the module docstring).
+def _add_app(subparsers: argparse._SubParsersAction) -> None:
+    """``sagedu app``: the notebooks as a Voilà app (:mod:`sagedu.app`)."""
+    from .app import add_app_command
+
+    add_app_command(subparsers)
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_robot, _add_ik_fk, _add_fold, _add_reproduce]
+    _add_robot, _add_ik_fk, _add_fold, _add_reproduce, _add_app]
 
 
 def _needs_subcommand(parser: argparse.ArgumentParser) -> Handler:
