@@ -16,7 +16,7 @@ from ..cable_models import CableModels
 from ..errors import SageduError
 from ..plots import plot_cable, update_cable
 from ..robots import CABLE_EA, CABLE_MU
-from .common import png
+from .common import PIXEL_RATIO, figure_image, png
 
 __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT"]
 
@@ -53,8 +53,8 @@ class CableExplorer(w.VBox):
         self.models: CableModels | None = None
         self.error: str | None = None
         self._quiet = False  # set while the sliders are moved by the code, not by the user
-        style = {"description_width": "9em"}
-        layout = w.Layout(width="30em")
+        style = {"description_width": "11em"}
+        layout = w.Layout(width="34em")
 
         def slider(desc, value, lo, hi, step):
             return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=desc,
@@ -63,24 +63,27 @@ class CableExplorer(w.VBox):
 
         self.mode = w.ToggleButtons(options=[("drive by forces (Fx, Fz)", FORCES),
                                              ("drive by endpoint (x, z)", ENDPOINT)],
-                                    value=FORCES)
+                                    value=FORCES, style={"button_width": "15em"})
         self.L0 = slider("rest length L0 (m)", L0, 0.5, 30.0, 0.05)
         self.Fx = slider("Fx (N)", Fx, 0.0, 200.0, 0.1)
         self.Fz = slider("Fz (N)", Fz, -200.0, 50.0, 0.1)
         self.x = slider("x of B (m)", 0.0, 0.0, 30.0, 0.01)
         self.z = slider("z of B (m)", 0.0, -30.0, 10.0, 0.01)
-        self.image = w.Image(format="png")
         self.readout = w.HTML()
 
         self.figure = Figure(figsize=(6.0, 4.5))
+        # fixed margins: room for the two-line title, the axis labels and any tick label
+        self.figure.subplots_adjust(left=0.12, right=0.98, bottom=0.11, top=0.88)
         ax = self.figure.add_subplot()
         self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g)
+        self.image = figure_image(self.figure, dpi)
 
         for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
             s.observe(self._on_change, names="value")
         self.mode.observe(self._on_change, names="value")
         controls = w.VBox([self.mode, self.L0, self.Fx, self.Fz, self.x, self.z, self.readout])
-        super().__init__([w.HBox([self.image, controls])])
+        super().__init__([w.HBox([self.image, controls],
+                                 layout=w.Layout(flex_flow="row wrap", align_items="flex-start"))])
         self.update()
 
     # ---------------------------------------------------------------- callbacks
@@ -140,7 +143,7 @@ class CableExplorer(w.VBox):
             self._quiet = False
 
     def _render(self) -> None:
-        self.image.value = png(self.figure, self.dpi)
+        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
 
 
 def _readout(m: CableModels) -> str:

@@ -1,27 +1,46 @@
-"""What the notebook apps share: rendering a figure, an HTML table, a warm-started move."""
+"""What the notebook apps share: rendering a figure, an HTML table, a warm-started move.
+
+Figures are rendered by Agg at :data:`PIXEL_RATIO` device pixels per CSS pixel and shown in
+an :class:`ipywidgets.Image` whose CSS size is fixed to the figure's (:func:`figure_image`):
+crisp on a high-density screen, never stretched by the flexbox layout, so that an equal
+aspect ratio stays equal. Each app fixes its figure's margins once (no ``bbox_inches="tight"``,
+which costs a second layout pass at every move).
+"""
 
 from __future__ import annotations
 
 import html
 import io
 
+import ipywidgets as w
+
 from ..continuation import walk
 from ..errors import SageduError
 from ..newton import newton
 
-__all__ = ["png", "html_table", "newton_walk", "NEWTON_RUNS"]
+__all__ = ["png", "figure_image", "html_table", "newton_walk", "NEWTON_RUNS", "PIXEL_RATIO"]
+
+#: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
+#: a 1x screen downsamples them (still sharp).
+PIXEL_RATIO = 2
 
 #: Newton runs allowed per solution and move (keeps a slider callback well under a second).
 NEWTON_RUNS = 40
 
 
-def png(figure, dpi: int) -> bytes:
-    """The figure as PNG bytes, cropped to its content.
+def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
+    """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
+
+    Drawn by Agg into its buffer and compressed at PNG level 1: several times faster than
+    level 6 for a figure of lines and text, for a file about 10 % larger.
 
     Parameters
     ----------
     figure : matplotlib.figure.Figure
-    dpi : int
+    dpi : float
+        CSS pixels per inch (what :func:`figure_image` sizes the image for).
+    pixel_ratio : float
+        Device pixels per CSS pixel.
 
     Returns
     -------
@@ -33,9 +52,29 @@ def png(figure, dpi: int) -> bytes:
     >>> png(Figure(figsize=(1, 1)), 10)[:4]
     b'\\x89PNG'
     """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    if figure.dpi != dpi * pixel_ratio:
+        figure.set_dpi(dpi * pixel_ratio)
+    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else \
+        FigureCanvasAgg(figure)
+    canvas.draw()
+    width, height = canvas.get_width_height(physical=True)
+    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
-    figure.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    image.save(buf, format="png", compress_level=1)
     return buf.getvalue()
+
+
+def figure_image(figure, dpi: float) -> w.Image:
+    """An empty :class:`ipywidgets.Image` of the figure's size at ``dpi`` CSS pixels per
+    inch, which the layout cannot stretch or shrink (render into it with :func:`png` and
+    :data:`PIXEL_RATIO`)."""
+    width, height = (round(v * dpi) for v in figure.get_size_inches())
+    return w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px",
+                                                 min_width=f"{width}px", flex="0 0 auto",
+                                                 object_fit="contain"))
 
 
 def html_table(rows) -> str:

@@ -8,7 +8,6 @@ each move, drawn with :func:`sagedu.plots.plot_robot`.
 from __future__ import annotations
 
 import html
-import io
 from dataclasses import dataclass
 
 import ipywidgets as w
@@ -21,7 +20,7 @@ from ..plots import plot_robot, update_robot
 from ..pose import Pose
 from ..robots import marionet_crane
 from ..solutions import ik_solutions
-from .common import NEWTON_RUNS, newton_walk
+from .common import NEWTON_RUNS, PIXEL_RATIO, figure_image, newton_walk, png
 
 __all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
            "NEWTON_RUNS"]
@@ -116,11 +115,13 @@ class KinematicsExplorer(w.VBox):
         self.x = slider("x_g (m)", 0)
         self.y = slider("y_g (m)", 1)
         self.z = slider("z_g (m)", 2)
-        self.reset = w.Button(description="back to the initial pose")
-        self.image = w.Image(format="png")
+        self.reset = w.Button(description="back to the initial pose",
+                              layout=w.Layout(width="auto"))
         self.readout = w.HTML()
         m = max(1, len(self.tracked))
         self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))
+        self.figure.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.93, wspace=0.1)
+        self.image = figure_image(self.figure, dpi)
         self.artists = []
         for t in self.tracked:
             ax = self.figure.add_subplot(1, m, t.index, projection="3d")
@@ -219,9 +220,7 @@ class KinematicsExplorer(w.VBox):
             else:
                 a.set_visible(False)
                 a.ax.set_title(f"IK solution {t.index}: lost", fontsize=9, color="#b00020")
-        buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", dpi=self.dpi)
-        self.image.value = buf.getvalue()
+        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
         self.readout.value = self._readout()
 
     def _readout(self) -> str:

@@ -17,7 +17,7 @@ from ..paper import first_fold, marionet_branches
 from ..plots import plot_branches
 from ..singularity import classify, fold_value
 from ..systems import state_value
-from .common import html_table, png
+from .common import PIXEL_RATIO, figure_image, html_table, png
 
 __all__ = ["MarionetFoldExplorer", "marionet_fold_explorer"]
 
@@ -59,7 +59,7 @@ class MarionetFoldExplorer(w.VBox):
         ``|x_g - fold| <=`` this counts as the fold (half a slider step).
     """
 
-    def __init__(self, branches, fold, step: float, dpi: int, quantity: str = "L0_1"):
+    def __init__(self, branches, fold, step: float, dpi: int, quantity: str = "L0_3"):
         from matplotlib.figure import Figure
 
         self.fold, self.dpi, self.quantity = fold, dpi, quantity
@@ -75,11 +75,12 @@ class MarionetFoldExplorer(w.VBox):
         self.x = w.FloatSlider(value=x0, min=x0, max=x_max, step=step, description="x_g (m)",
                                continuous_update=False, readout_format=".5f",
                                layout=w.Layout(width="36em"))
-        self.to_fold = w.Button(description="go to the fold")
-        self.image = w.Image(format="png")
+        self.to_fold = w.Button(description="go to the fold", layout=w.Layout(width="auto"))
         self.readout = w.HTML()
-        self.figure = Figure(figsize=(9.0, 3.4))
+        self.figure = Figure(figsize=(10.0, 3.6))
+        self.figure.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.91, wspace=0.28)
         a1, a2 = self.figure.subplots(1, 2)
+        self.image = figure_image(self.figure, dpi)
         self.axes = (a1, a2)
         self.markers = []
         for ax, qty in ((a1, self.quantity), (a2, "det")):
@@ -88,8 +89,8 @@ class MarionetFoldExplorer(w.VBox):
             self.markers.append([ax.plot([], [], "o", ms=8, mfc="none", mew=2,
                                          color=f"C{k}")[0] for k in range(len(self.curves))])
         self.cursors = [ax.axvline(x0, color="C3", lw=1) for ax in self.axes]
-        a1.set_title("L0_1 (paper Fig. 4, left)" if quantity == "L0_1" else quantity,
-                     fontsize=9)
+        a1.set_title("L0_1 (paper Fig. 4, left)" if quantity == "L0_1" else
+                     f"{quantity}: the two branches meet at the fold", fontsize=9)
         a1.ticklabel_format(axis="y", useOffset=False)
         a2.set_title("det J_IK (paper Fig. 3, left)", fontsize=9)
         a1.legend(fontsize=7)
@@ -145,7 +146,7 @@ class MarionetFoldExplorer(w.VBox):
                 ax_markers[k].set_data(*data)
         for cur in self.cursors:
             cur.set_xdata([x, x])
-        self.image.value = png(self.figure, self.dpi)
+        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
         self.readout.value = self._readout(x)
 
     def _readout(self, x: float) -> str:
@@ -175,8 +176,8 @@ class MarionetFoldExplorer(w.VBox):
         return head + html_table(rows)
 
 
-def marionet_fold_explorer(branches=None, fold=None, step: float = 1e-5, dpi: int = 72,
-                           quantity: str = "L0_1") -> MarionetFoldExplorer:
+def marionet_fold_explorer(branches=None, fold=None, step: float = 2.5e-5, dpi: int = 72,
+                           quantity: str = "L0_3") -> MarionetFoldExplorer:
     """MARIONET-CRANE's fold (paper section III.A.2) with a slider on ``x_g``.
 
     The two IK branches from the paper's pose and their fold are computed once, by
@@ -196,13 +197,14 @@ def marionet_fold_explorer(branches=None, fold=None, step: float = 1e-5, dpi: in
     fold : sagedu.Fold, optional
         Default :func:`~sagedu.paper.first_fold` of the first branch.
     step : float
-        Slider step, m.
+        Slider step, m: one arrow key moves the markers by about two pixels.
     dpi : int
         Resolution of the rendered figure.
     quantity : str
         What the left plot shows against ``x_g`` (:func:`sagedu.continuation.branch_values`):
         ``"L0_1"`` as in the paper's Fig. 4; with the preset data the two branches' ``L0_1``
-        differ by only about 2e-5 m, ``"L0_3"`` and ``"L0_6"`` by metres.
+        differ by only about 2e-5 m (their markers overlap), ``"L0_3"`` (the default) and
+        ``"L0_6"`` by metres, so that the two markers are seen to meet at the fold.
     """
     if branches is None:
         _, branches = marionet_branches()

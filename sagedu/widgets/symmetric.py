@@ -16,9 +16,9 @@ from ..kinematics import cable_angles
 from ..paper import symmetric_solution
 from ..plots import plot_singular_values
 from ..robots import symmetric_six
-from ..singularity import classify
+from ..singularity import classify, numerical_rank
 from ..systems import fk_system
-from .common import html_table, newton_walk, png
+from .common import PIXEL_RATIO, figure_image, html_table, newton_walk, png
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
@@ -73,21 +73,36 @@ class SymmetricExplorer(w.VBox):
 
         self.dL1 = slider("ΔL0 of cable 1 (mm)")
         self.dL2 = slider("ΔL0 of cable 2 (mm)")
-        self.reset = w.Button(description="back to the symmetric pose")
-        self.image = w.Image(format="png")
+        self.reset = w.Button(description="back to the symmetric pose",
+                              layout=w.Layout(width="auto"))
         self.readout = w.HTML()
-        self.figure = Figure(figsize=(8.0, 3.0))
+        self.figure = Figure(figsize=(8.0, 3.2))
+        self.figure.subplots_adjust(left=0.09, right=0.99, bottom=0.16, top=0.9, wspace=0.2)
         self.axes = self.figure.subplots(1, 2, gridspec_kw={"width_ratios": [1, 2.4]})
+        self.image = figure_image(self.figure, dpi)
+        self._bars: list = []  # per axes: (bars, threshold line), once drawn
+        self._quiet = False  # set while the reset moves both sliders
         for s in (self.dL1, self.dL2):
-            s.observe(lambda change: self.update(), names="value")
+            s.observe(self._on_change, names="value")
         self.reset.on_click(lambda _: self._reset())
         controls = w.VBox([self.dL1, self.dL2, self.reset, self.readout])
+        self.readout.layout.min_width = "40em"
         super().__init__([controls, self.image])
         self.update()
 
+    def _on_change(self, change: dict) -> None:
+        if not self._quiet:
+            self.update()
+
     def _reset(self) -> None:
-        self.dL1.value = 0.0
-        self.dL2.value = 0.0
+        """Both sliders back to 0 at once, then one update (no state in between)."""
+        self._quiet = True
+        try:
+            self.dL1.value = 0.0
+            self.dL2.value = 0.0
+        finally:
+            self._quiet = False
+        self.update()
 
     def _solve(self, key):
         """Warm-started Newton on the FK system, from the nearest state already solved; the
@@ -129,16 +144,33 @@ class SymmetricExplorer(w.VBox):
                 f"{html.escape(self.error)}<br>Move a slider back.</div>")
             return
         self.error, self.state, self.classification, self.iterations = None, st, c, its
-        a1, a2 = self.axes
-        a1.clear()
-        a2.clear()
-        plot_singular_values(a1, c.sv_J, tol=c.tol,
-                             title=f"J (eq. 5): rank {c.rank_J} of 6")
-        plot_singular_values(a2, c.sv_J_IK, tol=c.tol, color="C1",
-                             title=f"J_IK (scaled): rank {c.rank_J_IK} of 18")
-        a2.set_ylabel("")
-        self.image.value = png(self.figure, self.dpi)
+        self._draw(c)
+        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
         self.readout.value = self._readout()
+
+    def _draw(self, c) -> None:
+        """The singular values: drawn by :func:`sagedu.plots.plot_singular_values` the first
+        time, then only the bars' heights and colours, the threshold and the titles change
+        (the same picture, without rebuilding the axes at every move)."""
+        panels = ((c.sv_J, "C0", f"J (eq. 5): rank {c.rank_J} of 6"),
+                  (c.sv_J_IK, "C1", f"J_IK (scaled): rank {c.rank_J_IK} of 18"))
+        if not self._bars:
+            for ax, (sv, color, title) in zip(self.axes, panels, strict=True):
+                plot_singular_values(ax, sv, tol=c.tol, color=color, title=title)
+                self._bars.append((ax.containers[0], ax.lines[0]))
+            self.axes[1].set_ylabel("")
+            return
+        floor = 1e-20  # plot_singular_values' default
+        for ax, (sv, color, title), (bars, thr) in zip(self.axes, panels, self._bars,
+                                                       strict=True):
+            s = np.array([float(v) for v in sv])
+            rank = numerical_rank(s, c.tol)
+            for k, (bar, v) in enumerate(zip(bars, s, strict=True)):
+                bar.set_height(max(v, floor))
+                bar.set_color(color if k < rank else "0.6")
+            thr.set_ydata([c.tol * s[0]] * 2)
+            ax.set_ylim(floor / 3, max(float(s.max()), floor) * 5)
+            ax.set_title(title, fontsize=9)
 
     def _readout(self) -> str:
         st, c = self.state, self.classification
