@@ -166,4 +166,8 @@ def add_app_command(subparsers: argparse._SubParsersAction) -> None:
     app.add_argument("notebook", nargs="?", help="notebook to open (default: the list)")
     app.add_argument("--port", type=int, default=8866, help="port (default 8866)")
     app.add_argument("--no-browser", action="store_true", help="do not open a browser")
-    app.set_defaults(func=lambda a: run_app(a.notebook, port=a.port, browser=not a.no_browser))
+    app.add_argument("--voila", action="append", default=[], metavar="OPTION",
+                     help="one more Voilà option, e.g. "
+                          "--voila=--MappingKernelManager.cull_idle_timeout=600 (repeatable)")
+    app.set_defaults(func=lambda a: run_app(a.notebook, port=a.port, browser=not a.no_browser,
+                                            extra_args=a.voila))
