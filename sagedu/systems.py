@@ -178,6 +178,10 @@ class System:
     kind: str = "IK"
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
+    def __getstate__(self) -> dict:
+        # the cache holds compiled plans (modules): a pickled system rebuilds them when used
+        return {**self.__dict__, "_cache": {}}
+
     # ------------------------------------------------------------- shape
     @property
     def n_unknowns(self) -> int:
