@@ -18,7 +18,8 @@ from ..continuation import walk
 from ..errors import SageduError
 from ..newton import newton
 
-__all__ = ["png", "figure_image", "html_table", "newton_walk", "NEWTON_RUNS", "PIXEL_RATIO"]
+__all__ = ["png", "figure_image", "BlitPNG", "html_table", "newton_walk", "NEWTON_RUNS",
+           "PIXEL_RATIO"]
 
 #: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
 #: a 1x screen downsamples them (still sharp).
@@ -53,18 +54,63 @@ def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     b'\\x89PNG'
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
 
     if figure.dpi != dpi * pixel_ratio:
         figure.set_dpi(dpi * pixel_ratio)
     canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else \
         FigureCanvasAgg(figure)
     canvas.draw()
+    return _encode(canvas)
+
+
+def _encode(canvas) -> bytes:
+    from PIL import Image
+
     width, height = canvas.get_width_height(physical=True)
     image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
     image.save(buf, format="png", compress_level=1)
     return buf.getvalue()
+
+
+class BlitPNG:
+    """PNG frames of a figure in which only ``artists`` change (markers, cursors).
+
+    Everything else (axes, curves, labels: most of the cost of a frame) is drawn once and
+    kept as a pixel background; a frame restores it and draws the changing artists on it
+    (matplotlib's blitting, here for images rather than for a screen). Valid while the rest
+    of the figure stays as it is: the axes limits included.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+    dpi : float
+        CSS pixels per inch.
+    artists : list of matplotlib.artist.Artist
+        The artists that change between frames (made animated: a full draw skips them).
+    pixel_ratio : float
+    """
+
+    def __init__(self, figure, dpi: float, artists, pixel_ratio: float = PIXEL_RATIO):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        figure.set_dpi(dpi * pixel_ratio)
+        self.figure, self.artists = figure, list(artists)
+        self.canvas = FigureCanvasAgg(figure)
+        for a in self.artists:
+            a.set_animated(True)
+        self._background = None
+
+    def __call__(self) -> bytes:
+        """The current frame, as PNG bytes."""
+        if self._background is None:
+            self.canvas.draw()
+            self._background = self.canvas.copy_from_bbox(self.figure.bbox)
+        else:
+            self.canvas.restore_region(self._background)
+        for a in self.artists:
+            a.axes.draw_artist(a)
+        return _encode(self.canvas)
 
 
 def figure_image(figure, dpi: float) -> w.Image:

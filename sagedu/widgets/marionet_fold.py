@@ -17,7 +17,7 @@ from ..paper import first_fold, marionet_branches
 from ..plots import plot_branches
 from ..singularity import classify, fold_value
 from ..systems import state_value
-from .common import PIXEL_RATIO, figure_image, html_table, png
+from .common import BlitPNG, figure_image, html_table
 
 __all__ = ["MarionetFoldExplorer", "marionet_fold_explorer"]
 
@@ -94,6 +94,9 @@ class MarionetFoldExplorer(w.VBox):
         a1.ticklabel_format(axis="y", useOffset=False)
         a2.set_title("det J_IK (paper Fig. 3, left)", fontsize=9)
         a1.legend(fontsize=7)
+        # only the markers and the cursors move: the curves are drawn once
+        self._frame = BlitPNG(self.figure, dpi,
+                              [m for ms in self.markers for m in ms] + self.cursors)
         self.x.observe(lambda change: self.update(), names="value")
         self.to_fold.on_click(lambda _: setattr(self.x, "value", self.x_fold))
         super().__init__([w.HBox([self.x, self.to_fold]), self.image, self.readout])
@@ -146,7 +149,7 @@ class MarionetFoldExplorer(w.VBox):
                 ax_markers[k].set_data(*data)
         for cur in self.cursors:
             cur.set_xdata([x, x])
-        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
+        self.image.value = self._frame()
         self.readout.value = self._readout(x)
 
     def _readout(self, x: float) -> str:
