@@ -101,6 +101,10 @@ class BlitPNG:
             a.set_animated(True)
         self._background = None
 
+    def invalidate(self) -> None:
+        """Redraw the background at the next frame (after a change of the static part)."""
+        self._background = None
+
     def __call__(self) -> bytes:
         """The current frame, as PNG bytes."""
         if self._background is None:

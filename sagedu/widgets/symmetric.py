@@ -18,7 +18,7 @@ from ..plots import plot_singular_values
 from ..robots import symmetric_six
 from ..singularity import classify, numerical_rank
 from ..systems import fk_system
-from .common import PIXEL_RATIO, figure_image, html_table, newton_walk, png
+from .common import BlitPNG, figure_image, html_table, newton_walk
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
@@ -145,7 +145,7 @@ class SymmetricExplorer(w.VBox):
             return
         self.error, self.state, self.classification, self.iterations = None, st, c, its
         self._draw(c)
-        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
+        self.image.value = self._frame()
         self.readout.value = self._readout()
 
     def _draw(self, c) -> None:
@@ -159,6 +159,12 @@ class SymmetricExplorer(w.VBox):
                 plot_singular_values(ax, sv, tol=c.tol, color=color, title=title)
                 self._bars.append((ax.containers[0], ax.lines[0]))
             self.axes[1].set_ylabel("")
+            # the axes stay (log ticks are most of a frame's cost): only the bars, the
+            # threshold and the titles are drawn at a move
+            moving = [a for bars, thr in self._bars for a in (*bars, thr)]
+            self._frame = BlitPNG(self.figure, self.dpi,
+                                  moving + [ax.get_legend() for ax in self.axes]
+                                  + [ax.title for ax in self.axes])  # legends over bars
             return
         floor = 1e-20  # plot_singular_values' default
         for ax, (sv, color, title), (bars, thr) in zip(self.axes, panels, self._bars,
@@ -169,7 +175,11 @@ class SymmetricExplorer(w.VBox):
                 bar.set_height(max(v, floor))
                 bar.set_color(color if k < rank else "0.6")
             thr.set_ydata([c.tol * s[0]] * 2)
-            ax.set_ylim(floor / 3, max(float(s.max()), floor) * 5)
+            biggest = max(float(s.max()), floor)
+            if not 1.5 <= ax.get_ylim()[1] / biggest <= 50.0:
+                # the largest value left the view: new limits, and a new background
+                ax.set_ylim(floor / 3, 5 * biggest)
+                self._frame.invalidate()
             ax.set_title(title, fontsize=9)
 
     def _readout(self) -> str:
