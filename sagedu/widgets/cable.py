@@ -16,7 +16,7 @@ from ..cable_models import CableModels
 from ..errors import SageduError
 from ..plots import plot_cable, update_cable
 from ..robots import CABLE_EA, CABLE_MU
-from .common import PIXEL_RATIO, figure_image, png
+from .common import BlitPNG, figure_image
 
 __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT"]
 
@@ -77,6 +77,13 @@ class CableExplorer(w.VBox):
         ax = self.figure.add_subplot()
         self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g)
         self.image = figure_image(self.figure, dpi)
+        a = self.artists
+        # the view is kept while the cable fits in it (see _keep_view): then only the cable,
+        # its arrows and the title are drawn at a move (the legend stays in the background,
+        # in the upper corner that a cable hanging below its chord leaves empty)
+        self._frame = BlitPNG(self.figure, dpi, [a.sagging, a.chord, a.points, a.pulls,
+                                                 a.straight_pull]
+                              + ([a.label] if a.label is not None else []))
 
         for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
             s.observe(self._on_change, names="value")
@@ -105,7 +112,10 @@ class CableExplorer(w.VBox):
             else:
                 Fx, Fz = (float(f) for f in cable_forces(self.x.value, self.z.value, L0,
                                                          self.EA, self.mu, self.g))
+            ax = self.artists.ax
+            view = (*ax.get_xlim(), *ax.get_ylim())
             m = update_cable(self.artists, Fx, Fz, L0, self.EA, self.mu, self.g)
+            self._keep_view(view)
         except SageduError as exc:
             self._fail(exc, by_forces)
             return
@@ -142,8 +152,27 @@ class CableExplorer(w.VBox):
         finally:
             self._quiet = False
 
+    def _keep_view(self, view) -> None:
+        """Back to the previous view if the new fit lies inside it and fills at least 60 %
+        of its width and of its height; otherwise a new view around the new fit, and a new
+        background for the frames."""
+        ax = self.artists.ax
+        x0, x1, z0, z1 = view
+        n0, n1 = ax.get_xlim()
+        m0, m1 = ax.get_ylim()
+        inside = x0 <= n0 and n1 <= x1 and z0 <= m0 and m1 <= z1
+        if inside and n1 - n0 >= 0.6 * (x1 - x0) and m1 - m0 >= 0.6 * (z1 - z0):
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(z0, z1)
+        else:
+            # a new view, 10 % wider on each side, so that the next small moves fit in it
+            dx, dz = 0.1 * (n1 - n0), 0.1 * (m1 - m0)
+            ax.set_xlim(n0 - dx, n1 + dx)
+            ax.set_ylim(m0 - dz, m1 + dz)
+            self._frame.invalidate()
+
     def _render(self) -> None:
-        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
+        self.image.value = self._frame()
 
 
 def _readout(m: CableModels) -> str:

@@ -32,8 +32,8 @@ NEWTON_RUNS = 40
 def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
 
-    Drawn by Agg into its buffer and compressed at PNG level 1: several times faster than
-    level 6 for a figure of lines and text, for a file about 10 % larger.
+    Drawn by Agg into its buffer and compressed, as RGB, at PNG level 1: faster than level 6
+    for a figure of lines and text, for a file about 10 % larger.
 
     Parameters
     ----------
@@ -69,7 +69,8 @@ def _encode(canvas) -> bytes:
     width, height = canvas.get_width_height(physical=True)
     image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
-    image.save(buf, format="png", compress_level=1)
+    # the figures are opaque: RGB is a quarter less to compress and to send
+    image.convert("RGB").save(buf, format="png", compress_level=1)
     return buf.getvalue()
 
 
