@@ -20,7 +20,7 @@ from ..plots import plot_robot, update_robot
 from ..pose import Pose
 from ..robots import marionet_crane
 from ..solutions import ik_solutions
-from .common import NEWTON_RUNS, PIXEL_RATIO, figure_image, newton_walk, png
+from .common import NEWTON_RUNS, BlitPNG, figure_image, newton_walk
 
 __all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
            "NEWTON_RUNS"]
@@ -120,7 +120,7 @@ class KinematicsExplorer(w.VBox):
         self.readout = w.HTML()
         m = max(1, len(self.tracked))
         self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))
-        self.figure.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.93, wspace=0.1)
+        self.figure.subplots_adjust(left=0.0, right=0.92, bottom=0.1, top=0.93, wspace=0.22)
         self.image = figure_image(self.figure, dpi)
         self.artists = []
         for t in self.tracked:
@@ -135,6 +135,13 @@ class KinematicsExplorer(w.VBox):
         for s in (self.x, self.y, self.z):
             s.observe(self._on_change, names="value")
         self.reset.on_click(lambda _: self.back_to_start())
+        # the 3D boxes stay as fitted to the initial pose (the sliders move the platform by
+        # centimetres in a robot of 20 m): drawn once, then only the robots and the titles
+        for a in self.artists:
+            a.fit = False
+        self._frame = BlitPNG(self.figure, dpi,
+                              [ln for a in self.artists for ln in a.lines]
+                              + [a.ax.title for a in self.artists])
         controls = w.VBox([self.x, self.y, self.z, self.reset])
         super().__init__([w.HBox([controls, self.readout]), self.image])
         self._redraw()
@@ -220,7 +227,7 @@ class KinematicsExplorer(w.VBox):
             else:
                 a.set_visible(False)
                 a.ax.set_title(f"IK solution {t.index}: lost", fontsize=9, color="#b00020")
-        self.image.value = png(self.figure, self.dpi, PIXEL_RATIO)
+        self.image.value = self._frame()
         self.readout.value = self._readout()
 
     def _readout(self) -> str:
