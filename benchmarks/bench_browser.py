@@ -73,10 +73,13 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
         for k in range(handles.count()):
             h = handles.nth(k)
             _enable(page, h)
-            for key in ["ArrowRight"] * moves + ["ArrowLeft"] * moves:
+            for key in ["ArrowRight"] * moves:
                 lat.append(press(page, h, key))
-        if screens and app is not None:
-            app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
+            if screens and app is not None and k == 0:
+                # after the first slider's moves to the right: what a student sees change
+                app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
+            for key in ["ArrowLeft"] * moves:
+                lat.append(press(page, h, key))
         near_fold: list[float] = []
         button = page.get_by_role("button", name="go to the fold")
         if button.count():

@@ -116,7 +116,7 @@ class KinematicsExplorer(w.VBox):
         self.y = slider("y_g (m)", 1)
         self.z = slider("z_g (m)", 2)
         self.reset = w.Button(description="back to the initial pose",
-                              layout=w.Layout(width="auto"))
+                              layout=w.Layout(width="fit-content"))
         self.readout = w.HTML()
         m = max(1, len(self.tracked))
         self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))

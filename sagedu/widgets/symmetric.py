@@ -74,7 +74,7 @@ class SymmetricExplorer(w.VBox):
         self.dL1 = slider("ΔL0 of cable 1 (mm)")
         self.dL2 = slider("ΔL0 of cable 2 (mm)")
         self.reset = w.Button(description="back to the symmetric pose",
-                              layout=w.Layout(width="auto"))
+                              layout=w.Layout(width="fit-content"))
         self.readout = w.HTML()
         self.figure = Figure(figsize=(8.0, 3.2))
         self.figure.subplots_adjust(left=0.09, right=0.99, bottom=0.16, top=0.9, wspace=0.2)
