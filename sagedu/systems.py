@@ -183,6 +183,10 @@ class System:
     #: the fixed rest lengths as written (FK lengths, chosen lengths of the IK), likewise
     L0_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
 
+    def __getstate__(self) -> dict:
+        # the cache holds compiled plans (modules): a pickled system rebuilds them when used
+        return {**self.__dict__, "_cache": {}}
+
     # ------------------------------------------------------------- shape
     @property
     def n_unknowns(self) -> int:

@@ -16,7 +16,7 @@ from ..cable_models import CableModels
 from ..errors import SageduError
 from ..plots import plot_cable, update_cable
 from ..robots import CABLE_EA, CABLE_MU
-from .common import png
+from .common import BlitPNG, figure_image
 
 __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT"]
 
@@ -64,8 +64,8 @@ class CableExplorer(w.VBox):
         self.models: CableModels | None = None
         self.error: str | None = None
         self._quiet = False  # set while the sliders are moved by the code, not by the user
-        style = {"description_width": "9em"}
-        layout = w.Layout(width="30em")
+        style = {"description_width": "11em"}
+        layout = w.Layout(width="34em")
 
         def slider(desc, value, lo, hi, step):
             """One of the explorer's sliders."""
@@ -75,24 +75,34 @@ class CableExplorer(w.VBox):
 
         self.mode = w.ToggleButtons(options=[("drive by forces (Fx, Fz)", FORCES),
                                              ("drive by endpoint (x, z)", ENDPOINT)],
-                                    value=FORCES)
+                                    value=FORCES, style={"button_width": "15em"})
         self.L0 = slider("rest length L0 (m)", L0, 0.5, 30.0, 0.05)
         self.Fx = slider("Fx (N)", Fx, 0.0, 200.0, 0.1)
         self.Fz = slider("Fz (N)", Fz, -200.0, 50.0, 0.1)
         self.x = slider("x of B (m)", 0.0, 0.0, 30.0, 0.01)
         self.z = slider("z of B (m)", 0.0, -30.0, 10.0, 0.01)
-        self.image = w.Image(format="png")
         self.readout = w.HTML()
 
         self.figure = Figure(figsize=(6.0, 4.5))
+        # fixed margins: room for the two-line title, the axis labels and any tick label
+        self.figure.subplots_adjust(left=0.12, right=0.98, bottom=0.11, top=0.88)
         ax = self.figure.add_subplot()
         self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g)
+        self.image = figure_image(self.figure, dpi)
+        a = self.artists
+        # the view is kept while the cable fits in it (see _keep_view): then only the cable,
+        # its arrows and the title are drawn at a move (the legend stays in the background,
+        # in the upper corner that a cable hanging below its chord leaves empty)
+        self._frame = BlitPNG(self.figure, dpi, [a.sagging, a.chord, a.points, a.pulls,
+                                                 a.straight_pull]
+                              + ([a.label] if a.label is not None else []))
 
         for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
             s.observe(self._on_change, names="value")
         self.mode.observe(self._on_change, names="value")
         controls = w.VBox([self.mode, self.L0, self.Fx, self.Fz, self.x, self.z, self.readout])
-        super().__init__([w.HBox([self.image, controls])])
+        super().__init__([w.HBox([self.image, controls],
+                                 layout=w.Layout(flex_flow="row wrap", align_items="flex-start"))])
         self.update()
 
     # ---------------------------------------------------------------- callbacks
@@ -126,7 +136,10 @@ class CableExplorer(w.VBox):
             else:
                 Fx, Fz = (float(f) for f in cable_forces(self.x.value, self.z.value, L0,
                                                          self.EA, self.mu, self.g))
+            ax = self.artists.ax
+            view = (*ax.get_xlim(), *ax.get_ylim())
             m = update_cable(self.artists, Fx, Fz, L0, self.EA, self.mu, self.g)
+            self._keep_view(view)
         except SageduError as exc:
             self._fail(exc, by_forces)
             return
@@ -163,9 +176,28 @@ class CableExplorer(w.VBox):
         finally:
             self._quiet = False
 
+    def _keep_view(self, view) -> None:
+        """Back to the previous view if the new fit lies inside it and fills at least 60 %
+        of its width and of its height; otherwise a new view around the new fit, and a new
+        background for the frames."""
+        ax = self.artists.ax
+        x0, x1, z0, z1 = view
+        n0, n1 = ax.get_xlim()
+        m0, m1 = ax.get_ylim()
+        inside = x0 <= n0 and n1 <= x1 and z0 <= m0 and m1 <= z1
+        if inside and n1 - n0 >= 0.6 * (x1 - x0) and m1 - m0 >= 0.6 * (z1 - z0):
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(z0, z1)
+        else:
+            # a new view, 10 % wider on each side, so that the next small moves fit in it
+            dx, dz = 0.1 * (n1 - n0), 0.1 * (m1 - m0)
+            ax.set_xlim(n0 - dx, n1 + dx)
+            ax.set_ylim(m0 - dz, m1 + dz)
+            self._frame.invalidate()
+
     def _render(self) -> None:
         """The figure into the image widget."""
-        self.image.value = png(self.figure, self.dpi)
+        self.image.value = self._frame()
 
 
 def _readout(m: CableModels) -> str:

@@ -1,4 +1,11 @@
-"""What the notebook apps share: rendering a figure, an HTML table, a warm-started move."""
+"""What the notebook apps share: rendering a figure, an HTML table, a warm-started move.
+
+Figures are rendered by Agg at :data:`PIXEL_RATIO` device pixels per CSS pixel and shown in
+an :class:`ipywidgets.Image` whose CSS size is fixed to the figure's (:func:`figure_image`):
+crisp on a high-density screen, never stretched by the flexbox layout, so that an equal
+aspect ratio stays equal. Each app fixes its figure's margins once (no ``bbox_inches="tight"``,
+which costs a second layout pass at every move).
+"""
 
 from __future__ import annotations
 
@@ -6,23 +13,36 @@ import html
 import io
 from typing import Any
 
+import ipywidgets as w
+
 from ..continuation import walk
 from ..errors import SageduError
 from ..newton import newton
 
-__all__ = ["png", "html_table", "newton_walk", "NEWTON_RUNS"]
+__all__ = ["png", "figure_image", "BlitPNG", "html_table", "newton_walk", "NEWTON_RUNS",
+           "PIXEL_RATIO"]
+
+#: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
+#: a 1x screen downsamples them (still sharp).
+PIXEL_RATIO = 2
 
 #: Newton runs allowed per solution and move (keeps a slider callback well under a second).
 NEWTON_RUNS = 40
 
 
-def png(figure, dpi: int) -> bytes:
-    """The figure as PNG bytes, cropped to its content.
+def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
+    """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
+
+    Drawn by Agg into its buffer and compressed, as RGB, at PNG level 1: faster than level 6
+    for a figure of lines and text, for a file about 10 % larger.
 
     Parameters
     ----------
     figure : matplotlib.figure.Figure
-    dpi : int
+    dpi : float
+        CSS pixels per inch (what :func:`figure_image` sizes the image for).
+    pixel_ratio : float
+        Device pixels per CSS pixel.
 
     Returns
     -------
@@ -34,9 +54,79 @@ def png(figure, dpi: int) -> bytes:
     >>> png(Figure(figsize=(1, 1)), 10)[:4]
     b'\\x89PNG'
     """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    if figure.dpi != dpi * pixel_ratio:
+        figure.set_dpi(dpi * pixel_ratio)
+    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else \
+        FigureCanvasAgg(figure)
+    canvas.draw()
+    return _encode(canvas)
+
+
+def _encode(canvas) -> bytes:
+    from PIL import Image
+
+    width, height = canvas.get_width_height(physical=True)
+    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
-    figure.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    # the figures are opaque: RGB is a quarter less to compress and to send
+    image.convert("RGB").save(buf, format="png", compress_level=1)
     return buf.getvalue()
+
+
+class BlitPNG:
+    """PNG frames of a figure in which only ``artists`` change (markers, cursors).
+
+    Everything else (axes, curves, labels: most of the cost of a frame) is drawn once and
+    kept as a pixel background; a frame restores it and draws the changing artists on it
+    (matplotlib's blitting, here for images rather than for a screen). Valid while the rest
+    of the figure stays as it is: the axes limits included.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+    dpi : float
+        CSS pixels per inch.
+    artists : list of matplotlib.artist.Artist
+        The artists that change between frames (made animated: a full draw skips them).
+    pixel_ratio : float
+    """
+
+    def __init__(self, figure, dpi: float, artists, pixel_ratio: float = PIXEL_RATIO):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        figure.set_dpi(dpi * pixel_ratio)
+        self.figure, self.artists = figure, list(artists)
+        self.canvas = FigureCanvasAgg(figure)
+        for a in self.artists:
+            a.set_animated(True)
+        self._background = None
+
+    def invalidate(self) -> None:
+        """Redraw the background at the next frame (after a change of the static part)."""
+        self._background = None
+
+    def __call__(self) -> bytes:
+        """The current frame, as PNG bytes."""
+        if self._background is None:
+            self.canvas.draw()
+            self._background = self.canvas.copy_from_bbox(self.figure.bbox)
+        else:
+            self.canvas.restore_region(self._background)
+        for a in self.artists:
+            a.axes.draw_artist(a)
+        return _encode(self.canvas)
+
+
+def figure_image(figure, dpi: float) -> w.Image:
+    """An empty :class:`ipywidgets.Image` of the figure's size at ``dpi`` CSS pixels per
+    inch, which the layout cannot stretch or shrink (render into it with :func:`png` and
+    :data:`PIXEL_RATIO`)."""
+    width, height = (round(v * dpi) for v in figure.get_size_inches())
+    return w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px",
+                                                 min_width=f"{width}px", flex="0 0 auto",
+                                                 object_fit="contain"))
 
 
 def html_table(rows) -> str:

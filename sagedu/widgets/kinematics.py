@@ -8,7 +8,6 @@ each move, drawn with :func:`sagedu.plots.plot_robot`.
 from __future__ import annotations
 
 import html
-import io
 from dataclasses import dataclass
 
 import ipywidgets as w
@@ -22,7 +21,7 @@ from ..pose import Pose
 from ..robots import marionet_crane
 from ..solutions import ik_solutions
 from ..systems import System
-from .common import NEWTON_RUNS, newton_walk
+from .common import NEWTON_RUNS, BlitPNG, figure_image, newton_walk
 
 __all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
            "NEWTON_RUNS"]
@@ -127,11 +126,13 @@ class KinematicsExplorer(w.VBox):
         self.x = slider("x_g (m)", 0)
         self.y = slider("y_g (m)", 1)
         self.z = slider("z_g (m)", 2)
-        self.reset = w.Button(description="back to the initial pose")
-        self.image = w.Image(format="png")
+        self.reset = w.Button(description="back to the initial pose",
+                              layout=w.Layout(width="fit-content"))
         self.readout = w.HTML()
         m = max(1, len(self.tracked))
         self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))
+        self.figure.subplots_adjust(left=0.0, right=0.92, bottom=0.1, top=0.93, wspace=0.22)
+        self.image = figure_image(self.figure, dpi)
         self.artists = []
         for t in self.tracked:
             ax = self.figure.add_subplot(1, m, t.index, projection="3d")
@@ -145,6 +146,13 @@ class KinematicsExplorer(w.VBox):
         for s in (self.x, self.y, self.z):
             s.observe(self._on_change, names="value")
         self.reset.on_click(lambda _: self.back_to_start())
+        # the 3D boxes stay as fitted to the initial pose (the sliders move the platform by
+        # centimetres in a robot of 20 m): drawn once, then only the robots and the titles
+        for a in self.artists:
+            a.fit = False
+        self._frame = BlitPNG(self.figure, dpi,
+                              [ln for a in self.artists for ln in a.lines]
+                              + [a.ax.title for a in self.artists])
         controls = w.VBox([self.x, self.y, self.z, self.reset])
         super().__init__([w.HBox([controls, self.readout]), self.image])
         self._redraw()
@@ -244,9 +252,7 @@ class KinematicsExplorer(w.VBox):
             else:
                 a.set_visible(False)
                 a.ax.set_title(f"IK solution {t.index}: lost", fontsize=9, color="#b00020")
-        buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", dpi=self.dpi)
-        self.image.value = buf.getvalue()
+        self.image.value = self._frame()
         self.readout.value = self._readout()
 
     def _readout(self) -> str:
