@@ -179,6 +179,11 @@ class Robot:
         object.__setattr__(self, "_exact", exact)
         object.__setattr__(self, "_numbers", {})
 
+    def __getstate__(self) -> dict:
+        # the per-backend conversions are a cache (arb balls do not pickle): a pickled robot
+        # (a Dask task, a cached notebook result) converts its exact data again when used
+        return {**self.__dict__, "_numbers": {}}
+
     @property
     def exact(self) -> dict:
         """The data as written: ``A``, ``B``, ``EA``, ``mu``, ``center_of_mass`` (object
