@@ -170,6 +170,8 @@ def _float64_guard(func):
     def guarded(*args, **kwargs):
         for v in (*args, *kwargs.values()):
             a = np.asarray(v) if isinstance(v, (float, np.floating, np.ndarray)) else None
+            if a is not None and a.dtype.kind == "f":
+                a = a.astype(np.float64)  # float32 and float16 compared in float64
             # non-finite values are the input checks' to report, with the argument's name
             if a is not None and a.dtype.kind == "f" and \
                     bool((np.abs(a[np.isfinite(a)]) > FLOAT64_INPUT_LIMIT).any()):

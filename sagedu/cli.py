@@ -679,8 +679,8 @@ def build_parser() -> argparse.ArgumentParser:
     Examples
     --------
     >>> args = build_parser().parse_args(["ik", "marionet-crane", "--pose", "1.196", "11.83", "2"])
-    >>> args.robot, args.pose
-    ('marionet-crane', [1.196, 11.83, 2.0])
+    >>> args.robot, args.pose  # the pose as written
+    ('marionet-crane', ['1.196', '11.83', '2'])
     """
     from . import __version__
 

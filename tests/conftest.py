@@ -9,6 +9,7 @@ call the code under test.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import mpmath
 import numpy as np
@@ -125,14 +126,19 @@ def random_robot(rng, n=None, suspended=True):
     A = np.stack([rad * np.cos(ang), rad * np.sin(ang), rng.uniform(6, 12, n)], axis=1)
     B = np.stack([rng.uniform(-0.6, 0.6, n), rng.uniform(-0.6, 0.6, n),
                   rng.uniform(-0.3, 0.3, n)], axis=1)
+    # the data are these binary numbers exactly (Fraction(float) is exact): the robot "as
+    # written" (sagedu.exact) is then the one the tests' float and mpmath references use
+    def exact(a):
+        return np.vectorize(Fraction, otypes=[object])(np.asarray(a, dtype=float))
+
     return sagedu.Robot(
         name="random",
-        A=A,
-        B=B,
-        EA=np.exp(rng.uniform(np.log(1e4), np.log(1e7), n)),
-        mu=np.exp(rng.uniform(np.log(0.01), np.log(1.0), n)),
-        mass=float(rng.uniform(10, 500)),
-        center_of_mass=rng.uniform(-0.1, 0.1, 3),
+        A=exact(A),
+        B=exact(B),
+        EA=exact(np.exp(rng.uniform(np.log(1e4), np.log(1e7), n))),
+        mu=exact(np.exp(rng.uniform(np.log(0.01), np.log(1.0), n))),
+        mass=Fraction(float(rng.uniform(10, 500))),
+        center_of_mass=exact(rng.uniform(-0.1, 0.1, 3)),
         suspended=suspended,
     )
 

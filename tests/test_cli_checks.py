@@ -430,19 +430,20 @@ def _wait_for(proc, fragment, timeout=240.0) -> list[str]:
     raise AssertionError(f"no {fragment!r} on stderr: {lines}")
 
 
-def test_items12_13_sigint_during_ik_stops_it_and_exits_130():
+def test_items12_13_sigint_during_fk_stops_it_and_exits_130():
     """A real Ctrl-C (SIGINT) once the search's progress line (stderr, not a terminal) shows
-    it working: the partial result is printed, "interrupted", status 130."""
-    # the symmetric pose: a long search (about 150 slow starts), the first of which finds
-    # the singular solution, so that the partial result has something in it
-    proc = _spawn("ik", "symmetric-six", "--pose", "0", "0", "2")
-    lines = _wait_for(proc, " singular; ")
-    assert "IK search:" in lines[-1] and "starts without a new one" in lines[-1]
+    it working: the partial result is printed, "interrupted", status 130. The complete FK
+    search of COGIRO runs thousands of starts (the compiled IK search of the symmetric pose,
+    this test's first subject, now ends before its first progress line)."""
+    L0 = ["10.48902418", "9.83911826", "10.13475752", "9.68858419", "7.93285224",
+          "8.41498472", "8.63657421", "8.66636277"]
+    proc = _spawn("fk", "cogiro", "--L0", *L0)
+    lines = _wait_for(proc, " certified solution(s)")
+    assert "FK search:" in lines[-1] and "coverage" in lines[-1]
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, (out, err)
     assert "stopped: interrupted (partial result)" in out
-    assert "singular solution 1: NOT certified (rank J = 3, rank J_IK = 15 of 18" in out
     assert err.endswith("sagedu: interrupted\n") and "Traceback" not in err
 
 

@@ -192,16 +192,25 @@ def test_paper_blocks_symbolic_statements():
     assert tau in pt["C2^s"].free_symbols
 
 
+def _exact_mp(x):
+    """An exact datum (a Fraction, as sagedu.exact keeps g = 9.81) at the working precision."""
+    from fractions import Fraction
+
+    f = Fraction(x)
+    return mpmath.mpf(f.numerator) / f.denominator
+
+
 def cable_values(robot, q, i, Fx, Fz, L0, alpha, dps=40):
     """The numbers to substitute into paper_blocks for cable ``i``: geometry computed here at
     ``dps`` digits from the definitions, ``w = mu g`` exactly, ``tau``, ``beta`` at ``dps``."""
     with mpmath.workdps(dps):
         R = rotation(*to_mp(q)[3:], lib=mpmath)
-        b = to_mp(robot.B[i] - robot.center_of_mass)
+        b = to_mp(robot.B[i]) - to_mp(robot.center_of_mass)  # exactly, then rounded once
         r = R @ b
         dvec = to_mp(q[:3]) + r - to_mp(robot.A[i])
+        w = mpmath.mpf(robot.mu[i]) * _exact_mp(robot.exact["g"])
         vals = {"F_x": float(Fx[i]), "F_z": float(Fz[i]), "L_0": float(L0[i]),
-                "EA": float(robot.EA[i]), "w": mpmath.mpf(robot.mu[i]) * mpmath.mpf(G),
+                "EA": float(robot.EA[i]), "w": w,
                 "alpha": float(alpha[i]),
                 "tau": mpmath.hypot(Fx[i], Fz[i]), "beta": mpmath.atan2(Fz[i], Fx[i])}
         for k, c in enumerate("xyz"):
