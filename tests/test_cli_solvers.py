@@ -84,7 +84,8 @@ def test_fold_json_gives_the_certified_fold_of_section_III_A_2(capsys):
         assert f["parameter"] == "x"
         assert f["value"].startswith("1.1989510436242")
         # the independent 30-digit computation on the same decimals (_helpers_solvers)
-        assert abs(mpmath.mpf(f["value"]) - x_ind) < mpmath.mpf(10) ** -25
+        with mpmath.workdps(40):
+            assert abs(mpmath.mpf(f["value"]) - x_ind) < mpmath.mpf(10) ** -25
         assert f["digits"] >= 30 and f["certified"] is True and f["radius"] < 1e-30
         assert f["type"] == "full IK"
         assert abs(f["det_J"] - 0.085387) < 1e-5
