@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import SageduError
-from .pose import Pose
+from .systems import StateView
 
 if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
     from .singularity import Classification
@@ -39,7 +39,7 @@ RANK_TOL = 1e-9
 
 
 @dataclass(frozen=True)
-class SingularSolution:
+class SingularSolution(StateView):
     """A root of a search's system at which its Jacobian is rank-deficient.
 
     Attributes
@@ -69,25 +69,6 @@ class SingularSolution:
     def n_unknowns(self) -> int:
         return self.system.n_unknowns
 
-    @property
-    def state(self) -> dict:
-        return self.system.state(self.u)
-
-    @property
-    def L0(self) -> np.ndarray:
-        return self.state["L0"]
-
-    @property
-    def Fx(self) -> np.ndarray:
-        return self.state["Fx"]
-
-    @property
-    def Fz(self) -> np.ndarray:
-        return self.state["Fz"]
-
-    @property
-    def pose(self) -> Pose:
-        return Pose.from_coordinates(self.state["pose"])
 
     @property
     def reason(self) -> str:

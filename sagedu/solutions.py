@@ -58,16 +58,15 @@ from .continuation import walk
 from .errors import Interrupted, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, cable_geometry
 from .newton import NewtonResult, newton
-from .pose import Pose
 from .robot import Robot
-from .systems import System, fk_system, ik_system
+from .systems import StateView, System, fk_system, ik_system
 
 __all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik", "reduced_fk",
            "ideal_tensions", "default_fixed_lengths"]
 
 
 @dataclass(frozen=True)
-class Solution:
+class Solution(StateView):
     """One certified solution: the unknown vector, its state and its certificate.
 
     Attributes
@@ -102,35 +101,6 @@ class Solution:
     system: System
     certificate: Certificate
 
-    @property
-    def state(self) -> dict:
-        """The full state, float64 (:meth:`sagedu.systems.System.state`)."""
-        return self.system.state(self.u)
-
-    @property
-    def L0(self) -> np.ndarray:
-        """Rest lengths, m."""
-        return self.state["L0"]
-
-    @property
-    def Fx(self) -> np.ndarray:
-        """Horizontal forces at the attachments, N."""
-        return self.state["Fx"]
-
-    @property
-    def Fz(self) -> np.ndarray:
-        """Vertical forces at the attachments, N."""
-        return self.state["Fz"]
-
-    @property
-    def alpha(self) -> np.ndarray:
-        """Angles of the cable planes (eq. 3), rad."""
-        return self.state["alpha"]
-
-    @property
-    def pose(self) -> Pose:
-        """The platform's pose."""
-        return Pose.from_coordinates(self.state["pose"])
 
     def to_dict(self) -> dict:
         """JSON-ready description (the CLI's ``--json`` entries).

@@ -844,6 +844,45 @@ def exact_coordinates(pose) -> np.ndarray:
     return exact_array(q, "pose")
 
 
+
+class StateView:
+    """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
+    hold both: :class:`sagedu.Solution`, :class:`sagedu.singular_roots.SingularSolution`)."""
+
+    system: System
+    u: np.ndarray
+
+    @property
+    def state(self) -> dict:
+        """The full state, float64 (:meth:`System.state`)."""
+        return self.system.state(self.u)
+
+    @property
+    def L0(self) -> np.ndarray:
+        """Rest lengths, m."""
+        return self.state["L0"]
+
+    @property
+    def Fx(self) -> np.ndarray:
+        """Horizontal forces at the attachments, N."""
+        return self.state["Fx"]
+
+    @property
+    def Fz(self) -> np.ndarray:
+        """Vertical forces at the attachments, N."""
+        return self.state["Fz"]
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """Angles of the cable planes (eq. 3), rad."""
+        return self.state["alpha"]
+
+    @property
+    def pose(self) -> Pose:
+        """The platform's pose."""
+        return Pose.from_coordinates(self.state["pose"])
+
+
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
     """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
 
