@@ -1,0 +1,1290 @@
+"""Workspace cross-sections: singularity curves, length-limit curves, and paths between IK
+solutions (the paper's Fig. 4 right, and two items of its conclusion).
+
+In a plane of poses (two position coordinates free, the third and the orientation fixed: the
+paper's ``z_g = 2``, ``R = I``) the IK solutions of a 6-cable robot form a surface over the
+plane that folds along curves, the *sing* curves of Fig. 4 (right), where two IK branches meet;
+a branch's part of the cross-section ends there or where some rest length reaches its limit
+(``L0_i = max_length``, a *length-limit* curve). Both kinds of curve are one-dimensional
+solution sets of a system one equation short of square, followed here by pseudo-arclength:
+
+* :class:`FoldCurve` -- the Moore-Spence system of :class:`sagedu.singularity.MooreSpence`
+  (``F = 0``, ``F_u v = 0``, ``l . v = 1``, with ``u`` the cable unknowns ``L0, Fx, Fz, alpha``)
+  with both plane coordinates free: ``2N + 1`` equations, ``2N + 2`` unknowns;
+* :class:`LengthCurve` -- the IK equations with both plane coordinates free and the row
+  ``L0_i - max_length = 0``.
+
+:func:`trace_curve` follows either from a point by the step-halving walk of
+:func:`sagedu.continuation.walk` (a pseudo-arclength predictor-corrector is one step); the
+step is also refused when the chord between consecutive points could leave the curve by more
+than ``chord_tol`` in the plane, so that the polyline of the traced points stays within it.
+Every point's residual is recorded; :meth:`Curve.certify_sample` proves a sample of points in
+ball arithmetic (:func:`sagedu.certify.certify` on the square system obtained by pinning one
+plane coordinate, :class:`Pinned`). Along the curve the events of the issue are recorded: where
+a fold curve meets a length limit (located on the curve), where the classification changes
+(``det J`` or ``det J_FK`` changes sign: a parallel-robot or combined singularity), where the
+curve leaves the box, or where it closes.
+
+A branch is named by the sign of ``det J_IK`` (the paper's square matrix at fixed ``alpha``,
+rows and columns scaled as in :func:`sagedu.singularity.classify`): the two branches that meet
+at a fold have opposite signs. :func:`cross_section` finds and traces every curve reachable from
+seeds (the IK solutions at a reference pose, and scan lines across the box), splits them into
+pieces of one branch, and says which pieces bound the region where a branch exists within the
+limits (``active``). :func:`grid_section` is the independent check: a grid of complete IK
+searches, classified point by point.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .certify import Certificate, certify
+from .continuation import follow_arclength, walk
+from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
+from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
+from .newton import newton
+from .robot import Robot
+from .singularity import MooreSpence, classify
+from .systems import System, ik_system
+
+__all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
+           "trace_curve", "point_dets", "CrossSection", "cross_section", "GridSection",
+           "grid_section", "crossings_parity"]
+
+
+# ------------------------------------------------------------------ the plane
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A plane of poses: one position coordinate fixed, the orientation fixed.
+
+    Attributes
+    ----------
+    fixed : str
+        The fixed coordinate, ``"x"``, ``"y"`` or ``"z"``.
+    value : str
+        Its value as written (decimal text, m): the systems use it exactly.
+    orientation : tuple of 3 str
+        Roll, pitch, yaw as written (rad); the paper's ``R = I`` by default.
+
+    Examples
+    --------
+    >>> p = Plane.parse("z=2")
+    >>> p.coords, p.fixed, p.value
+    (('x', 'y'), 'z', '2')
+    >>> p.pose(1.196, 11.83)
+    [1.196, 11.83, '2', '0', '0', '0']
+    >>> Plane.parse("w=1")
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: plane must read x=V, y=V or z=V, not 'w=1'
+    """
+
+    fixed: str
+    value: str
+    orientation: tuple = ("0", "0", "0")
+
+    @classmethod
+    def parse(cls, text: str) -> Plane:
+        """The plane of ``"z=2"`` (or ``x=...``, ``y=...``).
+
+        Parameters
+        ----------
+        text : str
+
+        Returns
+        -------
+        Plane
+
+        Raises
+        ------
+        InvalidInputError
+            Not of the form ``c=V`` with ``c`` in x, y, z and ``V`` a finite number.
+
+        Examples
+        --------
+        See the class example.
+        """
+        name, sep, val = str(text).replace(" ", "").partition("=")
+        bad = InvalidInputError(f"plane must read x=V, y=V or z=V, not {text!r}")
+        if not sep or name not in ("x", "y", "z"):
+            raise bad
+        try:
+            if not math.isfinite(float(val)):
+                raise bad
+        except ValueError:
+            raise bad from None
+        return cls(name, val)
+
+    @property
+    def coords(self) -> tuple[str, str]:
+        """The two free coordinates, in the order x, y, z."""
+        a, b = (c for c in ("x", "y", "z") if c != self.fixed)
+        return a, b
+
+    def pose(self, a, b) -> list:
+        """The six pose coordinates of the point ``(a, b)`` of the plane.
+
+        Parameters
+        ----------
+        a, b : float
+            The free coordinates (m).
+
+        Returns
+        -------
+        list
+            x, y, z, roll, pitch, yaw (the fixed ones as written).
+
+        Examples
+        --------
+        See the class example.
+        """
+        out: list = [None, None, None, *self.orientation]
+        out[("x", "y", "z").index(self.fixed)] = self.value
+        c1, c2 = self.coords
+        out[("x", "y", "z").index(c1)] = a
+        out[("x", "y", "z").index(c2)] = b
+        return out
+
+
+def plane_system(robot: Robot, plane: Plane, a: float, b: float) -> System:
+    """The IK system at the point ``(a, b)`` of ``plane`` with both free coordinates as
+    unknowns (and the angles ``alpha``, eq. 3): ``3n + 2`` unknowns, ``3n`` equations."""
+    ik = ik_system(robot, plane.pose(a, b))
+    c1, c2 = plane.coords
+    return ik.free(c1).free(c2)
+
+
+# ------------------------------------------------------------------ curve systems
+
+
+class FoldCurve(MooreSpence):
+    """The Moore-Spence system of a fold with two parameters free: its solutions form the
+    fold (*sing*) curve in the plane.
+
+    Unknowns ``w = (y, v)`` with ``y`` the unknowns of ``aug`` (both plane coordinates, then
+    ``L0, Fx, Fz, alpha``) and ``v`` a null vector of ``F_u`` (the columns of the cable
+    unknowns); equations those of :class:`sagedu.singularity.MooreSpence`, whose evaluation
+    (every backend, second derivatives for certificates) this class reuses: one equation short
+    of square.
+
+    Parameters
+    ----------
+    aug : System
+        :func:`plane_system`, two pose coordinates free.
+    y0 : array
+        A point of ``aug`` near the fold curve (sets the scales).
+    v0 : array (aug.n_equations,)
+        An approximate null vector of ``F_u`` there (sets ``l`` and the scale of ``v``).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
+    >>> y0 = aug.pack(q=aug.q, L0=np.full(6, 15.0), Fx=np.full(6, 100.0),
+    ...               Fz=np.full(6, -100.0), alpha=aug.alpha)
+    >>> fc = FoldCurve(aug, y0, np.ones(24))
+    >>> fc.n_unknowns, fc.n_equations, fc.is_square
+    (50, 49, False)
+    >>> w = fc.pack(y0, np.ones(24))
+    >>> e = np.zeros(50); e[1] = 1e-5  # the column of y_g
+    >>> fd = (fc.residual(w + e) - fc.residual(w - e)) / 2e-5
+    >>> bool(np.allclose(fd, fc.jacobian(w)[:, 1], rtol=1e-6, atol=1e-6))
+    True
+    """
+
+    kind = "fold curve"
+    is_square = False
+
+    def __init__(self, aug: System, y0, v0):
+        self.aug = aug
+        self.param = aug.layout.pose_unknowns[0]
+        self.N = aug.n_equations
+        npose = len(aug.layout.pose_unknowns)
+        self.ucols = list(range(npose, aug.n_unknowns))
+        y0 = np.asarray(y0, dtype=float)
+        v0 = np.asarray(v0, dtype=float)
+        self._yscale = aug.unknown_scale(y0)
+        self._vscale = np.full(len(v0), float(np.max(np.abs(v0))))
+        self.l = v0 / float(v0 @ v0)
+        g = np.abs(np.asarray(aug.jacobian(y0), dtype=float)[:, self.ucols]) @ np.abs(v0)
+        self._gscale = np.maximum(g, 1e-12 * float(np.max(g)))
+
+
+class LengthCurve:
+    """The IK with two plane coordinates free and one rest length at its limit: its
+    solutions form a length-limit curve ``L0_i = max_length``.
+
+    Parameters
+    ----------
+    aug : System
+        :func:`plane_system`.
+    cable : int
+        The cable, from 0.
+    max_length : float
+        The limit, m.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
+    >>> lc = LengthCurve(aug, 2, 25.0)
+    >>> lc.n_unknowns, lc.n_equations, lc.names[lc.k]
+    (26, 25, 'L0_3')
+    """
+
+    kind = "length curve"
+    is_square = False
+
+    def __init__(self, aug: System, cable: int, max_length: float):
+        self.aug = aug
+        self.cable = int(cable)
+        self.max_length = float(max_length)
+        self.k = aug.index(f"L0_{self.cable + 1}")
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of ``aug``."""
+        return self.aug.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of ``aug`` and the length row."""
+        return self.aug.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The names of ``aug``'s unknowns."""
+        return self.aug.names
+
+    @property
+    def positive(self) -> np.ndarray:
+        """Indices that must stay > 0 (``aug``'s)."""
+        return self.aug.positive
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """``aug``'s, then the limit (m)."""
+        return np.concatenate([self.aug.equation_scale, [max(self.max_length, 1.0)]])
+
+    def unknown_scale(self, w) -> np.ndarray:
+        """``aug``'s natural sizes at ``w``."""
+        return self.aug.unknown_scale(w)
+
+    def split(self, w):
+        """``(y, empty)``: the unknowns are those of ``aug``."""
+        return w, w[:0]
+
+    def residual(self, w, bk=None) -> np.ndarray:
+        """``(F(w), L0_i - max_length)``."""
+        F = self.aug.residual(w, bk)
+        return np.concatenate([F, np.array([w[self.k] - self.max_length], dtype=F.dtype)])
+
+    def jacobian(self, w, bk=None) -> np.ndarray:
+        """``aug``'s Jacobian and the unit row of ``L0_i``."""
+        J = self.aug.jacobian(w, bk)
+        return np.vstack([J, _unit_row(J, self.k)])
+
+    def derivatives(self, w, order: int, bk=None):
+        """``aug``'s (the length row is linear)."""
+        return self.aug.derivatives(w, order, bk)
+
+
+class Pinned:
+    """A curve system made square by one more equation ``w_k - value = 0``.
+
+    With ``k`` a plane coordinate this is the square system of one point of the curve (the
+    certificate of a sample point, the end of a curve on the box); with ``k`` the column of
+    an ``L0_i`` it locates where a fold curve meets a length limit.
+
+    Parameters
+    ----------
+    curve : FoldCurve or LengthCurve
+    k : int
+        Column of ``w`` pinned.
+    value : float
+        Its value (exact as given).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
+    >>> sq = Pinned(LengthCurve(aug, 2, 25.0), 1, 11.83)
+    >>> sq.is_square, sq.n_unknowns
+    (True, 26)
+    """
+
+    is_square = True
+
+    def __init__(self, curve, k: int, value: float):
+        self.curve = curve
+        self.k = int(k)
+        self.value = value
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of the curve."""
+        return self.curve.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of the curve and the pin."""
+        return self.curve.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The curve's."""
+        return self.curve.names
+
+    @property
+    def positive(self) -> np.ndarray:
+        """The curve's."""
+        return self.curve.positive
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """The curve's, and the pinned unknown's natural size."""
+        return np.concatenate([self.curve.equation_scale, [self._s]])
+
+    @property
+    def _s(self) -> float:
+        return max(1.0, abs(float(self.value)))
+
+    def unknown_scale(self, w) -> np.ndarray:
+        """The curve's."""
+        return self.curve.unknown_scale(w)
+
+    def residual(self, w, bk=None) -> np.ndarray:
+        """The curve's residual and ``w_k - value``."""
+        R = self.curve.residual(w, bk)
+        return np.concatenate([R, np.array([w[self.k] - self.value], dtype=R.dtype)])
+
+    def jacobian(self, w, bk=None) -> np.ndarray:
+        """The curve's Jacobian and the unit row of ``w_k``."""
+        J = self.curve.jacobian(w, bk)
+        return np.vstack([J, _unit_row(J, self.k)])
+
+    def derivatives(self, w, order: int, bk=None):
+        """The curve's (the pin is linear)."""
+        return self.curve.derivatives(w, order, bk)
+
+
+def _unit_row(J: np.ndarray, k: int) -> np.ndarray:
+    """The row ``e_k`` in the dtype of ``J`` (int 0 and 1 are exact in every backend)."""
+    row = np.zeros((1, J.shape[1]), dtype=J.dtype)
+    row[0, k] = 1
+    return row
+
+
+# ------------------------------------------------------------------ diagnostics
+
+
+def point_dets(robot: Robot, q, L0, Fx, Fz, alpha) -> dict:
+    """Signed determinants at a state, for branch names and events (float64).
+
+    ``det_J_IK`` and ``det_J_FK`` are those of the paper's matrices scaled as
+    :func:`sagedu.singularity.classify` scales them (rows by the equations' natural sizes,
+    columns by the unknowns'), so their signs and sizes compare along a curve; ``det_J`` is
+    the wrench matrix of eq. 5.
+
+    Parameters
+    ----------
+    robot : Robot
+    q : array (6,)
+    L0, Fx, Fz, alpha : arrays (n,)
+
+    Returns
+    -------
+    dict
+        ``det_J_IK``, ``det_J_FK``, ``det_J`` (floats), ``min_Fx`` (N), ``max_L0`` (m).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> s = ik_solutions(robot, MARIONET_POSE, max_starts=3)[0]
+    >>> d = point_dets(robot, s.system.q, s.L0, s.Fx, s.Fz, s.alpha)
+    >>> sorted(d), bool(d["det_J_IK"] != 0)
+    (['det_J', 'det_J_FK', 'det_J_IK', 'max_L0', 'min_Fx'], True)
+    """
+    f = np.vectorize(float, otypes=[float])
+    q, L0, Fx, Fz, alpha = (f(np.asarray(a)) for a in (q, L0, Fx, Fz, alpha))
+    n, w = robot.n, robot.weight
+    JIK = jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha)
+    JFK = jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, wrt="twist")
+    sik = IK_LAYOUT.unknown_scale(L0, Fx, Fz) / IK_LAYOUT.equation_scale(w, n)[:, None]
+    sfk = FK_LAYOUT.unknown_scale(L0, Fx, Fz) / FK_LAYOUT.equation_scale(w, n)[:, None]
+    W = wrench_matrix(robot, q, Fx, Fz)
+    return {"det_J_IK": float(np.linalg.det(JIK * sik)),
+            "det_J_FK": float(np.linalg.det(JFK * sfk)),
+            "det_J": float(np.linalg.det(W)) if W.shape == (6, 6) else math.nan,
+            "min_Fx": float(np.min(Fx)), "max_L0": float(np.max(L0))}
+
+
+# ------------------------------------------------------------------ tracing
+
+
+@dataclass(frozen=True)
+class CurveEvent:
+    """Something that happens between points ``index - 1`` and ``index`` of a curve.
+
+    Attributes
+    ----------
+    kind : str
+        ``"length_limit"`` (some ``L0_i`` reaches its limit: on a fold curve, where it meets
+        a length-limit curve), ``"branch_change"`` (``det J_IK`` changes sign: a length-limit
+        curve crosses the fold), ``"det_J_sign"`` (parallel-robot singularity between the
+        points), ``"det_J_FK_sign"`` (``J_FK`` singular between the points: on a fold curve a
+        combined singularity), ``"box"`` (the curve leaves the box), ``"closed"``.
+    index : int
+    cable : int or None
+        The cable (from 1) of a length event.
+    point : tuple of 2 floats
+        Where, in the plane (the located point when ``located``).
+    located : bool
+        The point solves the curve's system with the event's equation added (Newton).
+    note : str
+
+    Examples
+    --------
+    >>> CurveEvent("box", 12, None, (1.0, 2.0)).kind
+    'box'
+    """
+
+    kind: str
+    index: int
+    cable: int | None
+    point: tuple
+    located: bool = False
+    note: str = ""
+    w: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+
+@dataclass
+class Curve:
+    """A traced curve of the plane (fold or length limit).
+
+    Attributes
+    ----------
+    kind : str
+        ``"sing"`` or ``"length"``.
+    cable : int or None
+        The cable (from 1) of a length-limit curve.
+    system : FoldCurve or LengthCurve
+        The curve's system (``w`` are its unknowns).
+    plane : Plane
+    w : ndarray (m, n_unknowns)
+        The traced points, in order.
+    residuals : ndarray (m,)
+        ``max_i |R_i(w)| / scale_i`` at each point (float64).
+    dets : dict of ndarray
+        :func:`point_dets` along the curve (one value per point).
+    L0 : ndarray (m, n)
+        Rest lengths along the curve.
+    events : list of CurveEvent
+    closed : bool
+    stopped : tuple of 2 str
+        Why each end stopped (backward end, forward end).
+    certificates : dict
+        Point index -> :class:`sagedu.certify.Certificate` (:meth:`certify_sample`).
+    types : dict
+        Point index -> classification type (:func:`sagedu.singularity.classify`, float64).
+    seconds : float
+    """
+
+    kind: str
+    cable: int | None
+    system: object
+    plane: Plane
+    w: np.ndarray
+    residuals: np.ndarray
+    dets: dict
+    L0: np.ndarray
+    events: list = field(default_factory=list)
+    closed: bool = False
+    stopped: tuple = ("", "")
+    certificates: dict = field(default_factory=dict)
+    types: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    @property
+    def points(self) -> np.ndarray:
+        """The traced points in the plane's two coordinates, ``(m, 2)``."""
+        return self.w[:, :2]
+
+    def state(self, k: int) -> dict:
+        """The IK state at point k: ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` (float64)."""
+        y, _ = self.system.split(self.w[k])
+        return self.system.aug.state(y)
+
+    def pinned(self, k: int) -> Pinned:
+        """The square system of point k: the plane coordinate along which the curve moves
+        least there is pinned at its value (the curve crosses that line transversally)."""
+        j = max(0, min(k, len(self.w) - 2))
+        d = np.abs(self.w[j + 1, :2] - self.w[j, :2]) if len(self.w) > 1 else np.array([0, 1])
+        c = int(np.argmin(d))
+        return Pinned(self.system, c, float(self.w[k, c]))
+
+    def certify_sample(self, count: int = 5, dps: int | None = None) -> dict:
+        """Prove ``count`` points spread along the curve (and every located event) in ball
+        arithmetic: a Kantorovich certificate of the pinned square system (:meth:`pinned`).
+
+        Parameters
+        ----------
+        count : int
+        dps : int, optional
+            Digits of the certificate (default float64's).
+
+        Returns
+        -------
+        dict
+            :attr:`certificates`, updated.
+        """
+        m = len(self.w)
+        idx = sorted(set(np.linspace(0, m - 1, min(count, m)).round().astype(int).tolist()))
+        for k in idx:
+            if k not in self.certificates:
+                self.certificates[k] = certify(self.pinned(k), self.w[k], dps=dps)
+        return self.certificates
+
+    def classify_sample(self, count: int = 20) -> dict:
+        """The type of ``count`` points spread along the curve (float64 ranks,
+        :func:`sagedu.singularity.classify` without proofs): ``"full IK"`` on a fold curve
+        away from special points, ``"regular"`` on a length-limit curve."""
+        m = len(self.w)
+        for k in sorted(set(np.linspace(0, m - 1, min(count, m)).round().astype(int).tolist())):
+            st = self.state(k)
+            self.types[k] = classify(self.system.aug.robot, st["pose"], st["L0"], st["Fx"],
+                                     st["Fz"], st["alpha"], confirm=False).type
+        return self.types
+
+    def branches(self) -> np.ndarray:
+        """``+1`` / ``-1``: the sign of ``det J_IK`` at each point (0 on a fold curve, where
+        the two branches meet)."""
+        if self.kind == "sing":
+            return np.zeros(len(self.w), dtype=int)
+        return np.sign(self.dets["det_J_IK"]).astype(int)
+
+
+class _Stop(Exception):
+    """Raised inside a walk's step to end the trace (the box, a closed curve)."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+def _tangent(Jz: np.ndarray, prev: np.ndarray) -> np.ndarray:
+    """Unit null vector of ``Jz`` (one row short of square), oriented along ``prev``."""
+    A = np.vstack([Jz, prev])
+    rhs = np.zeros(A.shape[0])
+    rhs[-1] = 1.0
+    t = np.linalg.solve(A, rhs)
+    return t / np.linalg.norm(t)
+
+
+def _null(A: np.ndarray) -> np.ndarray:
+    """The right singular vector of the smallest singular value."""
+    return np.linalg.svd(A)[2][-1]
+
+
+def solve_square(system, w0, max_iter: int = 30):
+    """Newton (float64) on a square curve system, ``None`` if it does not converge."""
+    r = newton(system, np.asarray(w0, dtype=float), max_iter=max_iter, check_start=False)
+    return r.u if r.converged else None
+
+
+def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point):
+    """Follow ``cs`` from ``w0`` along ``t0`` (scaled tangent); returns (points, reason)."""
+    s = cs.unknown_scale(w0)
+    e = cs.equation_scale
+
+    def scaled_jac(w):
+        return np.asarray(cs.jacobian(w), dtype=float) * s / e[:, None]
+
+    pts = [np.asarray(w0, dtype=float)]
+    travelled = [0.0]
+
+    def advance(a, b, state):
+        w, t, Jz = state
+        step = b - a
+        z0 = w / s
+        zp = z0 + step * t
+        A = np.vstack([Jz, t])
+        z = zp.copy()
+        ok = False
+        it = 0
+        for it in range(8):  # noqa: B007 (read after the loop)
+            try:
+                F = np.asarray(cs.residual(z * s), dtype=float) / e
+            except SageduError:
+                return None
+            G = np.concatenate([F, [t @ (z - zp)]])
+            try:
+                dz = np.linalg.solve(A, -G)
+            except np.linalg.LinAlgError:
+                return None
+            z = z + dz
+            if not np.all(np.isfinite(z)):
+                return None
+            if np.max(np.abs(dz)) < 1e-11 and np.max(np.abs(F)) < 1e-8:
+                ok = True
+                break
+        wn = z * s
+        if not ok or not all(wn[k] > 0 for k in cs.positive):
+            return None
+        # chord vs arc: the corrector moved the point by ~ kappa h^2 / 2 normal to the
+        # tangent; the chord strays from the arc by a quarter of that
+        dev = float(np.linalg.norm((z - zp)[:2] * s[:2])) / 4
+        if dev > chord_tol:
+            return None
+        try:
+            Jn = scaled_jac(wn)
+            tn = _tangent(Jn, t)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        if tn @ t < 0.95:
+            return None
+        pts.append(wn)
+        travelled.append(travelled[-1] + step)
+        on_point(pts)
+        _check_stop(pts, box, travelled, step, s)
+        grow = 1.0 if it > 3 else min(2.0, 0.8 * math.sqrt(chord_tol / max(dev, 1e-300)))
+        return (wn, tn, Jn), max(grow, 1.0)
+
+    J0 = scaled_jac(pts[0])
+    t_start = _tangent(J0, t0)
+    try:
+        res = walk(advance, (pts[0], t_start, J0), 0.0, math.inf, h, h_min=h_min, h_max=h_max,
+                   max_steps=max_points - 1)
+        reason = {"step below h_min": "step became too small (singular curve system?)",
+                  "max_steps": f"max_points = {max_points} reached"}.get(res.stopped,
+                                                                         res.stopped)
+    except _Stop as stop:
+        reason = stop.reason
+    return pts, reason
+
+
+def _check_stop(pts, box, travelled, step, s):
+    """End the trace where the curve leaves the box or comes back to its start."""
+    a, b = pts[-1][:2]
+    if box is not None and not (box[0] <= a <= box[1] and box[2] <= b <= box[3]):
+        raise _Stop("box")
+    if travelled[-1] > 20 * step and len(pts) > 10:
+        d = np.linalg.norm((pts[-1] - pts[0]) / s)
+        if d < 1.5 * step:
+            raise _Stop("closed")
+
+
+def _clip_to_box(cs, w_in, w_out, box):
+    """The point where the curve crosses the box's edge between ``w_in`` (inside) and
+    ``w_out`` (outside), by Newton on the curve pinned at that edge; ``None`` if it fails."""
+    best = None
+    for c in (0, 1):
+        lo, hi = box[2 * c], box[2 * c + 1]
+        for edge in (lo, hi):
+            if (w_in[c] - edge) * (w_out[c] - edge) < 0:
+                f = (edge - w_in[c]) / (w_out[c] - w_in[c])
+                if best is None or f < best[0]:
+                    best = (f, c, edge)
+    if best is None:
+        return None
+    f, c, edge = best
+    w = solve_square(Pinned(cs, c, float(edge)), w_in + f * (w_out - w_in))
+    return w
+
+
+def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
+                h_min: float = 1e-9, chord_tol: float = 5e-7, max_points: int = 20000,
+                progress=None) -> tuple[np.ndarray, bool, tuple[str, str]]:
+    """Follow a curve system (one equation short of square) through ``w0`` both ways.
+
+    Each step is one call of :func:`sagedu.continuation.walk`'s ``advance``: a tangent
+    predictor of length ``h`` (scaled unknowns), a chord corrector orthogonal to the tangent
+    (the bordered Jacobian of the previous point), accepted when Newton converges, every ``L0``
+    and ``Fx`` stays > 0, the tangent turns by less than 18 degrees and the chord strays by
+    less than ``chord_tol`` (m) from the curve in the plane; a refused step is halved.
+
+    Parameters
+    ----------
+    cs : FoldCurve or LengthCurve
+    w0 : array
+        A point of the curve (solves ``cs`` to float64 accuracy).
+    box : (amin, amax, bmin, bmax), optional
+        Stop where the curve leaves it (the last point is then on the box's edge).
+    h, h_max, h_min : float
+        First, largest and smallest step (scaled arclength).
+    chord_tol : float
+        Largest distance (m) in the plane between the polyline and the curve.
+    max_points : int
+        Per direction.
+    progress : callable, optional
+        Called with the number of points traced so far.
+
+    Returns
+    -------
+    w : ndarray (m, n_unknowns)
+        The points in order (the backward half reversed, then the forward half).
+    closed : bool
+        The curve came back to ``w0`` (the last point repeats the first).
+    stopped : (str, str)
+        Why the backward and the forward halves stopped.
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        Ctrl-C; its ``partial`` is ``(w, False, stopped)`` for the part traced.
+    """
+    w0 = np.asarray(w0, dtype=float)
+    s = cs.unknown_scale(w0)
+    J0 = np.asarray(cs.jacobian(w0), dtype=float) * s / cs.equation_scale[:, None]
+    t0 = _null(J0)
+    halves = []
+    count = [0]
+
+    def on_point(pts):
+        count[0] += 1
+        if progress is not None:
+            progress(count[0])
+
+    try:
+        for sign in (1.0, -1.0):
+            pts, reason = _trace_one(cs, w0, sign * t0, box, h, h_max, h_min, chord_tol,
+                                     max_points, on_point)
+            if reason == "box":
+                clip = _clip_to_box(cs, pts[-2], pts[-1], box)
+                pts = pts[:-1] + ([clip] if clip is not None else [])
+                reason = "left the box"
+            elif reason == "closed":
+                pts = pts[:-1] + [w0.copy()]
+                halves.append((pts, reason))
+                break
+            halves.append((pts, reason))
+    except KeyboardInterrupt as exc:
+        done = halves[0][0] if halves else [w0]
+        raise Interrupted((np.array(done), False, ("interrupted", "interrupted")),
+                          "curve tracing") from exc
+    if len(halves) == 1:
+        return np.array(halves[0][0]), True, ("closed", "closed")
+    fwd, back = halves
+    w = np.array(back[0][::-1] + fwd[0][1:])
+    return w, False, (back[1], fwd[1])
+
+
+# ------------------------------------------------------------------ curves from seeds
+
+
+def fold_curve_at(robot: Robot, plane: Plane, state: dict, pin: int = 1) -> tuple:
+    """The fold curve system near a state close to a fold, and its point there.
+
+    Parameters
+    ----------
+    robot : Robot
+    plane : Plane
+    state : dict
+        ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` close to a fold (for example the point of
+        an arclength branch where its tangent turned).
+    pin : int
+        The plane coordinate (0 or 1) kept at its value while Newton finds the fold.
+
+    Returns
+    -------
+    (FoldCurve, ndarray)
+        The system and the fold point ``w``.
+
+    Raises
+    ------
+    ConvergenceError
+        No fold near the state.
+    """
+    cs0, y = _curve_base(robot, plane, state)
+    sc = cs0.unknown_scale(y)
+    Fu = np.asarray(cs0.jacobian(y), dtype=float)[:, 2:] * sc[2:] / cs0.equation_scale[:, None]
+    v0 = _null(Fu) * sc[2:]
+    fc = FoldCurve(cs0, y, v0)
+    w = solve_square(Pinned(fc, pin, float(y[pin])), fc.pack(y, v0))
+    if w is None:
+        raise ConvergenceError("no fold near this state: Newton on the Moore-Spence system "
+                               "failed")
+    return FoldCurve(cs0, fc.split(w)[0], fc.split(w)[1]), w
+
+
+def _curve_base(robot: Robot, plane: Plane, state: dict):
+    """The plane system at a state's pose, and the state as its unknown vector."""
+    q = np.asarray(state["pose"], dtype=float)
+    ia, ib = (("x", "y", "z").index(c) for c in plane.coords)
+    aug = plane_system(robot, plane, float(q[ia]), float(q[ib]))
+    y = aug.pack(q=aug.q, L0=state["L0"], Fx=state["Fx"], Fz=state["Fz"], alpha=state["alpha"])
+    y[0], y[1] = q[ia], q[ib]
+    return aug, np.asarray(y, dtype=float)
+
+
+def length_curve_at(robot: Robot, plane: Plane, state: dict, cable: int, max_length: float,
+                    pin: int = 1) -> tuple:
+    """The length-limit curve system of ``cable`` near a state where its ``L0`` is close to
+    ``max_length``, and its point there (Newton with the plane coordinate ``pin`` fixed).
+
+    Returns
+    -------
+    (LengthCurve, ndarray)
+
+    Raises
+    ------
+    ConvergenceError
+        Newton did not converge.
+    """
+    aug, y = _curve_base(robot, plane, state)
+    lc = LengthCurve(aug, cable, max_length)
+    w = solve_square(Pinned(lc, pin, float(y[pin])), y)
+    if w is None:
+        raise ConvergenceError(f"no point of L0_{cable + 1} = {max_length} near this state")
+    return lc, w
+
+
+def _curve_record(kind, cable, cs, plane, w, closed, stopped, max_length, seconds) -> Curve:
+    """A :class:`Curve` with its per-point diagnostics and events."""
+    robot = cs.aug.robot
+    res, L0s = [], []
+    dets: dict[str, list] = {"det_J_IK": [], "det_J_FK": [], "det_J": [], "min_Fx": []}
+    for wk in w:
+        R = np.asarray(cs.residual(wk), dtype=float) / cs.equation_scale
+        res.append(float(np.max(np.abs(R))))
+        y, _ = cs.split(wk)
+        q, L0, Fx, Fz, al = cs.aug.unpack(y)
+        d = point_dets(robot, q, L0, Fx, Fz, al)
+        for k in dets:
+            dets[k].append(d[k])
+        L0s.append(np.asarray(L0, dtype=float))
+    curve = Curve(kind, cable, cs, plane, np.asarray(w), np.array(res),
+                  {k: np.array(v) for k, v in dets.items()}, np.array(L0s), [], closed,
+                  stopped, seconds=seconds)
+    _find_events(curve, max_length)
+    return curve
+
+
+def _find_events(curve: Curve, max_length):
+    """Sign changes along the curve (module docstring), the length ones located."""
+    cs = curve.system
+    ev = curve.events
+    m = len(curve.w)
+    if max_length is not None:
+        for i in range(curve.L0.shape[1]):
+            if curve.kind == "length" and i == curve.cable - 1:
+                continue
+            g = curve.L0[:, i] - max_length
+            # points already on the limit (inserted by _insert_event_points) are events
+            for k in np.nonzero(np.abs(g) <= 1e-12 * max_length)[0]:
+                ev.append(CurveEvent("length_limit", int(k), i + 1, tuple(
+                    float(v) for v in curve.w[k, :2]), True,
+                    f"L0_{i + 1} reaches {max_length:g} m", curve.w[k]))
+            for k in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0] + 1:
+                f = g[k - 1] / (g[k - 1] - g[k])
+                guess = curve.w[k - 1] + f * (curve.w[k] - curve.w[k - 1])
+                wk = solve_square(Pinned(cs, cs.aug.index(f"L0_{i + 1}"), max_length), guess)
+                pt = tuple(float(v) for v in (wk if wk is not None else guess)[:2])
+                ev.append(CurveEvent("length_limit", int(k), i + 1, pt, wk is not None,
+                                     f"L0_{i + 1} reaches {max_length:g} m", wk))
+    names = {"det_J": ("det_J_sign", "det J changes sign: a parallel-robot singularity"),
+             "det_J_FK": ("det_J_FK_sign", "det J_FK changes sign: J_FK singular between "
+                          "these points")}
+    if curve.kind == "length":
+        names["det_J_IK"] = ("branch_change", "det J_IK changes sign: the curve crosses a "
+                             "fold, from one branch to the other")
+    for key, (kind, note) in names.items():
+        g = curve.dets[key]
+        for k in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0] + 1:
+            f = g[k - 1] / (g[k - 1] - g[k])
+            pt = tuple(float(v) for v in curve.w[k - 1, :2] + f * (curve.w[k, :2] -
+                                                                     curve.w[k - 1, :2]))
+            ev.append(CurveEvent(kind, int(k), None, pt, False, note))
+    P = curve.points
+    d = np.diff(P, axis=0)
+    for k in np.nonzero(np.einsum("ij,ij->i", d[:-1], d[1:]) < 0)[0] + 1:
+        ev.append(CurveEvent("cusp", int(k), None, tuple(float(v) for v in P[k]), False,
+                             "the curve turns back in the plane (a cusp of its projection)"))
+    for end, why in zip((0, m - 1), curve.stopped, strict=True):
+        if why == "left the box":
+            ev.append(CurveEvent("box", end, None, tuple(float(v) for v in P[end]), True,
+                                 "the curve leaves the box"))
+    ev.sort(key=lambda e: e.index)
+
+
+def _polyline_distance(P: np.ndarray, p) -> tuple[float, int]:
+    """Distance from ``p`` to the polyline ``P`` (m, d) and the segment reached."""
+    p = np.asarray(p, dtype=float)
+    if len(P) == 1:
+        return float(np.linalg.norm(P[0] - p)), 0
+    a, b = P[:-1], P[1:]
+    d = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / L2, 0.0, 1.0)
+    dist = np.linalg.norm(a + t[:, None] * d - p, axis=1)
+    k = int(np.argmin(dist))
+    return float(dist[k]), k
+
+
+def crossings_parity(polylines, p0, p1) -> int:
+    """Parity of the number of proper crossings of the segment ``p0 p1`` with polylines.
+
+    Parameters
+    ----------
+    polylines : list of arrays (m, 2)
+    p0, p1 : 2 floats
+
+    Returns
+    -------
+    int
+        0 or 1.
+
+    Examples
+    --------
+    >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]], float)
+    >>> crossings_parity([square], (0.5, 0.5), (2.0, 0.5)), crossings_parity([square],
+    ...     (0.5, 0.5), (0.7, 0.2))
+    (1, 0)
+    """
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    total = 0
+    r = p1 - p0
+    for P in polylines:
+        if len(P) < 2:
+            continue
+        a, b = P[:-1], P[1:]
+        s = b - a
+        den = r[0] * s[:, 1] - r[1] * s[:, 0]
+        qp = a - p0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / den
+            u = (qp[:, 0] * r[1] - qp[:, 1] * r[0]) / den
+        # half-open in u so that a crossing at a shared vertex counts once
+        hit = (den != 0) & (t > 0) & (t < 1) & (u >= 0) & (u < 1)
+        total += int(np.count_nonzero(hit))
+    return total % 2
+
+
+@dataclass
+class CrossSection:
+    """The curves of a cross-section and the pieces that bound each branch's region.
+
+    Attributes
+    ----------
+    robot : Robot
+    plane : Plane
+    box : (amin, amax, bmin, bmax)
+    max_length : float or None
+    curves : list of Curve
+    pieces : list of dict
+        ``curve`` (index into ``curves``), ``start``, ``stop`` (point indices, inclusive),
+        ``branch`` (``"+"``, ``"-"``, or ``"+-"`` for a fold curve where the two meet),
+        ``active`` (every other rest length within its limit: the piece bounds the region of
+        its branch or branches).
+    reference : dict
+        ``point`` (a, b) and ``members`` (branch -> exists there within the limits), from the
+        IK search at that point: the anchor of :meth:`membership`.
+    seeds : int
+        Seeds examined.
+    seconds : float
+    partial : bool
+        Interrupted: the curves traced so far.
+    """
+
+    robot: Robot
+    plane: Plane
+    box: tuple
+    max_length: float | None
+    curves: list
+    pieces: list
+    reference: dict
+    seeds: int = 0
+    seconds: float = 0.0
+    partial: bool = False
+
+    def polylines(self, branch: str, active_only: bool = True) -> list[np.ndarray]:
+        """The pieces bounding ``branch`` (``"+"`` or ``"-"``; fold pieces count for both)."""
+        out = []
+        for p in self.pieces:
+            if (branch in p["branch"]) and (p["active"] or not active_only):
+                out.append(self.curves[p["curve"]].points[p["start"]:p["stop"] + 1])
+        return out
+
+    def membership(self, points) -> dict:
+        """Whether each branch exists within the limits at each point, from the curves.
+
+        The reference point's membership (an IK search) changes at each crossing of an
+        active piece of that branch on the segment from the reference to the point.
+
+        Parameters
+        ----------
+        points : array (k, 2)
+
+        Returns
+        -------
+        dict
+            ``"+"`` and ``"-"``: bool arrays (k,).
+        """
+        ref = self.reference["point"]
+        out = {}
+        for b in ("+", "-"):
+            lines = self.polylines(b)
+            m0 = bool(self.reference["members"][b])
+            out[b] = np.array([m0 ^ bool(crossings_parity(lines, ref, p)) for p in
+                               np.asarray(points, dtype=float)])
+        return out
+
+    def to_dict(self) -> dict:
+        """JSON-ready (the CLI's ``--json``): ``curves`` (one entry per piece: ``kind``,
+        ``cable``, ``branch``, ``active``, ``points``), ``events``, ``certified`` samples."""
+        c1, c2 = self.plane.coords
+        curves = []
+        for p in self.pieces:
+            c = self.curves[p["curve"]]
+            pts = c.points[p["start"]:p["stop"] + 1]
+            curves.append({"kind": c.kind, "cable": c.cable, "branch": p["branch"],
+                           "active": bool(p["active"]), "curve": p["curve"],
+                           "points": pts.tolist()})
+        traced = []
+        for k, c in enumerate(self.curves):
+            certs = [{"index": int(i), "point": c.points[i].tolist(),
+                      "certified": bool(ct.certified), "radius": ct.existence_radius}
+                     for i, ct in sorted(c.certificates.items())]
+            traced.append({"curve": k, "kind": c.kind, "cable": c.cable,
+                           "n_points": len(c.w), "closed": c.closed, "stopped": list(c.stopped),
+                           "max_residual": float(np.max(c.residuals)),
+                           "types": sorted(set(c.types.values())),
+                           "certified_sample": certs,
+                           "events": [{"kind": e.kind, "index": e.index, "cable": e.cable,
+                                       "point": list(e.point), "located": e.located}
+                                      for e in c.events]})
+        return {"robot": self.robot.name, "plane": {"fixed": self.plane.fixed,
+                                                    "value": self.plane.value,
+                                                    "coordinates": [c1, c2]},
+                "box": list(self.box), "max_length": self.max_length, "curves": curves,
+                "traced": traced, "reference": {"point": list(self.reference["point"]),
+                                                "members": self.reference["members"]},
+                "seconds": self.seconds, "partial": self.partial}
+
+
+def _reference(robot, plane, point, max_length, seed):
+    """IK solutions at a point of the plane, within the limits, and their branch signs."""
+    from .solutions import ik_solutions
+
+    limit = math.inf if max_length is None else max_length
+    sols = ik_solutions(robot, plane.pose(*point), max_length=limit, seed=seed)
+    signs = []
+    for s in sols:
+        d = point_dets(robot, s.system.q, s.L0, s.Fx, s.Fz, s.alpha)["det_J_IK"]
+        signs.append("+" if d > 0 else "-")
+    return sols, signs
+
+
+def _line_seeds(robot, plane, box, sols, along: int, max_length, h) -> list:
+    """Follow each solution along one plane coordinate across the box (through folds) and
+    return seeds: ``("sing", None, state)`` at folds, ``("length", cable, state)`` where an
+    ``L0`` crosses the limit."""
+    name = plane.coords[along]
+    lo, hi = box[2 * along], box[2 * along + 1]
+    seeds = []
+    for s in sols:
+        for direction in (1, -1):
+            try:
+                br = follow_arclength(s.system, s.u, name, direction=direction, h=h,
+                                      h_max=4 * h, bounds=(lo, hi), max_steps=3000)
+            except SageduError:
+                continue
+            for e in br.folds:
+                seeds.append(("sing", None, br.state(e.index), 1 - along))
+            if max_length is None:
+                continue
+            L0 = np.array([br.state(k)["L0"] for k in range(len(br.points))])
+            g = L0 - max_length
+            for i in range(robot.n):
+                for k in np.nonzero(np.sign(g[:-1, i]) != np.sign(g[1:, i]))[0] + 1:
+                    a, b = br.state(k - 1), br.state(k)
+                    f = g[k - 1, i] / (g[k - 1, i] - g[k, i])
+                    st = {key: a[key] + f * (b[key] - a[key]) for key in a}
+                    seeds.append(("length", i, st, 1 - along))
+    return seeds
+
+
+def _duplicate(curves, kind, cable, w) -> bool:
+    """Whether the seed point ``w`` lies on a curve already traced (same kind and cable):
+    within 1e-4 of its polyline in the space of the plane coordinates and the rest lengths
+    (m), where the two branches over one point of the plane are far apart."""
+    for c in curves:
+        if c.kind != kind or c.cable != cable:
+            continue
+        y, _ = c.system.split(np.asarray(w))
+        L0 = np.asarray(c.system.aug.unpack(y)[1], dtype=float)
+        P = np.hstack([c.points, c.L0])
+        if _polyline_distance(P, np.concatenate([np.asarray(w[:2], float), L0]))[0] < 1e-4:
+            return True
+    return False
+
+
+def _insert_event_points(curve: Curve, max_length):
+    """Insert the located length-limit points into the curve (they lie on it), so that its
+    pieces end exactly there."""
+    extra = [(e.index, e.w) for e in curve.events if e.kind == "length_limit" and e.located
+             and not np.array_equal(e.w, curve.w[min(e.index, len(curve.w) - 1)])]
+    if not extra:
+        return curve
+    w = list(curve.w)
+    for k, wk in sorted(extra, key=lambda t: -t[0]):
+        w.insert(k, wk)
+    return _curve_record(curve.kind, curve.cable, curve.system, curve.plane, np.array(w),
+                         curve.closed, curve.stopped, max_length, curve.seconds)
+
+
+def _pieces(k: int, curve: Curve, max_length) -> list[dict]:
+    """Split a curve where its branch or its within-limits status changes (segment labels
+    from the averages of their ends)."""
+    m = len(curve.w)
+    if m < 2:
+        return []
+    L0 = curve.L0.copy()
+    if curve.kind == "length":
+        L0[:, curve.cable - 1] = -np.inf
+    within = np.ones(m - 1, dtype=bool) if max_length is None else \
+        np.max(0.5 * (L0[:-1] + L0[1:]), axis=1) <= max_length
+    if curve.kind == "sing":
+        branch = np.array(["+-"] * (m - 1))
+    else:
+        d = curve.dets["det_J_IK"]
+        branch = np.where(d[:-1] + d[1:] > 0, "+", "-")
+    out = []
+    start = 0
+    for j in range(1, m):
+        if j == m - 1 or within[j] != within[start] or branch[j] != branch[start]:
+            out.append({"curve": k, "start": start, "stop": j, "branch": str(branch[start]),
+                        "active": bool(within[start])})
+            start = j
+    return out
+
+
+def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | None = None, *,
+                  reference=None, scan: int = 2, seed: int = 0, h: float = 0.01,
+                  chord_tol: float = 5e-7, max_curves: int = 30, certify_count: int = 3,
+                  progress=None) -> CrossSection:
+    """Trace the boundary curves of a cross-section of the workspace (Fig. 4 right).
+
+    Seeds: the IK solutions (within the limits) at ``reference`` and at the middle of
+    ``scan`` lines across the box, each followed along the plane's first coordinate through
+    its folds (:func:`sagedu.continuation.follow_arclength`): every fold found seeds a fold
+    curve, every ``L0`` crossing its limit a length-limit curve. Each curve traced adds as seeds
+    its own events (the length limits met along a fold curve, the other limits met along a
+    length-limit curve). A seed lying on a curve already traced is skipped.
+
+    Parameters
+    ----------
+    robot : Robot
+        6 cables (the IK is square).
+    plane : Plane or str
+        ``"z=2"`` ...
+    box : (amin, amax, bmin, bmax)
+        The part of the plane, in its two coordinates (m).
+    max_length : float, optional
+        Rest-length limit (default: the robot's; None and no limit on the robot: no length
+        curves).
+    reference : (a, b), optional
+        The anchor point (default: the box's centre).
+    scan : int
+        Scan lines (at evenly spaced values of the second coordinate).
+    seed : int
+        Seed of the IK searches.
+    h, chord_tol : float
+        Step and chord tolerance of :func:`trace_curve`.
+    max_curves : int
+        Stop after that many curves.
+    certify_count : int
+        Points certified per curve (:meth:`Curve.certify_sample`).
+    progress : callable, optional
+        ``progress(text)`` as the work goes on.
+
+    Returns
+    -------
+    CrossSection
+
+    Raises
+    ------
+    InvalidInputError
+        The robot has not 6 cables, or the box is empty.
+    sagedu.errors.Interrupted
+        Ctrl-C: ``partial`` is the CrossSection of the curves traced so far.
+    """
+    t0 = time.perf_counter()
+    if isinstance(plane, str):
+        plane = Plane.parse(plane)
+    if robot.n != 6:
+        raise InvalidInputError(f"cross-sections need a 6-cable robot (square IK), "
+                                f"{robot.name} has {robot.n}")
+    box = tuple(float(v) for v in box)
+    if len(box) != 4 or not (box[0] < box[1] and box[2] < box[3]) or not all(
+            math.isfinite(v) for v in box):
+        raise InvalidInputError(f"box must be AMIN AMAX BMIN BMAX with AMIN < AMAX, "
+                                f"BMIN < BMAX, got {box}")
+    if max_length is None:
+        max_length = robot.max_length
+    if reference is None:
+        reference = (0.5 * (box[0] + box[1]), 0.5 * (box[2] + box[3]))
+    say = progress or (lambda text: None)
+    curves: list[Curve] = []
+    pieces: list[dict] = []
+    say("IK at the reference point")
+    sols, signs = _reference(robot, plane, reference, max_length, seed)
+    ref = {"point": tuple(float(v) for v in reference),
+           "members": {b: b in signs for b in ("+", "-")}, "counts":
+           {b: signs.count(b) for b in ("+", "-")}}
+    seeds = _line_seeds(robot, plane, box, sols, 0, max_length, h)
+    for j in range(scan):
+        b = box[2] + (j + 0.5) * (box[3] - box[2]) / scan
+        try:
+            line_sols, _ = _reference(robot, plane, (0.5 * (box[0] + box[1]), b), max_length,
+                                      seed)
+        except SageduError:
+            continue
+        seeds += _line_seeds(robot, plane, box, line_sols, 0, max_length, h)
+    examined = 0
+    try:
+        while seeds and len(curves) < max_curves:
+            kind, cable, st, pin = seeds.pop(0)
+            examined += 1
+            try:
+                if kind == "sing":
+                    cs, w = fold_curve_at(robot, plane, st, pin)
+                else:
+                    cs, w = length_curve_at(robot, plane, st, cable, max_length, pin)
+            except (SageduError, np.linalg.LinAlgError):
+                continue
+            ccable = None if kind == "sing" else cable + 1
+            if _duplicate(curves, kind, ccable, w):
+                continue
+            say(f"tracing curve {len(curves) + 1} ({kind}"
+                f"{'' if ccable is None else f' L0_{ccable}'})")
+            t1 = time.perf_counter()
+            W, closed, stopped = trace_curve(cs, w, box, h=h, chord_tol=chord_tol)
+            curve = _curve_record(kind, ccable, cs, plane, W, closed, stopped, max_length,
+                                  time.perf_counter() - t1)
+            curve = _insert_event_points(curve, max_length)
+            curve.certify_sample(certify_count)
+            curve.classify_sample(10)
+            curves.append(curve)
+            for e in curve.events:
+                if e.kind == "length_limit" and e.located:
+                    seeds.append(("length", e.cable - 1, curve.state(e.index), 1))
+    except KeyboardInterrupt as exc:
+        for k, c in enumerate(curves):
+            pieces += _pieces(k, c, max_length)
+        raise Interrupted(CrossSection(robot, plane, box, max_length, curves, pieces, ref,
+                                       examined, time.perf_counter() - t0, True),
+                          "cross-section") from exc
+    for k, c in enumerate(curves):
+        pieces += _pieces(k, c, max_length)
+    return CrossSection(robot, plane, box, max_length, curves, pieces, ref, examined,
+                        time.perf_counter() - t0)
