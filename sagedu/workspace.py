@@ -42,18 +42,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .certify import Certificate, certify
+from .certify import certify
 from .continuation import follow_arclength, walk
 from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
-from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import newton
 from .robot import Robot
 from .singularity import MooreSpence, classify
 from .systems import System, ik_system
 
 __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
-           "trace_curve", "point_dets", "CrossSection", "cross_section", "GridSection",
-           "grid_section", "crossings_parity"]
+           "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
+           "GridSection", "grid_section", "cross_sections",
+           "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
+           "solve_square"]
 
 
 # ------------------------------------------------------------------ the plane
@@ -384,19 +385,50 @@ def _unit_row(J: np.ndarray, k: int) -> np.ndarray:
 # ------------------------------------------------------------------ diagnostics
 
 
-def point_dets(robot: Robot, q, L0, Fx, Fz, alpha) -> dict:
-    """Signed determinants at a state, for branch names and events (float64).
-
-    ``det_J_IK`` and ``det_J_FK`` are those of the paper's matrices scaled as
-    :func:`sagedu.singularity.classify` scales them (rows by the equations' natural sizes,
-    columns by the unknowns'), so their signs and sizes compare along a curve; ``det_J`` is
-    the wrench matrix of eq. 5.
+def full_system(robot: Robot, pose) -> System:
+    """The IK equations with all six pose coordinates and the angles ``alpha`` unknown
+    (``3n`` equations, ``4n + 6`` unknowns): one Jacobian holds ``J_IK`` (rows ``E_I, E_s``,
+    columns ``L0, Fx, Fz``), ``J_FK`` (all rows; columns pose, ``Fx, Fz, alpha``: eq. 7 with
+    pose-coordinate columns) and, through ``J = V U`` (paper section II), the wrench matrix.
 
     Parameters
     ----------
     robot : Robot
-    q : array (6,)
-    L0, Fx, Fz, alpha : arrays (n,)
+    pose : 6 coordinates
+        Any pose below the anchors (the values are unknowns).
+
+    Returns
+    -------
+    System
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> S = full_system(robots.marionet_crane(), [1.196, 11.83, 2, 0, 0, 0])
+    >>> S.n_unknowns, S.n_equations, S.names[5]
+    (30, 24, 'yaw')
+    """
+    sys = ik_system(robot, pose)
+    for c in ("x", "y", "z", "roll", "pitch", "yaw"):
+        sys = sys.free(c)
+    return sys
+
+
+def point_dets(full: System, u) -> dict:
+    """Signed determinants at a state, for branch names and events (float64).
+
+    ``det_J_IK`` and ``det_J_FK`` are those of the paper's matrices scaled as
+    :func:`sagedu.singularity.classify` scales them (rows by the equations' natural sizes,
+    columns by the unknowns'), ``J_FK`` with pose-coordinate columns (its determinant differs
+    from eq. 7's twist form by the constant factor ``det T`` at a fixed orientation); ``det_J``
+    is the wrench matrix of eq. 5, ``J = V U``.
+
+    Parameters
+    ----------
+    full : System
+        :func:`full_system`.
+    u : array (full.n_unknowns,)
+        The state.
 
     Returns
     -------
@@ -405,26 +437,37 @@ def point_dets(robot: Robot, q, L0, Fx, Fz, alpha) -> dict:
 
     Examples
     --------
+    At an IK solution of MARIONET-CRANE (section III.A.2), ``det J`` agrees with
+    :func:`sagedu.wrench_matrix`:
+
     >>> from sagedu import robots
+    >>> from sagedu.kinematics import wrench_matrix
     >>> from sagedu.paper import MARIONET_POSE
     >>> from sagedu.solutions import ik_solutions
     >>> robot = robots.marionet_crane()
     >>> s = ik_solutions(robot, MARIONET_POSE, max_starts=3)[0]
-    >>> d = point_dets(robot, s.system.q, s.L0, s.Fx, s.Fz, s.alpha)
-    >>> sorted(d), bool(d["det_J_IK"] != 0)
-    (['det_J', 'det_J_FK', 'det_J_IK', 'max_L0', 'min_Fx'], True)
+    >>> S = full_system(robot, s.system.q)
+    >>> d = point_dets(S, S.pack(q=s.system.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz, alpha=s.alpha))
+    >>> W = wrench_matrix(robot, s.system.q, s.Fx, s.Fz)
+    >>> bool(np.isclose(d["det_J"], np.linalg.det(W))), bool(d["det_J_IK"] != 0)
+    (True, True)
     """
-    f = np.vectorize(float, otypes=[float])
-    q, L0, Fx, Fz, alpha = (f(np.asarray(a)) for a in (q, L0, Fx, Fz, alpha))
-    n, w = robot.n, robot.weight
-    JIK = jacobian(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha)
-    JFK = jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, wrt="twist")
-    sik = IK_LAYOUT.unknown_scale(L0, Fx, Fz) / IK_LAYOUT.equation_scale(w, n)[:, None]
-    sfk = FK_LAYOUT.unknown_scale(L0, Fx, Fz) / FK_LAYOUT.equation_scale(w, n)[:, None]
-    W = wrench_matrix(robot, q, Fx, Fz)
-    return {"det_J_IK": float(np.linalg.det(JIK * sik)),
-            "det_J_FK": float(np.linalg.det(JFK * sfk)),
-            "det_J": float(np.linalg.det(W)) if W.shape == (6, 6) else math.nan,
+    u = np.asarray(u, dtype=float)
+    n = full.robot.n
+    _, L0, Fx, Fz, _ = full.unpack(u)
+    J = np.asarray(full.jacobian(u), dtype=float) * full.unknown_scale(u) / \
+        full.equation_scale[:, None]
+    ik_rows = list(range(2 * n)) + list(range(3 * n, 3 * n + 6))
+    ik_cols = list(range(6, 6 + 3 * n))
+    fk_cols = list(range(6)) + list(range(6 + n, 6 + 4 * n))
+    # J = V U: the static rows' (Fx, Fz) columns times the cable directions (cos, sin beta),
+    # unscaled (the static rows and force columns share the platform weight and force scale)
+    Jr = np.asarray(full.jacobian(u), dtype=float)[-6:]
+    tau = np.hypot(Fx, Fz)
+    W = Jr[:, 6 + n:6 + 2 * n] * (Fx / tau) + Jr[:, 6 + 2 * n:6 + 3 * n] * (Fz / tau)
+    return {"det_J_IK": float(np.linalg.det(J[np.ix_(ik_rows, ik_cols)])),
+            "det_J_FK": float(np.linalg.det(J[:, fk_cols])),
+            "det_J": float(np.linalg.det(W)) if n == 6 else math.nan,
             "min_Fx": float(np.min(Fx)), "max_L0": float(np.max(L0))}
 
 
@@ -851,6 +894,7 @@ def length_curve_at(robot: Robot, plane: Plane, state: dict, cable: int, max_len
 def _curve_record(kind, cable, cs, plane, w, closed, stopped, max_length, seconds) -> Curve:
     """A :class:`Curve` with its per-point diagnostics and events."""
     robot = cs.aug.robot
+    full = full_system(robot, cs.aug.q)
     res, L0s = [], []
     dets: dict[str, list] = {"det_J_IK": [], "det_J_FK": [], "det_J": [], "min_Fx": []}
     for wk in w:
@@ -858,7 +902,7 @@ def _curve_record(kind, cable, cs, plane, w, closed, stopped, max_length, second
         res.append(float(np.max(np.abs(R))))
         y, _ = cs.split(wk)
         q, L0, Fx, Fz, al = cs.aug.unpack(y)
-        d = point_dets(robot, q, L0, Fx, Fz, al)
+        d = point_dets(full, full.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al))
         for k in dets:
             dets[k].append(d[k])
         L0s.append(np.asarray(L0, dtype=float))
@@ -1079,7 +1123,9 @@ def _reference(robot, plane, point, max_length, seed):
     sols = ik_solutions(robot, plane.pose(*point), max_length=limit, seed=seed)
     signs = []
     for s in sols:
-        d = point_dets(robot, s.system.q, s.L0, s.Fx, s.Fz, s.alpha)["det_J_IK"]
+        full = full_system(robot, s.system.q)
+        d = point_dets(full, full.pack(q=s.system.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz,
+                                       alpha=s.alpha))["det_J_IK"]
         signs.append("+" if d > 0 else "-")
     return sols, signs
 
@@ -1094,8 +1140,9 @@ def _line_seeds(robot, plane, box, sols, along: int, max_length, h) -> list:
     for s in sols:
         for direction in (1, -1):
             try:
-                br = follow_arclength(s.system, s.u, name, direction=direction, h=h,
-                                      h_max=4 * h, bounds=(lo, hi), max_steps=3000)
+                # a coarse arclength walk: it only has to see the folds and the limits
+                br = follow_arclength(s.system, s.u, name, direction=direction, h=0.05,
+                                      h_max=0.2, bounds=(lo, hi), max_steps=300, max_folds=3)
             except SageduError:
                 continue
             for e in br.folds:
@@ -1288,3 +1335,134 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
         pieces += _pieces(k, c, max_length)
     return CrossSection(robot, plane, box, max_length, curves, pieces, ref, examined,
                         time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------ the independent check
+
+
+@dataclass
+class GridSection:
+    """A grid of complete IK searches over the box: the independent check of the curves.
+
+    Attributes
+    ----------
+    a, b : ndarray
+        The grid's coordinates (the plane's first and second).
+    counts : dict
+        ``"+"`` and ``"-"``: int arrays ``(len(b), len(a))``, the IK solutions within the
+        limits with that sign of ``det J_IK`` (:func:`point_dets`).
+    seconds : float
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    counts: dict
+    seconds: float = 0.0
+
+    @property
+    def points(self) -> np.ndarray:
+        """The grid points, ``(len(b) * len(a), 2)``, row by row."""
+        A, B = np.meshgrid(self.a, self.b)
+        return np.column_stack([A.ravel(), B.ravel()])
+
+
+def grid_section(robot: Robot, plane: Plane | str, box, shape=(10, 10),
+                 max_length: float | None = None, *, seed: int = 0, patience: int = 80,
+                 progress=None) -> GridSection:
+    """Classify a grid of the box by complete IK searches (:func:`sagedu.ik_solutions`).
+
+    Parameters
+    ----------
+    robot : Robot
+    plane : Plane or str
+    box : (amin, amax, bmin, bmax)
+    shape : (int, int)
+        Points along the first and the second coordinate.
+    max_length : float, optional
+        Default: the robot's.
+    seed, patience : int
+        Of each search.
+    progress : callable, optional
+        Called with the number of points done.
+
+    Returns
+    -------
+    GridSection
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> g = grid_section(robots.marionet_crane(), "z=2", (1.19, 1.2, 11.82, 11.83), (2, 1),
+    ...                  patience=20)
+    >>> g.counts["+"].shape, g.points.shape
+    ((1, 2), (2, 2))
+    """
+    from .solutions import ik_solutions
+
+    t0 = time.perf_counter()
+    if isinstance(plane, str):
+        plane = Plane.parse(plane)
+    if max_length is None:
+        max_length = robot.max_length
+    limit = math.inf if max_length is None else max_length
+    a = np.linspace(box[0], box[1], int(shape[0]))
+    b = np.linspace(box[2], box[3], int(shape[1]))
+    counts = {"+": np.zeros((len(b), len(a)), int), "-": np.zeros((len(b), len(a)), int)}
+    done = 0
+    for j, bv in enumerate(b):
+        for i, av in enumerate(a):
+            sols = ik_solutions(robot, plane.pose(float(av), float(bv)), max_length=limit,
+                                seed=seed, patience=patience)
+            for s in sols:
+                full = full_system(robot, s.system.q)
+                d = point_dets(full, full.pack(q=s.system.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz,
+                                               alpha=s.alpha))["det_J_IK"]
+                counts["+" if d > 0 else "-"][j, i] += 1
+            done += 1
+            if progress is not None:
+                progress(done)
+    return GridSection(a, b, counts, time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------ several planes
+
+
+def _plane_chunk(robot, planes, box, max_length, kwargs, seed, k, size):
+    """Chunk ``k`` of :func:`cross_sections`: the cross-section of plane ``k`` (picklable)."""
+    return k, cross_section(robot, planes[k], box, max_length, seed=seed, **kwargs)
+
+
+def cross_sections(robot: Robot, planes, box, max_length: float | None = None, *,
+                   seed: int = 0, workers: int | None = None, client=None,
+                   scheduler: str | None = None, **kwargs) -> list[CrossSection]:
+    """:func:`cross_section` of several planes, in-process or on Dask.
+
+    The planes are the chunks of :func:`sagedu.search.run_chunks` (the mechanism of the FK
+    search: ``workers`` starts a LocalCluster on 127.0.0.1, ``client`` or ``scheduler`` uses
+    an existing one; without them everything runs here and Dask is not imported).
+
+    Parameters
+    ----------
+    robot : Robot
+    planes : sequence of Plane or str
+    box, max_length, seed
+        As :func:`cross_section` (the same box in every plane).
+    workers, client, scheduler
+        Where the planes run.
+    **kwargs
+        More options of :func:`cross_section`.
+
+    Returns
+    -------
+    list of CrossSection
+        In the order of ``planes``.
+    """
+    from .search import run_chunks
+
+    planes = [Plane.parse(p) if isinstance(p, str) else p for p in planes]
+    out: dict[int, CrossSection] = {}
+    run_chunks(_plane_chunk, (robot, planes, tuple(box), max_length, kwargs),
+               lambda res: out.__setitem__(res[0], res[1]), seed=seed, chunk_size=1,
+               max_starts=len(planes), stop=lambda done: False, workers=workers,
+               client=client, scheduler=scheduler)
+    return [out[k] for k in sorted(out)]

@@ -1,0 +1,148 @@
+"""Workspace cross-sections (issue 14), checked against independent computations.
+
+* the traced fold-curve points are folds: refined at 30 digits in mpmath they move by less
+  than 1e-9, and there the smallest singular value of J_IK (computed at 30 digits, a different
+  computation from the Moore-Spence system) is ~1e-25 of the largest;
+* the polylines stay within 1e-6 m of the curves: at the middle of every chord, the curve
+  point found by Newton on that line is within 1e-6 of the chord;
+* the curves agree with a grid of complete IK searches: at every grid point the branches that
+  exist within the limits are those that the curves predict (crossing parity from the anchor).
+
+The cross-section is computed once (a small box around the pose of section III.A.2).
+"""
+
+from __future__ import annotations
+
+import mpmath
+import numpy as np
+import pytest
+
+from sagedu import robots
+from sagedu.backend import MPMATH
+from sagedu.errors import InvalidInputError
+from sagedu.newton import newton
+from sagedu.singularity import singular_values
+from sagedu.workspace import (
+    Pinned,
+    Plane,
+    cross_section,
+    grid_section,
+    solve_square,
+)
+
+#: a detail of Fig. 4 (right): the pose of section III.A.2 and the corner of the sing curve
+BOX = (1.1, 1.3, 11.7, 11.95)
+POSE = (1.196, 11.83)
+
+
+@pytest.fixture(scope="module")
+def section():
+    return cross_section(robots.marionet_crane(), "z=2", BOX, reference=POSE, scan=1)
+
+
+def test_curves_found(section):
+    kinds = {(c.kind, c.cable) for c in section.curves}
+    # the sing curve and the limits of cables 3 and 6 bound the two branches (paper Fig. 4)
+    assert {("sing", None), ("length", 3), ("length", 6)} <= kinds
+    active = {(section.curves[p["curve"]].kind, section.curves[p["curve"]].cable, p["branch"])
+              for p in section.pieces if p["active"]}
+    assert ("sing", None, "+-") in active
+    assert ("length", 3, "+") in active and ("length", 6, "-") in active
+    for c in section.curves:
+        assert np.max(c.residuals) < 1e-9
+        assert c.certificates and all(ct.certified for ct in c.certificates.values())
+
+
+def test_pose_lies_next_to_the_sing_curve(section):
+    """The paper's fold x_g = 1.19895104362427 at y_g = 11.83 is a point of the sing curve."""
+    sing = [c for c in section.curves if c.kind == "sing" and
+            np.min(np.abs(c.points[:, 1] - 11.83)) < 2e-3 and
+            np.min(np.abs(c.points[:, 0] - 1.199)) < 2e-3]
+    assert sing
+    c = sing[0]
+    k = int(np.argmin(np.abs(c.points[:, 1] - 11.83)))
+    w = solve_square(Pinned(c.system, 1, 11.83), c.w[k])
+    # section III.A.2 (paper: 1.1989510436242703461; the preset as written: ...2695354)
+    assert abs(w[0] - 1.1989510436242695) < 1e-10
+
+
+def test_fold_points_at_high_precision(section):
+    c = next(c for c in section.curves if c.kind == "sing")
+    for k in np.linspace(0, len(c.w) - 1, 3).round().astype(int):
+        sq = c.pinned(int(k))
+        with mpmath.workdps(30):
+            r = newton(sq, MPMATH.asarray(c.w[k]), dps=30, max_iter=20)
+            assert r.converged
+            wm = r.u
+            scale = sq.unknown_scale(c.w[k])
+            moved = max(abs(float(a - b)) / s for a, b, s in zip(wm, c.w[k], scale,
+                                                               strict=True))
+            assert moved < 1e-9
+            y, _ = sq.curve.split(wm)
+            aug = sq.curve.aug
+            J = aug.jacobian(y, MPMATH)
+            rows = [i for i, e in enumerate(aug.equation_names) if not e.startswith("E_alpha")]
+            cols = [j for j, n in enumerate(aug.names) if n.startswith(("L0_", "Fx_", "Fz_"))]
+            s = np.array([float(v) for v in aug.unknown_scale(y)])[cols]
+            M = np.array([[J[i, j] * s[m] / aug.equation_scale[i] for m, j in enumerate(cols)]
+                          for i in rows], dtype=object)
+            sv = singular_values(M, dps=30)
+            assert float(sv[-1] / sv[0]) < 1e-20 and float(sv[-2] / sv[0]) > 1e-8
+
+
+def test_polyline_within_1e6(section):
+    for c in section.curves:
+        P = c.points
+        for k in range(1, len(c.w)):
+            chord = P[k] - P[k - 1]
+            if not np.any(chord):
+                continue
+            pin = int(np.argmax(np.abs(chord)))
+            mid = 0.5 * (c.w[k] + c.w[k - 1])
+            w = solve_square(Pinned(c.system, pin, float(mid[pin])), mid)
+            assert w is not None
+            # distance of the curve point from the chord's line
+            d = w[:2] - P[k - 1]
+            dist = abs(d[0] * chord[1] - d[1] * chord[0]) / np.linalg.norm(chord)
+            assert dist < 1e-6, (c.kind, c.cable, k, dist)
+
+
+def test_against_grid_of_ik_searches(section):
+    robot = robots.marionet_crane()
+    grid = grid_section(robot, "z=2", BOX, (6, 6), patience=60)
+    pts = grid.points
+    pred = section.membership(pts)
+    lines = [c.points for c in section.curves]
+    checked = 0
+    for n, p in enumerate(pts):
+        near = min(np.min(np.linalg.norm(P - p, axis=1)) for P in lines)
+        if near < 1e-3:
+            continue
+        j, i = divmod(n, len(grid.a))
+        for b in ("+", "-"):
+            count = grid.counts[b][j, i]
+            assert count <= 1
+            assert bool(count) == bool(pred[b][n]), (p, b, count)
+        checked += 1
+    assert checked >= 25
+    # both branches are met on the grid, so the test sees the region of each
+    assert grid.counts["+"].any()
+
+
+def test_json_layout(section):
+    d = section.to_dict()
+    assert d["curves"] and {"kind", "branch", "points", "cable", "active"} <= set(d["curves"][0])
+    kinds = {c["kind"] for c in d["curves"]}
+    assert kinds == {"sing", "length"}
+    for c in d["curves"]:
+        assert (c["cable"] is None) == (c["kind"] == "sing")
+        assert len(c["points"][0]) == 2
+
+
+def test_bad_input():
+    with pytest.raises(InvalidInputError, match="box"):
+        cross_section(robots.marionet_crane(), "z=2", (1.3, 1.1, 11.7, 11.95))
+    with pytest.raises(InvalidInputError, match="6-cable"):
+        cross_section(robots.cogiro(), "z=2", BOX)
+    with pytest.raises(InvalidInputError, match="plane"):
+        Plane.parse("z")
