@@ -643,6 +643,120 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
     fig.set_defaults(func=_figures)
 
 
+# ------------------------------------------------------------------------ workspace, path
+
+
+def _workspace(args: argparse.Namespace) -> int:
+    """``sagedu workspace``: the boundary curves of a cross-section (Fig. 4 right)."""
+    from .errors import Interrupted
+    from .robots import load
+    from .workspace import Plane, cross_section
+
+    robot = load(args.robot)
+    plane = Plane.parse(args.plane)
+    limit = None if args.no_limit else (args.max_length or robot.max_length)
+    with _progress(args, "sagedu workspace") as bar:
+        try:
+            cx = cross_section(robot, plane, args.box, limit, reference=args.reference,
+                               scan=args.scan, seed=args.seed, progress=bar.set)
+        except Interrupted as exc:
+            bar.close()
+            if exc.partial is not None:
+                _workspace_report(args, exc.partial)
+            raise
+    return _workspace_report(args, cx)
+
+
+def _workspace_report(args: argparse.Namespace, cx) -> int:
+    import numpy as np
+
+    if args.json:
+        _print_json(cx.to_dict())
+        return 0
+    a, b = cx.plane.coords
+    print(f"{cx.robot.name}, plane {cx.plane.fixed} = {cx.plane.value}, box {a} in "
+          f"[{cx.box[0]:g}, {cx.box[1]:g}], {b} in [{cx.box[2]:g}, {cx.box[3]:g}], "
+          f"limit {cx.max_length} m: {len(cx.curves)} curve(s), {cx.seconds:.1f} s")
+    for k, c in enumerate(cx.curves):
+        name = "sing" if c.kind == "sing" else f"L0_{c.cable} = {cx.max_length:g}"
+        certs = c.certificates.values()
+        print(f"curve {k}: {name}, {len(c.w)} points, max residual "
+              f"{float(np.max(c.residuals)):.1e}, {sum(ct.certified for ct in certs)}/"
+              f"{len(certs)} sample points certified, types {sorted(set(c.types.values()))}, "
+              f"ends: {', '.join(c.stopped)}")
+        for e in c.events:
+            if e.kind != "box":
+                print(f"    {e.kind} at ({e.point[0]:.9f}, {e.point[1]:.9f}): {e.note}")
+    for p in cx.pieces:
+        c = cx.curves[p["curve"]]
+        P = c.points[p["start"]:p["stop"] + 1]
+        print(f"piece of curve {p['curve']}: branch {p['branch']}, "
+              f"{'bounds the region' if p['active'] else 'outside the limits'}, from "
+              f"({P[0, 0]:.6f}, {P[0, 1]:.6f}) to ({P[-1, 0]:.6f}, {P[-1, 1]:.6f})")
+    return 0
+
+
+def _path(args: argparse.Namespace) -> int:
+    """``sagedu path``: can two IK solutions be joined without crossing a singularity?"""
+    from .robots import load
+    from .workspace import ik_path
+
+    robot = load(args.robot)
+    limit = math.inf if args.no_limit else args.max_length
+    with _progress(args, "sagedu path") as bar:
+        bar.set("IK search and the signs of det J_IK")
+        ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit, seed=args.seed)
+    if args.json:
+        _print_json(ans.to_dict())
+    else:
+        print(ans.reason)
+    return 0 if ans.exists else 1
+
+
+def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``workspace`` and ``path`` commands."""
+    ws = subparsers.add_parser(
+        "workspace", help="trace a cross-section's singular and length-limit curves",
+        parents=[_quiet_parent()],
+        description="Trace the curves that bound a cross-section of the workspace in a plane "
+                    "(paper Fig. 4 right): fold curves (sing), where two IK branches meet, and "
+                    "length-limit curves L0_i = max_length, by pseudo-arclength, with events "
+                    "and a certified sample of points.")
+    ws.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    ws.add_argument("--plane", default="z=2", help="the fixed coordinate: x=V, y=V or z=V "
+                                                   "(default z=2; orientation R = I)")
+    ws.add_argument("--box", nargs=4, type=_finite, required=True,
+                    metavar=("AMIN", "AMAX", "BMIN", "BMAX"),
+                    help="the part of the plane, in its two free coordinates (m)")
+    ws.add_argument("--reference", nargs=2, type=_finite, metavar=("A", "B"),
+                    help="the anchor point whose IK solutions seed the curves (default: the "
+                         "box's centre)")
+    ws.add_argument("--scan", type=int, default=2,
+                    help="scan lines across the box that seed more curves (default 2)")
+    _add_length_limit(ws)
+    ws.add_argument("--seed", type=_seed, default=0, help="seed of the IK searches")
+    ws.add_argument("--json", action="store_true",
+                    help="print one JSON object: curves (kind, cable, branch, active, points), "
+                         "traced (events, certified sample), reference")
+    ws.set_defaults(func=_workspace)
+    pa = subparsers.add_parser(
+        "path", help="can two IK solutions be joined without a singularity?",
+        parents=[_quiet_parent()],
+        description="Decide whether IK solutions I and J at the pose can be joined by a path "
+                    "in (pose, L0) space keeping J_IK regular (exit status 0 if a path is "
+                    "found, 1 if none exists or it is undecided; the reason says which).")
+    pa.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    pa.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
+                    help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
+    pa.add_argument("--from", dest="from_", type=int, required=True, metavar="I",
+                    help="the first IK solution, from 1 (as 'sagedu ik' numbers them)")
+    pa.add_argument("--to", type=int, required=True, metavar="J", help="the second one")
+    _add_length_limit(pa)
+    pa.add_argument("--seed", type=_seed, default=0, help="seed of the IK search")
+    pa.add_argument("--json", action="store_true", help="print one JSON object")
+    pa.set_defaults(func=_path)
+
+
 # ------------------------------------------------------------------------ driver
 
 #: Command groups, each a function adding its subparser (see the module docstring).
@@ -654,7 +768,7 @@ def _add_app(subparsers: argparse._SubParsersAction) -> None:
 
 
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_robot, _add_ik_fk, _add_fold, _add_reproduce, _add_app]
+    _add_robot, _add_ik_fk, _add_fold, _add_reproduce, _add_app, _add_workspace]
 
 
 def _needs_subcommand(parser: argparse.ArgumentParser) -> Handler:

@@ -54,7 +54,7 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
-           "solve_square"]
+           "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path"]
 
 
 # ------------------------------------------------------------------ the plane
@@ -1466,3 +1466,174 @@ def cross_sections(robot: Robot, planes, box, max_length: float | None = None, *
                max_starts=len(planes), stop=lambda done: False, workers=workers,
                client=client, scheduler=scheduler)
     return [out[k] for k in sorted(out)]
+
+
+# ------------------------------------------------------------------ paths between IK solutions
+
+
+@dataclass
+class PathAnswer:
+    """Whether two IK solutions at one pose can be joined without crossing a singularity.
+
+    Attributes
+    ----------
+    exists : bool or None
+        False: proved that no path exists; True: a path was found; None: undecided.
+    reason : str
+        How it was decided (the proof, in words).
+    solutions : list of Solution
+        The two IK solutions (certified).
+    det_J_IK : list of str
+        The enclosures of ``det J_IK`` proved on the two solutions' certified boxes.
+    signs : list of int
+        Their proved signs (0: not proved).
+    path : list of dict
+        The poses and states of a path found (empty otherwise).
+    closest : float or None
+        The smallest ``|det J_IK|`` (scaled) along the path found.
+    """
+
+    exists: bool | None
+    reason: str
+    solutions: list
+    det_J_IK: list
+    signs: list
+    path: list = field(default_factory=list)
+    closest: float | None = None
+
+    def to_dict(self) -> dict:
+        """JSON-ready (the CLI's ``--json``)."""
+        return {"exists": self.exists, "reason": self.reason,
+                "solutions": [s.to_dict() for s in self.solutions],
+                "det_J_IK": self.det_J_IK, "signs": self.signs, "path": self.path,
+                "closest": self.closest}
+
+
+def det_J_IK_sign(solution) -> tuple[int, str]:
+    """The sign of ``det J_IK`` proved on the whole certified box of an IK solution.
+
+    ``J_IK`` (the square IK system's Jacobian, paper section III) is evaluated in ball
+    arithmetic on the box ``center +- radius * scale`` of the solution's Kantorovich
+    certificate, with the pose and the robot as written; the determinant of the ball matrix
+    encloses ``det J_IK`` at the true root.
+
+    Parameters
+    ----------
+    solution : Solution
+        From :func:`sagedu.ik_solutions` (certified).
+
+    Returns
+    -------
+    (int, str)
+        +1 or -1 when the enclosure excludes 0 (else 0), and the enclosure as text.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> sols = ik_solutions(robots.marionet_crane(), MARIONET_POSE)
+    >>> sorted(det_J_IK_sign(s)[0] for s in sols)
+    [-1, 1]
+    """
+    import flint
+
+    from .backend import get_backend
+    from .certify import arb_precision
+
+    c = solution.certificate
+    if not c.certified:
+        return 0, "not certified"
+    ARB = get_backend("arb")
+    with arb_precision(128):
+        r = flint.arb(c.existence_radius)
+        box = np.array([flint.arb(ARB.number(c.center[k]), r * flint.arb(float(c.scale[k])))
+                        for k in range(len(c.center))], dtype=object)
+        J = solution.system.jacobian(box, ARB)
+        d = flint.arb_mat([[ARB.number(x) for x in row] for row in J]).det()
+        text = d.str(5, radius=True)
+        if d > 0:
+            return 1, text
+        if d < 0:
+            return -1, text
+    return 0, text
+
+
+def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None, *,
+            seed: int = 0) -> PathAnswer:
+    """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
+    path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
+    within the limits (conclusion of the paper, "motion planning").
+
+    ``det J_IK`` is a continuous function of the state on the whole set where every
+    ``Fx > 0`` (the Irvine functions are analytic there, and the horizontal span
+    ``x^r > 0`` of every cable keeps the angles ``alpha`` continuous). If its signs at the two
+    solutions are proved opposite (:func:`det_J_IK_sign`), every continuous path of IK
+    solutions between them meets ``det J_IK = 0`` by the intermediate value theorem: no path
+    exists, anywhere, not only within a region or a plane. Two solutions on the two sides of
+    a fold always have opposite signs. With equal signs the determinant is no obstruction (a
+    path may go around the end of a fold curve, as around a cusp); this function does not
+    search for one and says so (``exists=None``).
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : Pose or coordinates
+    i, j : int
+        The solutions, numbered from 1 in the order of :func:`sagedu.ik_solutions`.
+    max_length : float, optional
+        Default: the robot's.
+    seed : int
+        Of the IK search.
+
+    Returns
+    -------
+    PathAnswer
+
+    Raises
+    ------
+    InvalidInputError
+        ``i`` or ``j`` is not a solution number, or ``i == j``.
+
+    Examples
+    --------
+    The two IK solutions of MARIONET-CRANE at the pose of section III.A.2:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> ans = ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 2)
+    >>> ans.exists, sorted(ans.signs)
+    (False, [-1, 1])
+    """
+    from .solutions import ik_solutions
+
+    if max_length is None:
+        max_length = robot.max_length
+    sols = ik_solutions(robot, pose, max_length=math.inf if max_length is None else max_length,
+                        seed=seed)
+    n = len(sols)
+    for k in (i, j):
+        if not (isinstance(k, int) and 1 <= k <= n):
+            raise InvalidInputError(f"solution {k} does not exist: the IK has {n} solution(s) "
+                                    "within the limits at this pose")
+    if i == j:
+        raise InvalidInputError("--from and --to name the same solution")
+    pair = [sols[i - 1], sols[j - 1]]
+    proved = [det_J_IK_sign(s) for s in pair]
+    signs = [p[0] for p in proved]
+    texts = [p[1] for p in proved]
+    if signs[0] * signs[1] < 0:
+        reason = (f"no path: det J_IK is {texts[0]} at solution {i} and {texts[1]} at "
+                  f"solution {j} (ball arithmetic on each certified box), opposite signs; "
+                  "det J_IK is continuous wherever every Fx > 0, so every continuous path of IK "
+                  "solutions joining them passes through det J_IK = 0, a singularity (the two "
+                  "solutions are on the two sides of a fold). This holds in the whole (pose, "
+                  "L0) space, not only in a plane or a box.")
+        return PathAnswer(False, reason, pair, texts, signs)
+    if 0 in signs:
+        reason = "undecided: the sign of det J_IK could not be proved at both solutions"
+    else:
+        reason = ("undecided: det J_IK has the same sign at both solutions, so it is no "
+                  "obstruction; a path would have to go around the end of a fold curve, "
+                  "which sagedu does not search for")
+    return PathAnswer(None, reason, pair, texts, signs)
