@@ -3,6 +3,8 @@
 * :func:`figure_3` -- Fig. 3: ``|J_IK|`` on the two MARIONET-CRANE branches (left) and ``|J|``
   (right) against ``x_g``;
 * :func:`figure_4` -- Fig. 4 (left): ``L0^1`` on both branches against ``x_g``;
+* :func:`figure_4_right` -- Fig. 4 (right): a detail of the cross-section at ``z_g = 2`` with
+  the cable lengths limited to 25 m (:func:`sagedu.workspace.cross_section`);
 * :func:`figures` -- all of them into a folder (``sagedu figures``).
 
 matplotlib is imported inside the functions, so importing this module is cheap.
@@ -15,7 +17,7 @@ from pathlib import Path
 from .continuation import Branch
 from .paper import marionet_branches, up_to_fold
 
-__all__ = ["figure_3", "figure_4", "figures"]
+__all__ = ["figure_3", "figure_4", "figure_4_right", "figures"]
 
 
 def figure_3(branches: list[Branch], path=None):
@@ -93,6 +95,42 @@ def figure_4(branches: list[Branch], path=None):
     return fig
 
 
+def figure_4_right(section, path=None):
+    """Paper Fig. 4 (right): the curves bounding the two branches' regions near the pose of
+    section III.A.2 (the *sing* curve, where they meet, and the length limits).
+
+    Parameters
+    ----------
+    section : sagedu.workspace.CrossSection
+        From :func:`sagedu.workspace.cross_section` (box
+        :data:`sagedu.paper.MARIONET_SECTION_BOX`).
+    path : str or Path, optional
+        Where to save the figure (PNG, 120 dpi).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> figure_4_right(None)  # doctest: +SKIP
+    """
+    import matplotlib.pyplot as plt
+
+    from .paper import MARIONET_POSE
+    from .plots import plot_cross_section
+
+    fig, ax = plt.subplots(figsize=(6, 6), constrained_layout=True)
+    plot_cross_section(ax, section, pose=MARIONET_POSE[:2])
+    ax.set_title(f"cross-section at z = {section.plane.value} m, L0 <= "
+                 f"{section.max_length:g} m\nbranches: sign of det J_IK; solid: the region's "
+                 "border", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
 def figures(out_dir) -> list[Path]:
     """Regenerate the paper's figures that sagedu reproduces into ``out_dir``.
 
@@ -109,7 +147,8 @@ def figures(out_dir) -> list[Path]:
     Examples
     --------
     >>> figures("figures")  # doctest: +SKIP
-    [PosixPath('figures/fig3_det_JIK_det_J.png'), PosixPath('figures/fig4_L0_1_branches.png')]
+    [PosixPath('figures/fig3_det_JIK_det_J.png'), PosixPath('figures/fig4_L0_1_branches.png'), \
+PosixPath('figures/fig4_right_cross_section.png')]
     """
     import matplotlib
 
@@ -117,7 +156,15 @@ def figures(out_dir) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _, branches = marionet_branches()
-    paths = [out / "fig3_det_JIK_det_J.png", out / "fig4_L0_1_branches.png"]
+    paths = [out / "fig3_det_JIK_det_J.png", out / "fig4_L0_1_branches.png",
+             out / "fig4_right_cross_section.png"]
     figure_3(branches, paths[0])
     figure_4(branches, paths[1])
+    from . import robots
+    from .paper import MARIONET_POSE, MARIONET_SECTION_BOX
+    from .workspace import cross_section
+
+    section = cross_section(robots.marionet_crane(), "z=2", MARIONET_SECTION_BOX,
+                            reference=MARIONET_POSE[:2], scan=1)
+    figure_4_right(section, paths[2])
     return paths

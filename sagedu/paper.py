@@ -33,14 +33,17 @@ from .robot import Robot
 from .singularity import Fold, locate_fold
 from .solutions import Solution, SolutionSet, ik_solutions
 
-__all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "COGIRO_POSE", "symmetric_solution",
-           "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths"]
+__all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "MARIONET_SECTION_BOX", "COGIRO_POSE",
+           "symmetric_solution", "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths"]
 
 #: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
 #: workflows compute with (a certificate is about this pose, not its float64 rounding).
 MARIONET_POSE_TEXT = ("1.196", "11.83", "2")
 #: The same pose in float64, MARIONET-CRANE's centre of mass (m).
 MARIONET_POSE = tuple(float(v) for v in MARIONET_POSE_TEXT)
+#: A detail of MARIONET-CRANE's cross-section at ``z_g = 2`` around that pose (Fig. 4 right):
+#: ``(x_min, x_max, y_min, y_max)``, m (the paper does not give its frame).
+MARIONET_SECTION_BOX = (1.1, 1.3, 11.7, 11.95)
 #: The pose of section IV.A: COGIRO's centre of mass (m), ``R = I``.
 COGIRO_POSE = (1.0, 0.0, 2.0)
 

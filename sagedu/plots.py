@@ -49,6 +49,7 @@ __all__ = [
     "plot_branches",
     "plot_singular_values",
     "plot_tangent_lines",
+    "plot_cross_section",
 ]
 
 #: Length of the longest drawn force arrow, as a fraction of the figure's extent.
@@ -744,3 +745,70 @@ def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz"
     ax.grid(alpha=0.3)
     return tl
 
+
+
+#: Colours of the cross-section's branches (sign of det J_IK; "+-": a fold curve).
+BRANCH_COLOURS = {"+-": "black", "+": "tab:blue", "-": "tab:red"}
+
+
+def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -> list:
+    """Draw a cross-section's curves (paper Fig. 4 right): the pieces that bound a branch's
+    region solid, the rest (beyond the limits) dotted.
+
+    Parameters
+    ----------
+    ax : Axes
+    section : sagedu.workspace.CrossSection
+    pose : (a, b), optional
+        A point to mark (the pose of section III.A.2).
+    inactive : bool
+        Draw the pieces outside the limits too.
+
+    Returns
+    -------
+    list of Line2D
+        One per piece drawn.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from types import SimpleNamespace
+    >>> from sagedu.workspace import Plane
+    >>> curve = SimpleNamespace(kind="sing", cable=None, points=np.array([[0, 0], [1, 1.0]]))
+    >>> sec = SimpleNamespace(curves=[curve], plane=Plane.parse("z=2"), max_length=25.0,
+    ...     pieces=[{"curve": 0, "start": 0, "stop": 1, "branch": "+-", "active": True}],
+    ...     box=(0, 1, 0, 1))
+    >>> len(plot_cross_section(plt.figure().gca(), sec))
+    1
+    """
+    lines = []
+    labelled = set()
+    for p in section.pieces:
+        if not (p["active"] or inactive):
+            continue
+        c = section.curves[p["curve"]]
+        P = c.points[p["start"]:p["stop"] + 1]
+        name = "sing" if c.kind == "sing" else f"$L_0^{c.cable}$ = {section.max_length:g}"
+        label = f"{name} (branch {p['branch']})" if p["active"] else None
+        if label in labelled:
+            label = None
+        labelled.add(label)
+        (ln,) = ax.plot(P[:, 0], P[:, 1], color=BRANCH_COLOURS[p["branch"]],
+                        lw=1.8 if p["active"] else 0.7, ls="-" if p["active"] else ":",
+                        label=label)
+        lines.append(ln)
+        if p["active"] and len(P) > 1:
+            m = len(P) // 2
+            ax.annotate(name, P[m], fontsize=8, color=BRANCH_COLOURS[p["branch"]],
+                        xytext=(4, 4), textcoords="offset points")
+    if pose is not None:
+        ax.plot([pose[0]], [pose[1]], "k*", ms=9, label="pose of section III.A.2")
+    a, b = section.plane.coords
+    ax.set_xlim(section.box[0], section.box[1])
+    ax.set_ylim(section.box[2], section.box[3])
+    ax.set_xlabel(f"${a}_g$ (m)")
+    ax.set_ylabel(f"${b}_g$ (m)")
+    ax.grid(alpha=0.3)
+    return lines

@@ -146,3 +146,62 @@ def test_bad_input():
         cross_section(robots.cogiro(), "z=2", BOX)
     with pytest.raises(InvalidInputError, match="plane"):
         Plane.parse("z")
+
+
+# ------------------------------------------------------------------ part 3: paths
+
+
+def test_no_path_between_the_two_solutions_of_section_III_A_2():
+    """Section III.A.2: the two IK solutions at (1.196, 11.83, 2) are on the two sides of the
+    fold. ik_path proves no path exists; independently, the float64 determinants have opposite
+    signs, and the arclength branch of solution 1 reaches solution 2 only through a sign change
+    of det J_IK at its fold."""
+    from sagedu.continuation import follow_arclength
+    from sagedu.paper import MARIONET_POSE
+    from sagedu.workspace import ik_path
+
+    robot = robots.marionet_crane()
+    ans = ik_path(robot, MARIONET_POSE, 1, 2)
+    assert ans.exists is False and "no path" in ans.reason
+    dets = [np.linalg.det(s.system.jacobian(s.u)) for s in ans.solutions]
+    assert list(np.sign(dets).astype(int)) == ans.signs
+    s1, s2 = ans.solutions
+    b = follow_arclength(s1.system, s1.u, "x", h=0.005, h_max=0.02, bounds=(1.19, 1.3),
+                         max_steps=400)
+    kinds = [e.kind for e in b.events if e.kind in ("fold", "det_sign")]
+    assert kinds[:2] == ["det_sign", "fold"]
+    # back at x = 1.196 on the other side of the fold: solution 2
+    back = [k for k in range(b.folds[0].index, len(b.points)) if b.parameters[k] <= 1.196]
+    assert back
+    k = back[0]
+    assert np.max(np.abs(b.state(k)["L0"] - s2.L0)) < 0.05
+
+
+def test_path_bad_input():
+    from sagedu.paper import MARIONET_POSE
+    from sagedu.workspace import ik_path
+
+    with pytest.raises(InvalidInputError, match="does not exist"):
+        ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 3)
+    with pytest.raises(InvalidInputError, match="same solution"):
+        ik_path(robots.marionet_crane(), MARIONET_POSE, 2, 2)
+
+
+def test_cli_path_json(capsys):
+    import json
+
+    from sagedu.cli import main
+
+    assert main(["path", "marionet-crane", "--pose", "1.196", "11.83", "2", "--from", "1",
+                 "--to", "2", "--json", "-q"]) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["exists"] is False and sorted(d["signs"]) == [-1, 1] and len(d["solutions"]) == 2
+
+
+def test_cli_workspace_errors(capsys):
+    from sagedu.cli import main
+
+    assert main(["workspace", "marionet-crane", "--box", "1", "0", "11", "12", "-q"]) == 2
+    assert "box" in capsys.readouterr().err
+    assert main(["workspace", "marionet-crane", "--plane", "w=2", "--box", "0", "1", "11",
+                 "12", "-q"]) == 2
