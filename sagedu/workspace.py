@@ -54,7 +54,8 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
-           "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path"]
+           "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path",
+           "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
 # ------------------------------------------------------------------ the plane
@@ -182,6 +183,9 @@ class FoldCurve(MooreSpence):
         A point of ``aug`` near the fold curve (sets the scales).
     v0 : array (aug.n_equations,)
         An approximate null vector of ``F_u`` there (sets ``l`` and the scale of ``v``).
+    columns : sequence of int, optional
+        The columns of ``aug``'s Jacobian that ``v`` multiplies (default: every column but the
+        pose coordinates'); :class:`CombinedSystem` also uses those of ``J_FK``.
 
     Examples
     --------
@@ -202,12 +206,13 @@ class FoldCurve(MooreSpence):
     kind = "fold curve"
     is_square = False
 
-    def __init__(self, aug: System, y0, v0):
+    def __init__(self, aug: System, y0, v0, columns=None):
         self.aug = aug
         self.param = aug.layout.pose_unknowns[0]
         self.N = aug.n_equations
         npose = len(aug.layout.pose_unknowns)
-        self.ucols = list(range(npose, aug.n_unknowns))
+        # the null vector's columns: the cable unknowns (J_IK's block) unless given
+        self.ucols = list(range(npose, aug.n_unknowns)) if columns is None else list(columns)
         y0 = np.asarray(y0, dtype=float)
         v0 = np.asarray(v0, dtype=float)
         self._yscale = aug.unknown_scale(y0)
@@ -1637,3 +1642,272 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
                   "obstruction; a path would have to go around the end of a fold curve, "
                   "which sagedu does not search for")
     return PathAnswer(None, reason, pair, texts, signs)
+
+
+
+# ------------------------------------------------------------------ combined singularities
+
+
+class CombinedSystem:
+    """Both ``J_IK`` and ``J_FK`` singular at one state: a square system of two Moore-Spence
+    blocks sharing the state.
+
+    Unknowns ``(y, v, u)``: ``y`` the two plane coordinates and the cable unknowns ``L0, Fx,
+    Fz, alpha`` (``4n + 2``), ``v`` a null vector of the IK block (columns ``L0, Fx, Fz,
+    alpha``: singular exactly when ``J_IK`` is, the ``alpha`` block being diagonal and
+    regular), ``u`` a null vector of ``J_FK`` (columns pose, ``Fx, Fz, alpha``, eq. 7 with
+    pose-coordinate columns). Equations: ``F(y) = 0`` (``3n``), ``F_u v = 0``, ``l . v = 1``,
+    ``J_FK u = 0``, ``m . u = 1``: ``9n + 2`` of each, so the points where the IK fold curve of
+    a plane meets an FK singularity are isolated solutions. The two blocks are
+    :class:`FoldCurve` instances on :func:`full_system` (every pose coordinate an unknown,
+    those of the plane's fixed ones held at their values), whose residuals, Jacobians and
+    second derivatives this class assembles.
+
+    Parameters
+    ----------
+    full : System
+        :func:`full_system`.
+    plane : Plane
+    y6 : array (full.n_unknowns,)
+        A state near the combined singularity.
+    v0, u0 : arrays (full.n_equations,)
+        Approximate null vectors of the IK and FK blocks there.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> s = ik_solutions(robot, MARIONET_POSE, max_starts=3)[0]
+    >>> full = full_system(robot, s.system.q)
+    >>> y6 = full.pack(q=s.system.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz, alpha=s.alpha)
+    >>> cs = CombinedSystem(full, Plane.parse("z=2"), y6, np.ones(24), np.ones(24))
+    >>> cs.n_unknowns, cs.n_equations, cs.is_square
+    (74, 74, True)
+    >>> w = cs.pack(cs.reduce(y6), np.ones(24), np.ones(24))
+    >>> e = np.zeros(74); e[1] = 1e-5
+    >>> fd = (cs.residual(w + e) - cs.residual(w - e)) / 2e-5
+    >>> bool(np.allclose(fd, cs.jacobian(w)[:, 1], rtol=1e-6, atol=1e-6))
+    True
+    """
+
+    kind = "combined"
+    is_square = True
+
+    def __init__(self, full: System, plane: Plane, y6, v0, u0):
+        self.full = full
+        self.plane = plane
+        n = full.robot.n
+        self.N = full.n_equations
+        names = ("x", "y", "z", "roll", "pitch", "yaw")
+        fixed = [plane.fixed, "roll", "pitch", "yaw"]
+        self.fixed_cols = [names.index(c) for c in fixed]
+        self.fixed_values = [float(plane.value), *(float(v) for v in plane.orientation)]
+        self.free_cols = [k for k in range(full.n_unknowns) if k not in self.fixed_cols]
+        y6 = np.asarray(y6, dtype=float).copy()
+        y6[self.fixed_cols] = self.fixed_values
+        self.ik = FoldCurve(full, y6, v0, columns=range(6, full.n_unknowns))
+        self.fk = FoldCurve(full, y6, u0, columns=[*range(6), *range(6 + n, 6 + 4 * n)])
+
+    @property
+    def n_unknowns(self) -> int:
+        """``len(y) + 2 N``."""
+        return len(self.free_cols) + 2 * self.N
+
+    @property
+    def n_equations(self) -> int:
+        """``N`` (F), ``N + 1`` (IK block), ``N + 1`` (FK block)."""
+        return 3 * self.N + 2
+
+    @property
+    def names(self) -> list[str]:
+        """The state's names, ``v_1`` ..., ``u_1`` ..."""
+        fn = self.full.names
+        return ([fn[k] for k in self.free_cols] + [f"v_{k + 1}" for k in range(self.N)]
+                + [f"u_{k + 1}" for k in range(self.N)])
+
+    @property
+    def positive(self) -> np.ndarray:
+        """Every ``L0`` and ``Fx``."""
+        return np.array([k for k, s in enumerate(self.names) if s.startswith(("L0_", "Fx_"))])
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """Those of the IK block, then the FK block's null-vector rows."""
+        return np.concatenate([self.ik.equation_scale, self.fk.equation_scale[self.N:]])
+
+    def unknown_scale(self, w) -> np.ndarray:
+        """The blocks' scales (fixed at construction)."""
+        s_ik = self.ik.unknown_scale(None)
+        s_fk = self.fk.unknown_scale(None)
+        m = self.full.n_unknowns
+        return np.concatenate([s_ik[self.free_cols], s_ik[m:], s_fk[m:]])
+
+    def reduce(self, y6) -> np.ndarray:
+        """The state without the fixed pose coordinates."""
+        return np.asarray(y6)[self.free_cols]
+
+    def expand(self, y, bk=None) -> np.ndarray:
+        """The full state: ``y`` with the fixed coordinates at their values."""
+        from .backend import backend_of
+
+        bk = bk or backend_of(y)
+        out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
+        out[self.free_cols] = np.asarray(y)
+        for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
+            out[k] = bk.number(val) if bk.name != "float" else val
+        return out
+
+    def split(self, w):
+        """``(y, v, u)``."""
+        m = len(self.free_cols)
+        return w[:m], w[m:m + self.N], w[m + self.N:]
+
+    def pack(self, y, v, u) -> np.ndarray:
+        """``w`` from ``(y, v, u)``."""
+        return np.concatenate([np.asarray(y), np.asarray(v), np.asarray(u)])
+
+    def residual(self, w, bk=None) -> np.ndarray:
+        """``(F, F_u v, l . v - 1, J_FK u, m . u - 1)``."""
+        y, v, u = self.split(w)
+        y6 = self.expand(y, bk)
+        R1 = self.ik.residual(self.ik.pack(y6, v), bk)
+        R2 = self.fk.residual(self.fk.pack(y6, u), bk)
+        return np.concatenate([R1, R2[self.N:]])
+
+    def _map(self, col: int, second: bool) -> int | None:
+        """Column of a block's Jacobian -> column of ``w`` (None: a fixed coordinate)."""
+        m6, m = self.full.n_unknowns, len(self.free_cols)
+        if col < m6:
+            return None if col in self.fixed_cols else self.free_cols.index(col)
+        return m + (self.N if second else 0) + col - m6
+
+    def jacobian(self, w, bk=None) -> np.ndarray:
+        """The blocks' Jacobians, their columns mapped onto ``w``."""
+        from .backend import backend_of
+
+        bk = bk or backend_of(w)
+        y, v, u = self.split(w)
+        y6 = self.expand(y, bk)
+        J1 = self.ik.jacobian(self.ik.pack(y6, v), bk)
+        J2 = self.fk.jacobian(self.fk.pack(y6, u), bk)[self.N:]
+        out = bk.zeros((self.n_equations, self.n_unknowns))
+        for J, second, r0 in ((J1, False, 0), (J2, True, J1.shape[0])):
+            for c in range(J.shape[1]):
+                k = self._map(c, second)
+                if k is not None:
+                    out[r0:r0 + J.shape[0], k] = J[:, c]
+        return out
+
+    def derivatives(self, w, order: int, bk=None):
+        """The blocks' second derivatives, mapped onto ``w`` (rows of ``F`` once)."""
+        from .backend import backend_of
+
+        bk = bk or backend_of(w)
+        y, v, u = self.split(w)
+        y6 = self.expand(y, bk)
+        R, C, V = [], [], []
+        blocks = ((self.ik, v, False, 0, 0), (self.fk, u, True, self.N, 2 * self.N + 1))
+        for blk, z, second, skip, r0 in blocks:
+            rows, cols, vals = blk.derivatives(blk.pack(y6, z), order, bk)
+            for i, (a, b), val in zip(rows, cols, vals, strict=True):
+                if int(i) < skip:
+                    continue  # F's Hessian: the IK block has it already
+                ka, kb = self._map(int(a), second), self._map(int(b), second)
+                if ka is None or kb is None:
+                    continue
+                R.append(r0 + int(i) - skip)
+                C.append((ka, kb) if ka <= kb else (kb, ka))
+                V.append(val)
+        vals_out = np.empty(len(V), dtype=object if bk.name != "float" else float)
+        for k, x in enumerate(V):
+            vals_out[k] = x
+        return np.array(R, int), np.array(C, int).reshape(-1, 2), vals_out
+
+
+@dataclass
+class CombinedSearch:
+    """The search for combined singularities along traced fold curves.
+
+    Attributes
+    ----------
+    found : list of dict
+        Each located point: ``point`` (plane), ``certified``, ``radius``, ``state``.
+    brackets : int
+        Sign changes of ``det J_FK`` seen along the fold curves.
+    extent : list of dict
+        What was searched: per fold curve its plane, number of points, arclength in the plane
+        (m), the range of ``det J_FK`` (scaled) along it, and its ends.
+    """
+
+    found: list
+    brackets: int
+    extent: list
+
+    def to_dict(self) -> dict:
+        """JSON-ready."""
+        return {"found": self.found, "brackets": self.brackets, "extent": self.extent}
+
+
+def combined_singularities(sections) -> CombinedSearch:
+    """Search the fold curves of cross-sections for combined singularities.
+
+    Along each traced fold curve ``J_IK`` is singular; a sign change of ``det J_FK`` between
+    two consecutive points brackets a point where ``J_FK`` is singular too. Each bracket is
+    located by Newton on :class:`CombinedSystem` and certified (Kantorovich, ball arithmetic).
+
+    Parameters
+    ----------
+    sections : CrossSection or list of CrossSection
+
+    Returns
+    -------
+    CombinedSearch
+    """
+    if isinstance(sections, CrossSection):
+        sections = [sections]
+    found, extent, brackets = [], [], 0
+    for sec in sections:
+        for c in sec.curves:
+            if c.kind != "sing":
+                continue
+            d = c.dets["det_J_FK"]
+            extent.append({"plane": f"{sec.plane.fixed}={sec.plane.value}",
+                           "points": len(c.w),
+                           "length": float(np.sum(np.linalg.norm(np.diff(c.points, axis=0),
+                                                                 axis=1))),
+                           "det_J_FK_range": [float(np.min(d)), float(np.max(d))],
+                           "ends": [c.points[0].tolist(), c.points[-1].tolist()]})
+            for k in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0] + 1:
+                brackets += 1
+                found.append(_locate_combined(sec, c, int(k)))
+    return CombinedSearch(found, brackets, extent)
+
+
+def _locate_combined(sec: CrossSection, c: Curve, k: int) -> dict:
+    """Newton on the combined system from the bracket ``(k - 1, k)``, then its certificate."""
+    d = c.dets["det_J_FK"]
+    f = d[k - 1] / (d[k - 1] - d[k])
+    wk = c.w[k - 1] + f * (c.w[k] - c.w[k - 1])
+    y, v = c.system.split(wk)
+    q, L0, Fx, Fz, al = c.system.aug.unpack(y)
+    full = full_system(sec.robot, q)
+    y6 = full.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al)
+    n = sec.robot.n
+    cols = [*range(6), *range(6 + n, 6 + 4 * n)]
+    sc = full.unknown_scale(y6)
+    Jfk = np.asarray(full.jacobian(y6), dtype=float)[:, cols] * sc[cols] / \
+        full.equation_scale[:, None]
+    u0 = _null(Jfk) * sc[cols]
+    # v of the fold curve (cable columns) is the IK block's null vector here
+    cs = CombinedSystem(full, sec.plane, y6, np.asarray(v, dtype=float), u0)
+    w0 = cs.pack(cs.reduce(y6), v, u0)
+    w = solve_square(cs, w0, max_iter=40)
+    if w is None:
+        return {"point": [float(x) for x in wk[:2]], "certified": False, "located": False,
+                "note": "Newton on the combined system did not converge"}
+    cert = certify(cs, w)
+    return {"point": [float(x) for x in w[:2]], "located": True,
+            "certified": bool(cert.certified), "radius": cert.existence_radius,
+            "L0": [float(x) for x in cs.expand(cs.split(w)[0])[6:6 + n]]}
