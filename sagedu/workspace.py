@@ -1222,7 +1222,8 @@ def _pieces(k: int, curve: Curve, max_length) -> list[dict]:
 
 def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | None = None, *,
                   reference=None, scan: int = 2, seed: int = 0, h: float = 0.01,
-                  chord_tol: float = 5e-7, max_curves: int = 30, certify_count: int = 3,
+                  h_max: float = 0.05, chord_tol: float = 5e-7, max_curves: int = 30,
+                  certify_count: int = 3, classify_count: int = 10,
                   progress=None) -> CrossSection:
     """Trace the boundary curves of a cross-section of the workspace (Fig. 4 right).
 
@@ -1250,12 +1251,13 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
         Scan lines (at evenly spaced values of the second coordinate).
     seed : int
         Seed of the IK searches.
-    h, chord_tol : float
-        Step and chord tolerance of :func:`trace_curve`.
+    h, h_max, chord_tol : float
+        First and largest step, and chord tolerance, of :func:`trace_curve`.
     max_curves : int
         Stop after that many curves.
-    certify_count : int
-        Points certified per curve (:meth:`Curve.certify_sample`).
+    certify_count, classify_count : int
+        Points certified (:meth:`Curve.certify_sample`) and classified
+        (:meth:`Curve.classify_sample`) per curve.
     progress : callable, optional
         ``progress(text)`` as the work goes on.
 
@@ -1320,12 +1322,15 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
             say(f"tracing curve {len(curves) + 1} ({kind}"
                 f"{'' if ccable is None else f' L0_{ccable}'})")
             t1 = time.perf_counter()
-            W, closed, stopped = trace_curve(cs, w, box, h=h, chord_tol=chord_tol)
+            W, closed, stopped = trace_curve(cs, w, box, h=h, h_max=h_max,
+                                             chord_tol=chord_tol)
             curve = _curve_record(kind, ccable, cs, plane, W, closed, stopped, max_length,
                                   time.perf_counter() - t1)
             curve = _insert_event_points(curve, max_length)
-            curve.certify_sample(certify_count)
-            curve.classify_sample(10)
+            if certify_count:
+                curve.certify_sample(certify_count)
+            if classify_count:
+                curve.classify_sample(classify_count)
             curves.append(curve)
             for e in curve.events:
                 if e.kind == "length_limit" and e.located:

@@ -7,6 +7,8 @@
   robot of section III.A.1 near its parallel-robot singularity;
 * :mod:`~sagedu.widgets.marionet_fold` -- notebook 04: :func:`marionet_fold_explorer`,
   MARIONET-CRANE's two IK branches and their fold (section III.A.2);
+* :mod:`~sagedu.widgets.workspace` -- notebook 07: :func:`workspace_explorer`, a cross-section
+  of the workspace (Fig. 4 right) with sliders on the plane's height and the length limit;
 * :mod:`~sagedu.widgets.common` -- what they share (rendering, tables, warm-started moves).
 
 Figures are plain :class:`matplotlib.figure.Figure` objects rendered to PNG into an
@@ -21,8 +23,9 @@ from .common import NEWTON_RUNS
 from .kinematics import NEWTON_ITERATIONS, KinematicsExplorer, TrackedSolution, kinematics_explorer
 from .marionet_fold import MarionetFoldExplorer, marionet_fold_explorer
 from .symmetric import SymmetricExplorer, symmetric_explorer
+from .workspace import WorkspaceExplorer, workspace_explorer
 
 __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT", "KinematicsExplorer",
            "kinematics_explorer", "TrackedSolution", "NEWTON_ITERATIONS", "NEWTON_RUNS",
            "SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
-           "marionet_fold_explorer"]
+           "marionet_fold_explorer", "WorkspaceExplorer", "workspace_explorer"]
