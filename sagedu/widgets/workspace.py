@@ -34,12 +34,15 @@ class WorkspaceExplorer(w.VBox):
     """
 
     def __init__(self, robot, box, reference, z: float, max_length: float, dpi: int,
-                 chord_tol: float):
+                 chord_tol: float, section=None):
         from matplotlib.figure import Figure
 
         self.robot, self.box, self.reference = robot, tuple(box), tuple(reference)
         self.dpi, self.chord_tol = dpi, chord_tol
         self.sections: dict = {}
+        if section is not None:
+            self.sections[(round(float(section.plane.value), 6),
+                           round(float(section.max_length), 6))] = section
         self.z = w.FloatSlider(value=z, min=z - 0.1, max=z + 0.1, step=0.02,
                                description="z_g (m)", continuous_update=False,
                                readout_format=".2f")
@@ -86,7 +89,7 @@ class WorkspaceExplorer(w.VBox):
 
 def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_POSE[:2],
                        z: float = 2.0, max_length: float = 25.0, dpi: int = 72,
-                       chord_tol: float = 1e-4) -> WorkspaceExplorer:
+                       chord_tol: float = 1e-4, section=None) -> WorkspaceExplorer:
     """A cross-section of the workspace (paper Fig. 4 right) with sliders on ``z_g`` and on
     the length limit.
 
@@ -103,6 +106,8 @@ def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_
     dpi : int
     chord_tol : float
         Chord tolerance of the tracing (m; the figure's is 5e-7).
+    section : CrossSection, optional
+        A section already traced at the starting values (shown without tracing again).
 
     Returns
     -------
@@ -118,4 +123,4 @@ def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_
     2
     """
     return WorkspaceExplorer(robot or marionet_crane(), box, reference, z, max_length, dpi,
-                             chord_tol)
+                             chord_tol, section)
