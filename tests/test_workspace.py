@@ -205,3 +205,75 @@ def test_cli_workspace_errors(capsys):
     assert "box" in capsys.readouterr().err
     assert main(["workspace", "marionet-crane", "--plane", "w=2", "--box", "0", "1", "11",
                  "12", "-q"]) == 2
+
+
+# ------------------------------------------------------------------ part 2: combined
+
+
+def test_combined_system_derivatives(section):
+    """The square combined system's Jacobian and second derivatives against central
+    differences (of its residual and of its Jacobian), at a point of the sing curve."""
+    from sagedu.workspace import CombinedSystem, full_system
+
+    c = next(c for c in section.curves if c.kind == "sing")
+    y, v = c.system.split(c.w[len(c.w) // 2])
+    q, L0, Fx, Fz, al = c.system.aug.unpack(y)
+    full = full_system(c.system.aug.robot, q)
+    y6 = full.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al)
+    rng = np.random.default_rng(1)
+    u0 = rng.normal(size=24)
+    cs = CombinedSystem(full, section.plane, y6, v, u0)
+    w = cs.pack(cs.reduce(y6), v, u0)
+    assert cs.is_square and cs.n_unknowns == cs.n_equations == len(w) == 74
+    J = cs.jacobian(w)
+    s = cs.unknown_scale(w)
+    rows, cols, vals = cs.derivatives(w, 2)
+    H = {}
+    for i, (a, b), val in zip(rows, cols, vals, strict=True):
+        H[(int(i), int(a), int(b))] = H.get((int(i), int(a), int(b)), 0.0) + val
+    for k in (0, 1, 2, 8, 14, 30, 50, 73):  # plane, L0, Fx, Fz, alpha, v, u columns
+        e = np.zeros(74)
+        e[k] = 1e-6 * s[k]
+        fd = (cs.residual(w + e) - cs.residual(w - e)) / (2 * e[k])
+        np.testing.assert_allclose(fd, J[:, k], rtol=1e-5, atol=1e-6 * np.abs(J).max())
+        dJ = (cs.jacobian(w + e) - cs.jacobian(w - e)) / (2 * e[k])
+        for i in range(74):
+            for b in range(74):
+                a1, b1 = min(k, b), max(k, b)
+                exact = H.get((i, a1, b1), 0.0)
+                assert abs(dJ[i, b] - exact) <= 1e-4 * (abs(exact) + 1e-3 * np.abs(dJ).max()), \
+                    (k, i, b, dJ[i, b], exact)
+
+
+def test_no_combined_singularity_on_the_sing_curves(section):
+    """No sign change of det J_FK along the fold curves of the box; independently, the smallest
+    singular value of the scaled J_FK (classify's SVD) stays far from 0 at sampled points."""
+    from sagedu.singularity import classify
+    from sagedu.workspace import combined_singularities
+
+    search = combined_singularities(section)
+    assert search.brackets == 0 and not search.found
+    sing = [c for c in section.curves if c.kind == "sing"]
+    assert len(search.extent) == len(sing)
+    for c in sing:
+        for k in np.linspace(0, len(c.w) - 1, 5).round().astype(int):
+            st = c.state(int(k))
+            cl = classify(section.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"],
+                          confirm=False)
+            assert cl.rank_J_FK == 24 and cl.sv_J_FK[-1] / cl.sv_J_FK[0] > 1e-9
+
+
+@pytest.mark.slow
+def test_planes_on_dask_match_in_process():
+    from sagedu.workspace import cross_sections
+
+    robot = robots.marionet_crane()
+    box = (1.15, 1.25, 11.78, 11.88)
+    here = cross_sections(robot, ["z=1.98", "z=2.02"], box, reference=POSE, scan=0,
+                          certify_count=0)
+    there = cross_sections(robot, ["z=1.98", "z=2.02"], box, reference=POSE, scan=0,
+                           certify_count=0, workers=2)
+    for a, b in zip(here, there, strict=True):
+        assert [c.kind for c in a.curves] == [c.kind for c in b.curves]
+        for ca, cb in zip(a.curves, b.curves, strict=True):
+            np.testing.assert_array_equal(ca.w, cb.w)
