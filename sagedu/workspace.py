@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -549,7 +550,7 @@ class Curve:
 
     kind: str
     cable: int | None
-    system: object
+    system: Any
     plane: Plane
     w: np.ndarray
     residuals: np.ndarray
@@ -925,7 +926,7 @@ def _find_events(curve: Curve, max_length):
     m = len(curve.w)
     if max_length is not None:
         for i in range(curve.L0.shape[1]):
-            if curve.kind == "length" and i == curve.cable - 1:
+            if curve.kind == "length" and curve.cable is not None and i == curve.cable - 1:
                 continue
             g = curve.L0[:, i] - max_length
             # points already on the limit (inserted by _insert_event_points) are events
@@ -1141,7 +1142,7 @@ def _line_seeds(robot, plane, box, sols, along: int, max_length, h) -> list:
     ``L0`` crosses the limit."""
     name = plane.coords[along]
     lo, hi = box[2 * along], box[2 * along + 1]
-    seeds = []
+    seeds: list[tuple[str, int | None, dict, int]] = []
     for s in sols:
         for direction in (1, -1):
             try:
@@ -1158,7 +1159,7 @@ def _line_seeds(robot, plane, box, sols, along: int, max_length, h) -> list:
             g = L0 - max_length
             for i in range(robot.n):
                 for k in np.nonzero(np.sign(g[:-1, i]) != np.sign(g[1:, i]))[0] + 1:
-                    a, b = br.state(k - 1), br.state(k)
+                    a, b = br.state(int(k) - 1), br.state(int(k))
                     f = g[k - 1, i] / (g[k - 1, i] - g[k, i])
                     st = {key: a[key] + f * (b[key] - a[key]) for key in a}
                     seeds.append(("length", i, st, 1 - along))
@@ -1201,7 +1202,7 @@ def _pieces(k: int, curve: Curve, max_length) -> list[dict]:
     if m < 2:
         return []
     L0 = curve.L0.copy()
-    if curve.kind == "length":
+    if curve.kind == "length" and curve.cable is not None:
         L0[:, curve.cable - 1] = -np.inf
     within = np.ones(m - 1, dtype=bool) if max_length is None else \
         np.max(0.5 * (L0[:-1] + L0[1:]), axis=1) <= max_length
@@ -1312,8 +1313,10 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
             try:
                 if kind == "sing":
                     cs, w = fold_curve_at(robot, plane, st, pin)
-                else:
+                elif max_length is not None and cable is not None:
                     cs, w = length_curve_at(robot, plane, st, cable, max_length, pin)
+                else:
+                    continue
             except (SageduError, np.linalg.LinAlgError):
                 continue
             ccable = None if kind == "sing" else cable + 1
