@@ -177,14 +177,9 @@ class Certificate:
     The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1),
     certified in float64 ball arithmetic:
 
-    >>> from sagedu import robots
+    >>> from sagedu.examples import symmetric_fk
     >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> robot, fk, u = symmetric_fk()
     >>> cert = certify(fk, newton(fk, u).solution)
     >>> cert.certified, cert.h <= 0.5, cert.digits >= 10
     (True, True, True)
@@ -329,15 +324,8 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
     The FK of the symmetric robot (section III.A.1): the float64 Newton solution is certified;
     a point 0.5 m off in height is refused, with the reason:
 
-    >>> from sagedu import robots
-    >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> cert = certify(fk, u)
     >>> cert.certified, bool(abs(u[2] - 2.0) <= cert.radius_of(2) + 1e-12)
     (True, True)
@@ -494,15 +482,8 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
     --------
     The FK of the symmetric robot (section III.A.1), an independent check of :func:`certify`:
 
-    >>> from sagedu import robots
-    >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> k = krawczyk(fk, u)
     >>> k.certified, k.contraction < 1, k.reason
     (True, True, 'K(X) inside X')
@@ -589,13 +570,8 @@ def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> u_mp, cert = certified_solution(fk, u, 20)
     >>> cert.certified, cert.digits >= 20, type(u_mp[0]).__name__
     (True, True, 'mpf')

@@ -135,15 +135,8 @@ class Branch:
     A few pseudo-arclength steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose
     of section III.A.2:
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
     >>> len(branch.points), branch.stopped, branch.folds
     (4, 'max_steps = 3 reached', [])
@@ -219,7 +212,7 @@ class Branch:
         Parameters
         ----------
         k : int
-            Index of the point.
+            Index in :attr:`points` (negative counts from the end, as for a list).
 
         Returns
         -------
@@ -230,8 +223,7 @@ class Branch:
         --------
         See the class example.
         """
-        sys_k = self.system.with_values(**{self.parameter: self.points[k].parameter})
-        return sys_k.state(self.points[k].u)
+        return self.system_at(k).state(self.points[k].u)
 
     def system_at(self, k: int) -> System:
         """The square system at point k's parameter value.
@@ -239,7 +231,7 @@ class Branch:
         Parameters
         ----------
         k : int
-            Index of the point.
+            As for :meth:`state`.
 
         Returns
         -------
@@ -315,14 +307,10 @@ def point_diagnostics(system: System, u) -> tuple[float, float, float]:
     The symmetric pose of section III.A.1 is a parallel-robot singularity: ``det J`` vanishes
     to rounding (relative to the forces' scale, about 100 N per entry):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> ik = ik_system(robot, pose)
-    >>> det, det_J, min_Fx = point_diagnostics(ik, ik.pack(L0=L0, Fx=Fx, Fz=Fz))
-    >>> bool(abs(det_J) < 1e-30), bool(np.isclose(min_Fx, Fx.min()))
+    >>> from sagedu.examples import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
+    >>> det, det_J, min_Fx = point_diagnostics(ik, u)
+    >>> bool(abs(det_J) < 1e-30), bool(np.isclose(min_Fx, ik.state(u)["Fx"].min()))
     (True, True)
     """
     # diagnostics are for plots and sign changes: float64 is enough
@@ -556,15 +544,8 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
     Three certified steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose of
     section III.A.2 (the paper's experiment, which goes on to the fold):
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> branch = follow_certified(ik, u, "x", step=1e-3, max_points=4)
     >>> len(branch.points), branch.stopped
     (4, 'max_points = 4 reached')
@@ -750,15 +731,8 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
     From an IK solution of MARIONET-CRANE at the pose of section III.A.2 (see
     :func:`sagedu.paper.marionet_branches` for the full branches and their fold):
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
     >>> all(p.tangent_p > 0 for p in branch.points), branch.stopped
     (True, 'max_steps = 3 reached')

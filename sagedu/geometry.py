@@ -49,10 +49,9 @@ class RobotGeometry:
     At an IK solution (the symmetric robot's, section III.A.1) every cable ends at its
     attachment:
 
-    >>> from sagedu import cable_angles, robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> from sagedu import cable_angles
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> state = {"pose": pose.coordinates, "L0": L0, "Fx": Fx, "Fz": Fz,
     ...          "alpha": cable_angles(robot, pose)}
     >>> geometry = robot_geometry(robot, state, num=11)
@@ -234,10 +233,9 @@ def tangent_lines(robot: Robot, state: dict,
     At the symmetric robot's symmetric pose the six tangents meet on the vertical axis, at
     one height (section III.A.1: ``J`` has rank 3 there):
 
-    >>> from sagedu import cable_angles, robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> from sagedu import cable_angles
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> state = {"pose": pose.coordinates, "L0": L0, "Fx": Fx, "Fz": Fz,
     ...          "alpha": cable_angles(robot, pose)}
     >>> lines = tangent_lines(robot, state)

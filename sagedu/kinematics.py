@@ -495,10 +495,9 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Examples
     --------
+    >>> from sagedu.examples import symmetric_state
     >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> F = residual(robot, FK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
@@ -551,10 +550,8 @@ def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
     --------
     One state solves the statics, the same state with the forces doubled does not:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> _, r = cable_geometry(robot, pose)
     >>> alpha = cable_angles(robot, pose)
     >>> E = static_rows(r, np.cos(alpha), np.sin(alpha), np.stack([Fx, 2 * Fx]),
@@ -693,10 +690,8 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> J = jacobian(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
     >>> J.shape, int(np.linalg.matrix_rank(J))
@@ -745,10 +740,8 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
     ``d2 z_irv / dFz2`` of cable 1 (equation 1, unknown ``Fz_1`` = column 12 of the IK)
     against a central difference of the Jacobian:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> from sagedu.backend import FLOAT
     >>> alpha = cable_angles(robot, pose)
     >>> rows, cols, vals = hessian_entries(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz,
@@ -829,10 +822,9 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     --------
     The symmetric robot's equal-tension solution (section III.A.1) solves it:
 
+    >>> from sagedu.examples import symmetric_state
     >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = ik_residual(robot, pose, L0, Fx, Fz)
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
     ((18,), True)
@@ -866,10 +858,8 @@ def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     Against central differences of :func:`ik_residual`; at the symmetric pose ``J_IK`` is
     singular (rank 15 of 18, section III.A.1):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J = ik_jacobian(robot, pose, L0, Fx, Fz)
     >>> u, h = np.concatenate([L0, Fx, Fz]), 1e-6
     >>> F = lambda u: ik_residual(robot, pose, u[:6], u[6:12], u[12:])
@@ -909,10 +899,8 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = ik_residual_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
     >>> bool(np.abs(F - ik_residual(robot, pose, L0, Fx, Fz)).max() < 1e-10)
     True
@@ -944,10 +932,8 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J_tb = ik_jacobian_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
     >>> bool(np.allclose(J_tb[12:, 6:12], wrench_matrix(robot, pose, Fx, Fz)))
     True
@@ -997,10 +983,8 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     --------
     An IK solution with its cable angles is an FK solution:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = fk_residual(robot, L0, pose, Fx, Fz, cable_angles(robot, pose))
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
     ((24,), True)
@@ -1039,10 +1023,8 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     --------
     At ``R = I`` the pose and twist columns coincide (``T = I``):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> J = fk_jacobian(robot, L0, pose, Fx, Fz, alpha)
     >>> J.shape, bool(np.allclose(J, fk_jacobian(robot, L0, pose, Fx, Fz, alpha, wrt="twist")))
@@ -1084,10 +1066,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     At the symmetric pose the six legs meet on the axis: ``J`` has rank 3 (section III.A.1);
     ``J tau`` balances the weight:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J = wrench_matrix(robot, pose, Fx, Fz)
     >>> int(np.linalg.matrix_rank(J)), (J @ np.hypot(Fx, Fz)).round(9).tolist()
     (3, [0.0, 0.0, -981.0, 0.0, 0.0, 0.0])
@@ -1144,10 +1124,8 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> blocks = kinematic_blocks(robot, pose, L0, Fx, Fz, tau_beta=True)
     >>> blocks["A'"].shape, blocks["B1"].shape, blocks["C1^s"].shape
     ((12, 6), (12, 6), (6, 6))

@@ -236,13 +236,8 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
     The FK of the symmetric robot at the lengths of its equal-tension IK solution (section
     III.A.1), started 1 cm off in position, returns to that pose:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> result = newton(fk, u + np.r_[0.01, 0.01, 0.01, np.zeros(21)])
     >>> result.converged, bool(np.allclose(result.solution, u, atol=1e-8))
     (True, True)
@@ -421,13 +416,8 @@ def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
     float64 rounding of it, and the residual vanishes to the working precision:
 
     >>> import mpmath
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> fine = polish(fk, u + 1e-9, 16)
     >>> fine.converged, fine.dps, bool(abs(fine.solution[2] - 2) < 1e-13)
     (True, 26, True)

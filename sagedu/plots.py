@@ -343,14 +343,10 @@ class RobotArtists:
     The symmetric robot at its equal-tension solution (section III.A.1):
 
     >>> from matplotlib.figure import Figure
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> ik = ik_system(robot, pose)
+    >>> from sagedu.examples import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
     >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot,
-    ...                      ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    ...                      ik.state(u))
     >>> len(artists.cables), len(artists.chords), len(artists.lines)
     (6, 6, 15)
     >>> artists.set_visible(False)
@@ -445,14 +441,10 @@ def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords
     Each drawn cable runs from its anchor ``A_i`` to its attachment ``B_i``:
 
     >>> from matplotlib.figure import Figure
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> ik = ik_system(robot, pose)
+    >>> from sagedu.examples import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
     >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot,
-    ...                      ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    ...                      ik.state(u))
     >>> geo = artists.geometry
     >>> bool(np.allclose(geo.cables[0][0], geo.anchors[0]))
     True
@@ -514,13 +506,9 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     Examples
     --------
     >>> from matplotlib.figure import Figure
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> ik = ik_system(robot, pose)
-    >>> state = ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz))
+    >>> from sagedu.examples import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
+    >>> state = ik.state(u)
     >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot, state)
     >>> artists.set_visible(False)
     >>> geo = update_robot(artists, robot, state)
@@ -713,14 +701,10 @@ def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz"
     centre of mass at one height, the parallel-robot singularity of that section:
 
     >>> from matplotlib.figure import Figure
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> ik = ik_system(robot, pose)
+    >>> from sagedu.examples import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
     >>> tl = plot_tangent_lines(Figure().add_subplot(), robot,
-    ...                         ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
+    ...                         ik.state(u))
     >>> bool(np.allclose(tl.closest[:, :2], 0.0, atol=1e-9))
     True
     >>> bool(np.allclose(tl.closest[:, 2], tl.closest[0, 2]))

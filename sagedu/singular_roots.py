@@ -78,14 +78,8 @@ class SingularSolution(StateView):
 
     def to_dict(self) -> dict:
         """JSON-ready description (the CLI's ``--json`` entries)."""
-        st = self.state
         c = self.classification
-        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
-        if self.system.kind == "FK":
-            q = st["pose"]
-            d["pose"] = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4],
-                         "yaw": q[5]}
-            d["alpha"] = st["alpha"].tolist()
+        d = self.state_dict()
         d.update({"singular": True, "certified": False, "rank": self.rank,
                   "n_unknowns": self.n_unknowns, "rank_J": c.rank_J, "rank_J_IK": c.rank_J_IK,
                   "rank_J_FK": c.rank_J_FK, "type": c.type,

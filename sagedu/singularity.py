@@ -83,15 +83,8 @@ class MooreSpence:
     Away from a fold (an IK solution of MARIONET-CRANE, section III.A.2) the system is
     well defined and its Jacobian agrees with central differences of its residual:
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> aug = ik.free("x")
     >>> y0 = aug.pack(*ik.unpack(u))
     >>> ms = MooreSpence(aug, "x", y0, np.ones(aug.n_equations))
@@ -395,15 +388,8 @@ class DeterminantSystem:
     At an IK solution of MARIONET-CRANE (section III.A.2) the last equation is
     ``det J_IK / D_ref`` and the last Jacobian row agrees with central differences:
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> aug = ik.free("x")
     >>> y0 = aug.pack(*ik.unpack(u))
     >>> ds = DeterminantSystem(aug, "x", y0)
@@ -993,10 +979,8 @@ class Classification:
     --------
     The symmetric pose of section III.A.1 is a parallel-robot singularity (rank J = 3):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> c = classify(robot, pose, L0, Fx, Fz, confirm=False)
     >>> c.type, c.rank_J, c.rank_J_IK
     ('parallel robot', 3, 15)

@@ -82,16 +82,11 @@ class Solution(StateView):
     --------
     The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1):
 
-    >>> from sagedu import robots
+    >>> from sagedu.examples import symmetric_fk
     >>> from sagedu.certify import certify
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> robot, fk, u = symmetric_fk()
     >>> sol = Solution(u, fk, certify(fk, u))
-    >>> sol.pose.position.round(9).tolist(), bool(np.allclose(sol.Fz, Fz))
+    >>> sol.pose.position.round(9).tolist(), bool(np.allclose(sol.Fz, -robot.weight / 6))
     ([0.0, 0.0, 2.0], True)
     >>> sorted(sol.state)
     ['Fx', 'Fz', 'L0', 'alpha', 'pose']
@@ -113,26 +108,15 @@ class Solution(StateView):
 
         Examples
         --------
-        >>> from sagedu import robots
+        >>> from sagedu.examples import symmetric_fk
         >>> from sagedu.certify import certify
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-        >>> fk = fk_system(robot, L0)
-        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> robot, fk, u = symmetric_fk()
         >>> d = Solution(u, fk, certify(fk, u)).to_dict()
         >>> import json; d["certified"], round(json.loads(json.dumps(d))["pose"]["z"], 9)
         (True, 2.0)
         """
-        st = self.state
         c = self.certificate
-        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
-        if self.system.kind == "FK":
-            q = st["pose"]
-            d["pose"] = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4],
-                         "yaw": q[5]}
-            d["alpha"] = st["alpha"].tolist()
+        d = self.state_dict()
         d.update({"certified": bool(c.certified), "radius": c.existence_radius,
                   "uniqueness_radius": c.uniqueness_radius, "digits": c.digits, "h": c.h})
         return d
@@ -215,14 +199,9 @@ class SolutionSet:
 
         Examples
         --------
-        >>> from sagedu import robots
+        >>> from sagedu.examples import symmetric_fk
         >>> from sagedu.certify import certify
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-        >>> fk = fk_system(robot, L0)
-        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> robot, fk, u = symmetric_fk()
         >>> sols = SolutionSet()
         >>> sols.add(Solution(u, fk, certify(fk, u))), sols.add(Solution(u, fk, certify(fk, u)))
         (True, False)
@@ -896,10 +875,8 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
     The symmetric robot at the lengths of its equal-tension solution (section III.A.1), from a
     pose 10 cm off, returns to the symmetric pose:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> u = reduced_fk(fk_system(robot, L0), [0.1, 0.1, 1.9, 0.0, 0.0, 0.0])
     >>> bool(np.allclose(u[:6], pose.coordinates, atol=1e-9))
     True

@@ -152,10 +152,8 @@ class System:
     The IK of the symmetric robot at its symmetric pose (section III.A.1): the equal-tension
     solution solves the 18 equations, and ``J_IK`` is singular there, the paper's point.
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> system = ik_system(robot, pose)
     >>> system.n_unknowns, system.n_equations, system.is_square
     (18, 18, True)
@@ -448,10 +446,8 @@ class System:
         --------
         The equal-tension solution of section III.A.1 solves the FK at its own lengths too:
 
-        >>> from sagedu import robots
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+        >>> from sagedu.examples import symmetric_state
+        >>> robot, pose, L0, Fx, Fz = symmetric_state()
         >>> fk = fk_system(robot, L0)
         >>> alpha = ik_system(robot, pose).alpha
         >>> F = fk.residual(fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=alpha))
@@ -845,6 +841,15 @@ def exact_coordinates(pose) -> np.ndarray:
 
 
 
+def _state_entry(key: str, doc: str) -> property:
+    # one read-only property per entry of the state dict, with its unit in the docstring
+    def get(self) -> np.ndarray:
+        return self.state[key]
+
+    get.__doc__ = doc
+    return property(get)
+
+
 class StateView:
     """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
     hold both: :class:`sagedu.Solution`, :class:`sagedu.singular_roots.SingularSolution`)."""
@@ -857,30 +862,40 @@ class StateView:
         """The full state, float64 (:meth:`System.state`)."""
         return self.system.state(self.u)
 
-    @property
-    def L0(self) -> np.ndarray:
-        """Rest lengths, m."""
-        return self.state["L0"]
-
-    @property
-    def Fx(self) -> np.ndarray:
-        """Horizontal forces at the attachments, N."""
-        return self.state["Fx"]
-
-    @property
-    def Fz(self) -> np.ndarray:
-        """Vertical forces at the attachments, N."""
-        return self.state["Fz"]
-
-    @property
-    def alpha(self) -> np.ndarray:
-        """Angles of the cable planes (eq. 3), rad."""
-        return self.state["alpha"]
+    L0 = _state_entry("L0", "Rest lengths, m.")
+    Fx = _state_entry("Fx", "Horizontal forces at the attachments, N.")
+    Fz = _state_entry("Fz", "Vertical forces at the attachments, N.")
+    alpha = _state_entry("alpha", "Angles of the cable planes (eq. 3), rad.")
 
     @property
     def pose(self) -> Pose:
         """The platform's pose."""
         return Pose.from_coordinates(self.state["pose"])
+
+    def state_dict(self) -> dict:
+        """The state as JSON-ready lists: ``L0``, ``Fx``, ``Fz``, and for an FK system also
+        ``pose`` (``x``, ``y``, ``z``, ``roll``, ``pitch``, ``yaw``: m, rad) and ``alpha``.
+
+        Returns
+        -------
+        dict
+            The entries that every ``--json`` report of a state shares.
+
+        Examples
+        --------
+        >>> from sagedu.examples import symmetric_fk
+        >>> from sagedu.solutions import Solution
+        >>> robot, fk, u = symmetric_fk()
+        >>> sorted(Solution(u, fk, None).state_dict()["pose"])
+        ['pitch', 'roll', 'x', 'y', 'yaw', 'z']
+        """
+        st = self.state
+        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
+        if self.system.kind == "FK":
+            d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
+                                 np.asarray(st["pose"], dtype=float).tolist()))
+            d["alpha"] = st["alpha"].tolist()
+        return d
 
 
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:

@@ -186,16 +186,12 @@ def newton_walk(system_at, u, max_halvings: int, max_iter: int = 60):
     The FK of the symmetric robot (section III.A.1) carried to cable 1 lengthened by 5 cm:
 
     >>> import numpy as np
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
-    >>> target = fk.with_values(L0_1=L0[0] + 0.05)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
+    >>> L0_1 = fk.L0[0]
+    >>> target = fk.with_values(L0_1=L0_1 + 0.05)
     >>> res, iterations, message = newton_walk(
-    ...     lambda f: target if f == 1.0 else fk.with_values(L0_1=L0[0] + 0.05 * f), u, 4)
+    ...     lambda f: target if f == 1.0 else fk.with_values(L0_1=L0_1 + 0.05 * f), u, 4)
     >>> res.converged, bool(np.abs(target.residual(res.u)).max() < 1e-9)
     (True, True)
     """
