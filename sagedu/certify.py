@@ -33,6 +33,7 @@ import mpmath
 import numpy as np
 
 from .backend import get_backend
+from .docstrings import shared_docs
 from .errors import InvalidInputError, SageduError
 
 __all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_solution"]
@@ -292,13 +293,13 @@ def _digits(center, scale, radius) -> int:
     return max(0, int(math.floor(worst)))
 
 
+@shared_docs
 def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Certificate:
     """Kantorovich certificate of a zero of ``system`` near ``u``.
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         The approximate zero (float64, or mpmath numbers for a high-precision certificate).
     dps : int, optional
@@ -451,6 +452,7 @@ class KrawczykResult:
     reason: str
 
 
+@shared_docs
 def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
     """Krawczyk test of a zero near ``u`` (module docstring).
 
@@ -459,8 +461,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         The approximate zero (float64 or mpmath numbers).
     radii : sequence of float, optional
@@ -537,6 +538,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
         return KrawczykResult(False, 0.0, kappa, s, center, last)
 
 
+@shared_docs
 def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]:
     """Refine ``u`` by mpmath Newton and certify it to ``digits`` significant digits.
 
@@ -547,8 +549,7 @@ def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         A float64 approximate zero.
     digits : int

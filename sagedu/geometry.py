@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import cable_shape
+from .docstrings import shared_docs
 from .kinematics import cable_geometry, wrench_matrix
 from .robot import Robot
 
@@ -92,14 +93,14 @@ class RobotGeometry:
         return np.concatenate([self.anchors, self.attachments, *self.cables])
 
 
+@shared_docs
 def attachment_order(robot: Robot) -> np.ndarray:
     """Attachments ordered by their angle about the platform's z axis through their centroid
     (platform frame): a polygon around a roughly planar platform.
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
 
     Returns
     -------
@@ -117,6 +118,7 @@ def attachment_order(robot: Robot) -> np.ndarray:
     return np.argsort(np.arctan2(b[:, 1] - c[1], b[:, 0] - c[0]), kind="stable")
 
 
+@shared_docs
 def robot_geometry(robot: Robot, state: dict, num: int = 41,
                    platform_order: Sequence[int] | np.ndarray | None = None) -> RobotGeometry:
     """The points :func:`plot_robot` draws for a state (plain numerics, no matplotlib).
@@ -127,8 +129,7 @@ def robot_geometry(robot: Robot, state: dict, num: int = 41,
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     state : dict
         ``pose`` (6 coordinates), ``L0``, ``Fx``, ``Fz``, ``alpha`` (arrays of n), as given by
         :attr:`sagedu.Solution.state` or :meth:`sagedu.System.state`.
@@ -206,6 +207,7 @@ class TangentLines:
     distance: np.ndarray
 
 
+@shared_docs
 def tangent_lines(robot: Robot, state: dict,
                   axis_xy: Sequence[float] | np.ndarray | None = None) -> TangentLines:
     """The tangent lines of the cables at ``B_i`` and how they pass a vertical line.
@@ -217,8 +219,7 @@ def tangent_lines(robot: Robot, state: dict,
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     state : dict
         ``pose``, ``Fx``, ``Fz`` (as for :func:`robot_geometry`).
     axis_xy : sequence of 2 floats, optional

@@ -26,6 +26,7 @@ import numpy as np
 from . import symbolic
 from .backend import Backend, as_bool, backend_of
 from .cable import irvine_unchecked
+from .docstrings import shared_docs
 from .errors import InvalidInputError, IrvineSingularityError
 from .pose import COORDINATES, Pose, angular_velocity_matrix, rotation_matrix
 from .robot import Robot, check_pose_below_anchors
@@ -381,13 +382,13 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
     return q
 
 
+@shared_docs
 def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q.
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     q : Pose or sequence of 3 or 6 numbers
         The pose (:func:`pose_coordinates`).
     bk : Backend, optional
@@ -400,8 +401,7 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------
@@ -419,15 +419,14 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
     return d, r
 
 
+@shared_docs
 def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
     """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable).
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     bk : Backend, optional
         The arithmetic; by default chosen from ``pose``.
 
@@ -439,8 +438,7 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------
@@ -460,6 +458,7 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 # ---------------------------------------------------------------- residual
 
 
+@shared_docs
 def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
              geometry=None) -> np.ndarray:
     """Residual of the equations of ``layout`` (module docstring), generic over backends.
@@ -470,8 +469,7 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     layout : Layout
         Which quantities are unknowns and which equations are present, in order.
     q : array (6,)
@@ -792,6 +790,7 @@ def _ik_inputs(robot, pose, L0, first, second, names=("Fx", "Fz")):
     return bk, q, L0, a, b, alpha
 
 
+@shared_docs
 def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     """Residual of the IK system at a pose: ``(E_I, E_s)``, ``2n + 6`` values (eq. 2, 4).
 
@@ -799,10 +798,8 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     L0, Fx, Fz : sequences of n numbers
         Rest lengths (m, > 0) and forces of the platform on the cables (N, ``Fx >= 0``);
         floats or mpmath numbers.
@@ -956,17 +953,16 @@ def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
     return bk, q, L0, Fx, Fz, alpha
 
 
+@shared_docs
 def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4).
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     L0 : sequence of n numbers
         The given rest lengths, m.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {pose}
     Fx, Fz, alpha : sequences of n numbers
         Forces (N) and cable angles (rad), unknowns of the FK.
 
@@ -1034,6 +1030,7 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     return jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk, wrt=wrt)
 
 
+@shared_docs
 def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     """The matrix ``J`` of eq. 5, ``6 x n``: column i is ``(n_i, C B_i x n_i)``.
 
@@ -1044,10 +1041,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     Fx, Fz : sequences of n numbers
         Forces of the platform on the cables, N.
 
@@ -1088,6 +1083,7 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     return full[2 * n:, :]
 
 
+@shared_docs
 def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
                      tau_beta: bool = False) -> dict[str, np.ndarray]:
     """The numerical blocks of eq. 6 for the whole robot, as a dict of arrays.
@@ -1100,12 +1096,9 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
-    L0, Fx, Fz : sequences of n numbers
-        Rest lengths (m) and forces of the platform on the cables (N).
+    {robot}
+    {pose}
+    {L0_Fx_Fz}
     alpha : sequence of n numbers, optional
         Cable angles (rad).
     tau_beta : bool
@@ -1163,6 +1156,7 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     }
 
 
+@shared_docs
 def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
     """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`).
 
@@ -1179,8 +1173,7 @@ def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------

@@ -22,6 +22,7 @@ import numpy as np
 
 from . import jit
 from .backend import FLOAT, MPMATH, Backend
+from .docstrings import shared_docs
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .systems import System
 
@@ -187,14 +188,14 @@ def _scaled_max(bk, v, scale) -> float:
     return float(max(abs(x) / s for x, s in zip(v, scale, strict=True))) if len(v) else 0.0
 
 
+@shared_docs
 def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
            check_start: bool = True, damping: str = "residual") -> NewtonResult:
     """Solve ``system.residual(u) = 0`` from ``u0``.
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u0 : array
         Start (floats or mpmath numbers).
     dps : int, optional
@@ -384,6 +385,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
     return fail(f"no convergence in {max_iter} iterations", max_iter, rn, sn)
 
 
+@shared_docs
 def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
     """Refine a (float64) solution to ``digits`` significant digits by mpmath Newton.
 
@@ -391,8 +393,7 @@ def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         A float64 solution (or close to one).
     digits : int

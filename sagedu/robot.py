@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from .cable import G
+from .docstrings import shared_docs
 from .errors import InvalidInputError, InvalidRobotError
 
 __all__ = ["Robot", "DegenerateRobotWarning"]
@@ -610,13 +611,13 @@ def _positive(x, what):
     return x
 
 
+@shared_docs
 def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> None:
     """Raise if a cable's attachment is not below its anchor (suspended robots only).
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     d_z : sequence of numbers
         ``z(B_i) - z(A_i)`` for each cable, m (the z component of ``A_i B_i``).
 

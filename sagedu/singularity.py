@@ -59,7 +59,65 @@ def _det_indices(aug: System, name: str):
     return rows, cols
 
 
-class MooreSpence:
+class _FoldSystem:
+    # what MooreSpence and DeterminantSystem share: the square-system interface that
+    # sagedu.newton.newton and sagedu.certify.certify call, in every backend
+    aug: System
+    is_square = True
+
+    @property
+    def positive(self) -> np.ndarray:
+        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
+        return self.aug.positive
+
+    def residual(self, w, bk: Backend | None = None) -> np.ndarray:
+        """The equations (the class docstring gives them) at ``w``.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``w``).
+
+        Returns
+        -------
+        ndarray (n_equations,)
+
+        Examples
+        --------
+        See the class example.
+        """
+        bk = bk or backend_of(w)
+        return self._residual(bk.asarray(w), bk)
+
+    def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
+        """Jacobian of :meth:`residual` (second derivatives of ``aug`` enter its last rows).
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            As for :meth:`residual`.
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Examples
+        --------
+        See the class example (checked against central differences).
+        """
+        bk = bk or backend_of(w)
+        return self._jacobian(bk.asarray(w), bk)
+
+    def _residual(self, w, bk: Backend) -> np.ndarray:
+        raise NotImplementedError
+
+    def _jacobian(self, w, bk: Backend) -> np.ndarray:
+        raise NotImplementedError
+
+
+class MooreSpence(_FoldSystem):
     """The Moore-Spence system of a fold of ``aug`` (an augmented system, one more unknown
     than equations): unknowns ``w = (y, v)``; equations ``F(y)``, ``F_u(y) v``, ``l . v - 1``.
 
@@ -131,17 +189,10 @@ class MooreSpence:
         """``F``, ``F_u v`` and the normalisation: ``2 N + 1``."""
         return 2 * self.N + 1
 
-    is_square = True
-
     @property
     def names(self) -> list[str]:
         """The names of ``aug``'s unknowns, then ``v_1`` ... ``v_N``."""
         return self.aug.names + [f"v_{k + 1}" for k in range(self.N)]
-
-    @property
-    def positive(self) -> np.ndarray:
-        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
-        return self.aug.positive
 
     @property
     def equation_scale(self) -> np.ndarray:
@@ -199,10 +250,11 @@ class MooreSpence:
 
         Examples
         --------
+        Any point will do for the packing (here all cables 15 m, 100 N):
+
         >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
         >>> from sagedu.systems import ik_system
-        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> aug = ik_system(robots.marionet_crane(), (1.2, 11.8, 2.0)).free("x")
         >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
         >>> ms = MooreSpence(aug, "x", y0, np.ones(24))
         >>> y, v = ms.split(ms.pack(y0, np.arange(24.0)))
@@ -212,25 +264,8 @@ class MooreSpence:
         return np.concatenate([np.asarray(y), np.asarray(v)])
 
     # evaluation -------------------------------------------------------
-    def residual(self, w, bk: Backend | None = None) -> np.ndarray:
-        """``(F(y), F_u(y) v, l . v - 1)``.
-
-        Parameters
-        ----------
-        w : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``w``).
-
-        Returns
-        -------
-        ndarray (n_equations,)
-
-        Examples
-        --------
-        See the class example.
-        """
-        bk = bk or backend_of(w)
-        w = bk.asarray(w)
+    def _residual(self, w, bk: Backend) -> np.ndarray:
+        # (F(y), F_u(y) v, l . v - 1)
         y, v = self.split(w)
         F = self.aug.residual(y, bk)
         J = self.aug.jacobian(y, bk)[:, self.ucols]
@@ -239,26 +274,8 @@ class MooreSpence:
                  bk.number(0.0)) - 1
         return np.concatenate([F, G, np.array([lv], dtype=F.dtype)])
 
-    def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
-        """Jacobian of :meth:`residual`: ``F_u v`` differentiated with ``F``'s second
-        derivatives.
-
-        Parameters
-        ----------
-        w : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``w``).
-
-        Returns
-        -------
-        ndarray (n_equations, n_unknowns)
-
-        Examples
-        --------
-        See the class example (checked against central differences).
-        """
-        bk = bk or backend_of(w)
-        w = bk.asarray(w)
+    def _jacobian(self, w, bk: Backend) -> np.ndarray:
+        # the rows F_u v differentiate with F's second derivatives
         y, v = self.split(w)
         n, N = self.aug.n_unknowns, self.N
         J = self.aug.jacobian(y, bk)
@@ -367,7 +384,7 @@ class MooreSpence:
         return np.array(R), np.array(C), vals
 
 
-class DeterminantSystem:
+class DeterminantSystem(_FoldSystem):
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
 
@@ -426,17 +443,10 @@ class DeterminantSystem:
         """Those of ``aug`` and the determinant."""
         return self.aug.n_equations + 1
 
-    is_square = True
-
     @property
     def names(self) -> list[str]:
         """The names of ``aug``'s unknowns."""
         return self.aug.names
-
-    @property
-    def positive(self) -> np.ndarray:
-        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
-        return self.aug.positive
 
     @property
     def equation_scale(self) -> np.ndarray:
@@ -457,12 +467,10 @@ class DeterminantSystem:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> from sagedu.systems import ik_system
-        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
-        >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
-        >>> ds = DeterminantSystem(aug, "x", y0)
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, ik, u = marionet_ik()
+        >>> aug = ik.free("x")
+        >>> ds = DeterminantSystem(aug, "x", y0 := aug.pack(*ik.unpack(u)))
         >>> bool(np.array_equal(ds.unknown_scale(None), aug.unknown_scale(y0)))
         True
         """
@@ -483,51 +491,17 @@ class DeterminantSystem:
         Ai = mpmath.inverse(A)
         return d, np.array(Ai.tolist(), dtype=object)
 
-    def residual(self, y, bk: Backend | None = None) -> np.ndarray:
-        """``(F(y), det M(y) / D_ref)``.
-
-        Parameters
-        ----------
-        y : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``y``).
-
-        Returns
-        -------
-        ndarray (n_equations,)
-
-        Examples
-        --------
-        See the class example.
-        """
-        bk = bk or backend_of(y)
-        y = bk.asarray(y)
+    def _residual(self, y, bk: Backend) -> np.ndarray:
+        # (F(y), det M(y) / D_ref)
         F = self.aug.residual(y, bk)
         _, M = self._M(y, bk)
         d = float(np.linalg.det(M)) if bk.name == "float" else mpmath.det(mpmath.matrix(
             M.tolist()))
         return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
 
-    def jacobian(self, y, bk: Backend | None = None) -> np.ndarray:
-        """``aug``'s Jacobian and the determinant's gradient, ``trace(adj(M) dM/dy_b) /
-        D_ref`` (Jacobi's formula, the paper's row-replacement sum).
-
-        Parameters
-        ----------
-        y : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``y``).
-
-        Returns
-        -------
-        ndarray (n_equations, n_unknowns)
-
-        Examples
-        --------
-        See the class example (checked against central differences).
-        """
-        bk = bk or backend_of(y)
-        y = bk.asarray(y)
+    def _jacobian(self, y, bk: Backend) -> np.ndarray:
+        # aug's Jacobian and the determinant's gradient trace(adj(M) dM/dy_b) / D_ref
+        # (Jacobi's formula, the paper's row-replacement sum)
         J, M = self._M(y, bk)
         d, Minv = self._det_inv(M, bk)
         adj = Minv * d  # adj(M) = det(M) M^-1

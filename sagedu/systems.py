@@ -24,6 +24,7 @@ import numpy as np
 
 from . import jit
 from .backend import FLOAT, Backend, backend_of
+from .docstrings import shared_docs
 from .errors import InvalidInputError
 from .kinematics import (
     BLOCKS,
@@ -255,6 +256,7 @@ class System:
             self._cache["slices"] = hit
         return hit
 
+    @shared_docs
     def unpack(self, u, bk: Backend | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
@@ -266,8 +268,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector (floats, mpmath or arb numbers).
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -422,6 +423,7 @@ class System:
         return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
 
     # ------------------------------------------------------------- evaluation
+    @shared_docs
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
         """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
 
@@ -429,8 +431,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector.
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -460,6 +461,7 @@ class System:
         geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
+    @shared_docs
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
         """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
 
@@ -467,8 +469,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector.
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
         wrt : str
             ``"pose"``: columns of pose unknowns are derivatives with respect to the
             coordinates; see :func:`sagedu.kinematics.jacobian` for the twist variant.
@@ -499,6 +500,7 @@ class System:
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
+    @shared_docs
     def derivatives(self, u, order: int, bk: Backend | None = None):
         """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
 
@@ -510,8 +512,7 @@ class System:
             The unknown vector.
         order : int
             2 for the Hessian entries, 3 ...
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -893,7 +894,7 @@ class StateView:
         d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
         if self.system.kind == "FK":
             d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
-                                 np.asarray(st["pose"], dtype=float).tolist()))
+                                 np.asarray(st["pose"], dtype=float).tolist(), strict=True))
             d["alpha"] = st["alpha"].tolist()
         return d
 

@@ -1,0 +1,77 @@
+"""Docstring paragraphs that many functions share, written once.
+
+Many functions take the same arguments (a robot, a pose, the forces of its cables) and raise
+for the same reasons. Their numpydoc entries are written here once; a docstring names one by a
+line holding only ``{name}``, and :func:`shared_docs` puts the paragraph there, indented as the
+placeholder is. What :func:`help` and the doctests see is the filled docstring.
+
+Examples
+--------
+>>> @shared_docs
+... def height(robot, pose):
+...     '''The height of the platform.
+...
+...     Parameters
+...     ----------
+...     {robot}
+...     {pose}
+...     '''
+>>> print(height.__doc__.splitlines()[4])
+    robot : Robot
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from typing import TypeVar
+
+__all__ = ["PARAGRAPHS", "shared_docs"]
+
+#: The shared paragraphs, by name, without indentation.
+PARAGRAPHS: dict[str, str] = {
+    "robot": "robot : Robot\n    Anchors, attachments, cable data and platform.",
+    "pose": ("pose : Pose or sequence of 3 or 6 numbers\n"
+             "    Position of C (m), then roll, pitch, yaw (rad; 0 if omitted)."),
+    "L0_Fx_Fz": ("L0, Fx, Fz : sequences of n numbers\n"
+                 "    Rest lengths (m) and forces of the platform on the cables (N)."),
+    "bk_u": "bk : Backend, optional\n    The arithmetic (default: the one of ``u``).",
+    "raises_pose": "InvalidInputError\n    An invalid pose.",
+    "system": "system : sagedu.systems.System\n    A square system.",
+}
+
+_PLACEHOLDER = re.compile(r"^([ \t]*)\{(\w+)\}[ \t]*$", re.MULTILINE)
+
+F = TypeVar("F", bound=Callable)
+
+
+def shared_docs(obj: F) -> F:
+    """Fill the ``{name}`` lines of ``obj``'s docstring with :data:`PARAGRAPHS`.
+
+    Parameters
+    ----------
+    obj : function or class
+        Its ``__doc__`` is rewritten in place.
+
+    Returns
+    -------
+    The same object (a decorator).
+
+    Raises
+    ------
+    KeyError
+        A placeholder names no paragraph: a typo in sagedu's own docstrings, caught at import.
+
+    Examples
+    --------
+    See the module docstring.
+    """
+    doc = obj.__doc__
+    if doc:
+        def fill(m: re.Match) -> str:
+            indent = m.group(1)
+            return "\n".join(indent + line if line else line
+                             for line in PARAGRAPHS[m.group(2)].splitlines())
+
+        obj.__doc__ = _PLACEHOLDER.sub(fill, doc)
+    return obj
