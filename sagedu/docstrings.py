@@ -37,6 +37,7 @@ PARAGRAPHS: dict[str, str] = {
                  "    Rest lengths (m) and forces of the platform on the cables (N)."),
     "bk_u": "bk : Backend, optional\n    The arithmetic (default: the one of ``u``).",
     "raises_pose": "InvalidInputError\n    An invalid pose.",
+    "raises_u": "InvalidInputError\n    ``u`` has the wrong length.",
     "system": "system : sagedu.systems.System\n    A square system.",
 }
 

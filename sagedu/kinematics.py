@@ -128,6 +128,7 @@ class Layout:
         Returns
         -------
         int
+            The pose unknowns, one entry of each block per cable, and the extra unknowns.
 
         Examples
         --------
@@ -142,7 +143,7 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            The robot's cable count.
 
         Returns
         -------
@@ -195,7 +196,7 @@ class Layout:
         weight : float
             Platform weight ``m g``, N.
         n : int
-            Number of cables.
+            Cables: ``2n`` (or ``3n`` with E_alpha) geometric rows come first.
 
         Returns
         -------
@@ -215,11 +216,12 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            How many cables (names ``_1`` to ``_n``).
 
         Returns
         -------
         list of str
+            :meth:`n_unknowns` names, as :class:`sagedu.systems.System` uses them.
 
         Examples
         --------
@@ -237,11 +239,12 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            Number of cables of the robot.
 
         Returns
         -------
         list of str
+            ``E_I_x_i``, ``E_I_z_i`` per cable, ``E_alpha_i`` if present, then the six ``E_s``.
 
         Examples
         --------

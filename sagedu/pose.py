@@ -222,6 +222,7 @@ class Pose:
         Returns
         -------
         Pose
+            Its :attr:`coordinates` are ``q``.
 
         Raises
         ------
@@ -259,6 +260,7 @@ class Pose:
         Returns
         -------
         Pose
+            A new pose; ``self`` is unchanged.
 
         Raises
         ------

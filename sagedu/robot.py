@@ -267,6 +267,7 @@ class Robot:
         Returns
         -------
         Robot
+            With :attr:`exact` holding the decimals of ``data`` as written.
 
         Raises
         ------
@@ -368,6 +369,7 @@ class Robot:
         Returns
         -------
         Robot
+            As :meth:`from_dict` builds it from the parsed file.
 
         Raises
         ------

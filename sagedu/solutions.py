@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from .docstrings import shared_docs
 from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
@@ -482,6 +483,7 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     return out[0] if single else out
 
 
+@shared_docs
 def ideal_tensions(robot: Robot, pose) -> np.ndarray:
     """Minimum-norm tensions of the massless straight-cable model at a pose (eq. 1).
 
@@ -490,8 +492,8 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot}
+    {pose}
 
     Returns
     -------
@@ -516,6 +518,7 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
     return np.linalg.lstsq(W, wrench, rcond=None)[0]
 
 
+@shared_docs
 def default_fixed_lengths(robot: Robot, pose) -> dict:
     """sagedu's documented choice of the ``n - 6`` extra IK conditions for ``n > 6``.
 
@@ -527,8 +530,8 @@ def default_fixed_lengths(robot: Robot, pose) -> dict:
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot}
+    {pose}
 
     Returns
     -------

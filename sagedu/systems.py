@@ -279,8 +279,7 @@ class System:
 
         Raises
         ------
-        InvalidInputError
-            ``u`` has the wrong length.
+        {raises_u}
 
         Examples
         --------
@@ -317,30 +316,25 @@ class System:
         """A fixed per-cable block in ``bk`` (the exact lengths for mpmath and arb)."""
         if b != "L0" or bk.name == "float" or self.L0_exact is None:
             return bk.asarray(getattr(self, b))
-        import mpmath
-
-        key = ("L0", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
-        hit = self._cache.get(key)
-        if hit is None:
-            from .exact import to_backend
-
-            hit = to_backend(self.L0_exact, bk)
-            self._cache[key] = hit
-        return hit
+        return self._converted("L0", self.L0_exact, bk)
 
     def _q(self, bk: Backend) -> np.ndarray:
         """The fixed pose coordinates in ``bk``: the exact ones converted at the working
         precision (mpmath, arb), the float64 ones otherwise."""
         if bk.name == "float" or self.q_exact is None:
             return bk.asarray(self.q)
+        return self._converted("q", self.q_exact, bk)
+
+    def _converted(self, what: str, exact, bk: Backend) -> np.ndarray:
+        """``exact`` in ``bk``, converted once per backend and precision."""
         import mpmath
 
-        key = ("q", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
+        key = (what, bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
         hit = self._cache.get(key)
         if hit is None:
             from .exact import to_backend
 
-            hit = to_backend(self.q_exact, bk)
+            hit = to_backend(exact, bk)
             self._cache[key] = hit
         return hit
 
@@ -379,10 +373,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> bool(np.array_equal(system.pack(*system.unpack(u)), u))
         True
         """
@@ -440,8 +432,7 @@ class System:
 
         Raises
         ------
-        InvalidInputError
-            ``u`` has the wrong length.
+        {raises_u}
 
         Examples
         --------
@@ -485,10 +476,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> J = system.jacobian(u)
         >>> e = np.zeros(18); e[6] = 1e-6  # Fx_1
         >>> fd = (system.residual(u + e) - system.residual(u - e)) / 2e-6
@@ -525,10 +514,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> rows, cols, vals = system.derivatives(u, 2)
         >>> cols.shape[1], len(rows) == len(vals)
         (2, True)
@@ -570,10 +557,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> s = system.unknown_scale(u)
         >>> s.shape, bool((s > 0).all())
         ((18,), True)
@@ -899,13 +884,14 @@ class StateView:
         return d
 
 
+@shared_docs
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
     """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot}
+    {pose}
     fixed_lengths : dict {cable index (0-based): L0}, optional
         For ``n > 6``: the ``n - 6`` extra conditions that make the IK square. Those lengths
         are then given, not unknown (the documented choice of sagedu; the tension distribution
@@ -982,14 +968,15 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     return sys
 
 
+@shared_docs
 def ik_system_underdetermined(robot: Robot, pose) -> System:
     """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
     than equations), for continuation along the solution manifold.
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot}
+    {pose}
 
     Returns
     -------
