@@ -51,11 +51,11 @@ from typing import Any
 
 import numpy as np
 
-from .docstrings import shared_docs
 from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
 from .continuation import walk
+from .docstrings import shared_docs
 from .errors import Interrupted, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, cable_geometry
 from .newton import NewtonResult, newton
