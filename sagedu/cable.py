@@ -37,6 +37,7 @@ import numpy as np
 
 from . import jit, symbolic
 from .backend import Backend, as_bool, backend_of
+from .docstrings import shared_docs
 from .errors import (
     ConvergenceError,
     FloatOverflowError,
@@ -328,6 +329,7 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
 
 
 @_float64_guard
+@shared_docs
 def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
 
@@ -352,8 +354,7 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     ------
     InvalidInputError
         As :func:`irvine`.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------

@@ -240,11 +240,8 @@ class Certificate:
         if not (self.certified and other.certified):
             return False
         with _compare_context(self.center, other.center):
-            c1, c2 = _balls(self.center), _balls(other.center)
-            s1, s2 = _balls(self.scale), _balls(other.scale)
             ru, r2 = _ball(self.uniqueness_radius), _ball(other.existence_radius)
-            return all(bool(abs(a - b) + r2 * t <= ru * s)
-                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
+            return all(bool(abs(a - b) + r2 * t <= ru * s) for a, b, s, t in self._paired(other))
 
     def distinct_from(self, other: Certificate) -> bool:
         """Whether two certificates provably enclose different zeros: their existence boxes are
@@ -252,11 +249,14 @@ class Certificate:
         if not (self.certified and other.certified):
             return False
         with _compare_context(self.center, other.center):
-            c1, c2 = _balls(self.center), _balls(other.center)
-            s1, s2 = _balls(self.scale), _balls(other.scale)
             r1, r2 = _ball(self.existence_radius), _ball(other.existence_radius)
-            return any(bool(abs(a - b) > r1 * s + r2 * t)
-                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
+            return any(bool(abs(a - b) > r1 * s + r2 * t) for a, b, s, t in self._paired(other))
+
+    def _paired(self, other: Certificate):
+        # (centre, other's centre, scale, other's scale) per component, as balls; called
+        # inside _compare_context so that the balls have the working precision
+        return zip(_balls(self.center), _balls(other.center), _balls(self.scale),
+                   _balls(other.scale), strict=True)
 
 
 @contextmanager

@@ -77,31 +77,29 @@ def _positive(text: str) -> float:
     return v
 
 
-def _count(text: str) -> int:
+def _integer(text: str) -> int:
     try:
-        v = int(text)
+        return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def _count(text: str) -> int:
+    v = _integer(text)
     if v < 1:
         raise argparse.ArgumentTypeError(f"{text!r}: must be >= 1")
     return v
 
 
 def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    v = _integer(text)
     if v < 0:
         raise argparse.ArgumentTypeError(f"{text!r}: seeds are integers >= 0")
     return v
 
 
 def _dps(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    v = _integer(text)
     lo, hi = DPS_RANGE
     if not lo <= v <= hi:
         raise argparse.ArgumentTypeError(

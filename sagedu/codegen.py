@@ -174,21 +174,21 @@ class Kernel:
             _write_atomic(path, _META + json.dumps(meta) + "\n" + body)
         self._source, self._meta = body, meta
 
+    def _loaded(self) -> tuple[str, dict]:
+        if self._source is None or self._meta is None:
+            self._load()
+        assert self._source is not None and self._meta is not None  # _load sets or raises
+        return self._source, self._meta
+
     @property
     def source(self) -> str:
         """``def name(...)``: the generated source (the meta line removed)."""
-        if self._source is None:
-            self._load()
-        assert self._source is not None  # _load sets it or raises
-        return self._source
+        return self._loaded()[0]
 
     @property
     def meta(self) -> dict:
         """What ``build`` returned besides the expressions, cached with the source."""
-        if self._meta is None:
-            self._load()
-        assert self._meta is not None  # _load sets it or raises
-        return self._meta
+        return self._loaded()[1]
 
     def for_backend(self, backend: Backend) -> Callable:
         fn = self._compiled.get(backend.name)

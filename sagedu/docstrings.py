@@ -35,6 +35,11 @@ PARAGRAPHS: dict[str, str] = {
              "    Position of C (m), then roll, pitch, yaw (rad; 0 if omitted)."),
     "L0_Fx_Fz": ("L0, Fx, Fz : sequences of n numbers\n"
                  "    Rest lengths (m) and forces of the platform on the cables (N)."),
+    "robot_pose": ("robot : Robot\n    Anchors, attachments, cable data and platform.\n"
+                   "pose : Pose or 6 coordinates\n    Position of C (m), roll, pitch, yaw (rad)."),
+    "aug_param": ("aug : System\n    The augmented system, ``system.free(param)``.\n"
+                  "param : str\n    The freed parameter."),
+    "raises_Fx0": "IrvineSingularityError\n    Some ``Fx = 0``.",
     "bk_u": "bk : Backend, optional\n    The arithmetic (default: the one of ``u``).",
     "raises_pose": "InvalidInputError\n    An invalid pose.",
     "raises_u": "InvalidInputError\n    ``u`` has the wrong length.",

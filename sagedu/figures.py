@@ -72,8 +72,9 @@ def figure_4(branches: list[Branch], path=None):
     --------
     >>> import matplotlib
     >>> matplotlib.use("Agg")
-    >>> figure_4([]).axes[0].get_ylabel()
-    '$L_0^1$ (m)'
+    >>> ax = figure_4([]).axes[0]
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('$x_g$ (m)', '$L_0^1$ (m)')
     """
     import matplotlib.pyplot as plt
 

@@ -663,6 +663,7 @@ def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
     return (L0, p1, p2, alpha, z, z, z, z, z, z, *d.T, *r.T, EA, w)
 
 
+@shared_docs
 def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
              wrt: str = "pose") -> np.ndarray:
     """Jacobian of :func:`residual` for ``layout``.
@@ -684,8 +685,7 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Raises
     ------
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
     InvalidInputError
         ``wrt`` is neither ``"pose"`` nor ``"twist"``.
 
@@ -833,6 +833,7 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     return residual(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
 
+@shared_docs
 def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III).
 
@@ -850,8 +851,7 @@ def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     ------
     InvalidInputError
         As :func:`ik_residual`.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------
@@ -992,6 +992,7 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     return residual(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
 
+@shared_docs
 def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.ndarray:
     """Jacobian of the FK system, ``(3n + 6) x (3n + 6)``, columns ``(X, Fx, Fz, alpha)``.
 
@@ -1015,8 +1016,7 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     ------
     InvalidInputError
         As :func:`fk_residual`, or an unknown ``wrt``.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------
@@ -1115,8 +1115,7 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     ------
     InvalidInputError
         Wrong lengths, non-finite values, ``L0 <= 0``, ``Fx < 0`` or an invalid pose.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------

@@ -30,6 +30,7 @@ import numpy as np
 
 from .backend import MPMATH, Backend, backend_of
 from .certify import Certificate, certify
+from .docstrings import shared_docs
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import NewtonResult, newton
@@ -117,6 +118,7 @@ class _FoldSystem:
         raise NotImplementedError
 
 
+@shared_docs
 class MooreSpence(_FoldSystem):
     """The Moore-Spence system of a fold of ``aug`` (an augmented system, one more unknown
     than equations): unknowns ``w = (y, v)``; equations ``F(y)``, ``F_u(y) v``, ``l . v - 1``.
@@ -126,10 +128,7 @@ class MooreSpence(_FoldSystem):
 
     Parameters
     ----------
-    aug : System
-        The augmented system, ``system.free(param)``.
-    param : str
-        The freed parameter.
+    {aug_param}
     y0 : array
         A point of ``aug`` near the fold: sets the scales of ``y``.
     v0 : array (aug.n_equations,)
@@ -384,6 +383,7 @@ class MooreSpence(_FoldSystem):
         return np.array(R), np.array(C), vals
 
 
+@shared_docs
 class DeterminantSystem(_FoldSystem):
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
@@ -393,10 +393,7 @@ class DeterminantSystem(_FoldSystem):
 
     Parameters
     ----------
-    aug : System
-        The augmented system, ``system.free(param)``.
-    param : str
-        The freed parameter.
+    {aug_param}
     y0 : array
         A point of ``aug`` (sets ``D_ref`` and the scales).
 

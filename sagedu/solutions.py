@@ -492,8 +492,7 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
 
     Parameters
     ----------
-    {robot}
-    {pose}
+    {robot_pose}
 
     Returns
     -------
@@ -530,8 +529,7 @@ def default_fixed_lengths(robot: Robot, pose) -> dict:
 
     Parameters
     ----------
-    {robot}
-    {pose}
+    {robot_pose}
 
     Returns
     -------

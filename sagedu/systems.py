@@ -232,9 +232,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> system.index("Fx_2"), system.index(("L0", 0)), system.free("x").index("x")
         (7, 0, 0)
         """
@@ -713,9 +712,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
         (11.83, 1.0)
         """
@@ -779,6 +777,7 @@ class System:
         Returns
         -------
         int
+            Its position in ``u`` (the last, for the parameter :meth:`free` added).
 
         Raises
         ------
@@ -890,8 +889,7 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
 
     Parameters
     ----------
-    {robot}
-    {pose}
+    {robot_pose}
     fixed_lengths : dict {cable index (0-based): L0}, optional
         For ``n > 6``: the ``n - 6`` extra conditions that make the IK square. Those lengths
         are then given, not unknown (the documented choice of sagedu; the tension distribution
@@ -975,8 +973,7 @@ def ik_system_underdetermined(robot: Robot, pose) -> System:
 
     Parameters
     ----------
-    {robot}
-    {pose}
+    {robot_pose}
 
     Returns
     -------
