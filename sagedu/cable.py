@@ -352,9 +352,8 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
 
     Raises
     ------
-    InvalidInputError
+    InvalidInputError, IrvineSingularityError
         As :func:`irvine`.
-    {raises_Fx0}
 
     Examples
     --------

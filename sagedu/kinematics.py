@@ -849,9 +849,8 @@ def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        As :func:`ik_residual`.
-    {raises_Fx0}
+    InvalidInputError, IrvineSingularityError
+        As :func:`ik_residual` (``Fx = 0`` for the second).
 
     Examples
     --------

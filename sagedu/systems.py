@@ -712,6 +712,8 @@ class System:
 
         Examples
         --------
+        The rest lengths of an IK system are unknowns; what it stores for them (1 m) is not used:
+
         >>> from sagedu.examples import marionet_ik
         >>> robot, system, u = marionet_ik()
         >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
