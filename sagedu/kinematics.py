@@ -123,7 +123,7 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            Number of cables (the robot's ``n``).
 
         Returns
         -------
@@ -922,7 +922,8 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     Returns
     -------
     ndarray (2n + 6, 3n)
-        Columns ``L0_1..n, tau_1..n, beta_1..n``.
+        As :func:`ik_jacobian`, with the columns of ``tau_i`` and ``beta_i`` in place of those
+        of ``Fx_i`` and ``Fz_i``.
 
     Raises
     ------

@@ -200,6 +200,8 @@ class SolutionSet:
 
         Examples
         --------
+        A solution is kept once; the same root certified again is recognised:
+
         >>> from sagedu.examples import symmetric_fk
         >>> from sagedu.certify import certify
         >>> robot, fk, u = symmetric_fk()
