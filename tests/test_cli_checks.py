@@ -411,8 +411,11 @@ def test_item12_reproduce_interrupted_prints_the_rows_done_and_exits_130(capsys,
 
 def _spawn(*argv):
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    # a shell's background job (`pytest ... &`) starts with SIGINT ignored, and Python then
+    # installs no KeyboardInterrupt handler: give the child the default, as in a terminal
     return subprocess.Popen([sys.executable, "-m", "sagedu", *argv], cwd=ROOT, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _wait_for(proc, fragment, timeout=240.0) -> list[str]:
