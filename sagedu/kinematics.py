@@ -26,6 +26,7 @@ import numpy as np
 from . import symbolic
 from .backend import Backend, as_bool, backend_of
 from .cable import irvine_unchecked
+from .docstrings import shared_docs
 from .errors import InvalidInputError, IrvineSingularityError
 from .pose import COORDINATES, Pose, angular_velocity_matrix, rotation_matrix
 from .robot import Robot, check_pose_below_anchors
@@ -122,11 +123,12 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            Number of cables (the robot's ``n``).
 
         Returns
         -------
         int
+            The pose unknowns, one entry of each block per cable, and the extra unknowns.
 
         Examples
         --------
@@ -141,7 +143,7 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            The robot's cable count.
 
         Returns
         -------
@@ -194,7 +196,7 @@ class Layout:
         weight : float
             Platform weight ``m g``, N.
         n : int
-            Number of cables.
+            Cables: ``2n`` (or ``3n`` with E_alpha) geometric rows come first.
 
         Returns
         -------
@@ -214,11 +216,12 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            How many cables (names ``_1`` to ``_n``).
 
         Returns
         -------
         list of str
+            :meth:`n_unknowns` names, as :class:`sagedu.systems.System` uses them.
 
         Examples
         --------
@@ -236,11 +239,12 @@ class Layout:
         Parameters
         ----------
         n : int
-            Number of cables.
+            Number of cables of the robot.
 
         Returns
         -------
         list of str
+            ``E_I_x_i``, ``E_I_z_i`` per cable, ``E_alpha_i`` if present, then the six ``E_s``.
 
         Examples
         --------
@@ -381,13 +385,13 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
     return q
 
 
+@shared_docs
 def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q.
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     q : Pose or sequence of 3 or 6 numbers
         The pose (:func:`pose_coordinates`).
     bk : Backend, optional
@@ -400,8 +404,7 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------
@@ -419,15 +422,14 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
     return d, r
 
 
+@shared_docs
 def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
     """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable).
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     bk : Backend, optional
         The arithmetic; by default chosen from ``pose``.
 
@@ -439,8 +441,7 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------
@@ -460,6 +461,7 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 # ---------------------------------------------------------------- residual
 
 
+@shared_docs
 def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
              geometry=None) -> np.ndarray:
     """Residual of the equations of ``layout`` (module docstring), generic over backends.
@@ -470,8 +472,7 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     layout : Layout
         Which quantities are unknowns and which equations are present, in order.
     q : array (6,)
@@ -495,10 +496,9 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Examples
     --------
+    >>> from sagedu.examples import symmetric_state
     >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> F = residual(robot, FK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
@@ -551,10 +551,8 @@ def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
     --------
     One state solves the statics, the same state with the forces doubled does not:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> _, r = cable_geometry(robot, pose)
     >>> alpha = cable_angles(robot, pose)
     >>> E = static_rows(r, np.cos(alpha), np.sin(alpha), np.stack([Fx, 2 * Fx]),
@@ -665,6 +663,7 @@ def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
     return (L0, p1, p2, alpha, z, z, z, z, z, z, *d.T, *r.T, EA, w)
 
 
+@shared_docs
 def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
              wrt: str = "pose") -> np.ndarray:
     """Jacobian of :func:`residual` for ``layout``.
@@ -686,17 +685,14 @@ def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
 
     Raises
     ------
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
     InvalidInputError
         ``wrt`` is neither ``"pose"`` nor ``"twist"``.
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> J = jacobian(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz, alpha)
     >>> J.shape, int(np.linalg.matrix_rank(J))
@@ -745,10 +741,8 @@ def hessian_entries(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Back
     ``d2 z_irv / dFz2`` of cable 1 (equation 1, unknown ``Fz_1`` = column 12 of the IK)
     against a central difference of the Jacobian:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> from sagedu.backend import FLOAT
     >>> alpha = cable_angles(robot, pose)
     >>> rows, cols, vals = hessian_entries(robot, IK_LAYOUT, pose.coordinates, L0, Fx, Fz,
@@ -799,6 +793,7 @@ def _ik_inputs(robot, pose, L0, first, second, names=("Fx", "Fz")):
     return bk, q, L0, a, b, alpha
 
 
+@shared_docs
 def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     """Residual of the IK system at a pose: ``(E_I, E_s)``, ``2n + 6`` values (eq. 2, 4).
 
@@ -806,10 +801,8 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     L0, Fx, Fz : sequences of n numbers
         Rest lengths (m, > 0) and forces of the platform on the cables (N, ``Fx >= 0``);
         floats or mpmath numbers.
@@ -829,10 +822,9 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     --------
     The symmetric robot's equal-tension solution (section III.A.1) solves it:
 
+    >>> from sagedu.examples import symmetric_state
     >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = ik_residual(robot, pose, L0, Fx, Fz)
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
     ((18,), True)
@@ -841,6 +833,7 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     return residual(robot, IK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
 
+@shared_docs
 def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
     """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III).
 
@@ -856,20 +849,16 @@ def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        As :func:`ik_residual`.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    InvalidInputError, IrvineSingularityError
+        As :func:`ik_residual` (``Fx = 0`` for the second).
 
     Examples
     --------
     Against central differences of :func:`ik_residual`; at the symmetric pose ``J_IK`` is
     singular (rank 15 of 18, section III.A.1):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J = ik_jacobian(robot, pose, L0, Fx, Fz)
     >>> u, h = np.concatenate([L0, Fx, Fz]), 1e-6
     >>> F = lambda u: ik_residual(robot, pose, u[:6], u[6:12], u[12:])
@@ -909,10 +898,8 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = ik_residual_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
     >>> bool(np.abs(F - ik_residual(robot, pose, L0, Fx, Fz)).max() < 1e-10)
     True
@@ -935,7 +922,8 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     Returns
     -------
     ndarray (2n + 6, 3n)
-        Columns ``L0_1..n, tau_1..n, beta_1..n``.
+        As :func:`ik_jacobian`, with the columns of ``tau_i`` and ``beta_i`` in place of those
+        of ``Fx_i`` and ``Fz_i``.
 
     Raises
     ------
@@ -944,10 +932,8 @@ def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J_tb = ik_jacobian_tau_beta(robot, pose, L0, np.hypot(Fx, Fz), np.arctan2(Fz, Fx))
     >>> bool(np.allclose(J_tb[12:, 6:12], wrench_matrix(robot, pose, Fx, Fz)))
     True
@@ -970,17 +956,16 @@ def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
     return bk, q, L0, Fx, Fz, alpha
 
 
+@shared_docs
 def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4).
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
+    {robot}
     L0 : sequence of n numbers
         The given rest lengths, m.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {pose}
     Fx, Fz, alpha : sequences of n numbers
         Forces (N) and cable angles (rad), unknowns of the FK.
 
@@ -997,10 +982,8 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     --------
     An IK solution with its cable angles is an FK solution:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> F = fk_residual(robot, L0, pose, Fx, Fz, cable_angles(robot, pose))
     >>> F.shape, bool(np.abs(F).max() < 1e-10)
     ((24,), True)
@@ -1009,6 +992,7 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
     return residual(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk)
 
 
+@shared_docs
 def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.ndarray:
     """Jacobian of the FK system, ``(3n + 6) x (3n + 6)``, columns ``(X, Fx, Fz, alpha)``.
 
@@ -1032,17 +1016,14 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     ------
     InvalidInputError
         As :func:`fk_residual`, or an unknown ``wrt``.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------
     At ``R = I`` the pose and twist columns coincide (``T = I``):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> alpha = cable_angles(robot, pose)
     >>> J = fk_jacobian(robot, L0, pose, Fx, Fz, alpha)
     >>> J.shape, bool(np.allclose(J, fk_jacobian(robot, L0, pose, Fx, Fz, alpha, wrt="twist")))
@@ -1052,6 +1033,7 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
     return jacobian(robot, FK_LAYOUT, q, L0, Fx, Fz, alpha, bk, wrt=wrt)
 
 
+@shared_docs
 def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     """The matrix ``J`` of eq. 5, ``6 x n``: column i is ``(n_i, C B_i x n_i)``.
 
@@ -1062,10 +1044,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
+    {robot}
+    {pose}
     Fx, Fz : sequences of n numbers
         Forces of the platform on the cables, N.
 
@@ -1084,10 +1064,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     At the symmetric pose the six legs meet on the axis: ``J`` has rank 3 (section III.A.1);
     ``J tau`` balances the weight:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> J = wrench_matrix(robot, pose, Fx, Fz)
     >>> int(np.linalg.matrix_rank(J)), (J @ np.hypot(Fx, Fz)).round(9).tolist()
     (3, [0.0, 0.0, -981.0, 0.0, 0.0, 0.0])
@@ -1108,6 +1086,7 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
     return full[2 * n:, :]
 
 
+@shared_docs
 def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
                      tau_beta: bool = False) -> dict[str, np.ndarray]:
     """The numerical blocks of eq. 6 for the whole robot, as a dict of arrays.
@@ -1120,12 +1099,9 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
 
     Parameters
     ----------
-    robot : Robot
-        Anchors, attachments, cable data and platform.
-    pose : Pose or sequence of 3 or 6 numbers
-        Position of C (m), then roll, pitch, yaw (rad; 0 if omitted).
-    L0, Fx, Fz : sequences of n numbers
-        Rest lengths (m) and forces of the platform on the cables (N).
+    {robot}
+    {pose}
+    {L0_Fx_Fz}
     alpha : sequence of n numbers, optional
         Cable angles (rad).
     tau_beta : bool
@@ -1139,15 +1115,12 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     ------
     InvalidInputError
         Wrong lengths, non-finite values, ``L0 <= 0``, ``Fx < 0`` or an invalid pose.
-    IrvineSingularityError
-        Some ``Fx = 0``.
+    {raises_Fx0}
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> blocks = kinematic_blocks(robot, pose, L0, Fx, Fz, tau_beta=True)
     >>> blocks["A'"].shape, blocks["B1"].shape, blocks["C1^s"].shape
     ((12, 6), (12, 6), (6, 6))
@@ -1185,6 +1158,7 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
     }
 
 
+@shared_docs
 def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
     """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.pose`).
 
@@ -1201,8 +1175,7 @@ def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
 
     Raises
     ------
-    InvalidInputError
-        An invalid pose.
+    {raises_pose}
 
     Examples
     --------
