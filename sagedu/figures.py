@@ -100,17 +100,9 @@ def figure_4_right(section, path=None):
     """Paper Fig. 4 (right): the curves bounding the two branches' regions near the pose of
     section III.A.2 (the *sing* curve, where they meet, and the length limits).
 
-    Parameters
-    ----------
-    section : sagedu.workspace.CrossSection
-        From :func:`sagedu.workspace.cross_section` (box
-        :data:`sagedu.paper.MARIONET_SECTION_BOX`).
-    path : str or Path, optional
-        Where to save the figure (PNG, 120 dpi).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    ``section`` is the :class:`sagedu.workspace.CrossSection` of
+    :func:`sagedu.workspace.cross_section` (box :data:`sagedu.paper.MARIONET_SECTION_BOX`);
+    ``path`` and the result are those of :func:`figure_3`.
 
     Examples
     --------

@@ -223,9 +223,100 @@ class FoldCurve(MooreSpence):
         self._gscale = np.maximum(g, 1e-12 * float(np.max(g)))
 
 
-class LengthCurve:
+class Pinned:
+    """A system made one equation longer by the row ``w_k - value = 0``.
+
+    On a curve system (one equation short of square) this is the square system of one point
+    of the curve: with ``k`` a plane coordinate, the certificate of a sample point or the end
+    of a curve on the box; with ``k`` the column of an ``L0_i``, where a fold curve meets a
+    length limit. On :func:`plane_system` with ``k`` the column of ``L0_i`` it is a curve
+    system, :class:`LengthCurve`.
+
+    Parameters
+    ----------
+    base : System, FoldCurve or Pinned
+    k : int
+        Column of ``w`` pinned.
+    value : float
+        Its value (exact as given).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
+    >>> sq = Pinned(LengthCurve(aug, 2, 25.0), 1, 11.83)
+    >>> sq.is_square, sq.n_unknowns, sq.n_equations
+    (True, 26, 26)
+    """
+
+    def __init__(self, base, k: int, value: float):
+        self.base = base
+        self.k = int(k)
+        self.value = value
+
+    @property
+    def aug(self) -> System:
+        """The kinematic system underneath (the plane's)."""
+        return getattr(self.base, "aug", self.base)
+
+    @property
+    def is_square(self) -> bool:
+        """One row more than the base."""
+        return self.n_unknowns == self.n_equations
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of the base."""
+        return self.base.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of the base and the pin."""
+        return self.base.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The base's."""
+        return self.base.names
+
+    @property
+    def positive(self) -> np.ndarray:
+        """The base's."""
+        return self.base.positive
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """The base's, and the pinned unknown's natural size."""
+        return np.concatenate([self.base.equation_scale, [max(1.0, abs(float(self.value)))]])
+
+    def unknown_scale(self, w) -> np.ndarray:
+        """The base's."""
+        return self.base.unknown_scale(w)
+
+    def split(self, w):
+        """The base's ``(y, v)`` (``(w, empty)`` on a kinematic system)."""
+        split = getattr(self.base, "split", None)
+        return split(w) if split is not None else (w, w[:0])
+
+    def residual(self, w, bk=None) -> np.ndarray:
+        """The base's residual and ``w_k - value``."""
+        R = self.base.residual(w, bk)
+        return np.concatenate([R, np.array([w[self.k] - self.value], dtype=R.dtype)])
+
+    def jacobian(self, w, bk=None) -> np.ndarray:
+        """The base's Jacobian and the unit row of ``w_k``."""
+        J = self.base.jacobian(w, bk)
+        return np.vstack([J, _unit_row(J, self.k)])
+
+    def derivatives(self, w, order: int, bk=None):
+        """The base's (the pin is linear)."""
+        return self.base.derivatives(w, order, bk)
+
+
+class LengthCurve(Pinned):
     """The IK with two plane coordinates free and one rest length at its limit: its
-    solutions form a length-limit curve ``L0_i = max_length``.
+    solutions form a length-limit curve ``L0_i = max_length`` (:class:`Pinned` on
+    :func:`plane_system`).
 
     Parameters
     ----------
@@ -241,144 +332,16 @@ class LengthCurve:
     >>> from sagedu import robots
     >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
     >>> lc = LengthCurve(aug, 2, 25.0)
-    >>> lc.n_unknowns, lc.n_equations, lc.names[lc.k]
-    (26, 25, 'L0_3')
+    >>> lc.n_unknowns, lc.n_equations, lc.names[lc.k], lc.is_square
+    (26, 25, 'L0_3', False)
     """
 
     kind = "length curve"
-    is_square = False
 
     def __init__(self, aug: System, cable: int, max_length: float):
-        self.aug = aug
         self.cable = int(cable)
         self.max_length = float(max_length)
-        self.k = aug.index(f"L0_{self.cable + 1}")
-
-    @property
-    def n_unknowns(self) -> int:
-        """Those of ``aug``."""
-        return self.aug.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of ``aug`` and the length row."""
-        return self.aug.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The names of ``aug``'s unknowns."""
-        return self.aug.names
-
-    @property
-    def positive(self) -> np.ndarray:
-        """Indices that must stay > 0 (``aug``'s)."""
-        return self.aug.positive
-
-    @property
-    def equation_scale(self) -> np.ndarray:
-        """``aug``'s, then the limit (m)."""
-        return np.concatenate([self.aug.equation_scale, [max(self.max_length, 1.0)]])
-
-    def unknown_scale(self, w) -> np.ndarray:
-        """``aug``'s natural sizes at ``w``."""
-        return self.aug.unknown_scale(w)
-
-    def split(self, w):
-        """``(y, empty)``: the unknowns are those of ``aug``."""
-        return w, w[:0]
-
-    def residual(self, w, bk=None) -> np.ndarray:
-        """``(F(w), L0_i - max_length)``."""
-        F = self.aug.residual(w, bk)
-        return np.concatenate([F, np.array([w[self.k] - self.max_length], dtype=F.dtype)])
-
-    def jacobian(self, w, bk=None) -> np.ndarray:
-        """``aug``'s Jacobian and the unit row of ``L0_i``."""
-        J = self.aug.jacobian(w, bk)
-        return np.vstack([J, _unit_row(J, self.k)])
-
-    def derivatives(self, w, order: int, bk=None):
-        """``aug``'s (the length row is linear)."""
-        return self.aug.derivatives(w, order, bk)
-
-
-class Pinned:
-    """A curve system made square by one more equation ``w_k - value = 0``.
-
-    With ``k`` a plane coordinate this is the square system of one point of the curve (the
-    certificate of a sample point, the end of a curve on the box); with ``k`` the column of
-    an ``L0_i`` it locates where a fold curve meets a length limit.
-
-    Parameters
-    ----------
-    curve : FoldCurve or LengthCurve
-    k : int
-        Column of ``w`` pinned.
-    value : float
-        Its value (exact as given).
-
-    Examples
-    --------
-    >>> from sagedu import robots
-    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
-    >>> sq = Pinned(LengthCurve(aug, 2, 25.0), 1, 11.83)
-    >>> sq.is_square, sq.n_unknowns
-    (True, 26)
-    """
-
-    is_square = True
-
-    def __init__(self, curve, k: int, value: float):
-        self.curve = curve
-        self.k = int(k)
-        self.value = value
-
-    @property
-    def n_unknowns(self) -> int:
-        """Those of the curve."""
-        return self.curve.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of the curve and the pin."""
-        return self.curve.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The curve's."""
-        return self.curve.names
-
-    @property
-    def positive(self) -> np.ndarray:
-        """The curve's."""
-        return self.curve.positive
-
-    @property
-    def equation_scale(self) -> np.ndarray:
-        """The curve's, and the pinned unknown's natural size."""
-        return np.concatenate([self.curve.equation_scale, [self._s]])
-
-    @property
-    def _s(self) -> float:
-        return max(1.0, abs(float(self.value)))
-
-    def unknown_scale(self, w) -> np.ndarray:
-        """The curve's."""
-        return self.curve.unknown_scale(w)
-
-    def residual(self, w, bk=None) -> np.ndarray:
-        """The curve's residual and ``w_k - value``."""
-        R = self.curve.residual(w, bk)
-        return np.concatenate([R, np.array([w[self.k] - self.value], dtype=R.dtype)])
-
-    def jacobian(self, w, bk=None) -> np.ndarray:
-        """The curve's Jacobian and the unit row of ``w_k``."""
-        J = self.curve.jacobian(w, bk)
-        return np.vstack([J, _unit_row(J, self.k)])
-
-    def derivatives(self, w, order: int, bk=None):
-        """The curve's (the pin is linear)."""
-        return self.curve.derivatives(w, order, bk)
+        super().__init__(aug, aug.index(f"L0_{self.cable + 1}"), self.max_length)
 
 
 def _unit_row(J: np.ndarray, k: int) -> np.ndarray:

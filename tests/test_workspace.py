@@ -78,8 +78,8 @@ def test_fold_points_at_high_precision(section):
             moved = max(abs(float(a - b)) / s for a, b, s in zip(wm, c.w[k], scale,
                                                                strict=True))
             assert moved < 1e-9
-            y, _ = sq.curve.split(wm)
-            aug = sq.curve.aug
+            y, _ = sq.split(wm)
+            aug = sq.aug
             J = aug.jacobian(y, MPMATH)
             rows = [i for i, e in enumerate(aug.equation_names) if not e.startswith("E_alpha")]
             cols = [j for j, n in enumerate(aug.names) if n.startswith(("L0_", "Fx_", "Fz_"))]
