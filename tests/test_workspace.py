@@ -277,3 +277,17 @@ def test_planes_on_dask_match_in_process():
         assert [c.kind for c in a.curves] == [c.kind for c in b.curves]
         for ca, cb in zip(a.curves, b.curves, strict=True):
             np.testing.assert_array_equal(ca.w, cb.w)
+
+
+def test_widget_shows_a_section_and_redraws(section):
+    from sagedu.widgets.workspace import workspace_explorer
+
+    e = workspace_explorer(section=section, dpi=20)
+    assert e.section is section and e.image.value[:4] == b"\x89PNG"
+    assert "branch" in e.readout.value
+    # a move traces again (a tiny box keeps it short)
+    small = workspace_explorer(box=(1.195, 1.205, 11.825, 11.85), dpi=20)
+    first = small.image.value
+    small.max_length.value = 24.5
+    assert len(small.sections) == 2 and small.image.value != first
+    assert small.section.max_length == 24.5
