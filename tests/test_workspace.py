@@ -291,3 +291,22 @@ def test_widget_shows_a_section_and_redraws(section):
     small.max_length.value = 24.5
     assert len(small.sections) == 2 and small.image.value != first
     assert small.section.max_length == 24.5
+
+
+def test_cli_workspace_json(capsys):
+    import json
+
+    from sagedu.cli import main
+
+    box = ["1.195", "1.205", "11.825", "11.85"]
+    assert main(["workspace", "marionet-crane", "--plane", "z=2", "--box", *box,
+                 "--reference", "1.196", "11.83", "--scan", "0", "--json", "-q"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["plane"] == {"fixed": "z", "value": "2", "coordinates": ["x", "y"]}
+    kinds = {(c["kind"], c["branch"]) for c in d["curves"]}
+    assert ("sing", "+-") in kinds
+    for c in d["curves"]:
+        P = np.array(c["points"])
+        assert P.shape[1] == 2
+        assert np.all((P[:, 0] >= 1.195 - 1e-12) & (P[:, 0] <= 1.205 + 1e-12))
+        assert np.all((P[:, 1] >= 11.825 - 1e-12) & (P[:, 1] <= 11.85 + 1e-12))
