@@ -609,7 +609,8 @@ def _figures(args: argparse.Namespace) -> int:
 
     out = _out_dir(args.out)
     with _progress(args, "sagedu figures") as bar:
-        bar.set("following both IK branches of MARIONET-CRANE along x, then drawing")
+        bar.set("following both IK branches of MARIONET-CRANE along x, tracing the "
+                "cross-section, then drawing")
         paths = figures(out)
     for p in paths:
         print(p)
@@ -635,7 +636,7 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
     fig = subparsers.add_parser(
         "figures", help="regenerate the paper's figures", parents=[_quiet_parent()],
         description="Regenerate the paper's figures that sagedu reproduces (Fig. 3, Fig. 4 "
-                    "left) as PNG files.")
+                    "left and right: the cross-section of sagedu.workspace) as PNG files.")
     fig.add_argument("--out", default="figures",
                      help="output folder, created if need be (default: figures)")
     fig.set_defaults(func=_figures)

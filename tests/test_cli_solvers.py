@@ -133,5 +133,6 @@ def test_figures_writes_the_papers_figures(capsys, tmp_path):
     status, out, _ = run(capsys, "figures", "--out", str(tmp_path))
     assert status == 0
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert files == ["fig3_det_JIK_det_J.png", "fig4_L0_1_branches.png"]
+    assert files == ["fig3_det_JIK_det_J.png", "fig4_L0_1_branches.png",
+                     "fig4_right_cross_section.png"]
     assert all((tmp_path / f).stat().st_size > 10_000 for f in files)
