@@ -157,7 +157,26 @@ class Plane:
 
 def plane_system(robot: Robot, plane: Plane, a: float, b: float) -> System:
     """The IK system at the point ``(a, b)`` of ``plane`` with both free coordinates as
-    unknowns (and the angles ``alpha``, eq. 3): ``3n + 2`` unknowns, ``3n`` equations."""
+    unknowns (and the angles ``alpha``, eq. 3): ``3n + 2`` unknowns, ``3n`` equations.
+
+    Parameters
+    ----------
+    robot : Robot
+    plane : Plane
+    a, b : float
+        The point (its values are unknowns; they set the fixed values' system).
+
+    Returns
+    -------
+    System
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> aug = plane_system(robots.marionet_crane(), Plane.parse("z=2"), 1.196, 11.83)
+    >>> aug.names[:3], aug.n_unknowns, aug.n_equations
+    (['x_g', 'y_g', 'L0_1'], 26, 24)
+    """
     ik = ik_system(robot, plane.pose(a, b))
     c1, c2 = plane.coords
     return ik.free(c1).free(c2)
@@ -608,7 +627,37 @@ def _null(A: np.ndarray) -> np.ndarray:
 
 
 def solve_square(system, w0, max_iter: int = 30):
-    """Newton (float64) on a square curve system, ``None`` if it does not converge."""
+    """Newton (float64) on a square curve system (:class:`Pinned`, :class:`CombinedSystem`).
+
+    Parameters
+    ----------
+    system : square system
+    w0 : array
+        The start.
+    max_iter : int
+
+    Returns
+    -------
+    ndarray or None
+        The solution, or None if Newton did not converge.
+
+    Examples
+    --------
+    The point of the limit ``L0_3 = 25`` on the line ``y_g = 11.83`` (the blue curve of the
+    paper's Fig. 4 right, as ``sagedu figures`` draws it), from the IK solution 1 at the pose of
+    section III.A.2 (``L0_3 = 22.46`` there):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> s = max(ik_solutions(robot, MARIONET_POSE), key=lambda s: s.L0[2])
+    >>> aug = plane_system(robot, Plane.parse("z=2"), *MARIONET_POSE[:2])
+    >>> y = aug.pack(q=aug.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz, alpha=s.alpha)
+    >>> w = solve_square(Pinned(LengthCurve(aug, 2, 25.0), 1, 11.83), y)
+    >>> float(w[aug.index("L0_3")]), float(w[1]), bool(w[0] < 1.196)
+    (25.0, 11.83, True)
+    """
     r = newton(system, np.asarray(w0, dtype=float), max_iter=max_iter, check_start=False)
     return r.u if r.converged else None
 
@@ -753,6 +802,27 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
     ------
     sagedu.errors.Interrupted
         Ctrl-C; its ``partial`` is ``(w, False, stopped)`` for the part traced.
+
+    Examples
+    --------
+    The sing curve of MARIONET-CRANE through the fold of section III.A.2, in a small box:
+
+    >>> from sagedu import robots
+    >>> from sagedu.continuation import follow_arclength
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> s = ik_solutions(robot, MARIONET_POSE)[0]
+    >>> b = follow_arclength(s.system, s.u, "x", h=0.005, h_max=0.02, max_folds=1,
+    ...                      bounds=(1.1, 1.3))
+    >>> fc, w0 = fold_curve_at(robot, Plane.parse("z=2"), b.state(b.folds[0].index))
+    >>> round(float(w0[0]), 12), float(w0[1])
+    (1.198951043624, 11.83)
+    >>> W, closed, stopped = trace_curve(fc, w0, (1.195, 1.205, 11.825, 11.835))
+    >>> closed, stopped
+    (False, ('left the box', 'left the box'))
+    >>> bool(np.max([np.abs(fc.residual(w) / fc.equation_scale).max() for w in W]) < 1e-9)
+    True
     """
     w0 = np.asarray(w0, dtype=float)
     s = cs.unknown_scale(w0)
@@ -815,6 +885,10 @@ def fold_curve_at(robot: Robot, plane: Plane, state: dict, pin: int = 1) -> tupl
     ------
     ConvergenceError
         No fold near the state.
+
+    Examples
+    --------
+    See :func:`trace_curve`.
     """
     cs0, y = _curve_base(robot, plane, state)
     sc = cs0.unknown_scale(y)
@@ -843,6 +917,15 @@ def length_curve_at(robot: Robot, plane: Plane, state: dict, cable: int, max_len
     """The length-limit curve system of ``cable`` near a state where its ``L0`` is close to
     ``max_length``, and its point there (Newton with the plane coordinate ``pin`` fixed).
 
+    Parameters
+    ----------
+    robot, plane, state, pin
+        As :func:`fold_curve_at`.
+    cable : int
+        From 0.
+    max_length : float
+        The limit, m.
+
     Returns
     -------
     (LengthCurve, ndarray)
@@ -851,6 +934,19 @@ def length_curve_at(robot: Robot, plane: Plane, state: dict, cable: int, max_len
     ------
     ConvergenceError
         Newton did not converge.
+
+    Examples
+    --------
+    The same point as in :func:`solve_square`'s example:
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.solutions import ik_solutions
+    >>> robot = robots.marionet_crane()
+    >>> s = max(ik_solutions(robot, MARIONET_POSE), key=lambda s: s.L0[2])
+    >>> lc, w = length_curve_at(robot, Plane.parse("z=2"), s.state, 2, 25.0)
+    >>> float(w[lc.k]), float(w[1])
+    (25.0, 11.83)
     """
     aug, y = _curve_base(robot, plane, state)
     lc = LengthCurve(aug, cable, max_length)
@@ -1235,6 +1331,18 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
         The robot has not 6 cables, or the box is empty.
     sagedu.errors.Interrupted
         Ctrl-C: ``partial`` is the CrossSection of the curves traced so far.
+
+    Examples
+    --------
+    Paper Fig. 4 (right), some tens of seconds (``tests/test_workspace.py`` checks it against
+    a grid of IK searches):
+
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE, MARIONET_SECTION_BOX
+    >>> sec = cross_section(robots.marionet_crane(), "z=2", MARIONET_SECTION_BOX,
+    ...                     reference=MARIONET_POSE[:2], scan=1)  # doctest: +SKIP
+    >>> sorted({(c.kind, c.cable) for c in sec.curves}, key=str)  # doctest: +SKIP
+    [('length', 3), ('length', 6), ('sing', None)]
     """
     t0 = time.perf_counter()
     if isinstance(plane, str):
@@ -1432,6 +1540,14 @@ def cross_sections(robot: Robot, planes, box, max_length: float | None = None, *
     -------
     list of CrossSection
         In the order of ``planes``.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> secs = cross_sections(robots.marionet_crane(), ["z=1.98", "z=2.02"],
+    ...                       (1.15, 1.25, 11.78, 11.88), workers=2)  # doctest: +SKIP
+    >>> [s.plane.value for s in secs]  # doctest: +SKIP
+    ['1.98', '2.02']
     """
     from .search import run_chunks
 
@@ -1835,6 +1951,12 @@ def combined_singularities(sections) -> CombinedSearch:
     Returns
     -------
     CombinedSearch
+
+    Examples
+    --------
+    >>> search = combined_singularities([])
+    >>> search.brackets, search.found, search.extent
+    (0, [], [])
     """
     if isinstance(sections, CrossSection):
         sections = [sections]
