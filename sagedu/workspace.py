@@ -528,6 +528,8 @@ class Curve:
     types : dict
         Point index -> classification type (:func:`sagedu.singularity.classify`, float64).
     seconds : float
+    max_length : float or None
+        The length limit of the section.
     """
 
     kind: str
@@ -544,6 +546,7 @@ class Curve:
     certificates: dict = field(default_factory=dict)
     types: dict = field(default_factory=dict)
     seconds: float = 0.0
+    max_length: float | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -564,8 +567,9 @@ class Curve:
         return Pinned(self.system, c, float(self.w[k, c]))
 
     def certify_sample(self, count: int = 5, dps: int | None = None) -> dict:
-        """Prove ``count`` points spread along the curve (and every located event) in ball
-        arithmetic: a Kantorovich certificate of the pinned square system (:meth:`pinned`).
+        """Prove ``count`` points spread along the curve in ball arithmetic, a Kantorovich
+        certificate of the pinned square system (:meth:`pinned`), and every point where it
+        meets a length limit (the curve's system with that ``L0_i = max_length``).
 
         Parameters
         ----------
@@ -583,6 +587,13 @@ class Curve:
         for k in idx:
             if k not in self.certificates:
                 self.certificates[k] = certify(self.pinned(k), self.w[k], dps=dps)
+        for e in self.events:
+            if e.kind == "length_limit" and e.located and e.index < m and \
+                    self.max_length is not None and np.array_equal(self.w[e.index], e.w):
+                # where the curve meets a limit: the curve's system with L0_i pinned there
+                sq = Pinned(self.system, self.system.aug.index(f"L0_{e.cable}"),
+                            self.max_length)
+                self.certificates[e.index] = certify(sq, self.w[e.index], dps=dps)
         return self.certificates
 
     def classify_sample(self, count: int = 20) -> dict:
@@ -973,7 +984,7 @@ def _curve_record(kind, cable, cs, plane, w, closed, stopped, max_length, second
         L0s.append(np.asarray(L0, dtype=float))
     curve = Curve(kind, cable, cs, plane, np.asarray(w), np.array(res),
                   {k: np.array(v) for k, v in dets.items()}, np.array(L0s), [], closed,
-                  stopped, seconds=seconds)
+                  stopped, seconds=seconds, max_length=max_length)
     _find_events(curve, max_length)
     return curve
 

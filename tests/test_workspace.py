@@ -51,6 +51,11 @@ def test_curves_found(section):
     for c in section.curves:
         assert np.max(c.residuals) < 1e-9
         assert c.certificates and all(ct.certified for ct in c.certificates.values())
+    # the corner where sing meets L0_3 = 25 is proved (the fold system with L0_3 pinned)
+    sing = next(c for c in section.curves if c.kind == "sing")
+    corner = [e for e in sing.events if e.kind == "length_limit" and e.located]
+    assert corner and all(sing.certificates[e.index].certified for e in corner)
+    assert all(abs(sing.L0[e.index, e.cable - 1] - 25.0) < 1e-12 for e in corner)
 
 
 def test_pose_lies_next_to_the_sing_curve(section):
