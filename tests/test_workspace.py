@@ -315,3 +315,24 @@ def test_cli_workspace_json(capsys):
         assert P.shape[1] == 2
         assert np.all((P[:, 0] >= 1.195 - 1e-12) & (P[:, 0] <= 1.205 + 1e-12))
         assert np.all((P[:, 1] >= 11.825 - 1e-12) & (P[:, 1] <= 11.85 + 1e-12))
+
+
+def test_interrupt_returns_the_curves_traced(monkeypatch):
+    import sagedu.workspace as ws
+    from sagedu.errors import Interrupted
+
+    real = ws.trace_curve
+    calls = []
+
+    def second_call_interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ws, "trace_curve", second_call_interrupted)
+    with pytest.raises(Interrupted) as info:
+        cross_section(robots.marionet_crane(), "z=2", (1.195, 1.205, 11.825, 11.85),
+                      reference=POSE, scan=0, certify_count=0)
+    part = info.value.partial
+    assert part.partial and len(part.curves) == 1 and part.pieces
