@@ -1298,9 +1298,9 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
                   progress=None) -> CrossSection:
     """Trace the boundary curves of a cross-section of the workspace (Fig. 4 right).
 
-    Seeds: the IK solutions (within the limits) at ``reference`` and at the middle of
-    ``scan`` lines across the box, each followed along the plane's first coordinate through
-    its folds (:func:`sagedu.continuation.follow_arclength`): every fold found seeds a fold
+    Seeds: the IK solutions (within the limits) at ``reference``, each followed along both
+    plane coordinates across the box, and those at the middle of ``scan`` lines across the
+    box, followed along the plane's first coordinate, through their folds (:func:`sagedu.continuation.follow_arclength`): every fold found seeds a fold
     curve, every ``L0`` crossing its limit a length-limit curve. Each curve traced adds as seeds
     its own events (the length limits met along a fold curve, the other limits met along a
     length-limit curve). A seed lying on a curve already traced is skipped.
@@ -1378,7 +1378,8 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
     ref = {"point": tuple(float(v) for v in reference),
            "members": {b: b in signs for b in ("+", "-")}, "counts":
            {b: signs.count(b) for b in ("+", "-")}}
-    seeds = _line_seeds(robot, plane, box, sols, 0, max_length, h)
+    seeds = _line_seeds(robot, plane, box, sols, 0, max_length, h) + \
+        _line_seeds(robot, plane, box, sols, 1, max_length, h)
     for j in range(scan):
         b = box[2] + (j + 0.5) * (box[3] - box[2]) / scan
         try:
