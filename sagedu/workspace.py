@@ -1300,8 +1300,9 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
 
     Seeds: the IK solutions (within the limits) at ``reference``, each followed along both
     plane coordinates across the box, and those at the middle of ``scan`` lines across the
-    box, followed along the plane's first coordinate, through their folds (:func:`sagedu.continuation.follow_arclength`): every fold found seeds a fold
-    curve, every ``L0`` crossing its limit a length-limit curve. Each curve traced adds as seeds
+    box, followed along the plane's first coordinate, through their folds
+    (:func:`sagedu.continuation.follow_arclength`): every fold found seeds a fold curve, every
+    ``L0`` crossing its limit a length-limit curve. Each curve traced adds as seeds
     its own events (the length limits met along a fold curve, the other limits met along a
     length-limit curve). A seed lying on a curve already traced is skipped.
 
