@@ -112,9 +112,10 @@ def test_polyline_within_1e6(section):
             assert dist < 1e-6, (c.kind, c.cable, k, dist)
 
 
-def test_against_grid_of_ik_searches(section):
+@pytest.mark.parametrize("shape", [(6, 6), pytest.param((14, 14), marks=pytest.mark.slow)])
+def test_against_grid_of_ik_searches(section, shape):
     robot = robots.marionet_crane()
-    grid = grid_section(robot, "z=2", BOX, (6, 6), patience=60)
+    grid = grid_section(robot, "z=2", BOX, shape, patience=60)
     pts = grid.points
     pred = section.membership(pts)
     lines = [c.points for c in section.curves]
@@ -129,7 +130,7 @@ def test_against_grid_of_ik_searches(section):
             assert count <= 1
             assert bool(count) == bool(pred[b][n]), (p, b, count)
         checked += 1
-    assert checked >= 25
+    assert checked >= 0.7 * len(pts)
     # both branches are met on the grid, so the test sees the region of each
     assert grid.counts["+"].any()
 
