@@ -115,7 +115,8 @@ def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
     -------
     x, z : arrays of the backend
         The endpoint B in the cable's plane, m (cancellation-free in float64 and mpmath; the
-        plain formula in arb, whose balls enclose the exact value whatever the cancellation).
+        generated kernel of :func:`sagedu.symbolic.irvine_stable_expressions` in arb: one text
+        for every ball, without branches, and balls as narrow at 1e7 N as at 1 N).
 
     Examples
     --------
@@ -126,7 +127,7 @@ def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
     True
     """
     if bk.name == "arb":
-        # balls enclose the exact value whatever the cancellation: the plain formula is rigorous
+        # balls need no branch on signs: the kernel's single, cancellation-free text serves
         x, z = symbolic.irvine_kernel(0)(bk, Fx, Fz, L0, EA, mu * g)
         return x, z
     w = mu * g
@@ -331,7 +332,8 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
 def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
     """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
 
-    The expressions are SymPy's derivatives of :func:`sagedu.symbolic.irvine_expressions`.
+    The expressions are SymPy's derivatives of eq. 2, generated from
+    :func:`sagedu.symbolic.irvine_stable_expressions` (no cancellation at high tension).
     They are unbounded at ``Fx = 0`` (the Irvine singularity), where this raises
     :class:`IrvineSingularityError`. They fill the cable's blocks of eq. 6 (``A'``, ``C1``,
     ``C2``).

@@ -47,6 +47,9 @@ __all__ = [
     "VARS_W",
     "VARS_TB",
     "irvine_expressions",
+    "irvine_stable_expressions",
+    "irvine_delta_classes",
+    "stable_form",
     "irvine_partials",
     "cable_residual_X",
     "cable_residual_W",
@@ -129,6 +132,216 @@ def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any,
     return x, z
 
 
+# ------------------------------------------------------------- cancellation-free eq. 2
+#
+# Eq. 2 is a difference phi(Fx, u) - phi(Fx, v) of one function at the two ends of the cable,
+# u = Fz and v = Fz - d with d = w L0, plus elastic terms. For a taut cable the two values
+# are ~|F|/w (7e5 m at 5e6 N for COGIRO) and their difference a few metres: evaluated as
+# printed it loses log10(|F|/(w L0)) digits, and so does every derivative, which is again such
+# a difference. The two functions below keep the difference as one symbol through SymPy's
+# differentiation (their ``fdiff`` is the derivative of the difference, itself a difference
+# of the same family), and :func:`stable_form` writes each one as ``d`` times a sum in which
+# nothing of size |F| cancels, before the kernels are printed.
+
+
+def _end_values(Fx, u, d):
+    import sympy as sp
+
+    v = u - d
+    return v, sp.sqrt(Fx**2 + u**2), sp.sqrt(Fx**2 + v**2)
+
+
+def _power_difference(p, q, k, pq_diff):
+    """``p**k - q**k`` for an integer ``k`` as ``(p - q)`` times a sum (``pq_diff = p - q``)."""
+    import sympy as sp
+
+    if k == 0:
+        return sp.Integer(0)
+    m = abs(k)
+    total = pq_diff * sp.Add(*[p**j * q**(m - 1 - j) for j in range(m)])
+    return total if k > 0 else -total / (p * q) ** m
+
+
+def _sine_difference(Fx, u, v, H1, H2):
+    """``K = Fx^2 + H1 H2 - u v``, with ``u/H1 - v/H2 = (u - v) K / (H1 H2 (H1 + H2))``, as a
+    sum of terms >= 0: ``H1 H2 - |u v| = Fx^2 (Fx^2 + u^2 + v^2) / (H1 H2 + |u v|)`` and
+    ``|u v| - u v`` (0, or twice ``|u v|``), written ``|u v - |u v||`` so that it stays one
+    term of the printed sum (a sum evaluated left to right must not meet ``-u v`` before
+    ``|u v|``). No branch: the same text serves the ball arithmetic, and no cancellation for
+    near-vertical cables (``|u|, |v| >> Fx``) either."""
+    import sympy as sp
+
+    uv = u * v
+    return (Fx**2 + Fx**2 * (Fx**2 + u**2 + v**2) / (H1 * H2 + sp.Abs(uv))
+            + sp.Abs(uv - sp.Abs(uv)))
+
+
+def _delta_classes():
+    import sympy as sp
+
+    class IrvineDelta(sp.Function):
+        """``phi(Fx, u) - phi(Fx, u - d)`` for ``phi(Fx, t) = Fx**a t**b H**c``, ``H = |(Fx, t)|``.
+
+        Arguments ``(a, b, c, Fx, u, d)``: integers ``a, b >= 0, c``, then the horizontal
+        force, the vertical force at B (``u = Fz``) and the cable weight ``d = w L0``. The
+        family is closed under the derivatives in ``Fx`` and ``u`` (at fixed ``d``); the
+        derivative in ``d`` is a single value of ``phi_t`` at the end A, with no difference.
+        """
+
+        nargs = 6
+
+        @classmethod
+        def eval(cls, a, b, c, Fx, u, d):
+            if b == 0 and c == 0:
+                return sp.Integer(0)
+            return None
+
+        def fdiff(self, argindex=4):
+            a, b, c, Fx, u, d = self.args
+            if argindex == 4:
+                return a * IrvineDelta(a - 1, b, c, Fx, u, d) + c * IrvineDelta(a + 1, b, c - 2,
+                                                                               Fx, u, d)
+            if argindex == 5:
+                return b * IrvineDelta(a, b - 1, c, Fx, u, d) + c * IrvineDelta(a, b + 1, c - 2,
+                                                                               Fx, u, d)
+            if argindex == 6:
+                v, _, H2 = _end_values(Fx, u, d)
+                return Fx**a * (b * v**(b - 1) * H2**c + c * v**(b + 1) * H2**(c - 2))
+            raise sp.ArgumentIndexError(self, argindex)
+
+        def stable(self):
+            """The difference as ``d`` times a sum without cancellation of size ``|F|``;
+            ``t / H`` (the sine of the cable's angle) through :func:`_sine_difference`."""
+            a, b, c, Fx, u, d = self.args
+            v, H1, H2 = _end_values(Fx, u, d)
+            if (b, c) == (1, -1):
+                return Fx**a * d * _sine_difference(Fx, u, v, H1, H2) / (H1 * H2 * (H1 + H2))
+            s = 2 * u - d  # u + v
+            dH = d * s / (H1 + H2)  # H1 - H2
+            return Fx**a * (_power_difference(u, v, int(b), d) * H1**c
+                            + v**b * _power_difference(H1, H2, int(c), dH))
+
+    class IrvineDeltaAsinh(sp.Function):
+        """``asinh(u / Fx) - asinh((u - d) / Fx)``, arguments ``(Fx, u, d)`` as
+        ``IrvineDelta``."""
+
+        nargs = 3
+
+        def fdiff(self, argindex=1):
+            Fx, u, d = self.args
+            if argindex == 1:
+                return -IrvineDelta(-1, 1, -1, Fx, u, d)
+            if argindex == 2:
+                return IrvineDelta(0, 0, -1, Fx, u, d)
+            if argindex == 3:
+                return 1 / _end_values(Fx, u, d)[2]
+            raise sp.ArgumentIndexError(self, argindex)
+
+        def stable(self):
+            """``asinh(p) - asinh(q) = asinh(p sqrt(1 + q^2) - q sqrt(1 + p^2))`` with
+            ``p sqrt(1 + q^2) - q sqrt(1 + p^2) = (u H2 - v H1) / Fx^2`` and
+            ``u H2 - v H1 = d (H2 (H1 + H2) - v s) / (H1 + H2)``."""
+            Fx, u, d = self.args
+            v, H1, H2 = _end_values(Fx, u, d)
+            return sp.asinh(d * _sine_difference(Fx, u, v, H1, H2) / (Fx**2 * (H1 + H2)))
+
+    return IrvineDelta, IrvineDeltaAsinh
+
+
+@functools.cache
+def irvine_delta_classes() -> tuple[Any, Any]:
+    """The two SymPy function classes of the differences of eq. 2, built on first use
+    (importing sagedu never imports SymPy).
+
+    Returns
+    -------
+    IrvineDelta, IrvineDeltaAsinh : subclasses of sympy.Function
+        ``IrvineDelta(a, b, c, Fx, u, d) = phi(Fx, u) - phi(Fx, u - d)`` for
+        ``phi = Fx**a t**b |(Fx, t)|**c``, and ``IrvineDeltaAsinh(Fx, u, d) =
+        asinh(u/Fx) - asinh((u - d)/Fx)``; SymPy differentiates them (``fdiff``) into the
+        same family, and :func:`stable_form` writes them out.
+
+    Examples
+    --------
+    ``d/du (sqrt(Fx^2 + u^2) - sqrt(Fx^2 + (u - d)^2))`` is the sine difference:
+
+    >>> import sympy as sp
+    >>> Delta, _ = irvine_delta_classes()
+    >>> Fx, u, d = sp.symbols("F_x u d", positive=True)
+    >>> sp.diff(Delta(0, 0, 1, Fx, u, d), u)
+    IrvineDelta(0, 1, -1, F_x, u, d)
+    """
+    return _delta_classes()
+
+
+def irvine_stable_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any, Any]:
+    """Eq. 2 with its two differences kept as symbols (:func:`irvine_delta_classes`), ``(x, z)``.
+
+    Equal to :func:`irvine_expressions` (``z``'s elastic terms are gathered as
+    ``L0 (2 Fz - w L0) / (2 EA)``); every derivative SymPy takes of it is again a combination
+    of differences, which :func:`stable_form` writes without cancellation. The kernels
+    (:func:`kernel`, :func:`irvine_kernel`) are generated from this form.
+
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, w : SymPy expressions or numbers, optional
+        As in :func:`irvine_expressions`.
+
+    Returns
+    -------
+    x, z : SymPy expressions
+
+    Examples
+    --------
+    The same function as the printed eq. 2, at a point, to 40 digits:
+
+    >>> import sympy as sp
+    >>> args = (sp.Integer(3), sp.Integer(2), sp.Integer(4), sp.Integer(10**4), sp.Rational(1, 2))
+    >>> xs, zs = irvine_stable_expressions(*args)
+    >>> xp, zp = irvine_expressions(*args)
+    >>> [abs(sp.N(stable_form(a) - b, 60)) < 1e-40 for a, b in ((xs, xp), (zs, zp))]
+    [True, True]
+    """
+    Delta, DeltaAsinh = irvine_delta_classes()
+    s = _sym()
+    Fx = s["Fx"] if Fx is None else Fx
+    Fz = s["Fz"] if Fz is None else Fz
+    L0 = s["L0"] if L0 is None else L0
+    EA = s["EA"] if EA is None else EA
+    w = s["w"] if w is None else w
+    d = w * L0
+    x = Fx * L0 / EA + Fx / w * DeltaAsinh(Fx, Fz, d)
+    z = L0 * (2 * Fz - d) / (2 * EA) + Delta(0, 0, 1, Fx, Fz, d) / w
+    return x, z
+
+
+def stable_form(expr) -> Any:
+    """``expr`` with every difference of :func:`irvine_delta_classes` written out in its
+    cancellation-free form (what the kernels print).
+
+    Parameters
+    ----------
+    expr : SymPy expression
+
+    Returns
+    -------
+    SymPy expression
+        The same function, free of the difference symbols.
+
+    Examples
+    --------
+    ``sqrt(Fx^2 + u^2) - sqrt(Fx^2 + (u - d)^2) = d (2 u - d) / (H1 + H2)``:
+
+    >>> import sympy as sp
+    >>> Delta, _ = irvine_delta_classes()
+    >>> Fx, u, d = sp.symbols("F_x u d", positive=True)
+    >>> stable_form(Delta(0, 0, 1, Fx, u, d))
+    d*(-d + 2*u)/(sqrt(F_x**2 + u**2) + sqrt(F_x**2 + (-d + u)**2))
+    """
+    Delta, DeltaAsinh = irvine_delta_classes()
+    return expr.replace(lambda e: isinstance(e, (Delta, DeltaAsinh)), lambda e: e.stable())
+
+
 def irvine_partials() -> Any:
     """2 x 3 SymPy matrix of the partials of (x, z) with respect to (Fx, Fz, L0).
 
@@ -197,11 +410,12 @@ def rotation_matrix(roll, pitch, yaw) -> Any:
     return Rz * Ry * Rx
 
 
-def _g(Fx, Fz, L0, alpha, d, r):
-    """The 9 per-cable rows (see the module docstring) as a SymPy column."""
+def _g(Fx, Fz, L0, alpha, d, r, stable=False):
+    """The 9 per-cable rows (see the module docstring) as a SymPy column; with ``stable``,
+    eq. 2 in the form of :func:`irvine_stable_expressions`."""
     import sympy as sp
 
-    x_irv, z_irv = irvine_expressions(Fx, Fz, L0)
+    x_irv, z_irv = (irvine_stable_expressions if stable else irvine_expressions)(Fx, Fz, L0)
     ca, sa = sp.cos(alpha), sp.sin(alpha)
     f = sp.Matrix([Fx * ca, Fx * sa, Fz])
     m = r.cross(f)
@@ -215,11 +429,17 @@ def _g(Fx, Fz, L0, alpha, d, r):
     return sp.Matrix(rows)
 
 
-def cable_residual_X() -> tuple[Any, list[Any], list[Any]]:
+def cable_residual_X(stable: bool = False) -> tuple[Any, list[Any], list[Any]]:
     """Per-cable rows as functions of the pose coordinates (``VARS_X``).
 
     ``d = x_g + R b - A`` and ``r = R b`` with ``b`` the attachment point relative to the
     centre of mass, in the platform frame.
+
+    Parameters
+    ----------
+    stable : bool, optional
+        Eq. 2 as :func:`irvine_stable_expressions` (what the kernels are generated from)
+        instead of as printed.
 
     Returns
     -------
@@ -240,13 +460,14 @@ def cable_residual_X() -> tuple[Any, list[Any], list[Any]]:
     R = rotation_matrix(*s["ang"])
     r = R * s["b"]
     d = s["p"] + r - s["A"]
-    g = _g(s["Fx"], s["Fz"], s["L0"], s["alpha"], d, r)
+    g = _g(s["Fx"], s["Fz"], s["L0"], s["alpha"], d, r, stable)
     variables = [s["L0"], s["Fx"], s["Fz"], s["alpha"], *s["p"], *s["ang"]]
     constants = [*s["A"], *s["b"], s["EA"], s["w"]]
     return g, variables, constants
 
 
-def cable_residual_W(tau_beta: bool = False) -> tuple[Any, list[Any], list[Any]]:
+def cable_residual_W(tau_beta: bool = False,
+                     stable: bool = False) -> tuple[Any, list[Any], list[Any]]:
     """Per-cable rows as functions of a twist ``W = (v, omega)`` applied at the current pose.
 
     A twist moves B_i by ``v + omega x r`` and turns ``r = C B_i`` by ``omega x r`` (to first
@@ -258,6 +479,8 @@ def cable_residual_W(tau_beta: bool = False) -> tuple[Any, list[Any], list[Any]]
     ----------
     tau_beta : bool, optional
         Use the (tau, beta) parameterisation of the force instead of (Fx, Fz).
+    stable : bool, optional
+        As in :func:`cable_residual_X`.
 
     Returns
     -------
@@ -290,7 +513,7 @@ def cable_residual_W(tau_beta: bool = False) -> tuple[Any, list[Any], list[Any]]
     else:
         Fx, Fz = s["Fx"], s["Fz"]
         first = [s["L0"], s["Fx"], s["Fz"], s["alpha"]]
-    g = _g(Fx, Fz, s["L0"], s["alpha"], dW, rW)
+    g = _g(Fx, Fz, s["L0"], s["alpha"], dW, rW, stable)
     variables = [*first, *v, *om]
     constants = [*d, *r, s["EA"], s["w"]]
     return g, variables, constants
@@ -387,9 +610,9 @@ def _meta_tuple(kern: Kernel, field: str):
 
 
 _FAMILIES = {
-    "X": (cable_residual_X, VARS_X),
-    "W": (lambda: cable_residual_W(False), VARS_W),
-    "TB": (lambda: cable_residual_W(True), VARS_TB),
+    "X": (lambda: cable_residual_X(stable=True), VARS_X),
+    "W": (lambda: cable_residual_W(False, stable=True), VARS_W),
+    "TB": (lambda: cable_residual_W(True, stable=True), VARS_TB),
 }
 
 
@@ -467,6 +690,7 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
             idx = None if subset is None else tuple(names.index(v) for v in subset)
             entries, exprs = _derivatives(g, variables, order, at, idx)
         args = [*variables, *constants]
+        exprs = [stable_form(e) for e in exprs]
         return args, exprs, {"pattern": entries, "arguments": [str(a) for a in args]}
 
     return DerivativeKernel(name=name, order=order, variables=tuple(names),
@@ -476,7 +700,8 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
 @functools.cache
 def irvine_kernel(order: int) -> DerivativeKernel:
     """Derivatives of the Irvine ``(x, z)`` with respect to ``(Fx, Fz, L0)``; args ``Fx, Fz,
-    L0, EA, w``. Order 0 is the plain formula of eq. 2 (used only for ball arithmetic).
+    L0, EA, w``. Order 0 is eq. 2 itself. All are generated from
+    :func:`irvine_stable_expressions`: no cancellation at high tension.
 
     Parameters
     ----------
@@ -506,13 +731,14 @@ def irvine_kernel(order: int) -> DerivativeKernel:
         import sympy as sp
 
         s = _sym()
-        x, z = irvine_expressions()
+        x, z = irvine_stable_expressions()
         g = sp.Matrix([x, z])
         variables = [s["Fx"], s["Fz"], s["L0"]]
         if order == 0:
             entries, exprs = [(0,), (1,)], [x, z]
         else:
             entries, exprs = _derivatives(g, variables, order, None)
+        exprs = [stable_form(e) for e in exprs]
         args = [*variables, s["EA"], s["w"]]
         return args, exprs, {"pattern": entries, "arguments": [str(a) for a in args]}
 
