@@ -38,7 +38,22 @@ from .newton import newton
 from .systems import System, parameter_name
 
 __all__ = ["BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
-           "follow_arclength", "point_diagnostics", "walk"]
+           "follow_arclength", "point_diagnostics", "walk", "END_CODES", "crossings"]
+
+#: The codes of :attr:`Branch.end`, with their meaning.
+END_CODES = {
+    "folds": "passed the requested number of folds (max_folds)",
+    "range": "the parameter left the range (bounds)",
+    "returned": "after a fold, the parameter came back to the value asked for (returns_to)",
+    "reached": "the parameter reached stop_at (certified following)",
+    "model_edge": "a cable's attachment reached its anchor's height: the edge of the "
+                  "suspended model",
+    "Fx_zero": "some Fx -> 0 (Irvine singularity)",
+    "stalled": "no step was accepted down to the smallest step: close to a singularity "
+               "(a fold for the certified scheme) or a singular augmented system",
+    "max_steps": "the step budget ran out",
+    "interrupted": "Ctrl-C",
+}
 
 
 @dataclass(frozen=True)
@@ -129,6 +144,9 @@ class Branch:
         Wall time.
     last_step : float
         The step that would have been tried next (certified following).
+    end : str
+        Why it stopped, as a code for programs (:data:`END_CODES`); ``stopped`` says it in
+        words.
 
     Examples
     --------
@@ -162,6 +180,7 @@ class Branch:
     stopped: str = ""
     seconds: float = 0.0
     last_step: float = math.nan
+    end: str = ""
 
     @property
     def parameters(self) -> np.ndarray:
@@ -629,9 +648,11 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
         branch.stopped = {"reached": f"reached {name} = {stop_at}",
                           "step below h_min": "close to a singularity",
                           "max_steps": f"max_points = {max_points} reached"}[done.stopped]
+        branch.end = {"reached": "reached", "step below h_min": "stalled",
+                      "max_steps": "max_steps"}[done.stopped]
     except KeyboardInterrupt as exc:
         # Ctrl-C stops the caller too; the branch followed so far goes with it
-        branch.stopped = "interrupted"
+        branch.end, branch.stopped = "interrupted", "interrupted"
         branch.seconds = time.perf_counter() - t0
         raise Interrupted(branch, "branch") from exc
     finally:
@@ -687,12 +708,14 @@ class _null:
 _LIMIT_MARGIN = 1e-6
 
 
-def _why_stalled(aug: System, y) -> str:
-    """Why the arclength corrector failed at ``y`` for every step down to ``h_min``.
+def _why_stalled(aug: System, y) -> tuple[str, str]:
+    """Why the corrector failed at ``y`` for every step down to the smallest: ``(code,
+    sentence)``, the code one of :data:`END_CODES`.
 
-    Where the branch reaches the edge of the model, say so: an attachment at the height of its
-    anchor (the suspended model's Irvine frame needs B below A), or some ``Fx -> 0`` (the Irvine
-    singularity). Otherwise the augmented system is (nearly) singular there.
+    Where the branch reaches the edge of the model, say so (``"model_edge"``): an attachment
+    at the height of its anchor (the suspended model's Irvine frame needs B below A); or some
+    ``Fx -> 0`` (``"Fx_zero"``, the Irvine singularity). Otherwise (``"stalled"``) the
+    augmented system is (nearly) singular there.
     """
     from .kinematics import cable_geometry
 
@@ -700,19 +723,55 @@ def _why_stalled(aug: System, y) -> str:
     dz = np.asarray(cable_geometry(aug.robot, np.asarray(q, dtype=float))[0][:, 2], float)
     if aug.robot.suspended and float(np.max(dz)) > -_LIMIT_MARGIN * 1e3:
         i = int(np.argmax(dz))
-        return (f"cable {i + 1} reaches the height of its anchor (B {-dz[i]:.1e} m below A): "
-                "the edge of the suspended model")
+        return "model_edge", (f"cable {i + 1} reaches the height of its anchor (B "
+                              f"{-dz[i]:.1e} m below A): the edge of the suspended model")
     force = np.maximum(np.abs(np.asarray(Fx, float)), np.abs(np.asarray(Fz, float)))
     ratio = np.asarray(Fx, float) / np.maximum(force, 1.0)
     if float(np.min(ratio)) < _LIMIT_MARGIN * 1e3:
         i = int(np.argmin(ratio))
-        return f"cable {i + 1}: Fx -> 0 (Fx = {float(Fx[i]):.2e} N, the Irvine singularity)"
-    return "step became too small (singular augmented system?)"
+        return "Fx_zero", (f"cable {i + 1}: Fx -> 0 (Fx = {float(Fx[i]):.2e} N, the Irvine "
+                           "singularity)")
+    return "stalled", "step became too small (singular augmented system?)"
+
+
+def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, np.ndarray]]:
+    """Where a branch crosses ``parameter = value``: a linear guess between the two points.
+
+    Parameters
+    ----------
+    branch : Branch
+    value : float
+        The parameter value.
+    start : int
+        First point examined.
+
+    Returns
+    -------
+    list of (int, ndarray)
+        ``(k, u)``: the parameter is at ``value`` between points ``k`` and ``k + 1``, and
+        ``u`` interpolates their unknowns there (a Newton start for the system at ``value``).
+
+    Examples
+    --------
+    >>> pts = [BranchPoint(p, np.array([p, 2 * p]), 1.0, 1.0, 1.0) for p in (3.0, 1.0, 2.0)]
+    >>> [(k, u.tolist()) for k, u in crossings(Branch(None, "L0_1", pts), 1.5)]
+    [(0, [1.5, 3.0]), (1, [1.5, 3.0])]
+    """
+    p = branch.parameters
+    out = []
+    for k in range(start, len(p) - 1):
+        a, b = p[k] - value, p[k + 1] - value
+        if a * b > 0 or p[k] == p[k + 1] or (b == 0 and k + 2 < len(p)):
+            continue  # an exact hit at a point counts once, as the end of the later pair
+        t = (value - p[k]) / (p[k + 1] - p[k])
+        out.append((k, (1 - t) * branch.points[k].u + t * branch.points[k + 1].u))
+    return out
 
 
 def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0.01,
                      h_max: float = 0.2, h_min: float = 1e-9, bounds=None,
                      max_steps: int = 2000, max_folds: int | None = None,
+                     returns_to: float | None = None, rescale: bool = False,
                      progress: bool = False) -> Branch:
     """Pseudo-arclength continuation of a branch through folds (float64).
 
@@ -730,11 +789,22 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
         Stop when the parameter leaves this interval.
     max_folds : int, optional
         Stop after passing that many folds (1 to see two branches join and come back).
+    returns_to : float, optional
+        After a fold, stop as soon as the parameter crosses this value (``end =
+        "returned"``): the branch is then at another solution of the system at that value
+        (:func:`crossings` gives the points on either side).
+    rescale : bool
+        Reset the unknowns' scales (:meth:`sagedu.systems.System.unknown_scale`) whenever one
+        has changed by more than a factor 2 along the branch (default: the scales of the
+        start throughout). Needed where forces grow by orders of magnitude, as on COGIRO's
+        FK branches (section IV.A).
 
     Returns
     -------
     Branch
-        Points carry the tangent's parameter component; the ``u`` of each point is the
+        ``end`` says why it stopped (:data:`END_CODES`): a bound, a fold count, the return,
+        the model's edge, ``Fx -> 0``, a stall or the step budget. Points carry the tangent's
+        parameter component; the ``u`` of each point is the
         unknown vector of ``system`` (parameter fixed) so that branches of both schemes read
         alike.
 
@@ -843,15 +913,24 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                     break
                 h /= 2
             if not accepted:
-                branch.stopped = _why_stalled(aug, y)
+                branch.end, branch.stopped = _why_stalled(aug, y)
                 break
             y_new = z * s
             try:
                 t_new = tangent(y_new, t_vec)
             except np.linalg.LinAlgError:
-                branch.stopped = "singular bordered Jacobian"
+                branch.end, branch.stopped = "stalled", "singular bordered Jacobian"
                 break
             y, t_vec = y_new, t_new
+            if rescale:
+                s_new = aug.unknown_scale(y)
+                if float(np.max(np.abs(np.log(s_new / s)))) > math.log(2.0):
+                    # a force grew (or shrank) by more than 2x since the scales were set:
+                    # measure the arclength in the current sizes again, so that a cable
+                    # tightening to 1e5 N does not eat every step (the same tangent)
+                    t_vec = t_vec * s / s_new
+                    t_vec = t_vec / np.linalg.norm(t_vec)
+                    s = s_new
             sys_p, ub = base_u(y)
             branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
             _detect(branch)
@@ -862,16 +941,21 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                 h = min(h_max, h * 1.5)
             if max_folds is not None and n_folds >= max_folds and \
                     len(branch.points) - branch.folds[-1].index >= 3:
-                branch.stopped = f"passed {n_folds} fold(s)"
+                branch.end, branch.stopped = "folds", f"passed {n_folds} fold(s)"
                 break
             if bounds is not None and not bounds[0] <= y[kp] <= bounds[1]:
-                branch.stopped = f"{name} left [{bounds[0]}, {bounds[1]}]"
+                branch.end, branch.stopped = "range", f"{name} left [{bounds[0]}, {bounds[1]}]"
+                break
+            if returns_to is not None and n_folds and crossings(branch, returns_to,
+                                                                 len(branch.points) - 2):
+                branch.end = "returned"
+                branch.stopped = f"back at {name} = {returns_to} after {n_folds} fold(s)"
                 break
         else:
-            branch.stopped = f"max_steps = {max_steps} reached"
+            branch.end, branch.stopped = "max_steps", f"max_steps = {max_steps} reached"
     except KeyboardInterrupt as exc:
         # Ctrl-C stops the caller too; the branch followed so far goes with it
-        branch.stopped = "interrupted"
+        branch.end, branch.stopped = "interrupted", "interrupted"
         branch.seconds = time.perf_counter() - t0
         raise Interrupted(branch, "branch") from exc
     finally:

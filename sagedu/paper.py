@@ -10,7 +10,11 @@ the widgets and the notebooks run one and the same computation:
   MARIONET-CRANE and their branches along ``x_g``) and :func:`first_fold` (the fold where they
   meet, located and certified);
 * section IV.A: :data:`COGIRO_POSE` and :func:`cogiro_lengths`, the cable lengths of COGIRO from
-  its IK at the paper's pose, the start of the FK experiment.
+  its IK at the paper's pose, the start of the FK experiment; :data:`COGIRO_L0` (those
+  lengths, as :func:`cogiro_lengths` gives them) and :data:`COGIRO_L0_MIN_TENSION` (another
+  tension distribution at the same pose); :func:`cogiro_fk_singularities`, the whole
+  experiment (every FK solution's branch along ``L0_1`` followed to its end, folds certified,
+  pairs and partners: :mod:`sagedu.branch_ends`).
 
 Robots come from :mod:`sagedu.robots`; the generic machinery (searches, continuation, fold
 location) from :mod:`sagedu.solutions`, :mod:`sagedu.continuation` and
@@ -34,7 +38,8 @@ from .singularity import Fold, locate_fold
 from .solutions import Solution, SolutionSet, ik_solutions
 
 __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "COGIRO_POSE", "symmetric_solution",
-           "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths"]
+           "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths", "COGIRO_L0",
+           "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities"]
 
 #: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
 #: workflows compute with (a certificate is about this pose, not its float64 rounding).
@@ -43,6 +48,18 @@ MARIONET_POSE_TEXT = ("1.196", "11.83", "2")
 MARIONET_POSE = tuple(float(v) for v in MARIONET_POSE_TEXT)
 #: The pose of section IV.A: COGIRO's centre of mass (m), ``R = I``.
 COGIRO_POSE = (1.0, 0.0, 2.0)
+#: COGIRO's lengths at :data:`COGIRO_POSE` from :func:`cogiro_lengths` (the "normal" IK
+#: solution, 8 digits), m: the start of the section IV.A experiment.
+COGIRO_L0 = ("10.48902418", "9.83911826", "10.13475752", "9.68858419", "7.93285224",
+             "8.41498472", "8.63657421", "8.66636277")
+#: COGIRO's lengths at the same pose for another tension distribution: the minimum-norm
+#: tensions of :func:`sagedu.tension.min_tension_ik` (8 digits), m.
+COGIRO_L0_MIN_TENSION = ("10.48139253", "9.83962541", "10.13636335", "9.68697818",
+                         "7.93266064", "8.4152374", "8.63641846", "8.96092533")
+#: The paper's counts of section IV.A (50 FK solutions, 2 stops below 0.1, 7 pairs, 34
+#: non-parallel singularities with a partner found), keyed as :meth:`BranchEnds.counts`.
+PAPER_IV_COUNTS = {"fk_solutions": 50, "stops_below_range": 2, "pairs": 7, "non_parallel": 34,
+                   "partners_found": 34, "combined": 0}
 
 
 # ------------------------------------------------------------------ III.A.1
@@ -286,3 +303,72 @@ def cogiro_lengths(robot: Robot | None = None) -> tuple[Solution, SolutionSet]:
         raise NoSolutionError(f"no IK solution of {rob.name} at {COGIRO_POSE}")
     normal = min(sols, key=lambda s: float(np.max(s.L0)))
     return normal, sols
+
+
+def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
+                            suspended: bool = False, param: str = "L0_1", direction: int = -1,
+                            bounds: tuple[float, float] | None = None, dps: int = 40,
+                            max_folds: int = 4, perturb: bool = True, seed: int = 0,
+                            solutions=None, cache: bool = True, progress=None):
+    """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
+
+    Every FK solution at the lengths ``L0`` (the complete search, :func:`sagedu.fk_search`,
+    unless ``solutions`` are given) is followed as ``L0_1`` decreases, the other lengths fixed
+    (:func:`sagedu.branch_ends.follow_to_ends`): each branch ends at a fold (located to
+    ``dps - 5`` digits, certified, classified, with its diagnostics: Tables III and IV), at
+    ``L0_1 < 0.1``, or at an explained stop; the continuation goes through each fold onto the
+    partner branch and on until ``L0_1`` comes back (a solution at the same lengths, known or
+    new) or it turns again. The search's and the following's results are kept on disk
+    (:func:`sagedu.memo.cached`, keyed by every input).
+
+    Parameters
+    ----------
+    L0 : sequence of 8 numbers or decimal strings
+        The lengths, m (default :data:`COGIRO_L0`).
+    robot : Robot, optional
+        Default :func:`sagedu.robots.cogiro`.
+    suspended : bool
+        Keep the suspended model's restriction (every attachment below its anchor) while
+        following. Default False: the branches go on where an attachment rises above its
+        anchor's height (eq. 2 holds there; with the restriction most branches of the assumed
+        COGIRO stop at that edge before they fold, ``end = "model_edge"``). The starting
+        solutions are those of the suspended model either way.
+    param, direction, bounds, dps, max_folds, perturb, seed :
+        As :func:`sagedu.branch_ends.follow_to_ends` (the paper: ``L0_1``, decreasing, down
+        to 0.1).
+    solutions : sequence of Solution, optional
+        The starting FK solutions (default: the search's).
+    cache : bool
+        Keep and reuse the results on disk (:mod:`sagedu.memo`; ``SAGEDU_MEMO=0`` turns it
+        off everywhere). A ``progress`` callback does not pickle: with one, the following is
+        computed afresh (the search is still cached).
+    progress : callable, optional
+        ``progress(k, total, text)`` (see :func:`sagedu.branch_ends.follow_to_ends`).
+
+    Returns
+    -------
+    BranchEnds
+        ``search`` holds the search's SolutionSet; ``counts()`` the numbers to compare with
+        :data:`PAPER_IV_COUNTS`.
+
+    Examples
+    --------
+    >>> study = cogiro_fk_singularities()  # doctest: +SKIP
+    >>> study.counts()["fk_solutions"], study.ends[0].end  # doctest: +SKIP
+    (4, 'fold')
+    """
+    from dataclasses import replace
+
+    from .branch_ends import follow_to_ends
+    from .memo import cached
+    from .search import fk_search
+
+    rob = robots.cogiro() if robot is None else robot
+    if solutions is None:
+        solutions = cached(fk_search, rob, list(L0)) if cache else fk_search(rob, list(L0))
+    follow_robot = rob if suspended else replace(rob, suspended=False)
+    options = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
+               "robot": follow_robot}
+    if cache and progress is None:
+        return cached(follow_to_ends, solutions, param, direction, bounds, **options)
+    return follow_to_ends(solutions, param, direction, bounds, progress=progress, **options)

@@ -379,7 +379,9 @@ class DeterminantSystem:
     the determinant's gradient from Jacobi's formula.
 
     ``M`` is ``J_IK`` (IK) or ``J_FK`` (FK) inside ``aug``'s Jacobian; ``D_ref`` is Hadamard's
-    bound on ``|det M|`` at ``y0``, so that the last equation is of order 1.
+    bound on ``|det M|`` at ``y0`` for ``M`` scaled by the natural sizes of its equations and
+    unknowns (then brought back to ``M``'s units), so that the last equation is of order 1
+    away from a singularity.
 
     Parameters
     ----------
@@ -426,9 +428,16 @@ class DeterminantSystem:
         self.rows, self.cols = _det_indices(aug, param)
         y0f = np.vectorize(float, otypes=[float])(np.asarray(y0))
         M = np.asarray(aug.jacobian(y0f), dtype=float)[np.ix_(self.rows, self.cols)]
-        # Hadamard's bound: |det M| <= prod of column norms, so det / D_ref is at most 1
-        self.D_ref = float(np.prod(np.linalg.norm(M, axis=0)))
         self._yscale = aug.unknown_scale(y0f)
+        # Hadamard's bound of M scaled by the natural sizes of its rows and columns (the
+        # scaled matrix's |det| is at most the product of its column norms), brought back to
+        # M's units: unscaled, the bound of an ill-scaled J_FK (forces of 1e4 N beside
+        # angles) exceeds |det M| by 1e60 and the last equation vanishes in rounding
+        row_s = np.asarray(aug.equation_scale, dtype=float)[self.rows]
+        col_s = self._yscale[self.cols]
+        Ms = M / row_s[:, None] * col_s[None, :]
+        log_c = float(np.sum(np.log(col_s)) - np.sum(np.log(row_s)))
+        self.D_ref = float(np.exp(np.sum(np.log(np.linalg.norm(Ms, axis=0))) - log_c))
 
     @property
     def n_unknowns(self) -> int:
@@ -602,6 +611,8 @@ class Fold:
     seconds : float
     dps : int
         Working digits.
+    system : MooreSpence or None
+        The system certified (its ``l`` normalises ``v``).
 
     Examples
     --------
@@ -631,6 +642,9 @@ class Fold:
     classification: Classification | None = None
     seconds: float = 0.0
     dps: int = 40
+    #: the Moore-Spence system the certificate is about (:func:`sagedu.branch_ends.same_fold`
+    #: certifies another fold's point in it)
+    system: MooreSpence | None = None
 
     def to_dict(self, branch: int | None = None) -> dict:
         """JSON-ready description (the CLI's ``--json`` fold entries).
@@ -723,6 +737,13 @@ def _digits_string(x, radius_abs: float) -> tuple[str, int]:
     return mpmath.nstr(x, digits, strip_zeros=False), digits
 
 
+#: Scaled residual of the float64 Moore-Spence iterate accepted as the start of the mpmath
+#: refinement when the float64 corrections do not reach Newton's tolerance (rounding noise)
+_FLOAT_FOLD_RESIDUAL = 1e-9
+#: Digits beyond ``dps`` at which :func:`locate_fold` works (cancellation at high tension)
+_GUARD_DIGITS = 10
+
+
 def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = True,
                 classify_fold: bool = True) -> Fold:
     """Locate the fold near ``(system, u)`` in ``param`` to about ``dps - 5`` digits.
@@ -736,7 +757,9 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     param : str
         The branch's parameter; it becomes an unknown.
     dps : int
-        mpmath digits of the Newton runs and of the certificate.
+        Digits asked for: the Newton runs and the certificate work at ``dps + 10`` (guard
+        digits against eq. 2's cancellation at high tension) and stop at a correction of
+        ``10^(3 - dps)``.
     certify_fold : bool
         Certify the Moore-Spence solution (Kantorovich, in ball arithmetic).
     classify_fold : bool
@@ -791,13 +814,19 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     ms = MooreSpence(aug, param, y0, v0)
     w0 = ms.pack(y0, v0)
     r = newton(ms, w0, max_iter=40)
-    if not r.converged:
+    # a float64 residual at rounding level is enough of a start for the mpmath refinement
+    # (where forces reach 1e5 N the float corrections stall at ~1e-12, above Newton's tol)
+    if not (r.converged or r.residual_norm < _FLOAT_FOLD_RESIDUAL):
         raise ConvergenceError(f"no fold near this point: Newton on the Moore-Spence system "
                                f"failed ({r.message})")
     w = r.u
     ms = MooreSpence(aug, param, ms.split(w)[0], ms.split(w)[1])
-    with mpmath.workdps(dps):
-        rm: NewtonResult = newton(ms, MPMATH.asarray(w), dps=dps, max_iter=30)
+    # guard digits: where forces reach 1e5-1e6 N eq. 2 loses ~6 digits to cancellation, and
+    # Newton's corrections would stall above a tolerance of 10^(3 - dps) at dps digits
+    work = dps + _GUARD_DIGITS
+    tol = mpmath.mpf(10) ** (3 - dps)
+    with mpmath.workdps(work):
+        rm: NewtonResult = newton(ms, MPMATH.asarray(w), dps=work, tol=tol, max_iter=30)
         if not rm.converged:
             raise ConvergenceError(f"the fold could not be refined to {dps} digits: "
                                    f"{rm.message}")
@@ -807,7 +836,7 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         value = y[kp]
         # the paper's system, from the same start, for comparison
         ds = DeterminantSystem(aug, param, y0)
-        rd = newton(ds, MPMATH.asarray(ms.split(w)[0]), dps=dps, max_iter=30)
+        rd = newton(ds, MPMATH.asarray(ms.split(w)[0]), dps=work, tol=tol, max_iter=30)
         det_value = rd.u[kp] if rd.converged else mpmath.nan
     if cert is not None and cert.certified:
         radius = cert.existence_radius * float(cert.scale[kp])
@@ -826,7 +855,7 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
              "alpha": np.vectorize(float, otypes=[float])(af)}
     fold = Fold(str(param), value, text, digits, radius,
                 bool(cert is not None and cert.certified), cert, det_value, agree, state, aug,
-                y, v, None, 0.0, dps)
+                y, v, None, 0.0, work, ms)
     if classify_fold:
         with mpmath.workdps(dps):
             fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
