@@ -39,7 +39,9 @@ from .solutions import Solution, SolutionSet, ik_solutions
 
 __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "COGIRO_POSE", "symmetric_solution",
            "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths", "COGIRO_L0",
-           "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities"]
+           "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities",
+           "PAPER_TABLE_III", "PAPER_TABLE_IV", "PAPER_IV_PAIRS", "table_III", "table_IV",
+           "format_tables_III_IV"]
 
 #: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
 #: workflows compute with (a certificate is about this pose, not its float64 rounding).
@@ -372,3 +374,194 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     if cache and progress is None:
         return cached(follow_to_ends, solutions, param, direction, bounds, **options)
     return follow_to_ends(solutions, param, direction, bounds, progress=progress, **options)
+
+
+# ------------------------------------------------------------------ IV.A: Tables III and IV
+
+#: The paper's Table III (section IV.A): for each FK singularity ``sol``, the condition number
+#: ``c`` of J_IK and the largest ``Fx`` (N) there. Solutions 9 and 12 ended at ``L0^1 < 0.1``.
+PAPER_TABLE_III = {
+    1: (1.51e7, 5.73e6), 2: (4.62e4, 1.00e4), 3: (6.74e2, 1.44e2), 4: (1.31e7, 5.75e6),
+    5: (6.24e4, 9.99e3), 6: (2.83e6, 6.63e5), 7: (9.31e5, 3.79e5), 8: (1.11e5, 3.02e4),
+    10: (4.51e2, 1.16e2), 11: (2.41e3, 6.08e2), 13: (1.53e6, 3.85e5), 14: (2.86e6, 6.65e5),
+    15: (4.51e2, 1.16e2), 16: (6.74e2, 1.44e2), 17: (7.48e5, 1.14e5), 18: (7.48e5, 1.14e5),
+    19: (7.28e4, 2.55e4), 20: (9.63e4, 3.02e4), 21: (2.51e5, 2.56e4), 22: (1.18e3, 2.41e2),
+    23: (2.85e5, 3.72e4), 24: (2.46e3, 7.25e2), 25: (2.12e5, 5.22e4), 26: (2.20e5, 3.41e4),
+    27: (9.09e7, 1.48e7), 28: (4.86e5, 3.30e4), 29: (7.75e7, 1.51e7), 30: (3.96e6, 3.79e5),
+    31: (4.06e5, 8.84e4), 32: (2.16e5, 6.09e4), 33: (3.87e3, 9.17e2), 34: (4.16e6, 7.81e5),
+    35: (4.02e5, 9.22e4), 36: (1.21e3, 4.42e2), 37: (1.55e6, 7.78e5), 38: (1.86e3, 3.95e2),
+    39: (1.63e6, 3.85e5), 40: (3.83e3, 7.79e2), 41: (1.55e6, 7.78e5), 42: (2.70e6, 1.14e5),
+    43: (1.53e3, 2.78e2), 44: (1.76e3, 3.78e2), 45: (1.86e3, 3.95e2), 46: (4.86e5, 3.30e4),
+    47: (3.85e3, 4.84e2), 48: (2.12e3, 5.55e2), 49: (8.00e2, 2.86e2), 50: (2.46e3, 7.25e2),
+}
+#: The paper's Table IV: for each of the 50 FK solutions, ``L0^1`` where the continuation
+#: stopped, ``|J_FK|`` and ``|J|`` there; None for 9 and 12 (stopped at ``L0^1 < 0.1``).
+PAPER_TABLE_IV = {
+    1: (3.25, 1.5e-103, 7.84e-07), 2: (8.59, 4.4e-96, 1.15e-03), 3: (9.60, -9.3e-91, 8.71e-03),
+    4: (3.24, 8.0e-103, 2.75e-06), 5: (8.59, 1.1e-95, 5.32e-04), 6: (8.89, 7.3e-95, 7.53e-06),
+    7: (8.99, 1.3e-94, 1.90e-06), 8: (9.08, -5.3e-90, 2.62e-04), 9: None,
+    10: (10.23, 1.4e-88, 7.45e-02), 11: (9.52, 1.7e-89, 1.10e-04), 12: None,
+    13: (8.99, -2.5e-97, 3.53e-06), 14: (8.88, -5.8e-96, 2.04e-05),
+    15: (10.23, 1.4e-88, 7.45e-02), 16: (9.60, -9.3e-91, 8.71e-03),
+    17: (8.50, -3.3e-105, 3.05e-07), 18: (8.50, -3.3e-105, 3.05e-07),
+    19: (9.74, 1.1e-88, 1.36e-04), 20: (9.07, -2.2e-87, 1.36e-05),
+    21: (9.73, -9.4e-90, 1.01e-04), 22: (8.98, 1.6e-91, 1.53e-02),
+    23: (10.11, -5.0e-96, 3.16e-05), 24: (9.35, 1.1e-89, 2.82e-04),
+    25: (8.60, -9.4e-103, 1.42e-06), 26: (10.11, 4.6e-97, 1.01e-04),
+    27: (0.84, -3.0e-103, 5.18e-07), 28: (8.69, 2.5e-102, 5.22e-04),
+    29: (0.80, -1.5e-103, 1.87e-06), 30: (8.99, 1.2e-94, 1.66e-06),
+    31: (10.17, -4.4e-90, 7.98e-07), 32: (8.92, 1.2e-94, 1.06e-04),
+    33: (10.22, 7.2e-89, 9.19e-05), 34: (8.78, 1.1e-99, 2.36e-05),
+    35: (10.16, -1.7e-90, 5.28e-06), 36: (10.19, 1.4e-90, 2.82e-02),
+    37: (8.79, -1.8e-99, 9.77e-07), 38: (9.29, -3.0e-93, 2.62e-02),
+    39: (9.00, 1.1e-95, 1.11e-04), 40: (10.44, 1.1e-88, 1.04e-03),
+    41: (8.79, -1.8e-99, 9.77e-07), 42: (8.50, -4.0e-105, 7.60e-07),
+    43: (9.74, -8.8e-90, 2.25e-02), 44: (10.35, 2.8e-89, 3.29e-05),
+    45: (9.29, -3.0e-93, 2.62e-02), 46: (8.69, 2.5e-102, 5.22e-04),
+    47: (10.01, -2.7e-90, 2.72e-03), 48: (9.67, -2.1e-90, 1.49e-03),
+    49: (10.29, -2.9e-90, 4.25e-03), 50: (9.35, 1.1e-89, 2.82e-04),
+}
+#: The paper's 7 pairs of branches ending at the same pose (section IV.A, text).
+PAPER_IV_PAIRS = ((3, 16), (10, 15), (17, 18), (24, 50), (28, 46), (37, 41), (38, 45))
+
+
+def table_III(study) -> list[dict]:
+    """The analogue of the paper's Table III: per branch, ``cond J_IK`` and the largest ``Fx``
+    at its end.
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+        :func:`cogiro_fk_singularities`' result.
+
+    Returns
+    -------
+    list of dict
+        One per starting solution, numbered from 1 as the paper's ``sol``: ``branch``,
+        ``end``, ``cond_J_IK``, ``max_Fx`` (None where the end has no diagnostics).
+
+    Examples
+    --------
+    >>> table_III(cogiro_fk_singularities())[0]["branch"]  # doctest: +SKIP
+    1
+    """
+    rows = []
+    for e in study.ends:
+        d = e.diagnostics
+        rows.append({"branch": e.index + 1, "end": e.end,
+                     "cond_J_IK": None if d is None else d.cond_J_IK,
+                     "max_Fx": None if d is None else d.max_Fx})
+    return rows
+
+
+def table_IV(study) -> list[dict]:
+    """The analogue of the paper's Table IV: per branch, ``L0^1`` at its end, ``|J_FK|`` and
+    ``|J|`` there (``sqrt(det(J J^T))`` for COGIRO's 8 cables, see
+    :class:`sagedu.branch_ends.EndDiagnostics`).
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+
+    Returns
+    -------
+    list of dict
+        ``branch``, ``end``, ``L0_1`` (the fold's certified digits as a string, else the last
+        point's value), ``det_J_FK``, ``det_J``, ``pair`` (the other branch's number or None).
+
+    Examples
+    --------
+    >>> table_IV(cogiro_fk_singularities())[0]["end"]  # doctest: +SKIP
+    'fold'
+    """
+    rows = []
+    for e in study.ends:
+        d = e.diagnostics
+        rows.append({"branch": e.index + 1, "end": e.end, "L0_1": e.value,
+                     "det_J_FK": None if d is None else d.det_J_FK,
+                     "det_J": None if d is None else d.det_J,
+                     "pair": None if e.pair is None else e.pair + 1})
+    return rows
+
+
+def _decades(values) -> str:
+    """``10^a .. 10^b (median 10^m)`` of the magnitudes of the nonzero values."""
+    logs = sorted(math.log10(abs(v)) for v in values if v not in (None, 0) and math.isfinite(v))
+    if not logs:
+        return "-"
+    return (f"1e{math.floor(logs[0])} .. 1e{math.floor(logs[-1])} "
+            f"(median 1e{math.floor(logs[len(logs) // 2])})")
+
+
+def _g3(v) -> str:
+    return "-" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
+
+
+def _side_by_side(head_ours, ours, head_paper, paper) -> list[str]:
+    n = max(len(ours), len(paper))
+    ours = ours + [[""] * len(head_ours)] * (n - len(ours))
+    paper = paper + [[""] * len(head_paper)] * (n - len(paper))
+    wo = [max(len(h), *(len(r[k]) for r in ours)) for k, h in enumerate(head_ours)]
+    wp = [max(len(h), *(len(r[k]) for r in paper)) for k, h in enumerate(head_paper)]
+
+    def line(a, b):
+        return ("  ".join(c.rjust(w) for c, w in zip(a, wo, strict=True)) + "  |  "
+                + "  ".join(c.rjust(w) for c, w in zip(b, wp, strict=True))).rstrip()
+
+    out = [line(head_ours, head_paper), line(["-" * w for w in wo], ["-" * w for w in wp])]
+    out += [line(a, b) for a, b in zip(ours, paper, strict=True)]
+    return out
+
+
+def format_tables_III_IV(study) -> str:
+    """Tables III and IV of this computation beside the paper's, and their orders of magnitude.
+
+    The paper's COGIRO data (cables, mass, tension distribution) are not published and
+    sagedu's preset assumes them (:func:`sagedu.robots.cogiro`): the rows are different
+    solutions, not the same ones numbered alike. What can be compared is the structure (which
+    ends, how many pairs) and the orders of magnitude, which the last lines give.
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(format_tables_III_IV(cogiro_fk_singularities()))  # doctest: +SKIP
+    Table III (sagedu, COGIRO preset) | paper's Table III ...
+    """
+    t3, t4 = table_III(study), table_IV(study)
+    p3 = sorted(PAPER_TABLE_III.items())
+    p4 = sorted(PAPER_TABLE_IV.items())
+    lines = ["Table III: condition number of J_IK and largest Fx (N) at each branch's end",
+             "  left: sagedu, COGIRO preset (assumed cable data); right: the paper (its data)"]
+    lines += ["  " + s for s in _side_by_side(
+        ["branch", "end", "cond J_IK", "max Fx"],
+        [[str(r["branch"]), r["end"], _g3(r["cond_J_IK"]), _g3(r["max_Fx"])] for r in t3],
+        ["sol", "c", "Fx^m"], [[str(k), _g3(c), _g3(f)] for k, (c, f) in p3])]
+    lines.append(f"  orders of magnitude, cond J_IK: sagedu {_decades(r['cond_J_IK'] for r in t3)}"
+                 f"; paper {_decades(c for _, (c, _f) in p3)}")
+    lines.append(f"  orders of magnitude, max Fx: sagedu {_decades(r['max_Fx'] for r in t3)}; "
+                 f"paper {_decades(f for _, (_c, f) in p3)}")
+    lines += ["", "Table IV: L0^1 at each branch's end, |J_FK| and |J| there "
+              "(|J| = sqrt(det(J J^T)), 8 cables)",
+              "  left: sagedu; right: the paper ('-': stopped at L0^1 < 0.1)"]
+    lines += ["  " + s for s in _side_by_side(
+        ["branch", "end", "L0^1", "|J_FK|", "|J|", "pair"],
+        [[str(r["branch"]), r["end"], r["L0_1"][:12], _g3(r["det_J_FK"]), _g3(r["det_J"]),
+          _g3(r["pair"])] for r in t4],
+        ["sol", "L0^1", "|J_FK|", "|J|"],
+        [[str(k), *(["-"] * 3 if v is None else [_g3(v[0]), _g3(v[1]), _g3(v[2])])]
+         for k, v in p4])]
+    lines.append(f"  orders of magnitude, |J_FK|: sagedu {_decades(r['det_J_FK'] for r in t4)}; "
+                 f"paper {_decades(v[1] for v in PAPER_TABLE_IV.values() if v)}")
+    lines.append(f"  orders of magnitude, |J|: sagedu {_decades(r['det_J'] for r in t4)}; "
+                 f"paper {_decades(v[2] for v in PAPER_TABLE_IV.values() if v)}")
+    lines.append("  (|J_FK| at a located fold is the determinant at the fold's working "
+                 "precision, SI units: zero to within that precision, as the paper's 1e-88 to "
+                 "1e-105 are)")
+    return "\n".join(lines)

@@ -15,7 +15,16 @@ stable (the CLI's ``sagedu reproduce --json`` prints them):
 ``III.A.2.fold_type``      singularity type at the fold (paper: full IK singularity)
 ``IV.A.L0_1``              COGIRO: L0 of cable 1 from the IK at (1, 0, 2) (paper 10.48214993)
 ``IV.A.fk_solutions``      COGIRO: FK solutions at those lengths (paper 50)
+``IV.A.stops_below_0.1``   branches along decreasing L0^1 that reach L0^1 < 0.1 (paper 2)
+``IV.A.pairs``             pairs of starting branches ending at the same fold (paper 7)
+``IV.A.non_parallel``      other folds, J regular: not parallel-robot singularities (paper 34)
+``IV.A.partners_found``    of those, how many have their partner branch shown (paper 34)
+``IV.A.combined``          folds where J_IK is singular too: combined singularities (paper 0)
 =========================  ===============================================================
+
+Section IV.A also has the analogues of the paper's Tables III and IV, printed beside the
+paper's values: :func:`sagedu.paper.format_tables_III_IV` (``sagedu reproduce --only IV``
+prints them after the rows).
 
 How close a number must be, and why, is in each row's note. The cable and mass data of
 MARIONET-CRANE are not in the paper (see its robot file); those of COGIRO are assumptions, so
@@ -33,8 +42,14 @@ import numpy as np
 
 from . import robots
 from .errors import InvalidInputError, NoSolutionError
-from .paper import cogiro_lengths, first_fold, marionet_branches, symmetric_solution
-from .search import fk_search
+from .paper import (
+    COGIRO_L0,
+    cogiro_fk_singularities,
+    cogiro_lengths,
+    first_fold,
+    marionet_branches,
+    symmetric_solution,
+)
 from .singularity import classify
 
 __all__ = ["Row", "reproduce", "format_table", "SECTIONS", "PAPER"]
@@ -50,6 +65,11 @@ PAPER = {
     "III.A.2.fold_type": "full IK",
     "IV.A.L0_1": 10.48214993,
     "IV.A.fk_solutions": 50,
+    "IV.A.stops_below_0.1": 2,
+    "IV.A.pairs": 7,
+    "IV.A.non_parallel": 34,
+    "IV.A.partners_found": 34,
+    "IV.A.combined": 0,
 }
 SECTIONS = ("III.A.1", "III.A.2", "IV.A")
 
@@ -178,8 +198,8 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
 # ------------------------------------------------------------------ IV.A
 
 
-def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
-    """Section IV.A: COGIRO's lengths and its FK solutions there."""
+def _rows_IV_A() -> list[Row]:
+    """Section IV.A: COGIRO's lengths, its FK solutions there, and their branches' ends."""
     rob = robots.cogiro()
     try:
         normal, _ = cogiro_lengths(rob)
@@ -192,21 +212,67 @@ def _rows_IV_A(time_limit: float = 120.0) -> list[Row]:
                 "not expected to agree: the paper's cable data, mass and tension distribution "
                 "are unknown; sagedu assumes the MARIONET cable, 100 kg, and fixes the lengths "
                 "of cables 7 and 8 (sagedu.solutions.default_fixed_lengths)")]
-    fk = fk_search(rob, L0, time_limit=time_limit)
+    # the experiment starts from those lengths to 8 digits (sagedu.paper.COGIRO_L0); its
+    # search and its branches are kept on disk (sagedu.memo)
+    study = cogiro_fk_singularities(COGIRO_L0, robot=rob)
+    fk = study.search
     rows.append(Row("IV.A.fk_solutions", "COGIRO FK solutions at those lengths",
                     PAPER["IV.A.fk_solutions"], len(fk), False,
-                    f"complete search (sagedu.fk_search): {fk.starts} starts in "
-                    f"{fk.seconds:.0f} s, stopped: {fk.stopped}; Good-Turing coverage "
-                    f"{fk.coverage:.4f}, Chao1 estimate {fk.estimated_total:.1f}; hits per "
-                    f"solution {fk.hits}; different data, so a different count is expected"))
+                    f"complete search (sagedu.fk_search) at the lengths to 8 digits "
+                    f"(sagedu.paper.COGIRO_L0): {fk.starts} starts in {fk.seconds:.0f} s, "
+                    f"stopped: {fk.stopped}; Good-Turing coverage {fk.coverage:.4f}, Chao1 "
+                    f"estimate {fk.estimated_total:.1f}; hits per solution {fk.hits}; different "
+                    "data, so a different count is expected"))
+    rows += _rows_IV_A_branches(study)
     return rows
+
+
+def _rows_IV_A_branches(study) -> list[Row]:
+    """Section IV.A's experiment: every FK branch along decreasing L0^1 to its end
+    (:func:`sagedu.paper.cogiro_fk_singularities`)."""
+    c = study.counts()
+    ends = ", ".join(f"{k}: {c[k]}" for k in ("folds", "certified_folds", "stops_below_range",
+                                              "left_range_high", "model_edge", "Fx_zero",
+                                              "stalled", "max_steps") if c.get(k))
+    data = ("COGIRO preset (assumed cables, mass and tensions: not the paper's data, so the "
+            "counts compare in structure and order of magnitude, not in value)")
+    pairs = ", ".join(f"{i + 1}-{j + 1}" for i, j in study.pairs()) or "none"
+    types = ", ".join(f"{t}: {sum(e.type == t for e in study.ends)}" for t in
+                      sorted({e.type for e in study.ends if e.type}))
+    return [
+        Row("IV.A.stops_below_0.1", "branches reaching L0^1 < 0.1",
+            PAPER["IV.A.stops_below_0.1"], c["stops_below_range"], False,
+            f"{c['fk_solutions']} branches followed in {study.seconds:.0f} s; their ends: "
+            f"{ends}; {data}"),
+        Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
+            PAPER["IV.A.pairs"], c["pairs"], False,
+            f"proved the same fold (certified enclosures intersect, sagedu.branch_ends."
+            f"same_fold); pairs (branch numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
+            f"24-50, 28-46, 37-41, 38-45; {data}"),
+        Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
+            PAPER["IV.A.non_parallel"], c["non_parallel"], False,
+            f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}"),
+        Row("IV.A.partners_found", "of those, partner branch shown",
+            PAPER["IV.A.partners_found"], c["partners_found"],
+            c["partners_found"] == c["non_parallel"],
+            f"through the fold by pseudo-arclength, or by the paper's perturbation (< 0.01 mm) "
+            f"and homotopy ({c['partners_by_perturbation']} by perturbation); partner branches "
+            f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
+            f"{c['found_by_partners']}; agrees means every such fold has its partner, as in "
+            "the paper"),
+        Row("IV.A.combined", "combined singularities (J_IK singular too)",
+            PAPER["IV.A.combined"], c["combined"], c["combined"] == 0,
+            f"J_IK's rank at each fold, proved in ball arithmetic; parallel-robot folds: "
+            f"{c['parallel']}; agrees means none, as in the paper"),
+    ]
 
 
 #: What each section computes (progress reports).
 _SECTION_WORK = {
     "III.A.1": "ranks at the symmetric pose of symmetric-six",
     "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
-    "IV.A": "COGIRO: IK at (1, 0, 2), then the complete FK search at its lengths (up to 120 s)",
+    "IV.A": "COGIRO: IK at (1, 0, 2), the complete FK search at its lengths, then every FK "
+            "branch along decreasing L0^1 to its end (both kept on disk: sagedu.memo)",
 }
 
 
