@@ -8,6 +8,7 @@ Usage::
     sagedu ik marionet-crane --pose 1.196 11.83 2 [--max-length 25] [--json]
     sagedu fk marionet-crane --L0 L1 L2 L3 L4 L5 L6 [--json]
     sagedu fold marionet-crane --pose 1.196 11.83 2 --along x [--json]
+    sagedu fold cogiro --L0 L1 ... L8 --along L0_1 --direction -1 [--range LO HI] [--json]
     sagedu reproduce [--only III] [--json]    # the paper's numbers, computed
     sagedu figures [--out figures]            # the paper's Fig. 3 and 4 (left)
 
@@ -461,14 +462,32 @@ def _fold_range(args: argparse.Namespace, c: float) -> tuple[float, float]:
     return lo, hi
 
 
+def _along(text: str) -> str:
+    """``--along``: a pose coordinate, or ``L0_<i>`` (checked against the robot later)."""
+    import re
+
+    if text in _COORDS or re.fullmatch(r"L0_[1-9][0-9]*", text):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"{text!r}: a pose coordinate ({', '.join(_COORDS)}) with --pose, or a length L0_i "
+        "with --L0")
+
+
 def _fold(args: argparse.Namespace) -> int:
-    """Follow each IK branch along a pose coordinate and locate its first fold."""
+    """Follow each IK branch along a pose coordinate and locate its first fold; or, with
+    ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
     from .continuation import follow_arclength
-    from .errors import NoSolutionError
+    from .errors import InvalidInputError, NoSolutionError
     from .robots import load
     from .singularity import locate_fold
     from .solutions import ik_solutions
 
+    if args.L0 is not None:
+        return _fold_fk(args)
+    if args.along not in _COORDS:
+        raise InvalidInputError(f"--along {args.along}: with --pose the moving parameter is a "
+                                f"pose coordinate ({', '.join(_COORDS)}); a length L0_i moves "
+                                "with --L0 (the FK branches)")
     robot = load(args.robot)
     pose = _pose_from(args.pose)
     lo, hi = _fold_range(args, float(pose.coordinates[_COORDS.index(args.along)]))
@@ -503,6 +522,112 @@ def _fold(args: argparse.Namespace) -> int:
     return _fold_report(args, robot, folds, missing)
 
 
+def _fk_fold_bounds(args: argparse.Namespace, start: float) -> tuple[float, float]:
+    """The range of the moving length: ``--range`` in either order, around the start; default
+    0.1 m (the paper's stop) to three times the start."""
+    from .errors import InvalidInputError
+
+    if not args.range:
+        return 0.1, 3.0 * start
+    lo, hi = sorted(args.range)
+    if lo == hi:
+        raise InvalidInputError(f"--range {lo:g} {hi:g} is empty: give two different values")
+    if not lo < start < hi:
+        raise InvalidInputError(f"--range [{lo:g}, {hi:g}] does not contain the starting "
+                                f"{args.along} = {start:g}: the branches start there")
+    return lo, hi
+
+
+def _fold_fk(args: argparse.Namespace) -> int:
+    """``fold ROBOT --L0 ... --along L0_i``: every FK solution at the lengths followed to its
+    branch's end (:func:`sagedu.branch_ends.follow_to_ends`)."""
+    from dataclasses import replace
+
+    from .branch_ends import follow_to_ends
+    from .errors import Interrupted, InvalidInputError, NoSolutionError
+    from .robots import load
+    from .search import fk_search
+    from .systems import fk_system
+
+    robot = load(args.robot)
+    if args.along in _COORDS:
+        raise InvalidInputError(f"--along {args.along}: with --L0 the pose is unknown; the "
+                                "moving parameter is a length L0_i (a pose coordinate moves "
+                                "with --pose, the IK branches)")
+    i = int(args.along.split("_")[1])
+    if not 1 <= i <= robot.n:
+        raise InvalidInputError(f"--along {args.along}: {robot.name} has {robot.n} cables "
+                                f"(L0_1 ... L0_{robot.n})")
+    target = fk_system(robot, args.L0)  # checks the count and the values of --L0
+    bounds = _fk_fold_bounds(args, float(target.L0[i - 1]))
+    follow_robot = replace(robot, suspended=False) if args.past_anchors else robot
+    with _progress(args, "sagedu fold") as bar:
+        try:
+            sols = fk_search(robot, args.L0, seed=args.seed, max_starts=args.max_starts,
+                             time_limit=args.time_limit,
+                             progress=_search_status(bar, "FK search"))
+        except Interrupted:
+            bar.close()
+            print("sagedu: interrupted during the FK search: no branch followed yet",
+                  file=sys.stderr)
+            raise
+        if not len(sols):
+            raise NoSolutionError(f"no FK solution at these lengths ({sols.starts} starts): "
+                                  "nothing to follow")
+
+        def status(k, total, text):
+            bar.set(f"{text} in [{bounds[0]:g}, {bounds[1]:g}], locating its folds to "
+                    f"{args.dps} digits")
+
+        try:
+            ends = follow_to_ends(sols, args.along, args.direction, bounds, dps=args.dps,
+                                  max_folds=args.max_folds, perturb=not args.no_perturb,
+                                  seed=args.seed, robot=follow_robot, h=args.step,
+                                  progress=status)
+        except Interrupted as exc:
+            bar.close()
+            if exc.partial is not None:
+                _fold_fk_report(args, exc.partial)
+            raise
+    return _fold_fk_report(args, ends)
+
+
+#: FK branch ends that say why without a certificate (the others are certified folds).
+_EXPLAINED_ENDS = ("range", "model_edge", "Fx_zero")
+
+
+def _fold_fk_report(args: argparse.Namespace, ends) -> int:
+    """Print the FK branch ends; status 1 if an end is neither certified nor explained."""
+    if args.json:
+        _print_json(ends.to_dict())
+    else:
+        print(f"{ends.robot.name}: {ends.n_start} FK solution(s) followed along "
+              f"{ends.parameter} (direction {ends.direction:+d}, range [{ends.bounds[0]:g}, "
+              f"{ends.bounds[1]:g}]), {ends.seconds:.1f} s"
+              + (" (interrupted: partial result)" if ends.interrupted else ""))
+        for e in ends.ends:
+            d = e.to_dict()
+            what = (f"fold at {ends.parameter} = {d['value']} ({d['digits']} digits, certified "
+                    f"{d['certified']}), type {d['type']}" if e.fold is not None else
+                    f"{e.end} at {ends.parameter} = {d['value']}: {e.reason}")
+            chain = d["partner_chain"]
+            back = ("" if chain["returns_to"] is None else
+                    f"; the partner branch returns to solution {chain['returns_to'] + 1}"
+                    + (" (new: the search had missed it)" if chain["new"] else ""))
+            pair = "" if e.pair is None else f"; pair with branch {e.pair + 1}"
+            diag = ("" if d["det_J"] is None else
+                    f"; |J_FK| = {d['det_J_FK']:.3g}, |J| = {d['det_J']:.3g}, cond J_IK = "
+                    f"{d['cond_J_IK']:.3g}, max Fx = {d['max_Fx']:.3g} N")
+            print(f"branch {e.index + 1}: {what}{diag}{pair}{back}")
+        counts = ends.counts()
+        print("counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    bad = [e for e in ends.ends if not (e.certified or e.end in _EXPLAINED_ENDS)]
+    for e in bad:
+        print(f"sagedu: branch {e.index + 1}: end {e.end!r} neither certified nor explained "
+              f"({e.reason})", file=sys.stderr)
+    return 1 if bad else 0
+
+
 def _fold_report(args: argparse.Namespace, robot, folds, missing, partial=False) -> int:
     if args.json:
         _print_json({"robot": robot.name, "folds": folds, "no_fold": missing,
@@ -521,24 +646,55 @@ def _fold_report(args: argparse.Namespace, robot, folds, missing, partial=False)
 def _add_fold(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fold`` command."""
     fold = subparsers.add_parser(
-        "fold", help="locate and certify where IK branches meet", parents=[_quiet_parent()],
-        description="From each IK solution at the pose, follow its branch along one pose "
-                    "coordinate (pseudo-arclength), locate the first fold to many digits "
-                    "(Moore-Spence and the paper's determinant system), certify it "
-                    "(Kantorovich) and classify it. Exit status 1 if a branch does not fold "
-                    "within the range.")
+        "fold", help="locate and certify where IK or FK branches meet",
+        parents=[_quiet_parent()],
+        description="With --pose: from each IK solution at the pose, follow its branch along "
+                    "one pose coordinate (pseudo-arclength), locate the first fold to many "
+                    "digits (Moore-Spence and the paper's determinant system), certify it "
+                    "(Kantorovich) and classify it; exit status 1 if a branch does not fold "
+                    "within the range. With --L0: every FK solution at the lengths (the "
+                    "complete search) is followed along a length L0_i to its end (paper "
+                    "section IV.A): a fold (located, certified, classified, with |J_FK|, |J|, "
+                    "cond J_IK and max Fx), the range's end, the model's edge or Fx -> 0; "
+                    "through each fold the partner branch is followed until the length comes "
+                    "back (a solution at the lengths, known or new) or turns again; exit "
+                    "status 1 if an end is neither certified nor explained.")
     fold.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    fold.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
-                      help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
-    fold.add_argument("--along", required=True, choices=_COORDS,
-                      help="the pose coordinate that moves")
+    start = fold.add_mutually_exclusive_group(required=True)
+    start.add_argument("--pose", nargs="+", type=_decimal, metavar="V",
+                       help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad); the IK "
+                            "solutions there are followed along a pose coordinate")
+    start.add_argument("--L0", nargs="+", type=_positive_decimal, metavar="L",
+                       help="one unstretched length per cable (m); every FK solution there is "
+                            "followed along a length L0_i to its branch's end (paper section "
+                            "IV.A): a certified fold, the range's end or an explained stop")
+    fold.add_argument("--along", required=True, type=_along, metavar="PARAM",
+                      help=f"the parameter that moves: a pose coordinate ({', '.join(_COORDS)})"
+                           " with --pose, a length L0_1 ... L0_n with --L0")
     _add_length_limit(fold)
     fold.add_argument("--range", nargs=2, type=_finite, metavar=("LO", "HI"),
-                      help="range of the coordinate to explore, in either order, around the "
-                           "pose's value (default: +-1 around it)")
+                      help="range of the parameter to explore, in either order, around its "
+                           "starting value (default: +-1 around a coordinate; 0.1 m to 3 "
+                           "times the starting length)")
     fold.add_argument("--direction", type=int, choices=[1, -1], default=1,
                       help="which way to start along the branch: +1 (default) or -1 (the "
-                           "sign of the first arclength step in the coordinate)")
+                           "sign of the first arclength step in the parameter; the paper "
+                           "decreases L0_1: -1)")
+    fold.add_argument("--max-folds", type=_count, default=4, metavar="N",
+                      help="--L0: folds followed per branch, the first and the partner chain "
+                           "after it (default 4)")
+    fold.add_argument("--no-perturb", action="store_true",
+                      help="--L0: skip the paper's perturbation check (lengths moved by < "
+                           "0.01 mm, homotopy back) at each first fold")
+    fold.add_argument("--past-anchors", action="store_true",
+                      help="--L0: follow the branches on where an attachment rises above its "
+                           "anchor's height (eq. 2 holds there; a suspended robot's model "
+                           "stops at that edge, end 'model_edge')")
+    fold.add_argument("--max-starts", type=_count, default=100_000, metavar="N",
+                      help="--L0: at most N starts of the FK search (default 100000; it "
+                           "stops earlier by its completeness estimate)")
+    fold.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
+                      help="--L0: stop the FK search after that many seconds")
     fold.add_argument("--step", type=_positive, default=0.01,
                       help="initial arclength step (scaled units; default 0.01)")
     lo, hi = DPS_RANGE
@@ -546,10 +702,13 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
                            "about dps - 5 digits are certified)")
     fold.add_argument("--seed", type=_seed, default=0,
-                      help="seed of the IK search's random starts (default 0)")
+                      help="seed of the IK or FK search's random starts (default 0)")
     fold.add_argument("--json", action="store_true",
                       help="print one JSON object: the folds (value, digits, certified, "
-                           "radius, type, det J, min Fx) and the branches without a fold")
+                           "radius, type, det J, min Fx) and the branches without a fold; "
+                           "with --L0 also 'branches' (per starting FK solution: pose, end, "
+                           "value, digits, certified, type, det_J_FK, det_J, cond_J_IK, "
+                           "max_Fx, pair, partner_chain) and 'counts'")
     fold.set_defaults(func=_fold)
 
 

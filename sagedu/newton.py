@@ -138,12 +138,34 @@ def linear_solver(bk: Backend, A: np.ndarray) -> Callable[[np.ndarray], np.ndarr
             return x
 
         return solve
-    M = mpmath.matrix(A.tolist())  # mpmath caches the LU factors of M between solves
+    # Arb's floating-point solver (python-flint) at the working precision: the same
+    # elimination as mpmath's lu_solve, a hundred times faster on the 60 x 60 systems of a
+    # fold; a Newton correction needs no error bound (the certificates are computed apart)
+    import flint
+
+    from .backend import get_backend
+
+    ARB = get_backend("arb")
+    prec = mpmath.mp.prec + 16
+    old = flint.ctx.prec
+    try:
+        flint.ctx.prec = prec
+        M = flint.arb_mat([[ARB.number(x) for x in row] for row in A])
+    finally:
+        flint.ctx.prec = old
 
     def solve_mp(b):
-        """``A^-1 b`` in mpmath, with the cached LU factors."""
-        x = mpmath.lu_solve(M, mpmath.matrix(list(b)))
-        return np.array([x[i] for i in range(len(b))], dtype=object)
+        """``A^-1 b`` in mpmath numbers (Arb's approximate solve)."""
+        saved = flint.ctx.prec
+        try:
+            flint.ctx.prec = prec
+            x = M.solve(flint.arb_mat([[ARB.number(v)] for v in b]), algorithm="approx")
+            out = [MPMATH.number(x[i, 0]) for i in range(len(b))]
+        finally:
+            flint.ctx.prec = saved
+        if not all(mpmath.isfinite(v) for v in out):
+            raise ZeroDivisionError("singular matrix")
+        return np.array(out, dtype=object)
 
     return solve_mp
 

@@ -374,6 +374,32 @@ class MooreSpence:
         return np.array(R), np.array(C), vals
 
 
+def _mp_det_inv(M, inverse: bool):
+    """``(det M, M^-1 or None)`` for mpmath entries, at the working precision, by Arb
+    (python-flint; midpoints of its balls): mpmath's own LU is a hundred times slower on the
+    30 x 30 ``J_FK`` of COGIRO. Newton needs no error bound here."""
+    import flint
+
+    from .backend import get_backend
+
+    ARB = get_backend("arb")
+    saved = flint.ctx.prec
+    try:
+        flint.ctx.prec = mpmath.mp.prec + 16
+        A = flint.arb_mat([[ARB.number(x) for x in row] for row in np.asarray(M)])
+        d = MPMATH.number(A.det())
+        inv = None
+        if inverse:
+            m = A.nrows()
+            X = A.solve(flint.arb_mat([[int(i == j) for j in range(m)] for i in range(m)]),
+                        algorithm="approx")
+            inv = np.array([[MPMATH.number(X[i, j]) for j in range(m)] for i in range(m)],
+                           dtype=object)
+    finally:
+        flint.ctx.prec = saved
+    return d, inv
+
+
 class DeterminantSystem:
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
@@ -501,6 +527,8 @@ class DeterminantSystem:
         """``det M`` and ``M^-1`` in the backend."""
         if bk.name == "float":
             return float(np.linalg.det(M)), np.linalg.inv(M)
+        if bk.name == "mpmath":
+            return _mp_det_inv(M, inverse=True)
         A = mpmath.matrix(M.tolist())
         d = mpmath.det(A)
         Ai = mpmath.inverse(A)
@@ -527,8 +555,12 @@ class DeterminantSystem:
         y = bk.asarray(y)
         F = self.aug.residual(y, bk)
         _, M = self._M(y, bk)
-        d = float(np.linalg.det(M)) if bk.name == "float" else mpmath.det(mpmath.matrix(
-            M.tolist()))
+        if bk.name == "float":
+            d = float(np.linalg.det(M))
+        elif bk.name == "mpmath":
+            d = _mp_det_inv(M, inverse=False)[0]
+        else:
+            d = mpmath.det(mpmath.matrix(M.tolist()))
         return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
 
     def jacobian(self, y, bk: Backend | None = None) -> np.ndarray:
@@ -873,7 +905,8 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     ``F(y*) = 0, F_u(y*) v* = 0, l . v* = 1``: ``F_u(y*)`` is singular (``v* != 0``). With
     ``alpha`` unknown, ``F_u`` is block triangular, ``[[J_IK, C3], [0, D]]`` with ``D`` the
     diagonal ``dE_alpha / dalpha``; if ``D`` is nonsingular on the enclosure, ``J_IK(y*)`` is
-    singular. A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
+    singular. For an FK system ``F_u`` is ``J_FK`` itself (pose columns in angle rates, an
+    invertible change from the twist where ``cos(pitch) != 0``). A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
     gives corank exactly 1, and certified full-rank minors of J and J_FK on it make the type
     (full IK) a theorem about the true fold of the robot as written.
     """
@@ -910,10 +943,20 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     ranks = {"J": c.rank_J, "J_IK": c.rank_J_IK, "J_FK": c.rank_J_FK}
     box = prove_ranks(aug.robot, qb, L0b, Fxb, Fzb, ab, ranks, None, bits=bits)
     N_ik = 3 * aug.robot.n
+    # FK: F_u is J_FK with the pose's columns in roll-pitch-yaw rates; J_FK's twist columns
+    # differ by the rates-to-twist map, invertible where cos(pitch) != 0
+    N_fk = 3 * aug.robot.n + 6
+    with arb_precision(bits):
+        twist_ok = aug.kind == "FK" and not ARB.number(qb[4]).cos().contains(0)
     for k, text in box.items():
         if text.startswith("not proved"):
             continue
-        if k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
+        if k == "J_FK" and c.rank_J_FK == N_fk - 1 and twist_ok:
+            c.proofs[k] = (f"rank = {N_fk - 1} exactly at the fold: singular there (the "
+                           "certified Moore-Spence enclosure holds a null vector; cos(pitch) "
+                           "!= 0 on it) and " + text + " on the whole enclosure")
+            c.notes = [m for m in c.notes if not m.startswith("rank J_FK <=")]
+        elif k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
             c.proofs[k] = (f"rank = {N_ik - 1} exactly at the fold: singular there (the "
                            "certified Moore-Spence enclosure holds a null vector) and "
                            + text + " on the whole enclosure")
