@@ -10,7 +10,7 @@ Usage::
     sagedu fold marionet-crane --pose 1.196 11.83 2 --along x [--json]
     sagedu fold cogiro --L0 L1 ... L8 --along L0_1 --direction -1 [--range LO HI] [--json]
     sagedu reproduce [--only III] [--json]    # the paper's numbers, computed
-    sagedu figures [--out figures]            # the paper's Fig. 3 and 4 (left)
+    sagedu figures [--out figures]            # the paper's Fig. 3, 4 (left), 5 and 6
 
 Every option is checked before any computation starts (a bad value is a usage error, exit
 status 2, with the reason). The long commands (ik, fk, fold, reproduce, figures) report their
@@ -720,25 +720,32 @@ def _reproduce(args: argparse.Namespace) -> int:
     from .errors import Interrupted
     from .reproduce import reproduce
 
+    tables: dict = {}
     with _progress(args, "sagedu reproduce") as bar:
         try:
-            rows = reproduce(only=args.only, dps=args.dps, progress=bar.set)
+            rows = reproduce(only=args.only, dps=args.dps, progress=bar.set, tables=tables)
         except Interrupted as exc:
             bar.close()
             if exc.partial:
-                _rows_report(args, exc.partial, partial=True)
+                _rows_report(args, exc.partial, partial=True, tables=tables)
             raise
-    return _rows_report(args, rows)
+    return _rows_report(args, rows, tables=tables)
 
 
-def _rows_report(args: argparse.Namespace, rows, partial: bool = False) -> int:
+def _rows_report(args: argparse.Namespace, rows, partial: bool = False,
+                 tables: dict | None = None) -> int:
     from .reproduce import format_table
 
-
+    tables = tables or {}
     if args.json:
-        _print_json({"rows": [r.to_dict() for r in rows], "partial": partial})
+        _print_json({"rows": [r.to_dict() for r in rows], "partial": partial,
+                     "tables": {k: {f: v for f, v in t.items() if f != "text"}
+                                for k, t in tables.items()}})
     else:
         print(format_table(rows))
+        for t in tables.values():
+            print()
+            print(t["text"])
         if partial:
             print(f"(interrupted: the {len(rows)} rows above are the sections completed)")
     return 0
@@ -770,7 +777,8 @@ def _figures(args: argparse.Namespace) -> int:
 
     out = _out_dir(args.out)
     with _progress(args, "sagedu figures") as bar:
-        bar.set("following both IK branches of MARIONET-CRANE along x, then drawing")
+        bar.set("following both IK branches of MARIONET-CRANE along x and COGIRO's FK "
+                "branches along L0_1 (section IV, cached), then drawing")
         paths = figures(out)
     for p in paths:
         print(p)
@@ -796,7 +804,8 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
     fig = subparsers.add_parser(
         "figures", help="regenerate the paper's figures", parents=[_quiet_parent()],
         description="Regenerate the paper's figures that sagedu reproduces (Fig. 3, Fig. 4 "
-                    "left) as PNG files.")
+                    "left, Fig. 5 and 6: COGIRO's FK singularity, from the section IV "
+                    "experiment, kept on disk by sagedu.memo) as PNG files.")
     fig.add_argument("--out", default="figures",
                      help="output folder, created if need be (default: figures)")
     fig.set_defaults(func=_figures)

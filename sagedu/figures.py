@@ -3,6 +3,10 @@
 * :func:`figure_3` -- Fig. 3: ``|J_IK|`` on the two MARIONET-CRANE branches (left) and ``|J|``
   (right) against ``x_g``;
 * :func:`figure_4` -- Fig. 4 (left): ``L0^1`` on both branches against ``x_g``;
+* :func:`figure_5` -- Fig. 5: COGIRO at a full FK singularity with four very taut and four
+  sagging cables, in perspective and from the side;
+* :func:`figure_6` -- Fig. 6: the condition number of ``J_IK`` against ``L0^1`` along the
+  branch that ends there;
 * :func:`figures` -- all of them into a folder (``sagedu figures``).
 
 matplotlib is imported inside the functions, so importing this module is cheap.
@@ -13,9 +17,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from .continuation import Branch
-from .paper import marionet_branches, up_to_fold
+from .paper import (
+    cogiro_fk_singularities,
+    cond_J_IK_along,
+    figure_5_branch,
+    marionet_branches,
+    taut_and_sagging,
+    up_to_fold,
+)
 
-__all__ = ["figure_3", "figure_4", "figures"]
+__all__ = ["figure_3", "figure_4", "figure_5", "figure_6", "figures"]
 
 
 def figure_3(branches: list[Branch], path=None):
@@ -93,6 +104,122 @@ def figure_4(branches: list[Branch], path=None):
     return fig
 
 
+def figure_5(study, k: int | None = None, path=None):
+    """Paper Fig. 5: the robot at the end of branch ``k`` (a full FK singularity), in
+    perspective (left) and seen from the side, along ``y`` (right).
+
+    The very taut cables (``Fx >= 100 w L0``) are drawn in red, the sagging ones (``Fx <
+    w L0``) in blue, the others in grey; the dashed lines are the straight chords.
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+        :func:`sagedu.paper.cogiro_fk_singularities`' result.
+    k : int, optional
+        Index into ``study.ends`` of a branch that ended at a located fold; default
+        :func:`sagedu.paper.figure_5_branch`.
+    path : str or Path, optional
+        Where to save the figure (PNG, 120 dpi).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    InvalidInputError
+        Branch ``k`` has no located fold.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> fig = figure_5(cogiro_fk_singularities())  # doctest: +SKIP
+    """
+    import matplotlib.pyplot as plt
+
+    from .errors import InvalidInputError
+    from .geometry import robot_geometry
+    from .plots import plot_robot
+
+    k = figure_5_branch(study) if k is None else k
+    e = study.ends[k]
+    if e.fold is None:
+        raise InvalidInputError(f"branch {k + 1} ended by '{e.end}', not at a located fold")
+    robot, state = study.robot, e.fold.state
+    taut, sag = taut_and_sagging(robot, state)
+    fig = plt.figure(figsize=(11, 4.6), constrained_layout=True)
+    a3 = fig.add_subplot(1, 2, 1, projection="3d")
+    arts = plot_robot(a3, robot, state, color="0.5")
+    for i, ln in enumerate(arts.cables):
+        ln.set_color("C3" if i in taut else "C0" if i in sag else "0.5")
+    a3.view_init(elev=22, azim=-60)
+    a3.set_title(f"branch {k + 1} at its fold, L0^1 = {e.fold.value_string[:10]} m "
+                 f"({e.type})", fontsize=9)
+    side = fig.add_subplot(1, 2, 2)
+    geo = robot_geometry(robot, state)
+    for i, pts in enumerate(geo.cables):
+        side.plot(pts[:, 0], pts[:, 2], "-", lw=1.3,
+                  color="C3" if i in taut else "C0" if i in sag else "0.5")
+        side.plot([geo.anchors[i, 0], geo.attachments[i, 0]],
+                  [geo.anchors[i, 2], geo.attachments[i, 2]], "--", color="0.7", lw=0.7)
+    side.plot(geo.platform[:, 0], geo.platform[:, 2], "k-", lw=1.5)
+    side.plot(geo.anchors[:, 0], geo.anchors[:, 2], "k^", ms=5)
+    side.set_aspect("equal", adjustable="datalim")
+    side.set_xlabel("x (m)")
+    side.set_ylabel("z (m)")
+    side.grid(alpha=0.3)
+    side.plot([], [], "C3-", label=f"very taut ({len(taut)}): Fx >= 100 w L0")
+    side.plot([], [], "C0-", label=f"sagging ({len(sag)}): Fx < w L0")
+    side.legend(fontsize=8, loc="lower right")
+    side.set_title("side view (along y)", fontsize=9)
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def figure_6(study, k: int | None = None, path=None):
+    """Paper Fig. 6: the condition number of ``J_IK`` against ``L0^1`` along branch ``k``,
+    from its start to its fold (:func:`sagedu.paper.cond_J_IK_along`).
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+    k : int, optional
+        Default :func:`sagedu.paper.figure_5_branch` (the branch of Fig. 5).
+    path : str or Path, optional
+        Where to save the figure (PNG, 120 dpi).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> fig = figure_6(cogiro_fk_singularities())  # doctest: +SKIP
+    """
+    import matplotlib.pyplot as plt
+
+    k = figure_5_branch(study) if k is None else k
+    L0_1, cond = cond_J_IK_along(study, k)
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    ax.semilogy(L0_1, cond, ".-", ms=3)
+    e = study.ends[k]
+    if e.fold is not None:
+        ax.axvline(float(e.fold.value), color="C3", lw=0.8, label="the fold")
+        ax.legend(fontsize=8)
+    ax.invert_xaxis()  # the paper's experiment decreases L0^1
+    ax.set_xlabel("$L_0^1$ (m), decreasing")
+    ax.set_ylabel(r"condition number of $\mathbf{J}_{IK}$")
+    ax.set_title(f"branch {k + 1}: J_IK stays regular up to the FK fold", fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
 def figures(out_dir) -> list[Path]:
     """Regenerate the paper's figures that sagedu reproduces into ``out_dir``.
 
@@ -108,8 +235,9 @@ def figures(out_dir) -> list[Path]:
 
     Examples
     --------
-    >>> figures("figures")  # doctest: +SKIP
-    [PosixPath('figures/fig3_det_JIK_det_J.png'), PosixPath('figures/fig4_L0_1_branches.png')]
+    >>> [p.name for p in figures("figures")]  # doctest: +SKIP
+    ['fig3_det_JIK_det_J.png', 'fig4_L0_1_branches.png', 'fig5_cogiro_fk_singularity.png',
+     'fig6_cond_J_IK.png']
     """
     import matplotlib
 
@@ -117,7 +245,12 @@ def figures(out_dir) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _, branches = marionet_branches()
-    paths = [out / "fig3_det_JIK_det_J.png", out / "fig4_L0_1_branches.png"]
+    paths = [out / "fig3_det_JIK_det_J.png", out / "fig4_L0_1_branches.png",
+             out / "fig5_cogiro_fk_singularity.png", out / "fig6_cond_J_IK.png"]
     figure_3(branches, paths[0])
     figure_4(branches, paths[1])
+    study = cogiro_fk_singularities()
+    k = figure_5_branch(study)
+    figure_5(study, k, paths[2])
+    figure_6(study, k, paths[3])
     return paths

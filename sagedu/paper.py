@@ -41,7 +41,8 @@ __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "COGIRO_POSE", "symmetric_solu
            "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths", "COGIRO_L0",
            "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities",
            "PAPER_TABLE_III", "PAPER_TABLE_IV", "PAPER_IV_PAIRS", "table_III", "table_IV",
-           "format_tables_III_IV"]
+           "format_tables_III_IV", "taut_and_sagging", "figure_5_branch", "cond_J_IK_along",
+           "cogiro_fk_study"]
 
 #: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
 #: workflows compute with (a certificate is about this pose, not its float64 rounding).
@@ -565,3 +566,167 @@ def format_tables_III_IV(study) -> str:
                  "precision, SI units: zero to within that precision, as the paper's 1e-88 to "
                  "1e-105 are)")
     return "\n".join(lines)
+
+
+def taut_and_sagging(robot: Robot, state: dict, ratio: float = 100.0) -> tuple[list, list]:
+    """The cables of a state that are very taut and those that sag (paper Fig. 5: "4
+    extremely taught cables while the 4 others are sagging").
+
+    A cable is *taut* when its horizontal force is at least ``ratio`` times its weight
+    (``Fx >= ratio w L0``: its sag is below about ``1 / (8 ratio)`` of its length) and
+    *sagging* when ``Fx`` is below its weight (``Fx < w L0``: its sag is a sizeable part of
+    its length).
+
+    Parameters
+    ----------
+    robot : Robot
+    state : dict
+        ``L0`` and ``Fx`` (arrays of n; any further keys are ignored).
+    ratio : float
+
+    Returns
+    -------
+    taut, sagging : list of int
+        Cable indices (from 0).
+
+    Examples
+    --------
+    >>> rob = robots.cogiro()
+    >>> taut_and_sagging(rob, {"L0": [10.0] * 8, "Fx": [1e5, 1e5, 1e5, 1e5, 1, 1, 1, 50]})
+    ([0, 1, 2, 3], [4, 5, 6])
+    """
+    L0 = np.asarray(state["L0"], dtype=float)
+    Fx = np.asarray(state["Fx"], dtype=float)
+    weight = np.asarray(robot.mu, dtype=float) * robot.g * L0
+    return (np.flatnonzero(Fx >= ratio * weight).tolist(),
+            np.flatnonzero(Fx < weight).tolist())
+
+
+def figure_5_branch(study) -> int:
+    """The branch whose end is drawn in Fig. 5 and followed in Fig. 6: a certified full FK
+    singularity with as many very taut as sagging cables (four and four for COGIRO's eight,
+    as the paper's singularity 2), the largest spread of ``Fx`` breaking ties.
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+
+    Returns
+    -------
+    int
+        Index into ``study.ends``.
+
+    Raises
+    ------
+    NoSolutionError
+        No branch ended at a located fold.
+
+    Examples
+    --------
+    >>> figure_5_branch(cogiro_fk_singularities())  # doctest: +SKIP
+    3
+    """
+    best, key = None, None
+    for k, e in enumerate(study.ends):
+        if e.fold is None:
+            continue
+        taut, sag = taut_and_sagging(study.robot, e.fold.state)
+        n = study.robot.n
+        Fx = np.asarray(e.fold.state["Fx"], dtype=float)
+        score = (e.certified, e.type == "full FK",
+                 -abs(len(taut) - n // 2) - abs(len(sag) - n // 2),
+                 float(np.log10(Fx.max() / max(Fx.min(), 1e-300))))
+        if key is None or score > key:
+            best, key = k, score
+    if best is None:
+        raise NoSolutionError("no branch ended at a located fold")
+    return best
+
+
+def cond_J_IK_along(study, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """``L0^1`` and the condition number of ``J_IK`` along branch ``k`` up to its fold
+    (paper Fig. 6), the fold itself last.
+
+    Parameters
+    ----------
+    study : sagedu.branch_ends.BranchEnds
+    k : int
+        Index into ``study.ends``.
+
+    Returns
+    -------
+    L0_1, cond : ndarray
+        In the order of the branch (``L0^1`` decreasing for the paper's experiment).
+
+    Examples
+    --------
+    >>> L0_1, cond = cond_J_IK_along(cogiro_fk_singularities(), 0)  # doctest: +SKIP
+    """
+    from .branch_ends import end_diagnostics
+
+    e = study.ends[k]
+    b = e.branch
+    stop = b.folds[0].index if b.folds else len(b.points) - 1
+    params, conds = [], []
+    for j in range(stop + 1):
+        params.append(float(b.parameters[j]))
+        conds.append(end_diagnostics(study.robot, b.state(j)).cond_J_IK)
+    if e.fold is not None and e.diagnostics is not None:
+        params.append(float(e.fold.value))
+        conds.append(e.diagnostics.cond_J_IK)
+    return np.array(params), np.array(conds)
+
+
+def cogiro_fk_study(short: bool = False, cache: bool = True):
+    """Section IV.A's experiment in full, or its short form for a notebook under CI.
+
+    ``short=False``: :func:`cogiro_fk_singularities` (the complete FK search, every branch).
+    ``short=True``: only the FK solution at the IK pose (1, 0, 2) (the FK branch the
+    experiment starts from, found in a second from that pose by :func:`sagedu.solutions.
+    reduced_fk` and certified), followed through two folds at 30 digits, without the
+    perturbation test: some ten seconds instead of minutes.
+
+    Parameters
+    ----------
+    short : bool
+    cache : bool
+        Keep and reuse the result on disk (:mod:`sagedu.memo`).
+
+    Returns
+    -------
+    BranchEnds
+
+    Raises
+    ------
+    NoSolutionError
+        (short) The FK solution at the IK pose could not be certified.
+
+    Examples
+    --------
+    >>> study = cogiro_fk_study(short=True)  # doctest: +SKIP
+    >>> study.counts()["fk_solutions"], study.ends[0].end  # doctest: +SKIP
+    (1, 'fold')
+    """
+    if not short:
+        return cogiro_fk_singularities(cache=cache)
+    from .memo import cached
+
+    return cached(_short_study) if cache else _short_study()
+
+
+def _short_study():
+    from dataclasses import replace
+
+    from .branch_ends import follow_to_ends
+    from .certify import certify
+    from .solutions import reduced_fk
+    from .systems import fk_system
+
+    rob = robots.cogiro()
+    fk = fk_system(rob, list(COGIRO_L0))
+    u = reduced_fk(fk, np.array([*COGIRO_POSE, 0.0, 0.0, 0.0]))
+    cert = certify(fk, u)
+    if not cert.certified:
+        raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
+    return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
+                          perturb=False, robot=replace(rob, suspended=False))

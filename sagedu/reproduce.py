@@ -44,11 +44,16 @@ from . import robots
 from .errors import InvalidInputError, NoSolutionError
 from .paper import (
     COGIRO_L0,
+    PAPER_TABLE_III,
+    PAPER_TABLE_IV,
     cogiro_fk_singularities,
     cogiro_lengths,
     first_fold,
+    format_tables_III_IV,
     marionet_branches,
     symmetric_solution,
+    table_III,
+    table_IV,
 )
 from .singularity import classify
 
@@ -198,8 +203,9 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
 # ------------------------------------------------------------------ IV.A
 
 
-def _rows_IV_A() -> list[Row]:
-    """Section IV.A: COGIRO's lengths, its FK solutions there, and their branches' ends."""
+def _rows_IV_A(tables: dict | None = None) -> list[Row]:
+    """Section IV.A: COGIRO's lengths, its FK solutions there, and their branches' ends;
+    Tables III and IV into ``tables["IV.A"]`` (see :func:`reproduce`)."""
     rob = robots.cogiro()
     try:
         normal, _ = cogiro_lengths(rob)
@@ -224,6 +230,15 @@ def _rows_IV_A() -> list[Row]:
                     f"estimate {fk.estimated_total:.1f}; hits per solution {fk.hits}; different "
                     "data, so a different count is expected"))
     rows += _rows_IV_A_branches(study)
+    if tables is not None:
+        tables["IV.A"] = {
+            "text": format_tables_III_IV(study),
+            "table_III": table_III(study), "table_IV": table_IV(study),
+            "paper_table_III": [{"sol": k, "c": c, "max_Fx": f}
+                                for k, (c, f) in sorted(PAPER_TABLE_III.items())],
+            "paper_table_IV": [{"sol": k, "L0_1": v and v[0], "det_J_FK": v and v[1],
+                                "det_J": v and v[2]} for k, v in sorted(PAPER_TABLE_IV.items())],
+        }
     return rows
 
 
@@ -276,7 +291,8 @@ _SECTION_WORK = {
 }
 
 
-def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Row]:
+def reproduce(only: str | None = None, dps: int = 40, progress=False,
+              tables: dict | None = None) -> list[Row]:
     """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
 
     ``dps``: working digits of section III (the symmetric solution, the fold, their
@@ -291,6 +307,11 @@ def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Ro
     progress : bool or callable
         True: a line on stderr after each section; a callable: called with a status string
         (rows done of rows, the section running) before and after each section.
+    tables : dict, optional
+        Filled with the tables of the sections computed: ``tables["IV.A"]`` has ``text``
+        (:func:`sagedu.paper.format_tables_III_IV`), ``table_III``, ``table_IV`` (this
+        computation's, :func:`sagedu.paper.table_III` ...) and ``paper_table_III``,
+        ``paper_table_IV`` (the paper's).
 
     Returns
     -------
@@ -336,7 +357,7 @@ def reproduce(only: str | None = None, dps: int = 40, progress=False) -> list[Ro
             elif s == "III.A.2":
                 rows += _rows_III_A_2(dps)
             elif s == "IV.A":
-                rows += _rows_IV_A()
+                rows += _rows_IV_A(tables)
             if progress is True:
                 print(f"[{s}: {len(rows)} of {total} rows, {time.perf_counter() - t0:.1f} s]",
                       file=sys.stderr)

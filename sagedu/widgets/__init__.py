@@ -7,6 +7,8 @@
   robot of section III.A.1 near its parallel-robot singularity;
 * :mod:`~sagedu.widgets.marionet_fold` -- notebook 04: :func:`marionet_fold_explorer`,
   MARIONET-CRANE's two IK branches and their fold (section III.A.2);
+* :mod:`~sagedu.widgets.cogiro_fold` -- notebook 06: :func:`cogiro_fold_explorer`, COGIRO's
+  FK branches along ``L0^1`` and their folds (section IV.A);
 * :mod:`~sagedu.widgets.common` -- what they share (rendering, tables, warm-started moves).
 
 Figures are plain :class:`matplotlib.figure.Figure` objects rendered to PNG into an
@@ -17,6 +19,7 @@ need).
 """
 
 from .cable import ENDPOINT, FORCES, CableExplorer, cable_explorer
+from .cogiro_fold import CogiroFoldExplorer, cogiro_fold_explorer
 from .common import NEWTON_RUNS
 from .kinematics import NEWTON_ITERATIONS, KinematicsExplorer, TrackedSolution, kinematics_explorer
 from .marionet_fold import MarionetFoldExplorer, marionet_fold_explorer
@@ -25,4 +28,4 @@ from .symmetric import SymmetricExplorer, symmetric_explorer
 __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT", "KinematicsExplorer",
            "kinematics_explorer", "TrackedSolution", "NEWTON_ITERATIONS", "NEWTON_RUNS",
            "SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
-           "marionet_fold_explorer"]
+           "marionet_fold_explorer", "CogiroFoldExplorer", "cogiro_fold_explorer"]
