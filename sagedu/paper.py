@@ -468,7 +468,8 @@ def table_IV(study) -> list[dict]:
     -------
     list of dict
         ``branch``, ``end``, ``L0_1`` (the fold's certified digits as a string, else the last
-        point's value), ``det_J_FK``, ``det_J``, ``pair`` (the other branch's number or None).
+        point's value), ``det_J_FK`` (SI units), ``det_J_FK_scaled`` (scaled, over Hadamard's
+        bound), ``det_J``, ``pair`` (the other branch's number or None).
 
     Examples
     --------
@@ -480,6 +481,7 @@ def table_IV(study) -> list[dict]:
         d = e.diagnostics
         rows.append({"branch": e.index + 1, "end": e.end, "L0_1": e.value,
                      "det_J_FK": None if d is None else d.det_J_FK,
+                     "det_J_FK_scaled": None if d is None else d.det_J_FK_scaled,
                      "det_J": None if d is None else d.det_J,
                      "pair": None if e.pair is None else e.pair + 1})
     return rows
@@ -552,19 +554,21 @@ def format_tables_III_IV(study) -> str:
               "(|J| = sqrt(det(J J^T)), 8 cables)",
               "  left: sagedu; right: the paper ('-': stopped at L0^1 < 0.1)"]
     lines += ["  " + s for s in _side_by_side(
-        ["branch", "end", "L0^1", "|J_FK|", "|J|", "pair"],
-        [[str(r["branch"]), r["end"], r["L0_1"][:12], _g3(r["det_J_FK"]), _g3(r["det_J"]),
-          _g3(r["pair"])] for r in t4],
+        ["branch", "end", "L0^1", "|J_FK|", "scaled", "|J|", "pair"],
+        [[str(r["branch"]), r["end"], r["L0_1"][:12], _g3(r["det_J_FK"]),
+          _g3(r["det_J_FK_scaled"]), _g3(r["det_J"]), _g3(r["pair"])] for r in t4],
         ["sol", "L0^1", "|J_FK|", "|J|"],
-        [[str(k), *(["-"] * 3 if v is None else [_g3(v[0]), _g3(v[1]), _g3(v[2])])]
+        [[str(k), *(["-"] * 3 if v is None else [f"{v[0]:.2f}", _g3(v[1]), _g3(v[2])])]
          for k, v in p4])]
     lines.append(f"  orders of magnitude, |J_FK|: sagedu {_decades(r['det_J_FK'] for r in t4)}; "
                  f"paper {_decades(v[1] for v in PAPER_TABLE_IV.values() if v)}")
     lines.append(f"  orders of magnitude, |J|: sagedu {_decades(r['det_J'] for r in t4)}; "
                  f"paper {_decades(v[2] for v in PAPER_TABLE_IV.values() if v)}")
-    lines.append("  (|J_FK| at a located fold is the determinant at the fold's working "
-                 "precision, SI units: zero to within that precision, as the paper's 1e-88 to "
-                 "1e-105 are)")
+    lines.append("  (|J_FK| in SI units, as the paper's, at the located fold; 'scaled' is "
+                 "|J_FK| of the matrix scaled by the natural sizes of its rows and columns, over "
+                 "Hadamard's bound: in [-1, 1], 0 at a singularity; both say 'zero' to the "
+                 "accuracy of the fold's location, which is all the paper's 1e-88 to 1e-105 "
+                 "say)")
     return "\n".join(lines)
 
 

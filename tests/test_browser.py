@@ -28,7 +28,7 @@ pytestmark = pytest.mark.browser
 
 NOTEBOOKS = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
 #: sliders each notebook must have (a notebook that lost its app fails here)
-SLIDERS = {"01": 5, "02": 3, "03": 2, "04": 1}
+SLIDERS = {"01": 5, "02": 3, "03": 2, "04": 1, "06": 1}
 
 
 @pytest.fixture(scope="module")
