@@ -18,21 +18,8 @@ ratio stable / printed is the price of the rewriting (> 1: slower).
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
-
-
-def interleaved(fns, repeat: int = 15, number: int = 5) -> list[float]:
-    runs = [[] for _ in fns]
-    for _ in range(repeat):
-        for j, fn in enumerate(fns):
-            t = time.perf_counter()
-            for _ in range(number):
-                fn()
-            runs[j].append((time.perf_counter() - t) / number)
-    return [statistics.median(r) for r in runs]
+from bench_jit import interleaved  # this folder is on sys.path when a benchmark runs
 
 
 def printed_sources():
@@ -98,7 +85,7 @@ def main() -> int:
         run, f0, f1, out = compiled[tag]
         return lambda: run(f0, f1, Fx, Fz, L0, EA, w, out)
 
-    t = interleaved([stable_np, printed_np, jit("stable"), jit("printed")])
+    t = interleaved([stable_np, printed_np, jit("stable"), jit("printed")], number=5)
     print(f"numpy, 1e5 cables: stable {t[0] * 1e3:.2f} ms, printed {t[1] * 1e3:.2f} ms, "
           f"ratio {t[0] / t[1]:.2f}")
     print(f"numba, 1e5 cables: stable {t[2] * 1e3:.2f} ms, printed {t[3] * 1e3:.2f} ms, "

@@ -85,6 +85,13 @@ def _sym():
     return s
 
 
+def _cable_arguments(*given):
+    """``Fx, Fz, L0, EA, w``: each given value, or its symbol where None."""
+    s = _sym()
+    return tuple(s[k] if v is None else v
+                 for k, v in zip(("Fx", "Fz", "L0", "EA", "w"), given, strict=True))
+
+
 def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any, Any]:
     """The Irvine elastic catenary, paper eq. 2, as SymPy expressions ``(x, z)``.
 
@@ -117,12 +124,7 @@ def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any,
     """
     import sympy as sp
 
-    s = _sym()
-    Fx = s["Fx"] if Fx is None else Fx
-    Fz = s["Fz"] if Fz is None else Fz
-    L0 = s["L0"] if L0 is None else L0
-    EA = s["EA"] if EA is None else EA
-    w = s["w"] if w is None else w
+    Fx, Fz, L0, EA, w = _cable_arguments(Fx, Fz, L0, EA, w)
     x = Fx * L0 / EA + Fx / w * (sp.asinh(Fz / Fx) - sp.asinh((Fz - w * L0) / Fx))
     z = (
         Fz * L0 / EA
@@ -303,12 +305,7 @@ def irvine_stable_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tup
     [True, True]
     """
     Delta, DeltaAsinh = irvine_delta_classes()
-    s = _sym()
-    Fx = s["Fx"] if Fx is None else Fx
-    Fz = s["Fz"] if Fz is None else Fz
-    L0 = s["L0"] if L0 is None else L0
-    EA = s["EA"] if EA is None else EA
-    w = s["w"] if w is None else w
+    Fx, Fz, L0, EA, w = _cable_arguments(Fx, Fz, L0, EA, w)
     d = w * L0
     x = Fx * L0 / EA + Fx / w * DeltaAsinh(Fx, Fz, d)
     z = L0 * (2 * Fz - d) / (2 * EA) + Delta(0, 0, 1, Fx, Fz, d) / w

@@ -39,18 +39,18 @@ class Piece:
 
     def __init__(self, branch: int, order: int, b, lo: int, hi: int, ends=(None, None)):
         self.branch, self.order, self.system = branch, order, b.system
-        t = list(b.parameters[lo:hi + 1])
-        u = [p.u for p in b.points[lo:hi + 1]]
+        ts = list(b.parameters[lo:hi + 1])
+        us = [p.u for p in b.points[lo:hi + 1]]
         # the located folds at the piece's ends, where the branch turns, close it exactly
-        for where, fold in zip((0, len(t)), ends, strict=True):
+        for where, fold in zip((0, len(ts)), ends, strict=True):
             if fold is not None:
                 st = fold.state
-                t.insert(where, float(fold.value))
-                u.insert(where, b.system.pack(q=np.asarray(st["pose"], dtype=float),
+                ts.insert(where, float(fold.value))
+                us.insert(where, b.system.pack(q=np.asarray(st["pose"], dtype=float),
                                               Fx=np.asarray(st["Fx"], dtype=float),
                                               Fz=np.asarray(st["Fz"], dtype=float),
                                               alpha=np.asarray(st["alpha"], dtype=float)))
-        t, u = np.asarray(t, dtype=float), np.stack(u)
+        t, u = np.asarray(ts, dtype=float), np.stack(us)
         if t[0] > t[-1]:
             t, u = t[::-1], u[::-1]
         self.t, self.u = np.asarray(t, dtype=float), u
@@ -182,7 +182,8 @@ class CogiroFoldExplorer(w.VBox):
         self.cursor = ax.axvline(t_start, color="C3", lw=1)
         self._frame = BlitPNG(self.plot_figure, dpi, [*self.markers, self.cursor])
         self.plot_image = figure_image(self.plot_figure, dpi)
-        self.status, self.current = "", []
+        self.status = ""
+        self.current: list[tuple[Piece, dict]] = []
         self.L0_1.observe(lambda change: self.update(), names="value")
         self.to_fold.observe(self._go_to_fold, names="value")
         super().__init__([w.HBox([self.L0_1, self.to_fold]),
@@ -191,12 +192,12 @@ class CogiroFoldExplorer(w.VBox):
 
     def _fit(self, ax3) -> None:
         """Fixed limits: every anchor and every attachment of every piece's ends."""
-        pts = [self.robot.A]
+        parts = [np.asarray(self.robot.A, dtype=float)]
         for p in self.pieces:
             for t in (float(p.t[0]), float(p.t[-1])):
                 st = p.state(t)
-                pts.append(np.asarray(st["pose"][:3], dtype=float)[None, :])
-        pts = np.vstack(pts)
+                parts.append(np.asarray(st["pose"][:3], dtype=float)[None, :])
+        pts = np.vstack(parts)
         lo, hi = pts.min(axis=0) - 0.5, pts.max(axis=0) + 0.5
         lo[2] = min(lo[2], 0.0)
         ax3.set_xlim(lo[0], hi[0])
