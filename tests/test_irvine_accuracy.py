@@ -190,3 +190,32 @@ def test_balls_contain_the_reference_and_stay_narrow_at_high_tension(Fx):
             rad = mpmath.ldexp(*(int(t) for t in ball.rad().man_exp()))
             assert abs(mid - val) <= rad, key  # exact midpoint and radius of the ball
         assert float(ball.rad()) <= 1e-13 * abs(float(val)), (key, ball)
+
+
+@settings(max_examples=40)
+@given(log_Fx=st.floats(3, 7), slope=st.floats(-3, 3), L0=st.floats(0.5, 30),
+       jit_on=st.booleans())
+def test_cable_inverse_at_high_tension_is_as_accurate_as_its_conditioning(log_Fx, slope, L0,
+                                                                         jit_on):
+    """:func:`sagedu.cable_forces` (numpy and compiled paths) inverts eq. 2 at 1e3-1e7 N to
+    the accuracy its conditioning allows: the endpoint, computed at 60 digits from exact
+    forces and rounded to float64, is inverted with a residual at most ``tol = 1e-15`` of
+    ``|x| + |z| + L0`` (plus the endpoint's own rounding), so the forces' error is at most
+    ``||K^-1||_inf (2 tol + 2 eps) (|x| + |z| + L0)`` with ``K`` the flexibility
+    ``d(x, z)/d(Fx, Fz)`` at 60 digits (times 4 for the rounding of the partials)."""
+    from sagedu import jit
+    from sagedu.cable import cable_forces
+
+    Fx = 10.0**log_Fx
+    Fz = slope * Fx
+    ref = reference(Fx, Fz, L0, CABLE_EA, W_COGIRO)
+    x, z = float(ref[(0,)][0]), float(ref[(1,)][0])
+    with mpmath.workdps(60):
+        K = mpmath.matrix([[ref[(0, 0)][0], ref[(0, 1)][0]], [ref[(1, 0)][0], ref[(1, 1)][0]]])
+        Kinv = K**-1
+        norm = max(abs(Kinv[i, 0]) + abs(Kinv[i, 1]) for i in range(2))
+    scale = abs(x) + abs(z) + L0
+    bound = 4 * float(norm) * (2e-15 + 2 * EPS) * scale
+    with jit.use(jit_on):
+        gFx, gFz = cable_forces(x, z, L0, CABLE_EA, CABLE_MU)
+    assert abs(gFx - Fx) <= bound and abs(gFz - Fz) <= bound, (gFx - Fx, gFz - Fz, bound)
