@@ -32,7 +32,7 @@ Public API (other modules build on it):
 
 * :func:`follow_to_ends` ``(solutions, param="L0_1", direction=-1, bounds=None, *, dps=40,
   max_folds=4, perturb=True, seed=0, robot=None, h=0.02, h_max=0.2, max_steps=4000,
-  progress=None) -> BranchEnds``
+  only=None, progress=None) -> BranchEnds``
 * :class:`BranchEnds`: ``robot``, ``parameter``, ``L0``, ``solutions`` (the starting ones
   first, then those found through partners), ``n_start``, ``ends`` (one :class:`BranchEnd`
   per starting solution), ``counts()`` (``fk_solutions``, ``stops_below_range``, ``pairs``,
@@ -540,6 +540,8 @@ class BranchEnds:
     interrupted : bool
     search : object
         The search that gave the starting solutions (a SolutionSet), if known.
+    start_robot : Robot
+        The starting solutions' robot (``robot`` may lift its suspended restriction).
     """
 
     robot: Any
@@ -553,6 +555,11 @@ class BranchEnds:
     seconds: float = 0.0
     interrupted: bool = False
     search: Any = None
+    start_robot: Any = None
+
+    def __post_init__(self):
+        if self.start_robot is None:
+            self.start_robot = self.robot
 
     @property
     def found_by_partners(self) -> list[int]:
@@ -578,7 +585,10 @@ class BranchEnds:
             is regular), ``partners_found`` (of those, how many have a partner shown: the
             branch went on through the fold, or the perturbation found it), ``partners_by_
             perturbation``, ``returned`` (partner branches that came back to the starting
-            lengths), ``combined``, ``parallel``, ``found_by_partners``.
+            lengths), ``combined``, ``parallel``, ``found_by_partners`` (solutions at the
+            starting lengths reached only through partner branches) and
+            ``found_by_partners_in_model`` (those that satisfy the starting solutions' model:
+            for a suspended robot, every attachment below its anchor).
         """
         ends = self.ends
         lo = self.bounds[0]
@@ -609,6 +619,8 @@ class BranchEnds:
             "combined": sum(e.type == "combined" for e in folds),
             "parallel": sum(e.type == "parallel robot" for e in folds),
             "found_by_partners": len(self.found_by_partners),
+            "found_by_partners_in_model": sum(_in_model(self.start_robot, self.solutions[k])
+                                              for k in self.found_by_partners),
         }
 
     def to_dict(self) -> dict:
@@ -646,8 +658,10 @@ def _follow_one(index: int, sol, system: System, param: str, direction: int, bou
     from .search import merge_root
 
     start_value = float(system.parameter_value(param))
+    # one turn more than max_folds stops the following: after its last allowed fold the
+    # branch may still come back to the starting value
     b = follow_arclength(system, sol.u, param, direction=direction, h=h, h_max=h_max,
-                         bounds=bounds, max_steps=max_steps, max_folds=max_folds,
+                         bounds=bounds, max_steps=max_steps, max_folds=max_folds + 1,
                          returns_to=start_value, rescale=True)
     notes: list = []
     if b.folds:
@@ -664,10 +678,14 @@ def _follow_one(index: int, sol, system: System, param: str, direction: int, bou
         else:
             end.end_state = b.state(k)
             end.diagnostics = end_diagnostics(system.robot, end.end_state)
-        for ev in b.folds[1:]:
+        for ev in b.folds[1:max_folds]:
             f2 = _fold_or_none(b, ev.index, param, dps, notes)
             if f2 is not None:
                 end.chain.append(f2)
+        if len(b.folds) > max_folds:
+            notes.append(f"the partner chain turns again near {param} = "
+                         f"{b.folds[max_folds].parameter:.10g} (fold {max_folds + 1}: not "
+                         "followed further, max_folds)")
         if b.end == "returned":
             for _, guess in crossings(b, start_value, b.folds[-1].index)[-1:]:
                 try:
@@ -677,6 +695,10 @@ def _follow_one(index: int, sol, system: System, param: str, direction: int, bou
                     continue
                 if j >= 0:
                     end.returns_to, end.returned_new = j, new
+                    if new and not _in_model(sol.system.robot, known[j]):
+                        notes.append(f"solution {j + 1}, reached through the partner branch, "
+                                     "has an attachment above its anchor: outside the "
+                                     "suspended model the starting solutions come from")
                 else:
                     notes.append("the partner branch came back to the starting lengths but "
                                  "its solution there could not be certified")
@@ -691,16 +713,30 @@ def _follow_one(index: int, sol, system: System, param: str, direction: int, bou
     return end
 
 
+def _in_model(robot, sol) -> bool:
+    """Whether a solution satisfies ``robot``'s model (a suspended robot: every attachment
+    below its anchor)."""
+    from .kinematics import cable_geometry
+    from .robot import check_pose_below_anchors
+
+    try:
+        check_pose_below_anchors(robot, cable_geometry(robot, sol.state["pose"])[0][:, 2])
+    except InvalidInputError:
+        return False
+    return True
+
+
 def _mp_state(fold: Fold) -> dict:
     """The fold's state at its working precision (mpmath numbers), for the diagnostics."""
-    qf, L0f, Fxf, Fzf, af = fold.aug.unpack(fold.y)
+    with mpmath.workdps(fold.dps):  # the fixed lengths as written, at that precision
+        qf, L0f, Fxf, Fzf, af = fold.aug.unpack(fold.y)
     return {"pose": qf, "L0": L0f, "Fx": Fxf, "Fz": Fzf, "alpha": af}
 
 
 def follow_to_ends(solutions, param: str = "L0_1", direction: int = -1, bounds=None, *,
                    dps: int = 40, max_folds: int = 4, perturb: bool = True, seed: int = 0,
                    robot=None, h: float = 0.02, h_max: float = 0.2, max_steps: int = 4000,
-                   progress=None) -> BranchEnds:
+                   only=None, progress=None) -> BranchEnds:
     """Follow every solution's branch in ``param`` to its end (module docstring).
 
     Parameters
@@ -717,7 +753,8 @@ def follow_to_ends(solutions, param: str = "L0_1", direction: int = -1, bounds=N
     dps : int
         Digits of the fold location and certificates (about ``dps - 5`` certified).
     max_folds : int
-        Folds followed per branch (the first, then the partner chain).
+        Folds located per branch (the first, then the partner chain); the following stops
+        when the branch turns once more (noted) or comes back to the starting value.
     perturb : bool
         Also run the paper's perturbation check at each first fold.
     seed : int
@@ -728,6 +765,9 @@ def follow_to_ends(solutions, param: str = "L0_1", direction: int = -1, bounds=N
         (the Irvine equations hold there; the suspended model excludes it).
     h, h_max, max_steps :
         Arclength steps and budget per branch (:func:`sagedu.follow_arclength`).
+    only : sequence of int, optional
+        Follow only these solutions (0-based); the others still count as known solutions
+        when a partner branch comes back to the starting lengths.
     progress : callable, optional
         ``progress(k, total, text)`` before each branch.
 
@@ -772,11 +812,14 @@ def follow_to_ends(solutions, param: str = "L0_1", direction: int = -1, bounds=N
     L0 = np.asarray(system.L0, dtype=float)
     known = list(sols)
     out = BranchEnds(system.robot, name, direction, (lo, hi), L0, known, len(sols),
-                     search=solutions if hasattr(solutions, "starts") else None)
+                     search=solutions if hasattr(solutions, "starts") else None,
+                     start_robot=sols[0].system.robot)
     try:
         for k, s in enumerate(sols):
             if not np.array_equal(np.asarray(s.system.L0, dtype=float), L0):
                 raise InvalidInputError(f"solution {k} solves another system (other lengths)")
+            if only is not None and k not in only:
+                continue
             if progress is not None:
                 progress(k, len(sols), f"branch {k + 1} of {len(sols)}: following {name}")
             out.ends.append(_follow_one(k, s, system, name, direction, (lo, hi), known,

@@ -879,7 +879,8 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     else:
         radius, text, digits = math.inf, mpmath.nstr(value, 15), 0
         agree = bool(rd.converged and abs(det_value - value) <= 10.0 ** (10 - dps) * abs(value))
-    qf, L0f, Fxf, Fzf, af = aug.unpack(y)
+    with mpmath.workdps(work):  # the fixed exact lengths and pose at the working precision
+        qf, L0f, Fxf, Fzf, af = aug.unpack(y)
     state = {"pose": np.vectorize(float, otypes=[float])(qf),
              "L0": np.vectorize(float, otypes=[float])(L0f),
              "Fx": np.vectorize(float, otypes=[float])(Fxf),
@@ -906,9 +907,10 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     ``alpha`` unknown, ``F_u`` is block triangular, ``[[J_IK, C3], [0, D]]`` with ``D`` the
     diagonal ``dE_alpha / dalpha``; if ``D`` is nonsingular on the enclosure, ``J_IK(y*)`` is
     singular. For an FK system ``F_u`` is ``J_FK`` itself (pose columns in angle rates, an
-    invertible change from the twist where ``cos(pitch) != 0``). A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
-    gives corank exactly 1, and certified full-rank minors of J and J_FK on it make the type
-    (full IK) a theorem about the true fold of the robot as written.
+    invertible change from the twist where ``cos(pitch) != 0``). A certified nonzero
+    ``(N - 1)``-minor of ``J_IK`` (``J_FK``) on the whole enclosure then gives corank exactly 1,
+    and certified full-rank minors of the other matrices on it make the type (full IK, full
+    FK) a theorem about the true fold of the robot as written.
     """
     import flint
 

@@ -105,7 +105,8 @@ def test_fold_reports_a_branch_that_does_not_fold_and_invents_nothing(capsys):
 def test_fold_rejects_a_coordinate_that_is_not_a_pose_coordinate(capsys):
     status, _, err = run(capsys, "fold", "marionet-crane", "--pose", *POSE, "--along", "w")
     assert status == 2
-    assert "invalid choice" in err
+    # --along also takes L0_i (with --L0): the message names both kinds
+    assert "argument --along: 'w'" in err and "(x, y, z, roll, pitch, yaw)" in err
 
 
 def test_ik_pose_above_the_anchors_is_an_error(capsys):
