@@ -401,7 +401,7 @@ def _homotopy_to(robot, L0n, L0s, u, h_min: float = 1e-12) -> float:
         return (r.u, 1.5) if r.converged else None
 
     done = walk(advance, u, 0.0, 1.0, 0.05, h_min=h_min, h_max=0.25, max_steps=400)
-    return float(done.t)
+    return float(done.t)  # type: ignore[arg-type]  # a float walk: t is a float
 
 
 # ------------------------------------------------------------------ one branch to its end

@@ -24,6 +24,7 @@ location) from :mod:`sagedu.solutions`, :mod:`sagedu.continuation` and
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -367,7 +368,7 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     if solutions is None:
         solutions = cached(fk_search, rob, list(L0)) if cache else fk_search(rob, list(L0))
     follow_robot = rob if suspended else replace(rob, suspended=False)
-    options = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
+    options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
                "robot": follow_robot}
     if cache and progress is None:
         return cached(follow_to_ends, solutions, param, direction, bounds, **options)
