@@ -24,6 +24,7 @@ import numpy as np
 
 from . import jit
 from .backend import FLOAT, Backend, backend_of
+from .docstrings import shared_docs
 from .errors import InvalidInputError
 from .kinematics import (
     BLOCKS,
@@ -152,10 +153,8 @@ class System:
     The IK of the symmetric robot at its symmetric pose (section III.A.1): the equal-tension
     solution solves the 18 equations, and ``J_IK`` is singular there, the paper's point.
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> system = ik_system(robot, pose)
     >>> system.n_unknowns, system.n_equations, system.is_square
     (18, 18, True)
@@ -233,9 +232,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> system.index("Fx_2"), system.index(("L0", 0)), system.free("x").index("x")
         (7, 0, 0)
         """
@@ -257,6 +255,7 @@ class System:
             self._cache["slices"] = hit
         return hit
 
+    @shared_docs
     def unpack(self, u, bk: Backend | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
@@ -268,8 +267,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector (floats, mpmath or arb numbers).
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -280,8 +278,7 @@ class System:
 
         Raises
         ------
-        InvalidInputError
-            ``u`` has the wrong length.
+        {raises_u}
 
         Examples
         --------
@@ -318,30 +315,25 @@ class System:
         """A fixed per-cable block in ``bk`` (the exact lengths for mpmath and arb)."""
         if b != "L0" or bk.name == "float" or self.L0_exact is None:
             return bk.asarray(getattr(self, b))
-        import mpmath
-
-        key = ("L0", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
-        hit = self._cache.get(key)
-        if hit is None:
-            from .exact import to_backend
-
-            hit = to_backend(self.L0_exact, bk)
-            self._cache[key] = hit
-        return hit
+        return self._converted("L0", self.L0_exact, bk)
 
     def _q(self, bk: Backend) -> np.ndarray:
         """The fixed pose coordinates in ``bk``: the exact ones converted at the working
         precision (mpmath, arb), the float64 ones otherwise."""
         if bk.name == "float" or self.q_exact is None:
             return bk.asarray(self.q)
+        return self._converted("q", self.q_exact, bk)
+
+    def _converted(self, what: str, exact, bk: Backend) -> np.ndarray:
+        """``exact`` in ``bk``, converted once per backend and precision."""
         import mpmath
 
-        key = ("q", bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
+        key = (what, bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
         hit = self._cache.get(key)
         if hit is None:
             from .exact import to_backend
 
-            hit = to_backend(self.q_exact, bk)
+            hit = to_backend(exact, bk)
             self._cache[key] = hit
         return hit
 
@@ -380,10 +372,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> bool(np.array_equal(system.pack(*system.unpack(u)), u))
         True
         """
@@ -424,6 +414,7 @@ class System:
         return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
 
     # ------------------------------------------------------------- evaluation
+    @shared_docs
     def residual(self, u, bk: Backend | None = None) -> np.ndarray:
         """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
 
@@ -431,8 +422,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector.
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -441,17 +431,14 @@ class System:
 
         Raises
         ------
-        InvalidInputError
-            ``u`` has the wrong length.
+        {raises_u}
 
         Examples
         --------
         The equal-tension solution of section III.A.1 solves the FK at its own lengths too:
 
-        >>> from sagedu import robots
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+        >>> from sagedu.examples import symmetric_state
+        >>> robot, pose, L0, Fx, Fz = symmetric_state()
         >>> fk = fk_system(robot, L0)
         >>> alpha = ik_system(robot, pose).alpha
         >>> F = fk.residual(fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=alpha))
@@ -464,6 +451,7 @@ class System:
         geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
+    @shared_docs
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
         """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
 
@@ -471,8 +459,7 @@ class System:
         ----------
         u : array (n_unknowns,)
             The unknown vector.
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
         wrt : str
             ``"pose"``: columns of pose unknowns are derivatives with respect to the
             coordinates; see :func:`sagedu.kinematics.jacobian` for the twist variant.
@@ -488,10 +475,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> J = system.jacobian(u)
         >>> e = np.zeros(18); e[6] = 1e-6  # Fx_1
         >>> fd = (system.residual(u + e) - system.residual(u - e)) / 2e-6
@@ -503,6 +488,7 @@ class System:
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
+    @shared_docs
     def derivatives(self, u, order: int, bk: Backend | None = None):
         """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
 
@@ -514,8 +500,7 @@ class System:
             The unknown vector.
         order : int
             2 for the Hessian entries, 3 ...
-        bk : Backend, optional
-            The arithmetic (default: the one of ``u``).
+        {bk_u}
 
         Returns
         -------
@@ -528,10 +513,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> rows, cols, vals = system.derivatives(u, 2)
         >>> cols.shape[1], len(rows) == len(vals)
         (2, True)
@@ -573,10 +556,8 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-        >>> u = system.pack(L0=np.full(6, 12.0), Fx=np.full(6, 100.0), Fz=np.full(6, -50.0))
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> s = system.unknown_scale(u)
         >>> s.shape, bool((s > 0).all())
         ((18,), True)
@@ -731,9 +712,10 @@ class System:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        The rest lengths of an IK system are unknowns; what it stores for them (1 m) is not used:
+
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, system, u = marionet_ik()
         >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
         (11.83, 1.0)
         """
@@ -797,6 +779,7 @@ class System:
         Returns
         -------
         int
+            Its position in ``u`` (the last, for the parameter :meth:`free` added).
 
         Raises
         ------
@@ -845,6 +828,15 @@ def exact_coordinates(pose) -> np.ndarray:
 
 
 
+def _state_entry(key: str, doc: str) -> property:
+    # one read-only property per entry of the state dict, with its unit in the docstring
+    def get(self) -> np.ndarray:
+        return self.state[key]
+
+    get.__doc__ = doc
+    return property(get)
+
+
 class StateView:
     """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
     hold both: :class:`sagedu.Solution`, :class:`sagedu.singular_roots.SingularSolution`)."""
@@ -857,39 +849,49 @@ class StateView:
         """The full state, float64 (:meth:`System.state`)."""
         return self.system.state(self.u)
 
-    @property
-    def L0(self) -> np.ndarray:
-        """Rest lengths, m."""
-        return self.state["L0"]
-
-    @property
-    def Fx(self) -> np.ndarray:
-        """Horizontal forces at the attachments, N."""
-        return self.state["Fx"]
-
-    @property
-    def Fz(self) -> np.ndarray:
-        """Vertical forces at the attachments, N."""
-        return self.state["Fz"]
-
-    @property
-    def alpha(self) -> np.ndarray:
-        """Angles of the cable planes (eq. 3), rad."""
-        return self.state["alpha"]
+    L0 = _state_entry("L0", "Rest lengths, m.")
+    Fx = _state_entry("Fx", "Horizontal forces at the attachments, N.")
+    Fz = _state_entry("Fz", "Vertical forces at the attachments, N.")
+    alpha = _state_entry("alpha", "Angles of the cable planes (eq. 3), rad.")
 
     @property
     def pose(self) -> Pose:
         """The platform's pose."""
         return Pose.from_coordinates(self.state["pose"])
 
+    def state_dict(self) -> dict:
+        """The state as JSON-ready lists: ``L0``, ``Fx``, ``Fz``, and for an FK system also
+        ``pose`` (``x``, ``y``, ``z``, ``roll``, ``pitch``, ``yaw``: m, rad) and ``alpha``.
 
+        Returns
+        -------
+        dict
+            The entries that every ``--json`` report of a state shares.
+
+        Examples
+        --------
+        >>> from sagedu.examples import symmetric_fk
+        >>> from sagedu.solutions import Solution
+        >>> robot, fk, u = symmetric_fk()
+        >>> sorted(Solution(u, fk, None).state_dict()["pose"])
+        ['pitch', 'roll', 'x', 'y', 'yaw', 'z']
+        """
+        st = self.state
+        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
+        if self.system.kind == "FK":
+            d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
+                                 np.asarray(st["pose"], dtype=float).tolist(), strict=True))
+            d["alpha"] = st["alpha"].tolist()
+        return d
+
+
+@shared_docs
 def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
     """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot_pose}
     fixed_lengths : dict {cable index (0-based): L0}, optional
         For ``n > 6``: the ``n - 6`` extra conditions that make the IK square. Those lengths
         are then given, not unknown (the documented choice of sagedu; the tension distribution
@@ -966,14 +968,14 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     return sys
 
 
+@shared_docs
 def ik_system_underdetermined(robot: Robot, pose) -> System:
     """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
     than equations), for continuation along the solution manifold.
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot_pose}
 
     Returns
     -------
