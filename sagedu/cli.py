@@ -445,18 +445,20 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
 # ------------------------------------------------------------------------ fold
 
 
-def _fold_range(args: argparse.Namespace, c: float) -> tuple[float, float]:
-    """The range of the moving coordinate: in either order, not empty, around the pose."""
+def _fold_range(args: argparse.Namespace, c: float, default: tuple[float, float] | None = None,
+                start: str = "the pose's") -> tuple[float, float]:
+    """The range of the moving parameter: in either order, not empty, around its starting
+    value ``c`` (``default``, else +-1 around it, without ``--range``)."""
     from .errors import InvalidInputError
 
     if not args.range:
-        return c - 1.0, c + 1.0
+        return default if default is not None else (c - 1.0, c + 1.0)
     lo, hi = sorted(args.range)
     if lo == hi:
         raise InvalidInputError(f"--range {lo:g} {hi:g} is empty: give two different values")
     if not lo < c < hi:
-        raise InvalidInputError(f"--range [{lo:g}, {hi:g}] does not contain the pose's "
-                                f"{args.along} = {c:g}: the branch starts at the pose")
+        raise InvalidInputError(f"--range [{lo:g}, {hi:g}] does not contain {start} "
+                                f"{args.along} = {c:g}: the branch starts there")
     return lo, hi
 
 
@@ -520,22 +522,6 @@ def _fold(args: argparse.Namespace) -> int:
     return _fold_report(args, robot, folds, missing)
 
 
-def _fk_fold_bounds(args: argparse.Namespace, start: float) -> tuple[float, float]:
-    """The range of the moving length: ``--range`` in either order, around the start; default
-    0.1 m (the paper's stop) to three times the start."""
-    from .errors import InvalidInputError
-
-    if not args.range:
-        return 0.1, 3.0 * start
-    lo, hi = sorted(args.range)
-    if lo == hi:
-        raise InvalidInputError(f"--range {lo:g} {hi:g} is empty: give two different values")
-    if not lo < start < hi:
-        raise InvalidInputError(f"--range [{lo:g}, {hi:g}] does not contain the starting "
-                                f"{args.along} = {start:g}: the branches start there")
-    return lo, hi
-
-
 def _fold_fk(args: argparse.Namespace) -> int:
     """``fold ROBOT --L0 ... --along L0_i``: every FK solution at the lengths followed to its
     branch's end (:func:`sagedu.branch_ends.follow_to_ends`)."""
@@ -557,7 +543,9 @@ def _fold_fk(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--along {args.along}: {robot.name} has {robot.n} cables "
                                 f"(L0_1 ... L0_{robot.n})")
     target = fk_system(robot, args.L0)  # checks the count and the values of --L0
-    bounds = _fk_fold_bounds(args, float(target.L0[i - 1]))
+    start = float(target.L0[i - 1])
+    # default: down to 0.1 m (the paper's stop), up to three times the start
+    bounds = _fold_range(args, start, (0.1, 3.0 * start), "the starting")
     follow_robot = replace(robot, suspended=False) if args.past_anchors else robot
     with _progress(args, "sagedu fold") as bar:
         try:
