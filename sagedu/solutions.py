@@ -55,6 +55,7 @@ from . import jit
 from .cable import cable_forces
 from .certify import Certificate, certify
 from .continuation import walk
+from .docstrings import shared_docs
 from .errors import Interrupted, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, cable_geometry
 from .newton import NewtonResult, newton
@@ -82,16 +83,11 @@ class Solution(StateView):
     --------
     The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1):
 
-    >>> from sagedu import robots
+    >>> from sagedu.examples import symmetric_fk
     >>> from sagedu.certify import certify
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> robot, fk, u = symmetric_fk()
     >>> sol = Solution(u, fk, certify(fk, u))
-    >>> sol.pose.position.round(9).tolist(), bool(np.allclose(sol.Fz, Fz))
+    >>> sol.pose.position.round(9).tolist(), bool(np.allclose(sol.Fz, -robot.weight / 6))
     ([0.0, 0.0, 2.0], True)
     >>> sorted(sol.state)
     ['Fx', 'Fz', 'L0', 'alpha', 'pose']
@@ -113,26 +109,15 @@ class Solution(StateView):
 
         Examples
         --------
-        >>> from sagedu import robots
+        >>> from sagedu.examples import symmetric_fk
         >>> from sagedu.certify import certify
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-        >>> fk = fk_system(robot, L0)
-        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> robot, fk, u = symmetric_fk()
         >>> d = Solution(u, fk, certify(fk, u)).to_dict()
         >>> import json; d["certified"], round(json.loads(json.dumps(d))["pose"]["z"], 9)
         (True, 2.0)
         """
-        st = self.state
         c = self.certificate
-        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
-        if self.system.kind == "FK":
-            q = st["pose"]
-            d["pose"] = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4],
-                         "yaw": q[5]}
-            d["alpha"] = st["alpha"].tolist()
+        d = self.state_dict()
         d.update({"certified": bool(c.certified), "radius": c.existence_radius,
                   "uniqueness_radius": c.uniqueness_radius, "digits": c.digits, "h": c.h})
         return d
@@ -215,14 +200,11 @@ class SolutionSet:
 
         Examples
         --------
-        >>> from sagedu import robots
+        A solution is kept once; the same root certified again is recognised:
+
+        >>> from sagedu.examples import symmetric_fk
         >>> from sagedu.certify import certify
-        >>> from sagedu.paper import symmetric_solution
-        >>> robot = robots.symmetric_six()
-        >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-        >>> fk = fk_system(robot, L0)
-        >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-        ...                        alpha=ik_system(robot, pose).alpha)).solution
+        >>> robot, fk, u = symmetric_fk()
         >>> sols = SolutionSet()
         >>> sols.add(Solution(u, fk, certify(fk, u))), sols.add(Solution(u, fk, certify(fk, u)))
         (True, False)
@@ -503,6 +485,7 @@ def reduced_ik(system: System, L0_start, max_iter: int = 60, tol: float = 1e-11)
     return out[0] if single else out
 
 
+@shared_docs
 def ideal_tensions(robot: Robot, pose) -> np.ndarray:
     """Minimum-norm tensions of the massless straight-cable model at a pose (eq. 1).
 
@@ -511,8 +494,7 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot_pose}
 
     Returns
     -------
@@ -537,6 +519,7 @@ def ideal_tensions(robot: Robot, pose) -> np.ndarray:
     return np.linalg.lstsq(W, wrench, rcond=None)[0]
 
 
+@shared_docs
 def default_fixed_lengths(robot: Robot, pose) -> dict:
     """sagedu's documented choice of the ``n - 6`` extra IK conditions for ``n > 6``.
 
@@ -548,8 +531,7 @@ def default_fixed_lengths(robot: Robot, pose) -> dict:
 
     Parameters
     ----------
-    robot : Robot
-    pose : Pose or 6 coordinates
+    {robot_pose}
 
     Returns
     -------
@@ -896,10 +878,8 @@ def reduced_fk(system: System, q0, max_iter: int = 60, tol: float = 1e-11,
     The symmetric robot at the lengths of its equal-tension solution (section III.A.1), from a
     pose 10 cm off, returns to the symmetric pose:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> u = reduced_fk(fk_system(robot, L0), [0.1, 0.1, 1.9, 0.0, 0.0, 0.0])
     >>> bool(np.allclose(u[:6], pose.coordinates, atol=1e-9))
     True
