@@ -130,9 +130,17 @@ def test_reproduce_unknown_section_is_an_error(capsys):
     assert "unknown section" in err
 
 
-def test_figures_writes_the_papers_figures(capsys, tmp_path):
+def test_figures_writes_the_papers_figures(capsys, tmp_path, monkeypatch):
+    import sagedu.figures
+    from sagedu.paper import cogiro_fk_study
+
+    # Fig. 5 and 6 from the short form of section IV's experiment (the whole one takes
+    # minutes: it runs in tests/test_section_iv.py's slow test)
+    monkeypatch.setattr(sagedu.figures, "cogiro_fk_singularities",
+                        lambda: cogiro_fk_study(short=True))
     status, out, _ = run(capsys, "figures", "--out", str(tmp_path))
     assert status == 0
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert files == ["fig3_det_JIK_det_J.png", "fig4_L0_1_branches.png"]
+    assert files == ["fig3_det_JIK_det_J.png", "fig4_L0_1_branches.png",
+                     "fig5_cogiro_fk_singularity.png", "fig6_cond_J_IK.png"]
     assert all((tmp_path / f).stat().st_size > 10_000 for f in files)
