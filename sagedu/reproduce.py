@@ -273,8 +273,9 @@ def _rows_IV_A_branches(study) -> list[Row]:
             f"through the fold by pseudo-arclength, or by the paper's perturbation (< 0.01 mm) "
             f"and homotopy ({c['partners_by_perturbation']} by perturbation); partner branches "
             f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
-            f"{c['found_by_partners']}; agrees means every such fold has its partner, as in "
-            "the paper"),
+            f"{c['found_by_partners']} ({c.get('found_by_partners_in_model', 0)} of them with "
+            "every attachment below its anchor, the suspended model the search covers); agrees "
+            "means every such fold has its partner, as in the paper"),
         Row("IV.A.combined", "combined singularities (J_IK singular too)",
             PAPER["IV.A.combined"], c["combined"], c["combined"] == 0,
             f"J_IK's rank at each fold, proved in ball arithmetic; parallel-robot folds: "
