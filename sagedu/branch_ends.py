@@ -237,8 +237,9 @@ def same_fold(a: Fold, b: Fold) -> bool:
     """Whether two certified folds are provably the same point (a *pair* of branches).
 
     ``b``'s point, its null vector normalised for ``a``'s Moore-Spence system, is certified in
-    that system; the two are the same fold when ``b``'s existence box lies inside ``a``'s
-    uniqueness box (:meth:`sagedu.certify.Certificate.same_root`), in ball arithmetic.
+    that system, over a ball wide enough to reach all of ``a``'s existence box; the two are
+    the same fold when that box lies inside the uniqueness ball of the new certificate
+    (:meth:`sagedu.certify.Certificate.same_root`), in ball arithmetic.
 
     Parameters
     ----------
@@ -262,8 +263,16 @@ def same_fold(a: Fold, b: Fold) -> bool:
     if not (a.certified and b.certified) or a.parameter != b.parameter or a.system is None:
         return False
     ms = a.system
-    if len(b.y) != len(a.y) or not np.array_equal(np.asarray(a.aug.L0, dtype=float),
-                                                  np.asarray(b.aug.L0, dtype=float)):
+    if len(b.y) != len(a.y) or a.aug.names != b.aug.names:
+        return False
+    # the same fixed values (the freed parameter's stored value is only where it was freed)
+    fixed = [k for k in range(a.aug.robot.n) if f"L0_{k + 1}" != a.parameter]
+    coords = [k for k, c in enumerate(("x", "y", "z", "roll", "pitch", "yaw"))
+              if c != a.parameter]
+    if not (np.array_equal(np.asarray(a.aug.L0, dtype=float)[fixed],
+                           np.asarray(b.aug.L0, dtype=float)[fixed])
+            and np.array_equal(np.asarray(a.aug.q, dtype=float)[coords],
+                               np.asarray(b.aug.q, dtype=float)[coords])):
         return False
     # cheap refusal first: values apart by more than both radii
     if abs(float(a.value - b.value)) > 1e3 * (a.radius + b.radius) + 1e-12 * abs(float(a.value)):
@@ -274,11 +283,23 @@ def same_fold(a: Fold, b: Fold) -> bool:
         if lv == 0:
             return False
         w = ms.pack(b.y, np.array([x / lv for x in b.v], dtype=object))
+        ca = a.certificate
+        if ca is None:
+            return False
         try:
-            cert = certify(ms, w)
+            c0 = certify(ms, w)
+            if not c0.certified:
+                return False
+            # the uniqueness ball around b's point must hold a's whole existence box: bound
+            # gamma over a ball that large (the existence radius stays b's)
+            sc = np.asarray(c0.scale, dtype=float)
+            reach = max(abs(float(w[k] - ca.center[k])) / sc[k] + ca.existence_radius *
+                        float(ca.scale[k]) / sc[k] for k in range(len(sc)))
+            factor = max(2.0, 2.0 * reach / max(c0.eta, 1e-300))
+            cert = certify(ms, w, domain_factor=factor) if factor > 2.0 else c0
         except SageduError:
             return False
-    return bool(a.certificate is not None and a.certificate.same_root(cert))
+    return bool(cert.same_root(ca))
 
 
 # ------------------------------------------------------------------ the paper's perturbation

@@ -112,11 +112,13 @@ def test_end_diagnostics_against_cauchy_binet_and_svd(lifted_end):
     assert d.cond_J_IK > 1e4
 
 
-def test_same_fold_proves_a_fold_equal_to_itself_only(lifted_end):
+def test_same_fold_proves_equality_and_refuses_a_point_elsewhere(lifted_end):
+    """A fold is the same as itself; a point 1 cm away in L0_1 (not a fold: far from any
+    root of the Moore-Spence system) is not proved to be the same."""
     f = lifted_end.ends[0].fold
     assert same_fold(f, f)
     other = dataclasses.replace(f, y=f.y.copy())
-    other.y[other.aug.index("L0_1")] += mpmath.mpf("1e-20")  # a different point
+    other.y[other.aug.index("L0_1")] += mpmath.mpf("0.01")
     assert not same_fold(f, other)
 
 
@@ -176,33 +178,42 @@ def marionet_search():
 def test_partner_through_the_fold_returns_to_a_solution_of_the_search(marionet_search):
     """On MARIONET-CRANE some FK branch, followed as L0_1 grows, folds and comes back to the
     starting lengths on another solution the search found: the partner branch through the
-    fold. Checked: the fold between them is certified; Newton at the starting lengths from
-    the return crossing lands in the certified enclosure of that search solution."""
+    fold. Checked: the fold is certified; Newton at the starting lengths from the return
+    crossing lands in the certified enclosure of that search solution; and the branch of that
+    solution, followed the same way, ends at the same fold: the two are a pair (proved by
+    :func:`same_fold`, and their certified values agree)."""
+    from sagedu.newton import newton
+    from sagedu.search import merge_root
+
     sols = marionet_search
     assert len(sols) >= 2
     L1 = float(sols[0].system.L0[0])
-    pick = None
+    pick = back = None
     for k, s in enumerate(sols):  # which branch comes back (cheap float64 following)
         b = follow_arclength(s.system, s.u, "L0_1", direction=1, bounds=(0.1, 3 * L1),
                              max_steps=1500, returns_to=L1, max_folds=2, rescale=True)
-        if b.end == "returned":
-            pick = k
-            break
-    assert pick is not None, "no MARIONET-CRANE FK branch came back through a fold"
-    ends = follow_to_ends(sols, "L0_1", +1, dps=30, max_folds=1, perturb=False, only=[pick])
-    e = ends.ends[0]
-    assert e.end == "fold" and e.certified
-    assert e.returns_to is not None and e.returns_to != pick and not e.returned_new
-    assert e.returns_to < len(sols) and ends.counts()["found_by_partners"] == 0
-    from sagedu.newton import newton
-
+        if b.end == "returned" and len(b.folds) == 1:
+            j, new = merge_root(s.system, crossings(b, L1, b.folds[0].index)[-1][1],
+                                list(sols), {})
+            if j >= 0 and not new and j != k:
+                pick, back = k, j
+                break
+    assert pick is not None, "no MARIONET-CRANE FK branch came back through one fold"
+    ends = follow_to_ends(sols, "L0_1", +1, dps=30, max_folds=1, perturb=False,
+                          only=[pick, back])
+    e, e2 = ends.ends
+    assert e.end == "fold" and e.certified and e2.end == "fold" and e2.certified
+    assert e.returns_to == back and not e.returned_new
+    assert ends.counts()["found_by_partners"] == 0
     b = e.branch
     _, guess = crossings(b, L1, b.folds[-1].index)[-1]
-    target = sols[e.returns_to]
+    target = sols[back]
     r = newton(target.system, guess)
     assert r.converged
     r = newton(target.system, target.system.canonical(r.u))  # angles in the search's range
     assert r.converged and target.certificate.contains(r.u)
+    assert e.pair == back and e2.pair == pick and ends.pairs() == [tuple(sorted((pick, back)))]
+    assert abs(e.fold.value - e2.fold.value) <= e.fold.radius + e2.fold.radius
 
 
 @pytest.mark.slow
