@@ -261,8 +261,8 @@ def _rows_IV_A_branches(study) -> list[Row]:
             f"{ends}; {data}"),
         Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
             PAPER["IV.A.pairs"], c["pairs"], False,
-            f"proved the same fold (certified enclosures intersect, sagedu.branch_ends."
-            f"same_fold); pairs (branch numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
+            f"proved to end at the same fold (sagedu.branch_ends.same_fold); pairs (branch "
+            f"numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
             f"24-50, 28-46, 37-41, 38-45; {data}"),
         Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
             PAPER["IV.A.non_parallel"], c["non_parallel"], False,
