@@ -383,13 +383,41 @@ class MooreSpence(_FoldSystem):
         return np.array(R), np.array(C), vals
 
 
+def _mp_det_inv(M, inverse: bool):
+    """``(det M, M^-1 or None)`` for mpmath entries, at the working precision, by Arb
+    (python-flint; midpoints of its balls): mpmath's own LU is a hundred times slower on the
+    30 x 30 ``J_FK`` of COGIRO. Newton needs no error bound here."""
+    import flint
+
+    from .backend import get_backend
+
+    ARB = get_backend("arb")
+    saved = flint.ctx.prec
+    try:
+        flint.ctx.prec = mpmath.mp.prec + 16
+        A = flint.arb_mat([[ARB.number(x) for x in row] for row in np.asarray(M)])
+        d = MPMATH.number(A.det())
+        inv = None
+        if inverse:
+            m = A.nrows()
+            X = A.solve(flint.arb_mat([[int(i == j) for j in range(m)] for i in range(m)]),
+                        algorithm="approx")
+            inv = np.array([[MPMATH.number(X[i, j]) for j in range(m)] for i in range(m)],
+                           dtype=object)
+    finally:
+        flint.ctx.prec = saved
+    return d, inv
+
+
 @shared_docs
 class DeterminantSystem(_FoldSystem):
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
 
     ``M`` is ``J_IK`` (IK) or ``J_FK`` (FK) inside ``aug``'s Jacobian; ``D_ref`` is Hadamard's
-    bound on ``|det M|`` at ``y0``, so that the last equation is of order 1.
+    bound on ``|det M|`` at ``y0`` for ``M`` scaled by the natural sizes of its equations and
+    unknowns (then brought back to ``M``'s units), so that the last equation is of order 1
+    away from a singularity.
 
     Parameters
     ----------
@@ -426,9 +454,16 @@ class DeterminantSystem(_FoldSystem):
         self.rows, self.cols = _det_indices(aug, param)
         y0f = np.vectorize(float, otypes=[float])(np.asarray(y0))
         M = np.asarray(aug.jacobian(y0f), dtype=float)[np.ix_(self.rows, self.cols)]
-        # Hadamard's bound: |det M| <= prod of column norms, so det / D_ref is at most 1
-        self.D_ref = float(np.prod(np.linalg.norm(M, axis=0)))
         self._yscale = aug.unknown_scale(y0f)
+        # Hadamard's bound of M scaled by the natural sizes of its rows and columns (the
+        # scaled matrix's |det| is at most the product of its column norms), brought back to
+        # M's units: unscaled, the bound of an ill-scaled J_FK (forces of 1e4 N beside
+        # angles) exceeds |det M| by 1e60 and the last equation vanishes in rounding
+        row_s = np.asarray(aug.equation_scale, dtype=float)[self.rows]
+        col_s = self._yscale[self.cols]
+        Ms = M / row_s[:, None] * col_s[None, :]
+        log_c = float(np.sum(np.log(col_s)) - np.sum(np.log(row_s)))
+        self.D_ref = float(np.exp(np.sum(np.log(np.linalg.norm(Ms, axis=0))) - log_c))
 
     @property
     def n_unknowns(self) -> int:
@@ -483,6 +518,8 @@ class DeterminantSystem(_FoldSystem):
         """``det M`` and ``M^-1`` in the backend."""
         if bk.name == "float":
             return float(np.linalg.det(M)), np.linalg.inv(M)
+        if bk.name == "mpmath":
+            return _mp_det_inv(M, inverse=True)
         A = mpmath.matrix(M.tolist())
         d = mpmath.det(A)
         Ai = mpmath.inverse(A)
@@ -492,8 +529,12 @@ class DeterminantSystem(_FoldSystem):
         # (F(y), det M(y) / D_ref)
         F = self.aug.residual(y, bk)
         _, M = self._M(y, bk)
-        d = float(np.linalg.det(M)) if bk.name == "float" else mpmath.det(mpmath.matrix(
-            M.tolist()))
+        if bk.name == "float":
+            d = float(np.linalg.det(M))
+        elif bk.name == "mpmath":
+            d = _mp_det_inv(M, inverse=False)[0]
+        else:
+            d = mpmath.det(mpmath.matrix(M.tolist()))
         return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
 
     def _jacobian(self, y, bk: Backend) -> np.ndarray:
@@ -559,6 +600,8 @@ class Fold:
     seconds : float
     dps : int
         Working digits.
+    system : MooreSpence or None
+        The system certified (its ``l`` normalises ``v``).
 
     Examples
     --------
@@ -588,6 +631,9 @@ class Fold:
     classification: Classification | None = None
     seconds: float = 0.0
     dps: int = 40
+    #: the Moore-Spence system the certificate is about (:func:`sagedu.branch_ends.same_fold`
+    #: certifies another fold's point in it)
+    system: MooreSpence | None = None
 
     def to_dict(self, branch: int | None = None) -> dict:
         """JSON-ready description (the CLI's ``--json`` fold entries).
@@ -680,6 +726,13 @@ def _digits_string(x, radius_abs: float) -> tuple[str, int]:
     return mpmath.nstr(x, digits, strip_zeros=False), digits
 
 
+#: Scaled residual of the float64 Moore-Spence iterate accepted as the start of the mpmath
+#: refinement when the float64 corrections do not reach Newton's tolerance (rounding noise)
+_FLOAT_FOLD_RESIDUAL = 1e-9
+#: Digits beyond ``dps`` at which :func:`locate_fold` works (cancellation at high tension)
+_GUARD_DIGITS = 10
+
+
 def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = True,
                 classify_fold: bool = True) -> Fold:
     """Locate the fold near ``(system, u)`` in ``param`` to about ``dps - 5`` digits.
@@ -693,7 +746,9 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     param : str
         The branch's parameter; it becomes an unknown.
     dps : int
-        mpmath digits of the Newton runs and of the certificate.
+        Digits asked for: the Newton runs and the certificate work at ``dps + 10`` (guard
+        digits against eq. 2's cancellation at high tension) and stop at a correction of
+        ``10^(3 - dps)``.
     certify_fold : bool
         Certify the Moore-Spence solution (Kantorovich, in ball arithmetic).
     classify_fold : bool
@@ -748,13 +803,19 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     ms = MooreSpence(aug, param, y0, v0)
     w0 = ms.pack(y0, v0)
     r = newton(ms, w0, max_iter=40)
-    if not r.converged:
+    # a float64 residual at rounding level is enough of a start for the mpmath refinement
+    # (where forces reach 1e5 N the float corrections stall at ~1e-12, above Newton's tol)
+    if not (r.converged or r.residual_norm < _FLOAT_FOLD_RESIDUAL):
         raise ConvergenceError(f"no fold near this point: Newton on the Moore-Spence system "
                                f"failed ({r.message})")
     w = r.u
     ms = MooreSpence(aug, param, ms.split(w)[0], ms.split(w)[1])
-    with mpmath.workdps(dps):
-        rm: NewtonResult = newton(ms, MPMATH.asarray(w), dps=dps, max_iter=30)
+    # guard digits: where forces reach 1e5-1e6 N eq. 2 loses ~6 digits to cancellation, and
+    # Newton's corrections would stall above a tolerance of 10^(3 - dps) at dps digits
+    work = dps + _GUARD_DIGITS
+    tol = mpmath.mpf(10) ** (3 - dps)
+    with mpmath.workdps(work):
+        rm: NewtonResult = newton(ms, MPMATH.asarray(w), dps=work, tol=tol, max_iter=30)
         if not rm.converged:
             raise ConvergenceError(f"the fold could not be refined to {dps} digits: "
                                    f"{rm.message}")
@@ -764,7 +825,7 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
         value = y[kp]
         # the paper's system, from the same start, for comparison
         ds = DeterminantSystem(aug, param, y0)
-        rd = newton(ds, MPMATH.asarray(ms.split(w)[0]), dps=dps, max_iter=30)
+        rd = newton(ds, MPMATH.asarray(ms.split(w)[0]), dps=work, tol=tol, max_iter=30)
         det_value = rd.u[kp] if rd.converged else mpmath.nan
     if cert is not None and cert.certified:
         radius = cert.existence_radius * float(cert.scale[kp])
@@ -775,7 +836,8 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
     else:
         radius, text, digits = math.inf, mpmath.nstr(value, 15), 0
         agree = bool(rd.converged and abs(det_value - value) <= 10.0 ** (10 - dps) * abs(value))
-    qf, L0f, Fxf, Fzf, af = aug.unpack(y)
+    with mpmath.workdps(work):  # the fixed exact lengths and pose at the working precision
+        qf, L0f, Fxf, Fzf, af = aug.unpack(y)
     state = {"pose": np.vectorize(float, otypes=[float])(qf),
              "L0": np.vectorize(float, otypes=[float])(L0f),
              "Fx": np.vectorize(float, otypes=[float])(Fxf),
@@ -783,7 +845,7 @@ def locate_fold(system: System, u, param, dps: int = 40, certify_fold: bool = Tr
              "alpha": np.vectorize(float, otypes=[float])(af)}
     fold = Fold(str(param), value, text, digits, radius,
                 bool(cert is not None and cert.certified), cert, det_value, agree, state, aug,
-                y, v, None, 0.0, dps)
+                y, v, None, 0.0, work, ms)
     if classify_fold:
         with mpmath.workdps(dps):
             fold.classification = classify(aug.robot, qf, L0f, Fxf, Fzf, af,
@@ -801,9 +863,11 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     ``F(y*) = 0, F_u(y*) v* = 0, l . v* = 1``: ``F_u(y*)`` is singular (``v* != 0``). With
     ``alpha`` unknown, ``F_u`` is block triangular, ``[[J_IK, C3], [0, D]]`` with ``D`` the
     diagonal ``dE_alpha / dalpha``; if ``D`` is nonsingular on the enclosure, ``J_IK(y*)`` is
-    singular. A certified nonzero ``(N - 1)``-minor of ``J_IK`` on the whole enclosure then
-    gives corank exactly 1, and certified full-rank minors of J and J_FK on it make the type
-    (full IK) a theorem about the true fold of the robot as written.
+    singular. For an FK system ``F_u`` is ``J_FK`` itself (pose columns in angle rates, an
+    invertible change from the twist where ``cos(pitch) != 0``). A certified nonzero
+    ``(N - 1)``-minor of ``J_IK`` (``J_FK``) on the whole enclosure then gives corank exactly 1,
+    and certified full-rank minors of the other matrices on it make the type (full IK, full
+    FK) a theorem about the true fold of the robot as written.
     """
     import flint
 
@@ -838,10 +902,20 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     ranks = {"J": c.rank_J, "J_IK": c.rank_J_IK, "J_FK": c.rank_J_FK}
     box = prove_ranks(aug.robot, qb, L0b, Fxb, Fzb, ab, ranks, None, bits=bits)
     N_ik = 3 * aug.robot.n
+    # FK: F_u is J_FK with the pose's columns in roll-pitch-yaw rates; J_FK's twist columns
+    # differ by the rates-to-twist map, invertible where cos(pitch) != 0
+    N_fk = 3 * aug.robot.n + 6
+    with arb_precision(bits):
+        twist_ok = aug.kind == "FK" and not ARB.number(qb[4]).cos().contains(0)
     for k, text in box.items():
         if text.startswith("not proved"):
             continue
-        if k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
+        if k == "J_FK" and c.rank_J_FK == N_fk - 1 and twist_ok:
+            c.proofs[k] = (f"rank = {N_fk - 1} exactly at the fold: singular there (the "
+                           "certified Moore-Spence enclosure holds a null vector; cos(pitch) "
+                           "!= 0 on it) and " + text + " on the whole enclosure")
+            c.notes = [m for m in c.notes if not m.startswith("rank J_FK <=")]
+        elif k == "J_IK" and c.rank_J_IK == N_ik - 1 and D_ok:
             c.proofs[k] = (f"rank = {N_ik - 1} exactly at the fold: singular there (the "
                            "certified Moore-Spence enclosure holds a null vector) and "
                            + text + " on the whole enclosure")
