@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import jit
 from .certify import certify
 from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from .kinematics import IK_LAYOUT, jacobian
@@ -806,13 +807,19 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
     sys_p, ub = base_u(y)
     branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
     n_folds = 0
+    # the same step compiled (corrector, tangent and the point's diagnostics), where it applies
+    fast = jit.arclength_stepper(system, aug, s) if jit.enabled() else None
     bar = tqdm(total=max_steps, desc=f"arclength in {name}",
                disable=None if progress else True, leave=False)
     try:
         for _ in range(max_steps):
             bar.update(1)
-            accepted = False
-            while h >= h_min:
+            accepted, t_fast, point = False, None, None
+            if fast is not None:
+                accepted, z, it, h, t_fast, got = fast(y, t_vec, h, h_min)
+                if got is not None:
+                    point = BranchPoint(float(z[kp] * s[kp]), *got, tangent_p=t_fast[kp])
+            while not accepted and h >= h_min:
                 z_pred = y / s + h * t_vec
                 z = z_pred.copy()
                 ok = False
@@ -847,13 +854,15 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
                 break
             y_new = z * s
             try:
-                t_new = tangent(y_new, t_vec)
+                t_new = tangent(y_new, t_vec) if t_fast is None else t_fast
             except np.linalg.LinAlgError:
                 branch.stopped = "singular bordered Jacobian"
                 break
             y, t_vec = y_new, t_new
-            sys_p, ub = base_u(y)
-            branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
+            if point is None:
+                sys_p, ub = base_u(y)
+                point = _point(sys_p, y[kp], ub, tangent_p=t_vec[kp])
+            branch.points.append(point)
             _detect(branch)
             if branch.events and branch.events[-1].kind == "fold" and \
                     branch.events[-1].index == len(branch.points) - 1:

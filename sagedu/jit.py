@@ -37,7 +37,7 @@ import numpy as np
 from . import codegen
 
 __all__ = ["enabled", "available", "use", "cable_forces", "newton", "residual", "jacobian",
-           "residual_jacobian", "reduced_ik"]
+           "residual_jacobian", "reduced_ik", "arclength_stepper"]
 
 _override: bool | None = None
 
@@ -437,3 +437,59 @@ def homotopy_fk(base, u, L0_from, L0_to, max_steps: int):
                               p.iflags, p.dr0, p.npat, p.src, p.target, p.eq_scale, p.pos,
                               int(max_steps), out)
     return out if ok else None
+
+
+# ------------------------------------------------------------------ pseudo-arclength
+def arclength_stepper(system, aug, s):
+    """The compiled step of :func:`sagedu.continuation.follow_arclength` for ``aug =
+    system.free(param)`` with unknown scales ``s``, or None where its point diagnostics are
+    not a submatrix of the augmented Jacobian (an FK system: ``J_FK`` has twist columns; an
+    IK system of 6 cables in another layout than ``IK_LAYOUT``, whose diagnostics use that
+    layout).
+
+    The returned function maps ``(y, t, h, h_min)`` to ``(accepted, z, it, h, t_new,
+    point)``: ``z`` the corrected point in scaled units, ``it`` the last corrector iteration,
+    ``t_new`` its unit tangent and ``point`` the arguments ``(u, det, det_J, min_Fx)`` of its
+    :class:`~sagedu.continuation.BranchPoint` (``u`` in the unknowns of ``system``);
+    ``t_new`` and ``point`` are None where the tangent's bordered system failed (the caller
+    then computes them with numpy, which says why).
+    """
+    from .kinematics import IK_LAYOUT
+
+    lay = system.layout
+    n = system.robot.n
+    if system.kind != "IK" or lay.pose_unknowns or (n == 6 and lay != IK_LAYOUT) \
+            or "Fx" not in lay.blocks or "Fz" not in lay.blocks:
+        return None
+    names, eqs = list(aug.names), list(aug.equation_names)
+    try:
+        dcols = np.array([names.index(v) for v in system.names], dtype=np.int64)
+        drows = np.array([eqs.index(e) for e in system.equation_names], dtype=np.int64)
+    except ValueError:  # pragma: no cover - free() keeps every unknown and equation
+        return None
+    ifx = np.array([names.index(f"Fx_{i + 1}") for i in range(n)], dtype=np.int64)
+    ifz = np.array([names.index(f"Fz_{i + 1}") for i in range(n)], dtype=np.int64)
+    cx, cz = lay.blocks.index("Fx") * n, lay.blocks.index("Fz") * n
+    p = plan(aug)
+    s = np.ascontiguousarray(s, dtype=float)
+    nu = p.nu
+    Jsq = np.empty((len(drows), len(dcols)))
+    W = np.empty((6, n))
+
+    def step(y, t_vec, h, h_min):
+        """One compiled step (see :func:`arclength_stepper`)."""
+        z, t_new, diag = np.empty(nu), np.empty(nu), np.empty(3)
+        code, h, it = p.module.arclength_step(
+            y, t_vec, float(h), float(h_min), s, p.s0, p.upos, p.consts, p.par, p.iflags,
+            p.dr0, p.npat, p.src, p.target, p.eq_scale, p.pos, drows, dcols, ifx, ifz, cx, cz,
+            z, t_new, Jsq, W, diag)
+        if code == 1:
+            return False, z, it, h, None, None
+        if code == 2:
+            return True, z, it, h, None, None
+        det, det_J, min_fx = float(diag[0]), float(diag[1]), float(diag[2])
+        if n != 6:  # W not square: its smallest singular value, as the numpy path
+            det_J = float(np.linalg.svd(W)[1][-1])
+        return True, z, it, h, t_new, ((z * s)[dcols], det, det_J, min_fx)
+
+    return step

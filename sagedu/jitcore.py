@@ -1009,3 +1009,150 @@ def homotopy_fk(u0, L_from, L_to, s0, upos, consts, par, iflags, dr0, npat, src,
             if dt < 1e-6:
                 return False
     return False
+
+
+# ------------------------------------------------------------------ pseudo-arclength
+def lu_det(LU, piv):
+    """The determinant from the factors of :func:`lu_factor`."""
+    d = 1.0
+    for k in range(LU.shape[0]):
+        d *= LU[k, k]
+        if piv[k] != k:
+            d = -d
+    return d
+
+
+def arclength_step(y, t_vec, h, h_min, s, s0, upos, consts, par, iflags, dr0, npat, src,
+                   target, eq_scale, pos, drows, dcols, ifx, ifz, cx, cz, z_out, t_out, Jsq, W,
+                   diag):
+    """One step of :func:`sagedu.continuation.follow_arclength` on its augmented system:
+    the predictor ``y / s + h t``, the chord corrector on the bordered system (its Jacobian
+    at the predicted point serves every iteration; at most 10), ``h`` halved down to
+    ``h_min`` until a correction converges with every ``L0``, ``Fx`` > 0; then the unit
+    tangent at the new point (oriented by ``t``) and the diagnostics of
+    :func:`sagedu.continuation.point_diagnostics` from the same Jacobian: the square matrix
+    ``Jsq`` (rows ``drows``, columns ``dcols``), its determinant, the wrench matrix ``W`` (J of
+    eq. 5 from the static rows, as ``continuation._wrench_from_jacobian``), its determinant
+    for 6 cables (NaN otherwise: the caller takes the singular value) and min Fx, into
+    ``diag``.
+
+    Returns ``(code, h, it)``: 0 accepted (``z_out`` the scaled point, ``t_out`` its tangent),
+    1 no step accepted down to ``h_min``, 2 accepted but the tangent failed (the caller
+    redoes it with numpy, which raises what the numpy path raises).
+    """
+    n = consts.shape[0]
+    m = eq_scale.shape[0]
+    nu = y.shape[0]
+    F = np.empty(m)
+    J = np.empty((m, nu))
+    A = np.empty((nu, nu))
+    LU = np.empty((nu, nu))
+    piv = np.empty(nu, np.int64)
+    G = np.empty(nu)
+    dz = np.empty(nu)
+    z = np.empty(nu)
+    zp = np.empty(nu)
+    yz = np.empty(nu)
+    accepted = False
+    it_used = 0
+    while h >= h_min:
+        for i in range(nu):
+            zp[i] = y[i] / s[i] + h * t_vec[i]
+            z[i] = zp[i]
+        ok = False
+        have_A = False
+        for it in range(10):
+            it_used = it
+            for i in range(nu):
+                yz[i] = z[i] * s[i]
+            if evaluate(yz, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J,
+                        not have_A):
+                break
+            for i in range(m):
+                F[i] = F[i] / eq_scale[i]
+            if not have_A:
+                for i in range(m):
+                    for j in range(nu):
+                        A[i, j] = (J[i, j] * s[j]) / eq_scale[i]
+                for j in range(nu):
+                    A[m, j] = t_vec[j]
+                if not lu_factor(A, LU, piv):
+                    break
+                have_A = True
+            dot = 0.0
+            for i in range(nu):
+                dot += t_vec[i] * (z[i] - zp[i])
+            for i in range(m):
+                G[i] = -F[i]
+            G[m] = -dot
+            if not lu_solve(LU, piv, G, dz):
+                break
+            big = 0.0
+            for i in range(nu):
+                z[i] = z[i] + dz[i]
+                big = max(big, abs(dz[i]))
+            fmax = 0.0
+            for i in range(m):
+                a = abs(F[i])
+                if a > fmax or a != a:
+                    fmax = a
+            if big < 1e-11 and fmax < 1e-8:
+                ok = True
+                break
+        if ok:
+            accepted = True
+            for k in pos:
+                if not z[k] * s[k] > 0:
+                    accepted = False
+            if accepted:
+                break
+        h /= 2
+    if not accepted:
+        return 1, h, it_used
+    for i in range(nu):
+        z_out[i] = z[i]
+        yz[i] = z[i] * s[i]
+    # the tangent: [J s; t] t_new = e_last, normalised
+    if evaluate(yz, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J, True):
+        return 2, h, it_used
+    for i in range(m):
+        for j in range(nu):
+            A[i, j] = J[i, j] * s[j]
+    for j in range(nu):
+        A[m, j] = t_vec[j]
+        G[j] = 0.0
+    G[m] = 1.0
+    if not lu_factor(A, LU, piv) or not lu_solve(LU, piv, G, dz):
+        return 2, h, it_used
+    nrm = 0.0
+    for i in range(nu):
+        nrm += dz[i] * dz[i]
+    nrm = math.sqrt(nrm)
+    for i in range(nu):
+        t_out[i] = dz[i] / nrm
+    # the diagnostics of the point, from the same (unscaled) Jacobian
+    k = drows.shape[0]
+    for a in range(k):
+        for b in range(dcols.shape[0]):
+            Jsq[a, b] = J[drows[a], dcols[b]]
+    if k == dcols.shape[0]:
+        LUs = np.empty((k, k))
+        pivs = np.empty(k, np.int64)
+        diag[0] = lu_det(LUs, pivs) if lu_factor(Jsq, LUs, pivs) else 0.0
+    else:
+        diag[0] = math.nan
+    min_fx = math.inf
+    for i in range(n):
+        min_fx = min(min_fx, yz[ifx[i]])
+    diag[2] = min_fx
+    for i in range(n):
+        fx, fz = yz[ifx[i]], yz[ifz[i]]
+        tau = math.hypot(fx, fz)
+        for r in range(6):
+            W[r, i] = Jsq[k - 6 + r, cx + i] * (fx / tau) + Jsq[k - 6 + r, cz + i] * (fz / tau)
+    diag[1] = math.nan
+    if n == 6:
+        LUw = np.empty((6, 6))
+        pivw = np.empty(6, np.int64)
+        diag[1] = lu_det(LUw, pivw) if lu_factor(W, LUw, pivw) else 0.0
+    return 0, h, it_used

@@ -422,3 +422,56 @@ def test_fk_homotopy_and_deflation_compiled_equal_numpy():
         assert d1.converged == d0.converged
         if d0.converged:
             assert np.max(np.abs(d1.u - d0.u) / target.unknown_scale(d0.u)) <= 1e-8
+
+
+def _hadamard(M):
+    """The product of the row norms of M: the scale of its determinant's rounding errors."""
+    return float(np.prod(np.linalg.norm(M, axis=1)))
+
+
+@pytest.mark.parametrize("preset,k", [("marionet", 0), ("marionet", 1), ("cogiro", 0)])
+def test_arclength_compiled_equals_numpy(marionet, preset, k):
+    """follow_arclength's compiled step (corrector, tangent, point diagnostics from the same
+    Jacobian) against the numpy step: the same points, events and stop, through the fold of
+    each MARIONET-CRANE branch (about 90 points); COGIRO (8 cables: the smallest singular
+    value of J) for 25 steps. The unknowns agree to 1e-11 of their scale (the corrector
+    stops at a 1e-11 correction), determinants to 1e-13 of their Hadamard bound (a near-fold
+    determinant has no relative accuracy to compare)."""
+    from sagedu.continuation import follow_arclength
+
+    if preset == "marionet":
+        sol = marionet[1][k]
+        kw = dict(h=0.002, h_max=0.01, max_steps=300, max_folds=1, bounds=(0.9, 1.5))
+    else:
+        robot = sagedu.robots.cogiro()
+        sol = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,
+                                  max_length=math.inf)[0]
+        kw = dict(h=0.01, h_max=0.05, max_steps=25)
+    aug = sol.system.free("x")
+    assert jit.arclength_stepper(sol.system, aug, aug.unknown_scale(
+        aug.pack(q=sol.state["pose"], L0=sol.L0, Fx=sol.Fx, Fz=sol.Fz,
+                 alpha=sol.alpha))) is not None
+    with jit.use(True):
+        b1 = follow_arclength(sol.system, sol.u, "x", **kw)
+    with jit.use(False):
+        b0 = follow_arclength(sol.system, sol.u, "x", **kw)
+    assert b1.stopped == b0.stopped
+    assert len(b1.points) == len(b0.points) > 20
+    assert [(e.kind, e.index) for e in b1.events] == [(e.kind, e.index) for e in b0.events]
+    if preset == "marionet":
+        assert any(e.kind == "fold" for e in b0.events)
+    for j, (p1, p0) in enumerate(zip(b1.points, b0.points, strict=True)):
+        s = sol.system.unknown_scale(p0.u)
+        assert np.max(np.abs(p1.u - p0.u) / s) <= 1e2 * REL
+        assert abs(p1.parameter - p0.parameter) <= 1e2 * REL
+        assert abs(p1.tangent_p - p0.tangent_p) <= 1e2 * REL
+        assert p1.min_Fx == pytest.approx(p0.min_Fx, rel=1e2 * REL)
+        if j % 10 == 0 or j == len(b0.points) - 1:
+            with jit.use(False):
+                S = b0.system_at(j)
+                J = S.jacobian(p0.u)
+                q, _, Fx, Fz, _ = S.unpack(p0.u)
+                W = sagedu.wrench_matrix(S.robot, q, Fx, Fz)
+            assert abs(p1.det - p0.det) <= REL * _hadamard(J)
+            scale = _hadamard(W) if W.shape == (6, 6) else float(np.linalg.norm(W, 2))
+            assert abs(p1.det_J - p0.det_J) <= REL * scale
