@@ -48,10 +48,35 @@ def available() -> bool:
     if importlib.util.find_spec("numba") is None:
         return False
     try:
-        import numba  # noqa: F401
+        _import_numba()
     except Exception:  # pragma: no cover - numba present but unusable (e.g. numpy too new)
         return False
     return True
+
+
+_BLAS_PROBE = "scipy.linalg.cython_blas"
+
+
+def _import_numba() -> None:
+    """Import numba and its numpy support without the BLAS probe importing scipy.linalg.
+
+    numba's first compiled call imports ``numba.np.arraymath``, which imports scipy.linalg
+    (measured 0.5-0.9 s of the first call in a new process, 2 cores under load) only to decide
+    whether compiled ``np.correlate`` / ``np.convolve`` use BLAS; sagedu's loops call neither,
+    and numba's linear algebra checks for scipy again when it compiles it. The probe is
+    skipped unless scipy.linalg is already loaded, and the import system is left as it was.
+    """
+    import sys
+
+    if _BLAS_PROBE in sys.modules:
+        import numba.np.arraymath  # noqa: F401
+        return
+    sys.modules[_BLAS_PROBE] = None  # type: ignore[assignment]  # "not importable"
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if sys.modules.get(_BLAS_PROBE, 0) is None:
+            del sys.modules[_BLAS_PROBE]
 
 
 def enabled() -> bool:
@@ -127,6 +152,11 @@ def _numba_version() -> str:
     return numba.__version__
 
 
+#: The compiled functions that :mod:`sagedu.jit` calls from Python.
+_ENTRY_POINTS = ("cable_forces_array", "evaluate", "newton_solve", "reduced_ik_batch",
+                 "reduced_fk_one", "deflated_steps", "homotopy_fk", "arclength_step")
+
+
 @functools.cache
 def _module(cable_kernel=None):
     """The compiled module for one cable kernel (or for eq. 2 alone)."""
@@ -145,9 +175,13 @@ def _module(cable_kernel=None):
     names += ["_q", "Abs", irv.kernel.name, "irvine_d1_full"]
     if cable_kernel is not None:
         names += [cable_kernel.kernel.name, "cable_values"]
-    compiled = repr(sorted(set(names)))
-    # error_model="numpy": a division by zero gives inf or nan as in numpy, it does not raise
-    parts.append(f"\n\nfor _name in {compiled}:\n"
+    helpers = repr(sorted(set(names) - set(_ENTRY_POINTS)))
+    # error_model="numpy": a division by zero gives inf or nan as in numpy, it does not raise.
+    # Only the entry points are cached on disk: what they call is compiled into them, and a
+    # disk cache per helper costs its set-up in every process (measured: 60 of them, 0.1-0.2 s)
+    parts.append(f"\n\nfor _name in {helpers}:\n"
+                 "    globals()[_name] = njit(error_model='numpy')(globals()[_name])\n"
+                 f"for _name in {_ENTRY_POINTS!r}:\n"
                  "    globals()[_name] = njit(cache=True, error_model='numpy')(globals()[_name])\n")
     return codegen.compiled_module(name, "".join(parts), "numba-" + _numba_version())
 

@@ -475,3 +475,18 @@ def test_arclength_compiled_equals_numpy(marionet, preset, k):
             assert abs(p1.det - p0.det) <= REL * _hadamard(J)
             scale = _hadamard(W) if W.shape == (6, 6) else float(np.linalg.norm(W, 2))
             assert abs(p1.det_J - p0.det_J) <= REL * scale
+
+
+def test_numba_import_skips_only_the_blas_probe():
+    """sagedu.jit imports numba without numba's scipy.linalg probe (first-call latency), and
+    leaves the import system as it was: scipy.linalg still imports, and numba still compiles
+    linear algebra afterwards."""
+    code = ("import sys\nfrom sagedu import jit\nassert jit.available()\n"
+            "print('scipy.linalg' in sys.modules)\n"
+            "import numpy as np, scipy.linalg.cython_blas, numba\n"
+            "f = numba.njit(lambda a: np.dot(a, a))\n"
+            "print(f(np.arange(3.0)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=dict(os.environ, PYTHONPATH=str(
+                             Path(sagedu.__file__).parent.parent)))
+    assert out.stdout.split() == ["False", "5.0"]
