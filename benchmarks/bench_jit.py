@@ -305,7 +305,9 @@ def bench_damping(sd, rows):
     cases.append(("COGIRO", sd.ik_solutions(cog, sd.Pose([1.0, 0.0, 2.0]),
                                             max_length=math.inf, patience=40)))
     out = []
-    tally = {d: {"same": 0, "other": 0, "fails": 0, "it": []} for d in ("residual", "natural")}
+    from sagedu.newton import DAMPINGS
+
+    tally = {d: {"same": 0, "other": 0, "fails": 0, "it": []} for d in DAMPINGS}
     for name, sols in cases:
         for k, sol in enumerate(sols):
             S = sol.system
@@ -317,7 +319,7 @@ def bench_damping(sd, rows):
                 folds += [f.parameter for f in br.folds]
             for xf in sorted(set(folds), key=lambda v: abs(v - x0))[:1]:
                 dist = xf - x0
-                for frac in (0.1, 0.5, 0.9, 0.99, 2.0, 5.0):
+                for frac in (0.1, 0.5, 0.9, 0.99, 2.0, 3.0, 5.0):
                     xt = x0 + frac * dist
                     St = S.with_values(x=xt)
                     u = sol.u
@@ -328,7 +330,7 @@ def bench_damping(sd, rows):
                             break
                         u = r.u
                     row = [name, k + 1, f"{dist:+.4f}", frac]
-                    for damping in ("residual", "natural"):
+                    for damping in DAMPINGS:
                         r = sd.newton(St, sol.u, damping=damping)
                         if not r.converged:
                             tally[damping]["fails"] += 1
@@ -342,9 +344,10 @@ def bench_damping(sd, rows):
                     out.append(row)
     print("\nNewton damping, warm start from a solution towards its nearest fold in x (frac of "
           "the distance to the fold; > 1: past it, where the branch has no root):")
-    print(f"{'robot':<15} {'sol':>3} {'fold dist':>10} {'frac':>5}  {'residual':<18} natural")
+    print(f"{'robot':<15} {'sol':>3} {'fold dist':>10} {'frac':>5}  "
+          + "".join(f"{d:<18}" for d in DAMPINGS))
     for r in out:
-        print(f"{r[0]:<15} {r[1]:>3} {r[2]:>10} {r[3]:>5}  {r[4]:<18} {r[5]}")
+        print(f"{r[0]:<15} {r[1]:>3} {r[2]:>10} {r[3]:>5}  " + "".join(f"{c:<18}" for c in r[4:]))
     for d, t in tally.items():
         print(f"{d:>9}: same root {t['same']}, another root {t['other']}, fails {t['fails']}, "
               f"median iterations {statistics.median(t['it']) if t['it'] else math.nan}")

@@ -383,8 +383,10 @@ _MESSAGES = {
 }
 
 
-def newton(system, u, tol: float, max_iter: int, natural: bool):
-    """:func:`sagedu.newton.newton` in float64 (start already validated)."""
+def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_step: float):
+    """:func:`sagedu.newton.newton` in float64 (start already validated; ``mode`` the index
+    of the damping in :data:`sagedu.newton.DAMPINGS`, ``theta`` and ``max_step`` the
+    hybrid's contraction and longest step)."""
     from .errors import SageduError
     from .newton import NewtonResult
 
@@ -392,7 +394,8 @@ def newton(system, u, tol: float, max_iter: int, natural: bool):
     out = np.empty_like(u)
     code, it, rn, sn = p.module.newton_solve(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0,
                                              p.npat, p.src, p.target, p.eq_scale, p.pos,
-                                             float(tol), int(max_iter), bool(natural), out)
+                                             float(tol), int(max_iter), int(mode),
+                                             float(theta), float(max_step), out)
     if code == 10:
         try:
             with use(False):

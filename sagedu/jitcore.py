@@ -542,13 +542,14 @@ def unknown_scale(u, s0, upos, n):
 
 
 def newton_solve(u0, s0, upos, consts, par, iflags, dr0, npat, src, target, eq_scale, pos,
-                 tol, max_iter, natural, out):
+                 tol, max_iter, mode, theta, max_step, out):
     """:func:`sagedu.newton._newton` in float64. ``out`` receives the last iterate; returns
     ``(code, iterations, residual_norm, step_norm)``."""
     n = consts.shape[0]
     m = u0.shape[0]
     u = u0.copy()
     u_scale = unknown_scale(u, s0, upos, n)
+    natural = mode == 1
     res_tol = 1e-9
     noise = 1e-13
     F = np.empty(eq_scale.shape[0])
@@ -604,16 +605,19 @@ def newton_solve(u0, s0, upos, consts, par, iflags, dr0, npat, src, target, eq_s
                 rt, progress = math.inf, False
             else:
                 rt = scaled_max(Ft, eq_scale)
-                if natural:
+                progress = not natural and rt <= (1 - 1e-4 * t) * rn
+                if natural or (mode == 2 and not progress and t == 1.0
+                               and sn_full <= max_step):
+                    # the simplified correction: natural monotonicity, or the hybrid's
+                    # contraction test of a full step
                     for i in range(m):
                         rhs[i] = -Ft[i]
                     if lu_solve(LU, piv, rhs, du_bar):
                         have_bar = True
-                        progress = scaled_max(du_bar, u_scale) <= (1 - t / 4) * sn_full
+                        bound = (1 - t / 4) * sn_full if natural else theta * sn_full
+                        progress = scaled_max(du_bar, u_scale) <= bound
                     else:
                         rt, progress = math.inf, False
-                else:
-                    progress = rt <= (1 - 1e-4 * t) * rn
             if math.isfinite(rt) and (progress or rt == 0.0
                                       or (sn_full * t < tol * 10 and rt <= 2 * rn)):
                 accepted = True
@@ -993,7 +997,7 @@ def homotopy_fk(u0, L_from, L_to, s0, upos, consts, par, iflags, dr0, npat, src,
         it = 0
         if ok:
             code, it, rn, sn = newton_solve(guess, s, upos, consts, par, iflags, dr0, npat, src,
-                                            target, eq_scale, pos, 1e-13, 12, False, res_u)
+                                            target, eq_scale, pos, 1e-13, 12, 0, 0.0, 0.0, res_u)
             ok = code <= 2 and it <= 8
         if ok:
             for i in range(nu):

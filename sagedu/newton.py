@@ -2,7 +2,9 @@
 
 One implementation serves both: the backend (float64 arrays, or numpy object arrays of mpmath
 numbers at ``dps`` digits) is the only difference. Steps are halved until the scaled residual
-decreases, or, with ``damping="natural"``, until the natural monotonicity test holds (P.
+decreases (a full step is also taken when its simplified correction shows Newton's quadratic
+contraction: the default ``damping="hybrid"``), or, with ``damping="natural"``, until the
+natural monotonicity test holds (P.
 Deuflhard, *Newton Methods for Nonlinear Problems*, 2004: the simplified Newton correction at
 the trial point, computed with the factors of the current Jacobian, is smaller than the
 Newton correction); they are cut so that every ``Fx`` and ``L0`` stays > 0 (eq. 2 is only
@@ -25,7 +27,23 @@ from .backend import FLOAT, MPMATH, Backend
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .systems import System
 
-__all__ = ["NewtonResult", "linear_solver", "newton", "polish", "solve_linear"]
+__all__ = ["NewtonResult", "linear_solver", "newton", "polish", "solve_linear", "DAMPINGS",
+           "THETA", "HYBRID_STEP"]
+
+#: The step rules of :func:`newton`, in the order of the compiled path's mode numbers.
+DAMPINGS = ("residual", "natural", "hybrid")
+
+#: The contraction ``|J(u)^-1 F(u + du)| / |du|`` (scaled max norms) below which the hybrid
+#: damping takes a full step that raises the residual. Newton's affine-invariant theory
+#: (Deuflhard 2004) reads it as ``h / 2`` with ``h = omega |du|``; ``h <= 1/2`` is where a
+#: root is guaranteed close by.
+THETA = 0.25
+
+#: The longest full step (scaled max norm: relative for lengths and forces) that the hybrid
+#: damping takes on the contraction test: past a fold, a nearly singular Jacobian makes
+#: steps of 1.5 (150 % of a length or force) look contracting (MARIONET-CRANE 3 mm past its
+#: fold at x_g = 1.199), while the warm starts that need the test step less than 0.2.
+HYBRID_STEP = 0.5
 
 
 @dataclass(frozen=True)
@@ -188,7 +206,7 @@ def _scaled_max(bk, v, scale) -> float:
 
 
 def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
-           check_start: bool = True, damping: str = "residual") -> NewtonResult:
+           check_start: bool = True, damping: str = "hybrid") -> NewtonResult:
     """Solve ``system.residual(u) = 0`` from ``u0``.
 
     Parameters
@@ -209,16 +227,19 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
     max_iter : int
     check_start : bool
         Raise :class:`InvalidInputError` if the start has some ``Fx <= 0`` or ``L0 <= 0``.
-    damping : {"residual", "natural"}
-        How a step is judged: ``"residual"`` (default) halves it until the scaled residual
-        decreases (Armijo), which keeps Newton close to the start's root; ``"natural"`` until
-        the natural monotonicity test holds (module docstring), which converges in a few
-        iterations where the Jacobian is nearly singular (a warm start next to a fold) but
-        goes further from the start, so it may reach another root. The default is chosen on
-        ``benchmarks/bench_jit.py --damping`` (warm starts towards and past folds, both
-        presets): natural damping converges where residual damping fails, in a few
-        iterations, but past a fold it reached another branch's root where residual damping
-        (never seen to jump) fails, as a warm start there should.
+    damping : {"hybrid", "residual", "natural"}
+        How a step is judged. ``"residual"`` halves it until the scaled residual decreases
+        (Armijo), which keeps Newton close to the start's root but, next to a fold, halves
+        the long steps again and again; ``"natural"`` until the natural monotonicity test
+        holds (module docstring), which converges in a few iterations next to a fold but goes
+        further, so that past a fold it may reach another root; ``"hybrid"`` (default) is
+        residual damping that also takes a full step whose simplified correction contracts
+        by :data:`THETA` (Newton's quadratic regime around a nearby root) and is at most
+        :data:`HYBRID_STEP` long. Chosen on
+        ``benchmarks/bench_jit.py --damping`` (warm starts at 0.1 to 5 times the distance to
+        the nearest fold, both presets, 42 cases): hybrid reached the start's root in 18,
+        another root in none (median 4 iterations); residual in 11, none (median 34);
+        natural in 24, but two starts past a fold reached another branch's root.
 
     Returns
     -------
@@ -256,17 +277,18 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
             f"Newton needs a square system; this one has {system.n_equations} equations "
             f"and {system.n_unknowns} unknowns"
         )
-    if damping not in ("residual", "natural"):
-        raise InvalidInputError(f"damping must be 'residual' or 'natural', not {damping!r}")
-    natural = damping == "natural"
+    if damping not in DAMPINGS:
+        raise InvalidInputError(f"damping must be one of {', '.join(map(repr, DAMPINGS))}, "
+                                f"not {damping!r}")
+    mode = DAMPINGS.index(damping)
     if dps is None:
         tol = 1e-13 if tol is None else tol
         if jit.enabled() and isinstance(system, System):
-            return _newton_compiled(system, u0, float(tol), max_iter, check_start, natural)
-        return _newton(system, FLOAT, u0, tol, max_iter, check_start, None, natural)
+            return _newton_compiled(system, u0, float(tol), max_iter, check_start, mode)
+        return _newton(system, FLOAT, u0, tol, max_iter, check_start, None, mode)
     with mpmath.workdps(int(dps)):
         t = mpmath.mpf(10) ** (3 - int(dps)) if tol is None else mpmath.mpf(tol)
-        return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps), natural)
+        return _newton(system, MPMATH, u0, t, max_iter, check_start, int(dps), mode)
 
 
 def _checked_start(system, bk, u0, check_start) -> np.ndarray:
@@ -279,20 +301,23 @@ def _checked_start(system, bk, u0, check_start) -> np.ndarray:
     if bk.name == "float" and not np.isfinite(u).all():
         raise InvalidInputError("the start has a non-finite value")
     pos = system.positive
-    if check_start and len(pos) and not all(u[k] > 0 for k in pos):
+    if check_start and len(pos) and not np.all(u[pos] > 0):
         bad = [system.names[k] for k in pos if not u[k] > 0]
         raise InvalidInputError(f"the start has {', '.join(bad)} <= 0 (they must be > 0)")
     return u
 
 
-def _newton_compiled(system, u0, tol, max_iter, check_start, natural) -> NewtonResult:
+def _newton_compiled(system, u0, tol, max_iter, check_start, mode) -> NewtonResult:
     """The same iteration as :func:`_newton` in float64, compiled (:mod:`sagedu.jit`)."""
     u = _checked_start(system, FLOAT, u0, check_start)
-    return jit.newton(system, np.ascontiguousarray(u, dtype=float), tol, int(max_iter), natural)
+    return jit.newton(system, np.ascontiguousarray(u, dtype=float), tol, int(max_iter), mode,
+                      THETA, HYBRID_STEP)
 
 
-def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonResult:
-    """The iteration of :func:`newton` in one backend (arguments checked by the caller)."""
+def _newton(system, bk, u0, tol, max_iter, check_start, dps, mode) -> NewtonResult:
+    """The iteration of :func:`newton` in one backend (arguments checked by the caller;
+    ``mode`` the index of the damping in :data:`DAMPINGS`)."""
+    natural, hybrid = mode == 1, mode == 2
     u = _checked_start(system, bk, u0, check_start)
     pos = system.positive
     eq_scale = system.equation_scale
@@ -352,6 +377,14 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
                     progress = _scaled_max(bk, du_bar, u_scale) <= (1 - t / 4) * sn_full
                 else:
                     progress = rt <= (1 - 1e-4 * t) * rn
+                    if hybrid and not progress and t == 1.0 and sn_full <= HYBRID_STEP:
+                        # a full step that the residual rejects is taken if its simplified
+                        # correction contracts by THETA: Newton's quadratic regime around a
+                        # root close to u (a warm start next to a fold, where the first step
+                        # raises the residual before it collapses); not a long step, which a
+                        # nearly singular Jacobian can make look contracting
+                        du_bar = solve(-Ft)
+                        progress = _scaled_max(bk, du_bar, u_scale) <= THETA * sn_full
             except (SageduError, ZeroDivisionError):
                 rt, progress = math.inf, False
             if math.isfinite(rt) and (progress or rt == 0.0

@@ -221,7 +221,7 @@ def test_compiled_residual_raises_like_numpy_outside_the_domain(marionet):
 # ------------------------------------------------------------------ Newton
 
 
-@pytest.mark.parametrize("damping", ["residual", "natural"])
+@pytest.mark.parametrize("damping", ["residual", "natural", "hybrid"])
 @pytest.mark.parametrize("x_new", [1.197, 1.19, 1.25])
 def test_newton_compiled_equals_numpy(marionet, damping, x_new):
     robot, sols = marionet
@@ -367,11 +367,13 @@ def test_reduced_fk_compiled_equals_numpy():
 def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
     """MARIONET-CRANE, the paper's second solution at x_g = 1.196, whose branch turns back at
     a fold near x_g = 1.199: at x_g = 1.206 and 1.216 the branch has no root. The default
-    (residual) damping fails there, as a warm start past a fold should; natural damping
-    converges, to a root of another branch (far from the start: a jump), which is why it is
-    not the default (benchmarks/bench_jit.py --damping: past folds it reached another root
-    in 4 of 84 converged warm starts, residual damping in none of 43). Within the branch,
-    the default reaches the root that small warm steps follow."""
+    (hybrid) damping fails there, as residual damping does and as a warm start past a fold
+    should; natural damping converges, to a root of another branch (far from the start: a
+    jump), which is why it is not the default (benchmarks/bench_jit.py --damping: over 42
+    warm starts at 0.1 to 5 times the distance to a fold, both presets, natural damping
+    reached another root twice, hybrid and residual damping never). Within the branch, the
+    default reaches the root that small warm steps follow, in a few iterations where
+    residual damping needs many."""
     robot = sagedu.robots.marionet_crane()
     sols = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), seed=0)
     sol = sols[1]
@@ -379,15 +381,18 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
         for dx in (0.010, 0.020):
             target = sol.system.with_values(x=1.196 + dx)
             assert not sagedu.newton(target, sol.u).converged
+            assert not sagedu.newton(target, sol.u, damping="residual").converged
             nat = sagedu.newton(target, sol.u, damping="natural")
             assert nat.converged  # the case is meaningful: there is a root to jump to
             assert np.max(np.abs(nat.u - sol.u) / target.unknown_scale(sol.u)) > 0.05
         target = sol.system.with_values(x=1.197)
         res = sagedu.newton(target, sol.u)
+        slow = sagedu.newton(target, sol.u, damping="residual")
         v = sol.u
         for x in np.linspace(1.196, 1.197, 11)[1:]:
             v = sagedu.newton(sol.system.with_values(x=float(x)), v).solution
-        assert res.converged
+        assert res.converged and slow.converged
+        assert res.iterations <= 6 < slow.iterations
         assert np.max(np.abs(res.u - v) / target.unknown_scale(v)) < 1e-10
 
 

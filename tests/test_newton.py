@@ -24,6 +24,7 @@ from _helpers_solvers import (
 
 import sagedu
 from sagedu import ConvergenceError, InvalidInputError
+from sagedu.newton import DAMPINGS
 
 
 @pytest.fixture(scope="module")
@@ -186,28 +187,30 @@ def test_natural_damping_next_to_the_fold(marionet):
     """Warm start at x_g = 1.19 from the solution at 1.196 (6 mm away; this branch lies
     between two folds, at x_g = 1.19895 and near 1.1856, so J_IK is nearly singular all
     along it): residual damping halves the long steps again and again and does not converge
-    in 60 iterations; natural damping converges in at most 10, to the root that residual
-    Newton reaches when x_g goes down in 0.6 mm steps (each warm-started from the last), to
-    1e-10 scaled: the same root by another path."""
+    in 60 iterations, nor does the default (hybrid: its first step is longer than
+    HYBRID_STEP); natural damping converges in at most 10, to the root that residual Newton
+    reaches when x_g goes down in 0.6 mm steps (each warm-started from the last), to 1e-10
+    scaled: the same root by another path."""
     system, u, _ = marionet
     target = system.with_values(x=1.19)
+    assert not sagedu.newton(target, u, damping="residual").converged
     assert not sagedu.newton(target, u).converged
     natural = sagedu.newton(target, u, damping="natural")
     assert natural.converged and natural.iterations <= 10
     v = u.copy()
     for x in np.linspace(1.196, 1.19, 11)[1:]:
-        res = sagedu.newton(system.with_values(x=float(x)), v)
+        res = sagedu.newton(system.with_values(x=float(x)), v, damping="residual")
         assert res.converged, (x, res.message)
         v = res.u
     assert np.max(np.abs(natural.u - v) / system.unknown_scale(v)) < 1e-10
 
 
 def test_damping_choices(marionet):
-    """Both dampings converge from 1e-4 away (3 iterations: the full steps are accepted); an
+    """Every damping converges from 1e-4 away (3 iterations: the full steps are accepted); an
     unknown damping is refused by name."""
     system, u, _ = marionet
     start = _start(system, u, 1e-4, 3)
-    for damping in ("residual", "natural"):
+    for damping in DAMPINGS:
         res = sagedu.newton(system, start, damping=damping)
         assert res.converged and res.iterations <= 4, (damping, res.iterations)
     with pytest.raises(InvalidInputError, match="damping"):
