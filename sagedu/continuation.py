@@ -818,7 +818,8 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
             if fast is not None:
                 accepted, z, it, h, t_fast, got = fast(y, t_vec, h, h_min)
                 if got is not None:
-                    point = BranchPoint(float(z[kp] * s[kp]), *got, tangent_p=t_fast[kp])
+                    ub, det, det_J, min_Fx = got
+                    point = BranchPoint(float(z[kp] * s[kp]), ub, det, det_J, min_Fx, t_fast[kp])
             while not accepted and h >= h_min:
                 z_pred = y / s + h * t_vec
                 z = z_pred.copy()
