@@ -179,11 +179,9 @@ class Layout:
         force = np.maximum(np.maximum(np.abs(Fx), np.abs(Fz)), 1.0)
         per = {"L0": np.maximum(np.abs(L0), 1.0), "Fx": force, "Fz": force,
                "alpha": np.ones_like(L0)}
-        out = [1.0 for _ in self.pose_unknowns]
-        for b in self.blocks:
-            out += list(per[b])
-        out += [per[b][i] for b, i in self.extra]
-        return np.array(out)
+        # one concatenation (called for every converged start of the searches)
+        return np.concatenate([np.ones(len(self.pose_unknowns))] + [per[b] for b in self.blocks]
+                              + [np.array([per[b][i] for b, i in self.extra], dtype=float)])
 
     def equation_scale(self, weight: float, n: int) -> np.ndarray:
         """Natural size of each equation: m for the geometric rows (E_I, E_alpha), the
