@@ -154,7 +154,8 @@ def _numba_version() -> str:
 
 #: The compiled functions that :mod:`sagedu.jit` calls from Python.
 _ENTRY_POINTS = ("cable_forces_array", "evaluate", "newton_solve", "reduced_ik_batch",
-                 "reduced_fk_one", "deflated_steps", "homotopy_fk", "arclength_step")
+                 "reduced_fk_one", "deflated_steps", "homotopy_fk", "arclength_step",
+                 "attachment_heights")
 
 
 @functools.cache
@@ -365,6 +366,16 @@ def jacobian(system, u):
 def _raise_like_numpy(system, u, st):
     from .errors import SageduError
 
+    if st == 1:
+        # the attachment heights from the compiled geometry: the numpy path's check and
+        # message, without its whole evaluation (searches hit the domain's edge thousands of
+        # times: 0.4-0.5 ms each through numpy, a third of the COGIRO FK search, measured)
+        from .robot import check_pose_below_anchors
+
+        p = plan(system)
+        dz = np.empty(system.robot.n)
+        p.module.attachment_heights(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0, dz)
+        check_pose_below_anchors(system.robot, dz)
     with use(False):
         system.residual(u)
         system.jacobian(u)

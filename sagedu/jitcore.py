@@ -433,6 +433,14 @@ def jacobian_into(s, consts, iflags, npat, src, target, J):
     return 0
 
 
+def attachment_heights(u, s0, upos, consts, par, iflags, dr0, dz):
+    """``z(B_i) - z(A_i)`` at ``u`` into ``dz`` (what the domain check of :func:`prepare`
+    tests), for the error message of :func:`sagedu.robot.check_pose_below_anchors`."""
+    _, dr, _ = prepare(u, s0, upos, consts, par, iflags, dr0)
+    for i in range(consts.shape[0]):
+        dz[i] = dr[i, 2]
+
+
 def evaluate(u, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J, want_J):
     """Residual (and Jacobian) at ``u``: status 0, 1 (domain) or 2 (Irvine singularity)."""
     s, dr, status = prepare(u, s0, upos, consts, par, iflags, dr0)
