@@ -220,40 +220,52 @@ def bench_searches(sd, jit, rows, quick):
 
 
 def bench_arclength(sd, jit, rows):
+    """The marginal cost of a step: branches of 20 and 60 steps, interleaved; the difference
+    of their fastest runs over 40 steps (the branch's set-up, a Newton and the first point,
+    cancels; minima, since a branch lasts milliseconds and a loaded machine's pauses are as
+    long)."""
     from sagedu.continuation import follow_arclength
 
     rob = sd.robots.marionet_crane()
     sol = sd.ik_solutions(rob, sd.Pose([1.196, 11.83, 2.0]), seed=0)[0]
     S = sol.system
 
-    def steps():
-        b = follow_arclength(S, sol.u, "x", h=0.002, h_max=0.002, max_steps=40,
+    def branch(k):
+        b = follow_arclength(S, sol.u, "x", h=0.002, h_max=0.002, max_steps=k,
                              bounds=(1.1, 1.3))
-        return b.seconds / max(1, len(b.points) - 1)
+        assert len(b.points) == k + 1, b.stopped
+        return b.seconds
 
-    steps()
-    t_jit = statistics.median(steps() for _ in range(5))
-    with jit.use(False):
-        t_np = statistics.median(steps() for _ in range(3))
+    def marginal(flag, repeat):
+        with jit.use(flag):
+            branch(20)
+            t20, t60 = [], []
+            for _ in range(repeat):
+                t20.append(branch(20))
+                t60.append(branch(60))
+        return (min(t60) - min(t20)) / 40, min(t60)
+
+    t_jit, whole = marginal(True, 15)
+    t_np, _ = marginal(False, 3)
     rows.append(("pseudo-arclength step, float64 (with diagnostics)", f"{t_jit * 1e6:.0f} us",
-                 f"x{t_np / t_jit:.1f} vs numpy path ({t_np * 1e6:.0f} us)",
-                 "target <= 100 us"))
+                 f"x{t_np / t_jit:.0f} vs numpy path ({t_np * 1e6:.0f} us); a 60-step branch "
+                 f"{whole * 1e3:.1f} ms", "target <= 100 us"))
 
 
 _LATENCY = r"""
 import time, sys
-t0 = time.perf_counter()
+c0, t0 = time.process_time(), time.perf_counter()
 import sagedu as sd
-t1 = time.perf_counter()
+c1, t1 = time.process_time(), time.perf_counter()
 import numpy as np
 rob = sd.robots.marionet_crane()
 S = sd.ik_system(rob, sd.Pose([1.197, 11.83, 2.0]))
 u = np.array(%s)
 r = sd.newton(S, u)
-t2 = time.perf_counter()
+c2, t2 = time.process_time(), time.perf_counter()
 sols = sd.ik_solutions(rob, sd.Pose([1.196, 11.83, 2.0]), patience=30)
 t3 = time.perf_counter()
-print(json.dumps([t1 - t0, t2 - t1, t3 - t2, r.converged, len(sols)]))
+print(json.dumps([t1 - t0, t2 - t1, t3 - t2, r.converged, len(sols), c1 - c0, c2 - c1]))
 """.replace("import time, sys", "import time, sys, json")
 
 
@@ -272,13 +284,20 @@ def bench_latency(sd, rows, first_compile):
     imp = statistics.median(r[0] for r in res)
     first = statistics.median(r[1] for r in res)
     ik = statistics.median(r[2] for r in res)
-    rows.append(("new process, warm cache: import sagedu", f"{imp:.2f} s", "", "target < 2 s"))
+    # CPU time of the process beside the wall time: on 2 shared cores the wall time of a
+    # new process is mostly waiting for a core (load above 2)
+    cpu_imp = statistics.median(r[5] for r in res)
+    cpu_first = statistics.median(r[6] for r in res)
+    rows.append(("new process, warm cache: import sagedu", f"{imp:.2f} s",
+                 f"CPU {cpu_imp:.2f} s", "target < 2 s"))
     rows.append(("  then the first Newton result (numba import + cache load)", f"{first:.2f} s",
-                 f"then ik_solutions {ik:.2f} s", "target <= 1 s"))
+                 f"CPU {cpu_first:.2f} s; then ik_solutions {ik:.2f} s", "target <= 1 s"))
     numba_imp = subprocess.run([sys.executable, "-c", "import time; t = time.perf_counter(); "
-                                "import numba; print(time.perf_counter() - t)"],
+                                "c = time.process_time(); import numba; "
+                                "print(time.perf_counter() - t, time.process_time() - c)"],
                                capture_output=True, text=True, check=True)
-    rows.append(("  of which: import numba alone", f"{float(numba_imp.stdout):.2f} s", "", ""))
+    wall, cpu = map(float, numba_imp.stdout.split())
+    rows.append(("  of which: import numba alone", f"{wall:.2f} s", f"CPU {cpu:.2f} s", ""))
     res0 = [run(dict(env, SAGEDU_JIT="0")) for _ in range(3)]
     rows.append(("  same with SAGEDU_JIT=0 (numpy path)",
                  f"{statistics.median(r[1] for r in res0):.2f} s",
