@@ -33,6 +33,7 @@ import mpmath
 import numpy as np
 
 from .backend import get_backend
+from .docstrings import shared_docs
 from .errors import InvalidInputError, SageduError
 
 __all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_solution"]
@@ -177,14 +178,9 @@ class Certificate:
     The FK solution of the symmetric robot at its equal-tension lengths (section III.A.1),
     certified in float64 ball arithmetic:
 
-    >>> from sagedu import robots
+    >>> from sagedu.examples import symmetric_fk
     >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> robot, fk, u = symmetric_fk()
     >>> cert = certify(fk, newton(fk, u).solution)
     >>> cert.certified, cert.h <= 0.5, cert.digits >= 10
     (True, True, True)
@@ -244,11 +240,8 @@ class Certificate:
         if not (self.certified and other.certified):
             return False
         with _compare_context(self.center, other.center):
-            c1, c2 = _balls(self.center), _balls(other.center)
-            s1, s2 = _balls(self.scale), _balls(other.scale)
             ru, r2 = _ball(self.uniqueness_radius), _ball(other.existence_radius)
-            return all(bool(abs(a - b) + r2 * t <= ru * s)
-                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
+            return all(bool(abs(a - b) + r2 * t <= ru * s) for a, b, s, t in self._paired(other))
 
     def distinct_from(self, other: Certificate) -> bool:
         """Whether two certificates provably enclose different zeros: their existence boxes are
@@ -256,11 +249,14 @@ class Certificate:
         if not (self.certified and other.certified):
             return False
         with _compare_context(self.center, other.center):
-            c1, c2 = _balls(self.center), _balls(other.center)
-            s1, s2 = _balls(self.scale), _balls(other.scale)
             r1, r2 = _ball(self.existence_radius), _ball(other.existence_radius)
-            return any(bool(abs(a - b) > r1 * s + r2 * t)
-                       for a, b, s, t in zip(c1, c2, s1, s2, strict=True))
+            return any(bool(abs(a - b) > r1 * s + r2 * t) for a, b, s, t in self._paired(other))
+
+    def _paired(self, other: Certificate):
+        # (centre, other's centre, scale, other's scale) per component, as balls; called
+        # inside _compare_context so that the balls have the working precision
+        return zip(_balls(self.center), _balls(other.center), _balls(self.scale),
+                   _balls(other.scale), strict=True)
 
 
 @contextmanager
@@ -297,13 +293,13 @@ def _digits(center, scale, radius) -> int:
     return max(0, int(math.floor(worst)))
 
 
+@shared_docs
 def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Certificate:
     """Kantorovich certificate of a zero of ``system`` near ``u``.
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         The approximate zero (float64, or mpmath numbers for a high-precision certificate).
     dps : int, optional
@@ -329,15 +325,8 @@ def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Ce
     The FK of the symmetric robot (section III.A.1): the float64 Newton solution is certified;
     a point 0.5 m off in height is refused, with the reason:
 
-    >>> from sagedu import robots
-    >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> cert = certify(fk, u)
     >>> cert.certified, bool(abs(u[2] - 2.0) <= cert.radius_of(2) + 1e-12)
     (True, True)
@@ -463,6 +452,7 @@ class KrawczykResult:
     reason: str
 
 
+@shared_docs
 def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
     """Krawczyk test of a zero near ``u`` (module docstring).
 
@@ -471,8 +461,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         The approximate zero (float64 or mpmath numbers).
     radii : sequence of float, optional
@@ -494,15 +483,8 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
     --------
     The FK of the symmetric robot (section III.A.1), an independent check of :func:`certify`:
 
-    >>> from sagedu import robots
-    >>> from sagedu.newton import newton
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = newton(fk, fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz,
-    ...                        alpha=ik_system(robot, pose).alpha)).solution
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> k = krawczyk(fk, u)
     >>> k.certified, k.contraction < 1, k.reason
     (True, True, 'K(X) inside X')
@@ -556,6 +538,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
         return KrawczykResult(False, 0.0, kappa, s, center, last)
 
 
+@shared_docs
 def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]:
     """Refine ``u`` by mpmath Newton and certify it to ``digits`` significant digits.
 
@@ -566,8 +549,7 @@ def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         A float64 approximate zero.
     digits : int
@@ -589,13 +571,8 @@ def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]
 
     Examples
     --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> u_mp, cert = certified_solution(fk, u, 20)
     >>> cert.certified, cert.digits >= 20, type(u_mp[0]).__name__
     (True, True, 'mpf')
