@@ -37,7 +37,7 @@ import numpy as np
 from . import codegen
 
 __all__ = ["enabled", "available", "use", "cable_forces", "newton", "residual", "jacobian",
-           "residual_jacobian", "reduced_ik"]
+           "residual_jacobian", "reduced_ik", "arclength_stepper"]
 
 _override: bool | None = None
 
@@ -48,10 +48,35 @@ def available() -> bool:
     if importlib.util.find_spec("numba") is None:
         return False
     try:
-        import numba  # noqa: F401
+        _import_numba()
     except Exception:  # pragma: no cover - numba present but unusable (e.g. numpy too new)
         return False
     return True
+
+
+_BLAS_PROBE = "scipy.linalg.cython_blas"
+
+
+def _import_numba() -> None:
+    """Import numba and its numpy support without the BLAS probe importing scipy.linalg.
+
+    numba's first compiled call imports ``numba.np.arraymath``, which imports scipy.linalg
+    (measured 0.5-0.9 s of the first call in a new process, 2 cores under load) only to decide
+    whether compiled ``np.correlate`` / ``np.convolve`` use BLAS; sagedu's loops call neither,
+    and numba's linear algebra checks for scipy again when it compiles it. The probe is
+    skipped unless scipy.linalg is already loaded, and the import system is left as it was.
+    """
+    import sys
+
+    if _BLAS_PROBE in sys.modules:
+        import numba.np.arraymath  # noqa: F401
+        return
+    sys.modules[_BLAS_PROBE] = None  # type: ignore[assignment]  # "not importable"
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if sys.modules.get(_BLAS_PROBE, 0) is None:
+            del sys.modules[_BLAS_PROBE]
 
 
 def enabled() -> bool:
@@ -127,6 +152,12 @@ def _numba_version() -> str:
     return numba.__version__
 
 
+#: The compiled functions that :mod:`sagedu.jit` calls from Python.
+_ENTRY_POINTS = ("cable_forces_array", "evaluate", "newton_solve", "reduced_ik_batch",
+                 "reduced_fk_one", "deflated_steps", "homotopy_fk", "arclength_step",
+                 "attachment_heights")
+
+
 @functools.cache
 def _module(cable_kernel=None):
     """The compiled module for one cable kernel (or for eq. 2 alone)."""
@@ -145,9 +176,13 @@ def _module(cable_kernel=None):
     names += ["_q", "Abs", irv.kernel.name, "irvine_d1_full"]
     if cable_kernel is not None:
         names += [cable_kernel.kernel.name, "cable_values"]
-    compiled = repr(sorted(set(names)))
-    # error_model="numpy": a division by zero gives inf or nan as in numpy, it does not raise
-    parts.append(f"\n\nfor _name in {compiled}:\n"
+    helpers = repr(sorted(set(names) - set(_ENTRY_POINTS)))
+    # error_model="numpy": a division by zero gives inf or nan as in numpy, it does not raise.
+    # Only the entry points are cached on disk: what they call is compiled into them, and a
+    # disk cache per helper costs its set-up in every process (measured: 60 of them, 0.1-0.2 s)
+    parts.append(f"\n\nfor _name in {helpers}:\n"
+                 "    globals()[_name] = njit(error_model='numpy')(globals()[_name])\n"
+                 f"for _name in {_ENTRY_POINTS!r}:\n"
                  "    globals()[_name] = njit(cache=True, error_model='numpy')(globals()[_name])\n")
     return codegen.compiled_module(name, "".join(parts), "numba-" + _numba_version())
 
@@ -331,6 +366,16 @@ def jacobian(system, u):
 def _raise_like_numpy(system, u, st):
     from .errors import SageduError
 
+    if st == 1:
+        # the attachment heights from the compiled geometry: the numpy path's check and
+        # message, without its whole evaluation (searches hit the domain's edge thousands of
+        # times: 0.4-0.5 ms each through numpy, a third of the COGIRO FK search, measured)
+        from .robot import check_pose_below_anchors
+
+        p = plan(system)
+        dz = np.empty(system.robot.n)
+        p.module.attachment_heights(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0, dz)
+        check_pose_below_anchors(system.robot, dz)
     with use(False):
         system.residual(u)
         system.jacobian(u)
@@ -349,8 +394,10 @@ _MESSAGES = {
 }
 
 
-def newton(system, u, tol: float, max_iter: int, natural: bool):
-    """:func:`sagedu.newton.newton` in float64 (start already validated)."""
+def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_step: float):
+    """:func:`sagedu.newton.newton` in float64 (start already validated; ``mode`` the index
+    of the damping in :data:`sagedu.newton.DAMPINGS`, ``theta`` and ``max_step`` the
+    hybrid's contraction and longest step)."""
     from .errors import SageduError
     from .newton import NewtonResult
 
@@ -358,7 +405,8 @@ def newton(system, u, tol: float, max_iter: int, natural: bool):
     out = np.empty_like(u)
     code, it, rn, sn = p.module.newton_solve(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0,
                                              p.npat, p.src, p.target, p.eq_scale, p.pos,
-                                             float(tol), int(max_iter), bool(natural), out)
+                                             float(tol), int(max_iter), int(mode),
+                                             float(theta), float(max_step), out)
     if code == 10:
         try:
             with use(False):
@@ -437,3 +485,59 @@ def homotopy_fk(base, u, L0_from, L0_to, max_steps: int):
                               p.iflags, p.dr0, p.npat, p.src, p.target, p.eq_scale, p.pos,
                               int(max_steps), out)
     return out if ok else None
+
+
+# ------------------------------------------------------------------ pseudo-arclength
+def arclength_stepper(system, aug, s):
+    """The compiled step of :func:`sagedu.continuation.follow_arclength` for ``aug =
+    system.free(param)`` with unknown scales ``s``, or None where its point diagnostics are
+    not a submatrix of the augmented Jacobian (an FK system: ``J_FK`` has twist columns; an
+    IK system of 6 cables in another layout than ``IK_LAYOUT``, whose diagnostics use that
+    layout).
+
+    The returned function maps ``(y, t, h, h_min)`` to ``(accepted, z, it, h, t_new,
+    point)``: ``z`` the corrected point in scaled units, ``it`` the last corrector iteration,
+    ``t_new`` its unit tangent and ``point`` the arguments ``(u, det, det_J, min_Fx)`` of its
+    :class:`~sagedu.continuation.BranchPoint` (``u`` in the unknowns of ``system``);
+    ``t_new`` and ``point`` are None where the tangent's bordered system failed (the caller
+    then computes them with numpy, which says why).
+    """
+    from .kinematics import IK_LAYOUT
+
+    lay = system.layout
+    n = system.robot.n
+    if system.kind != "IK" or lay.pose_unknowns or (n == 6 and lay != IK_LAYOUT) \
+            or "Fx" not in lay.blocks or "Fz" not in lay.blocks:
+        return None
+    names, eqs = list(aug.names), list(aug.equation_names)
+    try:
+        dcols = np.array([names.index(v) for v in system.names], dtype=np.int64)
+        drows = np.array([eqs.index(e) for e in system.equation_names], dtype=np.int64)
+    except ValueError:  # pragma: no cover - free() keeps every unknown and equation
+        return None
+    ifx = np.array([names.index(f"Fx_{i + 1}") for i in range(n)], dtype=np.int64)
+    ifz = np.array([names.index(f"Fz_{i + 1}") for i in range(n)], dtype=np.int64)
+    cx, cz = lay.blocks.index("Fx") * n, lay.blocks.index("Fz") * n
+    p = plan(aug)
+    s = np.ascontiguousarray(s, dtype=float)
+    nu = p.nu
+    Jsq = np.empty((len(drows), len(dcols)))
+    W = np.empty((6, n))
+
+    def step(y, t_vec, h, h_min):
+        """One compiled step (see :func:`arclength_stepper`)."""
+        z, t_new, diag = np.empty(nu), np.empty(nu), np.empty(3)
+        code, h, it = p.module.arclength_step(
+            y, t_vec, float(h), float(h_min), s, p.s0, p.upos, p.consts, p.par, p.iflags,
+            p.dr0, p.npat, p.src, p.target, p.eq_scale, p.pos, drows, dcols, ifx, ifz, cx, cz,
+            z, t_new, Jsq, W, diag)
+        if code == 1:
+            return False, z, it, h, None, None
+        if code == 2:
+            return True, z, it, h, None, None
+        det, det_J, min_fx = float(diag[0]), float(diag[1]), float(diag[2])
+        if n != 6:  # W not square: its smallest singular value, as the numpy path
+            det_J = float(np.linalg.svd(W)[1][-1])
+        return True, z, it, h, t_new, ((z * s)[dcols], det, det_J, min_fx)
+
+    return step

@@ -221,7 +221,7 @@ def test_compiled_residual_raises_like_numpy_outside_the_domain(marionet):
 # ------------------------------------------------------------------ Newton
 
 
-@pytest.mark.parametrize("damping", ["residual", "natural"])
+@pytest.mark.parametrize("damping", ["residual", "natural", "hybrid"])
 @pytest.mark.parametrize("x_new", [1.197, 1.19, 1.25])
 def test_newton_compiled_equals_numpy(marionet, damping, x_new):
     robot, sols = marionet
@@ -367,11 +367,13 @@ def test_reduced_fk_compiled_equals_numpy():
 def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
     """MARIONET-CRANE, the paper's second solution at x_g = 1.196, whose branch turns back at
     a fold near x_g = 1.199: at x_g = 1.206 and 1.216 the branch has no root. The default
-    (residual) damping fails there, as a warm start past a fold should; natural damping
-    converges, to a root of another branch (far from the start: a jump), which is why it is
-    not the default (benchmarks/bench_jit.py --damping: past folds it reached another root
-    in 4 of 84 converged warm starts, residual damping in none of 43). Within the branch,
-    the default reaches the root that small warm steps follow."""
+    (hybrid) damping fails there, as residual damping does and as a warm start past a fold
+    should; natural damping converges, to a root of another branch (far from the start: a
+    jump), which is why it is not the default (benchmarks/bench_jit.py --damping: over 42
+    warm starts at 0.1 to 5 times the distance to a fold, both presets, natural damping
+    reached another root twice, hybrid and residual damping never). Within the branch, the
+    default reaches the root that small warm steps follow, in a few iterations where
+    residual damping needs many."""
     robot = sagedu.robots.marionet_crane()
     sols = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), seed=0)
     sol = sols[1]
@@ -379,15 +381,18 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
         for dx in (0.010, 0.020):
             target = sol.system.with_values(x=1.196 + dx)
             assert not sagedu.newton(target, sol.u).converged
+            assert not sagedu.newton(target, sol.u, damping="residual").converged
             nat = sagedu.newton(target, sol.u, damping="natural")
             assert nat.converged  # the case is meaningful: there is a root to jump to
             assert np.max(np.abs(nat.u - sol.u) / target.unknown_scale(sol.u)) > 0.05
         target = sol.system.with_values(x=1.197)
         res = sagedu.newton(target, sol.u)
+        slow = sagedu.newton(target, sol.u, damping="residual")
         v = sol.u
         for x in np.linspace(1.196, 1.197, 11)[1:]:
             v = sagedu.newton(sol.system.with_values(x=float(x)), v).solution
-        assert res.converged
+        assert res.converged and slow.converged
+        assert res.iterations <= 6 < slow.iterations
         assert np.max(np.abs(res.u - v) / target.unknown_scale(v)) < 1e-10
 
 
@@ -422,3 +427,71 @@ def test_fk_homotopy_and_deflation_compiled_equal_numpy():
         assert d1.converged == d0.converged
         if d0.converged:
             assert np.max(np.abs(d1.u - d0.u) / target.unknown_scale(d0.u)) <= 1e-8
+
+
+def _hadamard(M):
+    """The product of the row norms of M: the scale of its determinant's rounding errors."""
+    return float(np.prod(np.linalg.norm(M, axis=1)))
+
+
+@pytest.mark.parametrize("preset,k", [("marionet", 0), ("marionet", 1), ("cogiro", 0)])
+def test_arclength_compiled_equals_numpy(marionet, preset, k):
+    """follow_arclength's compiled step (corrector, tangent, point diagnostics from the same
+    Jacobian) against the numpy step: the same points, events and stop, through the fold of
+    each MARIONET-CRANE branch (about 90 points); COGIRO (8 cables: the smallest singular
+    value of J) for 25 steps. The unknowns agree to 1e-11 of their scale (the corrector
+    stops at a 1e-11 correction), determinants to 1e-13 of their Hadamard bound (a near-fold
+    determinant has no relative accuracy to compare)."""
+    from sagedu.continuation import follow_arclength
+
+    if preset == "marionet":
+        sol = marionet[1][k]
+        kw = dict(h=0.002, h_max=0.01, max_steps=300, max_folds=1, bounds=(0.9, 1.5))
+    else:
+        robot = sagedu.robots.cogiro()
+        sol = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,
+                                  max_length=math.inf)[0]
+        kw = dict(h=0.01, h_max=0.05, max_steps=25)
+    aug = sol.system.free("x")
+    assert jit.arclength_stepper(sol.system, aug, aug.unknown_scale(
+        aug.pack(q=sol.state["pose"], L0=sol.L0, Fx=sol.Fx, Fz=sol.Fz,
+                 alpha=sol.alpha))) is not None
+    with jit.use(True):
+        b1 = follow_arclength(sol.system, sol.u, "x", **kw)
+    with jit.use(False):
+        b0 = follow_arclength(sol.system, sol.u, "x", **kw)
+    assert b1.stopped == b0.stopped
+    assert len(b1.points) == len(b0.points) > 20
+    assert [(e.kind, e.index) for e in b1.events] == [(e.kind, e.index) for e in b0.events]
+    if preset == "marionet":
+        assert any(e.kind == "fold" for e in b0.events)
+    for j, (p1, p0) in enumerate(zip(b1.points, b0.points, strict=True)):
+        s = sol.system.unknown_scale(p0.u)
+        assert np.max(np.abs(p1.u - p0.u) / s) <= 1e2 * REL
+        assert abs(p1.parameter - p0.parameter) <= 1e2 * REL
+        assert abs(p1.tangent_p - p0.tangent_p) <= 1e2 * REL
+        assert p1.min_Fx == pytest.approx(p0.min_Fx, rel=1e2 * REL)
+        if j % 10 == 0 or j == len(b0.points) - 1:
+            with jit.use(False):
+                S = b0.system_at(j)
+                J = S.jacobian(p0.u)
+                q, _, Fx, Fz, _ = S.unpack(p0.u)
+                W = sagedu.wrench_matrix(S.robot, q, Fx, Fz)
+            assert abs(p1.det - p0.det) <= REL * _hadamard(J)
+            scale = _hadamard(W) if W.shape == (6, 6) else float(np.linalg.norm(W, 2))
+            assert abs(p1.det_J - p0.det_J) <= REL * scale
+
+
+def test_numba_import_skips_only_the_blas_probe():
+    """sagedu.jit imports numba without numba's scipy.linalg probe (first-call latency), and
+    leaves the import system as it was: scipy.linalg still imports, and numba still compiles
+    linear algebra afterwards."""
+    code = ("import sys\nfrom sagedu import jit\nassert jit.available()\n"
+            "print('scipy.linalg' in sys.modules)\n"
+            "import numpy as np, scipy.linalg.cython_blas, numba\n"
+            "f = numba.njit(lambda a: np.dot(a, a))\n"
+            "print(f(np.arange(3.0)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=dict(os.environ, PYTHONPATH=str(
+                             Path(sagedu.__file__).parent.parent)))
+    assert out.stdout.split() == ["False", "5.0"]
