@@ -673,7 +673,8 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float =
     ax.set_ylabel("singular value")
     ax.set_title(title if title is not None else f"numerical rank {rank} of {len(s)}",
                  fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    # upper right: the values decrease from left to right, so the bars leave that corner empty
+    ax.legend(fontsize=7, loc="upper right")
     return rank
 
 

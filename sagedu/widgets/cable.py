@@ -84,18 +84,20 @@ class CableExplorer(w.VBox):
         self.readout = w.HTML()
 
         self.figure = Figure(figsize=(6.0, 4.5))
-        # fixed margins: room for the two-line title, the axis labels and any tick label
-        self.figure.subplots_adjust(left=0.12, right=0.98, bottom=0.11, top=0.88)
+        # fixed margins: room for the title, the axis labels and any tick label
+        self.figure.subplots_adjust(left=0.12, right=0.98, bottom=0.11, top=0.93)
         ax = self.figure.add_subplot()
-        self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g)
+        # the numbers (rest lengths, tensions) are in the readout, not in the figure: a text
+        # that changes at every move would be redrawn glyph by glyph at every frame
+        self.artists = plot_cable(ax, Fx, Fz, L0, EA, mu, g, show_text=False)
+        ax.set_title("the cable in its vertical plane (equal scales)", fontsize=9)
         self.image = figure_image(self.figure, dpi)
         a = self.artists
-        # the view is kept while the cable fits in it (see _keep_view): then only the cable,
-        # its arrows and the title are drawn at a move (the legend stays in the background,
-        # in the upper corner that a cable hanging below its chord leaves empty)
+        # the view is kept while the cable fits in it (see _keep_view): then only the cable
+        # and its arrows are drawn at a move (the legend stays in the background, in the
+        # upper corner that a cable hanging below its chord leaves empty)
         self._frame = BlitPNG(self.figure, dpi, [a.sagging, a.chord, a.points, a.pulls,
-                                                 a.straight_pull]
-                              + ([a.label] if a.label is not None else []))
+                                                 a.straight_pull])
 
         for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
             s.observe(self._on_change, names="value")
@@ -144,13 +146,15 @@ class CableExplorer(w.VBox):
             self._fail(exc, by_forces)
             return
         self.models, self.error = m, None
+        # the figure first: it is what a student watches, and the browser then updates the
+        # sliders that follow while the kernel writes the readout
+        self._render()
         if by_forces:
             self._follow(self.x, m.x)
             self._follow(self.z, m.z)
         else:
             self._follow(self.Fx, m.Fx)
             self._follow(self.Fz, m.Fz)
-        self._render()
         self.readout.value = _readout(m)
 
     def _fail(self, exc: SageduError, by_forces: bool) -> None:

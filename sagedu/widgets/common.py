@@ -10,7 +10,8 @@ which costs a second layout pass at every move).
 from __future__ import annotations
 
 import html
-import io
+import struct
+import zlib
 from typing import Any
 
 import ipywidgets as w
@@ -19,7 +20,7 @@ from ..continuation import walk
 from ..errors import SageduError
 from ..newton import newton
 
-__all__ = ["png", "figure_image", "BlitPNG", "html_table", "newton_walk", "NEWTON_RUNS",
+__all__ = ["png", "png_rgb", "figure_image", "BlitPNG", "html_table", "newton_walk", "NEWTON_RUNS",
            "PIXEL_RATIO"]
 
 #: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
@@ -33,8 +34,7 @@ NEWTON_RUNS = 40
 def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
 
-    Drawn by Agg into its buffer and compressed, as RGB, at PNG level 1: faster than level 6
-    for a figure of lines and text, for a file about 10 % larger.
+    Drawn by Agg into its buffer and encoded by :func:`png_rgb` (the figures are opaque).
 
     Parameters
     ----------
@@ -65,14 +65,57 @@ def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
 
 
 def _encode(canvas) -> bytes:
-    from PIL import Image
+    """The canvas's pixels as PNG bytes (:func:`png_rgb`)."""
+    import numpy as np
 
-    width, height = canvas.get_width_height(physical=True)
-    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
-    buf = io.BytesIO()
-    # the figures are opaque: RGB is a quarter less to compress and to send
-    image.convert("RGB").save(buf, format="png", compress_level=1)
-    return buf.getvalue()
+    return png_rgb(np.asarray(canvas.buffer_rgba())[:, :, :3])
+
+
+def _chunk(tag: bytes, data: bytes) -> bytes:
+    """One PNG chunk: length, tag, data, CRC of tag and data (PNG spec, section 5.3)."""
+    return (struct.pack(">I", len(data)) + tag + data
+            + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
+
+
+def png_rgb(rgb) -> bytes:
+    """An 8-bit RGB image as PNG bytes: every row filtered by "Up" (its difference from the
+    row above), compressed by zlib at level 1.
+
+    A figure of lines and text is mostly rows equal to the row above, which "Up" turns into
+    zeros: a file as small as Pillow's adaptive filtering gives, in a third of the time (the
+    filter is one numpy subtraction instead of five trial filters per row). This is most of
+    the cost of a frame of the apps.
+
+    Parameters
+    ----------
+    rgb : ndarray (height, width, 3) of uint8
+
+    Returns
+    -------
+    bytes
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> rgb = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    >>> back = np.asarray(Image.open(io.BytesIO(png_rgb(rgb))).convert("RGB"))
+    >>> bool((back == rgb).all())
+    True
+    """
+    import numpy as np
+
+    rows = np.ascontiguousarray(rgb, dtype=np.uint8)
+    height, width = rows.shape[:2]
+    rows = rows.reshape(height, 3 * width)
+    raw = np.empty((height, 3 * width + 1), np.uint8)
+    raw[:, 0] = 2  # filter type Up (PNG spec, section 9.2); the first row has a zero row above
+    raw[0, 1:] = rows[0]
+    np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])  # modulo 256, as the filter is defined
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header)
+            + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 1)) + _chunk(b"IEND", b""))
 
 
 class BlitPNG:
@@ -106,6 +149,17 @@ class BlitPNG:
     def invalidate(self) -> None:
         """Redraw the background at the next frame (after a change of the static part)."""
         self._background = None
+
+    def set_text(self, text, value: str, color: str = "k") -> None:
+        """Set a static text (a title) of the figure, redrawing the background only if the
+        text or its colour changed: text is costly to draw (glyph by glyph), so a text that
+        rarely changes belongs to the background, not to the frames."""
+        from matplotlib.colors import same_color
+
+        if text.get_text() != value or not same_color(text.get_color(), color):
+            text.set_text(value)
+            text.set_color(color)
+            self.invalidate()
 
     def __call__(self) -> bytes:
         """The current frame, as PNG bytes."""

@@ -150,9 +150,11 @@ class KinematicsExplorer(w.VBox):
         # centimetres in a robot of 20 m): drawn once, then only the robots and the titles
         for a in self.artists:
             a.fit = False
+        # the anchors and the titles stay in the background (a title changes only when a
+        # solution is lost or found again: BlitPNG.set_text redraws the background then)
         self._frame = BlitPNG(self.figure, dpi,
-                              [ln for a in self.artists for ln in a.lines]
-                              + [a.ax.title for a in self.artists])
+                              [ln for a in self.artists for ln in a.lines
+                               if ln is not a.anchors])
         controls = w.VBox([self.x, self.y, self.z, self.reset])
         super().__init__([w.HBox([controls, self.readout]), self.image])
         self._redraw()
@@ -248,10 +250,11 @@ class KinematicsExplorer(w.VBox):
         for t, a in zip(self.tracked, self.artists, strict=True):
             if t.ok:
                 update_robot(a, self.robot, t.state)
-                a.ax.set_title(f"IK solution {t.index}", fontsize=9, color="k")
+                self._frame.set_text(a.ax.title, f"IK solution {t.index}")
             else:
                 a.set_visible(False)
-                a.ax.set_title(f"IK solution {t.index}: lost", fontsize=9, color="#b00020")
+                self._frame.set_text(a.ax.title, f"IK solution {t.index}: lost",
+                                     color="#b00020")
         self.image.value = self._frame()
         self.readout.value = self._readout()
 

@@ -171,12 +171,12 @@ class SymmetricExplorer(w.VBox):
                 plot_singular_values(ax, sv, tol=c.tol, color=color, title=title)
                 self._bars.append((ax.containers[0], ax.lines[0]))
             self.axes[1].set_ylabel("")
-            # the axes stay (log ticks are most of a frame's cost): only the bars, the
-            # threshold and the titles are drawn at a move
+            # the axes, the legends (in the upper right corner, which the decreasing bars
+            # leave empty) and the titles stay (log ticks and text are most of a frame's
+            # cost): only the bars and the thresholds are drawn at a move, and the titles
+            # redraw the background when a rank changes
             moving = [a for bars, thr in self._bars for a in (*bars, thr)]
-            self._frame = BlitPNG(self.figure, self.dpi,
-                                  moving + [ax.get_legend() for ax in self.axes]
-                                  + [ax.title for ax in self.axes])  # legends over bars
+            self._frame = BlitPNG(self.figure, self.dpi, moving)
             return
         floor = 1e-20  # plot_singular_values' default
         for ax, (sv, color, title), (bars, thr) in zip(self.axes, panels, self._bars,
@@ -192,7 +192,7 @@ class SymmetricExplorer(w.VBox):
                 # the largest value left the view: new limits, and a new background
                 ax.set_ylim(floor / 3, 5 * biggest)
                 self._frame.invalidate()
-            ax.set_title(title, fontsize=9)
+            self._frame.set_text(ax.title, title)
 
     def _readout(self) -> str:
         """The readout's HTML: pose change, ranks, type, how it was solved."""
