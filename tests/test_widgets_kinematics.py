@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import sagedu
+import sagedu.geometry  # not loaded by `import sagedu` (a test run alone needs it)
 from sagedu import InvalidInputError
 
 matplotlib.use("Agg")  # the figures are drawn on matplotlib.figure.Figure: no display needed

@@ -178,8 +178,10 @@ class KinematicsExplorer(w.VBox):
         Cheap by design: warm-started Newton (:func:`sagedu.newton`) from the last solution
         found, straight to the new pose; if that fails, the step is halved (at most
         ``max_halvings`` times, as the paper does with its increment) and the move is made in
-        pieces. Then one certificate (:func:`sagedu.certify`) per solution. No search, no
-        SymPy.
+        pieces. The figure shows Newton's solutions at once; then one certificate
+        (:func:`sagedu.certify`) per solution, and a solution whose certificate is refused
+        (or that reached another one's root) is taken out of the figure again before the
+        readout is written. No search, no SymPy.
 
         Examples
         --------
@@ -189,6 +191,13 @@ class KinematicsExplorer(w.VBox):
         before = [(t.system, t.u, t.pose) for t in self.tracked]
         for t in self.tracked:
             self._track(t, q)
+        # the figure first (what a student watches); the certificates take as long again
+        self._draw_figure()
+        withdrawn = False
+        for t, prev in zip(self.tracked, before, strict=True):
+            if t.ok and not self._certify(t):
+                t.system, t.u, t.pose = prev
+                withdrawn = True
         # two solutions that reach the same root (one jumped to the other's branch): keep the
         # first, and the other's warm start where it was
         for j, t in enumerate(self.tracked):
@@ -199,10 +208,13 @@ class KinematicsExplorer(w.VBox):
                     t.ok = False
                     t.message = (f"Newton reached the same root as solution {o.index} "
                                  "(it left its own branch)")
-        self._redraw()
+                    withdrawn = True
+        if withdrawn:
+            self._draw_figure()
+        self.readout.value = self._readout()
 
     def _track(self, t: TrackedSolution, q: np.ndarray) -> None:
-        """Carry one solution to pose q (halved steps) and certify it there."""
+        """Carry one solution to pose q (halved steps); :meth:`_certify` then decides."""
         base = t.system.with_values(x=q[0], y=q[1], z=q[2])
         q_from = t.pose
 
@@ -218,14 +230,19 @@ class KinematicsExplorer(w.VBox):
             t.ok, t.certificate = False, None
             t.message = f"no solution found near the last one: Newton failed ({msg})"
             return
-        cert = certify(base, res.u)
+        t.system, t.u, t.pose = base, np.array(res.u, dtype=float), q.copy()
+        t.ok, t.certificate, t.message = True, None, "Newton converged (not yet certified)"
+
+    def _certify(self, t: TrackedSolution) -> bool:
+        """Certify the solution Newton found (:func:`sagedu.certify`); False if refused."""
+        cert = certify(t.system, t.u)
         t.certificate = cert
         if not cert.certified:
             t.ok = False
             t.message = f"Newton converged but the certificate refused: {cert.reason}"
-            return
-        t.system, t.u, t.pose = base, np.array(res.u, dtype=float), q.copy()
-        t.ok, t.message = True, "certified"
+            return False
+        t.message = "certified"
+        return True
 
     def back_to_start(self) -> None:
         """Restore the initial pose and solutions (the search's).
@@ -247,6 +264,11 @@ class KinematicsExplorer(w.VBox):
     # ---------------------------------------------------------------- drawing
     def _redraw(self) -> None:
         """Draw the solutions found (hide the lost ones), render, rewrite the readout."""
+        self._draw_figure()
+        self.readout.value = self._readout()
+
+    def _draw_figure(self) -> None:
+        """Draw the solutions found (hide the lost ones) and render the figure."""
         for t, a in zip(self.tracked, self.artists, strict=True):
             if t.ok:
                 update_robot(a, self.robot, t.state)
@@ -256,7 +278,6 @@ class KinematicsExplorer(w.VBox):
                 self._frame.set_text(a.ax.title, f"IK solution {t.index}: lost",
                                      color="#b00020")
         self.image.value = self._frame()
-        self.readout.value = self._readout()
 
     def _readout(self) -> str:
         """The readout's HTML: per solution its certificate and lengths, or why it was lost."""
