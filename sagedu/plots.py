@@ -319,12 +319,14 @@ class RobotArtists:
     ----------
     ax : Axes
         The 3D axes drawn into.
-    anchors, attachments, platform : Line2D
-        Markers at the ``A_i`` and ``B_i`` and the platform polygon (3D lines).
-    cables : list of Line2D
-        The sagging cables.
-    chords : list of Line2D
-        The straight chords ``A_i B_i`` (dashed); empty without ``chords``.
+    anchors, attachments, platform : Line3D
+        Markers at the ``A_i`` and ``B_i`` and the platform polygon.
+    cables : Line3D
+        The sagging cables, as one line: cable after cable, separated by a row of NaN (one
+        artist instead of ``n``: a 3D line costs its projection at every frame).
+    chords : Line3D or None
+        The straight chords ``A_i B_i`` (dashed), one line in the same way; None without
+        ``chords``.
     fit : bool
         Refit the view at every update.
     num : int
@@ -351,8 +353,9 @@ class RobotArtists:
     >>> ik = ik_system(robot, pose)
     >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot,
     ...                      ik.state(ik.pack(L0=L0, Fx=Fx, Fz=Fz)))
-    >>> len(artists.cables), len(artists.chords), len(artists.lines)
-    (6, 6, 15)
+    >>> x, y, z = artists.cables.get_data_3d()
+    >>> int(np.isnan(x).sum()), len(artists.lines)  # 6 cables, 5 separators; 5 artists
+    (5, 5)
     >>> artists.set_visible(False)
     >>> any(line.get_visible() for line in artists.lines)
     False
@@ -362,8 +365,8 @@ class RobotArtists:
     anchors: Line3D
     attachments: Line3D
     platform: Line3D
-    cables: list[Line3D]
-    chords: list[Line3D]
+    cables: Line3D
+    chords: Line3D | None
     fit: bool
     num: int
     platform_order: np.ndarray | None = None
@@ -374,7 +377,8 @@ class RobotArtists:
     @property
     def lines(self) -> list:
         """Every artist, in drawing order (see the class example)."""
-        return [self.anchors, self.attachments, self.platform, *self.cables, *self.chords]
+        return [self.anchors, self.attachments, self.platform, self.cables,
+                *([self.chords] if self.chords is not None else [])]
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide the whole robot (a widget hides a state it could not solve).
@@ -465,22 +469,16 @@ def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords
     anc.set_visible(anchors)
     (att,) = ax3d.plot(*geo.attachments.T, "o", color=platform_color, ms=3)
     (plat,) = ax3d.plot(*geo.platform.T, "-", color=platform_color, lw=1.5)
-    cables = []
-    for i, pts in enumerate(geo.cables):
-        (ln,) = ax3d.plot(*pts.T, "-", color=color, lw=1.3,
-                          label=label if i == 0 and label else None)
-        cables.append(ln)
-    chord_lines = []
+    (cables,) = ax3d.plot(*_joined(geo.cables).T, "-", color=color, lw=1.3,
+                          label=label if label else None)
+    chord_line = None
     if chords:
-        for i in range(robot.n):
-            seg = np.stack([geo.anchors[i], geo.attachments[i]])
-            (ln,) = ax3d.plot(*seg.T, "--", color="0.55", lw=0.8,
-                              label="straight chords" if i == 0 and anchors else None)
-            chord_lines.append(ln)
+        (chord_line,) = ax3d.plot(*_joined(_chords(geo)).T, "--", color="0.55", lw=0.8,
+                                  label="straight chords" if anchors else None)
     ax3d.set_xlabel("x (m)")
     ax3d.set_ylabel("y (m)")
     ax3d.set_zlabel("z (m)")
-    artists = RobotArtists(ax3d, anc, att, plat, cables, chord_lines, fit, int(num),
+    artists = RobotArtists(ax3d, anc, att, plat, cables, chord_line, fit, int(num),
                            None if platform_order is None else np.asarray(platform_order, int),
                            geo, bool(anchors), bool(true_scale))
     if fit:
@@ -524,23 +522,37 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     >>> artists = plot_robot(Figure().add_subplot(projection="3d"), robot, state)
     >>> artists.set_visible(False)
     >>> geo = update_robot(artists, robot, state)
-    >>> artists.cables[0].get_visible(), geo.attachments.shape
+    >>> artists.cables.get_visible(), geo.attachments.shape
     (True, (6, 3))
     """
     geo = robot_geometry(robot, state, num=artists.num, platform_order=artists.platform_order)
     artists.anchors.set_data_3d(*geo.anchors.T)
     artists.attachments.set_data_3d(*geo.attachments.T)
     artists.platform.set_data_3d(*geo.platform.T)
-    for ln, pts in zip(artists.cables, geo.cables, strict=True):
-        ln.set_data_3d(*pts.T)
-    for i, ln in enumerate(artists.chords):
-        ln.set_data_3d(*np.stack([geo.anchors[i], geo.attachments[i]]).T)
-    for ln in [artists.attachments, artists.platform, *artists.cables, *artists.chords]:
+    artists.cables.set_data_3d(*_joined(geo.cables).T)
+    if artists.chords is not None:
+        artists.chords.set_data_3d(*_joined(_chords(geo)).T)
+    for ln in artists.lines[1:]:
         ln.set_visible(True)
     if artists.fit:
         _fit_3d(artists.ax, geo.points(), artists.true_scale)
     artists.geometry = geo
     return geo
+
+
+def _joined(parts) -> np.ndarray:
+    """Point arrays ``(k_i, 3)`` as one ``(sum k_i + len - 1, 3)`` array, a row of NaN between
+    two parts: one line artist draws them all, with a gap at each NaN."""
+    gap = np.full((1, 3), np.nan)
+    out = [parts[0]] if len(parts) else [np.empty((0, 3))]
+    for p in parts[1:]:
+        out += [gap, p]
+    return np.concatenate(out)
+
+
+def _chords(geo: RobotGeometry) -> list[np.ndarray]:
+    """The straight segments ``A_i B_i``."""
+    return [np.stack([a, b]) for a, b in zip(geo.anchors, geo.attachments, strict=True)]
 
 
 def _fit_3d(ax3d: Axes3D, pts: np.ndarray, true_scale: bool = True, pad: float = 0.05) -> None:

@@ -95,14 +95,22 @@ def test_geometry_of_a_state_that_is_no_solution_shows_the_gap():
 # ------------------------------------------------------------------ plot_robot
 
 
+def pieces(line) -> list[np.ndarray]:
+    """The point arrays of a 3D line that draws several pieces separated by NaN rows."""
+    pts = np.stack(line.get_data_3d(), axis=1)
+    gaps = np.flatnonzero(np.isnan(pts[:, 0]))
+    return [p[~np.isnan(p[:, 0])] for p in np.split(pts, gaps)]
+
+
 def test_plot_robot_draws_every_part(ax3d):
     rob, sols = marionet_solutions()
     a = sagedu.plots.plot_robot(ax3d, rob, sols[0].state, label="solution 1")
-    assert len(a.cables) == rob.n and len(a.chords) == rob.n
-    assert all(ln.get_linestyle() == "--" for ln in a.chords)
-    assert all(ln.get_linestyle() == "-" for ln in a.cables)
-    x, y, z = a.cables[2].get_data_3d()
-    np.testing.assert_allclose(np.stack([x, y, z], axis=1), a.geometry.cables[2])
+    cables, chords = pieces(a.cables), pieces(a.chords)
+    assert len(cables) == rob.n and len(chords) == rob.n
+    assert a.chords.get_linestyle() == "--" and a.cables.get_linestyle() == "-"
+    for i in range(rob.n):
+        np.testing.assert_allclose(cables[i], a.geometry.cables[i])
+        np.testing.assert_allclose(chords[i], [rob.A[i], a.geometry.attachments[i]])
     x, y, z = a.anchors.get_data_3d()
     np.testing.assert_array_equal(np.stack([x, y, z], axis=1), rob.A)
     # the view holds every drawn point
@@ -119,13 +127,13 @@ def test_plot_robot_without_chords_and_overlaid(ax3d):
     first = sagedu.plots.plot_robot(ax3d, rob, sols[0].state)
     second = sagedu.plots.plot_robot(ax3d, rob, sols[1].state, chords=False, anchors=False,
                                      color="C1")
-    assert second.chords == []
+    assert second.chords is None
     assert first.anchors.get_visible() and not second.anchors.get_visible()
     # hiding and showing the overlaid robot keeps its anchors hidden
     second.set_visible(False)
     assert not any(ln.get_visible() for ln in second.lines)
     second.set_visible(True)
-    assert all(ln.get_visible() for ln in second.cables)
+    assert second.cables.get_visible()
     assert not second.anchors.get_visible()
 
 
@@ -135,9 +143,9 @@ def test_update_robot_moves_the_artists(ax3d):
     a.set_visible(False)
     geo = sagedu.plots.update_robot(a, rob, sols[1].state)
     assert a.geometry is geo
-    for ln, pts in zip(a.cables, geo.cables, strict=True):
-        np.testing.assert_allclose(np.stack(ln.get_data_3d(), axis=1), pts)
-        assert ln.get_visible()
+    for drawn, pts in zip(pieces(a.cables), geo.cables, strict=True):
+        np.testing.assert_allclose(drawn, pts)
+    assert a.cables.get_visible()
     # solution 2's cable 6 is much longer than solution 1's: the drawings differ
     assert not np.allclose(a.geometry.cables[5][len(geo.cables[5]) // 2],
                            sagedu.geometry.robot_geometry(rob, sols[0].state).cables[5][
@@ -147,13 +155,13 @@ def test_update_robot_moves_the_artists(ax3d):
 def test_update_robot_with_an_invalid_state_leaves_the_drawing(ax3d):
     rob, sols = marionet_solutions()
     a = sagedu.plots.plot_robot(ax3d, rob, sols[0].state)
-    before = [np.stack(ln.get_data_3d(), axis=1).copy() for ln in a.cables]
+    before = pieces(a.cables)
     bad = dict(sols[1].state)
     bad["Fx"] = -bad["Fx"]
     with pytest.raises(InvalidInputError):
         sagedu.plots.update_robot(a, rob, bad)
-    for ln, b in zip(a.cables, before, strict=True):
-        np.testing.assert_array_equal(np.stack(ln.get_data_3d(), axis=1), b)
+    for drawn, b in zip(pieces(a.cables), before, strict=True):
+        np.testing.assert_array_equal(drawn, b)
 
 
 # ------------------------------------------------------------------ the explorer
@@ -210,17 +218,18 @@ def test_past_the_fold_newton_fails_and_nothing_is_drawn(explorer):
     out = text(explorer.readout.value)
     assert "certified" not in out
     assert out.count("not drawn: no solution found near the last one: Newton failed") == 2
-    for t, a in zip(explorer.tracked, explorer.artists, strict=True):
+    for t, a, note in zip(explorer.tracked, explorer.artists, explorer.lost_notes, strict=True):
         assert not t.ok and t.certificate is None
         assert not any(ln.get_visible() for ln in a.lines)
-        assert "lost" in a.ax.get_title()
+        assert note.get_visible() and "lost" in note.get_text()
     assert bytes(explorer.image.value).startswith(PNG)
     # back where the solutions exist: found again from the last good ones
     explorer.x.value = 1.1965
     out = text(explorer.readout.value)
     assert out.count("certified") == 2
     assert all(t.ok for t in explorer.tracked)
-    assert all(ln.get_visible() for a in explorer.artists for ln in a.cables)
+    assert all(a.cables.get_visible() for a in explorer.artists)
+    assert not any(note.get_visible() for note in explorer.lost_notes)
 
 
 def test_just_past_the_fold_both_solutions_are_lost(explorer):
@@ -272,7 +281,7 @@ def test_a_solution_reaching_another_ones_root_is_not_drawn_twice():
     e.x.value = 1.1965
     assert e.tracked[0].ok and not e.tracked[1].ok
     assert "same root as solution 1" in text(e.readout.value)
-    assert not any(ln.get_visible() for ln in e.artists[1].cables)
+    assert not e.artists[1].cables.get_visible()
 
 
 def test_slider_callbacks_run_no_search_and_no_sympy(explorer, monkeypatch):

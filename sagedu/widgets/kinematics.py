@@ -93,6 +93,8 @@ class KinematicsExplorer(w.VBox):
         The search at the initial pose (done once).
     tracked : list of TrackedSolution
         The solutions at the sliders' pose.
+    lost_notes : list of matplotlib.text.Text
+        Per solution, the note shown over its box while it is lost.
 
     Examples
     --------
@@ -150,11 +152,16 @@ class KinematicsExplorer(w.VBox):
         # centimetres in a robot of 20 m): drawn once, then only the robots and the titles
         for a in self.artists:
             a.fit = False
-        # the anchors and the titles stay in the background (a title changes only when a
-        # solution is lost or found again: BlitPNG.set_text redraws the background then)
+        # a lost solution is said by a note over its empty box, shown only then: the titles
+        # and the anchors never change, and stay in the background (redrawing the 3D axes
+        # costs ten frames)
+        self.lost_notes = [a.ax.text2D(0.5, 0.5, "lost: see the table", ha="center",
+                                       va="center", transform=a.ax.transAxes, fontsize=9,
+                                       color="#b00020", visible=False)
+                           for a in self.artists]
         self._frame = BlitPNG(self.figure, dpi,
                               [ln for a in self.artists for ln in a.lines
-                               if ln is not a.anchors])
+                               if ln is not a.anchors] + self.lost_notes)
         controls = w.VBox([self.x, self.y, self.z, self.reset])
         super().__init__([w.HBox([controls, self.readout]), self.image])
         self._redraw()
@@ -269,14 +276,12 @@ class KinematicsExplorer(w.VBox):
 
     def _draw_figure(self) -> None:
         """Draw the solutions found (hide the lost ones) and render the figure."""
-        for t, a in zip(self.tracked, self.artists, strict=True):
+        for t, a, note in zip(self.tracked, self.artists, self.lost_notes, strict=True):
             if t.ok:
                 update_robot(a, self.robot, t.state)
-                self._frame.set_text(a.ax.title, f"IK solution {t.index}")
             else:
                 a.set_visible(False)
-                self._frame.set_text(a.ax.title, f"IK solution {t.index}: lost",
-                                     color="#b00020")
+            note.set_visible(not t.ok)
         self.image.value = self._frame()
 
     def _readout(self) -> str:
