@@ -15,7 +15,8 @@ Run::
     python benchmarks/bench_browser.py [--ci] [--moves 10] [--screens DIR] [NOTEBOOK ...]
 
 ``--ci`` runs the notebooks with ``SAGEDU_CI=1`` (short searches); without it they run as a
-student gets them. ``--screens`` saves a screenshot of each app before and after a move. The
+student gets them. ``--screens`` saves a screenshot of each app before and after one move of its
+first slider (and, in notebook 04, at the fold). The
 numbers depend on the machine's load: the script prints the load average next to them.
 """
 
@@ -73,11 +74,11 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
         for k in range(handles.count()):
             h = handles.nth(k)
             _enable(page, h)
-            for key in ["ArrowRight"] * moves:
+            for j, key in enumerate(["ArrowRight"] * moves):
                 lat.append(press(page, h, key))
-            if screens and app is not None and k == 0:
-                # after the first slider's moves to the right: what a student sees change
-                app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
+                if screens and app is not None and k == 0 and j == 0:
+                    # after one move of the first slider: what a student sees change
+                    app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
             for key in ["ArrowLeft"] * moves:
                 lat.append(press(page, h, key))
         near_fold: list[float] = []

@@ -49,10 +49,16 @@ __all__ = [
     "plot_branches",
     "plot_singular_values",
     "plot_tangent_lines",
+    "ARROW_FRACTION",
+    "SV_HEADROOM",
 ]
 
 #: Length of the longest drawn force arrow, as a fraction of the figure's extent.
 ARROW_FRACTION = 0.25
+
+#: Top of the view of :func:`plot_singular_values`, in units of the largest value: three
+#: decades above the bars, where the legend sits without covering any bar.
+SV_HEADROOM = 1e3
 
 
 @dataclass
@@ -679,14 +685,13 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float =
     ax.bar(k, np.maximum(s, floor), color=[color if b else "0.6" for b in big])
     ax.set_yscale("log")
     ax.axhline(thr, color="C3", lw=1, ls="--", label=f"rank threshold {tol:g} x largest")
-    ax.set_ylim(floor / 3, max(float(s.max()) if len(s) else 1.0, floor) * 5)
+    ax.set_ylim(floor / 3, max(float(s.max()) if len(s) else 1.0, floor) * SV_HEADROOM)
     ax.set_xticks(k)
     ax.set_xlabel("index of the singular value")
     ax.set_ylabel("singular value")
     ax.set_title(title if title is not None else f"numerical rank {rank} of {len(s)}",
                  fontsize=9)
-    # upper right: the values decrease from left to right, so the bars leave that corner empty
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper right")  # above the bars (SV_HEADROOM)
     return rank
 
 

@@ -150,17 +150,6 @@ class BlitPNG:
         """Redraw the background at the next frame (after a change of the static part)."""
         self._background = None
 
-    def set_text(self, text, value: str, color: str = "k") -> None:
-        """Set a static text (a title) of the figure, redrawing the background only if the
-        text or its colour changed: text is costly to draw (glyph by glyph), so a text that
-        rarely changes belongs to the background, not to the frames."""
-        from matplotlib.colors import same_color
-
-        if text.get_text() != value or not same_color(text.get_color(), color):
-            text.set_text(value)
-            text.set_color(color)
-            self.invalidate()
-
     def __call__(self) -> bytes:
         """The current frame, as PNG bytes."""
         if self._background is None:

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import SageduError
 from ..kinematics import cable_angles
 from ..paper import symmetric_solution
-from ..plots import plot_singular_values
+from ..plots import SV_HEADROOM, plot_singular_values
 from ..robots import symmetric_six
 from ..singularity import Classification, classify, numerical_rank
 from ..systems import fk_system
@@ -164,23 +164,22 @@ class SymmetricExplorer(w.VBox):
         """The singular values: drawn by :func:`sagedu.plots.plot_singular_values` the first
         time, then only the bars' heights and colours, the threshold and the titles change
         (the same picture, without rebuilding the axes at every move)."""
-        panels = ((c.sv_J, "C0", f"J (eq. 5): rank {c.rank_J} of 6"),
-                  (c.sv_J_IK, "C1", f"J_IK (scaled): rank {c.rank_J_IK} of 18"))
+        # the titles do not say the ranks (the readout does, and the grey bars show them):
+        # a title that changes redraws the whole background, ten frames' worth
+        panels = ((c.sv_J, "C0", "singular values of J (eq. 5)"),
+                  (c.sv_J_IK, "C1", "singular values of J_IK (scaled)"))
         if not self._bars:
             for ax, (sv, color, title) in zip(self.axes, panels, strict=True):
                 plot_singular_values(ax, sv, tol=c.tol, color=color, title=title)
                 self._bars.append((ax.containers[0], ax.lines[0]))
             self.axes[1].set_ylabel("")
-            # the axes, the legends (in the upper right corner, which the decreasing bars
-            # leave empty) and the titles stay (log ticks and text are most of a frame's
-            # cost): only the bars and the thresholds are drawn at a move, and the titles
-            # redraw the background when a rank changes
+            # the axes, the legends (above the bars) and the titles stay (log ticks and text
+            # are most of a frame's cost): only the bars and the thresholds are drawn at a move
             moving = [a for bars, thr in self._bars for a in (*bars, thr)]
             self._frame = BlitPNG(self.figure, self.dpi, moving)
             return
         floor = 1e-20  # plot_singular_values' default
-        for ax, (sv, color, title), (bars, thr) in zip(self.axes, panels, self._bars,
-                                                       strict=True):
+        for ax, (sv, color, _), (bars, thr) in zip(self.axes, panels, self._bars, strict=True):
             s = np.array([float(v) for v in sv])
             rank = numerical_rank(s, c.tol)
             for k, (bar, v) in enumerate(zip(bars, s, strict=True)):
@@ -188,11 +187,10 @@ class SymmetricExplorer(w.VBox):
                 bar.set_color(color if k < rank else "0.6")
             thr.set_ydata([c.tol * s[0]] * 2)
             biggest = max(float(s.max()), floor)
-            if not 1.5 <= ax.get_ylim()[1] / biggest <= 50.0:
-                # the largest value left the view: new limits, and a new background
-                ax.set_ylim(floor / 3, 5 * biggest)
+            if not 0.3 * SV_HEADROOM <= ax.get_ylim()[1] / biggest <= 10 * SV_HEADROOM:
+                # the largest value reached the legend or fell far: new limits, new background
+                ax.set_ylim(floor / 3, SV_HEADROOM * biggest)
                 self._frame.invalidate()
-            self._frame.set_text(ax.title, title)
 
     def _readout(self) -> str:
         """The readout's HTML: pose change, ranks, type, how it was solved."""
