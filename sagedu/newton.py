@@ -22,6 +22,7 @@ import numpy as np
 
 from . import jit
 from .backend import FLOAT, MPMATH, Backend
+from .docstrings import shared_docs
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .systems import System
 
@@ -187,14 +188,14 @@ def _scaled_max(bk, v, scale) -> float:
     return float(max(abs(x) / s for x, s in zip(v, scale, strict=True))) if len(v) else 0.0
 
 
+@shared_docs
 def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
            check_start: bool = True, damping: str = "residual") -> NewtonResult:
     """Solve ``system.residual(u) = 0`` from ``u0``.
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u0 : array
         Start (floats or mpmath numbers).
     dps : int, optional
@@ -236,13 +237,8 @@ def newton(system, u0, dps: int | None = None, tol: float | None = None, max_ite
     The FK of the symmetric robot at the lengths of its equal-tension IK solution (section
     III.A.1), started 1 cm off in position, returns to that pose:
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> result = newton(fk, u + np.r_[0.01, 0.01, 0.01, np.zeros(21)])
     >>> result.converged, bool(np.allclose(result.solution, u, atol=1e-8))
     (True, True)
@@ -389,6 +385,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, natural) -> NewtonR
     return fail(f"no convergence in {max_iter} iterations", max_iter, rn, sn)
 
 
+@shared_docs
 def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
     """Refine a (float64) solution to ``digits`` significant digits by mpmath Newton.
 
@@ -396,8 +393,7 @@ def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
 
     Parameters
     ----------
-    system : sagedu.systems.System
-        A square system.
+    {system}
     u : array
         A float64 solution (or close to one).
     digits : int
@@ -421,13 +417,8 @@ def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
     float64 rounding of it, and the residual vanishes to the working precision:
 
     >>> import mpmath
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> from sagedu.systems import fk_system, ik_system
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
-    >>> fk = fk_system(robot, L0)
-    >>> u = fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=ik_system(robot, pose).alpha)
+    >>> from sagedu.examples import symmetric_fk
+    >>> robot, fk, u = symmetric_fk()
     >>> fine = polish(fk, u + 1e-9, 16)
     >>> fine.converged, fine.dps, bool(abs(fine.solution[2] - 2) < 1e-13)
     (True, 26, True)

@@ -30,6 +30,7 @@ import numpy as np
 
 from .backend import MPMATH, Backend, backend_of
 from .certify import Certificate, certify
+from .docstrings import shared_docs
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import NewtonResult, newton
@@ -59,7 +60,66 @@ def _det_indices(aug: System, name: str):
     return rows, cols
 
 
-class MooreSpence:
+class _FoldSystem:
+    # what MooreSpence and DeterminantSystem share: the square-system interface that
+    # sagedu.newton.newton and sagedu.certify.certify call, in every backend
+    aug: System
+    is_square = True
+
+    @property
+    def positive(self) -> np.ndarray:
+        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
+        return self.aug.positive
+
+    def residual(self, w, bk: Backend | None = None) -> np.ndarray:
+        """The equations (the class docstring gives them) at ``w``.
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            The arithmetic (default: the one of ``w``).
+
+        Returns
+        -------
+        ndarray (n_equations,)
+
+        Examples
+        --------
+        See the class example.
+        """
+        bk = bk or backend_of(w)
+        return self._residual(bk.asarray(w), bk)
+
+    def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
+        """Jacobian of :meth:`residual` (second derivatives of ``aug`` enter its last rows).
+
+        Parameters
+        ----------
+        w : array (n_unknowns,)
+        bk : Backend, optional
+            As for :meth:`residual`.
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Examples
+        --------
+        See the class example (checked against central differences).
+        """
+        bk = bk or backend_of(w)
+        return self._jacobian(bk.asarray(w), bk)
+
+    def _residual(self, w, bk: Backend) -> np.ndarray:
+        raise NotImplementedError
+
+    def _jacobian(self, w, bk: Backend) -> np.ndarray:
+        raise NotImplementedError
+
+
+@shared_docs
+class MooreSpence(_FoldSystem):
     """The Moore-Spence system of a fold of ``aug`` (an augmented system, one more unknown
     than equations): unknowns ``w = (y, v)``; equations ``F(y)``, ``F_u(y) v``, ``l . v - 1``.
 
@@ -68,10 +128,7 @@ class MooreSpence:
 
     Parameters
     ----------
-    aug : System
-        The augmented system, ``system.free(param)``.
-    param : str
-        The freed parameter.
+    {aug_param}
     y0 : array
         A point of ``aug`` near the fold: sets the scales of ``y``.
     v0 : array (aug.n_equations,)
@@ -83,15 +140,8 @@ class MooreSpence:
     Away from a fold (an IK solution of MARIONET-CRANE, section III.A.2) the system is
     well defined and its Jacobian agrees with central differences of its residual:
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> aug = ik.free("x")
     >>> y0 = aug.pack(*ik.unpack(u))
     >>> ms = MooreSpence(aug, "x", y0, np.ones(aug.n_equations))
@@ -138,17 +188,10 @@ class MooreSpence:
         """``F``, ``F_u v`` and the normalisation: ``2 N + 1``."""
         return 2 * self.N + 1
 
-    is_square = True
-
     @property
     def names(self) -> list[str]:
         """The names of ``aug``'s unknowns, then ``v_1`` ... ``v_N``."""
         return self.aug.names + [f"v_{k + 1}" for k in range(self.N)]
-
-    @property
-    def positive(self) -> np.ndarray:
-        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
-        return self.aug.positive
 
     @property
     def equation_scale(self) -> np.ndarray:
@@ -206,10 +249,11 @@ class MooreSpence:
 
         Examples
         --------
+        Any point will do for the packing (here all cables 15 m, 100 N):
+
         >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
         >>> from sagedu.systems import ik_system
-        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> aug = ik_system(robots.marionet_crane(), (1.2, 11.8, 2.0)).free("x")
         >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
         >>> ms = MooreSpence(aug, "x", y0, np.ones(24))
         >>> y, v = ms.split(ms.pack(y0, np.arange(24.0)))
@@ -219,25 +263,8 @@ class MooreSpence:
         return np.concatenate([np.asarray(y), np.asarray(v)])
 
     # evaluation -------------------------------------------------------
-    def residual(self, w, bk: Backend | None = None) -> np.ndarray:
-        """``(F(y), F_u(y) v, l . v - 1)``.
-
-        Parameters
-        ----------
-        w : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``w``).
-
-        Returns
-        -------
-        ndarray (n_equations,)
-
-        Examples
-        --------
-        See the class example.
-        """
-        bk = bk or backend_of(w)
-        w = bk.asarray(w)
+    def _residual(self, w, bk: Backend) -> np.ndarray:
+        # (F(y), F_u(y) v, l . v - 1)
         y, v = self.split(w)
         F = self.aug.residual(y, bk)
         J = self.aug.jacobian(y, bk)[:, self.ucols]
@@ -246,26 +273,8 @@ class MooreSpence:
                  bk.number(0.0)) - 1
         return np.concatenate([F, G, np.array([lv], dtype=F.dtype)])
 
-    def jacobian(self, w, bk: Backend | None = None) -> np.ndarray:
-        """Jacobian of :meth:`residual`: ``F_u v`` differentiated with ``F``'s second
-        derivatives.
-
-        Parameters
-        ----------
-        w : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``w``).
-
-        Returns
-        -------
-        ndarray (n_equations, n_unknowns)
-
-        Examples
-        --------
-        See the class example (checked against central differences).
-        """
-        bk = bk or backend_of(w)
-        w = bk.asarray(w)
+    def _jacobian(self, w, bk: Backend) -> np.ndarray:
+        # the rows F_u v differentiate with F's second derivatives
         y, v = self.split(w)
         n, N = self.aug.n_unknowns, self.N
         J = self.aug.jacobian(y, bk)
@@ -374,7 +383,8 @@ class MooreSpence:
         return np.array(R), np.array(C), vals
 
 
-class DeterminantSystem:
+@shared_docs
+class DeterminantSystem(_FoldSystem):
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
 
@@ -383,10 +393,7 @@ class DeterminantSystem:
 
     Parameters
     ----------
-    aug : System
-        The augmented system, ``system.free(param)``.
-    param : str
-        The freed parameter.
+    {aug_param}
     y0 : array
         A point of ``aug`` (sets ``D_ref`` and the scales).
 
@@ -395,15 +402,8 @@ class DeterminantSystem:
     At an IK solution of MARIONET-CRANE (section III.A.2) the last equation is
     ``det J_IK / D_ref`` and the last Jacobian row agrees with central differences:
 
-    >>> from sagedu import robots
-    >>> from sagedu.kinematics import cable_geometry
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> from sagedu.solutions import reduced_ik
-    >>> from sagedu.systems import ik_system
-    >>> robot = robots.marionet_crane()
-    >>> ik = ik_system(robot, MARIONET_POSE)
-    >>> d, _ = cable_geometry(robot, ik.q)
-    >>> u = newton(ik, reduced_ik(ik, 1.01 * np.linalg.norm(d, axis=1))).solution
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
     >>> aug = ik.free("x")
     >>> y0 = aug.pack(*ik.unpack(u))
     >>> ds = DeterminantSystem(aug, "x", y0)
@@ -440,17 +440,10 @@ class DeterminantSystem:
         """Those of ``aug`` and the determinant."""
         return self.aug.n_equations + 1
 
-    is_square = True
-
     @property
     def names(self) -> list[str]:
         """The names of ``aug``'s unknowns."""
         return self.aug.names
-
-    @property
-    def positive(self) -> np.ndarray:
-        """Indices of unknowns that must stay > 0 (those of ``aug``)."""
-        return self.aug.positive
 
     @property
     def equation_scale(self) -> np.ndarray:
@@ -471,12 +464,10 @@ class DeterminantSystem:
 
         Examples
         --------
-        >>> from sagedu import robots
-        >>> from sagedu.paper import MARIONET_POSE
-        >>> from sagedu.systems import ik_system
-        >>> aug = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
-        >>> y0 = aug.pack(L0=np.full(6, 15.0), Fx=np.full(6, 100.0), Fz=np.full(6, -100.0))
-        >>> ds = DeterminantSystem(aug, "x", y0)
+        >>> from sagedu.examples import marionet_ik
+        >>> robot, ik, u = marionet_ik()
+        >>> aug = ik.free("x")
+        >>> ds = DeterminantSystem(aug, "x", y0 := aug.pack(*ik.unpack(u)))
         >>> bool(np.array_equal(ds.unknown_scale(None), aug.unknown_scale(y0)))
         True
         """
@@ -497,51 +488,17 @@ class DeterminantSystem:
         Ai = mpmath.inverse(A)
         return d, np.array(Ai.tolist(), dtype=object)
 
-    def residual(self, y, bk: Backend | None = None) -> np.ndarray:
-        """``(F(y), det M(y) / D_ref)``.
-
-        Parameters
-        ----------
-        y : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``y``).
-
-        Returns
-        -------
-        ndarray (n_equations,)
-
-        Examples
-        --------
-        See the class example.
-        """
-        bk = bk or backend_of(y)
-        y = bk.asarray(y)
+    def _residual(self, y, bk: Backend) -> np.ndarray:
+        # (F(y), det M(y) / D_ref)
         F = self.aug.residual(y, bk)
         _, M = self._M(y, bk)
         d = float(np.linalg.det(M)) if bk.name == "float" else mpmath.det(mpmath.matrix(
             M.tolist()))
         return np.concatenate([F, np.array([d / self.D_ref], dtype=F.dtype)])
 
-    def jacobian(self, y, bk: Backend | None = None) -> np.ndarray:
-        """``aug``'s Jacobian and the determinant's gradient, ``trace(adj(M) dM/dy_b) /
-        D_ref`` (Jacobi's formula, the paper's row-replacement sum).
-
-        Parameters
-        ----------
-        y : array (n_unknowns,)
-        bk : Backend, optional
-            The arithmetic (default: the one of ``y``).
-
-        Returns
-        -------
-        ndarray (n_equations, n_unknowns)
-
-        Examples
-        --------
-        See the class example (checked against central differences).
-        """
-        bk = bk or backend_of(y)
-        y = bk.asarray(y)
+    def _jacobian(self, y, bk: Backend) -> np.ndarray:
+        # aug's Jacobian and the determinant's gradient trace(adj(M) dM/dy_b) / D_ref
+        # (Jacobi's formula, the paper's row-replacement sum)
         J, M = self._M(y, bk)
         d, Minv = self._det_inv(M, bk)
         adj = Minv * d  # adj(M) = det(M) M^-1
@@ -993,10 +950,8 @@ class Classification:
     --------
     The symmetric pose of section III.A.1 is a parallel-robot singularity (rank J = 3):
 
-    >>> from sagedu import robots
-    >>> from sagedu.paper import symmetric_solution
-    >>> robot = robots.symmetric_six()
-    >>> pose, L0, Fx, Fz = symmetric_solution(robot)
+    >>> from sagedu.examples import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
     >>> c = classify(robot, pose, L0, Fx, Fz, confirm=False)
     >>> c.type, c.rank_J, c.rank_J_IK
     ('parallel robot', 3, 15)
