@@ -20,8 +20,8 @@ from ..continuation import walk
 from ..errors import SageduError
 from ..newton import newton
 
-__all__ = ["png", "png_rgb", "figure_image", "BlitPNG", "html_table", "newton_walk", "NEWTON_RUNS",
-           "PIXEL_RATIO"]
+__all__ = ["png", "png_pixels", "figure_image", "BlitPNG", "html_table", "newton_walk",
+           "NEWTON_RUNS", "PIXEL_RATIO"]
 
 #: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
 #: a 1x screen downsamples them (still sharp).
@@ -34,7 +34,7 @@ NEWTON_RUNS = 40
 def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
 
-    Drawn by Agg into its buffer and encoded by :func:`png_rgb` (the figures are opaque).
+    Drawn by Agg into its buffer and encoded by :func:`png_pixels`.
 
     Parameters
     ----------
@@ -65,10 +65,10 @@ def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
 
 
 def _encode(canvas) -> bytes:
-    """The canvas's pixels as PNG bytes (:func:`png_rgb`)."""
+    """The canvas's pixels as PNG bytes (:func:`png_pixels`), RGBA as Agg holds them."""
     import numpy as np
 
-    return png_rgb(np.asarray(canvas.buffer_rgba())[:, :, :3])
+    return png_pixels(np.asarray(canvas.buffer_rgba()))
 
 
 def _chunk(tag: bytes, data: bytes) -> bytes:
@@ -77,18 +77,20 @@ def _chunk(tag: bytes, data: bytes) -> bytes:
             + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
 
 
-def png_rgb(rgb) -> bytes:
-    """An 8-bit RGB image as PNG bytes: every row filtered by "Up" (its difference from the
-    row above), compressed by zlib at level 1.
+def png_pixels(pixels) -> bytes:
+    """An 8-bit RGB or RGBA image as PNG bytes: every row filtered by "Up" (its difference
+    from the row above), compressed by zlib at level 1.
 
     A figure of lines and text is mostly rows equal to the row above, which "Up" turns into
     zeros: a file as small as Pillow's adaptive filtering gives, in a third of the time (the
-    filter is one numpy subtraction instead of five trial filters per row). This is most of
-    the cost of a frame of the apps.
+    filter is one numpy subtraction instead of five trial filters per row). An opaque RGBA
+    image is encoded as it is: its alpha bytes filter to zeros, which cost less to compress
+    than a copy without them costs to make. This is most of the cost of a frame of the apps.
 
     Parameters
     ----------
-    rgb : ndarray (height, width, 3) of uint8
+    pixels : ndarray (height, width, 3 or 4) of uint8
+        RGB or RGBA.
 
     Returns
     -------
@@ -99,21 +101,25 @@ def png_rgb(rgb) -> bytes:
     >>> import io
     >>> import numpy as np
     >>> from PIL import Image
-    >>> rgb = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
-    >>> back = np.asarray(Image.open(io.BytesIO(png_rgb(rgb))).convert("RGB"))
-    >>> bool((back == rgb).all())
-    True
+    >>> rgba = np.random.default_rng(0).integers(0, 256, (5, 7, 4), dtype=np.uint8)
+    >>> back = Image.open(io.BytesIO(png_pixels(rgba)))
+    >>> back.mode, bool((np.asarray(back) == rgba).all())
+    ('RGBA', True)
+    >>> back = Image.open(io.BytesIO(png_pixels(rgba[:, :, :3])))
+    >>> back.mode, bool((np.asarray(back) == rgba[:, :, :3]).all())
+    ('RGB', True)
     """
     import numpy as np
 
-    rows = np.ascontiguousarray(rgb, dtype=np.uint8)
-    height, width = rows.shape[:2]
-    rows = rows.reshape(height, 3 * width)
-    raw = np.empty((height, 3 * width + 1), np.uint8)
+    rows = np.ascontiguousarray(pixels, dtype=np.uint8)
+    height, width, channels = rows.shape
+    rows = rows.reshape(height, channels * width)
+    raw = np.empty((height, channels * width + 1), np.uint8)
     raw[:, 0] = 2  # filter type Up (PNG spec, section 9.2); the first row has a zero row above
     raw[0, 1:] = rows[0]
     np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])  # modulo 256, as the filter is defined
-    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
+    color_type = {3: 2, 4: 6}[channels]  # truecolour, truecolour with alpha
+    header = struct.pack(">IIBBBBB", width, height, 8, color_type, 0, 0, 0)
     return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header)
             + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 1)) + _chunk(b"IEND", b""))
 
