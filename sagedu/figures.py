@@ -182,13 +182,15 @@ def figure_5(study, k: int | None = None, path=None):
     fig = plt.figure(figsize=(11, 4.6), constrained_layout=True)
     a3 = fig.add_subplot(1, 2, 1, projection="3d")
     arts = plot_robot(a3, robot, state, color="0.5")
-    for i, ln in enumerate(arts.cables):
-        ln.set_color("C3" if i in taut else "C0" if i in sag else "0.5")
+    # plot_robot draws the cables as one line: redraw them one by one, in their class colour
+    arts.cables.set_visible(False)
+    geo = robot_geometry(robot, state)
+    for i, pts in enumerate(geo.cables):
+        a3.plot(*pts.T, "-", lw=1.3, color="C3" if i in taut else "C0" if i in sag else "0.5")
     a3.view_init(elev=22, azim=-60)
     a3.set_title(f"branch {k + 1} at its fold, L0^1 = {e.fold.value_string[:10]} m "
                  f"({e.type})", fontsize=9)
     side = fig.add_subplot(1, 2, 2)
-    geo = robot_geometry(robot, state)
     for i, pts in enumerate(geo.cables):
         side.plot(pts[:, 0], pts[:, 2], "-", lw=1.3,
                   color="C3" if i in taut else "C0" if i in sag else "0.5")

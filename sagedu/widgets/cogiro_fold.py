@@ -154,8 +154,7 @@ class CogiroFoldExplorer(w.VBox):
         for j, p in enumerate(self.pieces):
             arts = plot_robot(ax3, self.robot, first, color=f"C{p.branch % 10}", chords=False,
                               anchors=j == 0, fit=False, num=25)
-            for ln in arts.cables:
-                ln.set_linestyle("-" if p.order == 0 else "--")
+            arts.cables.set_linestyle("-" if p.order == 0 else "--")
             self.robot_artists.append(arts)
         self._fit(ax3)
         ax3.view_init(elev=20, azim=-60)
