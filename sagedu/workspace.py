@@ -55,7 +55,8 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
-           "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path",
+           "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path", "search_path",
+           "scaled_conditioning",
            "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
@@ -1583,9 +1584,10 @@ class PathAnswer:
     Attributes
     ----------
     exists : bool or None
-        False: proved that no path exists; True: a path was found; None: undecided.
+        False: proved that no path exists; True: a path was found; None: undecided (no path
+        within the searched region, or the search was interrupted).
     reason : str
-        How it was decided (the proof, in words).
+        How it was decided (the proof or the search, in words).
     solutions : list of Solution
         The two IK solutions (certified).
     det_J_IK : list of str
@@ -1593,9 +1595,18 @@ class PathAnswer:
     signs : list of int
         Their proved signs (0: not proved).
     path : list of dict
-        The poses and states of a path found (empty otherwise).
-    closest : float or None
-        The smallest ``|det J_IK|`` (scaled) along the path found.
+        The path found (empty otherwise): one dict per point, ``pose`` (six coordinates),
+        ``L0``, ``Fx``, ``Fz``, ``certified`` (Kantorovich certificate of the IK system at that
+        pose), ``det_sign`` (the sign of ``det J_IK`` proved on the certified box, 0 if not
+        proved) and ``node`` (True at grid nodes, False at the continuation steps between).
+    closest_approach : float or None
+        The smallest ``sigma_min / sigma_max`` of the scaled ``J_IK`` (rows divided by
+        :meth:`System.equation_scale`, columns multiplied by :meth:`System.unknown_scale`)
+        over the path's points: 0 at a singularity.
+    region : dict
+        The region searched: plane, box, spacing, grid nodes and states visited.
+    interrupted : bool
+        True if Ctrl-C stopped the search (``region`` says what was searched).
     """
 
     exists: bool | None
@@ -1604,14 +1615,17 @@ class PathAnswer:
     det_J_IK: list
     signs: list
     path: list = field(default_factory=list)
-    closest: float | None = None
+    closest_approach: float | None = None
+    region: dict = field(default_factory=dict)
+    interrupted: bool = False
 
     def to_dict(self) -> dict:
         """JSON-ready (the CLI's ``--json``)."""
         return {"exists": self.exists, "reason": self.reason,
                 "solutions": [s.to_dict() for s in self.solutions],
                 "det_J_IK": self.det_J_IK, "signs": self.signs, "path": self.path,
-                "closest": self.closest}
+                "closest_approach": self.closest_approach, "region": self.region,
+                "interrupted": self.interrupted}
 
 
 def det_J_IK_sign(solution) -> tuple[int, str]:
@@ -1664,8 +1678,190 @@ def det_J_IK_sign(solution) -> tuple[int, str]:
     return 0, text
 
 
+def scaled_conditioning(system: System, u) -> float:
+    """``sigma_min / sigma_max`` of the scaled square Jacobian ``J_IK`` at ``u``: rows divided
+    by :meth:`System.equation_scale`, columns multiplied by :meth:`System.unknown_scale` (the
+    scaling of :func:`sagedu.singularity.classify`); 0 exactly at a singularity.
+
+    Parameters
+    ----------
+    system : System
+        A square IK system.
+    u : array
+        A state.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> 0 < scaled_conditioning(ik, u) < 1e-3   # the pose of III.A.2 is next to a fold
+    True
+    """
+    x = np.asarray(u, dtype=float)
+    J = system.jacobian(x) / system.equation_scale[:, None] * system.unknown_scale(x)[None, :]
+    s = np.linalg.svd(J, compute_uv=False)
+    return float(s[-1] / s[0])
+
+
+def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: float):
+    """Float continuation of the IK solution ``u`` at pose ``P`` to pose ``Q`` (the plane's two
+    coordinates ``names``), each step a warm-started Newton refused if it changes the sign of
+    ``det J_IK``, makes some ``Fx <= 0`` or ``L0 > max_length``, or moves any unknown by more
+    than a tenth of its scale (a jump to another branch). The steps reached, or None."""
+    steps: list = []
+
+    def advance(t, t_new, w):
+        pt = P + (Q - P) * t_new
+        s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
+        try:
+            r = newton(s, w, check_start=False)
+        except SageduError:
+            return None
+        if not r.converged:
+            return None
+        x = np.asarray(r.u, dtype=float)
+        if np.max(np.abs(x - w) / s.unknown_scale(x)) > 0.1:
+            return None
+        st = s.state(x)
+        if np.min(st["Fx"]) <= 0 or np.max(st["L0"]) > max_length:
+            return None
+        if sign * np.linalg.det(s.jacobian(x)) <= 0:
+            return None
+        steps.append((pt, x))
+        return x, 2.0
+
+    done = walk(advance, np.asarray(u, dtype=float), 0.0, 1.0, 0.5, h_min=h_min, h_max=0.5)
+    return steps if done.reached else None
+
+
+def _path_point(system: System, names, pt, x, node: bool) -> dict:
+    """One point of a path found: its state, certificate and proved ``det J_IK`` sign."""
+    from .solutions import Solution
+
+    s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
+    cert = certify(s, x)
+    st = s.state(x)
+    sign = det_J_IK_sign(Solution(x, s, cert))[0] if cert.certified else 0
+    return {"pose": [float(v) for v in np.asarray(st["pose"], dtype=float)],
+            "L0": [float(v) for v in st["L0"]], "Fx": [float(v) for v in st["Fx"]],
+            "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
+            "det_sign": int(sign), "node": node,
+            "conditioning": scaled_conditioning(s, x)}
+
+
+def search_path(system: System, start, goals, max_length: float, *, plane: str = "z",
+                spacing: float = 0.1, radius: int = 10, h_min: float = 1e-3,
+                progress=None) -> tuple:
+    """Breadth-first search for a path of IK solutions from ``start`` to one of ``goals`` (all
+    solutions of ``system``, at one pose) through a grid of poses in the plane through the
+    pose with ``plane`` fixed (module docstring of :func:`ik_path`).
+
+    The grid is ``pose + spacing * (a, b)`` for integers ``|a|, |b| <= radius`` in the two free
+    coordinates; a node is a grid pose with one IK solution there; an edge joins solutions at
+    adjacent grid poses that :func:`_edge`'s continuation links (``det J_IK`` keeping its
+    sign, every ``Fx > 0``, lengths within ``max_length``). Solutions at a grid pose are the
+    same node when every unknown agrees within ``1e-6`` of its scale.
+
+    Parameters
+    ----------
+    system : System
+        The square IK system at the pose.
+    start : array
+        The solution the path starts from.
+    goals : list of array
+        Solutions at the pose; reaching any of them ends the search.
+    max_length : float
+    plane : str
+        The fixed coordinate (``"x"``, ``"y"`` or ``"z"``).
+    spacing, radius : float, int
+        The grid.
+    h_min : float
+        Smallest continuation step, as a fraction of an edge.
+    progress : callable, optional
+        Called with a status line after every node.
+
+    Returns
+    -------
+    (int or None, list, dict)
+        The goal reached (its index) or None, the path (``(pose point, state, is_node)``
+        triples), and the region searched (with ``"interrupted"`` True on Ctrl-C).
+    """
+    names = tuple(c for c in ("x", "y", "z") if c != plane)
+    origin = np.array([float(system.parameter_value(c)) for c in names])
+    sign = 1 if np.linalg.det(system.jacobian(np.asarray(start, dtype=float))) > 0 else -1
+    at: dict = {(0, 0): [np.asarray(start, dtype=float)]}
+    parent: dict = {((0, 0), 0): None}
+    queue = [((0, 0), 0)]
+    region = {"plane": f"{plane} = {float(system.parameter_value(plane))}",
+              "box": {c: [float(origin[k] - radius * spacing), float(origin[k] + radius * spacing)]
+                      for k, c in enumerate(names)},
+              "spacing": spacing, "grid": (2 * radius + 1) ** 2, "orientation fixed": True,
+              "edges": 0, "edges_refused": 0, "interrupted": False}
+    scale = system.unknown_scale(np.asarray(start, dtype=float))
+
+    def same(x, y):
+        return bool(np.max(np.abs(x - y) / scale) < 1e-6)
+
+    def path_to(node, last):
+        out = [last]
+        while node is not None:
+            prev = parent[node]
+            if prev is None:
+                out.append([((origin, at[node[0]][node[1]], True))])
+                break
+            out.append(prev[1])
+            node = prev[0]
+        return [p for seg in reversed(out) for p in seg]
+
+    t0 = time.perf_counter()
+    head = 0
+    try:
+        while head < len(queue):
+            node = queue[head]
+            head += 1
+            (a, b), k = node
+            P = origin + spacing * np.array([a, b])
+            for da, db in ((1, 0), (0, 1), (-1, 0), (0, -1)):
+                g = (a + da, b + db)
+                if max(abs(g[0]), abs(g[1])) > radius:
+                    continue
+                Q = origin + spacing * np.array(g, dtype=float)
+                steps = _edge(system, at[(a, b)][k], names, P, Q, sign, max_length, h_min)
+                if steps is None:
+                    region["edges_refused"] += 1
+                    continue
+                region["edges"] += 1
+                x = steps[-1][1]
+                seg = [(pt, st, False) for pt, st in steps[:-1]] + [(Q, x, True)]
+                if g == (0, 0):
+                    hit = [m for m, y in enumerate(goals) if same(x, y)]
+                    if hit:
+                        region["states"] = len(parent)
+                        region["seconds"] = time.perf_counter() - t0
+                        return hit[0], path_to(node, seg), region
+                known = at.setdefault(g, [])
+                if any(same(x, y) for y in known):
+                    continue
+                known.append(x)
+                parent[(g, len(known) - 1)] = (node, seg)
+                queue.append((g, len(known) - 1))
+            if progress is not None:
+                progress(f"path search: {head}/{len(queue)} states, {region['edges']} edges, "
+                         f"{time.perf_counter() - t0:.0f} s")
+    except KeyboardInterrupt:
+        region["interrupted"] = True
+    region["states"] = len(parent)
+    region["seconds"] = time.perf_counter() - t0
+    return None, [], region
+
+
 def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None, *,
-            seed: int = 0) -> PathAnswer:
+            seed: int = 0, plane: str = "z", spacing: float = 0.1, radius: int = 10,
+            progress=None) -> PathAnswer:
     """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
     path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
     within the limits (conclusion of the paper, "motion planning").
@@ -1676,9 +1872,19 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     solutions are proved opposite (:func:`det_J_IK_sign`), every continuous path of IK
     solutions between them meets ``det J_IK = 0`` by the intermediate value theorem: no path
     exists, anywhere, not only within a region or a plane. Two solutions on the two sides of
-    a fold always have opposite signs. With equal signs the determinant is no obstruction (a
-    path may go around the end of a fold curve, as around a cusp); this function does not
-    search for one and says so (``exists=None``).
+    a fold always have opposite signs.
+
+    With equal signs the determinant is no obstruction (a path may go around the end of a
+    fold curve, as around a cusp), and :func:`search_path` looks for one: a breadth-first
+    search over a grid of poses in the plane through ``pose`` (``plane`` fixed, orientation
+    fixed), whose edges are float continuations that keep the sign of ``det J_IK`` at every
+    step. A path found is returned point by point, each point certified again
+    (:func:`sagedu.certify.certify`) with the sign of ``det J_IK`` proved on its box, and its
+    closest approach to a singularity (:func:`scaled_conditioning`, the minimum over the
+    points). Between consecutive points the sign is checked in float only (no certified
+    tube): the path is a certified chain of regular points, not a proof about the segments.
+    When the search ends without reaching ``j`` the answer is "no path within the searched
+    region" (``exists=None``, the region stated), never a proof.
 
     Parameters
     ----------
@@ -1690,10 +1896,16 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         Default: the robot's.
     seed : int
         Of the IK search.
+    plane, spacing, radius
+        The searched grid (:func:`search_path`).
+    progress : callable, optional
+        Called with a status line.
 
     Returns
     -------
     PathAnswer
+        ``interrupted`` True if Ctrl-C stopped the search (the answer is then undecided, with
+        the region searched so far).
 
     Raises
     ------
@@ -1714,8 +1926,10 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
 
     if max_length is None:
         max_length = robot.max_length
-    sols = ik_solutions(robot, pose, max_length=math.inf if max_length is None else max_length,
-                        seed=seed)
+    limit = math.inf if max_length is None else max_length
+    if progress is not None:
+        progress("IK search and the signs of det J_IK")
+    sols = ik_solutions(robot, pose, max_length=limit, seed=seed)
     n = len(sols)
     for k in (i, j):
         if not (isinstance(k, int) and 1 <= k <= n):
@@ -1723,6 +1937,11 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
                                     "within the limits at this pose")
     if i == j:
         raise InvalidInputError("--from and --to name the same solution")
+    if plane not in ("x", "y", "z"):
+        raise InvalidInputError(f"plane must be 'x', 'y' or 'z', not {plane!r}")
+    if not (spacing > 0 and math.isfinite(spacing)) or not (isinstance(radius, int)
+                                                           and radius >= 1):
+        raise InvalidInputError("spacing must be positive and radius an integer >= 1")
     pair = [sols[i - 1], sols[j - 1]]
     proved = [det_J_IK_sign(s) for s in pair]
     signs = [p[0] for p in proved]
@@ -1737,12 +1956,37 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         return PathAnswer(False, reason, pair, texts, signs)
     if 0 in signs:
         reason = "undecided: the sign of det J_IK could not be proved at both solutions"
-    else:
-        reason = ("undecided: det J_IK has the same sign at both solutions, so it is no "
-                  "obstruction; a path would have to go around the end of a fold curve, "
-                  "which sagedu does not search for")
-    return PathAnswer(None, reason, pair, texts, signs)
-
+        return PathAnswer(None, reason, pair, texts, signs)
+    system = pair[0].system
+    goals = [pair[1].u]
+    hit, steps, region = search_path(system, pair[0].u, goals, limit, plane=plane,
+                                     spacing=spacing, radius=radius, progress=progress)
+    box = ", ".join(f"{c} in [{v[0]:g}, {v[1]:g}]" for c, v in region["box"].items())
+    where = (f"grid of spacing {spacing:g} m in the plane {region['plane']}, {box}, "
+             f"orientation fixed ({region['states']} states, {region['edges']} edges "
+             "followed)")
+    if hit is None:
+        what = "interrupted" if region["interrupted"] else "no path within the searched region"
+        reason = (f"{what}: det J_IK has the same sign at both solutions, so it is no "
+                  f"obstruction, but the search from solution {i} over a {where} did not "
+                  f"reach solution {j}; this is not a proof that no path exists")
+        return PathAnswer(None, reason, pair, texts, signs, region=region,
+                          interrupted=region["interrupted"])
+    names = tuple(c for c in ("x", "y", "z") if c != plane)
+    if progress is not None:
+        progress(f"certifying the {len(steps)} points of the path")
+    path = [_path_point(system, names, pt, x, node) for pt, x, node in steps]
+    closest = min(p["conditioning"] for p in path)
+    ok = all(p["certified"] and p["det_sign"] == signs[0] for p in path)
+    reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} grid nodes) "
+              f"from solution {i} to solution {j} on a {where}; "
+              + ("every point certified with det J_IK of sign "
+                 f"{'+' if signs[0] > 0 else '-'} proved on its box" if ok else
+                 "not every point could be certified or its sign proved")
+              + f"; closest approach to a singularity (sigma_min/sigma_max of the scaled "
+              f"J_IK) {closest:.3e}")
+    return PathAnswer(True if ok else None, reason, pair, texts, signs, path, closest,
+                      region)
 
 
 # ------------------------------------------------------------------ combined singularities
