@@ -703,12 +703,20 @@ def _path(args: argparse.Namespace) -> int:
     robot = load(args.robot)
     limit = math.inf if args.no_limit else args.max_length
     with _progress(args, "sagedu path") as bar:
-        bar.set("IK search and the signs of det J_IK")
-        ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit, seed=args.seed)
+        ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit, seed=args.seed,
+                      plane=args.plane, spacing=args.spacing, radius=args.radius,
+                      progress=bar.set)
     if args.json:
         _print_json(ans.to_dict())
     else:
         print(ans.reason)
+        for k, p in enumerate(ans.path):
+            if p["node"]:
+                print(f"  {k}: pose {' '.join(f'{v:.6g}' for v in p['pose'][:3])}, L0 "
+                      f"{' '.join(f'{v:.6g}' for v in p['L0'])}, certified {p['certified']}, "
+                      f"det J_IK sign {p['det_sign']:+d}")
+    if ans.interrupted:
+        return 130
     return 0 if ans.exists else 1
 
 
@@ -742,8 +750,10 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
         "path", help="can two IK solutions be joined without a singularity?",
         parents=[_quiet_parent()],
         description="Decide whether IK solutions I and J at the pose can be joined by a path "
-                    "in (pose, L0) space keeping J_IK regular (exit status 0 if a path is "
-                    "found, 1 if none exists or it is undecided; the reason says which).")
+                    "in (pose, L0) space keeping J_IK regular: a proof that none exists when "
+                    "det J_IK has opposite signs at them, else a search over a grid of poses "
+                    "in a plane through the pose (exit status 0 if a path is found, 1 if "
+                    "none exists or it is undecided; the reason says which).")
     pa.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
     pa.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
                     help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
@@ -752,7 +762,16 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
     pa.add_argument("--to", type=int, required=True, metavar="J", help="the second one")
     _add_length_limit(pa)
     pa.add_argument("--seed", type=_seed, default=0, help="seed of the IK search")
-    pa.add_argument("--json", action="store_true", help="print one JSON object")
+    pa.add_argument("--plane", choices=("x", "y", "z"), default="z",
+                    help="the pose coordinate kept fixed by the search for a path between "
+                         "solutions with equal signs of det J_IK (default z)")
+    pa.add_argument("--spacing", type=_finite, default=0.1,
+                    help="grid spacing of that search (m, default 0.1)")
+    pa.add_argument("--radius", type=int, default=10,
+                    help="the grid spans pose +- radius * spacing (default 10)")
+    pa.add_argument("--json", action="store_true",
+                    help="print one JSON object: exists, reason, path (pose, L0, Fx, Fz, "
+                         "certified), closest_approach, region")
     pa.set_defaults(func=_path)
 
 

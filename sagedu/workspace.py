@@ -56,7 +56,7 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
            "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path", "search_path",
-           "scaled_conditioning",
+           "scaled_conditioning", "certify_path",
            "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
@@ -1738,19 +1738,43 @@ def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: f
     return steps if done.reached else None
 
 
-def _path_point(system: System, names, pt, x, node: bool) -> dict:
-    """One point of a path found: its state, certificate and proved ``det J_IK`` sign."""
+def certify_path(system: System, plane: str, steps) -> list[dict]:
+    """The points of a path found by :func:`search_path`, each certified again.
+
+    Parameters
+    ----------
+    system : System
+        The square IK system at the start pose (the others differ by the plane's two free
+        coordinates).
+    plane : str
+        The fixed coordinate.
+    steps : list
+        ``(point, state, is_node)`` triples, as :func:`search_path` returns.
+
+    Returns
+    -------
+    list of dict
+        Per point: ``pose`` (six coordinates), ``L0``, ``Fx``, ``Fz``, ``certified``
+        (:func:`sagedu.certify.certify` on the IK system at that pose), ``det_sign`` (the sign
+        of ``det J_IK`` proved on the certified box by :func:`det_J_IK_sign`, 0 if not
+        proved), ``node`` (a grid node, or a continuation step between two) and
+        ``conditioning`` (:func:`scaled_conditioning`).
+    """
     from .solutions import Solution
 
-    s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
-    cert = certify(s, x)
-    st = s.state(x)
-    sign = det_J_IK_sign(Solution(x, s, cert))[0] if cert.certified else 0
-    return {"pose": [float(v) for v in np.asarray(st["pose"], dtype=float)],
-            "L0": [float(v) for v in st["L0"]], "Fx": [float(v) for v in st["Fx"]],
-            "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
-            "det_sign": int(sign), "node": node,
-            "conditioning": scaled_conditioning(s, x)}
+    names = tuple(c for c in ("x", "y", "z") if c != plane)
+    out = []
+    for pt, x, node in steps:
+        s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
+        cert = certify(s, x)
+        st = s.state(x)
+        sign = det_J_IK_sign(Solution(x, s, cert))[0] if cert.certified else 0
+        out.append({"pose": [float(v) for v in np.asarray(st["pose"], dtype=float)],
+                    "L0": [float(v) for v in st["L0"]], "Fx": [float(v) for v in st["Fx"]],
+                    "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
+                    "det_sign": int(sign), "node": bool(node),
+                    "conditioning": scaled_conditioning(s, x)})
+    return out
 
 
 def search_path(system: System, start, goals, max_length: float, *, plane: str = "z",
@@ -1972,10 +1996,9 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
                   f"reach solution {j}; this is not a proof that no path exists")
         return PathAnswer(None, reason, pair, texts, signs, region=region,
                           interrupted=region["interrupted"])
-    names = tuple(c for c in ("x", "y", "z") if c != plane)
     if progress is not None:
         progress(f"certifying the {len(steps)} points of the path")
-    path = [_path_point(system, names, pt, x, node) for pt, x, node in steps]
+    path = certify_path(system, plane, steps)
     closest = min(p["conditioning"] for p in path)
     ok = all(p["certified"] and p["det_sign"] == signs[0] for p in path)
     reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} grid nodes) "

@@ -337,3 +337,90 @@ def test_interrupt_returns_the_curves_traced(monkeypatch):
                       reference=POSE, scan=0, certify_count=0)
     part = info.value.partial
     assert part.partial and len(part.curves) == 1 and part.pieces
+
+
+# ------------------------------------------------------------------ part 3: the path search
+
+
+def _check_path(robot, path, sign, spacing):
+    """Independent check of a path returned by the search: every point solves the IK at 30
+    digits (mpmath residual of the state as printed), consecutive points are at most one grid
+    edge apart, every Fx > 0, and det J_IK (float64) has ``sign`` at every point and at every
+    midpoint between consecutive points, re-solved there by Newton from the average state."""
+    from sagedu.systems import ik_system
+
+    def system_at(pose):
+        return ik_system(robot, pose)
+
+    prev = None
+    for p in path:
+        sys_ = system_at(p["pose"])
+        u = np.concatenate([p["L0"], p["Fx"], p["Fz"]])
+        assert min(p["Fx"]) > 0 and p["certified"] and p["det_sign"] == sign
+        with mpmath.workdps(30):
+            F = sys_.residual(MPMATH.asarray(u), MPMATH)
+            assert max(abs(float(f)) / s for f, s in zip(F, sys_.equation_scale,
+                                                         strict=True)) < 1e-9
+        assert np.sign(np.linalg.det(sys_.jacobian(u))) == sign
+        if prev is not None:
+            q0, u0 = prev
+            assert np.max(np.abs(np.subtract(p["pose"], q0))) <= spacing * (1 + 1e-9)
+            mid = [(a + b) / 2 for a, b in zip(q0, p["pose"], strict=True)]
+            sm = system_at(mid)
+            r = newton(sm, (u0 + u) / 2)
+            assert r.converged
+            scale = sm.unknown_scale(r.u)
+            # the midpoint solution lies between its neighbours (same branch, no jump)
+            assert np.max(np.abs(r.u - (u0 + u) / 2) / scale) < 0.1
+            assert np.sign(np.linalg.det(sm.jacobian(r.u))) == sign
+        prev = (p["pose"], u)
+
+
+def test_search_path_returns_a_checked_path():
+    """search_path with the start as its goal comes back to it through the grid: the path it
+    returns (certified by certify_path) passes the independent check above."""
+    import math
+
+    from sagedu.paper import MARIONET_POSE
+    from sagedu.solutions import ik_solutions
+    from sagedu.workspace import certify_path, scaled_conditioning, search_path
+
+    robot = robots.marionet_crane()
+    s = ik_solutions(robot, MARIONET_POSE)[1]
+    sign = int(np.sign(np.linalg.det(s.system.jacobian(s.u))))
+    hit, steps, region = search_path(s.system, s.u, [s.u], math.inf, spacing=0.05, radius=2)
+    assert hit == 0 and not region["interrupted"] and region["edges"] >= 2
+    path = certify_path(s.system, "z", steps)
+    assert sum(p["node"] for p in path) >= 3
+    assert np.allclose(path[0]["pose"], path[-1]["pose"]) and path[0]["node"]
+    _check_path(robot, path, sign, 0.05)
+    # the conditioning is that of sagedu.singularity.singular_values at 30 digits
+    p = min(path, key=lambda p: p["conditioning"])
+    from sagedu.systems import ik_system
+    sys_ = ik_system(robot, p["pose"])
+    u = np.concatenate([p["L0"], p["Fx"], p["Fz"]])
+    J = sys_.jacobian(u) / sys_.equation_scale[:, None] * sys_.unknown_scale(u)[None, :]
+    sv = singular_values(np.array(J, dtype=object), dps=30)
+    assert abs(float(sv[-1] / sv[0]) - scaled_conditioning(sys_, u)) < 1e-6 * float(
+        sv[-1] / sv[0]) + 1e-12
+
+
+def test_same_sign_pair_is_searched_not_proved(capsys):
+    """MARIONET-CRANE without a length limit has 4 IK solutions at (1.196, 11.83, 2); 1 and 3
+    have the same proved sign of det J_IK. The search over a small grid does not join them,
+    and the answer says it is no proof (exists None) and names the region; the CLI's JSON
+    carries the same."""
+    import json
+
+    from sagedu.cli import main
+
+    code = main(["path", "marionet-crane", "--pose", "1.196", "11.83", "2", "--from", "1",
+                 "--to", "3", "--no-limit", "--spacing", "0.05", "--radius", "2", "--json",
+                 "-q"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 1 and d["signs"] == [1, 1]
+    assert d["exists"] is None and d["path"] == [] and d["closest_approach"] is None
+    assert "no path within the searched region" in d["reason"] and "not a proof" in d["reason"]
+    assert d["region"]["box"]["x"] == pytest.approx([1.096, 1.296])
+    assert d["region"]["box"]["y"] == pytest.approx([11.73, 11.93])
+    assert d["region"]["states"] >= 1 and not d["interrupted"]
