@@ -1820,11 +1820,13 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str =
     at: dict = {(0, 0): [np.asarray(start, dtype=float)]}
     parent: dict = {((0, 0), 0): None}
     queue = [((0, 0), 0)]
-    region = {"plane": f"{plane} = {float(system.parameter_value(plane))}",
-              "box": {c: [float(origin[k] - radius * spacing), float(origin[k] + radius * spacing)]
-                      for k, c in enumerate(names)},
-              "spacing": spacing, "grid": (2 * radius + 1) ** 2, "orientation fixed": True,
-              "edges": 0, "edges_refused": 0, "interrupted": False}
+    half = radius * spacing
+    region: dict[str, Any] = {
+        "plane": f"{plane} = {float(system.parameter_value(plane))}",
+        "box": {c: [float(origin[k] - half), float(origin[k] + half)]
+                for k, c in enumerate(names)},
+        "spacing": spacing, "grid": (2 * radius + 1) ** 2, "orientation fixed": True,
+        "edges": 0, "edges_refused": 0, "interrupted": False}
     scale = system.unknown_scale(np.asarray(start, dtype=float))
 
     def same(x, y):
