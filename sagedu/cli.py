@@ -697,15 +697,27 @@ def _workspace_report(args: argparse.Namespace, cx) -> int:
 
 def _path(args: argparse.Namespace) -> int:
     """``sagedu path``: can two IK solutions be joined without crossing a singularity?"""
+    from .errors import Interrupted
     from .robots import load
     from .workspace import ik_path
 
     robot = load(args.robot)
     limit = math.inf if args.no_limit else args.max_length
     with _progress(args, "sagedu path") as bar:
-        ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit, seed=args.seed,
-                      plane=args.plane, spacing=args.spacing, radius=args.radius,
-                      progress=bar.set)
+        try:
+            ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit,
+                          seed=args.seed, plane=args.plane, spacing=args.spacing,
+                          radius=args.radius, progress=bar.set)
+        except Interrupted as exc:
+            bar.close()
+            if exc.partial is not None:
+                _path_report(args, exc.partial)
+            raise
+    return _path_report(args, ans)
+
+
+def _path_report(args: argparse.Namespace, ans) -> int:
+    """Print a PathAnswer (JSON or text with the path's grid nodes); the exit status."""
     if args.json:
         _print_json(ans.to_dict())
     else:
@@ -715,8 +727,6 @@ def _path(args: argparse.Namespace) -> int:
                 print(f"  {k}: pose {' '.join(f'{v:.6g}' for v in p['pose'][:3])}, L0 "
                       f"{' '.join(f'{v:.6g}' for v in p['L0'])}, certified {p['certified']}, "
                       f"det J_IK sign {p['det_sign']:+d}")
-    if ans.interrupted:
-        return 130
     return 0 if ans.exists else 1
 
 

@@ -1930,13 +1930,14 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     Returns
     -------
     PathAnswer
-        ``interrupted`` True if Ctrl-C stopped the search (the answer is then undecided, with
-        the region searched so far).
 
     Raises
     ------
     InvalidInputError
         ``i`` or ``j`` is not a solution number, or ``i == j``.
+    sagedu.errors.Interrupted
+        On Ctrl-C during the search; its ``partial`` is the undecided PathAnswer with
+        ``interrupted`` True and the region searched so far.
 
     Examples
     --------
@@ -1996,8 +1997,12 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         reason = (f"{what}: det J_IK has the same sign at both solutions, so it is no "
                   f"obstruction, but the search from solution {i} over a {where} did not "
                   f"reach solution {j}; this is not a proof that no path exists")
-        return PathAnswer(None, reason, pair, texts, signs, region=region,
-                          interrupted=region["interrupted"])
+        ans = PathAnswer(None, reason, pair, texts, signs, region=region,
+                         interrupted=region["interrupted"])
+        if ans.interrupted:
+            # Ctrl-C stops the caller too; what was searched goes with it
+            raise Interrupted(ans, "path search")
+        return ans
     if progress is not None:
         progress(f"certifying the {len(steps)} points of the path")
     path = certify_path(system, plane, steps)

@@ -424,3 +424,27 @@ def test_same_sign_pair_is_searched_not_proved(capsys):
     assert d["region"]["box"]["x"] == pytest.approx([1.096, 1.296])
     assert d["region"]["box"]["y"] == pytest.approx([11.73, 11.93])
     assert d["region"]["states"] >= 1 and not d["interrupted"]
+
+
+def test_path_search_interrupted():
+    """Ctrl-C during the search (raised here by the progress callback after the first node)
+    stops ik_path with Interrupted carrying the undecided answer and the region searched."""
+    import math
+
+    from sagedu.errors import Interrupted
+    from sagedu.paper import MARIONET_POSE
+    from sagedu.workspace import ik_path
+
+    calls = []
+
+    def progress(status):
+        calls.append(status)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted) as info:
+        ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 3, math.inf, spacing=0.05,
+                radius=2, progress=progress)
+    ans = info.value.partial
+    assert ans.interrupted and ans.exists is None and ans.reason.startswith("interrupted")
+    assert ans.region["interrupted"] and ans.region["states"] >= 1
