@@ -705,8 +705,9 @@ def _path(args: argparse.Namespace) -> int:
     limit = math.inf if args.no_limit else args.max_length
     with _progress(args, "sagedu path") as bar:
         try:
+            plane = None if args.plane == "none" else args.plane
             ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit,
-                          seed=args.seed, plane=args.plane, spacing=args.spacing,
+                          seed=args.seed, plane=plane, spacing=args.spacing,
                           radius=args.radius, progress=bar.set)
         except Interrupted as exc:
             bar.close()
@@ -772,9 +773,10 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
     pa.add_argument("--to", type=int, required=True, metavar="J", help="the second one")
     _add_length_limit(pa)
     pa.add_argument("--seed", type=_seed, default=0, help="seed of the IK search")
-    pa.add_argument("--plane", choices=("x", "y", "z"), default="z",
+    pa.add_argument("--plane", choices=("x", "y", "z", "none"), default="z",
                     help="the pose coordinate kept fixed by the search for a path between "
-                         "solutions with equal signs of det J_IK (default z)")
+                         "solutions with equal signs of det J_IK (default z; none: a 3-D grid "
+                         "in x, y, z)")
     pa.add_argument("--spacing", type=_finite, default=0.1,
                     help="grid spacing of that search (m, default 0.1)")
     pa.add_argument("--radius", type=int, default=10,

@@ -1707,6 +1707,11 @@ def scaled_conditioning(system: System, u) -> float:
     return float(s[-1] / s[0])
 
 
+def _free_coords(plane: str | None) -> tuple:
+    """The pose coordinates the path search moves: all but ``plane`` (all three if None)."""
+    return tuple(c for c in ("x", "y", "z") if c != plane)
+
+
 def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: float):
     """Float continuation of the IK solution ``u`` at pose ``P`` to pose ``Q`` (the plane's two
     coordinates ``names``), each step a warm-started Newton refused if it changes the sign of
@@ -1716,7 +1721,7 @@ def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: f
 
     def advance(t, t_new, w):
         pt = P + (Q - P) * t_new
-        s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
+        s = system.with_values(**{c: float(v) for c, v in zip(names, pt, strict=True)})
         try:
             r = newton(s, w, check_start=False)
         except SageduError:
@@ -1738,7 +1743,7 @@ def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: f
     return steps if done.reached else None
 
 
-def certify_path(system: System, plane: str, steps) -> list[dict]:
+def certify_path(system: System, plane: str | None, steps) -> list[dict]:
     """The points of a path found by :func:`search_path`, each certified again.
 
     Parameters
@@ -1746,8 +1751,8 @@ def certify_path(system: System, plane: str, steps) -> list[dict]:
     system : System
         The square IK system at the start pose (the others differ by the plane's two free
         coordinates).
-    plane : str
-        The fixed coordinate.
+    plane : str or None
+        The fixed coordinate (None: none).
     steps : list
         ``(point, state, is_node)`` triples, as :func:`search_path` returns.
 
@@ -1762,10 +1767,10 @@ def certify_path(system: System, plane: str, steps) -> list[dict]:
     """
     from .solutions import Solution
 
-    names = tuple(c for c in ("x", "y", "z") if c != plane)
+    names = _free_coords(plane)
     out = []
     for pt, x, node in steps:
-        s = system.with_values(**{names[0]: float(pt[0]), names[1]: float(pt[1])})
+        s = system.with_values(**{c: float(v) for c, v in zip(names, pt, strict=True)})
         cert = certify(s, x)
         st = s.state(x)
         sign = det_J_IK_sign(Solution(x, s, cert))[0] if cert.certified else 0
@@ -1777,17 +1782,19 @@ def certify_path(system: System, plane: str, steps) -> list[dict]:
     return out
 
 
-def search_path(system: System, start, goals, max_length: float, *, plane: str = "z",
+def search_path(system: System, start, goals, max_length: float, *, plane: str | None = "z",
                 spacing: float = 0.1, radius: int = 10, h_min: float = 1e-3,
                 progress=None) -> tuple:
     """Breadth-first search for a path of IK solutions from ``start`` to one of ``goals`` (all
     solutions of ``system``, at one pose) through a grid of poses in the plane through the
-    pose with ``plane`` fixed (module docstring of :func:`ik_path`).
+    pose with ``plane`` fixed, or in the 3-D space of positions (:func:`ik_path`).
 
-    The grid is ``pose + spacing * (a, b)`` for integers ``|a|, |b| <= radius`` in the two free
-    coordinates; a node is a grid pose with one IK solution there; an edge joins solutions at
-    adjacent grid poses that :func:`_edge`'s continuation links (``det J_IK`` keeping its
-    sign, every ``Fx > 0``, lengths within ``max_length``). Solutions at a grid pose are the
+    The grid is ``pose + spacing * k`` for integer vectors ``k`` with ``|k_i| <= radius`` in
+    the free coordinates (orientation fixed); a node is a grid pose with one IK solution
+    there; an edge joins solutions at adjacent grid poses that a warm-started float
+    continuation links, every step keeping the sign of ``det J_IK``, every ``Fx > 0``, the
+    lengths within ``max_length`` and every unknown within a tenth of its scale of the
+    previous step's. Solutions at a grid pose are the
     same node when every unknown agrees within ``1e-6`` of its scale.
 
     Parameters
@@ -1799,8 +1806,8 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str =
     goals : list of array
         Solutions at the pose; reaching any of them ends the search.
     max_length : float
-    plane : str
-        The fixed coordinate (``"x"``, ``"y"`` or ``"z"``).
+    plane : str or None
+        The fixed coordinate (``"x"``, ``"y"`` or ``"z"``); None: a 3-D grid in x, y, z.
     spacing, radius : float, int
         The grid.
     h_min : float
@@ -1814,18 +1821,20 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str =
         The goal reached (its index) or None, the path (``(pose point, state, is_node)``
         triples), and the region searched (with ``"interrupted"`` True on Ctrl-C).
     """
-    names = tuple(c for c in ("x", "y", "z") if c != plane)
+    names = _free_coords(plane)
+    zero = (0,) * len(names)
     origin = np.array([float(system.parameter_value(c)) for c in names])
     sign = 1 if np.linalg.det(system.jacobian(np.asarray(start, dtype=float))) > 0 else -1
-    at: dict = {(0, 0): [np.asarray(start, dtype=float)]}
-    parent: dict = {((0, 0), 0): None}
-    queue = [((0, 0), 0)]
+    at: dict = {zero: [np.asarray(start, dtype=float)]}
+    parent: dict = {(zero, 0): None}
+    queue = [(zero, 0)]
     half = radius * spacing
     region: dict[str, Any] = {
-        "plane": f"{plane} = {float(system.parameter_value(plane))}",
+        "plane": (f"{plane} = {float(system.parameter_value(plane))}" if plane
+                  else "x, y, z free"),
         "box": {c: [float(origin[k] - half), float(origin[k] + half)]
                 for k, c in enumerate(names)},
-        "spacing": spacing, "grid": (2 * radius + 1) ** 2, "orientation fixed": True,
+        "spacing": spacing, "grid": (2 * radius + 1) ** len(names), "orientation fixed": True,
         "edges": 0, "edges_refused": 0, "interrupted": False}
     scale = system.unknown_scale(np.asarray(start, dtype=float))
 
@@ -1849,21 +1858,21 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str =
         while head < len(queue):
             node = queue[head]
             head += 1
-            (a, b), k = node
-            P = origin + spacing * np.array([a, b])
-            for da, db in ((1, 0), (0, 1), (-1, 0), (0, -1)):
-                g = (a + da, b + db)
-                if max(abs(g[0]), abs(g[1])) > radius:
+            cell, k = node
+            P = origin + spacing * np.array(cell, dtype=float)
+            for step in [s * e for e in np.eye(len(names), dtype=int) for s in (1, -1)]:
+                g = tuple(int(v) for v in np.add(cell, step))
+                if max(abs(v) for v in g) > radius:
                     continue
                 Q = origin + spacing * np.array(g, dtype=float)
-                steps = _edge(system, at[(a, b)][k], names, P, Q, sign, max_length, h_min)
+                steps = _edge(system, at[cell][k], names, P, Q, sign, max_length, h_min)
                 if steps is None:
                     region["edges_refused"] += 1
                     continue
                 region["edges"] += 1
                 x = steps[-1][1]
                 seg = [(pt, st, False) for pt, st in steps[:-1]] + [(Q, x, True)]
-                if g == (0, 0):
+                if g == zero:
                     hit = [m for m, y in enumerate(goals) if same(x, y)]
                     if hit:
                         region["states"] = len(parent)
@@ -1886,7 +1895,7 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str =
 
 
 def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None, *,
-            seed: int = 0, plane: str = "z", spacing: float = 0.1, radius: int = 10,
+            seed: int = 0, plane: str | None = "z", spacing: float = 0.1, radius: int = 10,
             progress=None) -> PathAnswer:
     """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
     path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
@@ -1902,13 +1911,14 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
 
     With equal signs the determinant is no obstruction (a path may go around the end of a
     fold curve, as around a cusp), and :func:`search_path` looks for one: a breadth-first
-    search over a grid of poses in the plane through ``pose`` (``plane`` fixed, orientation
-    fixed), whose edges are float continuations that keep the sign of ``det J_IK`` at every
-    step. A path found is returned point by point, each point certified again
-    (:func:`sagedu.certify.certify`) with the sign of ``det J_IK`` proved on its box, and its
-    closest approach to a singularity (:func:`scaled_conditioning`, the minimum over the
-    points). Between consecutive points the sign is checked in float only (no certified
-    tube): the path is a certified chain of regular points, not a proof about the segments.
+    search over a grid of poses in the plane through ``pose`` (``plane`` fixed, or a 3-D grid
+    of positions; orientation fixed), whose edges are float continuations that keep the sign
+    of ``det J_IK`` at every step. A path found is returned point by point, each point
+    certified again (:func:`sagedu.certify.certify`) with the sign of ``det J_IK`` proved on
+    its box, and its closest approach to a singularity (:func:`scaled_conditioning`, the
+    minimum over the points). Between consecutive points the sign is checked in float only
+    (no certified tube): the path is a certified chain of regular points, not a proof about
+    the segments.
     When the search ends without reaching ``j`` the answer is "no path within the searched
     region" (``exists=None``, the region stated), never a proof.
 
@@ -1964,8 +1974,8 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
                                     "within the limits at this pose")
     if i == j:
         raise InvalidInputError("--from and --to name the same solution")
-    if plane not in ("x", "y", "z"):
-        raise InvalidInputError(f"plane must be 'x', 'y' or 'z', not {plane!r}")
+    if plane not in ("x", "y", "z", None):
+        raise InvalidInputError(f"plane must be 'x', 'y', 'z' or None, not {plane!r}")
     if not (spacing > 0 and math.isfinite(spacing)) or not (isinstance(radius, int)
                                                            and radius >= 1):
         raise InvalidInputError("spacing must be positive and radius an integer >= 1")
@@ -1989,7 +1999,7 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     hit, steps, region = search_path(system, pair[0].u, goals, limit, plane=plane,
                                      spacing=spacing, radius=radius, progress=progress)
     box = ", ".join(f"{c} in [{v[0]:g}, {v[1]:g}]" for c, v in region["box"].items())
-    where = (f"grid of spacing {spacing:g} m in the plane {region['plane']}, {box}, "
+    where = (f"grid of spacing {spacing:g} m ({region['plane']}), {box}, "
              f"orientation fixed ({region['states']} states, {region['edges']} edges "
              "followed)")
     if hit is None:
