@@ -647,23 +647,31 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
 
 def _workspace(args: argparse.Namespace) -> int:
     """``sagedu workspace``: the boundary curves of a cross-section (Fig. 4 right)."""
-    from .errors import Interrupted
     from .robots import load
     from .workspace import Plane, cross_section
 
     robot = load(args.robot)
     plane = Plane.parse(args.plane)
     limit = None if args.no_limit else (args.max_length or robot.max_length)
-    with _progress(args, "sagedu workspace") as bar:
+    return _reported(args, "sagedu workspace", _workspace_report, lambda status: cross_section(
+        robot, plane, args.box, limit, reference=args.reference, scan=args.scan,
+        seed=args.seed, progress=status))
+
+
+def _reported(args: argparse.Namespace, desc: str, report, run) -> int:
+    """``report(args, run(status))`` with a status line; on Ctrl-C, report the part done (the
+    ``partial`` of :class:`sagedu.errors.Interrupted`) and stop."""
+    from .errors import Interrupted
+
+    with _progress(args, desc) as bar:
         try:
-            cx = cross_section(robot, plane, args.box, limit, reference=args.reference,
-                               scan=args.scan, seed=args.seed, progress=bar.set)
+            result = run(bar.set)
         except Interrupted as exc:
             bar.close()
             if exc.partial is not None:
-                _workspace_report(args, exc.partial)
+                report(args, exc.partial)
             raise
-    return _workspace_report(args, cx)
+    return report(args, result)
 
 
 def _workspace_report(args: argparse.Namespace, cx) -> int:
@@ -697,24 +705,15 @@ def _workspace_report(args: argparse.Namespace, cx) -> int:
 
 def _path(args: argparse.Namespace) -> int:
     """``sagedu path``: can two IK solutions be joined without crossing a singularity?"""
-    from .errors import Interrupted
     from .robots import load
     from .workspace import ik_path
 
     robot = load(args.robot)
     limit = math.inf if args.no_limit else args.max_length
-    with _progress(args, "sagedu path") as bar:
-        try:
-            plane = None if args.plane == "none" else args.plane
-            ans = ik_path(robot, _pose_from(args.pose), args.from_, args.to, limit,
-                          seed=args.seed, plane=plane, spacing=args.spacing,
-                          radius=args.radius, progress=bar.set)
-        except Interrupted as exc:
-            bar.close()
-            if exc.partial is not None:
-                _path_report(args, exc.partial)
-            raise
-    return _path_report(args, ans)
+    plane = None if args.plane == "none" else args.plane
+    return _reported(args, "sagedu path", _path_report, lambda status: ik_path(
+        robot, _pose_from(args.pose), args.from_, args.to, limit, seed=args.seed, plane=plane,
+        spacing=args.spacing, radius=args.radius, progress=status))
 
 
 def _path_report(args: argparse.Namespace, ans) -> int:
