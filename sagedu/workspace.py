@@ -1834,7 +1834,8 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str |
                   else "x, y, z free"),
         "box": {c: [float(origin[k] - half), float(origin[k] + half)]
                 for k, c in enumerate(names)},
-        "spacing": spacing, "grid": (2 * radius + 1) ** len(names), "orientation fixed": True,
+        "spacing": spacing, "grid": (2 * radius + 1) ** len(names),
+        "orientation_fixed": True,
         "edges": 0, "edges_refused": 0, "interrupted": False}
     scale = system.unknown_scale(np.asarray(start, dtype=float))
 
