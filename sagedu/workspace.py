@@ -2000,7 +2000,8 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     hit, steps, region = search_path(system, pair[0].u, goals, limit, plane=plane,
                                      spacing=spacing, radius=radius, progress=progress)
     box = ", ".join(f"{c} in [{v[0]:g}, {v[1]:g}]" for c, v in region["box"].items())
-    where = (f"grid of spacing {spacing:g} m ({region['plane']}), {box}, "
+    span = f"in the plane {region['plane']}" if plane else "in x, y, z"
+    where = (f"grid of spacing {spacing:g} m {span}, {box}, "
              f"orientation fixed ({region['states']} states, {region['edges']} edges "
              "followed)")
     if hit is None:
