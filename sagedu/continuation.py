@@ -33,12 +33,13 @@ import numpy as np
 
 from . import jit
 from .certify import certify
+from .docstrings import shared_docs
 from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from .kinematics import IK_LAYOUT, jacobian
 from .newton import newton
 from .systems import System, parameter_name
 
-__all__ = ["BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
+__all__ = ["branch_start", "BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
            "follow_arclength", "point_diagnostics", "walk", "END_CODES", "crossings"]
 
 #: The codes of :attr:`Branch.end`, with their meaning.
@@ -403,6 +404,58 @@ def check_parameter(system: System, param) -> str:
     return name
 
 
+@shared_docs
+def branch_start(system: System, u0, param, direction: int) -> tuple[str, System, int,
+                                                                     np.ndarray, np.ndarray]:
+    """Where every branch following starts: the checked parameter, the augmented system
+    ``system.free(param)``, the parameter's index in it and the start polished by Newton.
+
+    Parameters
+    ----------
+    system : System
+        The square system, the parameter fixed.
+    u0 : array
+        A solution of ``system`` (or close to one).
+    param : str or (str, int)
+        The parameter to free (:func:`check_parameter`).
+    direction : int
+        +1 or -1.
+
+    Returns
+    -------
+    name : str
+    aug : System
+    kp : int
+        ``aug.index(name)``.
+    y : ndarray (aug.n_unknowns,)
+        The start in ``aug``'s unknowns, float64.
+    u : ndarray (system.n_unknowns,)
+        The same start in ``system``'s unknowns, as Newton returned it.
+
+    Raises
+    ------
+    {raises_start}
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> name, aug, kp, y, u = branch_start(ik, u, "x", 1)
+    >>> name, aug.names[kp], float(y[kp])
+    ('x', 'x_g', 1.196)
+    """
+    name = check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    res = newton(system, u0)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    aug = system.free(name)
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(res.u, dtype=float))
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha).astype(float)
+    return name, aug, aug.index(name), y, res.u
+
+
 # ------------------------------------------------------------------ step-halving walk
 
 
@@ -514,6 +567,7 @@ def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.in
 # ------------------------------------------------------------------ paper's scheme
 
 
+@shared_docs
 def follow_certified(system: System, u0, param, direction: int = 1, step: float = 1e-3,
                      max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
                      max_points: int = 10_000, dps: int | None = None,
@@ -554,10 +608,7 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
 
     Raises
     ------
-    InvalidInputError
-        ``param`` is not a parameter of the system, or ``direction`` is not +1 or -1.
-    ConvergenceError
-        ``u0`` is not a solution (Newton from it does not converge).
+    {raises_start}
 
     Examples
     --------
@@ -750,6 +801,7 @@ def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, n
     return out
 
 
+@shared_docs
 def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0.01,
                      h_max: float = 0.2, h_min: float = 1e-9, bounds=None,
                      max_steps: int = 2000, max_folds: int | None = None,
@@ -792,10 +844,7 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
 
     Raises
     ------
-    InvalidInputError
-        ``param`` is not a parameter of the system, or ``direction`` is not +1 or -1.
-    ConvergenceError
-        ``u0`` is not a solution (Newton from it does not converge).
+    {raises_start}
 
     Examples
     --------
@@ -814,17 +863,8 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
     """
     from tqdm.auto import tqdm
 
-    name = check_parameter(system, param)
-    if direction not in (1, -1):
-        raise InvalidInputError("direction must be +1 or -1")
     t0 = time.perf_counter()
-    res = newton(system, u0)
-    if not res.converged:
-        raise ConvergenceError(f"the start is not a solution: {res.message}")
-    aug = system.free(name)
-    kp = aug.index(name)
-    q, L0, Fx, Fz, alpha = system.unpack(res.u)
-    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha).astype(float)
+    name, aug, kp, y, _ = branch_start(system, u0, param, direction)
     s = aug.unknown_scale(y)
     branch = Branch(system, name)
 

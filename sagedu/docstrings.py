@@ -40,6 +40,10 @@ PARAGRAPHS: dict[str, str] = {
     "aug_param": ("aug : System\n    The augmented system, ``system.free(param)``.\n"
                   "param : str\n    The freed parameter."),
     "raises_Fx0": "IrvineSingularityError\n    Some ``Fx = 0``.",
+    "raises_start": ("InvalidInputError\n"
+                     "    ``param`` is not a parameter of the system, or ``direction`` is not +1"
+                     " or -1.\nConvergenceError\n"
+                     "    ``u0`` is not a solution (Newton from it does not converge)."),
     "bk_u": "bk : Backend, optional\n    The arithmetic (default: the one of ``u``).",
     "raises_pose": "InvalidInputError\n    An invalid pose.",
     "raises_u": "InvalidInputError\n    ``u`` has the wrong length.",

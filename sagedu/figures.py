@@ -163,8 +163,8 @@ def figure_5(study, k: int | None = None, path=None):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
+    The section IV experiment takes a minute or more; its result is kept on disk:
+
     >>> fig = figure_5(cogiro_fk_singularities())  # doctest: +SKIP
     """
     import matplotlib.pyplot as plt
@@ -229,9 +229,7 @@ def figure_6(study, k: int | None = None, path=None):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> fig = figure_6(cogiro_fk_singularities())  # doctest: +SKIP
+    :func:`figures` draws it with Fig. 5, from the same study, into ``figures/``.
     """
     import matplotlib.pyplot as plt
 

@@ -37,7 +37,7 @@ import numpy as np
 
 from .backend import get_backend
 from .certify import arb_precision, upper_bound
-from .errors import ConvergenceError, InvalidInputError, SageduError
+from .errors import ConvergenceError, SageduError
 from .systems import System
 
 __all__ = ["Tube", "TubeBranch", "follow_tubes"]
@@ -118,21 +118,11 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
     -------
     TubeBranch
     """
-    from .continuation import check_parameter, walk
-    from .newton import newton
+    from .continuation import branch_start, walk
 
-    name = check_parameter(system, param)
-    if direction not in (1, -1):
-        raise InvalidInputError("direction must be +1 or -1")
     t0 = time.perf_counter()
-    res = newton(system, u0)
-    if not res.converged:
-        raise ConvergenceError(f"the start is not a solution: {res.message}")
-    aug = system.free(name)
-    kp = aug.index(name)
+    name, aug, kp, y0, u_start = branch_start(system, u0, param, direction)
     ucols = [k for k in range(aug.n_unknowns) if k != kp]
-    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(res.u, dtype=float))
-    y0 = np.asarray(aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha), dtype=float)
     p0 = float(system.parameter_value(name))
     out = TubeBranch(system, name, p0, p0)
     ARB = get_backend("arb")
@@ -310,7 +300,7 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
         out.tubes.append(tube)
         return (y1, end), 1.5
 
-    link0 = _start_enclosure(system, aug, ucols, res.u, bits)
+    link0 = _start_enclosure(system, aug, ucols, u_start, bits)
     if link0 is None:
         raise ConvergenceError("the start could not be certified: no tube can start there")
     end = direction * math.inf if stop_at is None else float(stop_at)
