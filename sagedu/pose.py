@@ -112,13 +112,17 @@ def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) ->
     )
 
 
-def angles_from_rotation(R) -> tuple[float, float, float]:
+def angles_from_rotation(R, check: bool = True) -> tuple[float, float, float]:
     """Roll, pitch, yaw of a rotation matrix (float64), inverse of :func:`rotation_matrix`.
 
     Parameters
     ----------
     R : array_like, 3 x 3
         A rotation matrix (orthogonal to 1e-9, determinant +1).
+    check : bool
+        Validate ``R`` (False: the caller's matrix is a rotation to rounding, as in a Newton
+        loop that composes rotations; the angles are then those of its nearest rotation to
+        first order).
 
     Returns
     -------
@@ -141,9 +145,9 @@ def angles_from_rotation(R) -> tuple[float, float, float]:
     sagedu.errors.InvalidInputError: the 3 x 3 matrix given as rotation is not a rotation
     """
     R = np.asarray(R, dtype=float)
-    if R.shape != (3, 3) or not np.isfinite(R).all():
+    if check and (R.shape != (3, 3) or not np.isfinite(R).all()):
         raise InvalidInputError("a rotation must be a finite 3 x 3 matrix")
-    if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+    if check and (not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0):
         raise InvalidInputError("the 3 x 3 matrix given as rotation is not a rotation")
     pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
     roll = math.atan2(R[2, 1], R[2, 2])

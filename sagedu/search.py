@@ -34,6 +34,7 @@ in the region where the platform can hang, an orientation drawn uniformly over a
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -46,15 +47,19 @@ from .certify import certify
 from .errors import InvalidInputError, SageduError
 from .kinematics import cable_geometry
 from .newton import newton
-from .pose import angles_from_rotation
+from .pose import angles_from_rotation, rotation_matrix
 from .robot import Robot
 
 __all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk",
-           "sample_rotations", "hanging_box", "run_chunks", "merge_root", "hop_branches",
-           "fk_search", "SAME_ROOT"]
+           "sample_rotations", "hanging_box", "rotation_step", "twist_jacobian", "twist_newton",
+           "run_chunks", "merge_root", "hop_branches", "fk_search", "SAME_ROOT"]
 
 #: Failed starts per chunk whose last iterate is kept for the singular-root fallback
 FAILED_KEPT = 2
+
+#: ``|cos(pitch)|`` below which a start whose Newton failed in angle coordinates is run
+#: again by :func:`twist_newton`
+GIMBAL_LOCK = 0.3
 
 #: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
 #: as hits of one solution without a new certificate.
@@ -255,6 +260,164 @@ def hanging_box(robot: Robot, L0) -> tuple[np.ndarray, np.ndarray]:
     return np.array([low[0], low[1], low[2] - depth]), np.array([high[0], high[1], low[2]])
 
 
+def rotation_step(q, W) -> np.ndarray:
+    """Pose coordinates after the twist step ``W = (v, omega)``: ``C + v`` and
+    ``exp([omega]x) R``, returned as canonical roll-pitch-yaw angles.
+
+    The step is taken on the rotation matrix, so it means the same at every rotation; only its
+    result is written back in angles (:func:`sagedu.pose.angles_from_rotation`), which
+    represent every rotation, the gimbal-locked ones (``pitch = +-pi/2``) included.
+
+    Parameters
+    ----------
+    q : array (6,)
+        Pose coordinates ``(x, y, z, roll, pitch, yaw)``.
+    W : array (6,)
+        Translation (m) and rotation vector (rad), world frame.
+
+    Returns
+    -------
+    ndarray (6,)
+
+    Examples
+    --------
+    A quarter turn about y from R = I lands at the gimbal lock, a further quarter turn past it:
+
+    >>> q = rotation_step(np.zeros(6), [0, 0, 0, 0, np.pi / 2, 0])
+    >>> np.round(q[4], 12)
+    np.float64(1.570796326795)
+    >>> R = rotation_matrix(*rotation_step(q, [0, 0, 0, 0, np.pi / 2, 0])[3:])
+    >>> bool(np.allclose(R, np.diag([-1.0, 1.0, -1.0])))
+    True
+    """
+    q = np.asarray(q, dtype=float)
+    W = np.asarray(W, dtype=float)
+    R = _turn(W[3:], rotation_matrix(*q[3:]))
+    return np.concatenate([q[:3] + W[:3], angles_from_rotation(R, check=False)])
+
+
+def _turn(w, R) -> np.ndarray:
+    """``exp([w]x) R`` (Rodrigues' formula)."""
+    th = math.sqrt(float(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if th < 1e-8:
+        a, b = 1.0, 0.5
+    else:
+        a, b = math.sin(th) / th, (1 - math.cos(th)) / (th * th)
+    return R + a * (K @ R) + b * (K @ (K @ R))
+
+
+def twist_jacobian(system, u) -> np.ndarray:
+    """``dF/du`` of an FK system with its pose columns for the twist ``W`` (eq. 6-7).
+
+    Regular at every rotation (the angle coordinates are not). Away from the gimbal lock it is
+    the compiled pose Jacobian times ``T^-1`` on the angle columns (:mod:`sagedu.pose`); near
+    it (``|cos(pitch)| < 0.5``), the twist kernel itself
+    (:func:`sagedu.kinematics.jacobian` with ``wrt="twist"``).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.systems import fk_system
+    >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+    >>> u = fk.pack(q=[1.0, 11.0, 2.0, 0.2, 1.0, -0.4], Fx=np.full(6, 100.0),
+    ...             Fz=np.full(6, -60.0), alpha=np.linspace(0, 3, 6))
+    >>> bool(np.allclose(twist_jacobian(fk, u), fk.jacobian(u, wrt="twist")))
+    True
+    """
+    from .pose import angular_velocity_matrix
+
+    q = np.asarray(u[:6], dtype=float)
+    if abs(math.cos(q[4])) < 0.5:
+        return system.jacobian(u, wrt="twist")
+    J = np.array(system.jacobian(u), dtype=float)
+    J[:, 3:6] = np.linalg.solve(angular_velocity_matrix(*q[3:]).T, J[:, 3:6].T).T
+    return J
+
+
+def twist_newton(system, u0, max_iter: int = 60, tol: float = 1e-10):
+    """Damped Newton on an FK system whose rotation steps are twists (:func:`rotation_step`).
+
+    Each step solves ``J_W d = -F`` (:func:`twist_jacobian`), is cut to keep every ``Fx`` and
+    ``L0`` positive (at most 90 % of the way to 0), and is halved until the 2-norm of the
+    scaled residual decreases (Armijo). A start at any rotation, a flipped platform or the
+    gimbal lock, is treated alike. Float64; the result is for :func:`merge_root` to polish
+    and certify.
+
+    Parameters
+    ----------
+    system : System
+        An FK system (6 pose unknowns first).
+    u0 : array
+        The start.
+    max_iter : int
+    tol : float
+        Converged when the scaled residual (max-norm) is below ``tol``.
+
+    Returns
+    -------
+    u : ndarray
+        The last iterate.
+    converged : bool
+
+    Examples
+    --------
+    MARIONET-CRANE's FK at the lengths of an IK solution, from 5 cm and 0.1 rad off:
+
+    >>> from sagedu import robots, ik_solutions, Pose
+    >>> from sagedu.systems import fk_system
+    >>> ik = ik_solutions(robots.marionet_crane(), Pose([1.196, 11.83, 2.0]))[0]
+    >>> fk = fk_system(robots.marionet_crane(), ik.L0)
+    >>> u0 = fk.pack(q=[1.15, 11.8, 2.05, 0.1, -0.1, 0.1], Fx=ik.Fx, Fz=ik.Fz, alpha=ik.alpha)
+    >>> u, ok = twist_newton(fk, u0)
+    >>> ok, bool(np.allclose(u[:6], [1.196, 11.83, 2.0, 0, 0, 0], atol=1e-8))
+    (True, True)
+    """
+    scale = system.equation_scale
+    pos = system.positive
+    u = np.array(u0, dtype=float)
+
+    def value(v):
+        try:
+            F = np.asarray(system.residual(v), dtype=float) / scale
+        except SageduError:
+            return None, math.inf
+        phi = float(F @ F)
+        return F, phi if math.isfinite(phi) else math.inf
+
+    F, phi = value(u)
+    if F is None:
+        return u, False
+    R = rotation_matrix(*u[3:6])  # carried along: the angles are only its coordinates
+    for _ in range(max_iter):
+        if float(np.max(np.abs(F))) < tol:
+            return u, True
+        try:
+            d = np.linalg.solve(twist_jacobian(system, u) / scale[:, None], -F)
+        except (SageduError, np.linalg.LinAlgError):
+            return u, False
+        if not np.isfinite(d).all():
+            return u, False
+        t = 1.0
+        shrink = pos[d[pos] < 0]
+        if len(shrink):
+            t = min(t, float(np.min(0.9 * u[shrink] / -d[shrink])))
+        trial = u.copy()
+        while t > 1e-8:
+            Rt = _turn(t * d[3:6], R)
+            trial[:3] = u[:3] + t * d[:3]
+            trial[3:6] = angles_from_rotation(Rt, check=False)
+            trial[6:] = u[6:] + t * d[6:]
+            Ft, pt = value(trial)
+            if Ft is not None and pt <= (1 - 2e-4 * t) * phi:
+                break
+            t /= 2
+        else:
+            return u, False
+        u, F, phi, R = trial, Ft, pt, Rt
+    return u, float(np.max(np.abs(F))) < tol
+
+
 def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
     """Run starts ``chunk * size`` to ``(chunk + 1) * size - 1`` of the FK search at ``L0``.
 
@@ -300,7 +463,7 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
         start = chunk * size + j
         q = np.concatenate([positions[j], angles_from_rotation(rotations[j])])
         d, _ = cable_geometry(robot, q)
-        if not (d[:, 2] < 0).all():
+        if robot.suspended and not (d[:, 2] < 0).all():
             out.reject("start pose: an attachment above its anchor")
             continue
         try:
@@ -310,9 +473,14 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
                                       robot.mu, robot.g)
                 u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
                 res = newton(target, u0)
-                u = res.u if res.converged else None
+                u, last = (res.u, None) if res.converged else (None, np.asarray(res.u, float))
+                if u is None and abs(math.cos(last[4])) < GIMBAL_LOCK:
+                    # the angles degrade near pitch = +-pi/2: again with twist steps, which
+                    # do not (they are slower, so only here)
+                    last, ok = twist_newton(target, u0)
+                    u = last if ok else None
                 if u is None and len(out.failed) < FAILED_KEPT:
-                    out.failed.append((start, np.asarray(res.u, dtype=float)))
+                    out.failed.append((start, last))
         except SageduError:
             out.reject("start outside the model's domain")
             continue
