@@ -365,7 +365,8 @@ def _fk(args: argparse.Namespace) -> int:
     robot = load(args.robot)
     return _search(args, robot, "FK", lambda cb: fk_search(
         robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
-        hop=not args.no_hop, workers=args.workers, scheduler=args.scheduler, progress=cb))
+        hop=not args.no_hop, workers=args.workers, scheduler=args.scheduler, progress=cb,
+        above_anchors=args.above_anchors))
 
 
 def _add_search_options(p: argparse.ArgumentParser, max_starts: int, patience: int) -> None:
@@ -430,6 +431,10 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     fk.add_argument("--no-hop", action="store_true",
                     help="do not follow the solutions' branches through their folds back to "
                          "the lengths (branch hopping finds solutions random starts miss)")
+    fk.add_argument("--above-anchors", action="store_true",
+                    help="also the solutions with an attachment above its anchor (outside the "
+                         "suspended model of paper section II, where the equations still "
+                         "hold)")
     where = fk.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_count, default=None, metavar="N",
                        help="run the starts on a Dask LocalCluster of N worker processes on "

@@ -139,6 +139,13 @@ def angles_from_rotation(R, check: bool = True) -> tuple[float, float, float]:
     >>> angles = angles_from_rotation(rotation_matrix(0.3, -0.2, 1.1))
     >>> bool(np.allclose(angles, (0.3, -0.2, 1.1)))
     True
+
+    At the gimbal lock the angles still give the rotation back (roll and yaw are then one
+    degree of freedom):
+
+    >>> R = rotation_matrix(0.4, np.pi / 2 - 1e-9, -0.3)
+    >>> bool(np.abs(rotation_matrix(*angles_from_rotation(R)) - R).max() < 1e-15)
+    True
     >>> angles_from_rotation(np.diag([1.0, 1.0, -1.0]))
     Traceback (most recent call last):
     ...
@@ -149,9 +156,13 @@ def angles_from_rotation(R, check: bool = True) -> tuple[float, float, float]:
         raise InvalidInputError("a rotation must be a finite 3 x 3 matrix")
     if check and (not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0):
         raise InvalidInputError("the 3 x 3 matrix given as rotation is not a rotation")
-    pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
-    roll = math.atan2(R[2, 1], R[2, 2])
     yaw = math.atan2(R[1, 0], R[0, 0])
+    # M = Rz(yaw)^T R = Ry(pitch) Rx(roll) = [[cp, ., .], [0, cr, -sr], [-sp, ., .]]: its rows
+    # carry pitch and roll at full size, not multiplied by cos(pitch) as R's last row does, so
+    # that the angles give R back to rounding up to the gimbal lock (pitch = +-pi/2) included
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    pitch = math.atan2(-R[2, 0], cy * R[0, 0] + sy * R[1, 0])
+    roll = math.atan2(sy * R[0, 2] - cy * R[1, 2], cy * R[1, 1] - sy * R[0, 1])
     return roll, pitch, yaw
 
 

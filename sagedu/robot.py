@@ -27,6 +27,7 @@ side by side) but degenerate: a :class:`DegenerateRobotWarning` says which.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -190,6 +191,32 @@ class Robot:
         arrays) and ``mass``, ``g``, as :class:`fractions.Fraction` (or SymPy expressions for
         irrational constants); see :mod:`sagedu.exact`."""
         return self._exact
+
+    def replace(self, **changes) -> Robot:
+        """A copy with some fields changed and the others' data as written kept.
+
+        (:func:`dataclasses.replace` would read the data again from their float64 values,
+        which are not the decimals of the robot file.)
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`Robot` (``suspended=False``, ``B=...``).
+
+        Returns
+        -------
+        Robot
+
+        Examples
+        --------
+        >>> from sagedu.robots import cogiro
+        >>> free = cogiro().replace(suspended=False)
+        >>> free.suspended, free.exact["A"][0, 0] == cogiro().exact["A"][0, 0]
+        (False, True)
+        """
+        e = self._exact
+        data = {k: e[k] for k in ("A", "B", "EA", "mu", "center_of_mass", "mass", "g")}
+        return dataclasses.replace(self, **{**data, **changes})
 
     def numbers(self, bk) -> SimpleNamespace:
         """The robot's data as numbers of the backend ``bk``, converted from the exact data.

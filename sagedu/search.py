@@ -748,7 +748,8 @@ def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: i
 def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
               max_starts: int = 100_000, stop: StopRule | None = None,
               time_limit: float | None = None, hop: bool = True, workers: int | None = None,
-              client=None, scheduler: str | None = None, progress=False):
+              client=None, scheduler: str | None = None, progress=False,
+              above_anchors: bool = False):
     """Every FK solution at lengths ``L0`` that a complete multistart finds (section IV.A).
 
     Chunks of :func:`fk_chunk` starts run in order (in this process, or on Dask with
@@ -774,6 +775,13 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     progress : bool or callable
         True: progress on stderr (a bar on a terminal, periodic lines otherwise); a callable
         is called with the SolutionSet after each chunk.
+    above_anchors : bool
+        Also the solutions where an attachment is above its anchor. The paper's model of a
+        suspended robot (section II, "we assume here that B is always below A") excludes them,
+        and so does a preset (``Robot.suspended``); eq. 2-4 still hold there, and they are
+        certified on the same equations with that check lifted (the solutions' systems are
+        those of ``robot.replace(suspended=False)``). On COGIRO most FK
+        solutions are of this kind (``benchmarks/bench_search.py``).
 
     Returns
     -------
@@ -798,6 +806,8 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     from .solutions import SolutionSet, check_fk_lengths
     from .systems import fk_system
 
+    if above_anchors and robot.suspended:
+        robot = robot.replace(suspended=False)
     target = fk_system(robot, L0)
     check_fk_lengths(robot, target.L0)  # lengths float64 cannot evaluate: an error up front
     stop = StopRule() if stop is None else stop

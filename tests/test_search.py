@@ -5,6 +5,8 @@ LocalCluster bound to 127.0.0.1), merging by certificates, and Ctrl-C."""
 from __future__ import annotations
 
 import math
+import os
+import sys
 
 import numpy as np
 import pytest
@@ -13,7 +15,10 @@ from hypothesis import strategies as st
 
 import sagedu
 from sagedu import robots
+from sagedu.certify import certify
 from sagedu.errors import Interrupted, InvalidInputError
+from sagedu.newton import newton
+from sagedu.pose import rotation_matrix
 from sagedu.search import (
     ChunkResult,
     StopRule,
@@ -21,9 +26,16 @@ from sagedu.search import (
     fk_chunk,
     fk_search,
     hanging_box,
+    rotation_step,
     run_chunks,
     sample_rotations,
+    twist_jacobian,
+    twist_newton,
 )
+from sagedu.systems import fk_system
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks"))
+from fk_baseline import LENGTHS, Baseline, multistart, to_sagedu  # noqa: E402
 
 #: MARIONET-CRANE lengths near those of the paper's pose (section III.A.2, rounded to cm): a
 #: 6-cable FK that is fast enough for many tests
@@ -200,3 +212,104 @@ def test_fk_of_each_marionet_ik_solution_finds_its_pose(marionet_ik):
         sols = fk_search(rob, s.L0, hop=False, max_starts=200, chunk_size=20,
                          stop=StopRule(min_starts=10**9))
         assert min(np.max(np.abs(f.state["pose"] - MARIONET_Q)) for f in sols) < 1e-8
+
+
+# ------------------------------------------------------------------ large rotations
+
+
+def _quarter_turned(robot):
+    """``robot`` with its platform frame turned a quarter turn about y: ``b' = Ry(-pi/2) b =
+    (-b_z, b_y, b_x)``, exact (a signed permutation of the data as written). The state of
+    ``robot`` at rotation R is the state of the new robot at ``R Ry(pi/2)``."""
+    def turn(v):
+        v = np.asarray(v, dtype=object)
+        return np.stack([-v[..., 2], v[..., 1], v[..., 0]], axis=-1)
+
+    return robot.replace(B=turn(robot.exact["B"]),
+                         center_of_mass=turn(robot.exact["center_of_mass"]))
+
+
+def test_twist_steps_are_regular_at_the_gimbal_lock(marionet_ik):
+    """MARIONET-CRANE with its platform frame turned a quarter turn about y: the FK state of
+    the first IK solution at the paper's pose has pitch = pi/2 exactly, where roll-pitch-yaw
+    coordinates fail (the pose Jacobian loses rank: roll and yaw turn about the same axis,
+    smallest singular value below 1e-12 of the largest). The twist Jacobian there is that of
+    the original robot at R = I (the same physical state, the twist in the world frame; to
+    1e-9 relative), regular; and twist_newton from 5 cm and 0.1 rad off (a start whose angles
+    straddle the lock) returns to it (rotation matrices within 1e-9)."""
+    rob = robots.marionet_crane()
+    s = marionet_ik[0]
+    turned = _quarter_turned(rob)
+    fk0, fk1 = fk_system(rob, s.L0), fk_system(turned, s.L0)
+    u0 = fk0.pack(q=MARIONET_Q, Fx=s.Fx, Fz=s.Fz, alpha=s.alpha)
+    u1 = fk1.pack(q=np.r_[MARIONET_Q[:3], 0.0, math.pi / 2, 0.0], Fx=s.Fx, Fz=s.Fz,
+                  alpha=s.alpha)
+    assert np.max(np.abs(fk1.residual(u1) / fk1.equation_scale)) < 1e-9
+    scaled = fk1.equation_scale[:, None]
+    sv_pose = np.linalg.svd(fk1.jacobian(u1) / scaled, compute_uv=False)
+    assert sv_pose[-1] < 1e-12 * sv_pose[0]
+    J1, J0 = twist_jacobian(fk1, u1), fk0.jacobian(u0, wrt="twist")
+    assert np.max(np.abs(J1 - J0)) < 1e-9 * np.max(np.abs(J0))
+    sv = np.linalg.svd(J1 / scaled, compute_uv=False)
+    assert sv[-1] > 1e-6 * sv[0]
+    start = u1.copy()
+    start[:6] = rotation_step(u1[:6], [0.05, -0.03, 0.04, 0.06, 0.05, -0.06])
+    v, ok = twist_newton(fk1, start)
+    assert ok
+    np.testing.assert_allclose(rotation_matrix(*v[3:6]), rotation_matrix(*u1[3:6]), atol=1e-9)
+    np.testing.assert_allclose(v[:3], MARIONET_Q[:3], atol=1e-9)
+
+
+def test_a_flipped_platform_is_found_and_certified():
+    """COGIRO at the minimum-norm lengths of the FK-search issue (IK at (1, 0, 2), R = I):
+    50 starts of the search find a solution with the platform upside down (R_33 < 0: turned
+    by more than 90 degrees), certified; the independent numpy formulation of the FK
+    (benchmarks/fk_baseline.py: its own catenary and statics, the cable planes from the pose)
+    has a residual below 1e-9 there (scaled, rows in m and in units of the weight)."""
+    L0 = LENGTHS["min-norm"]
+    sols = fk_search(robots.cogiro(), L0, max_starts=50, chunk_size=25, hop=False,
+                     stop=StopRule(min_starts=10**9))
+    flipped = [f for f in sols if rotation_matrix(*f.state["pose"][3:])[2, 2] < 0]
+    assert flipped
+    base = Baseline.of(robots.cogiro(), L0)
+    for f in flipped:
+        assert f.certificate.certified
+        q = f.state["pose"]
+        F = base.residual(q[None, :3], rotation_matrix(*q[3:])[None], f.Fx[None], f.Fz[None])
+        assert np.max(np.abs(F)) < 1e-9
+
+
+def test_baseline_solutions_are_certified_and_have_attachments_above_anchors():
+    """The independent baseline's solutions at the minimum-norm lengths (300 starts) are
+    genuine: sagedu's certificate holds for each on the same equations with the suspended
+    check lifted (Robot.replace(suspended=False)); and some of them have an attachment above
+    its anchor, the region the paper's suspended model excludes (section II) and the reason
+    a search of the preset robot does not return them."""
+    rob = robots.cogiro().replace(suspended=False)
+    L0 = LENGTHS["min-norm"]
+    sols, _ = multistart(rob, L0, 300, seed=1)
+    assert len(sols) >= 3
+    above = 0
+    for s in sols:
+        system, u = to_sagedu(rob, L0, s)
+        res = newton(system, u)
+        assert res.converged and certify(system, res.u).certified
+        _, d, _, _ = Baseline.of(rob, L0).geometry(s["c"][None], s["R"][None])
+        above += bool((d[0, :, 2] > 0).any())
+    assert above >= 1
+
+
+@pytest.mark.slow
+def test_default_search_finds_every_baseline_solution():
+    """COGIRO at the minimum-norm lengths with attachments above anchors allowed: every
+    solution of the independent baseline (2000 starts) is provably (same_root of the
+    certificates) among those of sagedu's default search."""
+    rob = robots.cogiro().replace(suspended=False)
+    L0 = LENGTHS["min-norm"]
+    found = fk_search(robots.cogiro(), L0, above_anchors=True)
+    sols, _ = multistart(rob, L0, 2000, seed=2)
+    assert len(sols) >= 10
+    for s in sols:
+        system, u = to_sagedu(rob, L0, s)
+        cert = certify(system, newton(system, u).u)
+        assert any(cert.same_root(f.certificate) for f in found)
