@@ -41,15 +41,21 @@ from sagedu.search import StopRule, fk_search
 from sagedu.tension import min_tension_ik
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fk_baseline import multistart, to_sagedu  # noqa: E402
+from fk_baseline import LENGTHS, multistart, to_sagedu  # noqa: E402
 
 
 def lengths() -> dict[str, np.ndarray]:
+    """The two length sets of the FK-search issue (rounded to 1e-8 m: the decimals searched),
+    printed beside what the IK gives today."""
     normal, _ = cogiro_lengths()
     system, u = min_tension_ik(robots.cogiro(), sagedu.Pose(list(COGIRO_POSE)), normal.L0,
                                normal.Fx, normal.Fz)
-    return {"preset": np.asarray(normal.L0, float),
-            "min-norm": np.asarray(system.state(u)["L0"], float)}
+    now = {"preset": np.asarray(normal.L0, float),
+           "min-norm": np.asarray(system.state(u)["L0"], float)}
+    for k, v in now.items():
+        print(f"{k}: IK today {np.array2string(v, precision=8, separator=', ')}, "
+              f"max difference to the issue's {np.max(np.abs(v - LENGTHS[k])):.1e} m")
+    return dict(LENGTHS)
 
 
 def describe(name: str, sols, seconds: float) -> str:
@@ -72,8 +78,10 @@ def baseline_check(robot, L0, starts: int, found) -> str:
     certified, missing = 0, []
     for k, s in enumerate(sols):
         system, u = to_sagedu(robot, L0, s)
-        res = newton(system, u)
-        cert = certify(system, res.u) if res.converged else None
+        res = newton(system, system.canonical(newton(system, u).u))
+        # a uniqueness ball far larger than the existence balls: proves sameness with
+        # sagedu's own certificate of that root (computed from other floats)
+        cert = certify(system, res.u, domain_factor=1e6) if res.converged else None
         if cert is None or not cert.certified:
             missing.append((k, "not certified"))
             continue
@@ -120,7 +128,7 @@ def main() -> None:
                     rob, L0, 600 if args.quick else args.baseline, default), flush=True)
     marionet()
     if not args.skip_dask:
-        dask(lengths()["preset"], 500 if args.quick else 5000)
+        dask(LENGTHS["preset"], 500 if args.quick else 5000)
     print(f"load: {os.getloadavg()}")
 
 

@@ -363,9 +363,10 @@ def _fk(args: argparse.Namespace) -> int:
     from .search import fk_search
 
     robot = load(args.robot)
+    hop = False if args.no_hop else (True if args.hop else "auto")
     return _search(args, robot, "FK", lambda cb: fk_search(
         robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
-        hop=not args.no_hop, workers=args.workers, scheduler=args.scheduler, progress=cb,
+        hop=hop, workers=args.workers, scheduler=args.scheduler, progress=cb,
         above_anchors=args.above_anchors))
 
 
@@ -428,9 +429,15 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
                          "coverage and Chao1, see sagedu.search)")
     fk.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
                     help="stop after that many seconds (default: no limit)")
-    fk.add_argument("--no-hop", action="store_true",
-                    help="do not follow the solutions' branches through their folds back to "
-                         "the lengths (branch hopping finds solutions random starts miss)")
+    hopping = fk.add_mutually_exclusive_group()
+    hopping.add_argument("--no-hop", action="store_true",
+                         help="do not follow the solutions' branches through their folds back "
+                              "to the lengths (branch hopping finds solutions random starts "
+                              "miss; by default it runs only when the starts leave doubt: "
+                              "stopped by a limit, or a solution reached once)")
+    hopping.add_argument("--hop", action="store_true",
+                         help="always hop from every solution (about a minute per solution "
+                              "on COGIRO)")
     fk.add_argument("--above-anchors", action="store_true",
                     help="also the solutions with an attachment above its anchor (outside the "
                          "suspended model of paper section II, where the equations still "

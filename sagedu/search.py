@@ -29,7 +29,18 @@ in the region where the platform can hang, an orientation drawn uniformly over a
 (a random unit quaternion), each cable the exact catenary of its target length at that pose
 (:func:`sagedu.cable_forces`), then the reduced Newton in the pose
 (:func:`sagedu.solutions.reduced_fk`) and, where it fails, damped Newton on the full system
-(:func:`sagedu.newton`), both keeping ``Fx > 0`` and ``L0 > 0``.
+(:func:`sagedu.newton`), both keeping ``Fx > 0`` and ``L0 > 0``. Both work in roll-pitch-yaw
+angles, which are regular except at ``pitch = +-pi/2``; a start whose Newton fails near there
+is run again by :func:`twist_newton`, whose rotation steps ``R <- exp([omega]x) R`` are
+regular at every rotation (angles are only how the result is written, canonical ones).
+
+Which solutions exist depends on the model's domain. The paper's suspended model (section II)
+keeps every attachment below its anchor, and so do the presets (``Robot.suspended``); eq. 2-4
+also hold beyond, and ``above_anchors=True`` searches there too. An independent numpy
+multistart (``benchmarks/fk_baseline.py``) finds 18 solutions of COGIRO at the minimum-norm
+lengths of the FK-search issue, all certified by :func:`sagedu.certify.certify` with the check
+lifted; 14 of them have some attachment above its anchor, and the 4 others are what the
+suspended search finds.
 """
 
 from __future__ import annotations
@@ -747,7 +758,8 @@ def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: i
 
 def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
               max_starts: int = 100_000, stop: StopRule | None = None,
-              time_limit: float | None = None, hop: bool = True, workers: int | None = None,
+              time_limit: float | None = None, hop: bool | str = "auto",
+              workers: int | None = None,
               client=None, scheduler: str | None = None, progress=False,
               above_anchors: bool = False):
     """Every FK solution at lengths ``L0`` that a complete multistart finds (section IV.A).
@@ -768,8 +780,13 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     stop : StopRule, optional
     time_limit : float, optional
         Seconds, checked after each chunk.
-    hop : bool
-        Follow every solution's branches through their folds back to ``L0``.
+    hop : bool or "auto"
+        Follow every solution's branches through their folds back to ``L0``. ``"auto"``
+        (default): only when the starts leave doubt, i.e. they stopped by ``max_starts`` or
+        ``time_limit`` rather than by the completeness estimate, or some solution was reached
+        by one start only. Hopping costs about a minute per solution on COGIRO (16 branches
+        through their folds), while a search that stopped by its estimate had every solution
+        hit several times; ``benchmarks/bench_search.py`` measures what it adds.
     workers, client, scheduler :
         Dask scale-out (module docstring).
     progress : bool or callable
@@ -808,6 +825,8 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
 
     if above_anchors and robot.suspended:
         robot = robot.replace(suspended=False)
+    if hop not in (True, False, "auto"):
+        raise InvalidInputError(f"hop must be True, False or 'auto', not {hop!r}")
     target = fk_system(robot, L0)
     check_fk_lengths(robot, target.L0)  # lengths float64 cannot evaluate: an error up front
     stop = StopRule() if stop is None else stop
@@ -880,6 +899,9 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
                            client=client, scheduler=scheduler, on_chunk=status)
         interrupted = state["interrupted"]
         sols.stopped = state["stopped"]
+        if hop == "auto":
+            hop = (state["stopped"] != "completeness estimate reached"
+                   or completeness(hits).singletons > 0)
         if hop and not interrupted:
             k = 0
             while k < len(found):  # solutions found by hopping hop in turn

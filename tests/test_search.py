@@ -311,5 +311,8 @@ def test_default_search_finds_every_baseline_solution():
     assert len(sols) >= 10
     for s in sols:
         system, u = to_sagedu(rob, L0, s)
-        cert = certify(system, newton(system, u).u)
+        v = newton(system, system.canonical(newton(system, u).u)).u
+        # a uniqueness ball far larger than the existence balls proves that the other
+        # certificate, computed from other floats, encloses the same root
+        cert = certify(system, v, domain_factor=1e6)
         assert any(cert.same_root(f.certificate) for f in found)
