@@ -99,6 +99,9 @@ def main() -> None:
     ap.add_argument("--baseline", type=int, default=6000, metavar="STARTS")
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--only", choices=("preset", "min-norm"), default=None)
+    ap.add_argument("--model", choices=("suspended", "above"), default=None,
+                    help="only the suspended model, or only with above_anchors=True")
+    ap.add_argument("--skip-marionet", action="store_true")
     args = ap.parse_args()
     print(f"load: {os.getloadavg()}", flush=True)
     cogiro = robots.cogiro()
@@ -109,6 +112,8 @@ def main() -> None:
             continue
         print(f"lengths {name}: {np.array2string(L0, precision=8, separator=', ')}")
         for above in (False, True):
+            if args.model and args.model != ("above" if above else "suspended"):
+                continue
             model = "above anchors allowed" if above else "suspended (paper)"
             t = time.perf_counter()
             default = fk_search(cogiro, L0, max_starts=2000 if args.quick else 100_000,
@@ -126,7 +131,8 @@ def main() -> None:
                 rob = cogiro.replace(suspended=False)
                 print("  [" + model + "] " + baseline_check(
                     rob, L0, 600 if args.quick else args.baseline, default), flush=True)
-    marionet()
+    if not args.skip_marionet:
+        marionet()
     if not args.skip_dask:
         dask(LENGTHS["preset"], 500 if args.quick else 5000)
     print(f"load: {os.getloadavg()}")

@@ -69,8 +69,10 @@ __all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk"
 FAILED_KEPT = 2
 
 #: ``|cos(pitch)|`` below which a start whose Newton failed in angle coordinates is run
-#: again by :func:`twist_newton`
-GIMBAL_LOCK = 0.3
+#: again by :func:`twist_newton` (within 6 degrees of the lock; measured on COGIRO, preset
+#: lengths, 1500 starts: 0.3 rescued 7 of 108 starts, all to solutions hit hundreds of times,
+#: for 45 % of the search's time; 0.1 costs 20 %)
+GIMBAL_LOCK = 0.1
 
 #: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
 #: as hits of one solution without a new certificate.
@@ -484,7 +486,8 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
                                       robot.mu, robot.g)
                 u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
                 res = newton(target, u0)
-                u, last = (res.u, None) if res.converged else (None, np.asarray(res.u, float))
+                last = np.asarray(res.u, dtype=float)
+                u = last if res.converged else None
                 if u is None and abs(math.cos(last[4])) < GIMBAL_LOCK:
                     # the angles degrade near pitch = +-pi/2: again with twist steps, which
                     # do not (they are slower, so only here)
