@@ -100,6 +100,8 @@ class Completeness:
     estimated_total : float
         Bias-corrected Chao1 estimate of the number of solutions, ``S + f1 (f1 - 1) /
         (2 (f2 + 1))``.
+    rarest : int
+        The smallest hit count of a solution that starts reached (0 if none did).
     """
 
     found: int
@@ -108,6 +110,7 @@ class Completeness:
     doubletons: int
     coverage: float
     estimated_total: float
+    rarest: int = 0
 
     @property
     def estimated_missing(self) -> float:
@@ -148,7 +151,8 @@ def completeness(hits: Sequence[int]) -> Completeness:
     S, N = len(h), int(h.sum())
     f1, f2 = int((h == 1).sum()), int((h == 2).sum())
     coverage = 1.0 - f1 / N if N else 0.0
-    return Completeness(S, N, f1, f2, coverage, S + f1 * (f1 - 1) / (2 * (f2 + 1)))
+    rarest = int(h[h > 0].min()) if (h > 0).any() else 0
+    return Completeness(S, N, f1, f2, coverage, S + f1 * (f1 - 1) / (2 * (f2 + 1)), rarest)
 
 
 @dataclass(frozen=True)
@@ -160,12 +164,18 @@ class StopRule:
     * at least ``min_starts`` starts and ``min_successes`` successful ones;
     * the Good-Turing probability of a new solution, ``1 - coverage``, is at most
       ``new_rate``, and the Chao1 estimate of solutions not yet seen is at most ``missing``;
-    * at least ``factor`` times as many starts as when the last new solution was found.
+    * at least ``factor`` times as many starts as when the last new solution was found;
+    * every solution that starts reached was reached at least ``min_hits`` times.
 
-    The last condition is there because the two estimates only see the solutions already hit:
-    a rare solution (one start in a thousand reaches it) leaves no trace in them until it is
-    found. Running ``factor`` times longer than the last discovery keeps searching in
-    proportion to how long discoveries have been taking.
+    The last two conditions are there because the two estimates only see the solutions already
+    hit: a rare solution (one start in a thousand reaches it) leaves no trace in them until it
+    is found. Running ``factor`` times longer than the last discovery keeps searching in
+    proportion to how long discoveries have been taking; ``min_hits`` runs until a solution as
+    rare as the rarest one found would have been expected ``min_hits`` times (missed with
+    probability about ``exp(-min_hits)``). Measured (``benchmarks/bench_search.py``, COGIRO
+    at the preset's lengths, attachments above anchors allowed): without ``min_hits`` the
+    search stopped at 2000 starts with 13 solutions, the rarest hit twice, while a 14th
+    (reached by 1 start in 500) first appeared at start 2197.
 
     Examples
     --------
@@ -183,13 +193,14 @@ class StopRule:
     new_rate: float = 0.005
     missing: float = 0.5
     factor: float = 3.0
+    min_hits: int = 3
 
     def done(self, starts: int, c: Completeness, last_new: int = 0) -> bool:
         """Whether the search may stop after ``starts`` starts with completeness ``c``, the
         last new solution having been found at start ``last_new``."""
         return (starts >= self.min_starts and c.successes >= self.min_successes
                 and 1.0 - c.coverage <= self.new_rate and c.estimated_missing <= self.missing
-                and starts >= self.factor * last_new)
+                and starts >= self.factor * last_new and c.rarest >= self.min_hits)
 
 
 # ------------------------------------------------------------------ FK starts

@@ -90,6 +90,8 @@ def test_stop_rule_needs_every_condition():
     assert not rule.done(500, completeness([5, 5]))  # too few successes
     assert not rule.done(500, completeness([30, 30, 1]))  # a singleton: 1/61 > 1%
     assert not rule.done(100, good, last_new=51)  # a discovery too recent
+    assert not rule.done(500, completeness([60, 60, 2]))  # the rarest found reached twice
+    assert rule.done(500, completeness([60, 60, 3]))
 
 
 # ------------------------------------------------------------------ starts
