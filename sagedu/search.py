@@ -448,7 +448,9 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
     Each start: a position uniform in :func:`hanging_box`, an orientation uniform over SO(3)
     (:func:`sample_rotations`), the exact catenary of each target length at that pose; then
     :func:`sagedu.solutions.reduced_fk` (Newton in the 6 pose coordinates, eq. 2 and 3 held
-    exactly) and, if it fails, damped Newton on the full FK system. Everything a start uses
+    exactly) and, if it fails, damped Newton on the full FK system, and if that fails within
+    :data:`GIMBAL_LOCK` of ``pitch = +-pi/2``, :func:`twist_newton`. A start that puts an
+    attachment above its anchor is rejected for a suspended robot. Everything a start uses
     comes from ``default_rng([seed, chunk])``: a pure function of its arguments, so that it can
     run anywhere (a Dask worker) and give the same roots.
 
