@@ -362,9 +362,11 @@ def _fk(args: argparse.Namespace) -> int:
     from .search import fk_search
 
     robot = load(args.robot)
+    hop = False if args.no_hop else (True if args.hop else "auto")
     return _search(args, robot, "FK", lambda cb: fk_search(
         robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
-        hop=not args.no_hop, workers=args.workers, scheduler=args.scheduler, progress=cb))
+        hop=hop, workers=args.workers, scheduler=args.scheduler, progress=cb,
+        above_anchors=args.above_anchors))
 
 
 def _add_search_options(p: argparse.ArgumentParser, max_starts: int, patience: int) -> None:
@@ -426,9 +428,19 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
                          "coverage and Chao1, see sagedu.search)")
     fk.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
                     help="stop after that many seconds (default: no limit)")
-    fk.add_argument("--no-hop", action="store_true",
-                    help="do not follow the solutions' branches through their folds back to "
-                         "the lengths (branch hopping finds solutions random starts miss)")
+    hopping = fk.add_mutually_exclusive_group()
+    hopping.add_argument("--no-hop", action="store_true",
+                         help="do not follow the solutions' branches through their folds back "
+                              "to the lengths (branch hopping finds solutions random starts "
+                              "miss; by default it runs only when the starts leave doubt: "
+                              "stopped by a limit, or a solution reached once)")
+    hopping.add_argument("--hop", action="store_true",
+                         help="always hop from every solution (about a minute per solution "
+                              "on COGIRO)")
+    fk.add_argument("--above-anchors", action="store_true",
+                    help="also the solutions with an attachment above its anchor (outside the "
+                         "suspended model of paper section II, where the equations still "
+                         "hold)")
     where = fk.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_count, default=None, metavar="N",
                        help="run the starts on a Dask LocalCluster of N worker processes on "

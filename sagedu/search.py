@@ -29,11 +29,23 @@ in the region where the platform can hang, an orientation drawn uniformly over a
 (a random unit quaternion), each cable the exact catenary of its target length at that pose
 (:func:`sagedu.cable_forces`), then the reduced Newton in the pose
 (:func:`sagedu.solutions.reduced_fk`) and, where it fails, damped Newton on the full system
-(:func:`sagedu.newton`), both keeping ``Fx > 0`` and ``L0 > 0``.
+(:func:`sagedu.newton`), both keeping ``Fx > 0`` and ``L0 > 0``. Both work in roll-pitch-yaw
+angles, which are regular except at ``pitch = +-pi/2``; a start whose Newton fails near there
+is run again by :func:`twist_newton`, whose rotation steps ``R <- exp([omega]x) R`` are
+regular at every rotation (angles are only how the result is written, canonical ones).
+
+Which solutions exist depends on the model's domain. The paper's suspended model (section II)
+keeps every attachment below its anchor, and so do the presets (``Robot.suspended``); eq. 2-4
+also hold beyond, and ``above_anchors=True`` searches there too. An independent numpy
+multistart (``benchmarks/fk_baseline.py``) finds 18 solutions of COGIRO at the minimum-norm
+lengths of the FK-search issue, all certified by :func:`sagedu.certify.certify` with the check
+lifted; 14 of them have some attachment above its anchor, and the 4 others are what the
+suspended search finds.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -46,15 +58,21 @@ from .certify import certify
 from .errors import InvalidInputError, SageduError
 from .kinematics import cable_geometry
 from .newton import newton
-from .pose import angles_from_rotation
+from .pose import angles_from_rotation, rotation_matrix
 from .robot import Robot
 
 __all__ = ["Completeness", "completeness", "StopRule", "ChunkResult", "fk_chunk",
-           "sample_rotations", "hanging_box", "run_chunks", "merge_root", "hop_branches",
-           "fk_search", "SAME_ROOT"]
+           "sample_rotations", "hanging_box", "rotation_step", "twist_jacobian", "twist_newton",
+           "run_chunks", "merge_root", "hop_branches", "fk_search", "SAME_ROOT"]
 
 #: Failed starts per chunk whose last iterate is kept for the singular-root fallback
 FAILED_KEPT = 2
+
+#: ``|cos(pitch)|`` below which a start whose Newton failed in angle coordinates is run
+#: again by :func:`twist_newton` (within 6 degrees of the lock; measured on COGIRO, preset
+#: lengths, 1500 starts: 0.3 rescued 7 of 108 starts, all to solutions hit hundreds of times,
+#: for 45 % of the search's time; 0.1 costs 20 %)
+GIMBAL_LOCK = 0.1
 
 #: Two converged starts closer than this (max-norm in the systems' natural scales) are counted
 #: as hits of one solution without a new certificate.
@@ -82,6 +100,8 @@ class Completeness:
     estimated_total : float
         Bias-corrected Chao1 estimate of the number of solutions, ``S + f1 (f1 - 1) /
         (2 (f2 + 1))``.
+    rarest : int
+        The smallest hit count of a solution that starts reached (0 if none did).
     """
 
     found: int
@@ -90,6 +110,7 @@ class Completeness:
     doubletons: int
     coverage: float
     estimated_total: float
+    rarest: int = 0
 
     @property
     def estimated_missing(self) -> float:
@@ -130,7 +151,8 @@ def completeness(hits: Sequence[int]) -> Completeness:
     S, N = len(h), int(h.sum())
     f1, f2 = int((h == 1).sum()), int((h == 2).sum())
     coverage = 1.0 - f1 / N if N else 0.0
-    return Completeness(S, N, f1, f2, coverage, S + f1 * (f1 - 1) / (2 * (f2 + 1)))
+    rarest = int(h[h > 0].min()) if (h > 0).any() else 0
+    return Completeness(S, N, f1, f2, coverage, S + f1 * (f1 - 1) / (2 * (f2 + 1)), rarest)
 
 
 @dataclass(frozen=True)
@@ -142,12 +164,18 @@ class StopRule:
     * at least ``min_starts`` starts and ``min_successes`` successful ones;
     * the Good-Turing probability of a new solution, ``1 - coverage``, is at most
       ``new_rate``, and the Chao1 estimate of solutions not yet seen is at most ``missing``;
-    * at least ``factor`` times as many starts as when the last new solution was found.
+    * at least ``factor`` times as many starts as when the last new solution was found;
+    * every solution that starts reached was reached at least ``min_hits`` times.
 
-    The last condition is there because the two estimates only see the solutions already hit:
-    a rare solution (one start in a thousand reaches it) leaves no trace in them until it is
-    found. Running ``factor`` times longer than the last discovery keeps searching in
-    proportion to how long discoveries have been taking.
+    The last two conditions are there because the two estimates only see the solutions already
+    hit: a rare solution (one start in a thousand reaches it) leaves no trace in them until it
+    is found. Running ``factor`` times longer than the last discovery keeps searching in
+    proportion to how long discoveries have been taking; ``min_hits`` runs until a solution as
+    rare as the rarest one found would have been expected ``min_hits`` times (missed with
+    probability about ``exp(-min_hits)``). Measured (``benchmarks/bench_search.py``, COGIRO
+    at the preset's lengths, attachments above anchors allowed): without ``min_hits`` the
+    search stopped at 2000 starts with 13 solutions, the rarest hit twice, while a 14th
+    (reached by 1 start in 500) first appeared at start 2197.
 
     Examples
     --------
@@ -165,13 +193,14 @@ class StopRule:
     new_rate: float = 0.005
     missing: float = 0.5
     factor: float = 3.0
+    min_hits: int = 3
 
     def done(self, starts: int, c: Completeness, last_new: int = 0) -> bool:
         """Whether the search may stop after ``starts`` starts with completeness ``c``, the
         last new solution having been found at start ``last_new``."""
         return (starts >= self.min_starts and c.successes >= self.min_successes
                 and 1.0 - c.coverage <= self.new_rate and c.estimated_missing <= self.missing
-                and starts >= self.factor * last_new)
+                and starts >= self.factor * last_new and c.rarest >= self.min_hits)
 
 
 # ------------------------------------------------------------------ FK starts
@@ -255,13 +284,173 @@ def hanging_box(robot: Robot, L0) -> tuple[np.ndarray, np.ndarray]:
     return np.array([low[0], low[1], low[2] - depth]), np.array([high[0], high[1], low[2]])
 
 
+def rotation_step(q, W) -> np.ndarray:
+    """Pose coordinates after the twist step ``W = (v, omega)``: ``C + v`` and
+    ``exp([omega]x) R``, returned as canonical roll-pitch-yaw angles.
+
+    The step is taken on the rotation matrix, so it means the same at every rotation; only its
+    result is written back in angles (:func:`sagedu.pose.angles_from_rotation`), which
+    represent every rotation, the gimbal-locked ones (``pitch = +-pi/2``) included.
+
+    Parameters
+    ----------
+    q : array (6,)
+        Pose coordinates ``(x, y, z, roll, pitch, yaw)``.
+    W : array (6,)
+        Translation (m) and rotation vector (rad), world frame.
+
+    Returns
+    -------
+    ndarray (6,)
+
+    Examples
+    --------
+    A quarter turn about y from R = I lands at the gimbal lock, a further quarter turn past it:
+
+    >>> q = rotation_step(np.zeros(6), [0, 0, 0, 0, np.pi / 2, 0])
+    >>> np.round(q[4], 12)
+    np.float64(1.570796326795)
+    >>> R = rotation_matrix(*rotation_step(q, [0, 0, 0, 0, np.pi / 2, 0])[3:])
+    >>> bool(np.allclose(R, np.diag([-1.0, 1.0, -1.0])))
+    True
+    """
+    q = np.asarray(q, dtype=float)
+    W = np.asarray(W, dtype=float)
+    R = _turn(W[3:], rotation_matrix(*q[3:]))
+    return np.concatenate([q[:3] + W[:3], angles_from_rotation(R, check=False)])
+
+
+def _turn(w, R) -> np.ndarray:
+    """``exp([w]x) R`` (Rodrigues' formula)."""
+    th = math.sqrt(float(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if th < 1e-8:
+        a, b = 1.0, 0.5
+    else:
+        a, b = math.sin(th) / th, (1 - math.cos(th)) / (th * th)
+    return R + a * (K @ R) + b * (K @ (K @ R))
+
+
+def twist_jacobian(system, u) -> np.ndarray:
+    """``dF/du`` of an FK system with its pose columns for the twist ``W`` (eq. 6-7).
+
+    Regular at every rotation (the angle coordinates are not). Away from the gimbal lock it is
+    the compiled pose Jacobian times ``T^-1`` on the angle columns (:mod:`sagedu.pose`); near
+    it (``|cos(pitch)| < 0.5``), the twist kernel itself
+    (:func:`sagedu.kinematics.jacobian` with ``wrt="twist"``).
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.systems import fk_system
+    >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+    >>> u = fk.pack(q=[1.0, 11.0, 2.0, 0.2, 1.0, -0.4], Fx=np.full(6, 100.0),
+    ...             Fz=np.full(6, -60.0), alpha=np.linspace(0, 3, 6))
+    >>> bool(np.allclose(twist_jacobian(fk, u), fk.jacobian(u, wrt="twist")))
+    True
+    """
+    from .pose import angular_velocity_matrix
+
+    q = np.asarray(u[:6], dtype=float)
+    if abs(math.cos(q[4])) < 0.5:
+        return system.jacobian(u, wrt="twist")
+    J = np.array(system.jacobian(u), dtype=float)
+    J[:, 3:6] = np.linalg.solve(angular_velocity_matrix(*q[3:]).T, J[:, 3:6].T).T
+    return J
+
+
+def twist_newton(system, u0, max_iter: int = 60, tol: float = 1e-10):
+    """Damped Newton on an FK system whose rotation steps are twists (:func:`rotation_step`).
+
+    Each step solves ``J_W d = -F`` (:func:`twist_jacobian`), is cut to keep every ``Fx`` and
+    ``L0`` positive (at most 90 % of the way to 0), and is halved until the 2-norm of the
+    scaled residual decreases (Armijo). A start at any rotation, a flipped platform or the
+    gimbal lock, is treated alike. Float64; the result is for :func:`merge_root` to polish
+    and certify.
+
+    Parameters
+    ----------
+    system : System
+        An FK system (6 pose unknowns first).
+    u0 : array
+        The start.
+    max_iter : int
+    tol : float
+        Converged when the scaled residual (max-norm) is below ``tol``.
+
+    Returns
+    -------
+    u : ndarray
+        The last iterate.
+    converged : bool
+
+    Examples
+    --------
+    MARIONET-CRANE's FK at the lengths of an IK solution, from 5 cm and 0.1 rad off:
+
+    >>> from sagedu import robots, ik_solutions, Pose
+    >>> from sagedu.systems import fk_system
+    >>> ik = ik_solutions(robots.marionet_crane(), Pose([1.196, 11.83, 2.0]))[0]
+    >>> fk = fk_system(robots.marionet_crane(), ik.L0)
+    >>> u0 = fk.pack(q=[1.15, 11.8, 2.05, 0.1, -0.1, 0.1], Fx=ik.Fx, Fz=ik.Fz, alpha=ik.alpha)
+    >>> u, ok = twist_newton(fk, u0)
+    >>> ok, bool(np.allclose(u[:6], [1.196, 11.83, 2.0, 0, 0, 0], atol=1e-8))
+    (True, True)
+    """
+    scale = system.equation_scale
+    pos = system.positive
+    u = np.array(u0, dtype=float)
+
+    def value(v):
+        try:
+            F = np.asarray(system.residual(v), dtype=float) / scale
+        except SageduError:
+            return None, math.inf
+        phi = float(F @ F)
+        return F, phi if math.isfinite(phi) else math.inf
+
+    F, phi = value(u)
+    if F is None:
+        return u, False
+    R = rotation_matrix(*u[3:6])  # carried along: the angles are only its coordinates
+    for _ in range(max_iter):
+        if float(np.max(np.abs(F))) < tol:
+            return u, True
+        try:
+            d = np.linalg.solve(twist_jacobian(system, u) / scale[:, None], -F)
+        except (SageduError, np.linalg.LinAlgError):
+            return u, False
+        if not np.isfinite(d).all():
+            return u, False
+        t = 1.0
+        shrink = pos[d[pos] < 0]
+        if len(shrink):
+            t = min(t, float(np.min(0.9 * u[shrink] / -d[shrink])))
+        trial = u.copy()
+        while t > 1e-8:
+            Rt = _turn(t * d[3:6], R)
+            trial[:3] = u[:3] + t * d[:3]
+            trial[3:6] = angles_from_rotation(Rt, check=False)
+            trial[6:] = u[6:] + t * d[6:]
+            Ft, pt = value(trial)
+            if Ft is not None and pt <= (1 - 2e-4 * t) * phi:
+                break
+            t /= 2
+        else:
+            return u, False
+        u, F, phi, R = trial, Ft, pt, Rt
+    return u, float(np.max(np.abs(F))) < tol
+
+
 def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
     """Run starts ``chunk * size`` to ``(chunk + 1) * size - 1`` of the FK search at ``L0``.
 
     Each start: a position uniform in :func:`hanging_box`, an orientation uniform over SO(3)
     (:func:`sample_rotations`), the exact catenary of each target length at that pose; then
     :func:`sagedu.solutions.reduced_fk` (Newton in the 6 pose coordinates, eq. 2 and 3 held
-    exactly) and, if it fails, damped Newton on the full FK system. Everything a start uses
+    exactly) and, if it fails, damped Newton on the full FK system, and if that fails within
+    :data:`GIMBAL_LOCK` of ``pitch = +-pi/2``, :func:`twist_newton`. A start that puts an
+    attachment above its anchor is rejected for a suspended robot. Everything a start uses
     comes from ``default_rng([seed, chunk])``: a pure function of its arguments, so that it can
     run anywhere (a Dask worker) and give the same roots.
 
@@ -300,7 +489,7 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
         start = chunk * size + j
         q = np.concatenate([positions[j], angles_from_rotation(rotations[j])])
         d, _ = cable_geometry(robot, q)
-        if not (d[:, 2] < 0).all():
+        if robot.suspended and not (d[:, 2] < 0).all():
             out.reject("start pose: an attachment above its anchor")
             continue
         try:
@@ -310,9 +499,15 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
                                       robot.mu, robot.g)
                 u0 = target.pack(q=q, Fx=Fx, Fz=Fz, alpha=np.arctan2(d[:, 1], d[:, 0]))
                 res = newton(target, u0)
-                u = res.u if res.converged else None
+                last = np.asarray(res.u, dtype=float)
+                u = last if res.converged else None
+                if u is None and abs(math.cos(last[4])) < GIMBAL_LOCK:
+                    # the angles degrade near pitch = +-pi/2: again with twist steps, which
+                    # do not (they are slower, so only here)
+                    last, ok = twist_newton(target, u0)
+                    u = last if ok else None
                 if u is None and len(out.failed) < FAILED_KEPT:
-                    out.failed.append((start, np.asarray(res.u, dtype=float)))
+                    out.failed.append((start, last))
         except SageduError:
             out.reject("start outside the model's domain")
             continue
@@ -579,8 +774,10 @@ def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: i
 
 def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
               max_starts: int = 100_000, stop: StopRule | None = None,
-              time_limit: float | None = None, hop: bool = True, workers: int | None = None,
-              client=None, scheduler: str | None = None, progress=False):
+              time_limit: float | None = None, hop: bool | str = "auto",
+              workers: int | None = None,
+              client=None, scheduler: str | None = None, progress=False,
+              above_anchors: bool = False):
     """Every FK solution at lengths ``L0`` that a complete multistart finds (section IV.A).
 
     Chunks of :func:`fk_chunk` starts run in order (in this process, or on Dask with
@@ -599,13 +796,25 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     stop : StopRule, optional
     time_limit : float, optional
         Seconds, checked after each chunk.
-    hop : bool
-        Follow every solution's branches through their folds back to ``L0``.
+    hop : bool or "auto"
+        Follow every solution's branches through their folds back to ``L0``. ``"auto"``
+        (default): only when the starts leave doubt, i.e. they stopped by ``max_starts`` or
+        ``time_limit`` rather than by the completeness estimate, or some solution was reached
+        by one start only. Hopping costs about a minute per solution on COGIRO (16 branches
+        through their folds), while a search that stopped by its estimate had every solution
+        hit several times; ``benchmarks/bench_search.py`` measures what it adds.
     workers, client, scheduler :
         Dask scale-out (module docstring).
     progress : bool or callable
         True: progress on stderr (a bar on a terminal, periodic lines otherwise); a callable
         is called with the SolutionSet after each chunk.
+    above_anchors : bool
+        Also the solutions where an attachment is above its anchor. The paper's model of a
+        suspended robot (section II, "we assume here that B is always below A") excludes them,
+        and so does a preset (``Robot.suspended``); eq. 2-4 still hold there, and they are
+        certified on the same equations with that check lifted (the solutions' systems are
+        those of ``robot.replace(suspended=False)``). On COGIRO most FK
+        solutions are of this kind (``benchmarks/bench_search.py``).
 
     Returns
     -------
@@ -630,6 +839,10 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     from .solutions import SolutionSet, check_fk_lengths
     from .systems import fk_system
 
+    if above_anchors and robot.suspended:
+        robot = robot.replace(suspended=False)
+    if hop not in (True, False, "auto"):
+        raise InvalidInputError(f"hop must be True, False or 'auto', not {hop!r}")
     target = fk_system(robot, L0)
     check_fk_lengths(robot, target.L0)  # lengths float64 cannot evaluate: an error up front
     stop = StopRule() if stop is None else stop
@@ -702,6 +915,9 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
                            client=client, scheduler=scheduler, on_chunk=status)
         interrupted = state["interrupted"]
         sols.stopped = state["stopped"]
+        if hop == "auto":
+            hop = (state["stopped"] != "completeness estimate reached"
+                   or completeness(hits).singletons > 0)
         if hop and not interrupted:
             k = 0
             while k < len(found):  # solutions found by hopping hop in turn
