@@ -340,7 +340,8 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
         following. Default False: the branches go on where an attachment rises above its
         anchor's height (eq. 2 holds there; with the restriction most branches of the assumed
         COGIRO stop at that edge before they fold, ``end = "model_edge"``). The starting
-        solutions are those of the suspended model either way.
+        solutions are searched in the same model (:func:`sagedu.fk_search`'s
+        ``above_anchors``).
     param, direction, bounds, dps, max_folds, perturb, seed :
         As :func:`sagedu.branch_ends.follow_to_ends` (the paper: ``L0_1``, decreasing, down
         to 0.1).
@@ -365,16 +366,18 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     >>> study.counts()["fk_solutions"], study.ends[0].end  # doctest: +SKIP
     (4, 'fold')
     """
-    from dataclasses import replace
-
     from .branch_ends import follow_to_ends
     from .memo import cached
     from .search import fk_search
 
     rob = robots.cogiro() if robot is None else robot
     if solutions is None:
-        solutions = cached(fk_search, rob, list(L0)) if cache else fk_search(rob, list(L0))
-    follow_robot = rob if suspended else replace(rob, suspended=False)
+        # the same model for the start as for the branches: without the suspended restriction
+        # the search also finds the solutions with an attachment above its anchor
+        search = {"above_anchors": not suspended}
+        solutions = (cached(fk_search, rob, list(L0), **search) if cache
+                     else fk_search(rob, list(L0), **search))
+    follow_robot = rob if suspended else rob.replace(suspended=False)
     options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
                "robot": follow_robot}
     if cache and progress is None:
@@ -724,8 +727,6 @@ def cogiro_fk_study(short: bool = False, cache: bool = True):
 
 
 def _short_study():
-    from dataclasses import replace
-
     from .branch_ends import follow_to_ends
     from .certify import certify
     from .solutions import reduced_fk
@@ -738,4 +739,4 @@ def _short_study():
     if not cert.certified:
         raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
     return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
-                          perturb=False, robot=replace(rob, suspended=False))
+                          perturb=False, robot=rob.replace(suspended=False))
