@@ -282,7 +282,14 @@ def same_fold(a: Fold, b: Fold) -> bool:
                  mpmath.mpf(0))
         if lv == 0:
             return False
-        w = ms.pack(b.y, np.array([x / lv for x in b.v], dtype=object))
+        # the same pose may carry its angles 2 pi apart (a branch's yaw runs past pi): the
+        # system is 2 pi-periodic in them exactly, so shift b's angles next to a's first
+        yb = np.array(b.y, dtype=object)
+        for k, name in enumerate(a.aug.names):
+            if name in ("roll", "pitch", "yaw"):
+                turns = mpmath.nint((mpmath.mpf(a.y[k]) - mpmath.mpf(yb[k])) / (2 * mpmath.pi))
+                yb[k] = mpmath.mpf(yb[k]) + turns * 2 * mpmath.pi
+        w = ms.pack(yb, np.array([x / lv for x in b.v], dtype=object))
         ca = a.certificate
         if ca is None:
             return False

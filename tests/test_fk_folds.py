@@ -122,6 +122,23 @@ def test_same_fold_proves_equality_and_refuses_a_point_elsewhere(lifted_end):
     assert not same_fold(f, other)
 
 
+def test_same_fold_sees_a_pose_whose_angles_are_two_pi_apart(lifted_end):
+    """COGIRO's branches 7 and 11 (preset lengths, lifted model) meet at one fold, reached once
+    with yaw 3.58 and once with yaw -2.70 = 3.58 - 2 pi: the same pose. The equations are
+    2 pi-periodic in the angles, so the pair must be proved whichever way the yaw ran; a shift
+    that is not a whole turn is still refused."""
+    f = lifted_end.ends[0].fold
+    k = f.aug.index("yaw")
+    with mpmath.workdps(f.dps):
+        turned = dataclasses.replace(f, y=f.y.copy())
+        turned.y[k] = turned.y[k] - 2 * mpmath.pi
+        # (only this way round: ``turned`` keeps f's certificate, made for the unturned point)
+        assert same_fold(f, turned)
+        half = dataclasses.replace(f, y=f.y.copy())
+        half.y[k] = half.y[k] + mpmath.pi
+        assert not same_fold(f, half)
+
+
 def test_suspended_branch_ends_at_the_anchor_height(cogiro_start):
     """With the suspended model the same branch stops where an attachment reaches its
     anchor's height (checked on the geometry of the last point), before any fold."""
