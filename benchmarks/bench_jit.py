@@ -197,7 +197,17 @@ def bench_searches(sd, jit, rows, quick):
     with jit.use(False):
         fk0 = sd.fk_solutions(cog, L0, max_starts=20, patience=20)
     rate0 = fk0.starts / fk0.seconds
-    rows.append(("COGIRO FK search", f"{rate:.0f} starts/s",
+    # the complete search of section IV (sagedu.fk_search: chunked, batched starts), what the
+    # CLI's `sagedu fk` runs, at the preset's IK lengths
+    from sagedu.paper import COGIRO_L0
+
+    n_full = 500 if quick else 2000
+    full_fk = sd.fk_search(cog, list(COGIRO_L0), max_starts=n_full, hop=False)
+    rows.append(("COGIRO fk_search (complete search)",
+                 f"{full_fk.starts / full_fk.seconds:.0f} starts/s",
+                 f"{len(full_fk)} solutions in {full_fk.starts} starts, {full_fk.seconds:.1f} s",
+                 "target >= 100"))
+    rows.append(("COGIRO FK search (fk_solutions)", f"{rate:.0f} starts/s",
                  f"x{rate / rate0:.0f} vs numpy path ({rate0:.1f} starts/s); "
                  f"{len(fk)} solutions in {fk.starts} starts", "target >= 100"))
     where = {}
