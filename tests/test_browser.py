@@ -72,7 +72,11 @@ def test_notebook_in_chromium(server, browser, name):
                     "h => !h.closest('[disabled]')", arg=handle.element_handle(),
                     timeout=30_000)
             before = output_snapshot(page)
-            press(page, handle)
+            # a slider that starts at its maximum (notebook 06: L0^1 at the starting
+            # lengths, the experiment decreases it) moves the other way
+            at_max = handle.get_attribute("aria-valuenow") == handle.get_attribute(
+                "aria-valuemax")
+            press(page, handle, "ArrowLeft" if at_max else "ArrowRight")
             assert output_snapshot(page) != before, f"slider {k + 1} changed nothing"
         assert page_problems(page) == []
         assert errors == []
