@@ -374,9 +374,8 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     if solutions is None:
         # the same model for the start as for the branches: without the suspended restriction
         # the search also finds the solutions with an attachment above its anchor
-        search = {"above_anchors": not suspended}
-        solutions = (cached(fk_search, rob, list(L0), **search) if cache
-                     else fk_search(rob, list(L0), **search))
+        solutions = (cached(fk_search, rob, list(L0), above_anchors=not suspended) if cache
+                     else fk_search(rob, list(L0), above_anchors=not suspended))
     follow_robot = rob if suspended else rob.replace(suspended=False)
     options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
                "robot": follow_robot}
