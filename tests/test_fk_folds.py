@@ -58,7 +58,8 @@ def _mp_fk(robot, L0, y_state):
 def test_fk_fold_is_certified_and_checked_at_50_digits(lifted_end):
     """The fold: >= 25 certified digits (30 asked), both of the paper's systems agree, J_FK
     corank 1 proved, J regular (a full FK singularity). Independently, at 50 digits: the FK
-    residual at the fold's state with L0_1 at the certified value is below 1e-28 (scaled),
+    residual at the fold's state with L0_1 at the certified value is at the level of its last
+    certified digit (scaled),
     and det J_FK (eq. 7, twist columns, the FK Jacobian itself) has opposite signs at two
     points on either side of the fold along its null vector, 1e-12 (scaled) away, far outside
     the certified radius."""
@@ -79,7 +80,10 @@ def test_fk_fold_is_certified_and_checked_at_50_digits(lifted_end):
         q, _, Fx, Fz, alpha = aug.unpack(y, MPMATH)
         fk, u = _mp_fk(robot, L0, (q, None, Fx, Fz, alpha))
         F = fk.residual(u, MPMATH)
-        assert max(abs(F[i]) / fk.equation_scale[i] for i in range(len(F))) < 1e-28
+        # L0_1 carries the certified digits only: the residual is of the order of that
+        # truncation (|dF/dL0_1| L0_1 is O(1) in scaled units), far below 1e-20 either way
+        bound = 10.0 ** (2 - end.digits)
+        assert max(abs(F[i]) / fk.equation_scale[i] for i in range(len(F))) < bound
         # the null vector of the FK Jacobian at the fold (the pose columns of u), unit
         # scaled: det J_FK along it changes sign through the fold
         v = np.asarray(f.v)
