@@ -74,12 +74,15 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
         for k in range(handles.count()):
             h = handles.nth(k)
             _enable(page, h)
-            for j, key in enumerate(["ArrowRight"] * moves):
+            # out and back; a slider that starts at its maximum (notebook 06) goes down first
+            at_max = h.get_attribute("aria-valuenow") == h.get_attribute("aria-valuemax")
+            out, back = ("ArrowLeft", "ArrowRight") if at_max else ("ArrowRight", "ArrowLeft")
+            for j, key in enumerate([out] * moves):
                 lat.append(press(page, h, key))
                 if screens and app is not None and k == 0 and j == 0:
                     # after one move of the first slider: what a student sees change
                     app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
-            for key in ["ArrowLeft"] * moves:
+            for key in [back] * moves:
                 lat.append(press(page, h, key))
         near_fold: list[float] = []
         button = page.get_by_role("button", name="go to the fold")
