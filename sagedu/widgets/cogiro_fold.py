@@ -137,7 +137,10 @@ class CogiroFoldExplorer(w.VBox):
         self.fold_tolerance = 0.5 * step
         t_start = max(float(p.t[-1]) for p in self.pieces)
         t_min = min(float(p.t[0]) for p in self.pieces)
-        self.L0_1 = w.FloatSlider(value=t_start, min=np.floor(t_min / step) * step,
+        # start where the experiment starts, at the lengths of the FK solutions (the partner
+        # branches may run past them)
+        t_value = min(max(float(study.L0[0]), t_min), t_start)
+        self.L0_1 = w.FloatSlider(value=t_value, min=np.floor(t_min / step) * step,
                                   max=t_start, step=step,
                                   description="L0^1 (m)", continuous_update=False,
                                   readout_format=".4f", layout=w.Layout(width="36em"))
@@ -175,10 +178,12 @@ class CogiroFoldExplorer(w.VBox):
         ax.set_title("solid: branches from the start; dashed: partners past a fold (x)",
                      fontsize=8)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        if len(self.pieces) <= 8:
+            ax.legend(fontsize=7)
+        # with more pieces a legend would hide the curves: the readout names the piece instead
         self.markers = [ax.plot([], [], "o", ms=7, mfc="none", mew=2,
                                 color=f"C{p.branch % 10}")[0] for p in self.pieces]
-        self.cursor = ax.axvline(t_start, color="C3", lw=1)
+        self.cursor = ax.axvline(t_value, color="C3", lw=1)
         self._frame = BlitPNG(self.plot_figure, dpi, [*self.markers, self.cursor])
         self.plot_image = figure_image(self.plot_figure, dpi)
         self.status = ""
