@@ -139,7 +139,8 @@ class CogiroFoldExplorer(w.VBox):
         t_min = min(float(p.t[0]) for p in self.pieces)
         # start where the experiment starts, at the lengths of the FK solutions (the partner
         # branches may run past them)
-        t_value = min(max(float(study.L0[0]), t_min), t_start)
+        # (on the slider's grid, just below them: the branches go down from there)
+        t_value = min(max(np.floor(float(study.L0[0]) / step) * step, t_min), t_start)
         self.L0_1 = w.FloatSlider(value=t_value, min=np.floor(t_min / step) * step,
                                   max=t_start, step=step,
                                   description="L0^1 (m)", continuous_update=False,
@@ -225,7 +226,7 @@ class CogiroFoldExplorer(w.VBox):
         t = float(self.L0_1.value)
         self.current = [(p, p.state(t)) for p in self.pieces if p.covers(t)]
         near = [(k, f) for k, f in self.folds if abs(float(f.value) - t) <= self.fold_tolerance]
-        n = len(self.current)
+        n = _distinct_poses([st for _, st in self.current])
         self.status = (f"fold of branch {near[0][0] + 1}" if near
                        else f"{n} solution{'' if n == 1 else 's'}")
         on = {id(p): st for p, st in self.current}
@@ -238,13 +239,16 @@ class CogiroFoldExplorer(w.VBox):
             update_robot(arts, self.robot, st)
             m.set_data([t], [_quantity(st, self.quantity)])
         self.cursor.set_xdata([t, t])
-        self.ax3.set_title(f"L0^1 = {t:.4f} m: {len(self.current)} FK solution(s)", fontsize=9)
+        self.ax3.set_title(f"L0^1 = {t:.4f} m: {n} FK solution(s)", fontsize=9)
         self.robot_image.value = png(self.robot_figure, self.dpi, PIXEL_RATIO)
         self.plot_image.value = self._frame()
         self.readout.value = self._readout(t, near)
 
     def _readout(self, t: float, near) -> str:
-        head = f"<p><b>L0^1 = {t:.5f} m: {len(self.current)} FK solution(s)</b>"
+        n = _distinct_poses([st for _, st in self.current])
+        head = (f"<p><b>L0^1 = {t:.5f} m: {n} FK solution(s)</b> on {len(self.current)} "
+                "branch pieces (a partner branch that came back runs through a solution that "
+                "starts a branch too)")
         if near:
             k, f = near[0]
             e = self.study.ends[k]
@@ -315,3 +319,21 @@ def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step:
 
         study = cogiro_fk_study(short=ci_mode())
     return CogiroFoldExplorer(study, quantity, dpi, step, max_order)
+
+
+def _distinct_poses(states, tol: float = 1e-3) -> int:
+    # the same solution seen on two pieces (a partner back at a starting solution) counts once
+    # (interpolated on two polylines of one curve: equal to about 1e-4, distinct solutions are
+    # centimetres apart except at a fold, where they are one);
+    # angles compared modulo a whole turn
+    kept: list[np.ndarray] = []
+    for st in states:
+        q = np.asarray(st["pose"], dtype=float)
+        for r in kept:
+            d = q - r
+            d[3:] = (d[3:] + np.pi) % (2 * np.pi) - np.pi
+            if np.max(np.abs(d)) <= tol:
+                break
+        else:
+            kept.append(q)
+    return len(kept)
