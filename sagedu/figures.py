@@ -19,6 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .continuation import Branch
+from .docstrings import shared_docs
 from .paper import (
     cogiro_fk_singularities,
     cond_J_IK_along,
@@ -31,6 +32,7 @@ from .paper import (
 __all__ = ["figure_3", "figure_4", "figure_4_right", "figure_5", "figure_6", "figures"]
 
 
+@shared_docs
 def figure_3(branches: list[Branch], path=None):
     """Paper Fig. 3: det J_IK on both branches (left) and det J (right) against x_g.
 
@@ -38,8 +40,7 @@ def figure_3(branches: list[Branch], path=None):
     ----------
     branches : list of Branch
         The branches of :func:`sagedu.paper.marionet_branches`.
-    path : str or Path, optional
-        Where to save the figure (PNG, 120 dpi).
+    {figure_path}
 
     Returns
     -------
@@ -135,6 +136,7 @@ def figure_4_right(section, path=None):
     return fig
 
 
+@shared_docs
 def figure_5(study, k: int | None = None, path=None):
     """Paper Fig. 5: the robot at the end of branch ``k`` (a full FK singularity), in
     perspective (left) and seen from the side, along ``y`` (right).
@@ -149,8 +151,7 @@ def figure_5(study, k: int | None = None, path=None):
     k : int, optional
         Index into ``study.ends`` of a branch that ended at a located fold; default
         :func:`sagedu.paper.figure_5_branch`.
-    path : str or Path, optional
-        Where to save the figure (PNG, 120 dpi).
+    {figure_path}
 
     Returns
     -------
@@ -211,6 +212,7 @@ def figure_5(study, k: int | None = None, path=None):
     return fig
 
 
+@shared_docs
 def figure_6(study, k: int | None = None, path=None):
     """Paper Fig. 6: the condition number of ``J_IK`` against ``L0^1`` along branch ``k``,
     from its start to its fold (:func:`sagedu.paper.cond_J_IK_along`).
@@ -220,8 +222,7 @@ def figure_6(study, k: int | None = None, path=None):
     study : sagedu.branch_ends.BranchEnds
     k : int, optional
         Default :func:`sagedu.paper.figure_5_branch` (the branch of Fig. 5).
-    path : str or Path, optional
-        Where to save the figure (PNG, 120 dpi).
+    {figure_path}
 
     Returns
     -------

@@ -226,7 +226,7 @@ class CogiroFoldExplorer(w.VBox):
         t = float(self.L0_1.value)
         self.current = [(p, p.state(t)) for p in self.pieces if p.covers(t)]
         near = [(k, f) for k, f in self.folds if abs(float(f.value) - t) <= self.fold_tolerance]
-        n = _distinct_poses([st for _, st in self.current])
+        n = self.n_solutions = _distinct_poses([st for _, st in self.current])
         self.status = (f"fold of branch {near[0][0] + 1}" if near
                        else f"{n} solution{'' if n == 1 else 's'}")
         on = {id(p): st for p, st in self.current}
@@ -245,7 +245,7 @@ class CogiroFoldExplorer(w.VBox):
         self.readout.value = self._readout(t, near)
 
     def _readout(self, t: float, near) -> str:
-        n = _distinct_poses([st for _, st in self.current])
+        n = self.n_solutions  # counted by update, which calls this
         head = (f"<p><b>L0^1 = {t:.5f} m: {n} FK solution(s)</b> on {len(self.current)} "
                 "branch pieces (a partner branch that came back runs through a solution that "
                 "starts a branch too)")
