@@ -35,6 +35,7 @@ sys.path[:0] = [str(Path(__file__).resolve().parents[1]),
 
 from browser import (  # noqa: E402
     ROOT,
+    at_max,
     controls,
     launch,
     open_notebook,
@@ -75,8 +76,7 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
             h = handles.nth(k)
             _enable(page, h)
             # out and back; a slider that starts at its maximum (notebook 06) goes down first
-            at_max = h.get_attribute("aria-valuenow") == h.get_attribute("aria-valuemax")
-            out, back = ("ArrowLeft", "ArrowRight") if at_max else ("ArrowRight", "ArrowLeft")
+            out, back = ("ArrowLeft", "ArrowRight") if at_max(h) else ("ArrowRight", "ArrowLeft")
             for j, key in enumerate([out] * moves):
                 lat.append(press(page, h, key))
                 if screens and app is not None and k == 0 and j == 0:

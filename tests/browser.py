@@ -131,6 +131,22 @@ _ARM = """() => {
 }"""
 
 
+def at_max(handle) -> bool:
+    """Whether a slider's handle cannot move up by a whole step (so that only ArrowLeft moves
+    it): at its maximum, or less than a step below a maximum that is off the step grid
+    (notebook 06's L0^1 starts at the experiment's length, just below its maximum), where
+    noUiSlider's ArrowRight does nothing.
+
+    Read from the noUiSlider object ipywidgets attaches to the slider, not from the handle's
+    ``aria-valuenow``/``aria-valuemax``: noUiSlider writes those with one decimal, so that any
+    slider whose range is narrower than 0.1 (notebook 04's x_g, 1.196 to 1.1995 m) reads "at
+    its maximum" everywhere.
+    """
+    return handle.evaluate(
+        "h => { const s = h.closest('.noUi-target').noUiSlider;"
+        " return Number(s.get()) + Number(s.options.step) > Number(s.options.range.max); }")
+
+
 def press(page, handle, key: str = "ArrowRight", timeout_s: float = 60.0) -> float:
     """Focus a slider handle, press ``key`` and wait for the outputs to change.
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from browser import (
     ROOT,
+    at_max,
     chromium_available,
     controls,
     launch,
@@ -74,9 +75,7 @@ def test_notebook_in_chromium(server, browser, name):
             before = output_snapshot(page)
             # a slider that starts at its maximum (notebook 06: L0^1 at the starting
             # lengths, the experiment decreases it) moves the other way
-            at_max = handle.get_attribute("aria-valuenow") == handle.get_attribute(
-                "aria-valuemax")
-            press(page, handle, "ArrowLeft" if at_max else "ArrowRight")
+            press(page, handle, "ArrowLeft" if at_max(handle) else "ArrowRight")
             assert output_snapshot(page) != before, f"slider {k + 1} changed nothing"
         assert page_problems(page) == []
         assert errors == []
