@@ -390,19 +390,21 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     Parameters
     ----------
     Fx, Fz, L0, EA, mu, g
-        Scalars, as in :func:`irvine`.
+        As in :func:`irvine`: scalars for one cable, or arrays (broadcast together) for
+        several cables at once, evaluated together (a robot's cables:
+        :func:`sagedu.geometry.robot_geometry`).
     num : int, optional
-        Number of points, at least 2.
+        Number of points per cable, at least 2.
 
     Returns
     -------
-    s, x, z : arrays of shape ``(num,)``
+    s, x, z : arrays of shape ``(num,)``, or ``(*shape, num)`` for inputs of ``shape``
         Unstretched arc length from A and the point's coordinates in the cable frame, m.
 
     Raises
     ------
     InvalidInputError
-        ``num < 2``, arrays instead of scalars, or data that :func:`irvine` rejects.
+        ``num < 2``, or data that :func:`irvine` rejects.
 
     Examples
     --------
@@ -414,22 +416,27 @@ def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
     >>> xB, zB = irvine(100.0, 50.0, 10.0, 1e6, 0.1)
     >>> bool(x[0] == z[0] == 0 and np.isclose(x[-1], xB) and np.isclose(z[-1], zB))
     True
+
+    Two cables at once are the two cables one at a time:
+
+    >>> s2, x2, z2 = cable_shape([100.0, 80.0], 50.0, 10.0, 1e6, 0.1, num=5)
+    >>> x2.shape, bool((x2[0] == x).all() and (z2[0] == z).all())
+    ((2, 5), True)
     """
     if int(num) < 2:
         raise InvalidInputError("num must be at least 2")
     bk, shape, a = _prepare({"Fx": Fx, "Fz": Fz, "L0": L0, "EA": EA, "mu": mu, "g": g})
-    if shape != ():
-        raise InvalidInputError("cable_shape draws one cable: pass scalars")
-    L0 = a["L0"][()]
-    s = np.array([L0 * k / (num - 1) for k in range(num)],
-                 dtype=object if bk.name != "float" else float)
-    s[-1] = L0  # exactly L0 (L0 * k / k can be off by one ulp)
-    w = a["mu"][()] * a["g"][()]
-    inner = s[1:]
-    x, z = irvine_unchecked(bk, a["Fx"][()] + 0 * inner, a["Fz"][()] - w * (L0 - inner), inner,
-                   a["EA"][()], a["mu"][()], a["g"][()])
-    zero = bk.zeros(1)
-    return s, np.concatenate([zero, x]), np.concatenate([zero, z])
+    # every input with a last axis along the cable: shape (*shape, 1)
+    Fx, Fz, L0, EA, mu, g = (np.broadcast_to(a[k], shape)[..., None]
+                             for k in ("Fx", "Fz", "L0", "EA", "mu", "g"))
+    k = np.arange(num, dtype=float) if bk.name == "float" else \
+        np.array(list(range(num)), dtype=object)
+    s = L0 * k / (num - 1)
+    s[..., -1] = L0[..., 0]  # exactly L0 (L0 * k / k can be off by one ulp)
+    inner = s[..., 1:]
+    x, z = irvine_unchecked(bk, Fx + 0 * inner, Fz - mu * g * (L0 - inner), inner, EA, mu, g)
+    zero = bk.zeros((*shape, 1))
+    return s, np.concatenate([zero, x], axis=-1), np.concatenate([zero, z], axis=-1)
 
 
 @dataclass(frozen=True)

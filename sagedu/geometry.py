@@ -12,7 +12,6 @@ Plain numerics (no matplotlib).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -164,13 +163,15 @@ def robot_geometry(robot: Robot, state: dict, num: int = 41,
     A = np.asarray(robot.A, dtype=float)
     B = A + np.asarray(d, dtype=float)
     L0, Fx, Fz, alpha = (np.asarray(state[k], dtype=float) for k in ("L0", "Fx", "Fz", "alpha"))
-    up = np.array([0.0, 0.0, 1.0])
-    cables = []
-    for i in range(robot.n):
-        _, xs, zs = cable_shape(Fx[i], Fz[i], L0[i], robot.EA[i], robot.mu[i], robot.g, num=num)
-        across = np.array([math.cos(alpha[i]), math.sin(alpha[i]), 0.0])
-        cables.append(A[i] + np.outer(np.asarray(xs, float), across)
-                      + np.outer(np.asarray(zs, float), up))
+    # every cable in one evaluation (rows: cables, columns: points along them)
+    _, xs, zs = cable_shape(Fx, Fz, L0, np.asarray(robot.EA, dtype=float),
+                            np.asarray(robot.mu, dtype=float), robot.g, num=num)
+    xs, zs = np.asarray(xs, dtype=float), np.asarray(zs, dtype=float)
+    pts = np.empty((robot.n, xs.shape[1], 3))
+    pts[..., 0] = A[:, None, 0] + xs * np.cos(alpha)[:, None]
+    pts[..., 1] = A[:, None, 1] + xs * np.sin(alpha)[:, None]
+    pts[..., 2] = A[:, None, 2] + zs
+    cables = list(pts)
     order = (attachment_order(robot) if platform_order is None
              else np.asarray(platform_order, int))
     poly = B[np.concatenate([order, order[:1]])]

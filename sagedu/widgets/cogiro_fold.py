@@ -12,8 +12,8 @@ import html
 import ipywidgets as w
 import numpy as np
 
-from ..plots import plot_robot, update_robot
-from .common import PIXEL_RATIO, BlitPNG, figure_image, html_table, png
+from ..geometry import robot_geometry
+from .common import BlitPNG, figure_image, html_table
 
 __all__ = ["Piece", "branch_pieces", "CogiroFoldExplorer", "cogiro_fold_explorer"]
 
@@ -129,10 +129,13 @@ class CogiroFoldExplorer(w.VBox):
     """
 
     def __init__(self, study, quantity: str, dpi: int, step: float, max_order: int):
+        from matplotlib.colors import to_rgba
         from matplotlib.figure import Figure
 
         self.study, self.robot, self.quantity, self.dpi = study, study.robot, quantity, dpi
         self.pieces = branch_pieces(study, max_order)
+        # RGBA of each piece (its branch's colour), converted once rather than at every move
+        self._colors = np.array([to_rgba(f"C{p.branch % 10}") for p in self.pieces])
         self.folds = [(k, e.fold) for k, e in enumerate(study.ends) if e.fold is not None]
         self.fold_tolerance = 0.5 * step
         t_start = max(float(p.t[-1]) for p in self.pieces)
@@ -149,20 +152,30 @@ class CogiroFoldExplorer(w.VBox):
                                            f"{f.value_string[:8]}", k) for k, f in self.folds]
         self.to_fold = w.Dropdown(options=options, value=None, layout=w.Layout(width="auto"))
         self.readout = w.HTML()
-        # 3D: the robots at the slider's length (redrawn at every move)
+        # 3D: the robots at the slider's length. The axes, panes, ticks and anchors are drawn
+        # once (a 3-D axes costs most of a full frame); a move draws the robots on them, as
+        # three artists for all of them (every cable, every platform, every attachment:
+        # a 3-D artist costs its projection and its draw call, whatever its size)
+        from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
         self.robot_figure = Figure(figsize=(5.2, 4.2))
         self.robot_figure.subplots_adjust(left=0, right=1, bottom=0, top=0.93)
         ax3 = self.robot_figure.add_subplot(projection="3d")
-        self.robot_artists = []
-        first = self.pieces[0].state(float(self.pieces[0].t[-1]))
-        for j, p in enumerate(self.pieces):
-            arts = plot_robot(ax3, self.robot, first, color=f"C{p.branch % 10}", chords=False,
-                              anchors=j == 0, fit=False, num=25)
-            arts.cables.set_linestyle("-" if p.order == 0 else "--")
-            self.robot_artists.append(arts)
+        ax3.plot(*np.asarray(self.robot.A, dtype=float).T, "^", color="k", ms=5)
+        # solid cables: the starting branches; dashed: the partners past a fold
+        self.cables = Line3DCollection([], linewidths=1.3)
+        self.platforms = Line3DCollection([], colors="k", linewidths=1.5)
+        ax3.add_collection(self.cables)
+        ax3.add_collection(self.platforms)
+        (self.attachments,) = ax3.plot([], [], [], "o", color="k", ms=3)
+        for axis in "xyz":
+            getattr(ax3, f"set_{axis}label")(f"{axis} (m)")
         self._fit(ax3)
         ax3.view_init(elev=20, azim=-60)
         self.ax3 = ax3
+        ax3.set_title(" ", fontsize=9)
+        self._robot_frame = BlitPNG(self.robot_figure, dpi, [
+            ax3.title, self.cables, self.platforms, self.attachments])
         self.robot_image = figure_image(self.robot_figure, dpi)
         # 2D: the quantity against L0^1 on every piece, markers at the slider's length
         self.plot_figure = Figure(figsize=(5.2, 4.2))
@@ -182,10 +195,10 @@ class CogiroFoldExplorer(w.VBox):
         if len(self.pieces) <= 8:
             ax.legend(fontsize=7)
         # with more pieces a legend would hide the curves: the readout names the piece instead
-        self.markers = [ax.plot([], [], "o", ms=7, mfc="none", mew=2,
-                                color=f"C{p.branch % 10}")[0] for p in self.pieces]
+        # one artist for the markers of every piece (rings in the piece's colour)
+        self.markers = ax.scatter([], [], s=49, facecolors="none", linewidths=2, zorder=3)
         self.cursor = ax.axvline(t_value, color="C3", lw=1)
-        self._frame = BlitPNG(self.plot_figure, dpi, [*self.markers, self.cursor])
+        self._frame = BlitPNG(self.plot_figure, dpi, [self.markers, self.cursor])
         self.plot_image = figure_image(self.plot_figure, dpi)
         self.status = ""
         self.current: list[tuple[Piece, dict]] = []
@@ -224,25 +237,35 @@ class CogiroFoldExplorer(w.VBox):
         See :func:`cogiro_fold_explorer` (moving the slider calls it).
         """
         t = float(self.L0_1.value)
-        self.current = [(p, p.state(t)) for p in self.pieces if p.covers(t)]
+        # the pieces there, by index (their colours in self._colors)
+        self._on = [j for j, p in enumerate(self.pieces) if p.covers(t)]
+        self.current = [(self.pieces[j], self.pieces[j].state(t)) for j in self._on]
         near = [(k, f) for k, f in self.folds if abs(float(f.value) - t) <= self.fold_tolerance]
         n = self.n_solutions = _distinct_poses([st for _, st in self.current])
         self.status = (f"fold of branch {near[0][0] + 1}" if near
                        else f"{n} solution{'' if n == 1 else 's'}")
-        on = {id(p): st for p, st in self.current}
-        for p, arts, m in zip(self.pieces, self.robot_artists, self.markers, strict=True):
-            st = on.get(id(p))
-            if st is None:
-                arts.set_visible(False)
-                m.set_data([], [])
-                continue
-            update_robot(arts, self.robot, st)
-            m.set_data([t], [_quantity(st, self.quantity)])
+        self.markers.set_offsets(np.array([[t, _quantity(st, self.quantity)]
+                                           for _, st in self.current]).reshape(-1, 2))
+        self.markers.set_edgecolor(self._colors[self._on])
+        self._draw_robots()
         self.cursor.set_xdata([t, t])
-        self.ax3.set_title(f"L0^1 = {t:.4f} m: {n} FK solution(s)", fontsize=9)
-        self.robot_image.value = png(self.robot_figure, self.dpi, PIXEL_RATIO)
+        self.ax3.title.set_text(f"L0^1 = {t:.4f} m: {n} FK solution(s)")
+        self.robot_image.value = self._robot_frame()
         self.plot_image.value = self._frame()
         self.readout.value = self._readout(t, near)
+
+    def _draw_robots(self) -> None:
+        """The robots of :attr:`current` into the three artists of the 3-D view."""
+        geos = [robot_geometry(self.robot, st, num=25) for _, st in self.current]
+        n = self.robot.n
+        self.cables.set_segments([c for g in geos for c in g.cables])
+        self.cables.set_color(np.repeat(self._colors[self._on], n,
+                                        axis=0).reshape(-1, 4))
+        self.cables.set_linestyle(["-" if p.order == 0 else "--"
+                                   for p, _ in self.current for _ in range(n)])
+        self.platforms.set_segments([g.platform for g in geos])
+        att = np.concatenate([g.attachments for g in geos]) if geos else np.empty((0, 3))
+        self.attachments.set_data_3d(*att.T)
 
     def _readout(self, t: float, near) -> str:
         n = self.n_solutions  # counted by update, which calls this

@@ -164,6 +164,11 @@ class BlitPNG:
         else:
             self.canvas.restore_region(self._background)
         for a in self.artists:
+            if not a.get_visible():  # a hidden 3-D line would still cost its projection
+                continue
+            if hasattr(a, "do_3d_projection"):
+                # a 3-D collection: projected by the 3-D axes' draw, which a frame skips
+                a.do_3d_projection()
             a.axes.draw_artist(a)
         return _encode(self.canvas)
 
