@@ -7,8 +7,10 @@ headless Chromium (the system's ``/usr/bin/chromium``) and measures
 * **slider latency**: keypress (ArrowRight / ArrowLeft on a focused slider handle) to the
   first animation frame after a figure or a readout of the app changed, measured in the page
   (``performance.now()`` at the keydown and after the change; see ``tests/browser.py``).
-  Each slider is moved ``--moves`` times right then as many back; notebook 04 is also moved
-  next to its fold (after "go to the fold").
+  Each slider is moved ``--moves`` times one way then as many back (turning round at an end
+  of its range); notebook 04 is also moved next to its fold (after "go to the fold");
+* **done**: keypress to the result, for an app that first says it is computing (notebook
+  07 traces a new cross-section in seconds; ``tests/browser.py``'s ``settle``).
 
 Run::
 
@@ -36,11 +38,13 @@ sys.path[:0] = [str(Path(__file__).resolve().parents[1]),
 from browser import (  # noqa: E402
     ROOT,
     at_max,
+    at_min,
     controls,
     launch,
     open_notebook,
     page_problems,
     press,
+    settle,
     voila_server,
 )
 
@@ -72,18 +76,26 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
             app.scroll_into_view_if_needed()
             app.screenshot(path=str(screens / f"{name[:2]}_before.png"))
         lat: list[float] = []
+        done: list[float] = []
         for k in range(handles.count()):
             h = handles.nth(k)
             _enable(page, h)
-            # out and back; a slider that starts at its maximum (notebook 06) goes down first
-            out, back = ("ArrowLeft", "ArrowRight") if at_max(h) else ("ArrowRight", "ArrowLeft")
-            for j, key in enumerate([out] * moves):
-                lat.append(press(page, h, key))
+            # `moves` presses out and as many back; a slider at an end of its range turns
+            # round (notebook 06's starts at its maximum, notebook 07's z_g reaches its own
+            # in five steps)
+            up = not at_max(h)
+            for j in range(2 * moves):
+                if j == moves:
+                    up = not up
+                if up and at_max(h):
+                    up = False
+                elif not up and at_min(h):
+                    up = True
+                lat.append(press(page, h, "ArrowRight" if up else "ArrowLeft"))
+                done.append(settle(page))
                 if screens and app is not None and k == 0 and j == 0:
                     # after one move of the first slider: what a student sees change
                     app.screenshot(path=str(screens / f"{name[:2]}_after.png"))
-            for key in [back] * moves:
-                lat.append(press(page, h, key))
         near_fold: list[float] = []
         button = page.get_by_role("button", name="go to the fold")
         if button.count():
@@ -96,7 +108,7 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
                 near_fold.append(press(page, h, key))
             if screens:
                 app.screenshot(path=str(screens / f"{name[:2]}_fold.png"))
-        return {"name": name, "load": load, "lat": lat, "near_fold": near_fold,
+        return {"name": name, "load": load, "lat": lat, "done": done, "near_fold": near_fold,
                 "problems": page_problems(page) + errors}
     finally:
         page.close()
@@ -132,16 +144,19 @@ def main(argv=None) -> int:
             print(f"{name}: done in {time.monotonic() - t0:.0f} s", file=sys.stderr)
         browser.close()
     print(f"\n{'notebook':<32} {'load (s)':>8} {'moves':>5} {'median':>7} {'p95':>6} "
-          f"{'fold med':>8} {'fold p95':>8} {'loadavg':>7}  problems")
+          f"{'done med':>8} {'done p95':>8} {'fold med':>8} {'fold p95':>8} {'loadavg':>7}"
+          "  problems")
+
+    def stats(values):
+        return (f"{statistics.median(values):.0f}", f"{p95(values):.0f}") if values else ("-",
+                                                                                         "-")
+
     for r in rows:
-        lat, nf = r["lat"], r["near_fold"]
-        med = f"{statistics.median(lat):.0f}" if lat else "-"
-        hi = f"{p95(lat):.0f}" if lat else "-"
-        fm = f"{statistics.median(nf):.0f}" if nf else "-"
-        fp = f"{p95(nf):.0f}" if nf else "-"
-        print(f"{r['name']:<32} {r['load']:8.1f} {len(lat):5d} {med:>7} {hi:>6} {fm:>8} "
-              f"{fp:>8} {r['load_avg']:7.1f}  {len(r['problems'])}")
-    print("(latencies in ms, keypress to the next frame after the outputs changed)")
+        (med, hi), (dm, dp), (fm, fp) = stats(r["lat"]), stats(r["done"]), stats(r["near_fold"])
+        print(f"{r['name']:<32} {r['load']:8.1f} {len(r['lat']):5d} {med:>7} {hi:>6} {dm:>8} "
+              f"{dp:>8} {fm:>8} {fp:>8} {r['load_avg']:7.1f}  {len(r['problems'])}")
+    print("(latencies in ms: keypress to the next frame after the outputs changed; 'done': to "
+          "the result, for an app that first says it is computing)")
     return 0
 
 

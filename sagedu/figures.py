@@ -169,6 +169,7 @@ def figure_5(study, k: int | None = None, path=None):
     >>> fig = figure_5(cogiro_fk_singularities())  # doctest: +SKIP
     """
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     from .errors import InvalidInputError
     from .geometry import robot_geometry
@@ -189,6 +190,16 @@ def figure_5(study, k: int | None = None, path=None):
     for i, pts in enumerate(geo.cables):
         a3.plot(*pts.T, "-", lw=1.3, color="C3" if i in taut else "C0" if i in sag else "0.5")
     a3.view_init(elev=22, azim=-60)
+    # at true scale the z extent is a fifth of x's: a few z ticks, not one per metre on top of
+    # each other; the z axis on the left edge of the box, away from the side view's z label
+    a3.zaxis.set_major_locator(MaxNLocator(nbins=2, integer=True))
+    a3.zaxis.set_ticks_position("lower")
+    a3.zaxis.set_label_position("lower")
+    a3.zaxis.set_rotate_label(False)
+    a3.zaxis.label.set_rotation(90)
+    # (the box a little smaller, at the same true-scale aspect, so that the label fits)
+    a3.set_box_aspect([hi - lo for lo, hi in (a3.get_xlim3d(), a3.get_ylim3d(),
+                                              a3.get_zlim3d())], zoom=0.9)
     a3.set_title(f"branch {k + 1} at its fold, L0^1 = {e.fold.value_string[:10]} m "
                  f"({e.type})", fontsize=9)
     side = fig.add_subplot(1, 2, 2)

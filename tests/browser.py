@@ -18,7 +18,7 @@ import urllib.request
 from pathlib import Path
 
 __all__ = ["CHROMIUM", "CHROMIUM_ARGS", "voila_server", "launch", "open_notebook", "controls",
-           "output_snapshot", "press", "page_problems", "ROOT"]
+           "output_snapshot", "press", "settle", "at_max", "at_min", "page_problems", "ROOT"]
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("SAGEDU_CHROMIUM", "/usr/bin/chromium")
@@ -147,6 +147,13 @@ def at_max(handle) -> bool:
         " return Number(s.get()) + Number(s.options.step) > Number(s.options.range.max); }")
 
 
+def at_min(handle) -> bool:
+    """Whether a slider's handle cannot move down by a whole step (:func:`at_max`'s mirror)."""
+    return handle.evaluate(
+        "h => { const s = h.closest('.noUi-target').noUiSlider;"
+        " return Number(s.get()) - Number(s.options.step) < Number(s.options.range.min); }")
+
+
 def press(page, handle, key: str = "ArrowRight", timeout_s: float = 60.0) -> float:
     """Focus a slider handle, press ``key`` and wait for the outputs to change.
 
@@ -163,6 +170,25 @@ def press(page, handle, key: str = "ArrowRight", timeout_s: float = 60.0) -> flo
     except Exception as exc:  # playwright's TimeoutError
         raise TimeoutError(f"no output changed within {timeout_s} s after {key}") from exc
     return page.evaluate("() => window.__sagedu.changed - window.__sagedu.down")
+
+
+#: an app that computes for seconds shows a readout of this class meanwhile
+#: (``sagedu.widgets.common.BUSY``)
+_BUSY = ".sagedu-busy"
+
+
+def settle(page, timeout_s: float = 120.0) -> float:
+    """After :func:`press`: wait until no app says it is busy; the ms since the keydown.
+
+    What :func:`press` returned for an app that answers at once; for one that first says it
+    is computing (notebook 07 traces a cross-section), the time to its result (within a
+    frame and a round trip to the page).
+    """
+    if not page.evaluate(f"() => !!document.querySelector('{_BUSY}')"):
+        return page.evaluate("() => window.__sagedu.changed - window.__sagedu.down")
+    page.wait_for_function(f"() => !document.querySelector('{_BUSY}')",
+                           timeout=timeout_s * 1e3, polling="raf")
+    return page.evaluate("() => performance.now() - window.__sagedu.down")
 
 
 #: Python errors shown in the page: a traceback in any output (the notebooks print some

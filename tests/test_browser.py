@@ -22,6 +22,7 @@ from browser import (
     output_snapshot,
     page_problems,
     press,
+    settle,
     voila_server,
 )
 
@@ -76,6 +77,7 @@ def test_notebook_in_chromium(server, browser, name):
             # a slider that starts at its maximum (notebook 06: L0^1 at the starting
             # lengths, the experiment decreases it) moves the other way
             press(page, handle, "ArrowLeft" if at_max(handle) else "ArrowRight")
+            settle(page)  # an app that computes for seconds (notebook 07): its result
             assert output_snapshot(page) != before, f"slider {k + 1} changed nothing"
         assert page_problems(page) == []
         assert errors == []

@@ -21,11 +21,16 @@ from ..errors import SageduError
 from ..newton import newton
 
 __all__ = ["png", "png_pixels", "figure_image", "BlitPNG", "html_table", "newton_walk",
-           "NEWTON_RUNS", "PIXEL_RATIO"]
+           "NEWTON_RUNS", "PIXEL_RATIO", "BUSY"]
 
 #: Device pixels per CSS pixel of the rendered figures: sharp on the usual 2x laptop screens;
 #: a 1x screen downsamples them (still sharp).
 PIXEL_RATIO = 2
+
+#: CSS class of a readout shown while an app computes for seconds (notebook 07 traces a
+#: cross-section): the page has an element of this class until the result replaces it
+#: (``benchmarks/bench_browser.py`` waits for it to go)
+BUSY = "sagedu-busy"
 
 #: Newton runs allowed per solution and move (keeps a slider callback well under a second).
 NEWTON_RUNS = 40

@@ -14,7 +14,7 @@ from ..paper import MARIONET_POSE, MARIONET_SECTION_BOX
 from ..plots import plot_cross_section
 from ..robots import marionet_crane
 from ..workspace import cross_section
-from .common import PIXEL_RATIO, figure_image, html_table, png
+from .common import BUSY, PIXEL_RATIO, figure_image, html_table, png
 
 __all__ = ["WorkspaceExplorer", "workspace_explorer"]
 
@@ -31,6 +31,9 @@ class WorkspaceExplorer(w.VBox):
         The one drawn.
     sections : dict
         ``(z, max_length) -> CrossSection`` traced so far.
+    frames : dict
+        ``(z, max_length) -> (PNG bytes, readout HTML)`` drawn so far (shown again as they
+        are when the sliders come back).
     """
 
     def __init__(self, robot, box, reference, z: float, max_length: float, dpi: int,
@@ -40,6 +43,7 @@ class WorkspaceExplorer(w.VBox):
         self.robot, self.box, self.reference = robot, tuple(box), tuple(reference)
         self.dpi, self.chord_tol = dpi, chord_tol
         self.sections: dict = {}
+        self.frames: dict = {}
         if section is not None:
             self.sections[(round(float(section.plane.value), 6),
                            round(float(section.max_length), 6))] = section
@@ -62,7 +66,16 @@ class WorkspaceExplorer(w.VBox):
     def update(self) -> None:
         """Trace (or recall) the section at the sliders' values and draw it."""
         key = (round(float(self.z.value), 6), round(float(self.max_length.value), 6))
+        if key in self.frames:
+            # a section seen before: its frame as it was drawn (no redraw)
+            self.section = self.sections[key]
+            self.image.value, self.readout.value = self.frames[key]
+            return
         if key not in self.sections:
+            # tracing takes seconds: say so at once (the page marks it busy meanwhile)
+            self.readout.value = (
+                f"<p class='{BUSY}'>tracing the cross-section at z_g = {key[0]:.2f} m, "
+                f"L0 &lt;= {key[1]:g} m (a few seconds) ...</p>")
             self.sections[key] = cross_section(
                 self.robot, f"z={key[0]}", self.box, key[1], reference=self.reference,
                 scan=0, h_max=0.5, chord_tol=self.chord_tol, certify_count=0,
@@ -85,6 +98,7 @@ class WorkspaceExplorer(w.VBox):
                 f"of branch +, {members['-']} of branch - within the limit; the curves "
                 "below bound their regions.</p>")
         self.readout.value = head + html_table(rows)
+        self.frames[key] = (self.image.value, self.readout.value)
 
 
 def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_POSE[:2],
