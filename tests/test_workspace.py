@@ -297,6 +297,10 @@ def test_widget_shows_a_section_and_redraws(section):
     small.max_length.value = 24.5
     assert len(small.sections) == 2 and small.image.value != first
     assert small.section.max_length == 24.5
+    assert "sagedu-busy" not in small.readout.value  # the 'tracing ...' notice replaced
+    # back to a section seen before: shown as it was drawn, not traced again
+    small.max_length.value = 25.0
+    assert len(small.sections) == 2 and small.image.value == first
 
 
 def test_cli_workspace_json(capsys):
