@@ -246,7 +246,7 @@ class CogiroFoldExplorer(w.VBox):
                        else f"{n} solution{'' if n == 1 else 's'}")
         self.markers.set_offsets(np.array([[t, _quantity(st, self.quantity)]
                                            for _, st in self.current]).reshape(-1, 2))
-        self.markers.set_edgecolor(self._colors[self._on])
+        self.markers.set_edgecolor(self._colors[self._on].tolist())
         self._draw_robots()
         self.cursor.set_xdata([t, t])
         self.ax3.title.set_text(f"L0^1 = {t:.4f} m: {n} FK solution(s)")
