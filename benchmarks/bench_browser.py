@@ -75,6 +75,9 @@ def bench_notebook(browser, url: str, name: str, moves: int, screens: Path | Non
         if screens and app is not None:
             app.scroll_into_view_if_needed()
             app.screenshot(path=str(screens / f"{name[:2]}_before.png"))
+        elif screens:
+            # no app (notebook 00): the top of the page, what a student sees first
+            page.screenshot(path=str(screens / f"{name[:2]}_before.png"))
         lat: list[float] = []
         done: list[float] = []
         for k in range(handles.count()):

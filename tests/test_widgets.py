@@ -178,6 +178,17 @@ def test_setting_L0_redraws(explorer):
     assert explorer.artists.sagging.get_data()[0][-1] == pytest.approx(explorer.models.x, rel=1e-14)
 
 
+def test_a_first_small_move_keeps_the_view(explorer):
+    # the first view has the margin of a moved one: one keyboard step of L0 (0.05 m) does
+    # not zoom out (it did: the first frame was fitted tight to the cable)
+    ax = explorer.artists.ax
+    view = (*ax.get_xlim(), *ax.get_ylim())
+    explorer.L0.value = 10.05
+    assert (*ax.get_xlim(), *ax.get_ylim()) == view
+    x = explorer.artists.sagging.get_data()[0]
+    assert view[0] < min(x) and max(x) < view[1]
+
+
 def test_endpoint_mode_calls_cable_forces(explorer):
     e = explorer
     e.mode.value = "endpoint"

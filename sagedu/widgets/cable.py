@@ -98,6 +98,9 @@ class CableExplorer(w.VBox):
         # upper corner that a cable hanging below its chord leaves empty)
         self._frame = BlitPNG(self.figure, dpi, [a.sagging, a.chord, a.points, a.pulls,
                                                  a.straight_pull])
+        # the first view already has the margin a move would give it: the first small move
+        # keeps it (instead of zooming out)
+        self._widen()
 
         for s in (self.L0, self.Fx, self.Fz, self.x, self.z):
             s.observe(self._on_change, names="value")
@@ -193,11 +196,18 @@ class CableExplorer(w.VBox):
             ax.set_xlim(x0, x1)
             ax.set_ylim(z0, z1)
         else:
-            # a new view, 10 % wider on each side, so that the next small moves fit in it
-            dx, dz = 0.1 * (n1 - n0), 0.1 * (m1 - m0)
-            ax.set_xlim(n0 - dx, n1 + dx)
-            ax.set_ylim(m0 - dz, m1 + dz)
-            self._frame.invalidate()
+            self._widen()
+
+    def _widen(self) -> None:
+        """A new view around the cable as drawn, 10 % wider on each side, so that the next
+        small moves fit in it; a new background for the frames."""
+        ax = self.artists.ax
+        n0, n1 = ax.get_xlim()
+        m0, m1 = ax.get_ylim()
+        dx, dz = 0.1 * (n1 - n0), 0.1 * (m1 - m0)
+        ax.set_xlim(n0 - dx, n1 + dx)
+        ax.set_ylim(m0 - dz, m1 + dz)
+        self._frame.invalidate()
 
     def _render(self) -> None:
         """The figure into the image widget."""
