@@ -803,8 +803,11 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
         lines.append(ln)
         if p["active"] and len(P) > 1:
             m = len(P) // 2
+            # on a light box: readable where another curve crosses the label
             ax.annotate(name, P[m], fontsize=8, color=BRANCH_COLOURS[p["branch"]],
-                        xytext=(4, 4), textcoords="offset points")
+                        xytext=(4, 4), textcoords="offset points",
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                              "alpha": 0.8})
     if pose is not None:
         ax.plot([pose[0]], [pose[1]], "k*", ms=9, label="pose of section III.A.2")
     a, b = section.plane.coords

@@ -145,6 +145,10 @@ def test_explorer_moves_every_branch_and_shows_the_merge(study):
     r = newton(system, u0)
     assert r.converged and r.iterations <= 6
     assert np.abs(system.state(r.u)["pose"][:3] - st["pose"][:3]).max() < 1e-2
+    # the fold list puts the slider at the fold and goes back to its prompt
+    k = e.folds[0][0]
+    e.to_fold.value = k
+    assert e.status == f"fold of branch {k + 1}" and e.to_fold.value == -1
 
 
 # ------------------------------------------------------------------ reproduce (slow)

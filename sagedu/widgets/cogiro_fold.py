@@ -148,9 +148,11 @@ class CogiroFoldExplorer(w.VBox):
                                   max=t_start, step=step,
                                   description="L0^1 (m)", continuous_update=False,
                                   readout_format=".4f", layout=w.Layout(width="36em"))
-        options = [("(a fold)", None)] + [(f"fold of branch {k + 1}: L0^1 = "
-                                           f"{f.value_string[:8]}", k) for k, f in self.folds]
-        self.to_fold = w.Dropdown(options=options, value=None, layout=w.Layout(width="auto"))
+        # the first entry says what the list is for (a value None would show an empty box)
+        options = [("go to a fold ...", -1)] + [(f"fold of branch {k + 1}: L0^1 = "
+                                                 f"{f.value_string[:8]}", k)
+                                                for k, f in self.folds]
+        self.to_fold = w.Dropdown(options=options, value=-1, layout=w.Layout(width="auto"))
         self.readout = w.HTML()
         # 3D: the robots at the slider's length. The axes, panes, ticks and anchors are drawn
         # once (a 3-D axes costs most of a full frame); a move draws the robots on them, as
@@ -224,10 +226,11 @@ class CogiroFoldExplorer(w.VBox):
         ax3.set_box_aspect(tuple(hi - lo))
 
     def _go_to_fold(self, change) -> None:
-        if change["new"] is None:
+        if change["new"] < 0:
             return
         f = dict(self.folds)[change["new"]]
         self.L0_1.value = float(f.value)
+        self.to_fold.value = -1  # back to its prompt: the same fold can be chosen again
 
     def update(self) -> None:
         """Move every robot and marker to the slider's ``L0^1`` and say what is there.
@@ -269,9 +272,10 @@ class CogiroFoldExplorer(w.VBox):
 
     def _readout(self, t: float, near) -> str:
         n = self.n_solutions  # counted by update, which calls this
-        head = (f"<p><b>L0^1 = {t:.5f} m: {n} FK solution(s)</b> on {len(self.current)} "
-                "branch pieces (a partner branch that came back runs through a solution that "
-                "starts a branch too)")
+        m = len(self.current)
+        head = (f"<p><b>L0^1 = {t:.5f} m: {n} FK solution(s)</b> on {m} branch "
+                f"piece{'' if m == 1 else 's'} (a partner branch that came back runs through "
+                "a solution that starts a branch too)")
         if near:
             k, f = near[0]
             e = self.study.ends[k]

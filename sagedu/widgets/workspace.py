@@ -54,7 +54,8 @@ class WorkspaceExplorer(w.VBox):
                                         max=max_length + 1.0, step=0.25,
                                         description="L0 max (m)", continuous_update=False)
         self.figure = Figure(figsize=(5.5, 5.5))
-        self.figure.subplots_adjust(left=0.15, right=0.97, bottom=0.1, top=0.93)
+        # (right: room for half of the last x tick label)
+        self.figure.subplots_adjust(left=0.15, right=0.94, bottom=0.1, top=0.93)
         self.ax = self.figure.subplots()
         self.image = figure_image(self.figure, dpi)
         self.readout = w.HTML()
