@@ -25,10 +25,15 @@ __all__ = ["notebooks_dir", "find_notebook", "voila_command", "app_url", "run_ap
 
 #: Every setting Voilà gets from sagedu: render each cell as it finishes (the page shows the
 #: text and the first figures while the long cells still run), no kernel for a closed tab
-#: left behind for long.
+#: left behind for long, and a page that waits 10 minutes for its notebook: Voilà 0.5 runs
+#: the whole notebook inside one message of the page's websocket and reads no pong meanwhile,
+#: so with the default timeout (90 s) a first run that computes for longer (notebooks 04 and
+#: 06 without cached results) lost its page, which then never finished loading.
 VOILA_SETTINGS = ("--VoilaConfiguration.progressive_rendering=True",
                   "--MappingKernelManager.cull_idle_timeout=900",
-                  "--MappingKernelManager.cull_interval=60")
+                  "--MappingKernelManager.cull_interval=60",
+                  # (a dict given whole: an item given as key=value would be a string)
+                  '--Voila.tornado_settings={"websocket_ping_timeout": 600}')
 
 
 def notebooks_dir() -> Path:
