@@ -531,6 +531,8 @@ class Curve:
     seconds : float
     max_length : float or None
         The length limit of the section.
+    coords : (int, int)
+        The columns of ``w`` that are the plane's coordinates (:func:`trace_curve`).
     """
 
     kind: str
@@ -548,11 +550,12 @@ class Curve:
     types: dict = field(default_factory=dict)
     seconds: float = 0.0
     max_length: float | None = None
+    coords: tuple = (0, 1)
 
     @property
     def points(self) -> np.ndarray:
         """The traced points in the plane's two coordinates, ``(m, 2)``."""
-        return self.w[:, :2]
+        return self.w[:, list(self.coords)]
 
     def state(self, k: int) -> dict:
         """The IK state at point k: ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` (float64)."""
@@ -561,10 +564,11 @@ class Curve:
 
     def pinned(self, k: int) -> Pinned:
         """The square system of point k: the plane coordinate along which the curve moves
-        least there is pinned at its value (the curve crosses that line transversally)."""
+        most there is pinned at its value (the curve crosses that line transversally)."""
         j = max(0, min(k, len(self.w) - 2))
-        d = np.abs(self.w[j + 1, :2] - self.w[j, :2]) if len(self.w) > 1 else np.array([0, 1])
-        c = int(np.argmin(d))
+        P = self.points
+        d = np.abs(P[j + 1] - P[j]) if len(self.w) > 1 else np.array([0, 1])
+        c = self.coords[int(np.argmax(d))]
         return Pinned(self.system, c, float(self.w[k, c]))
 
     def certify_sample(self, count: int = 5, dps: int | None = None) -> dict:
@@ -674,7 +678,8 @@ def solve_square(system, w0, max_iter: int = 30):
     return r.u if r.converged else None
 
 
-def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point):
+def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point,
+               coords=(0, 1)):
     """Follow ``cs`` from ``w0`` along ``t0`` (scaled tangent); returns (points, reason)."""
     s = cs.unknown_scale(w0)
     e = cs.equation_scale
@@ -684,6 +689,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
 
     pts = [np.asarray(w0, dtype=float)]
     travelled = [0.0]
+    cc = list(coords)
 
     def advance(a, b, state):
         w, t, Jz = state
@@ -715,7 +721,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
             return None
         # chord vs arc: the corrector moved the point by ~ kappa h^2 / 2 normal to the
         # tangent; the chord strays from the arc by a quarter of that
-        dev = float(np.linalg.norm((z - zp)[:2] * s[:2])) / 4
+        dev = float(np.linalg.norm((z - zp)[cc] * s[cc])) / 4
         if dev > chord_tol:
             return None
         try:
@@ -728,7 +734,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
         pts.append(wn)
         travelled.append(travelled[-1] + step)
         on_point(pts)
-        _check_stop(pts, box, travelled, step, s)
+        _check_stop(pts, box, travelled, step, s, cc)
         grow = 1.0 if it > 3 else min(2.0, 0.8 * math.sqrt(chord_tol / max(dev, 1e-300)))
         return (wn, tn, Jn), max(grow, 1.0)
 
@@ -745,9 +751,9 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
     return pts, reason
 
 
-def _check_stop(pts, box, travelled, step, s):
+def _check_stop(pts, box, travelled, step, s, cc=(0, 1)):
     """End the trace where the curve leaves the box or comes back to its start."""
-    a, b = pts[-1][:2]
+    a, b = pts[-1][list(cc)]
     if box is not None and not (box[0] <= a <= box[1] and box[2] <= b <= box[3]):
         raise _Stop("box")
     if travelled[-1] > 20 * step and len(pts) > 10:
@@ -756,12 +762,12 @@ def _check_stop(pts, box, travelled, step, s):
             raise _Stop("closed")
 
 
-def _clip_to_box(cs, w_in, w_out, box):
+def _clip_to_box(cs, w_in, w_out, box, coords=(0, 1)):
     """The point where the curve crosses the box's edge between ``w_in`` (inside) and
     ``w_out`` (outside), by Newton on the curve pinned at that edge; ``None`` if it fails."""
     best = None
-    for c in (0, 1):
-        lo, hi = box[2 * c], box[2 * c + 1]
+    for j, c in enumerate(coords):
+        lo, hi = box[2 * j], box[2 * j + 1]
         for edge in (lo, hi):
             if (w_in[c] - edge) * (w_out[c] - edge) < 0:
                 f = (edge - w_in[c]) / (w_out[c] - w_in[c])
@@ -776,7 +782,8 @@ def _clip_to_box(cs, w_in, w_out, box):
 
 def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
                 h_min: float = 1e-9, chord_tol: float = 5e-7, max_points: int = 20000,
-                progress=None) -> tuple[np.ndarray, bool, tuple[str, str]]:
+                progress=None, coords=(0, 1),
+                along=None) -> tuple[np.ndarray, bool, tuple[str, str]]:
     """Follow a curve system (one equation short of square) through ``w0`` both ways.
 
     Each step is one call of :func:`sagedu.continuation.walk`'s ``advance``: a tangent
@@ -800,6 +807,14 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
         Per direction.
     progress : callable, optional
         Called with the number of points traced so far.
+    coords : (int, int)
+        The columns of ``w`` that are the plane's two coordinates (the box's, the chord's):
+        the first two for :func:`plane_system`'s curves, the two freed lengths for an FK
+        fold curve (:mod:`sagedu.fk_curves`).
+    along : array (n_unknowns,), optional
+        Trace one way only, the way whose first step has a positive component along
+        ``along`` (to go on from the end of an earlier trace, with the scales of a new
+        system); ``stopped[0]`` is then ``"start"``.
 
     Returns
     -------
@@ -840,6 +855,9 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
     s = cs.unknown_scale(w0)
     J0 = np.asarray(cs.jacobian(w0), dtype=float) * s / cs.equation_scale[:, None]
     t0 = _null(J0)
+    signs = (1.0, -1.0)
+    if along is not None:
+        signs = (1.0 if float(t0 @ (np.asarray(along, dtype=float) / s)) >= 0 else -1.0,)
     halves = []
     count = [0]
 
@@ -849,11 +867,11 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
             progress(count[0])
 
     try:
-        for sign in (1.0, -1.0):
+        for sign in signs:
             pts, reason = _trace_one(cs, w0, sign * t0, box, h, h_max, h_min, chord_tol,
-                                     max_points, on_point)
+                                     max_points, on_point, coords)
             if reason == "box":
-                clip = _clip_to_box(cs, pts[-2], pts[-1], box)
+                clip = _clip_to_box(cs, pts[-2], pts[-1], box, coords)
                 pts = pts[:-1] + ([clip] if clip is not None else [])
                 reason = "left the box"
             elif reason == "closed":
@@ -865,6 +883,8 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
         done = halves[0][0] if halves else [w0]
         raise Interrupted((np.array(done), False, ("interrupted", "interrupted")),
                           "curve tracing") from exc
+    if along is not None:
+        return np.array(halves[0][0]), halves[0][1] == "closed", ("start", halves[0][1])
     if len(halves) == 1:
         return np.array(halves[0][0]), True, ("closed", "closed")
     fwd, back = halves
@@ -2049,15 +2069,26 @@ class CombinedSystem:
     those of the plane's fixed ones held at their values), whose residuals, Jacobians and
     second derivatives this class assembles.
 
+    The same assembly serves any two-parameter family: ``plane`` may instead name the fixed
+    unknowns of ``full`` with their values (for COGIRO's FK fold curves in ``(L0^1, L0^2)``,
+    :mod:`sagedu.fk_curves`: the pose free, ``L0^3 ... L0^8`` fixed), and for ``n > 6`` the IK
+    block is the square IK of :func:`sagedu.systems.ik_system` with the lengths ``given``
+    (its columns leave them out).
+
     Parameters
     ----------
     full : System
-        :func:`full_system`.
-    plane : Plane
+        :func:`full_system`, or any system with every pose coordinate, ``L0``, ``Fx``, ``Fz``
+        and ``alpha`` unknown (pose coordinates first).
+    plane : Plane or dict
+        The plane, or ``{unknown name: value}`` of the fixed unknowns (values as written:
+        decimal strings stay exact in the certificate's balls).
     y6 : array (full.n_unknowns,)
         A state near the combined singularity.
     v0, u0 : arrays (full.n_equations,)
         Approximate null vectors of the IK and FK blocks there.
+    given : sequence of str
+        ``L0`` names left out of the IK block (``n - 6`` of them; none for ``n = 6``).
 
     Examples
     --------
@@ -2081,20 +2112,33 @@ class CombinedSystem:
     kind = "combined"
     is_square = True
 
-    def __init__(self, full: System, plane: Plane, y6, v0, u0):
+    def __init__(self, full: System, plane: Plane | dict, y6, v0, u0, given=()):
         self.full = full
         self.plane = plane
-        n = full.robot.n
         self.N = full.n_equations
-        names = ("x", "y", "z", "roll", "pitch", "yaw")
-        fixed = [plane.fixed, "roll", "pitch", "yaw"]
-        self.fixed_cols = [names.index(c) for c in fixed]
-        self.fixed_values = [float(plane.value), *(float(v) for v in plane.orientation)]
+        if isinstance(plane, Plane):
+            names = ("x", "y", "z", "roll", "pitch", "yaw")
+            fixed = [plane.fixed, "roll", "pitch", "yaw"]
+            self.fixed_cols = [names.index(c) for c in fixed]
+            self.fixed_values = [plane.value, *plane.orientation]
+        else:
+            self.fixed_cols = [full.index(c) for c in plane]
+            self.fixed_values = list(plane.values())
         self.free_cols = [k for k in range(full.n_unknowns) if k not in self.fixed_cols]
         y6 = np.asarray(y6, dtype=float).copy()
-        y6[self.fixed_cols] = self.fixed_values
-        self.ik = FoldCurve(full, y6, v0, columns=range(6, full.n_unknowns))
-        self.fk = FoldCurve(full, y6, u0, columns=[*range(6), *range(6 + n, 6 + 4 * n)])
+        y6[self.fixed_cols] = [float(v) for v in self.fixed_values]
+        npose = len(full.layout.pose_unknowns)
+        skip = {full.index(g) for g in given}
+        # J_IK's block: every cable unknown (the given lengths left out); J_FK's: every
+        # unknown but the lengths (eq. 7 with pose-coordinate columns)
+        ik_cols = [k for k in range(npose, full.n_unknowns) if k not in skip]
+        fk_cols = [k for k, nm in enumerate(full.names) if not nm.startswith("L0_")]
+        if len(ik_cols) != self.N or len(fk_cols) != self.N:
+            raise InvalidInputError(f"the IK and FK blocks need {self.N} columns each, got "
+                                    f"{len(ik_cols)} and {len(fk_cols)} (give n - 6 lengths "
+                                    "in `given`)")
+        self.ik = FoldCurve(full, y6, v0, columns=ik_cols)
+        self.fk = FoldCurve(full, y6, u0, columns=fk_cols)
 
     @property
     def n_unknowns(self) -> int:
@@ -2142,7 +2186,7 @@ class CombinedSystem:
         out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
         out[self.free_cols] = np.asarray(y)
         for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
-            out[k] = bk.number(val) if bk.name != "float" else val
+            out[k] = bk.number(val) if bk.name != "float" else float(val)
         return out
 
     def split(self, w):
