@@ -41,7 +41,6 @@ state (its pose, ``L0``, ``Fx``, ``Fz``):
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -419,8 +418,10 @@ def locate_combined(curve: Curve, k: int, L0, given) -> dict:
     -------
     dict
         ``located``, ``certified``, ``radius`` (the certificate's existence radius, scaled
-        units), ``digits`` (``-log10`` of it), ``point`` (the two lengths), ``type`` and
-        ``ranks`` (classification), ``proofs``, ``state``.
+        units), ``digits`` (the certificate's guaranteed significant digits), ``point`` (the
+        two lengths), ``type`` and
+        ``ranks`` (classification: ``type`` its text, ``types`` its list), ``proofs``,
+        ``state``.
 
     Examples
     --------
@@ -453,8 +454,8 @@ def locate_combined(curve: Curve, k: int, L0, given) -> dict:
     return {"point": [float(st6["L0"][full.names.index(p) - full.names.index("L0_1")])
                       for p in params],
             "located": True, "certified": bool(cert.certified), "radius": radius,
-            "digits": (-math.log10(radius) if cert.certified and radius else None),
-            "type": cl.type, "ranks": {"J": cl.rank_J, "J_IK": cl.rank_J_IK,
+            "digits": int(cert.digits) if cert.certified else 0,
+            "type": cl.type, "types": list(cl.types), "ranks": {"J": cl.rank_J, "J_IK": cl.rank_J_IK,
                                        "J_FK": cl.rank_J_FK},
             "proofs": dict(cl.proofs), "confirmed": bool(cl.confirmed), "state": st6}
 
@@ -529,14 +530,14 @@ class CombinedFKSearch:
         length = sum(e["length"] for e in ext)
         msig = min(e["min_sigma_J_IK"] for e in ext)
         nb = sum(e["brackets"] for e in ext)
-        combined = [f for f in self.found if f.get("certified") and "combined" in f["type"]]
+        combined = [f for f in self.found if f.get("certified") and "combined" in f["types"]]
         text = (f"{len(ext)} FK fold curves traced in ({self.params[0]}, {self.params[1]}) "
                 f"within {self.box} ({total} points, total length {length:.3g} m); "
                 f"min sigma_min/sigma_max of the scaled J_IK along them {msig:.2e}; "
                 f"{nb} sign change(s) of det J_IK (square IK, {', '.join(self.given)} given)")
         if self.found:
             cert = sum(bool(f.get("certified")) for f in self.found)
-            types = sorted({"+".join(f["type"]) for f in self.found if f.get("located")})
+            types = sorted({f["type"] for f in self.found if f.get("located")})
             text += (f", {cert} located and certified, classified {types}")
         text += (f"; {len(combined)} combined singularit{'y' if len(combined) == 1 else 'ies'}"
                  " (J_IK rank-deficient at an FK fold) found")
@@ -576,8 +577,9 @@ def _on_curve(curve: Curve, state: dict, tol: float = 1e-6) -> bool:
 
 def combined_search(study, L0, box, *, params=FK_CURVE_LENGTHS, given=None, h: float = 0.02,
                     h_max: float = 0.2, chord_tol: float = 1e-3, max_points: int = 400,
-                    max_curves: int | None = None, certify_count: int = 3,
-                    classify_count: int = 6, progress: bool = False) -> CombinedFKSearch:
+                    max_segments: int = 8, max_curves: int | None = None,
+                    certify_count: int = 3, classify_count: int = 6,
+                    progress: bool = False) -> CombinedFKSearch:
     """Trace the FK fold curve of every certified fold of a section-IV study and search it
     for combined singularities (module docstring).
 
@@ -589,7 +591,8 @@ def combined_search(study, L0, box, *, params=FK_CURVE_LENGTHS, given=None, h: f
         The study's lengths (the fixed ones of the family).
     box : (min1, max1, min2, max2)
         The lengths' ranges, m.
-    params, given, h, h_max, chord_tol, max_points, certify_count, classify_count :
+    params, given, h, h_max, chord_tol, max_points, max_segments, certify_count, \
+classify_count :
         As :func:`trace_fk_fold_curve`.
     max_curves : int, optional
         Stop after that many curves.
@@ -617,7 +620,8 @@ def combined_search(study, L0, box, *, params=FK_CURVE_LENGTHS, given=None, h: f
     if given is None and seeds:
         given = _given(robot, study.ends[seeds[0]].fold.state)
     given = tuple(given or ())
-    options = {"h": h, "h_max": h_max, "chord_tol": chord_tol, "max_points": max_points}
+    options = {"h": h, "h_max": h_max, "chord_tol": chord_tol, "max_points": max_points,
+               "max_segments": max_segments}
     out = CombinedFKSearch(tuple(params), box, given, [], [], {}, [], options)
     bar = tqdm(seeds, desc="FK fold curves", disable=None if progress else True, leave=False)
     try:
@@ -632,7 +636,8 @@ def combined_search(study, L0, box, *, params=FK_CURVE_LENGTHS, given=None, h: f
             try:
                 c = trace_fk_fold_curve(robot, L0, st, box, params=params, given=given, h=h,
                                         h_max=h_max, chord_tol=chord_tol,
-                                        max_points=max_points, certify_count=certify_count,
+                                        max_points=max_points, max_segments=max_segments,
+                                        certify_count=certify_count,
                                         classify_count=classify_count)
             except (SageduError, np.linalg.LinAlgError) as exc:
                 out.skipped.append({"end": k, "reason": str(exc)})

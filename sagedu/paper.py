@@ -44,7 +44,7 @@ __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "MARIONET_SECTION_BOX",
            "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities",
            "PAPER_TABLE_III", "PAPER_TABLE_IV", "PAPER_IV_PAIRS", "table_III", "table_IV",
            "format_tables_III_IV", "taut_and_sagging", "figure_5_branch", "cond_J_IK_along",
-           "cogiro_fk_study"]
+           "cogiro_fk_study", "COGIRO_COMBINED_BOX", "cogiro_combined_search"]
 
 #: The pose of section III.A.2 as the paper writes it (decimals, m), ``R = I``: what the
 #: workflows compute with (a certificate is about this pose, not its float64 rounding).
@@ -64,6 +64,10 @@ COGIRO_L0 = ("10.48902418", "9.83911826", "10.13475752", "9.68858419", "7.932852
 #: tensions of :func:`sagedu.tension.min_tension_ik` (8 digits), m.
 COGIRO_L0_MIN_TENSION = ("10.48139253", "9.83962541", "10.13636335", "9.68697818",
                          "7.93266064", "8.4152374", "8.63641846", "8.96092533")
+#: The box of the search for combined singularities along COGIRO's FK fold curves
+#: (:func:`cogiro_combined_search`): ``(L0^1 min, max, L0^2 min, max)``, m, from 0.1 m (the
+#: lower end of section IV.A's ``L0^1``) to about twice the lengths of :data:`COGIRO_L0`.
+COGIRO_COMBINED_BOX = (0.1, 21.0, 0.1, 20.0)
 #: The paper's counts of section IV.A (50 FK solutions, 2 stops below 0.1, 7 pairs, 34
 #: non-parallel singularities with a partner found), keyed as :meth:`BranchEnds.counts`.
 PAPER_IV_COUNTS = {"fk_solutions": 50, "stops_below_range": 2, "pairs": 7, "non_parallel": 34,
@@ -739,3 +743,55 @@ def _short_study():
         raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
     return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
                           perturb=False, robot=rob.replace(suspended=False))
+
+
+# ------------------------------------------------------------------ beyond: combined singularities
+
+
+def cogiro_combined_search(short: bool = False, cache: bool = True, progress: bool = False,
+                           **options):
+    """The search for combined singularities along COGIRO's FK fold curves (issue 14, part 2).
+
+    Every certified FK fold of section IV.A (:func:`cogiro_fk_study`) is a point of a curve
+    of FK folds in the plane ``(L0^1, L0^2)`` (the other lengths those of :data:`COGIRO_L0`);
+    :func:`sagedu.fk_curves.combined_search` traces each within :data:`COGIRO_COMBINED_BOX`
+    and watches ``J_IK`` along it (sagedu.fk_curves' module docstring says what is watched and
+    why ``det J_IK`` of the paper's rectangular matrix has no sign for 8 cables).
+
+    Parameters
+    ----------
+    short : bool
+        The FK branch of :func:`cogiro_fk_study`'s short form only (one fold, one curve):
+        for a notebook under CI.
+    cache : bool
+        Keep and reuse the result on disk (:mod:`sagedu.memo`, keyed by the inputs and the
+        package's source); an interrupted search is not kept.
+    progress : bool
+        A tqdm bar over the folds (the result is then computed afresh).
+    **options
+        Passed on to :func:`sagedu.fk_curves.combined_search` (``box``, ``h``, ``h_max``,
+        ``max_points``, ``max_segments``...).
+
+    Returns
+    -------
+    sagedu.fk_curves.CombinedFKSearch
+
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        Ctrl-C: ``partial`` is the search so far.
+
+    Examples
+    --------
+    >>> search = cogiro_combined_search(short=True)  # doctest: +SKIP
+    >>> search.found[0]["type"], search.found[0]["ranks"]["J_IK"]  # doctest: +SKIP
+    (['full FK'], 22)
+    """
+    from .fk_curves import combined_search
+    from .memo import cached
+
+    study = cogiro_fk_study(short=short, cache=cache)
+    options.setdefault("box", COGIRO_COMBINED_BOX)
+    if cache and not progress:
+        return cached(combined_search, study, list(COGIRO_L0), **options)
+    return combined_search(study, list(COGIRO_L0), progress=progress, **options)
