@@ -455,8 +455,8 @@ def locate_combined(curve: Curve, k: int, L0, given) -> dict:
                       for p in params],
             "located": True, "certified": bool(cert.certified), "radius": radius,
             "digits": int(cert.digits) if cert.certified else 0,
-            "type": cl.type, "types": list(cl.types), "ranks": {"J": cl.rank_J, "J_IK": cl.rank_J_IK,
-                                       "J_FK": cl.rank_J_FK},
+            "type": cl.type, "types": list(cl.types),
+            "ranks": {"J": cl.rank_J, "J_IK": cl.rank_J_IK, "J_FK": cl.rank_J_FK},
             "proofs": dict(cl.proofs), "confirmed": bool(cl.confirmed), "state": st6}
 
 
