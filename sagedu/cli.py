@@ -955,6 +955,52 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
     pa.set_defaults(func=_path)
 
 
+# ------------------------------------------------------------------------ combined
+
+
+def _combined(args: argparse.Namespace) -> int:
+    """``sagedu combined``: COGIRO's FK fold curves searched for combined singularities."""
+    from .paper import cogiro_combined_search
+
+    return _reported(args, "sagedu combined", _combined_report,
+                     lambda status: cogiro_combined_search(short=args.short, progress=status))
+
+
+def _combined_report(args: argparse.Namespace, search) -> int:
+    if args.json:
+        _print_json(search.to_dict())
+        return 0
+    print(search.summary())
+    for e in search.extent():
+        (a0, a1), (b0, b1) = e["range"]
+        print(f"curve {e['curve']} (fold {e['seed'] + 1}): {e['points']} points, length "
+              f"{e['length']:.3g} m, L0 in [{a0:.4g}, {a1:.4g}] x [{b0:.4g}, {b1:.4g}], ends: "
+              f"{', '.join(e['stopped'])}; min sigma(J_IK) {e['min_sigma_J_IK']:.2e}, "
+              f"{e['brackets']} bracket(s)")
+    for f in search.found:
+        if f.get("located"):
+            print(f"  det J_IK = 0 at L0 = ({f['point'][0]:.10f}, {f['point'][1]:.10f}): "
+                  f"certified {f['certified']} ({f['digits']} digits), {f['type']}, rank "
+                  f"J_IK {f['ranks']['J_IK']}")
+    return 0
+
+
+def _add_combined(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``combined`` command."""
+    cb = subparsers.add_parser(
+        "combined", help="search COGIRO's FK fold curves for combined singularities",
+        parents=[_quiet_parent()],
+        description="Trace the FK fold curve in (L0_1, L0_2) through every certified FK fold "
+                    "of section IV (COGIRO), watch J_IK along it, and locate, certify and "
+                    "classify every sign change of the square IK's determinant "
+                    "(sagedu.paper.cogiro_combined_search).")
+    cb.add_argument("--short", action="store_true",
+                    help="only the FK branch from the IK pose (one fold, one curve)")
+    cb.add_argument("--json", action="store_true",
+                    help="print one JSON object: extent (per curve), found, summary")
+    cb.set_defaults(func=_combined)
+
+
 # ------------------------------------------------------------------------ driver
 
 #: Command groups, each a function adding its subparser (see the module docstring).
@@ -966,7 +1012,8 @@ def _add_app(subparsers: argparse._SubParsersAction) -> None:
 
 
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_robot, _add_ik_fk, _add_fold, _add_reproduce, _add_app, _add_workspace]
+    _add_robot, _add_ik_fk, _add_fold, _add_reproduce, _add_app, _add_workspace,
+    _add_combined]
 
 
 def _needs_subcommand(parser: argparse.ArgumentParser) -> Handler:

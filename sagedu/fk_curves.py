@@ -317,8 +317,8 @@ def _trace_segments(fc: FoldCurve, w0, box, coords, max_segments: int, **opts) -
     magnitude, and steps measured with the seed's scales shrink in proportion) goes on the same
     way. The null vectors are brought back to ``fc``'s normalisation (``F_u v = 0`` is
     homogeneous), so every point solves ``fc``."""
-    W, closed, stopped = trace_curve(fc, w0, box, coords=coords, **opts)
-    stopped = list(stopped)
+    W, closed, why0 = trace_curve(fc, w0, box, coords=coords, **opts)
+    stopped = list(why0)
     segments = 1
     for end in (1, 0):
         while (not closed and stopped[end].startswith("max_points") and len(W) > 1
@@ -484,6 +484,11 @@ class CombinedFKSearch:
         The tracing options (step control).
     interrupted : bool
     seconds : float
+    skipped : list of dict
+        Seed folds where no curve could be started (``end``, ``reason``).
+    folds : list of dict
+        Every seed fold: ``end`` (index into the study's ``ends``) and ``point`` (its two
+        lengths).
     """
 
     params: tuple
@@ -497,6 +502,7 @@ class CombinedFKSearch:
     interrupted: bool = False
     seconds: float = 0.0
     skipped: list = field(default_factory=list)
+    folds: list = field(default_factory=list)
 
     def extent(self) -> list[dict]:
         """What was searched, per curve: the points, the length of the curve in the plane
@@ -552,6 +558,7 @@ class CombinedFKSearch:
                 "extent": self.extent(), "on_curve": {str(k): v for k, v in
                                                       self.on_curve.items()},
                 "found": found, "options": self.options, "skipped": self.skipped,
+                "folds": self.folds,
                 "interrupted": self.interrupted, "seconds": self.seconds,
                 "summary": self.summary()}
 
@@ -579,7 +586,7 @@ def combined_search(study, L0, box, *, params=FK_CURVE_LENGTHS, given=None, h: f
                     h_max: float = 0.2, chord_tol: float = 1e-3, max_points: int = 400,
                     max_segments: int = 8, max_curves: int | None = None,
                     certify_count: int = 3, classify_count: int = 6,
-                    progress: bool = False) -> CombinedFKSearch:
+                    progress=False) -> CombinedFKSearch:
     """Trace the FK fold curve of every certified fold of a section-IV study and search it
     for combined singularities (module docstring).
 
@@ -596,8 +603,8 @@ classify_count :
         As :func:`trace_fk_fold_curve`.
     max_curves : int, optional
         Stop after that many curves.
-    progress : bool
-        A tqdm bar over the seed folds.
+    progress : bool or callable
+        A tqdm bar over the seed folds, or ``progress(text)`` before each.
 
     Returns
     -------
@@ -623,9 +630,18 @@ classify_count :
     options = {"h": h, "h_max": h_max, "chord_tol": chord_tol, "max_points": max_points,
                "max_segments": max_segments}
     out = CombinedFKSearch(tuple(params), box, given, [], [], {}, [], options)
-    bar = tqdm(seeds, desc="FK fold curves", disable=None if progress else True, leave=False)
+    for k in seeds:
+        st = study.ends[k].fold.state
+        out.folds.append({"end": k, "point": [float(st["L0"][int(p.split("_")[1]) - 1])
+                                              for p in params]})
+    say = progress if callable(progress) else None
+    bar = tqdm(seeds, desc="FK fold curves", disable=None if progress is True else True,
+               leave=False)
     try:
-        for k in bar:
+        for j, k in enumerate(bar):
+            if say is not None:
+                say(f"fold {j + 1} of {len(seeds)}: {len(out.curves)} curve(s), "
+                    f"{len(out.found)} bracket(s)")
             st = study.ends[k].fold.state
             hit = next((i for i, c in enumerate(out.curves) if _on_curve(c, st)), None)
             if hit is not None:

@@ -748,7 +748,7 @@ def _short_study():
 # ------------------------------------------------------------------ beyond: combined singularities
 
 
-def cogiro_combined_search(short: bool = False, cache: bool = True, progress: bool = False,
+def cogiro_combined_search(short: bool = False, cache: bool = True, progress=False,
                            **options):
     """The search for combined singularities along COGIRO's FK fold curves (issue 14, part 2).
 
@@ -766,8 +766,9 @@ def cogiro_combined_search(short: bool = False, cache: bool = True, progress: bo
     cache : bool
         Keep and reuse the result on disk (:mod:`sagedu.memo`, keyed by the inputs and the
         package's source); an interrupted search is not kept.
-    progress : bool
-        A tqdm bar over the folds (the result is then computed afresh).
+    progress : bool or callable
+        A tqdm bar over the folds, or ``progress(text)`` (the result is then computed
+        afresh).
     **options
         Passed on to :func:`sagedu.fk_curves.combined_search` (``box``, ``h``, ``h_max``,
         ``max_points``, ``max_segments``...).

@@ -50,6 +50,7 @@ __all__ = [
     "plot_singular_values",
     "plot_tangent_lines",
     "plot_cross_section",
+    "plot_fk_fold_curves",
     "ARROW_FRACTION",
     "SV_HEADROOM",
 ]
@@ -812,5 +813,69 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     ax.set_ylim(section.box[2], section.box[3])
     ax.set_xlabel(f"${a}_g$ (m)")
     ax.set_ylabel(f"${b}_g$ (m)")
+    ax.grid(alpha=0.3)
+    return lines
+
+
+def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
+    """Draw FK fold curves in the plane of their two lengths, each piece coloured by the sign
+    of ``det J_IK`` (the square IK's, :mod:`sagedu.fk_curves`), the seed folds and the located
+    brackets marked.
+
+    Parameters
+    ----------
+    ax : Axes
+    search : sagedu.fk_curves.CombinedFKSearch
+    box : bool
+        Set the axes' limits to the search's box (default: to the curves).
+
+    Returns
+    -------
+    list of Line2D
+        One per piece of constant sign.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from types import SimpleNamespace
+    >>> c = SimpleNamespace(points=np.array([[1, 1], [1.1, 1.2], [1.2, 1.3]]),
+    ...                     dets={"det_J_IK": np.array([1.0, -1.0, -2.0])})
+    >>> s = SimpleNamespace(curves=[c], found=[], params=("L0_1", "L0_2"), box=(0, 2, 0, 2))
+    >>> len(plot_fk_fold_curves(plt.figure().gca(), s))
+    2
+    """
+    lines = []
+    labelled = set()
+    colours = {1: BRANCH_COLOURS["+"], -1: BRANCH_COLOURS["-"]}
+    for c in search.curves:
+        P = c.points
+        sg = np.sign(c.dets["det_J_IK"]).astype(int)
+        start = 0
+        for j in range(1, len(P) + 1):
+            if j == len(P) or sg[j] != sg[start]:
+                seg = P[start:min(j + 1, len(P))]
+                label = f"det $J_{{IK}}$ {'>' if sg[start] > 0 else '<'} 0"
+                (ln,) = ax.plot(seg[:, 0], seg[:, 1], color=colours.get(int(sg[start]), "k"),
+                                lw=1.6, label=None if label in labelled else label)
+                labelled.add(label)
+                lines.append(ln)
+                start = j
+    for f in getattr(search, "folds", []):
+        ax.plot(*f["point"], "ko", ms=4, mfc="none",
+                label=None if "o" in labelled else "fold of section IV")
+        labelled.add("o")
+    for f in search.found:
+        if f.get("located"):
+            ax.plot(*f["point"], "kx", ms=9, mew=2,
+                    label=None if "x" in labelled else "det $J_{IK}$ = 0 (certified)")
+            labelled.add("x")
+    a, b = (f"$L_0^{p.split('_')[1]}$ (m)" for p in search.params)
+    if box:
+        ax.set_xlim(search.box[0], search.box[1])
+        ax.set_ylim(search.box[2], search.box[3])
+    ax.set_xlabel(a)
+    ax.set_ylabel(b)
     ax.grid(alpha=0.3)
     return lines

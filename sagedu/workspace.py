@@ -511,7 +511,8 @@ class Curve:
         The cable (from 1) of a length-limit curve.
     system : FoldCurve or LengthCurve
         The curve's system (``w`` are its unknowns).
-    plane : Plane
+    plane : Plane or None
+        None for a curve in a plane of lengths (:mod:`sagedu.fk_curves`).
     w : ndarray (m, n_unknowns)
         The traced points, in order.
     residuals : ndarray (m,)
@@ -538,7 +539,7 @@ class Curve:
     kind: str
     cable: int | None
     system: Any
-    plane: Plane
+    plane: Plane | None
     w: np.ndarray
     residuals: np.ndarray
     dets: dict
@@ -855,7 +856,7 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
     s = cs.unknown_scale(w0)
     J0 = np.asarray(cs.jacobian(w0), dtype=float) * s / cs.equation_scale[:, None]
     t0 = _null(J0)
-    signs = (1.0, -1.0)
+    signs: tuple[float, ...] = (1.0, -1.0)
     if along is not None:
         signs = (1.0 if float(t0 @ (np.asarray(along, dtype=float) / s)) >= 0 else -1.0,)
     halves = []
