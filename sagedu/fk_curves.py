@@ -158,11 +158,15 @@ def ik_monitor(full: System, u, given=()) -> dict:
     At COGIRO's start (section IV.A, a regular FK solution):
 
     >>> from sagedu import robots
-    >>> from sagedu.paper import COGIRO_L0
-    >>> from sagedu.examples import cogiro_fk
-    >>> robot, fk, u = cogiro_fk()  # doctest: +SKIP
-    >>> full = fk_full_system(robot, COGIRO_L0)  # doctest: +SKIP
-    >>> m = ik_monitor(full, full.pack(*fk.unpack(u)), ("L0_7", "L0_8"))  # doctest: +SKIP
+    >>> from sagedu.paper import COGIRO_L0, COGIRO_POSE
+    >>> from sagedu.solutions import reduced_fk
+    >>> robot = robots.cogiro()
+    >>> fk = fk_system(robot, COGIRO_L0)
+    >>> u = reduced_fk(fk, [*COGIRO_POSE, 0, 0, 0])
+    >>> full = fk_full_system(robot, COGIRO_L0)
+    >>> m = ik_monitor(full, full.pack(*fk.unpack(u)), ("L0_7", "L0_8"))
+    >>> bool(m["sigma_J_FK"] > 1e-9), bool(m["sigma_J_IK"] > 1e-9), bool(m["det_J_IK"] != 0)
+    (True, True, True)
     """
     n = full.robot.n
     J = _scaled_jacobian(full, u)
@@ -332,12 +336,14 @@ def _trace_segments(fc: FoldCurve, w0, box, coords, max_segments: int, **opts) -
             for k in range(len(S)):
                 yk, vk = fc.split(S[k])
                 S[k] = fc.pack(yk, vk / float(fc.l @ vk))
-            # a loop: the segment comes back to the seed (the first trace's test, by segment)
+            # a loop: the segment comes back to the other end of what is traced (within a
+            # largest step, in the seed's scales)
+            target = W[0] if end else W[-1]
             sc = fc.unknown_scale(w0)
-            dist = np.linalg.norm((S - w0) / sc, axis=1) if len(S) else np.zeros(0)
-            near = np.nonzero(dist < 0.5 * opts.get("h", 0.02))[0]
+            dist = np.linalg.norm((S - target) / sc, axis=1) if len(S) else np.zeros(0)
+            near = np.nonzero(dist < opts.get("h_max", 0.2))[0]
             if len(near):
-                S = np.vstack([S[:near[0]], w0[None, :]])
+                S = np.vstack([S[:near[0]], target[None, :]])
                 closed = True
             W = np.vstack([W, S]) if end else np.vstack([S[::-1], W])
             stopped[end] = "closed" if closed else why[1]
@@ -572,6 +578,9 @@ def _on_curve(curve: Curve, state: dict, tol: float = 1e-6) -> bool:
     cols = [*range(6), *curve.coords]
     Y = curve.w[:, cols]
     p = y[cols]
+    # the same orientation may come with angles 2 pi apart (from two branches' continuations)
+    near = Y[int(np.argmin(np.linalg.norm(Y[:, 6:] - p[6:], axis=1)))]
+    p[3:6] += 2 * np.pi * np.round((near[3:6] - p[3:6]) / (2 * np.pi))
     seg = np.diff(Y, axis=0)
     if not len(seg):
         return bool(np.linalg.norm(Y[0] - p) < tol)
