@@ -50,6 +50,7 @@ __all__ = [
     "plot_singular_values",
     "plot_tangent_lines",
     "plot_cross_section",
+    "plot_curve_sign",
     "plot_fk_fold_curves",
     "ARROW_FRACTION",
     "SV_HEADROOM",
@@ -817,10 +818,51 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     return lines
 
 
+def plot_curve_sign(ax: Axes, curve, key: str, name: str, labelled: set | None = None) -> list:
+    """Draw a traced curve (its ``points``) in pieces of constant sign of ``curve.dets[key]``
+    (blue ``> 0``, red ``< 0``), each sign labelled once per ``labelled`` set.
+
+    Parameters
+    ----------
+    ax : Axes
+    curve : sagedu.workspace.Curve
+    key : str
+        ``"det_J_FK"`` along an IK fold curve, ``"det_J_IK"`` along an FK fold curve.
+    name : str
+        The determinant's name in the legend (TeX).
+    labelled : set, optional
+        Labels already used (updated).
+
+    Returns
+    -------
+    list of Line2D
+
+    Examples
+    --------
+    See :func:`plot_fk_fold_curves`.
+    """
+    labelled = set() if labelled is None else labelled
+    colours = {1: BRANCH_COLOURS["+"], -1: BRANCH_COLOURS["-"]}
+    P = curve.points
+    sg = np.sign(curve.dets[key]).astype(int)
+    lines = []
+    start = 0
+    for j in range(1, len(P) + 1):
+        if j == len(P) or sg[j] != sg[start]:
+            seg = P[start:min(j + 1, len(P))]
+            label = f"{name} {'>' if sg[start] > 0 else '<'} 0"
+            (ln,) = ax.plot(seg[:, 0], seg[:, 1], color=colours.get(int(sg[start]), "k"),
+                            lw=1.6, label=None if label in labelled else label)
+            labelled.add(label)
+            lines.append(ln)
+            start = j
+    return lines
+
+
 def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
-    """Draw FK fold curves in the plane of their two lengths, each piece coloured by the sign
-    of ``det J_IK`` (the square IK's, :mod:`sagedu.fk_curves`), the seed folds and the located
-    brackets marked.
+    """Draw FK fold curves in the plane of their two lengths, coloured by the sign of
+    ``det J_IK`` (the square IK's, :mod:`sagedu.fk_curves`; :func:`plot_curve_sign`), the seed
+    folds and the located points where it vanishes marked.
 
     Parameters
     ----------
@@ -847,21 +889,9 @@ def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
     2
     """
     lines = []
-    labelled = set()
-    colours = {1: BRANCH_COLOURS["+"], -1: BRANCH_COLOURS["-"]}
+    labelled: set = set()
     for c in search.curves:
-        P = c.points
-        sg = np.sign(c.dets["det_J_IK"]).astype(int)
-        start = 0
-        for j in range(1, len(P) + 1):
-            if j == len(P) or sg[j] != sg[start]:
-                seg = P[start:min(j + 1, len(P))]
-                label = f"det $J_{{IK}}$ {'>' if sg[start] > 0 else '<'} 0"
-                (ln,) = ax.plot(seg[:, 0], seg[:, 1], color=colours.get(int(sg[start]), "k"),
-                                lw=1.6, label=None if label in labelled else label)
-                labelled.add(label)
-                lines.append(ln)
-                start = j
+        lines += plot_curve_sign(ax, c, "det_J_IK", "det $J_{IK}$", labelled)
     for f in getattr(search, "folds", []):
         ax.plot(*f["point"], "ko", ms=4, mfc="none",
                 label=None if "o" in labelled else "fold of section IV")
