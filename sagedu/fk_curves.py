@@ -347,7 +347,8 @@ def _trace_segments(fc: FoldCurve, w0, box, coords, max_segments: int, **opts) -
                 closed = True
             W = np.vstack([W, S]) if end else np.vstack([S[::-1], W])
             stopped[end] = "closed" if closed else why[1]
-    return W, closed, tuple(stopped)
+    # a loop is traced whole, whichever half met the other
+    return W, closed, ("closed", "closed") if closed else tuple(stopped)
 
 
 def _certify_sample(curve: Curve, count: int) -> None:

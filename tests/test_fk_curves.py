@@ -218,3 +218,26 @@ def test_bad_input_is_refused(robot):
     full = fk_full_system(robot, COGIRO_L0)
     with pytest.raises(InvalidInputError, match="given"):
         ik_monitor(full, np.ones(full.n_unknowns), ())
+
+
+@pytest.mark.slow
+def test_cogiro_combined_search_short_and_its_command(capsys):
+    """The experiment's short form (the fold of section IV.A's first branch, its whole curve
+    within the box): its curve is traced to both ends, the brackets along it are all certified
+    and full FK with J_IK of full rank proved; ``sagedu combined --short --json`` says the same.
+    """
+    import json
+
+    from sagedu import cli, paper
+
+    s = paper.cogiro_combined_search(short=True, cache=False)
+    assert len(s.curves) == 1 and not s.interrupted
+    ext = s.extent()[0]
+    assert ext["max_residual"] < 1e-7 and all(ext["certified"])
+    assert ext["brackets"] == len(s.found) >= 1
+    for f in s.found:
+        assert f["certified"] and f["types"] == ["full FK"]
+        assert f["proofs"]["J_IK"].startswith("full rank")
+    assert cli.main(["combined", "--short", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"] == s.summary()
