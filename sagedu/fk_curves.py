@@ -257,7 +257,8 @@ def trace_fk_fold_curve(robot: Robot, L0, state: dict, box, *, params=FK_CURVE_L
         Segments at most (each with the scales of its start: a half that stops after
         ``max_points`` goes on from there).
     certify_count, classify_count : int
-        Points proved (:meth:`sagedu.workspace.Curve.certify_sample`) and classified
+        Points proved (Kantorovich in ball arithmetic, each point in its own unknowns'
+        scales, the plane coordinate that moves most pinned) and classified
         (:meth:`sagedu.workspace.Curve.classify_sample`).
 
     Returns
