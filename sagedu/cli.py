@@ -821,7 +821,7 @@ def _workspace(args: argparse.Namespace) -> int:
 
     robot = load(args.robot)
     plane = Plane.parse(args.plane)
-    limit = None if args.no_limit else (args.max_length or robot.max_length)
+    limit = math.inf if args.no_limit else (args.max_length or robot.max_length)
     return _reported(args, "sagedu workspace", _workspace_report, lambda status: cross_section(
         robot, plane, args.box, limit, reference=args.reference, scan=args.scan,
         seed=args.seed, progress=status))

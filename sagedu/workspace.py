@@ -56,7 +56,8 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
            "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path", "search_path",
-           "scaled_conditioning", "certify_path",
+           "scaled_conditioning", "certify_path", "path_extremes", "fold_cusps",
+           "around_cusp",
            "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
@@ -1316,8 +1317,8 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
     box : (amin, amax, bmin, bmax)
         The part of the plane, in its two coordinates (m).
     max_length : float, optional
-        Rest-length limit (default: the robot's; None and no limit on the robot: no length
-        curves).
+        Rest-length limit (default: the robot's; ``math.inf``, or None and no limit on the
+        robot: no length curves).
     reference : (a, b), optional
         The anchor point (default: the box's centre).
     scan : int
@@ -1370,6 +1371,8 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
                                 f"BMIN < BMAX, got {box}")
     if max_length is None:
         max_length = robot.max_length
+    if max_length is not None and math.isinf(max_length):
+        max_length = None  # math.inf: no limit, no length-limit curves
     if reference is None:
         reference = (0.5 * (box[0] + box[1]), 0.5 * (box[2] + box[3]))
     say = progress or (lambda text: None)
@@ -1604,7 +1607,12 @@ class PathAnswer:
         :meth:`System.equation_scale`, columns multiplied by :meth:`System.unknown_scale`)
         over the path's points: 0 at a singularity.
     region : dict
-        The region searched: plane, box, spacing, grid nodes and states visited.
+        The region searched: plane, box, spacing, grid nodes and states visited; ``cusps``
+        (the cusps of the fold curves found in the box and the loops tried around them,
+        :func:`around_cusp`) when the grid did not join the solutions.
+    extremes : dict
+        Along the path found (:func:`path_extremes`): smallest conditioning and ``|det|`` of
+        the scaled ``J_IK``, smallest ``Fx``, largest ``L0``; empty otherwise.
     interrupted : bool
         True if Ctrl-C stopped the search (``region`` says what was searched).
     """
@@ -1618,6 +1626,7 @@ class PathAnswer:
     closest_approach: float | None = None
     region: dict = field(default_factory=dict)
     interrupted: bool = False
+    extremes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON-ready (the CLI's ``--json``)."""
@@ -1625,7 +1634,7 @@ class PathAnswer:
                 "solutions": [s.to_dict() for s in self.solutions],
                 "det_J_IK": self.det_J_IK, "signs": self.signs, "path": self.path,
                 "closest_approach": self.closest_approach, "region": self.region,
-                "interrupted": self.interrupted}
+                "interrupted": self.interrupted, "extremes": self.extremes}
 
 
 def det_J_IK_sign(solution) -> tuple[int, str]:
@@ -1701,10 +1710,15 @@ def scaled_conditioning(system: System, u) -> float:
     >>> 0 < scaled_conditioning(ik, u) < 1e-3   # the pose of III.A.2 is next to a fold
     True
     """
-    x = np.asarray(u, dtype=float)
-    J = system.jacobian(x) / system.equation_scale[:, None] * system.unknown_scale(x)[None, :]
-    s = np.linalg.svd(J, compute_uv=False)
+    s = np.linalg.svd(_scaled_J_IK(system, u), compute_uv=False)
     return float(s[-1] / s[0])
+
+
+def _scaled_J_IK(system: System, u) -> np.ndarray:
+    """``J_IK`` at ``u`` with rows divided by the equations' scales and columns multiplied by
+    the unknowns' (the scaling of :func:`sagedu.singularity.classify`)."""
+    x = np.asarray(u, dtype=float)
+    return system.jacobian(x) / system.equation_scale[:, None] * system.unknown_scale(x)[None, :]
 
 
 def _free_coords(plane: str | None) -> tuple:
@@ -1762,8 +1776,9 @@ def certify_path(system: System, plane: str | None, steps) -> list[dict]:
         Per point: ``pose`` (six coordinates), ``L0``, ``Fx``, ``Fz``, ``certified``
         (:func:`sagedu.certify.certify` on the IK system at that pose), ``det_sign`` (the sign
         of ``det J_IK`` proved on the certified box by :func:`det_J_IK_sign`, 0 if not
-        proved), ``node`` (a grid node, or a continuation step between two) and
-        ``conditioning`` (:func:`scaled_conditioning`).
+        proved), ``node`` (a grid node, or a continuation step between two),
+        ``conditioning`` (:func:`scaled_conditioning`) and ``det_J_IK`` (the determinant of
+        the same scaled ``J_IK``, float64).
     """
     from .solutions import Solution
 
@@ -1778,8 +1793,49 @@ def certify_path(system: System, plane: str | None, steps) -> list[dict]:
                     "L0": [float(v) for v in st["L0"]], "Fx": [float(v) for v in st["Fx"]],
                     "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
                     "det_sign": int(sign), "node": bool(node),
-                    "conditioning": scaled_conditioning(s, x)})
+                    "conditioning": scaled_conditioning(s, x),
+                    "det_J_IK": float(np.linalg.det(_scaled_J_IK(s, x)))})
     return out
+
+
+def path_extremes(path: list[dict], max_length: float) -> dict:
+    """The closest approach of a path (:func:`certify_path`) to a singularity and to the
+    limits: over its points, the smallest ``sigma_min / sigma_max`` and ``|det|`` of the
+    scaled ``J_IK``, the smallest ``Fx`` and the largest ``L0`` (with the limit's margin).
+
+    Parameters
+    ----------
+    path : list of dict
+        From :func:`certify_path`.
+    max_length : float
+        The limit of the search (``math.inf``: none).
+
+    Returns
+    -------
+    dict
+        ``min_conditioning``, ``min_abs_det_J_IK``, ``min_Fx`` (N), ``max_L0`` (m),
+        ``length_margin`` (``max_length - max_L0``, m; None without a limit), and ``at``:
+        the index of the point reaching each.
+
+    Examples
+    --------
+    >>> pts = [{"conditioning": 1e-3, "det_J_IK": -2e-6, "Fx": [5.0, 1.5], "L0": [10.0, 20.0]},
+    ...        {"conditioning": 2e-4, "det_J_IK": -4e-6, "Fx": [4.0, 2.0], "L0": [11.0, 22.0]}]
+    >>> e = path_extremes(pts, 25.0)
+    >>> e["min_conditioning"], e["min_abs_det_J_IK"], e["min_Fx"], e["max_L0"], e["length_margin"]
+    (0.0002, 2e-06, 1.5, 22.0, 3.0)
+    """
+    picks = {"min_conditioning": min(range(len(path)), key=lambda k: path[k]["conditioning"]),
+             "min_abs_det_J_IK": min(range(len(path)), key=lambda k: abs(path[k]["det_J_IK"])),
+             "min_Fx": min(range(len(path)), key=lambda k: min(path[k]["Fx"])),
+             "max_L0": max(range(len(path)), key=lambda k: max(path[k]["L0"]))}
+    p = {key: path[k] for key, k in picks.items()}
+    max_L0 = float(max(p["max_L0"]["L0"]))
+    return {"min_conditioning": float(p["min_conditioning"]["conditioning"]),
+            "min_abs_det_J_IK": float(abs(p["min_abs_det_J_IK"]["det_J_IK"])),
+            "min_Fx": float(min(p["min_Fx"]["Fx"])), "max_L0": max_L0,
+            "length_margin": None if math.isinf(max_length) else float(max_length - max_L0),
+            "at": picks}
 
 
 def search_path(system: System, start, goals, max_length: float, *, plane: str | None = "z",
@@ -1895,9 +1951,145 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str |
     return None, [], region
 
 
+def fold_cusps(section: CrossSection, spread: float = 1e-3) -> list[dict]:
+    """The cusps of a cross-section's fold curves: where a traced *sing* curve turns back in
+    the plane (its ``"cusp"`` events).
+
+    At a cusp the fold curve is smooth in the state space but its tangent there is the null
+    vector of ``J_IK`` (no component in the plane), so its projection on the plane stops and
+    turns back: two pieces of the sing curve leave the point in the same direction and bound a
+    thin wedge, in which the IK has two more solutions than outside (three sheets over the
+    wedge, one outside, locally). The two outer sheets have the same sign of ``det J_IK``
+    and are joined around the cusp point (:func:`around_cusp`).
+
+    Parameters
+    ----------
+    section : CrossSection
+        From :func:`cross_section`.
+    spread : float
+        Distance (m) from the cusp point at which the wedge's axis is measured.
+
+    Returns
+    -------
+    list of dict
+        One per cusp: ``curve`` and ``index`` (of the traced point where the plane steps are
+        shortest, the cusp point to the traced points' spacing there), ``point`` (the plane's
+        two coordinates), ``axis`` (unit vector in the plane along which the wedge opens),
+        ``state`` (the IK state there, as :meth:`Curve.state`).
+
+    Examples
+    --------
+    See :func:`ik_path` (MARIONET-CRANE's cusp at ``z_g = 1``, ``tests/test_workspace.py``).
+    """
+    out = []
+    for k, c in enumerate(section.curves):
+        if c.kind != "sing":
+            continue
+        P = c.points
+        m = len(P)
+        step = np.r_[np.inf, np.linalg.norm(np.diff(P, axis=0), axis=1), np.inf]
+        for e in c.events:
+            if e.kind != "cusp":
+                continue
+            lo, hi = max(e.index - 2, 1), min(e.index + 2, m - 2)
+            j = min(range(lo, hi + 1), key=lambda i: step[i] + step[i + 1])
+            d = np.linalg.norm(P - P[j], axis=1)
+            ends = []
+            for way in (-1, 1):
+                i = j
+                while 0 < i < m - 1 and d[i] < spread:
+                    i += way
+                ends.append((P[i] - P[j]) / max(d[i], 1e-300))
+            axis = ends[0] + ends[1]
+            axis = axis / max(np.linalg.norm(axis), 1e-300)
+            out.append({"curve": k, "index": int(j), "point": tuple(float(v) for v in P[j]),
+                        "axis": tuple(float(v) for v in axis), "state": c.state(j)})
+    return out
+
+
+def around_cusp(system: System, start, goals, cusp, max_length: float, *,
+                plane: str = "z", shrink=(0.4, 0.25, 0.0), vertices: int = 32,
+                h_min: float = 1e-6) -> tuple:
+    """Follow the IK solution ``start`` around loops of poses that enclose a cusp point and
+    pass through the pose of ``system``: a path to one of ``goals`` when it comes back at
+    another solution.
+
+    Each loop is a circle through the pose ``p``, centred at ``c + f (p - c)`` (``c`` the cusp
+    point, ``f`` in ``shrink``: 0 is the circle centred at the cusp; larger ``f`` keeps the
+    loop nearer to the cusp point, which passes closer to it), approximated by a polygon of
+    ``vertices`` vertices; each side is the same float continuation as :func:`search_path`'s
+    edges (every step keeps the sign of ``det J_IK``, every ``Fx > 0``, the lengths within
+    ``max_length``, no unknown moving by more than a tenth of its scale), both ways round.
+    Started on an outer sheet of the cusp's wedge, it leaves the wedge across the piece of the
+    fold where the two other sheets meet, goes round the cusp point where the IK has a single
+    solution nearby, and comes back into the wedge on the other outer sheet: the two outer
+    sheets are joined without a singularity.
+
+    Parameters
+    ----------
+    system : System
+        The square IK system at the pose.
+    start : array
+        The solution followed.
+    goals : list of array
+        Solutions at the pose; coming back at one of them is a path.
+    cusp : dict
+        From :func:`fold_cusps` (its ``point``, in the plane's two coordinates).
+    max_length : float
+    plane : str
+        The fixed coordinate.
+    shrink, vertices, h_min
+        The loops tried, their polygons, and the smallest continuation step (fraction of a
+        side).
+
+    Returns
+    -------
+    (int or None, list, dict)
+        As :func:`search_path`: the goal reached, the path (``(point, state, is_node)``
+        triples, nodes at the polygon's vertices) and the loops tried (``loops``: per loop
+        ``centre``, ``radius``, ``direction``, ``sides`` followed, ``end``).
+    """
+    names = _free_coords(plane)
+    x0 = np.asarray(start, dtype=float)
+    origin = np.array([float(system.parameter_value(c)) for c in names])
+    c = np.asarray(cusp["point"], dtype=float)
+    sign = 1 if np.linalg.det(system.jacobian(x0)) > 0 else -1
+    scale = system.unknown_scale(x0)
+    info: dict[str, Any] = {"cusp": list(cusp["point"]), "loops": []}
+    for f in shrink:
+        centre = c + f * (origin - c)
+        radius = float(np.linalg.norm(origin - centre))
+        theta0 = math.atan2(origin[1] - centre[1], origin[0] - centre[0])
+        for direction in (1, -1):
+            x, P = x0, origin
+            path: list = [(origin, x0, True)]
+            loop = {"centre": centre.tolist(), "radius": radius, "direction": direction,
+                    "sides": 0, "end": "failed"}
+            info["loops"].append(loop)
+            for k in range(1, vertices + 1):
+                th = theta0 + direction * 2 * math.pi * k / vertices
+                Q = origin if k == vertices else centre + radius * np.array(
+                    [math.cos(th), math.sin(th)])
+                steps = _edge(system, x, names, P, Q, sign, max_length, h_min)
+                if steps is None:
+                    break
+                path += [(pt, st, False) for pt, st in steps[:-1]] + [(Q, steps[-1][1], True)]
+                x, P = steps[-1][1], Q
+                loop["sides"] = k
+            else:
+                hit = [m for m, y in enumerate(goals)
+                       if np.max(np.abs(x - y) / scale) < 1e-6]
+                if hit:
+                    loop["end"] = f"goal {hit[0]}"
+                    return hit[0], path, info
+                loop["end"] = ("start" if np.max(np.abs(x - x0) / scale) < 1e-6
+                               else "another solution")
+    return None, [], info
+
+
 def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None, *,
             seed: int = 0, plane: str | None = "z", spacing: float = 0.1, radius: int = 10,
-            progress=None) -> PathAnswer:
+            cusps: bool = True, progress=None) -> PathAnswer:
     """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
     path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
     within the limits (conclusion of the paper, "motion planning").
@@ -1920,8 +2112,15 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     minimum over the points). Between consecutive points the sign is checked in float only
     (no certified tube): the path is a certified chain of regular points, not a proof about
     the segments.
-    When the search ends without reaching ``j`` the answer is "no path within the searched
-    region" (``exists=None``, the region stated), never a proof.
+
+    When the grid does not join them (in a plane), the fold curves of the grid's box are
+    traced (:func:`cross_section`) and their cusps located (:func:`fold_cusps`); around a cusp
+    the two outer sheets of its wedge, which have the same sign, are joined by a loop of poses
+    round the cusp point (:func:`around_cusp`), nearest cusp first. The grid misses such a
+    path when the wedge is much thinner than its spacing (at MARIONET-CRANE's cusps it is
+    1e-4 m wide 1 cm from the cusp point).
+    When neither reaches ``j`` the answer is "no path within the searched region"
+    (``exists=None``, the region stated), never a proof.
 
     Parameters
     ----------
@@ -1935,6 +2134,8 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         Of the IK search.
     plane, spacing, radius
         The searched grid (:func:`search_path`).
+    cusps : bool
+        Also try loops around the cusps of the fold curves in the grid's box (in a plane).
     progress : callable, optional
         Called with a status line.
 
@@ -1959,6 +2160,14 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     >>> ans = ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 2)
     >>> ans.exists, sorted(ans.signs)
     (False, [-1, 1])
+
+    Two solutions of the same sign in the wedge of a cusp of MARIONET-CRANE's fold curve in
+    the plane ``z_g = 1`` (within the 25 m limit), joined around the cusp point:
+
+    >>> ans = ik_path(robots.marionet_crane(), [3.532, 7.1587, 1], 1, 3, spacing=0.002,
+    ...               radius=3)  # doctest: +SKIP
+    >>> ans.exists, ans.signs, ans.extremes["max_L0"] < 25  # doctest: +SKIP
+    (True, [1, 1], True)
     """
     from .solutions import ik_solutions
 
@@ -2004,6 +2213,12 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     where = (f"grid of spacing {spacing:g} m {span}, {box}, "
              f"orientation fixed ({region['states']} states, {region['edges']} edges "
              "followed)")
+    loop = None
+    if hit is None and plane is not None and cusps and not region["interrupted"]:
+        hit, steps, loop = _cusp_loops(robot, system, pair[0].u, goals, limit, plane, region,
+                                       progress)
+        where += (f"; then loops around the {len(loop['cusps'])} cusp(s) of the fold curves "
+                  "traced in that box")
     if hit is None:
         what = "interrupted" if region["interrupted"] else "no path within the searched region"
         reason = (f"{what}: det J_IK has the same sign at both solutions, so it is no "
@@ -2019,16 +2234,65 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         progress(f"certifying the {len(steps)} points of the path")
     path = certify_path(system, plane, steps)
     closest = min(p["conditioning"] for p in path)
+    extremes = path_extremes(path, limit)
     ok = all(p["certified"] and p["det_sign"] == signs[0] for p in path)
-    reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} grid nodes) "
+    if loop is not None:
+        lp = loop["found"]
+        where = (f"loop of poses round the cusp of the fold curve at ({lp['cusp'][0]:.6f}, "
+                 f"{lp['cusp'][1]:.6f}) in the plane {region['plane']} (circle of radius "
+                 f"{lp['radius']:.3g} m through the pose, {lp['sides']} sides; the grid, "
+                 f"spacing {spacing:g} m, did not join them)")
+    nodes = "loop vertices" if loop is not None else "grid nodes"
+    reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} {nodes}) "
               f"from solution {i} to solution {j} on a {where}; "
               + ("every point certified with det J_IK of sign "
                  f"{'+' if signs[0] > 0 else '-'} proved on its box" if ok else
                  "not every point could be certified or its sign proved")
               + f"; closest approach to a singularity (sigma_min/sigma_max of the scaled "
-              f"J_IK) {closest:.3e}")
+              f"J_IK) {closest:.3e}, smallest |det J_IK| (scaled) "
+              f"{extremes['min_abs_det_J_IK']:.3e}, smallest Fx {extremes['min_Fx']:.4g} N, "
+              f"largest L0 {extremes['max_L0']:.6g} m")
     return PathAnswer(True if ok else None, reason, pair, texts, signs, path, closest,
-                      region)
+                      region, extremes=extremes)
+
+
+def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane: str,
+                region: dict, progress) -> tuple:
+    """:func:`ik_path`'s second stage: the cusps of the fold curves in the grid's box, nearest
+    first, and :func:`around_cusp` at each; ``region["cusps"]`` records them."""
+    names = _free_coords(plane)
+    origin = [float(system.parameter_value(c)) for c in names]
+    section_plane = Plane(plane, repr(float(system.parameter_value(plane))),
+                          tuple(repr(float(system.parameter_value(c)))
+                                for c in ("roll", "pitch", "yaw")))
+    box = [v for c in names for v in region["box"][c]]
+    record: dict[str, Any] = {"cusps": [], "loops": [], "found": None}
+    region["cusps"] = record
+    t0 = time.perf_counter()
+    try:
+        if progress is not None:
+            progress("tracing the fold curves of the box for cusps")
+        sec = cross_section(robot, section_plane, box, limit, reference=origin,
+                            certify_count=0, classify_count=0, progress=progress)
+        found = sorted(fold_cusps(sec), key=lambda cu: math.dist(cu["point"], origin))
+        record["cusps"] = [cu["point"] for cu in found]
+        for cu in found:
+            if progress is not None:
+                progress(f"loops around the cusp at ({cu['point'][0]:.6f}, "
+                         f"{cu['point'][1]:.6f})")
+            hit, steps, info = around_cusp(system, start, goals, cu, limit, plane=plane)
+            record["loops"] += info["loops"]
+            if hit is not None:
+                lp = info["loops"][-1]
+                record["found"] = {"cusp": list(cu["point"]), "radius": lp["radius"],
+                                   "centre": lp["centre"], "sides": lp["sides"],
+                                   "direction": lp["direction"]}
+                record["seconds"] = time.perf_counter() - t0
+                return hit, steps, record
+    except (KeyboardInterrupt, Interrupted):
+        region["interrupted"] = True
+    record["seconds"] = time.perf_counter() - t0
+    return None, [], record
 
 
 # ------------------------------------------------------------------ combined singularities
