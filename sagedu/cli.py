@@ -893,7 +893,7 @@ def _path_report(args: argparse.Namespace, ans) -> int:
         print(ans.reason)
         for k, p in enumerate(ans.path):
             if p["node"]:
-                print(f"  {k}: pose {' '.join(f'{v:.6g}' for v in p['pose'][:3])}, L0 "
+                print(f"  {k}: pose {' '.join(f'{v:.9g}' for v in p['pose'][:3])}, L0 "
                       f"{' '.join(f'{v:.6g}' for v in p['L0'])}, certified {p['certified']}, "
                       f"det J_IK sign {p['det_sign']:+d}")
     return 0 if ans.exists else 1
@@ -931,7 +931,8 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
         description="Decide whether IK solutions I and J at the pose can be joined by a path "
                     "in (pose, L0) space keeping J_IK regular: a proof that none exists when "
                     "det J_IK has opposite signs at them, else a search over a grid of poses "
-                    "in a plane through the pose (exit status 0 if a path is found, 1 if "
+                    "in a plane through the pose, then loops of poses round the cusps of the "
+                    "fold curves in the grid's box (exit status 0 if a path is found, 1 if "
                     "none exists or it is undecided; the reason says which).")
     pa.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
     pa.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
@@ -951,7 +952,7 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
                     help="the grid spans pose +- radius * spacing (default 10)")
     pa.add_argument("--json", action="store_true",
                     help="print one JSON object: exists, reason, path (pose, L0, Fx, Fz, "
-                         "certified), closest_approach, region")
+                         "certified, det_J_IK), closest_approach, extremes, region")
     pa.set_defaults(func=_path)
 
 
