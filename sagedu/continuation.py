@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -40,7 +40,8 @@ from .newton import newton
 from .systems import System, parameter_name
 
 __all__ = ["branch_start", "BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
-           "follow_arclength", "point_diagnostics", "walk", "END_CODES", "crossings"]
+           "follow_arclength", "point_diagnostics", "walk", "END_CODES", "crossings",
+           "platform_angles"]
 
 #: The codes of :attr:`Branch.end`, with their meaning.
 END_CODES = {
@@ -791,14 +792,58 @@ def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, n
     [(0, [1.5, 3.0]), (1, [1.5, 3.0])]
     """
     p = branch.parameters
+    turns = [] if branch.system is None else platform_angles(branch.system.names)
     out = []
     for k in range(start, len(p) - 1):
         a, b = p[k] - value, p[k + 1] - value
         if a * b > 0 or p[k] == p[k + 1] or (b == 0 and k + 2 < len(p)):
             continue  # an exact hit at a point counts once, as the end of the later pair
         t = (value - p[k]) / (p[k + 1] - p[k])
-        out.append((k, (1 - t) * branch.points[k].u + t * branch.points[k + 1].u))
+        d = branch.points[k + 1].u - branch.points[k].u
+        # an angle brought back to (-pi, pi] between the two points (follow_arclength) moves
+        # by the short way round, not by the whole turn
+        d[turns] = _wrap_angles(d[turns])
+        out.append((k, _wrap_at(branch.points[k].u + t * d, turns)))
     return out
+
+
+def platform_angles(names) -> list[int]:
+    """The positions of the platform's angles (``roll``, ``pitch``, ``yaw``) among unknowns.
+
+    Parameters
+    ----------
+    names : list of str
+        A system's unknown names.
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> platform_angles(["x", "roll", "yaw", "L0_1"])
+    [1, 2]
+    """
+    return [k for k, n in enumerate(names) if n in ("roll", "pitch", "yaw")]
+
+
+def _wrap_angles(a):
+    """Angles brought back to (-pi, pi] by whole turns (every equation is 2 pi-periodic in
+    the platform's angles exactly)."""
+    a = np.asarray(a, dtype=float)
+    return a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
+
+
+def _wrap_at(u, idx):
+    """A copy of ``u`` with the entries ``idx`` wrapped (``u`` itself when none needs it)."""
+    if not idx:
+        return u
+    w = _wrap_angles(u[idx])
+    if np.array_equal(w, u[idx]):
+        return u
+    u = np.array(u, dtype=float)
+    u[idx] = w
+    return u
 
 
 @shared_docs
@@ -883,6 +928,12 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
         t = np.linalg.solve(A, rhs)
         return t / np.linalg.norm(t)
 
+    # the platform's angles among the unknowns (the parameter itself excepted): brought back
+    # to (-pi, pi] after every step, so that a branch whose yaw runs past pi does not carry
+    # states a whole turn away from the same poses found elsewhere (the equations are
+    # 2 pi-periodic in them; the tangent is unchanged)
+    turns = [k for k in platform_angles(aug.names) if k != kp]
+    turns_u = platform_angles(system.names)
     prev_t = np.zeros(len(y))
     prev_t[kp] = direction
     t_vec = tangent(y, prev_t)
@@ -943,7 +994,7 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
             except np.linalg.LinAlgError:
                 branch.end, branch.stopped = "stalled", "singular bordered Jacobian"
                 break
-            y, t_vec = y_new, t_new
+            y, t_vec = _wrap_at(y_new, turns), t_new
             if rescale:
                 s_new = aug.unknown_scale(y)
                 if float(np.max(np.abs(np.log(s_new / s)))) > math.log(2.0):
@@ -958,6 +1009,8 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
             if point is None:
                 sys_p, ub = base_u(y)
                 point = _point(sys_p, y[kp], ub, tangent_p=t_vec[kp])
+            elif turns:
+                point = replace(point, u=_wrap_at(point.u, turns_u))
             branch.points.append(point)
             _detect(branch)
             if branch.events and branch.events[-1].kind == "fold" and \

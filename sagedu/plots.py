@@ -50,6 +50,7 @@ __all__ = [
     "plot_singular_values",
     "plot_tangent_lines",
     "plot_cross_section",
+    "plot_path",
     "ARROW_FRACTION",
     "SV_HEADROOM",
 ]
@@ -813,4 +814,49 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     ax.set_xlabel(f"${a}_g$ (m)")
     ax.set_ylabel(f"${b}_g$ (m)")
     ax.grid(alpha=0.3)
+    return lines
+
+
+def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
+    """Draw a path between two IK solutions (:func:`sagedu.workspace.ik_path`) in a plane of
+    poses: its points as a line, the start pose, and the cusp point it goes round (when the
+    path is a loop round a cusp).
+
+    Parameters
+    ----------
+    ax : Axes
+    answer : sagedu.workspace.PathAnswer
+    coords : (str, str)
+        The plane's two coordinates (``x``, ``y`` or ``z``).
+    cusp : bool
+        Mark the cusp point of ``answer.region["cusps"]["found"]``, if any.
+
+    Returns
+    -------
+    list of Line2D
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from types import SimpleNamespace
+    >>> pts = [{"pose": [np.cos(t), np.sin(t), 1, 0, 0, 0]} for t in np.linspace(0, 6.3, 20)]
+    >>> ans = SimpleNamespace(path=pts, region={"cusps": {"found": {"cusp": [0.0, 0.0]}}})
+    >>> len(plot_path(plt.figure().gca(), ans))
+    3
+    """
+    k = [("x", "y", "z").index(c) for c in coords]
+    P = np.array([[p["pose"][k[0]], p["pose"][k[1]]] for p in answer.path])
+    lines = []
+    if len(P):
+        lines += ax.plot(P[:, 0], P[:, 1], "-", color="tab:green", lw=1.5,
+                         label="path (certified points)")
+        lines += ax.plot(P[:1, 0], P[:1, 1], "g*", ms=10, label="pose of the two solutions")
+    found = (answer.region.get("cusps") or {}).get("found") if cusp else None
+    if found:
+        c = found["cusp"]
+        lines += ax.plot([c[0]], [c[1]], "kx", ms=8, label="cusp point")
+    ax.set_xlabel(f"${coords[0]}_g$ (m)")
+    ax.set_ylabel(f"${coords[1]}_g$ (m)")
     return lines

@@ -207,3 +207,38 @@ def test_certified_invalid_arguments():
     for d in (0, 2, -2):
         with pytest.raises(InvalidInputError):
             sagedu.follow_certified(system, u, "x", direction=d)
+
+
+def test_arclength_keeps_the_platform_angles_within_a_turn():
+    """An FK branch of MARIONET-CRANE started with the yaw 2 mrad below pi: followed as L0_1
+    decreases, the yaw runs past pi and is brought back to (-pi, pi] (so no consumer meets
+    states a whole turn apart). Every point still solves the FK at its own L0_1, and the
+    interpolated start that ``crossings`` gives between the two points on either side of the
+    turn converges by Newton to the branch there, the short way round (not through yaw 0)."""
+    import math
+
+    from sagedu.continuation import crossings
+    from sagedu.newton import newton
+    from sagedu.solutions import ik_solutions
+    from sagedu.systems import fk_system
+
+    robot = sagedu.robots.marionet_crane()
+    pose = [1.196, 11.83, 2, 0, 0, math.pi - 2e-3]
+    s = ik_solutions(robot, pose, max_length=math.inf, max_starts=20)[0]
+    fk = fk_system(robot, s.L0)
+    u0 = fk.pack(q=np.array(pose, float), Fx=s.Fx, Fz=s.Fz, alpha=s.alpha)
+    b = sagedu.follow_arclength(fk, u0, "L0_1", direction=-1, h=0.01, h_max=0.05,
+                                max_steps=40)
+    k = fk.names.index("yaw")
+    yaw = np.array([p.u[k] for p in b.points])
+    assert np.all((yaw > -math.pi) & (yaw <= math.pi))
+    turn = np.nonzero((yaw[:-1] > 3) & (yaw[1:] < -3))[0]
+    assert len(turn) == 1  # the branch did run past pi once
+    for p in b.points:
+        assert _scaled_residual(fk.with_values(L0_1=p.parameter), p.u) < 1e-9
+    j = int(turn[0])
+    mid = 0.5 * (b.points[j].parameter + b.points[j + 1].parameter)
+    (kk, guess), = crossings(b, mid, j)
+    assert kk == j and abs(abs(guess[k]) - math.pi) < 0.01
+    r = newton(fk.with_values(L0_1=mid), guess)
+    assert r.converged and abs(abs(r.u[k]) - math.pi) < 0.01
