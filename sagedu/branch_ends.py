@@ -282,7 +282,8 @@ def same_fold(a: Fold, b: Fold) -> bool:
                  mpmath.mpf(0))
         if lv == 0:
             return False
-        # the same pose may carry its angles 2 pi apart (a branch's yaw runs past pi): the
+        # the same pose may carry its angles 2 pi apart (follow_arclength keeps them in
+        # (-pi, pi], but a fold at yaw ~ pi can be reached as pi - e and as -pi + e): the
         # system is 2 pi-periodic in them exactly, so shift b's angles next to a's first
         yb = np.array(b.y, dtype=object)
         for k, name in enumerate(a.aug.names):
