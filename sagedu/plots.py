@@ -837,13 +837,13 @@ def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> from types import SimpleNamespace
+    A loop round the point (0, 0), drawn on a figure without pyplot:
+
+    >>> from matplotlib.figure import Figure
     >>> pts = [{"pose": [np.cos(t), np.sin(t), 1, 0, 0, 0]} for t in np.linspace(0, 6.3, 20)]
+    >>> from types import SimpleNamespace
     >>> ans = SimpleNamespace(path=pts, region={"cusps": {"found": {"cusp": [0.0, 0.0]}}})
-    >>> len(plot_path(plt.figure().gca(), ans))
+    >>> len(plot_path(Figure().add_subplot(), ans))
     3
     """
     k = [("x", "y", "z").index(c) for c in coords]
