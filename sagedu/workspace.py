@@ -57,7 +57,7 @@ __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
            "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path", "search_path",
            "scaled_conditioning", "certify_path", "path_extremes", "fold_cusps",
-           "around_cusp",
+           "around_cusp", "CUSP_CHORD",
            "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
@@ -1951,7 +1951,7 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str |
     return None, [], region
 
 
-def fold_cusps(section: CrossSection, spread: float = 1e-3) -> list[dict]:
+def fold_cusps(section: CrossSection, spread: float = 1e-3, refine: bool = True) -> list[dict]:
     """The cusps of a cross-section's fold curves: where a traced *sing* curve turns back in
     the plane (its ``"cusp"`` events).
 
@@ -1965,46 +1965,74 @@ def fold_cusps(section: CrossSection, spread: float = 1e-3) -> list[dict]:
     Parameters
     ----------
     section : CrossSection
-        From :func:`cross_section`.
+        From :func:`cross_section` (its curves may be traced with a coarse chord).
     spread : float
         Distance (m) from the cusp point at which the wedge's axis is measured.
+    refine : bool
+        Trace the fold curve again near each cusp (:func:`trace_curve` with its default
+        chord, in a box of half-width ``spread`` or more) and locate the cusp on that trace.
 
     Returns
     -------
     list of dict
-        One per cusp: ``curve`` and ``index`` (of the traced point where the plane steps are
-        shortest, the cusp point to the traced points' spacing there), ``point`` (the plane's
-        two coordinates), ``axis`` (unit vector in the plane along which the wedge opens),
-        ``state`` (the IK state there, as :meth:`Curve.state`).
+        One per cusp: ``curve`` (index in ``section.curves``), ``point`` (the plane's two
+        coordinates: the traced point where the plane steps are shortest, the cusp point to
+        the traced points' spacing there), ``axis`` (unit vector in the plane along which the
+        wedge opens), ``state`` (the IK state there, as :meth:`Curve.state`).
 
     Examples
     --------
-    See :func:`ik_path` (MARIONET-CRANE's cusp at ``z_g = 1``, ``tests/test_workspace.py``).
+    See :func:`ik_path` (MARIONET-CRANE's cusp at ``z_g = 1``, ``tests/test_workspace_paths.py``).
     """
-    out = []
+    out: list[dict] = []
     for k, c in enumerate(section.curves):
         if c.kind != "sing":
             continue
-        P = c.points
-        m = len(P)
-        step = np.r_[np.inf, np.linalg.norm(np.diff(P, axis=0), axis=1), np.inf]
         for e in c.events:
             if e.kind != "cusp":
                 continue
-            lo, hi = max(e.index - 2, 1), min(e.index + 2, m - 2)
-            j = min(range(lo, hi + 1), key=lambda i: step[i] + step[i + 1])
-            d = np.linalg.norm(P - P[j], axis=1)
-            ends = []
-            for way in (-1, 1):
-                i = j
-                while 0 < i < m - 1 and d[i] < spread:
-                    i += way
-                ends.append((P[i] - P[j]) / max(d[i], 1e-300))
-            axis = ends[0] + ends[1]
-            axis = axis / max(np.linalg.norm(axis), 1e-300)
-            out.append({"curve": k, "index": int(j), "point": tuple(float(v) for v in P[j]),
-                        "axis": tuple(float(v) for v in axis), "state": c.state(j)})
+            W = c.w
+            j, axis = _cusp_on(W[:, :2], e.index, spread)
+            if refine:
+                half = max(spread, 4 * float(np.max(np.linalg.norm(
+                    W[max(j - 1, 0):j + 2, :2] - W[j, :2], axis=1))))
+                a, b = W[j, :2]
+                try:
+                    fine, _, _ = trace_curve(c.system, W[j], (a - half, a + half, b - half,
+                                                              b + half))
+                except SageduError:
+                    fine = W[:0]
+                P = fine[:, :2]
+                d = np.diff(P, axis=0)
+                turns = np.nonzero(np.einsum("ij,ij->i", d[:-1], d[1:]) < 0)[0] + 1
+                if len(turns):
+                    i = int(turns[np.argmin(np.linalg.norm(P[turns] - W[j, :2], axis=1))])
+                    W = fine
+                    j, axis = _cusp_on(P, i, spread)
+            if any(math.dist(q["point"], W[j, :2]) < 1e-7 for q in out):
+                continue  # the same cusp, on a curve traced twice
+            y, _ = c.system.split(W[j])
+            out.append({"curve": k, "point": tuple(float(v) for v in W[j, :2]),
+                        "axis": tuple(float(v) for v in axis), "state": c.system.aug.state(y)})
     return out
+
+
+def _cusp_on(P: np.ndarray, index: int, spread: float) -> tuple[int, np.ndarray]:
+    """The point of the polyline ``P`` nearest a turn back at ``index`` (shortest steps on
+    both sides) and the unit axis along which its two sides leave it."""
+    m = len(P)
+    step = np.r_[np.inf, np.linalg.norm(np.diff(P, axis=0), axis=1), np.inf]
+    lo, hi = max(index - 2, 1), min(index + 2, m - 2)
+    j = min(range(lo, hi + 1), key=lambda i: step[i] + step[i + 1]) if lo <= hi else index
+    d = np.linalg.norm(P - P[j], axis=1)
+    ends = []
+    for way in (-1, 1):
+        i = j
+        while 0 < i < m - 1 and d[i] < spread:
+            i += way
+        ends.append((P[i] - P[j]) / max(d[i], 1e-300))
+    axis = ends[0] + ends[1]
+    return j, axis / max(float(np.linalg.norm(axis)), 1e-300)
 
 
 def around_cusp(system: System, start, goals, cusp, max_length: float, *,
@@ -2114,7 +2142,8 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     the segments.
 
     When the grid does not join them (in a plane), the fold curves of the grid's box are
-    traced (:func:`cross_section`) and their cusps located (:func:`fold_cusps`); around a cusp
+    traced (:func:`cross_section`, chord :data:`CUSP_CHORD`) and their cusps located on a
+    fine trace nearby (:func:`fold_cusps`); around a cusp
     the two outer sheets of its wedge, which have the same sign, are joined by a loop of poses
     round the cusp point (:func:`around_cusp`), nearest cusp first. The grid misses such a
     path when the wedge is much thinner than its spacing (at MARIONET-CRANE's cusps it is
@@ -2256,6 +2285,10 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
                       region, extremes=extremes)
 
 
+#: Chord tolerance (m) of the fold curves that :func:`ik_path` traces for their cusps.
+CUSP_CHORD = 1e-4
+
+
 def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane: str,
                 region: dict, progress) -> tuple:
     """:func:`ik_path`'s second stage: the cusps of the fold curves in the grid's box, nearest
@@ -2272,8 +2305,11 @@ def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane:
     try:
         if progress is not None:
             progress("tracing the fold curves of the box for cusps")
+        # the cusps only: a coarse chord (a turn back shows at any chord), the cusp points
+        # then located on a fine trace nearby (fold_cusps)
         sec = cross_section(robot, section_plane, box, limit, reference=origin,
-                            certify_count=0, classify_count=0, progress=progress)
+                            h_max=0.2, chord_tol=CUSP_CHORD, certify_count=0,
+                            classify_count=0, progress=progress)
         found = sorted(fold_cusps(sec), key=lambda cu: math.dist(cu["point"], origin))
         record["cusps"] = [cu["point"] for cu in found]
         for cu in found:

@@ -144,3 +144,27 @@ def test_path_around_the_cusp_of_z2_without_limit():
                         "--radius", "2", "--json", "-q"])
     assert code == 0 and d["exists"] is True and d["signs"] == [1, 1]
     _check_refined_path(robots.marionet_crane(), d["path"], 1, math.inf)
+
+
+def test_fold_cusps_locates_the_cusp_and_its_wedge():
+    """fold_cusps on a coarse trace (chord 1e-4 m) of the box around the cusp: one cusp, the
+    same point as the fine trace of the README to 1e-7 m; the state there is a fold (scaled
+    J_IK singular to float64 precision), and complete IK searches 3 mm from it confirm the
+    wedge: along the axis 3 solutions (signs +, -, +), behind the point 1."""
+    from sagedu.solutions import ik_solutions
+    from sagedu.workspace import cross_section, det_J_IK_sign, fold_cusps, scaled_conditioning
+
+    robot = robots.marionet_crane()
+    sec = cross_section(robot, "z=1", (3.52, 3.545, 7.145, 7.17), reference=(3.532, 7.1587),
+                        scan=1, h_max=0.2, chord_tol=1e-4, certify_count=0, classify_count=0)
+    cusps = fold_cusps(sec)
+    assert len(cusps) == 1
+    c = cusps[0]
+    assert math.dist(c["point"], (3.5334488, 7.1561346)) < 1e-6
+    st = c["state"]
+    s = ik_system(robot, st["pose"])
+    assert scaled_conditioning(s, np.concatenate([st["L0"], st["Fx"], st["Fz"]])) < 1e-9
+    p, e = np.array(c["point"]), np.array(c["axis"])
+    inside = ik_solutions(robot, [*(p + 0.003 * e), 1.0])
+    behind = ik_solutions(robot, [*(p - 0.003 * e), 1.0])
+    assert sorted(det_J_IK_sign(x)[0] for x in inside) == [-1, 1, 1] and len(behind) == 1
