@@ -852,7 +852,8 @@ def _workspace_report(args: argparse.Namespace, cx) -> int:
     a, b = cx.plane.coords
     print(f"{cx.robot.name}, plane {cx.plane.fixed} = {cx.plane.value}, box {a} in "
           f"[{cx.box[0]:g}, {cx.box[1]:g}], {b} in [{cx.box[2]:g}, {cx.box[3]:g}], "
-          f"limit {'none' if cx.max_length is None else f'{cx.max_length:g} m'}: {len(cx.curves)} curve(s), {cx.seconds:.1f} s")
+          f"limit {'none' if cx.max_length is None else f'{cx.max_length:g} m'}: "
+          f"{len(cx.curves)} curve(s), {cx.seconds:.1f} s")
     for k, c in enumerate(cx.curves):
         name = "sing" if c.kind == "sing" else f"L0_{c.cable} = {cx.max_length:g}"
         certs = c.certificates.values()
