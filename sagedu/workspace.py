@@ -2009,7 +2009,7 @@ def fold_cusps(section: CrossSection, spread: float = 1e-3, refine: bool = True)
                     i = int(turns[np.argmin(np.linalg.norm(P[turns] - W[j, :2], axis=1))])
                     W = fine
                     j, axis = _cusp_on(P, i, spread)
-            if any(math.dist(q["point"], W[j, :2]) < 1e-7 for q in out):
+            if any(math.dist(q["point"], W[j, :2]) < 1e-6 for q in out):
                 continue  # the same cusp, on a curve traced twice
             y, _ = c.system.split(W[j])
             out.append({"curve": k, "point": tuple(float(v) for v in W[j, :2]),
