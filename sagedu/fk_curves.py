@@ -266,7 +266,8 @@ def trace_fk_fold_curve(robot: Robot, L0, state: dict, box, *, params=FK_CURVE_L
     Curve
         ``kind = "fk_sing"``, ``coords`` the two lengths' columns, ``dets`` the
         :func:`ik_monitor` values at every point, ``events``: ``"det_J_IK_sign"`` (a bracket),
-        ``"type_change"`` (between classified samples), ``"box"``, and the ends'
+        ``"type_change"`` (between classified samples), ``"box"``, ``"stall"`` (an end that
+        stopped before the box, with the reason and the forces there), and the ends'
         ``stopped`` reasons (``"closed"`` for a loop).
 
     Raises
@@ -395,10 +396,17 @@ def _fk_events(curve: Curve, given) -> None:
             ev.append(CurveEvent("type_change", b, None, tuple(float(v) for v in P[b]), False,
                                  f"{curve.types[a]} -> {curve.types[b]} between points {a} "
                                  f"and {b}"))
+    fc = curve.system
     for end, why in zip((0, len(P) - 1), curve.stopped, strict=True):
+        pt = tuple(float(v) for v in P[end])
         if why == "left the box":
-            ev.append(CurveEvent("box", end, None, tuple(float(v) for v in P[end]), True,
-                                 "the curve leaves the box"))
+            ev.append(CurveEvent("box", end, None, pt, True, "the curve leaves the box"))
+        elif why != "closed":
+            # where and why the trace stopped short: the forces there say what grew
+            Fx = fc.aug.state(fc.split(curve.w[end])[0])["Fx"]
+            ev.append(CurveEvent("stall", end, None, pt, False,
+                                 f"{why}; Fx from {float(np.min(Fx)):.3g} to "
+                                 f"{float(np.max(Fx)):.3g} N there"))
     ev.sort(key=lambda e: e.index)
 
 
@@ -530,6 +538,7 @@ class CombinedFKSearch:
                 "min_Fx": float(np.min(c.dets["min_Fx"])),
                 "max_residual": float(np.max(c.residuals)),
                 "brackets": sum(e.kind == "det_J_IK_sign" for e in c.events),
+                "stalls": [e.note for e in c.events if e.kind == "stall"],
                 "types": sorted(set(c.types.values())),
                 "certified": [bool(ct.certified) for _, ct in sorted(c.certificates.items())],
                 "seconds": c.seconds})

@@ -208,6 +208,7 @@ def test_search_over_a_study_reports_its_extent(robot, fold_state):
     assert len(s.curves) == 1 and s.on_curve == {1: 0}
     ext = s.extent()[0]
     assert ext["brackets"] == 0 and ext["stopped"] == ["left the box", "left the box"]
+    assert ext["stalls"] == []
     assert ext["range"][1] == pytest.approx([9.6, 10.2])
     assert "1 FK fold curves traced" in s.summary()
 
@@ -233,6 +234,9 @@ def test_cogiro_combined_search_short_and_its_command(capsys):
     s = paper.cogiro_combined_search(short=True, cache=False)
     assert len(s.curves) == 1 and not s.interrupted
     ext = s.extent()[0]
+    # one end leaves the box; the other stops at the step budget where a force is ~1e6 N
+    assert sorted(ext["stopped"])[0] == "left the box"
+    assert len(ext["stalls"]) == 1 and "max_points" in ext["stalls"][0]
     assert ext["max_residual"] < 1e-7 and all(ext["certified"])
     assert ext["brackets"] == len(s.found) >= 1
     for f in s.found:
