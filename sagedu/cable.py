@@ -45,6 +45,7 @@ from .errors import (
     IrvineSingularityError,
     SageduError,
 )
+from .jitcore import monotone_root, weight_terms
 
 __all__ = [
     "G",
@@ -62,39 +63,11 @@ G = 9.81
 
 
 # --------------------------------------------------------------------- exact w L0
-_SPLIT = 134217729.0  # 2**27 + 1 (Dekker)
-
-
-def _split(a):
-    c = _SPLIT * a
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _two_prod(a, b):
-    p = a * b
-    ah, al = _split(a)
-    bh, bl = _split(b)
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
-
-
-def _two_sum(a, b):
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
 def _weight_terms(bk: Backend, Fz, mu, g, L0):
     """``(w L0, Fz - w L0, 2 Fz - w L0)`` with ``w L0 = mu g L0`` formed exactly."""
     if bk.name == "float":
-        w, ew = _two_prod(mu, g)
-        hi, lo = _two_prod(w, L0)
-        lo = lo + ew * L0
-        t, et = _two_sum(Fz, -hi)
-        v = t + (et - lo)
-        t2, et2 = _two_sum(2.0 * Fz, -hi)
-        s = t2 + (et2 - lo)
-        return hi + lo, v, s
+        # Dekker's error-free products and sums, element-wise: the compiled path's code
+        return weight_terms(Fz, mu, g, L0)
     # mpmath: products with exact=True keep every bit; the subtraction rounds once
     mul = np.frompyfunc(lambda a, b: mpmath.fmul(a, b, exact=True), 2, 1)
     wl = mul(mul(mu, g), L0)
@@ -133,10 +106,8 @@ def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
         return x, z
     w = mu * g
     wL0, v, s = _weight_terms(bk, Fz, mu, g, L0)
-    u = Fz
-    h = Fx
-    r1 = bk.hypot(h, u)
-    r2 = bk.hypot(h, v)
+    h, u = Fx, Fz  # Irvine's names: the horizontal force, the vertical force at B
+    r1, r2 = bk.hypot(h, u), bk.hypot(h, v)  # the tensions at B and at A
     rs = r1 + r2
     z = s * L0 * (1 / (2 * EA) + 1 / rs)
 
@@ -659,32 +630,11 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
     return Fx.reshape(shape), Fz.reshape(shape)
 
 
-def _monotone_root(f, lo, hi, flo, fhi, tol_x, max_iter=400):
-    """Root of an increasing function bracketed by ``lo < hi`` (Illinois regula falsi)."""
-    side = 0
-    for _ in range(max_iter):
-        if hi - lo <= tol_x:
-            break
-        m = (lo * fhi - hi * flo) / (fhi - flo)
-        if not lo < m < hi:
-            m = (lo + hi) / 2
-            if not lo < m < hi:
-                break  # the bracket is two adjacent numbers: as fine as it gets
-        fm = f(m)
-        if fm == 0:
-            return m
-        if fm < 0:
-            lo, flo = m, fm
-            if side == -1:
-                fhi = fhi / 2
-            side = -1
-        else:
-            hi, fhi = m, fm
-            if side == 1:
-                flo = flo / 2
-            side = 1
-    # the bracket holds the root whatever happened; its width is the accuracy
-    return (lo + hi) / 2
+def _endpoint(bk, h, Fz, L0, EA, mu, g):
+    """Eq. 2 for one cable, ``(x, z)`` as scalars of the backend (a float64 or an mpf: numpy
+    gives 0-d arrays, and mpmath's element-wise functions plain numbers)."""
+    x, z = irvine_unchecked(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)
+    return np.asarray(x)[()], np.asarray(z)[()]
 
 
 def _Fz_at(bk, h, z, L0, EA, mu, g, tol):
@@ -694,7 +644,7 @@ def _Fz_at(bk, h, z, L0, EA, mu, g, tol):
     root is unique and a bracket found by doubling holds it.
     """
     def zf(Fz):
-        return irvine_unchecked(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)[1][()] - z
+        return _endpoint(bk, h, Fz, L0, EA, mu, g)[1] - z
 
     w = mu * g
     lo, hi = -(w * L0 + abs(h) + 1), w * L0 + abs(h) + 1
@@ -705,7 +655,7 @@ def _Fz_at(bk, h, z, L0, EA, mu, g, tol):
     while fhi < 0:
         hi = 2 * hi
         fhi = zf(hi)
-    return _monotone_root(zf, lo, hi, flo, fhi, tol * (abs(lo) + abs(hi) + w * L0))
+    return monotone_root(zf, (), lo, hi, flo, fhi, tol * (abs(lo) + abs(hi) + w * L0))
 
 
 def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
@@ -719,8 +669,7 @@ def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
 
     def gx(xi):
         h = _exp_scalar(bk, xi)
-        return irvine_unchecked(bk, bk.asarray(h), bk.asarray(_Fz_at(bk, h, z, L0, EA, mu, g, tol)),
-                       L0, EA, mu, g)[0][()] - x
+        return _endpoint(bk, h, _Fz_at(bk, h, z, L0, EA, mu, g, tol), L0, EA, mu, g)[0] - x
 
     xi0 = _log_scalar(bk, w * L0 + EA * 1e-6)
     lo, hi = xi0 - 2, xi0 + 2
@@ -735,7 +684,7 @@ def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
         fhi = gx(hi)
         if hi > 700:
             raise ConvergenceError("cable_forces: no bracket for Fx")
-    xi = _monotone_root(gx, lo, hi, flo, fhi, tol * (1 + abs(lo) + abs(hi)))
+    xi = monotone_root(gx, (), lo, hi, flo, fhi, tol * (1 + abs(lo) + abs(hi)))
     h = _exp_scalar(bk, xi)
     Fz = _Fz_at(bk, h, z, L0, EA, mu, g, tol)
     # the nested solves leave the last digits to the bracket widths: a few Newton steps on the
@@ -743,8 +692,8 @@ def _bracketed_forces(bk, x, z, L0, EA, mu, g, tol):
     k = symbolic.irvine_kernel(1)
 
     def res(h, Fz):
-        xi_, zi_ = irvine_unchecked(bk, bk.asarray(h), bk.asarray(Fz), L0, EA, mu, g)
-        return xi_[()] - x, zi_[()] - z
+        xi_, zi_ = _endpoint(bk, h, Fz, L0, EA, mu, g)
+        return xi_ - x, zi_ - z
 
     rx, rz = res(h, Fz)
     for _ in range(4):

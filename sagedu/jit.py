@@ -157,6 +157,10 @@ _ENTRY_POINTS = ("cable_forces_array", "evaluate", "newton_solve", "reduced_ik_b
                  "reduced_fk_one", "deflated_steps", "homotopy_fk", "arclength_step",
                  "attachment_heights")
 
+#: The functions that take a function as argument, inlined where they are called: there the
+#: argument is a known global and the caller caches; a compiled function passed as a value is
+#: a dynamic global, and numba refuses to cache what uses one.
+_INLINED = ("monotone_root",)
 
 @functools.cache
 def _module(cable_kernel=None):
@@ -176,11 +180,14 @@ def _module(cable_kernel=None):
     names += ["_q", "Abs", irv.kernel.name, "irvine_d1_full"]
     if cable_kernel is not None:
         names += [cable_kernel.kernel.name, "cable_values"]
-    helpers = repr(sorted(set(names) - set(_ENTRY_POINTS)))
+    helpers = repr(sorted(set(names) - set(_ENTRY_POINTS) - set(_INLINED)))
     # error_model="numpy": a division by zero gives inf or nan as in numpy, it does not raise.
     # Only the entry points are cached on disk: what they call is compiled into them, and a
     # disk cache per helper costs its set-up in every process (measured: 60 of them, 0.1-0.2 s)
-    parts.append(f"\n\nfor _name in {helpers}:\n"
+    parts.append(f"\n\nfor _name in {_INLINED!r}:\n"
+                 "    globals()[_name] = njit(inline='always', error_model='numpy')"
+                 "(globals()[_name])\n"
+                 f"for _name in {helpers}:\n"
                  "    globals()[_name] = njit(error_model='numpy')(globals()[_name])\n"
                  f"for _name in {_ENTRY_POINTS!r}:\n"
                  "    globals()[_name] = njit(cache=True, error_model='numpy')(globals()[_name])\n")

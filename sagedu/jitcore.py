@@ -1,11 +1,13 @@
 """The loops of the float64 compiled path, as plain Python that numba compiles.
 
-This module is never imported to be run as it is: :mod:`sagedu.jit` copies its source into
-a generated module after the kernels that :mod:`sagedu.codegen` prints from the SymPy
-derivation, and compiles every function with ``numba.njit(cache=True)``. The two names below
-that raise are placeholders for those generated kernels (``irvine_d1_full``: the partials of
-eq. 2; ``cable_values``: the per-cable derivative rows of one system's layout). Nothing here
-differentiates anything: every derivative comes from the generated kernels.
+Its functions are not run as they are, but for :func:`monotone_root` (the one root finder)
+and :func:`weight_terms`, which :mod:`sagedu.cable` also calls, on floats and mpmath numbers
+and on numpy arrays. :mod:`sagedu.jit` copies the source into a generated module after the
+kernels that :mod:`sagedu.codegen` prints from the SymPy derivation, and compiles every
+function with ``numba.njit``. The two names below that raise are placeholders for those
+generated kernels (``irvine_d1_full``: the partials of eq. 2; ``cable_values``: the per-cable
+derivative rows of one system's layout). Nothing here differentiates anything: every
+derivative comes from the generated kernels.
 
 Each loop is the scalar (one element at a time) form of the numpy code it replaces, in the
 same order of operations, so that the compiled and the numpy paths agree to rounding:
@@ -39,6 +41,7 @@ _SPLIT = 134217729.0  # 2**27 + 1 (Dekker)
 
 
 def two_prod(a, b):
+    """``(p, e)`` with ``p = fl(a b)`` and ``p + e = a b`` exactly (Dekker's product)."""
     p = a * b
     c = _SPLIT * a
     ah = c - (c - a)
@@ -50,12 +53,16 @@ def two_prod(a, b):
 
 
 def two_sum(a, b):
+    """``(s, e)`` with ``s = fl(a + b)`` and ``s + e = a + b`` exactly (Knuth's sum)."""
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
 
 
 def weight_terms(Fz, mu, g, L0):
+    """``(w L0, Fz - w L0, 2 Fz - w L0)`` with ``w L0 = mu g L0`` carried to twice float64's
+    precision, so that the differences lose nothing to cancellation (element-wise: the numpy
+    path of :mod:`sagedu.cable` calls it on arrays)."""
     w, ew = two_prod(mu, g)
     hi, lo = two_prod(w, L0)
     lo = lo + ew * L0
@@ -115,59 +122,39 @@ def _x_value(xi, x, z, L0, EA, mu, g, tol):
     return irvine_xz(h, Fz_at(h, z, L0, EA, mu, g, tol), L0, EA, mu, g)[0] - x
 
 
-def _illinois_step(lo, hi, flo, fhi):
-    """The next point of ``sagedu.cable._monotone_root``; NaN when the bracket is exhausted."""
-    m = (lo * fhi - hi * flo) / (fhi - flo)
-    if not lo < m < hi:
-        m = (lo + hi) / 2
+def monotone_root(f, args, lo, hi, flo, fhi, tol_x):
+    """Root of ``t -> f(t, *args)``, increasing, bracketed by ``lo < hi`` with values ``flo < 0
+    < fhi`` (Illinois regula falsi, at most 400 steps).
+
+    The one root finder of the package: :mod:`sagedu.cable` runs it as plain Python on floats
+    and mpmath numbers, the compiled path on float64 (:mod:`sagedu.jit` inlines it at each
+    call, so that ``f`` is a known function there and the callers stay cacheable). Returns the
+    midpoint of the final bracket, which holds the root whatever happened: its width (at most
+    ``tol_x``, or two adjacent floats) is the accuracy.
+    """
+    side = 0
+    for _ in range(400):
+        if hi - lo <= tol_x:
+            break
+        m = (lo * fhi - hi * flo) / (fhi - flo)
         if not lo < m < hi:
-            return math.nan
-    return m
-
-
-def _illinois_update(lo, hi, flo, fhi, side, m, fm):
-    if fm < 0:
-        lo, flo = m, fm
-        if side == -1:
-            fhi = fhi / 2
-        side = -1
-    else:
-        hi, fhi = m, fm
-        if side == 1:
-            flo = flo / 2
-        side = 1
-    return lo, hi, flo, fhi, side
-
-
-def root_Fz(h, z, L0, EA, mu, g, lo, hi, flo, fhi, tol_x):
-    """``sagedu.cable._monotone_root`` (Illinois regula falsi) on z(Fz) - z."""
-    side = 0
-    for _ in range(400):
-        if hi - lo <= tol_x:
-            break
-        m = _illinois_step(lo, hi, flo, fhi)
-        if m != m:
-            break
-        fm = _z_value(m, h, z, L0, EA, mu, g)
+            m = (lo + hi) / 2
+            if not lo < m < hi:
+                break  # the bracket is two adjacent numbers: as fine as it gets
+        fm = f(m, *args)
         if fm == 0:
             return m
-        lo, hi, flo, fhi, side = _illinois_update(lo, hi, flo, fhi, side, m, fm)
-    return (lo + hi) / 2
-
-
-def root_xi(x, z, L0, EA, mu, g, tol, lo, hi, flo, fhi, tol_x):
-    """The same on x(exp(xi), Fz(exp(xi))) - x."""
-    side = 0
-    for _ in range(400):
-        if hi - lo <= tol_x:
-            break
-        m = _illinois_step(lo, hi, flo, fhi)
-        if m != m:
-            break
-        fm = _x_value(m, x, z, L0, EA, mu, g, tol)
-        if fm == 0:
-            return m
-        lo, hi, flo, fhi, side = _illinois_update(lo, hi, flo, fhi, side, m, fm)
+        # Illinois: the end that stays twice in a row has its value halved (no stagnation)
+        if fm < 0:
+            lo, flo = m, fm
+            if side == -1:
+                fhi = fhi / 2
+            side = -1
+        else:
+            hi, fhi = m, fm
+            if side == 1:
+                flo = flo / 2
+            side = 1
     return (lo + hi) / 2
 
 
@@ -183,7 +170,8 @@ def Fz_at(h, z, L0, EA, mu, g, tol):
     while fhi < 0:
         hi = 2 * hi
         fhi = _z_value(hi, h, z, L0, EA, mu, g)
-    return root_Fz(h, z, L0, EA, mu, g, lo, hi, flo, fhi, tol * (abs(lo) + abs(hi) + w * L0))
+    return monotone_root(_z_value, (h, z, L0, EA, mu, g), lo, hi, flo, fhi,
+                         tol * (abs(lo) + abs(hi) + w * L0))
 
 
 def bracketed_forces(x, z, L0, EA, mu, g, tol):
@@ -203,7 +191,8 @@ def bracketed_forces(x, z, L0, EA, mu, g, tol):
         fhi = _x_value(hi, x, z, L0, EA, mu, g, tol)
         if hi > 700:
             return 1.0, 0.0, 1
-    xi = root_xi(x, z, L0, EA, mu, g, tol, lo, hi, flo, fhi, tol * (1 + abs(lo) + abs(hi)))
+    xi = monotone_root(_x_value, (x, z, L0, EA, mu, g, tol), lo, hi, flo, fhi,
+                       tol * (1 + abs(lo) + abs(hi)))
     h = math.exp(xi)
     Fz = Fz_at(h, z, L0, EA, mu, g, tol)
     xi_, zi_ = irvine_xz(h, Fz, L0, EA, mu, g)
@@ -370,6 +359,19 @@ def prepare(u, s0, upos, consts, par, iflags, dr0):
     return s, dr, status
 
 
+def wrench_column(terms, i, Fx, Fz, ca, sa, dr_i):
+    """Column ``i`` of the wrench sum: the force of cable ``i`` on the platform,
+    ``(Fx cos(alpha), Fx sin(alpha), Fz)``, and its moment ``r x f`` about C (``r = dr_i[3:]``)."""
+    f0, f1, f2 = Fx * ca, Fx * sa, Fz
+    r0, r1, r2 = dr_i[3], dr_i[4], dr_i[5]
+    terms[0, i] = f0
+    terms[1, i] = f1
+    terms[2, i] = f2
+    terms[3, i] = r1 * f2 - r2 * f1
+    terms[4, i] = r2 * f0 - r0 * f2
+    terms[5, i] = r0 * f1 - r1 * f0
+
+
 def residual_into(s, dr, consts, par, iflags, F):
     """:func:`sagedu.kinematics.residual` at the full state ``s``."""
     n = consts.shape[0]
@@ -391,15 +393,7 @@ def residual_into(s, dr, consts, par, iflags, F):
         base += n
     terms = np.empty((6, n))
     for i in range(n):
-        Fx, Fz = s[6 + n + i], s[6 + 2 * n + i]
-        f0, f1, f2 = Fx * ca[i], Fx * sa[i], Fz
-        r0, r1, r2 = dr[i, 3], dr[i, 4], dr[i, 5]
-        terms[0, i] = f0
-        terms[1, i] = f1
-        terms[2, i] = f2
-        terms[3, i] = r1 * f2 - r2 * f1
-        terms[4, i] = r2 * f0 - r0 * f2
-        terms[5, i] = r0 * f1 - r1 * f0
+        wrench_column(terms, i, s[6 + n + i], s[6 + 2 * n + i], ca[i], sa[i], dr[i])
     for k in range(6):
         F[base + k] = pairwise_sum(terms[k])
     F[base + 2] = F[base + 2] + par[1]
@@ -681,14 +675,7 @@ def reduced_static(L, xr, zc, consts, par, ca, sa, dr0, Fg, Fzg, warm, Fx, Fz, E
         Fz[i] = b
     terms = np.empty((6, n))
     for i in range(n):
-        f0, f1, f2 = Fx[i] * ca[i], Fx[i] * sa[i], Fz[i]
-        r0, r1, r2 = dr0[i, 3], dr0[i, 4], dr0[i, 5]
-        terms[0, i] = f0
-        terms[1, i] = f1
-        terms[2, i] = f2
-        terms[3, i] = r1 * f2 - r2 * f1
-        terms[4, i] = r2 * f0 - r0 * f2
-        terms[5, i] = r0 * f1 - r1 * f0
+        wrench_column(terms, i, Fx[i], Fz[i], ca[i], sa[i], dr0[i])
     rn = 0.0
     for k in range(6):
         Es[k] = pairwise_sum(terms[k])
@@ -914,11 +901,7 @@ def deflated_steps(u0, known, power, shift, max_iter, s0, upos, consts, par, ifl
     J = np.empty((neq, nu))
     LU = np.empty((nu, nu))
     piv = np.empty(nu, np.int64)
-    rhs = np.empty(nu)
-    d = np.empty(nu)
-    grad = np.empty(nu)
-    e = np.empty(nu)
-    step = np.empty(nu)
+    rhs, d, grad, e, step = np.empty((5, nu))  # five work vectors
     for _ in range(max_iter):
         sc = unknown_scale(u, s0, upos, n)
         if evaluate(u, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J, True):
@@ -1060,11 +1043,7 @@ def arclength_step(y, t_vec, h, h_min, s, s0, upos, consts, par, iflags, dr0, np
     A = np.empty((nu, nu))
     LU = np.empty((nu, nu))
     piv = np.empty(nu, np.int64)
-    G = np.empty(nu)
-    dz = np.empty(nu)
-    z = np.empty(nu)
-    zp = np.empty(nu)
-    yz = np.empty(nu)
+    G, dz, z, zp, yz = np.empty((5, nu))  # five work vectors
     accepted = False
     it_used = 0
     while h >= h_min:

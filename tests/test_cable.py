@@ -590,6 +590,27 @@ def test_cable_forces_inverts_irvine_in_mpmath_30_digits():
                 Fx, Fz, L0, EA, mu)
 
 
+@pytest.mark.parametrize("case", [
+    (0.0, -3.0, 10.0, 1e5, 0.1),  # vertical: the monotone solve on z(Fz)
+    (0.0, 5.0, 10.0, 1e5, 0.1),
+    (3.0, -2.0, 10.0, 1e5, 0.1),  # with max_iter=0: the nested monotone solves alone
+    (2e3, 50.0, 10.0, 1e5, 0.1),
+])
+def test_cable_forces_bracketed_solves_in_mpmath_30_digits(case):
+    """The bracketed solves of cable_forces on mpmath numbers (the root finder it shares with
+    the compiled path): forces within the bound of the test above, ``2 ||K|| delta + 1e-25
+    tau``, for a vertical cable and, Newton switched off, for a slack and a taut one."""
+    K = stiffness_norm(*case)
+    with mpmath.workdps(30):
+        m = [mpf(v) for v in case]
+        x, z = sagedu.irvine(*m)
+        Fx2, Fz2 = sagedu.cable_forces(x, z, *m[2:], max_iter=0)
+        assert isinstance(Fx2, mpmath.mpf) and isinstance(Fz2, mpmath.mpf)
+        delta = mpmath.mpf("1e-24") * (abs(x) + abs(z) + m[2])
+        err = mpmath.hypot(Fx2 - m[0], Fz2 - m[1])
+        assert err <= 2 * K * delta + mpmath.mpf("1e-25") * mpmath.hypot(m[0], m[1]), case
+
+
 def test_cable_forces_rejects_negative_x():
     with pytest.raises(InvalidInputError, match=r"\bx\b"):
         sagedu.cable_forces(-1e-3, -5.0, 10.0, 1e5, 0.1)
