@@ -123,6 +123,20 @@ def _progress(args: argparse.Namespace, desc: str):
     return Progress(desc, enabled=not getattr(args, "quiet", False))
 
 
+def _interruptible(bar, report: Callable, run: Callable):
+    """``run()``; on Ctrl-C, close the status line ``bar``, print ``report(partial)`` of the
+    part done (the ``partial`` of :class:`sagedu.errors.Interrupted`, if any) and stop."""
+    from .errors import Interrupted
+
+    try:
+        return run()
+    except Interrupted as exc:
+        bar.close()
+        if exc.partial is not None:
+            report(exc.partial)
+        raise
+
+
 def _search_status(bar, what: str) -> Callable:
     """A search's progress callback: starts tried, solutions, the stopping rule's count."""
     def update(sols) -> None:
@@ -293,16 +307,9 @@ def _solutions_table(sols, kind: str) -> str:
 def _search(args: argparse.Namespace, robot, kind: str, run, where: str = "") -> int:
     """Run a search with a status line; print its report, also the part found before
     Ctrl-C."""
-    from .errors import Interrupted
-
     with _progress(args, f"sagedu {kind.lower()}") as bar:
-        try:
-            sols = run(_search_status(bar, f"{kind} search"))
-        except Interrupted as exc:
-            bar.close()
-            if exc.partial is not None:
-                _report(args, robot, exc.partial, kind, where)
-            raise
+        sols = _interruptible(bar, lambda part: _report(args, robot, part, kind, where),
+                              lambda: run(_search_status(bar, f"{kind} search")))
     return _report(args, robot, sols, kind, where)
 
 
@@ -369,20 +376,53 @@ def _fk(args: argparse.Namespace) -> int:
         above_anchors=args.above_anchors))
 
 
-def _add_search_options(p: argparse.ArgumentParser, max_starts: int, patience: int) -> None:
-    p.add_argument("--seed", type=_seed, default=0,
-                   help="seed of the random starts (the search is reproducible; default 0)")
-    p.add_argument("--max-starts", type=_count, default=max_starts, metavar="N",
-                   help=f"try at most N starts (default {max_starts}; the search stops "
-                        f"earlier after {patience} starts in a row that find nothing new)")
-    p.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
-                   help="stop after that many seconds (default: no limit)")
-    p.add_argument("--json", action="store_true",
-                   help="print one JSON object (solutions, singular solutions, starts, "
-                        "seconds, why it stopped)")
-
-
 _ROBOT_HELP = "a preset name (see 'sagedu robot list') or a .toml/.json robot file"
+_POSE_HELP = "X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)"
+_LENGTHS_HELP = "one unstretched length per cable (m)"
+_TIME_HELP = "stop after that many seconds (default: no limit)"
+
+
+def _command(subparsers: argparse._SubParsersAction, name: str, help: str, description: str,
+             func: Handler, robot: bool = True) -> argparse.ArgumentParser:
+    """Add the command ``sagedu NAME [ROBOT] ...`` with ``-q/--quiet`` and handler ``func``;
+    ``robot``: its first argument is the robot (a preset or a file)."""
+    p = subparsers.add_parser(name, help=help, parents=[_quiet_parent()],
+                              description=description)
+    if robot:
+        p.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    p.set_defaults(func=func)
+    return p
+
+
+def _add_pose(p, required: bool = True, more: str = "") -> None:
+    """``--pose X Y Z [ROLL PITCH YAW]``, kept as written (decimals); ``p`` a parser or a
+    group, ``more`` continues the help."""
+    p.add_argument("--pose", nargs="+", type=_decimal, required=required, metavar="V",
+                   help=_POSE_HELP + more)
+
+
+def _add_lengths(p, required: bool = True, more: str = "") -> None:
+    """``--L0 L ...``, one unstretched length per cable, kept as written (as :func:`_add_pose`)."""
+    p.add_argument("--L0", nargs="+", type=_positive_decimal, required=required, metavar="L",
+                   help=_LENGTHS_HELP + more)
+
+
+def _add_seed(p: argparse.ArgumentParser, help: str) -> None:
+    p.add_argument("--seed", type=_seed, default=0, help=help)
+
+
+def _add_budget(p: argparse.ArgumentParser, max_starts: int, starts_help: str,
+                time_help: str = _TIME_HELP) -> None:
+    """``--max-starts N`` and ``--time-limit SECONDS``: when a search stops."""
+    p.add_argument("--max-starts", type=_count, default=max_starts, metavar="N",
+                   help=starts_help)
+    p.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
+                   help=time_help)
+
+
+def _add_json(p: argparse.ArgumentParser, contents: str) -> None:
+    """``--json``: print one JSON object, whose ``contents`` the help states."""
+    p.add_argument("--json", action="store_true", help="print one JSON object" + contents)
 
 
 def _add_length_limit(p: argparse.ArgumentParser) -> None:
@@ -396,38 +436,30 @@ def _add_length_limit(p: argparse.ArgumentParser) -> None:
 
 def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``ik`` and ``fk`` commands."""
-    ik = subparsers.add_parser(
-        "ik", help="all IK solutions at a pose", parents=[_quiet_parent()],
-        description="Search the IK solutions (L0, Fx, Fz) at a pose; each is certified by "
-                    "the Kantorovich theorem. Roots where J_IK is singular (not isolated, "
-                    "as at the symmetric pose of the paper's section III.A.1) cannot be "
-                    "certified: they are reported apart, with the ranks of J and J_IK.")
-    ik.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    ik.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
-                    help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
+    ik = _command(subparsers, "ik", "all IK solutions at a pose",
+                  "Search the IK solutions (L0, Fx, Fz) at a pose; each is certified by the "
+                  "Kantorovich theorem. Roots where J_IK is singular (not isolated, as at the "
+                  "symmetric pose of the paper's section III.A.1) cannot be certified: they are "
+                  "reported apart, with the ranks of J and J_IK.", _ik)
+    _add_pose(ik)
     _add_length_limit(ik)
     ik.add_argument("--free", nargs="*", choices=_COORDS,
                     help="pose coordinates that become unknowns (robots with < 6 cables)")
-    _add_search_options(ik, 2000, 150)
-    ik.set_defaults(func=_ik)
+    _add_seed(ik, "seed of the random starts (the search is reproducible; default 0)")
+    _add_budget(ik, 2000, "try at most N starts (default 2000; the search stops earlier after "
+                          "150 starts in a row that find nothing new)")
+    _add_json(ik, " (solutions, singular solutions, starts, seconds, why it stopped)")
 
-    fk = subparsers.add_parser(
-        "fk", help="all FK solutions at given cable lengths", parents=[_quiet_parent()],
-        description="Search the FK solutions (pose, Fx, Fz, alpha) at given lengths L0; each "
-                    "is certified (roots where J_FK is singular are reported apart, with "
-                    "their ranks).")
-    fk.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    fk.add_argument("--L0", nargs="+", type=_positive_decimal, required=True, metavar="L",
-                    help="one unstretched length per cable (m)")
-    fk.add_argument("--seed", type=_seed, default=0,
-                    help="seed of the random starts: the same seed and number of starts give "
-                         "the same solutions, in this process or on Dask (default 0)")
-    fk.add_argument("--max-starts", type=_count, default=100_000, metavar="N",
-                    help="try at most N starts (default 100000; the search stops earlier "
-                         "when its completeness estimate says nothing is missing: Good-Turing "
-                         "coverage and Chao1, see sagedu.search)")
-    fk.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
-                    help="stop after that many seconds (default: no limit)")
+    fk = _command(subparsers, "fk", "all FK solutions at given cable lengths",
+                  "Search the FK solutions (pose, Fx, Fz, alpha) at given lengths L0; each is "
+                  "certified (roots where J_FK is singular are reported apart, with their "
+                  "ranks).", _fk)
+    _add_lengths(fk)
+    _add_seed(fk, "seed of the random starts: the same seed and number of starts give the same "
+                  "solutions, in this process or on Dask (default 0)")
+    _add_budget(fk, 100_000, "try at most N starts (default 100000; the search stops earlier "
+                             "when its completeness estimate says nothing is missing: "
+                             "Good-Turing coverage and Chao1, see sagedu.search)")
     hopping = fk.add_mutually_exclusive_group()
     hopping.add_argument("--no-hop", action="store_true",
                          help="do not follow the solutions' branches through their folds back "
@@ -448,10 +480,8 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run the starts on an existing Dask cluster, e.g. "
                             "tcp://127.0.0.1:8786")
-    fk.add_argument("--json", action="store_true",
-                    help="print one JSON object (solutions with hits and first_found, starts, "
-                         "seconds, coverage, estimated_total, why it stopped)")
-    fk.set_defaults(func=_fk)
+    _add_json(fk, " (solutions with hits and first_found, starts, seconds, coverage, "
+                  "estimated_total, why it stopped)")
 
 
 # ------------------------------------------------------------------------ fold
@@ -577,16 +607,10 @@ def _fold_fk(args: argparse.Namespace) -> int:
             bar.set(f"{text} in [{bounds[0]:g}, {bounds[1]:g}], locating its folds to "
                     f"{args.dps} digits")
 
-        try:
-            ends = follow_to_ends(sols, args.along, args.direction, bounds, dps=args.dps,
-                                  max_folds=args.max_folds, perturb=not args.no_perturb,
-                                  seed=args.seed, robot=follow_robot, h=args.step,
-                                  progress=status)
-        except Interrupted as exc:
-            bar.close()
-            if exc.partial is not None:
-                _fold_fk_report(args, exc.partial)
-            raise
+        ends = _interruptible(bar, lambda part: _fold_fk_report(args, part), lambda: follow_to_ends(
+            sols, args.along, args.direction, bounds, dps=args.dps, max_folds=args.max_folds,
+            perturb=not args.no_perturb, seed=args.seed, robot=follow_robot, h=args.step,
+            progress=status))
     return _fold_fk_report(args, ends)
 
 
@@ -643,10 +667,9 @@ def _fold_report(args: argparse.Namespace, robot, folds, missing, partial=False)
 
 def _add_fold(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fold`` command."""
-    fold = subparsers.add_parser(
-        "fold", help="locate and certify where IK or FK branches meet",
-        parents=[_quiet_parent()],
-        description="With --pose: from each IK solution at the pose, follow its branch along "
+    fold = _command(
+        subparsers, "fold", "locate and certify where IK or FK branches meet",
+        "With --pose: from each IK solution at the pose, follow its branch along "
                     "one pose coordinate (pseudo-arclength), locate the first fold to many "
                     "digits (Moore-Spence and the paper's determinant system), certify it "
                     "(Kantorovich) and classify it; exit status 1 if a branch does not fold "
@@ -656,16 +679,12 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
                     "cond J_IK and max Fx), the range's end, the model's edge or Fx -> 0; "
                     "through each fold the partner branch is followed until the length comes "
                     "back (a solution at the lengths, known or new) or turns again; exit "
-                    "status 1 if an end is neither certified nor explained.")
-    fold.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+                    "status 1 if an end is neither certified nor explained.", _fold)
     start = fold.add_mutually_exclusive_group(required=True)
-    start.add_argument("--pose", nargs="+", type=_decimal, metavar="V",
-                       help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad); the IK "
-                            "solutions there are followed along a pose coordinate")
-    start.add_argument("--L0", nargs="+", type=_positive_decimal, metavar="L",
-                       help="one unstretched length per cable (m); every FK solution there is "
-                            "followed along a length L0_i to its branch's end (paper section "
-                            "IV.A): a certified fold, the range's end or an explained stop")
+    _add_pose(start, False, "; the IK solutions there are followed along a pose coordinate")
+    _add_lengths(start, False, "; every FK solution there is followed along a length L0_i to "
+                               "its branch's end (paper section IV.A): a certified fold, the "
+                               "range's end or an explained stop")
     fold.add_argument("--along", required=True, type=_along, metavar="PARAM",
                       help=f"the parameter that moves: a pose coordinate ({', '.join(_COORDS)})"
                            " with --pose, a length L0_1 ... L0_n with --L0")
@@ -688,26 +707,20 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
                       help="--L0: follow the branches on where an attachment rises above its "
                            "anchor's height (eq. 2 holds there; a suspended robot's model "
                            "stops at that edge, end 'model_edge')")
-    fold.add_argument("--max-starts", type=_count, default=100_000, metavar="N",
-                      help="--L0: at most N starts of the FK search (default 100000; it "
-                           "stops earlier by its completeness estimate)")
-    fold.add_argument("--time-limit", type=_positive, default=None, metavar="SECONDS",
-                      help="--L0: stop the FK search after that many seconds")
+    _add_budget(fold, 100_000, "--L0: at most N starts of the FK search (default 100000; it "
+                               "stops earlier by its completeness estimate)",
+                "--L0: stop the FK search after that many seconds")
     fold.add_argument("--step", type=_positive, default=0.01,
                       help="initial arclength step (scaled units; default 0.01)")
     lo, hi = DPS_RANGE
     fold.add_argument("--dps", type=_dps, default=40,
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
                            "about dps - 5 digits are certified)")
-    fold.add_argument("--seed", type=_seed, default=0,
-                      help="seed of the IK or FK search's random starts (default 0)")
-    fold.add_argument("--json", action="store_true",
-                      help="print one JSON object: the folds (value, digits, certified, "
-                           "radius, type, det J, min Fx) and the branches without a fold; "
-                           "with --L0 also 'branches' (per starting FK solution: pose, end, "
-                           "value, digits, certified, type, det_J_FK, det_J, cond_J_IK, "
-                           "max_Fx, pair, partner_chain) and 'counts'")
-    fold.set_defaults(func=_fold)
+    _add_seed(fold, "seed of the IK or FK search's random starts (default 0)")
+    _add_json(fold, ": the folds (value, digits, certified, radius, type, det J, min Fx) and "
+                    "the branches without a fold; with --L0 also 'branches' (per starting FK "
+                    "solution: pose, end, value, digits, certified, type, det_J_FK, det_J, "
+                    "cond_J_IK, max_Fx, pair, partner_chain) and 'counts'")
 
 
 # ------------------------------------------------------------------------ reproduce
@@ -786,29 +799,23 @@ def _figures(args: argparse.Namespace) -> int:
 
 def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` and ``figures`` commands."""
-    rep = subparsers.add_parser(
-        "reproduce", help="compute the paper's numbers and compare", parents=[_quiet_parent()],
-        description="Compute every number of the paper that sagedu reproduces and print a "
-                    "table (id, paper, computed, agreement, note). Ids are stable: see "
-                    "sagedu.reproduce.")
+    rep = _command(subparsers, "reproduce", "compute the paper's numbers and compare",
+                   "Compute every number of the paper that sagedu reproduces and print a table "
+                   "(id, paper, computed, agreement, note). Ids are stable: see "
+                   "sagedu.reproduce.", _reproduce, robot=False)
     rep.add_argument("--only", metavar="SECTION",
                      help="a section or prefix: III, III.A.1, III.A.2, IV, IV.A")
     rep.add_argument("--dps", type=_dps, default=40,
                      help="working digits of the section III computations (default 40, within "
                           "the supported 20..100; the ranks and types do not depend on it)")
-    rep.add_argument("--json", action="store_true",
-                     help="print one JSON object: the rows (id, quantity, paper, computed, "
-                          "agrees, note)")
-    rep.set_defaults(func=_reproduce)
-    fig = subparsers.add_parser(
-        "figures", help="regenerate the paper's figures", parents=[_quiet_parent()],
-        description="Regenerate the paper's figures that sagedu reproduces (Fig. 3, Fig. 4 "
-                    "left and right: the cross-section of sagedu.workspace; Fig. 5 and 6: "
-                    "COGIRO's FK singularity, from the section IV experiment, kept on disk by "
-                    "sagedu.memo) as PNG files.")
+    _add_json(rep, ": the rows (id, quantity, paper, computed, agrees, note)")
+    fig = _command(subparsers, "figures", "regenerate the paper's figures",
+                   "Regenerate the paper's figures that sagedu reproduces (Fig. 3, Fig. 4 left "
+                   "and right: the cross-section of sagedu.workspace; Fig. 5 and 6: COGIRO's FK "
+                   "singularity, from the section IV experiment, kept on disk by sagedu.memo) "
+                   "as PNG files.", _figures, robot=False)
     fig.add_argument("--out", default="figures",
                      help="output folder, created if need be (default: figures)")
-    fig.set_defaults(func=_figures)
 
 
 # ------------------------------------------------------------------------ workspace, path
@@ -828,18 +835,10 @@ def _workspace(args: argparse.Namespace) -> int:
 
 
 def _reported(args: argparse.Namespace, desc: str, report, run) -> int:
-    """``report(args, run(status))`` with a status line; on Ctrl-C, report the part done (the
-    ``partial`` of :class:`sagedu.errors.Interrupted`) and stop."""
-    from .errors import Interrupted
-
+    """``report(args, run(status))`` with a status line; on Ctrl-C, report the part done and
+    stop (:func:`_interruptible`)."""
     with _progress(args, desc) as bar:
-        try:
-            result = run(bar.set)
-        except Interrupted as exc:
-            bar.close()
-            if exc.partial is not None:
-                report(args, exc.partial)
-            raise
+        result = _interruptible(bar, lambda part: report(args, part), lambda: run(bar.set))
     return report(args, result)
 
 
@@ -901,14 +900,12 @@ def _path_report(args: argparse.Namespace, ans) -> int:
 
 def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``workspace`` and ``path`` commands."""
-    ws = subparsers.add_parser(
-        "workspace", help="trace a cross-section's singular and length-limit curves",
-        parents=[_quiet_parent()],
-        description="Trace the curves that bound a cross-section of the workspace in a plane "
-                    "(paper Fig. 4 right): fold curves (sing), where two IK branches meet, and "
-                    "length-limit curves L0_i = max_length, by pseudo-arclength, with events "
-                    "and a certified sample of points.")
-    ws.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
+    ws = _command(subparsers, "workspace",
+                  "trace a cross-section's singular and length-limit curves",
+                  "Trace the curves that bound a cross-section of the workspace in a plane "
+                  "(paper Fig. 4 right): fold curves (sing), where two IK branches meet, and "
+                  "length-limit curves L0_i = max_length, by pseudo-arclength, with events and "
+                  "a certified sample of points.", _workspace)
     ws.add_argument("--plane", default="z=2", help="the fixed coordinate: x=V, y=V or z=V "
                                                    "(default z=2; orientation R = I)")
     ws.add_argument("--box", nargs=4, type=_finite, required=True,
@@ -920,27 +917,21 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
     ws.add_argument("--scan", type=int, default=2,
                     help="scan lines across the box that seed more curves (default 2)")
     _add_length_limit(ws)
-    ws.add_argument("--seed", type=_seed, default=0, help="seed of the IK searches")
-    ws.add_argument("--json", action="store_true",
-                    help="print one JSON object: curves (kind, cable, branch, active, points), "
-                         "traced (events, certified sample), reference")
-    ws.set_defaults(func=_workspace)
-    pa = subparsers.add_parser(
-        "path", help="can two IK solutions be joined without a singularity?",
-        parents=[_quiet_parent()],
-        description="Decide whether IK solutions I and J at the pose can be joined by a path "
-                    "in (pose, L0) space keeping J_IK regular: a proof that none exists when "
-                    "det J_IK has opposite signs at them, else a search over a grid of poses "
-                    "in a plane through the pose (exit status 0 if a path is found, 1 if "
-                    "none exists or it is undecided; the reason says which).")
-    pa.add_argument("robot", metavar="ROBOT", help=_ROBOT_HELP)
-    pa.add_argument("--pose", nargs="+", type=_decimal, required=True, metavar="V",
-                    help="X Y Z [ROLL PITCH YAW]: centre of mass (m), angles (rad)")
+    _add_seed(ws, "seed of the IK searches")
+    _add_json(ws, ": curves (kind, cable, branch, active, points), traced (events, certified "
+                  "sample), reference")
+    pa = _command(subparsers, "path", "can two IK solutions be joined without a singularity?",
+                  "Decide whether IK solutions I and J at the pose can be joined by a path in "
+                  "(pose, L0) space keeping J_IK regular: a proof that none exists when det J_IK "
+                  "has opposite signs at them, else a search over a grid of poses in a plane "
+                  "through the pose (exit status 0 if a path is found, 1 if none exists or it "
+                  "is undecided; the reason says which).", _path)
+    _add_pose(pa)
     pa.add_argument("--from", dest="from_", type=int, required=True, metavar="I",
                     help="the first IK solution, from 1 (as 'sagedu ik' numbers them)")
     pa.add_argument("--to", type=int, required=True, metavar="J", help="the second one")
     _add_length_limit(pa)
-    pa.add_argument("--seed", type=_seed, default=0, help="seed of the IK search")
+    _add_seed(pa, "seed of the IK search")
     pa.add_argument("--plane", choices=("x", "y", "z", "none"), default="z",
                     help="the pose coordinate kept fixed by the search for a path between "
                          "solutions with equal signs of det J_IK (default z; none: a 3-D grid "
@@ -949,10 +940,8 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
                     help="grid spacing of that search (m, default 0.1)")
     pa.add_argument("--radius", type=int, default=10,
                     help="the grid spans pose +- radius * spacing (default 10)")
-    pa.add_argument("--json", action="store_true",
-                    help="print one JSON object: exists, reason, path (pose, L0, Fx, Fz, "
-                         "certified), closest_approach, region")
-    pa.set_defaults(func=_path)
+    _add_json(pa, ": exists, reason, path (pose, L0, Fx, Fz, certified), closest_approach, "
+                  "region")
 
 
 # ------------------------------------------------------------------------ driver
