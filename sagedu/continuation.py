@@ -684,15 +684,19 @@ def follow_certified(system: System, u0, param, direction: int = 1, step: float 
         branch.end = {"reached": "reached", "step below h_min": "stalled",
                       "max_steps": "max_steps"}[done.stopped]
     except KeyboardInterrupt as exc:
-        # Ctrl-C stops the caller too; the branch followed so far goes with it
-        branch.end, branch.stopped = "interrupted", "interrupted"
-        branch.seconds = time.perf_counter() - t0
-        raise Interrupted(branch, "branch") from exc
+        raise _interrupted(branch, t0) from exc
     finally:
         bar.close()
     branch.last_step = last["h"]
     branch.seconds = time.perf_counter() - t0
     return branch
+
+
+def _interrupted(branch: Branch, t0: float) -> Interrupted:
+    """Ctrl-C stops the caller too: the branch followed so far (since ``t0``) goes with it."""
+    branch.end, branch.stopped = "interrupted", "interrupted"
+    branch.seconds = time.perf_counter() - t0
+    return Interrupted(branch, "branch")
 
 
 def _tangent_predict(system: System, name: str, p, u, dp, dps):
@@ -980,10 +984,7 @@ def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0
         else:
             branch.end, branch.stopped = "max_steps", f"max_steps = {max_steps} reached"
     except KeyboardInterrupt as exc:
-        # Ctrl-C stops the caller too; the branch followed so far goes with it
-        branch.end, branch.stopped = "interrupted", "interrupted"
-        branch.seconds = time.perf_counter() - t0
-        raise Interrupted(branch, "branch") from exc
+        raise _interrupted(branch, t0) from exc
     finally:
         bar.close()
     branch.seconds = time.perf_counter() - t0
