@@ -44,7 +44,10 @@ PARAGRAPHS: dict[str, str] = {
                      "    ``param`` is not a parameter of the system, or ``direction`` is not +1"
                      " or -1.\nConvergenceError\n"
                      "    ``u0`` is not a solution (Newton from it does not converge)."),
-    "figure_path": "path : str or Path, optional\n    Where to save the figure (PNG, 120 dpi).",
+    "figure_path_returns": ("path : str or Path, optional\n"
+                            "    Where to save the figure (PNG, 120 dpi).\n\n"
+                            "Returns\n-------\nmatplotlib.figure.Figure\n"
+                            "    The figure (saved to ``path`` if given)."),
     "bk_u": "bk : Backend, optional\n    The arithmetic (default: the one of ``u``).",
     "raises_pose": "InvalidInputError\n    An invalid pose.",
     "raises_u": "InvalidInputError\n    ``u`` has the wrong length.",

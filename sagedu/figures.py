@@ -32,6 +32,13 @@ from .paper import (
 __all__ = ["figure_3", "figure_4", "figure_4_right", "figure_5", "figure_6", "figures"]
 
 
+def _saved(fig, path):
+    """``fig``, saved first to ``path`` (PNG, 120 dpi) unless that is None."""
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
 @shared_docs
 def figure_3(branches: list[Branch], path=None):
     """Paper Fig. 3: det J_IK on both branches (left) and det J (right) against x_g.
@@ -40,11 +47,7 @@ def figure_3(branches: list[Branch], path=None):
     ----------
     branches : list of Branch
         The branches of :func:`sagedu.paper.marionet_branches`.
-    {figure_path}
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    {figure_path_returns}
 
     Examples
     --------
@@ -71,9 +74,7 @@ def figure_3(branches: list[Branch], path=None):
     a2.set_ylabel(r"$|\mathbf{J}|$")
     a1.set_title("det J_IK: the two branches meet where it vanishes")
     a2.set_title("det J: not zero at the fold")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    return _saved(fig, path)
 
 
 def figure_4(branches: list[Branch], path=None):
@@ -103,9 +104,7 @@ def figure_4(branches: list[Branch], path=None):
     ax.grid(alpha=0.3)
     if branches:
         ax.legend()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    return _saved(fig, path)
 
 
 def figure_4_right(section, path=None):
@@ -131,9 +130,7 @@ def figure_4_right(section, path=None):
                  f"{section.max_length:g} m\nbranches: sign of det J_IK; solid: the region's "
                  "border", fontsize=9)
     ax.legend(fontsize=7, loc="lower left")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    return _saved(fig, path)
 
 
 @shared_docs
@@ -151,11 +148,7 @@ def figure_5(study, k: int | None = None, path=None):
     k : int, optional
         Index into ``study.ends`` of a branch that ended at a located fold; default
         :func:`sagedu.paper.figure_5_branch`.
-    {figure_path}
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    {figure_path_returns}
 
     Raises
     ------
@@ -207,9 +200,7 @@ def figure_5(study, k: int | None = None, path=None):
     side.plot([], [], "C0-", label=f"sagging ({len(sag)}): Fx < w L0")
     side.legend(fontsize=8, loc="lower right")
     side.set_title("side view (along y)", fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    return _saved(fig, path)
 
 
 @shared_docs
@@ -222,11 +213,7 @@ def figure_6(study, k: int | None = None, path=None):
     study : sagedu.branch_ends.BranchEnds
     k : int, optional
         Default :func:`sagedu.paper.figure_5_branch` (the branch of Fig. 5).
-    {figure_path}
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    {figure_path_returns}
 
     Examples
     --------
@@ -247,9 +234,7 @@ def figure_6(study, k: int | None = None, path=None):
     ax.set_ylabel(r"condition number of $\mathbf{J}_{IK}$")
     ax.set_title(f"branch {k + 1}: J_IK stays regular up to the FK fold", fontsize=9)
     ax.grid(alpha=0.3, which="both")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    return _saved(fig, path)
 
 
 def figures(out_dir) -> list[Path]:
