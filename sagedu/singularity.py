@@ -34,7 +34,7 @@ from .docstrings import shared_docs
 from .errors import ConvergenceError, InvalidInputError, SageduError
 from .kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from .newton import NewtonResult, newton
-from .systems import System, state_value
+from .systems import OneEquationMore, System, state_value
 
 __all__ = ["MooreSpence", "DeterminantSystem", "Fold", "fold_value", "locate_fold",
            "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL",
@@ -410,7 +410,7 @@ def _mp_det_inv(M, inverse: bool):
 
 
 @shared_docs
-class DeterminantSystem(_FoldSystem):
+class DeterminantSystem(OneEquationMore, _FoldSystem):
     """The paper's augmented system ``(F(y), det M(y) / D_ref)`` (module docstring), with
     the determinant's gradient from Jacobi's formula.
 
@@ -466,19 +466,9 @@ class DeterminantSystem(_FoldSystem):
         self.D_ref = float(np.exp(np.sum(np.log(np.linalg.norm(Ms, axis=0))) - log_c))
 
     @property
-    def n_unknowns(self) -> int:
-        """Those of ``aug``."""
-        return self.aug.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of ``aug`` and the determinant."""
-        return self.aug.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The names of ``aug``'s unknowns."""
-        return self.aug.names
+    def inner(self) -> System:
+        """``aug``: the unknowns are its own, the equations its own and the determinant."""
+        return self.aug
 
     @property
     def equation_scale(self) -> np.ndarray:

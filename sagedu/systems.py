@@ -39,7 +39,8 @@ from .kinematics import (
 from .pose import COORDINATES, Pose
 from .robot import Robot
 
-__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value"]
+__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
+           "OneEquationMore"]
 
 
 def _arb_prec() -> int:
@@ -826,6 +827,40 @@ def exact_coordinates(pose) -> np.ndarray:
                                 "pitch, yaw)")
     return exact_array(q, "pose")
 
+
+
+class OneEquationMore:
+    """A mixin for a system built on another, ``inner``, with its unknowns and one equation
+    more (:class:`sagedu.singularity.DeterminantSystem`: a determinant;
+    :class:`sagedu.workspace.Pinned`: a pinned unknown). The class says which system is
+    ``inner``.
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> class Extended(OneEquationMore):
+    ...     inner = ik
+    >>> Extended().n_unknowns == ik.n_unknowns, Extended().n_equations - ik.n_equations
+    (True, 1)
+    """
+
+    inner: Any
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of ``inner``."""
+        return self.inner.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of ``inner``, and the one more."""
+        return self.inner.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The names of ``inner``'s unknowns."""
+        return self.inner.names
 
 
 def _state_entry(key: str, doc: str) -> property:

@@ -49,7 +49,7 @@ from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduErro
 from .newton import newton
 from .robot import Robot
 from .singularity import MooreSpence, classify
-from .systems import System, ik_system
+from .systems import OneEquationMore, System, ik_system
 
 __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
@@ -170,6 +170,8 @@ def plane_system(robot: Robot, plane: Plane, a: float, b: float) -> System:
     Returns
     -------
     System
+        The IK system at that pose with the plane's two coordinates freed
+        (:meth:`sagedu.systems.System.free`), first among the unknowns.
 
     Examples
     --------
@@ -243,7 +245,7 @@ class FoldCurve(MooreSpence):
         self._gscale = np.maximum(g, 1e-12 * float(np.max(g)))
 
 
-class Pinned:
+class Pinned(OneEquationMore):
     """A system made one equation longer by the row ``w_k - value = 0``.
 
     On a curve system (one equation short of square) this is the square system of one point
@@ -285,19 +287,9 @@ class Pinned:
         return self.n_unknowns == self.n_equations
 
     @property
-    def n_unknowns(self) -> int:
-        """Those of the base."""
-        return self.base.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of the base and the pin."""
-        return self.base.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The base's."""
-        return self.base.names
+    def inner(self):
+        """The base: the unknowns are its own, the equations its own and the pin."""
+        return self.base
 
     @property
     def positive(self) -> np.ndarray:
@@ -389,6 +381,7 @@ def full_system(robot: Robot, pose) -> System:
     Returns
     -------
     System
+        The IK system at ``pose`` with ``x, y, z, roll, pitch, yaw`` freed, in that order.
 
     Examples
     --------
