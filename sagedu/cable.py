@@ -449,7 +449,8 @@ def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
     Raises
     ------
     InvalidInputError
-        As :func:`irvine`.
+        Data that :func:`irvine` rejects (``EA`` aside): non-finite or non-numeric values,
+        ``Fx < 0``, non-positive ``L0``, ``mu`` or ``g``, shapes that do not broadcast.
 
     Examples
     --------

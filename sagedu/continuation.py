@@ -198,7 +198,8 @@ class Branch:
         Raises
         ------
         InvalidInputError
-            ``name`` is not an unknown of the system.
+            ``name`` is not an unknown of :attr:`system` (:meth:`sagedu.systems.System.index`
+            finds it).
 
         Examples
         --------

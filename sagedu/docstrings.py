@@ -52,6 +52,11 @@ PARAGRAPHS: dict[str, str] = {
     "raises_pose": "InvalidInputError\n    An invalid pose.",
     "raises_u": "InvalidInputError\n    ``u`` has the wrong length.",
     "system": "system : sagedu.systems.System\n    A square system.",
+    "widget_display": "An :class:`ipywidgets.VBox`; display it (last expression of a cell).",
+    "ik_tau_beta": ("robot, pose, L0\n    As in :func:`sagedu.kinematics.ik_residual`.\n"
+                    "tau, beta : sequences of n numbers\n"
+                    "    Tension at B (N, > 0) and angle of the force above the horizontal (rad),"
+                    " paper\n    section II."),
 }
 
 _PLACEHOLDER = re.compile(r"^([ \t]*)\{(\w+)\}[ \t]*$", re.MULTILINE)

@@ -872,16 +872,13 @@ def _tau_beta(bk, Fx, Fz):
     return bk.hypot(Fx, Fz), bk.atan2(Fz, Fx)
 
 
+@shared_docs
 def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     """The IK residual in the ``(L0, tau, beta)`` unknowns (``Fx = tau cos beta``, ...).
 
     Parameters
     ----------
-    robot, pose, L0
-        As in :func:`ik_residual`.
-    tau, beta : sequences of n numbers
-        Tension at B (N, > 0) and angle of the force above the horizontal (rad), paper
-        section II.
+    {ik_tau_beta}
 
     Returns
     -------
@@ -908,14 +905,14 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     return ik_residual(robot, pose, L0, tau * bk.cos(beta), tau * bk.sin(beta))
 
 
+@shared_docs
 def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
     """Jacobian of :func:`ik_residual_tau_beta`, ``(2n + 6) x 3n``; its lower-middle block
     ``C1^s`` is the wrench matrix ``J`` of eq. 5.
 
     Parameters
     ----------
-    robot, pose, L0, tau, beta
-        As in :func:`ik_residual_tau_beta`.
+    {ik_tau_beta}
 
     Returns
     -------

@@ -597,7 +597,7 @@ def figure_5_branch(study) -> int:
     Raises
     ------
     NoSolutionError
-        No branch ended at a located fold.
+        No branch of ``study`` ended at a located fold (every end's ``fold`` is None).
 
     Examples
     --------

@@ -488,8 +488,6 @@ def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords
 def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeometry:
     """Move the artists of :func:`plot_robot` to a new state, show them, and return it.
 
-    Raises what :func:`robot_geometry` raises, leaving the artists as they were.
-
     Parameters
     ----------
     artists : RobotArtists
@@ -506,7 +504,8 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     Raises
     ------
     InvalidInputError
-        The state does not fit the robot.
+        What :func:`robot_geometry` raises (a state that does not fit the robot); the artists
+        are left as they were.
 
     Examples
     --------

@@ -207,6 +207,8 @@ class Robot:
         Returns
         -------
         Robot
+            A new robot (this one is unchanged), its exact data those written for the fields
+            not changed.
 
         Examples
         --------

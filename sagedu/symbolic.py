@@ -656,6 +656,7 @@ def kernel(family: str, order: int, subset: tuple[str, ...] | None = None) -> De
     Returns
     -------
     DerivativeKernel
+        Its ``pattern`` names the nonzero derivatives; calling it evaluates them.
 
     Examples
     --------

@@ -709,7 +709,8 @@ class System:
         Raises
         ------
         InvalidInputError
-            ``param`` is not a parameter of this robot.
+            ``param`` names neither a pose coordinate nor a cable quantity (``L0``, ``Fx``,
+            ``Fz``, ``alpha`` of cable 1 to n) of this robot.
 
         Examples
         --------
@@ -785,7 +786,7 @@ class System:
         Raises
         ------
         InvalidInputError
-            ``param`` is not an unknown of this system.
+            ``param`` is not an unknown of this system (not freed: :meth:`free`).
 
         Examples
         --------

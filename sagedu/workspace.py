@@ -1479,6 +1479,7 @@ def grid_section(robot: Robot, plane: Plane | str, box, shape=(10, 10),
     Returns
     -------
     GridSection
+        The counts of IK solutions of each sign of ``det J_IK`` at every grid point.
 
     Examples
     --------
@@ -1686,6 +1687,7 @@ def scaled_conditioning(system: System, u) -> float:
     Returns
     -------
     float
+        In ``[0, 1]``; 1 when the scaled Jacobian is a multiple of an orthogonal matrix.
 
     Examples
     --------

@@ -13,6 +13,7 @@ import ipywidgets as w
 
 from ..cable import G, cable_forces
 from ..cable_models import CableModels
+from ..docstrings import shared_docs
 from ..errors import SageduError
 from ..plots import plot_cable, update_cable
 from ..robots import CABLE_EA, CABLE_MU
@@ -221,6 +222,7 @@ def _readout(m: CableModels) -> str:
     return f"<table style='font-family:monospace;font-size:90%'>{body}</table>"
 
 
+@shared_docs
 def cable_explorer(L0: float = 10.0, Fx: float = 10.0, Fz: float = -2.0, EA: float = CABLE_EA,
                    mu: float = CABLE_MU, g: float = G, dpi: int = 80) -> CableExplorer:
     """An interactive sagging cable, next to the straight ideal and elastic cables.
@@ -244,7 +246,12 @@ def cable_explorer(L0: float = 10.0, Fx: float = 10.0, Fz: float = -2.0, EA: flo
     Returns
     -------
     CableExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
+
+    See Also
+    --------
+    sagedu.plots.plot_cable : The figure.
+    sagedu.cable_models.cable_models : The three cables drawn and read out.
 
     Examples
     --------

@@ -12,6 +12,7 @@ import html
 import ipywidgets as w
 import numpy as np
 
+from ..docstrings import shared_docs
 from ..plots import plot_robot, update_robot
 from .common import PIXEL_RATIO, BlitPNG, figure_image, html_table, png
 
@@ -276,6 +277,7 @@ def _quantity(state: dict, quantity: str) -> float:
     return float(state_value(state, quantity))
 
 
+@shared_docs
 def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step: float = 1e-3,
                          max_order: int = 1) -> CogiroFoldExplorer:
     """COGIRO's FK branches (paper section IV.A) with one slider on ``L0^1``.
@@ -303,7 +305,7 @@ def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step:
     Returns
     -------
     CogiroFoldExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
 
     Examples
     --------

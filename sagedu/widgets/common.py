@@ -47,6 +47,7 @@ def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     Returns
     -------
     bytes
+        The PNG file's content.
 
     Examples
     --------
@@ -95,6 +96,7 @@ def png_pixels(pixels) -> bytes:
     Returns
     -------
     bytes
+        A PNG file: signature, ``IHDR``, one ``IDAT``, ``IEND``.
 
     Examples
     --------

@@ -14,6 +14,7 @@ import ipywidgets as w
 import numpy as np
 
 from ..certify import Certificate, certify
+from ..docstrings import shared_docs
 from ..errors import InvalidInputError
 from ..paper import MARIONET_POSE
 from ..plots import plot_robot, update_robot
@@ -314,6 +315,7 @@ class KinematicsExplorer(w.VBox):
         return f"<div>{head}<br>{table}</div>"
 
 
+@shared_docs
 def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict | None = None,
                         span=0.02, step: float = 0.0005, max_halvings: int = 6,
                         dpi: int = 72) -> KinematicsExplorer:
@@ -351,7 +353,7 @@ def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict |
     Returns
     -------
     KinematicsExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
 
     Raises
     ------

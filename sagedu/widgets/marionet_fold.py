@@ -12,6 +12,7 @@ import ipywidgets as w
 import numpy as np
 
 from ..continuation import point_diagnostics
+from ..docstrings import shared_docs
 from ..newton import newton
 from ..paper import first_fold, marionet_branches
 from ..plots import plot_branches
@@ -189,6 +190,7 @@ class MarionetFoldExplorer(w.VBox):
         return head + html_table(rows)
 
 
+@shared_docs
 def marionet_fold_explorer(branches=None, fold=None, step: float = 2.5e-5, dpi: int = 72,
                            quantity: str = "L0_3") -> MarionetFoldExplorer:
     """MARIONET-CRANE's fold (paper section III.A.2) with a slider on ``x_g``.
@@ -222,7 +224,7 @@ def marionet_fold_explorer(branches=None, fold=None, step: float = 2.5e-5, dpi: 
     Returns
     -------
     MarionetFoldExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
 
     Raises
     ------

@@ -11,6 +11,7 @@ import html
 import ipywidgets as w
 import numpy as np
 
+from ..docstrings import shared_docs
 from ..errors import SageduError
 from ..kinematics import cable_angles
 from ..paper import symmetric_solution
@@ -218,6 +219,7 @@ class SymmetricExplorer(w.VBox):
         ])
 
 
+@shared_docs
 def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
                        step_mm: float = 1.0, dpi: int = 72) -> SymmetricExplorer:
     """The symmetric robot of paper section III.A.1 at, and near, its symmetric pose.
@@ -251,7 +253,7 @@ def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
     Returns
     -------
     SymmetricExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
 
     Raises
     ------
