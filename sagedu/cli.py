@@ -111,8 +111,7 @@ def _dps(text: str) -> int:
 
 def _quiet_parent() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(add_help=False)
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="no progress reports on stderr")
+    _flag(p, "-q", "--quiet", help="no progress reports on stderr")
     return p
 
 
@@ -420,9 +419,14 @@ def _add_budget(p: argparse.ArgumentParser, max_starts: int, starts_help: str,
                    help=time_help)
 
 
+def _flag(p, *names: str, help: str) -> None:
+    """An option without a value, true if given; ``p`` a parser or a group."""
+    p.add_argument(*names, action="store_true", help=help)
+
+
 def _add_json(p: argparse.ArgumentParser, contents: str) -> None:
     """``--json``: print one JSON object, whose ``contents`` the help states."""
-    p.add_argument("--json", action="store_true", help="print one JSON object" + contents)
+    _flag(p, "--json", help="print one JSON object" + contents)
 
 
 def _add_length_limit(p: argparse.ArgumentParser) -> None:
@@ -430,8 +434,7 @@ def _add_length_limit(p: argparse.ArgumentParser) -> None:
     limit.add_argument("--max-length", type=_positive, default=None, metavar="M",
                        help="keep only solutions with every L0 <= M metres (default: the "
                             "robot's max_length, if it has one)")
-    limit.add_argument("--no-limit", action="store_true",
-                       help="ignore any length limit, the robot's included")
+    _flag(limit, "--no-limit", help="ignore any length limit, the robot's included")
 
 
 def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
@@ -461,18 +464,15 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
                              "when its completeness estimate says nothing is missing: "
                              "Good-Turing coverage and Chao1, see sagedu.search)")
     hopping = fk.add_mutually_exclusive_group()
-    hopping.add_argument("--no-hop", action="store_true",
-                         help="do not follow the solutions' branches through their folds back "
-                              "to the lengths (branch hopping finds solutions random starts "
-                              "miss; by default it runs only when the starts leave doubt: "
-                              "stopped by a limit, or a solution reached once)")
-    hopping.add_argument("--hop", action="store_true",
-                         help="always hop from every solution (about a minute per solution "
-                              "on COGIRO)")
-    fk.add_argument("--above-anchors", action="store_true",
-                    help="also the solutions with an attachment above its anchor (outside the "
-                         "suspended model of paper section II, where the equations still "
-                         "hold)")
+    _flag(hopping, "--no-hop", help="do not follow the solutions' branches through their folds "
+                                    "back to the lengths (branch hopping finds solutions random "
+                                    "starts miss; by default it runs only when the starts leave "
+                                    "doubt: stopped by a limit, or a solution reached once)")
+    _flag(hopping, "--hop", help="always hop from every solution (about a minute per solution on "
+                                 "COGIRO)")
+    _flag(fk, "--above-anchors", help="also the solutions with an attachment above its anchor "
+                                      "(outside the suspended model of paper section II, where the "
+                                      "equations still hold)")
     where = fk.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_count, default=None, metavar="N",
                        help="run the starts on a Dask LocalCluster of N worker processes on "
@@ -700,13 +700,11 @@ def _add_fold(subparsers: argparse._SubParsersAction) -> None:
     fold.add_argument("--max-folds", type=_count, default=4, metavar="N",
                       help="--L0: folds followed per branch, the first and the partner chain "
                            "after it (default 4)")
-    fold.add_argument("--no-perturb", action="store_true",
-                      help="--L0: skip the paper's perturbation check (lengths moved by < "
-                           "0.01 mm, homotopy back) at each first fold")
-    fold.add_argument("--past-anchors", action="store_true",
-                      help="--L0: follow the branches on where an attachment rises above its "
-                           "anchor's height (eq. 2 holds there; a suspended robot's model "
-                           "stops at that edge, end 'model_edge')")
+    _flag(fold, "--no-perturb", help="--L0: skip the paper's perturbation check (lengths moved by "
+                                     "< 0.01 mm, homotopy back) at each first fold")
+    _flag(fold, "--past-anchors", help="--L0: follow the branches on where an attachment rises "
+                                       "above its anchor's height (eq. 2 holds there; a suspended "
+                                       "robot's model stops at that edge, end 'model_edge')")
     _add_budget(fold, 100_000, "--L0: at most N starts of the FK search (default 100000; it "
                                "stops earlier by its completeness estimate)",
                 "--L0: stop the FK search after that many seconds")
