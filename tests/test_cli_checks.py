@@ -46,9 +46,9 @@ def no_search(monkeypatch):
 
     import sagedu.solutions
 
-    monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
-    monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
     for name in ("sagedu.figures", "sagedu.reproduce"):  # where figures() lives
+        # imported before the searches are replaced: a module imported while they are would
+        # keep `refuse` as its own ik_solutions for the rest of the session
         try:
             module = importlib.import_module(name)
         except ImportError:
@@ -56,6 +56,8 @@ def no_search(monkeypatch):
         if callable(getattr(module, "figures", None)):
             monkeypatch.setattr(module, "figures", refuse)
             break
+    monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
+    monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
 
 
 def _usage_error(status, out, err, *fragments):
