@@ -826,7 +826,7 @@ def _workspace(args: argparse.Namespace) -> int:
 
     robot = load(args.robot)
     plane = Plane.parse(args.plane)
-    limit = None if args.no_limit else (args.max_length or robot.max_length)
+    limit = math.inf if args.no_limit else (args.max_length or robot.max_length)
     return _reported(args, "sagedu workspace", _workspace_report, lambda status: cross_section(
         robot, plane, args.box, limit, reference=args.reference, scan=args.scan,
         seed=args.seed, progress=status))
@@ -849,7 +849,8 @@ def _workspace_report(args: argparse.Namespace, cx) -> int:
     a, b = cx.plane.coords
     print(f"{cx.robot.name}, plane {cx.plane.fixed} = {cx.plane.value}, box {a} in "
           f"[{cx.box[0]:g}, {cx.box[1]:g}], {b} in [{cx.box[2]:g}, {cx.box[3]:g}], "
-          f"limit {cx.max_length} m: {len(cx.curves)} curve(s), {cx.seconds:.1f} s")
+          f"limit {'none' if cx.max_length is None else f'{cx.max_length:g} m'}: "
+          f"{len(cx.curves)} curve(s), {cx.seconds:.1f} s")
     for k, c in enumerate(cx.curves):
         name = "sing" if c.kind == "sing" else f"L0_{c.cable} = {cx.max_length:g}"
         certs = c.certificates.values()
@@ -890,7 +891,7 @@ def _path_report(args: argparse.Namespace, ans) -> int:
         print(ans.reason)
         for k, p in enumerate(ans.path):
             if p["node"]:
-                print(f"  {k}: pose {' '.join(f'{v:.6g}' for v in p['pose'][:3])}, L0 "
+                print(f"  {k}: pose {' '.join(f'{v:.9g}' for v in p['pose'][:3])}, L0 "
                       f"{' '.join(f'{v:.6g}' for v in p['L0'])}, certified {p['certified']}, "
                       f"det J_IK sign {p['det_sign']:+d}")
     return 0 if ans.exists else 1
@@ -922,8 +923,9 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
                   "Decide whether IK solutions I and J at the pose can be joined by a path in "
                   "(pose, L0) space keeping J_IK regular: a proof that none exists when det J_IK "
                   "has opposite signs at them, else a search over a grid of poses in a plane "
-                  "through the pose (exit status 0 if a path is found, 1 if none exists or it "
-                  "is undecided; the reason says which).", _path)
+                  "through the pose, then loops of poses round the cusps of the fold curves in "
+                  "the grid's box (exit status 0 if a path is found, 1 if none exists or it is "
+                  "undecided; the reason says which).", _path)
     _add_pose(pa)
     pa.add_argument("--from", dest="from_", type=int, required=True, metavar="I",
                     help="the first IK solution, from 1 (as 'sagedu ik' numbers them)")
@@ -938,8 +940,8 @@ def _add_workspace(subparsers: argparse._SubParsersAction) -> None:
                     help="grid spacing of that search (m, default 0.1)")
     pa.add_argument("--radius", type=int, default=10,
                     help="the grid spans pose +- radius * spacing (default 10)")
-    _add_json(pa, ": exists, reason, path (pose, L0, Fx, Fz, certified), closest_approach, "
-                  "region")
+    _add_json(pa, ": exists, reason, path (pose, L0, Fx, Fz, certified, det_J_IK), "
+                  "closest_approach, extremes, region")
 
 
 # ------------------------------------------------------------------------ driver
