@@ -368,7 +368,7 @@ def _fk(args: argparse.Namespace) -> int:
     from .search import fk_search
 
     robot = load(args.robot)
-    hop = False if args.no_hop else (True if args.hop else "auto")
+    hop = "auto" if args.hop is None else args.hop
     return _search(args, robot, "FK", lambda cb: fk_search(
         robot, args.L0, seed=args.seed, max_starts=args.max_starts, time_limit=args.time_limit,
         hop=hop, workers=args.workers, scheduler=args.scheduler, progress=cb,
@@ -463,13 +463,13 @@ def _add_ik_fk(subparsers: argparse._SubParsersAction) -> None:
     _add_budget(fk, 100_000, "try at most N starts (default 100000; the search stops earlier "
                              "when its completeness estimate says nothing is missing: "
                              "Good-Turing coverage and Chao1, see sagedu.search)")
-    hopping = fk.add_mutually_exclusive_group()
-    _flag(hopping, "--no-hop", help="do not follow the solutions' branches through their folds "
-                                    "back to the lengths (branch hopping finds solutions random "
-                                    "starts miss; by default it runs only when the starts leave "
-                                    "doubt: stopped by a limit, or a solution reached once)")
-    _flag(hopping, "--hop", help="always hop from every solution (about a minute per solution on "
-                                 "COGIRO)")
+    # three states: auto (neither flag), always (--hop), never (--no-hop)
+    fk.add_argument("--hop", action=argparse.BooleanOptionalAction, default=None,
+                    help="follow the solutions' branches through their folds back to the "
+                         "lengths (branch hopping finds solutions random starts miss): --hop "
+                         "always, from every solution (about a minute per solution on COGIRO); "
+                         "--no-hop never; by default only when the starts leave doubt "
+                         "(stopped by a limit, or a solution reached once)")
     _flag(fk, "--above-anchors", help="also the solutions with an attachment above its anchor "
                                       "(outside the suspended model of paper section II, where the "
                                       "equations still hold)")

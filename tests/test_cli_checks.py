@@ -544,3 +544,13 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
         parser.parse_args(argv)  # SystemExit (a failing test) if the README is wrong
     timings = text.split("## What sagedu computes for the paper", 1)[1][:600]
     assert "2-core Intel Xeon" in timings and "load average" in timings
+
+
+@pytest.mark.parametrize(("flags", "hop"), [((), None), (("--hop",), True),
+                                            (("--no-hop",), False)])
+def test_fk_hop_has_three_states(flags, hop):
+    """fk's branch hopping: automatic unless --hop (always) or --no-hop (never) is given."""
+    from sagedu.cli import build_parser
+
+    args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
+    assert args.hop is hop
