@@ -46,9 +46,9 @@ def no_search(monkeypatch):
 
     import sagedu.solutions
 
-    monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
-    monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
     for name in ("sagedu.figures", "sagedu.reproduce"):  # where figures() lives
+        # imported before the searches are replaced: a module imported while they are would
+        # keep `refuse` as its own ik_solutions for the rest of the session
         try:
             module = importlib.import_module(name)
         except ImportError:
@@ -56,6 +56,8 @@ def no_search(monkeypatch):
         if callable(getattr(module, "figures", None)):
             monkeypatch.setattr(module, "figures", refuse)
             break
+    monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
+    monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
 
 
 def _usage_error(status, out, err, *fragments):
@@ -542,3 +544,13 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
         parser.parse_args(argv)  # SystemExit (a failing test) if the README is wrong
     timings = text.split("## What sagedu computes for the paper", 1)[1][:600]
     assert "2-core Intel Xeon" in timings and "load average" in timings
+
+
+@pytest.mark.parametrize(("flags", "hop"), [((), None), (("--hop",), True),
+                                            (("--no-hop",), False)])
+def test_fk_hop_has_three_states(flags, hop):
+    """fk's branch hopping: automatic unless --hop (always) or --no-hop (never) is given."""
+    from sagedu.cli import build_parser
+
+    args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
+    assert args.hop is hop
