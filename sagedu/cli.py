@@ -983,10 +983,8 @@ def _add_combined(subparsers: argparse._SubParsersAction) -> None:
                     "of section IV (COGIRO), watch J_IK along it, and locate, certify and "
                     "classify every sign change of the square IK's determinant "
                     "(sagedu.paper.cogiro_combined_search).")
-    cb.add_argument("--short", action="store_true",
-                    help="only the FK branch from the IK pose (one fold, one curve)")
-    cb.add_argument("--json", action="store_true",
-                    help="print one JSON object: extent (per curve), found, summary")
+    _flag(cb, "--short", help="only the FK branch from the IK pose (one fold, one curve)")
+    _add_json(cb, ": extent (per curve), found (located, certified, classified), summary")
     cb.set_defaults(func=_combined)
 
 
