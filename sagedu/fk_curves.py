@@ -50,7 +50,7 @@ from .certify import certify
 from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from .robot import Robot
 from .singularity import classify
-from .systems import System, fk_system
+from .systems import System, fk_system, scaled_jacobian
 from .workspace import (
     CombinedSystem,
     Curve,
@@ -127,22 +127,16 @@ def fk_full_system(robot: Robot, L0) -> System:
     return sys
 
 
-def _scaled_jacobian(system: System, u) -> np.ndarray:
-    """``diag(1 / equation_scale) J diag(unknown_scale)`` at ``u`` (float64)."""
-    u = np.asarray(u, dtype=float)
-    return np.asarray(system.jacobian(u), dtype=float) * system.unknown_scale(u) / \
-        system.equation_scale[:, None]
-
-
 def ik_monitor(full: System, u, given=()) -> dict:
     """The IK side of a state (module docstring), float64.
 
     Parameters
     ----------
     full : System
-        :func:`fk_full_system`.
+        :func:`fk_full_system`: pose, lengths, forces and angles all unknown, so that one
+        state gives both the FK and the IK Jacobians.
     u : array (full.n_unknowns,)
-        The state.
+        The state, for example a point of a traced FK fold curve.
     given : sequence of str
         The lengths given in the square IK (``n - 6`` names).
 
@@ -169,7 +163,7 @@ def ik_monitor(full: System, u, given=()) -> dict:
     (True, True, True)
     """
     n = full.robot.n
-    J = _scaled_jacobian(full, u)
+    J = scaled_jacobian(full, u)
     names = full.names
     rows = list(range(2 * n)) + list(range(3 * n, 3 * n + 6))
     ik_cols = [k for k, nm in enumerate(names) if nm.startswith(("L0_", "Fx_", "Fz_"))]
@@ -218,7 +212,7 @@ def fk_fold_curve_at(robot: Robot, L0, state: dict, params=FK_CURVE_LENGTHS) -> 
     y = np.asarray(aug.pack(q=state["pose"], L0=state["L0"], Fx=state["Fx"], Fz=state["Fz"],
                             alpha=state["alpha"]), dtype=float)
     cols = [k for k, nm in enumerate(aug.names) if nm not in params]
-    Fu = _scaled_jacobian(aug, y)[:, cols]
+    Fu = scaled_jacobian(aug, y)[:, cols]
     v0 = np.linalg.svd(Fu)[2][-1] * aug.unknown_scale(y)[cols]
     fc = FoldCurve(aug, y, v0, columns=cols)
     k2 = aug.index(params[1])
@@ -456,7 +450,7 @@ def locate_combined(curve: Curve, k: int, L0, given) -> dict:
     fixed = {f"L0_{i + 1}": L0[i] for i in range(robot.n) if f"L0_{i + 1}" not in params}
     ik_cols = [j for j in range(len(full.layout.pose_unknowns), full.n_unknowns)
                if full.names[j] not in set(given)]
-    A = _scaled_jacobian(full, y6)[:, ik_cols]
+    A = scaled_jacobian(full, y6)[:, ik_cols]
     v_ik = np.linalg.svd(A)[2][-1] * full.unknown_scale(y6)[ik_cols]
     cs = CombinedSystem(full, fixed, y6, v_ik, np.asarray(v, dtype=float), given=given)
     w = solve_square(cs, cs.pack(cs.reduce(y6), v_ik, v), max_iter=40)

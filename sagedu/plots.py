@@ -775,16 +775,14 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
     >>> from types import SimpleNamespace
+    >>> from matplotlib.figure import Figure
     >>> from sagedu.workspace import Plane
     >>> curve = SimpleNamespace(kind="sing", cable=None, points=np.array([[0, 0], [1, 1.0]]))
     >>> sec = SimpleNamespace(curves=[curve], plane=Plane.parse("z=2"), max_length=25.0,
     ...     pieces=[{"curve": 0, "start": 0, "stop": 1, "branch": "+-", "active": True}],
     ...     box=(0, 1, 0, 1))
-    >>> len(plot_cross_section(plt.figure().gca(), sec))
+    >>> len(plot_cross_section(Figure().add_subplot(), sec))
     1
     """
     lines = []
@@ -923,14 +921,12 @@ def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
     >>> from types import SimpleNamespace
+    >>> from matplotlib.figure import Figure
     >>> c = SimpleNamespace(points=np.array([[1, 1], [1.1, 1.2], [1.2, 1.3]]),
     ...                     dets={"det_J_IK": np.array([1.0, -1.0, -2.0])})
     >>> s = SimpleNamespace(curves=[c], found=[], params=("L0_1", "L0_2"), box=(0, 2, 0, 2))
-    >>> len(plot_fk_fold_curves(plt.figure().gca(), s))
+    >>> len(plot_fk_fold_curves(Figure().add_subplot(), s))
     2
     """
     lines = []

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import SageduError
-from .systems import StateView
+from .systems import StateView, scaled_jacobian
 
 if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
     from .singularity import Classification
@@ -88,9 +88,9 @@ class SingularSolution(StateView):
 
 
 def _scaled_jacobian(system, u):
+    """:func:`sagedu.systems.scaled_jacobian` with the two scales it used."""
     es = np.asarray(system.equation_scale, dtype=float)
-    s = np.asarray(system.unknown_scale(u), dtype=float)
-    return np.asarray(system.jacobian(u), dtype=float) / es[:, None] * s[None, :], es, s
+    return scaled_jacobian(system, u), es, np.asarray(system.unknown_scale(u), dtype=float)
 
 
 def _norm(system, u, es) -> float:

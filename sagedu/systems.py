@@ -40,7 +40,7 @@ from .pose import COORDINATES, Pose
 from .robot import Robot
 
 __all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
-           "OneEquationMore"]
+           "OneEquationMore", "scaled_jacobian"]
 
 
 def _arb_prec() -> int:
@@ -862,6 +862,39 @@ class OneEquationMore:
     def names(self) -> list[str]:
         """The names of ``inner``'s unknowns."""
         return self.inner.names
+
+
+def scaled_jacobian(system, u) -> np.ndarray:
+    """The Jacobian at ``u`` in natural units, float64: rows divided by the equations' scales,
+    columns multiplied by the unknowns' (``diag(1/equation_scale) J diag(unknown_scale)``).
+
+    The scaling under which :func:`sagedu.singularity.classify` decides ranks and the
+    continuation and curve tracers compare determinants and singular values, so that metres,
+    newtons and radians weigh alike.
+
+    Parameters
+    ----------
+    system : System or an augmented system
+        Anything with ``jacobian``, ``equation_scale`` and ``unknown_scale``.
+    u : array (n_unknowns,)
+        The state.
+
+    Returns
+    -------
+    ndarray (n_equations, n_unknowns)
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, system, u = marionet_ik()
+    >>> J = scaled_jacobian(system, u)
+    >>> J.shape, bool(np.isfinite(J).all())
+    ((18, 18), True)
+    """
+    u = np.asarray(u, dtype=float)
+    J = np.asarray(system.jacobian(u), dtype=float)
+    es = np.asarray(system.equation_scale, dtype=float)
+    return J / es[:, None] * np.asarray(system.unknown_scale(u), dtype=float)[None, :]
 
 
 def _state_entry(key: str, doc: str) -> property:

@@ -49,7 +49,7 @@ from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduErro
 from .newton import newton
 from .robot import Robot
 from .singularity import MooreSpence, classify
-from .systems import OneEquationMore, System, ik_system
+from .systems import OneEquationMore, System, ik_system, scaled_jacobian
 
 __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
@@ -438,8 +438,7 @@ def point_dets(full: System, u) -> dict:
     u = np.asarray(u, dtype=float)
     n = full.robot.n
     _, L0, Fx, Fz, _ = full.unpack(u)
-    J = np.asarray(full.jacobian(u), dtype=float) * full.unknown_scale(u) / \
-        full.equation_scale[:, None]
+    J = scaled_jacobian(full, u)
     ik_rows = list(range(2 * n)) + list(range(3 * n, 3 * n + 6))
     ik_cols = list(range(6, 6 + 3 * n))
     fk_cols = list(range(6)) + list(range(6 + n, 6 + 4 * n))
@@ -1726,15 +1725,8 @@ def scaled_conditioning(system: System, u) -> float:
     >>> 0 < scaled_conditioning(ik, u) < 1e-3   # the pose of III.A.2 is next to a fold
     True
     """
-    s = np.linalg.svd(_scaled_J_IK(system, u), compute_uv=False)
+    s = np.linalg.svd(scaled_jacobian(system, u), compute_uv=False)
     return float(s[-1] / s[0])
-
-
-def _scaled_J_IK(system: System, u) -> np.ndarray:
-    """``J_IK`` at ``u`` with rows divided by the equations' scales and columns multiplied by
-    the unknowns' (the scaling of :func:`sagedu.singularity.classify`)."""
-    x = np.asarray(u, dtype=float)
-    return system.jacobian(x) / system.equation_scale[:, None] * system.unknown_scale(x)[None, :]
 
 
 def _free_coords(plane: str | None) -> tuple:
@@ -1810,7 +1802,7 @@ def certify_path(system: System, plane: str | None, steps) -> list[dict]:
                     "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
                     "det_sign": int(sign), "node": bool(node),
                     "conditioning": scaled_conditioning(s, x),
-                    "det_J_IK": float(np.linalg.det(_scaled_J_IK(s, x)))})
+                    "det_J_IK": float(np.linalg.det(scaled_jacobian(s, x)))})
     return out
 
 
