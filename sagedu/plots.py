@@ -50,6 +50,9 @@ __all__ = [
     "plot_singular_values",
     "plot_tangent_lines",
     "plot_cross_section",
+    "plot_path",
+    "plot_curve_sign",
+    "plot_fk_fold_curves",
     "ARROW_FRACTION",
     "SV_HEADROOM",
 ]
@@ -488,8 +491,6 @@ def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords
 def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeometry:
     """Move the artists of :func:`plot_robot` to a new state, show them, and return it.
 
-    Raises what :func:`robot_geometry` raises, leaving the artists as they were.
-
     Parameters
     ----------
     artists : RobotArtists
@@ -506,7 +507,8 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     Raises
     ------
     InvalidInputError
-        The state does not fit the robot.
+        What :func:`robot_geometry` raises (a state that does not fit the robot); the artists
+        are left as they were.
 
     Examples
     --------
@@ -773,16 +775,14 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
     >>> from types import SimpleNamespace
+    >>> from matplotlib.figure import Figure
     >>> from sagedu.workspace import Plane
     >>> curve = SimpleNamespace(kind="sing", cable=None, points=np.array([[0, 0], [1, 1.0]]))
     >>> sec = SimpleNamespace(curves=[curve], plane=Plane.parse("z=2"), max_length=25.0,
     ...     pieces=[{"curve": 0, "start": 0, "stop": 1, "branch": "+-", "active": True}],
     ...     box=(0, 1, 0, 1))
-    >>> len(plot_cross_section(plt.figure().gca(), sec))
+    >>> len(plot_cross_section(Figure().add_subplot(), sec))
     1
     """
     lines = []
@@ -815,5 +815,141 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     ax.set_ylim(section.box[2], section.box[3])
     ax.set_xlabel(f"${a}_g$ (m)")
     ax.set_ylabel(f"${b}_g$ (m)")
+    ax.grid(alpha=0.3)
+    return lines
+
+
+def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
+    """Draw a path between two IK solutions (:func:`sagedu.workspace.ik_path`) in a plane of
+    poses: its points as a line, the start pose, and the cusp point it goes round (when the
+    path is a loop round a cusp).
+
+    Parameters
+    ----------
+    ax : Axes
+    answer : sagedu.workspace.PathAnswer
+    coords : (str, str)
+        The plane's two coordinates (``x``, ``y`` or ``z``).
+    cusp : bool
+        Mark the cusp point of ``answer.region["cusps"]["found"]``, if any.
+
+    Returns
+    -------
+    list of Line2D
+
+    Examples
+    --------
+    A loop round the point (0, 0), drawn on a figure without pyplot:
+
+    >>> from matplotlib.figure import Figure
+    >>> pts = [{"pose": [np.cos(t), np.sin(t), 1, 0, 0, 0]} for t in np.linspace(0, 6.3, 20)]
+    >>> from types import SimpleNamespace
+    >>> ans = SimpleNamespace(path=pts, region={"cusps": {"found": {"cusp": [0.0, 0.0]}}})
+    >>> len(plot_path(Figure().add_subplot(), ans))
+    3
+    """
+    k = [("x", "y", "z").index(c) for c in coords]
+    P = np.array([[p["pose"][k[0]], p["pose"][k[1]]] for p in answer.path])
+    lines = []
+    if len(P):
+        lines += ax.plot(P[:, 0], P[:, 1], "-", color="tab:green", lw=1.5,
+                         label="path (certified points)")
+        lines += ax.plot(P[:1, 0], P[:1, 1], "g*", ms=10, label="pose of the two solutions")
+    found = (answer.region.get("cusps") or {}).get("found") if cusp else None
+    if found:
+        c = found["cusp"]
+        lines += ax.plot([c[0]], [c[1]], "kx", ms=8, label="cusp point")
+    ax.set_xlabel(f"${coords[0]}_g$ (m)")
+    ax.set_ylabel(f"${coords[1]}_g$ (m)")
+    return lines
+
+
+def plot_curve_sign(ax: Axes, curve, key: str, name: str, labelled: set | None = None) -> list:
+    """Draw a traced curve (its ``points``) in pieces of constant sign of ``curve.dets[key]``
+    (blue ``> 0``, red ``< 0``), each sign labelled once per ``labelled`` set.
+
+    Parameters
+    ----------
+    ax : Axes
+    curve : sagedu.workspace.Curve
+    key : str
+        ``"det_J_FK"`` along an IK fold curve, ``"det_J_IK"`` along an FK fold curve.
+    name : str
+        The determinant's name in the legend (TeX).
+    labelled : set, optional
+        Labels already used (updated).
+
+    Returns
+    -------
+    list of Line2D
+
+    Examples
+    --------
+    See :func:`plot_fk_fold_curves`.
+    """
+    labelled = set() if labelled is None else labelled
+    colours = {1: BRANCH_COLOURS["+"], -1: BRANCH_COLOURS["-"]}
+    P = curve.points
+    sg = np.sign(curve.dets[key]).astype(int)
+    lines = []
+    start = 0
+    for j in range(1, len(P) + 1):
+        if j == len(P) or sg[j] != sg[start]:
+            seg = P[start:min(j + 1, len(P))]
+            label = f"{name} {'>' if sg[start] > 0 else '<'} 0"
+            (ln,) = ax.plot(seg[:, 0], seg[:, 1], color=colours.get(int(sg[start]), "k"),
+                            lw=1.6, label=None if label in labelled else label)
+            labelled.add(label)
+            lines.append(ln)
+            start = j
+    return lines
+
+
+def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
+    """Draw FK fold curves in the plane of their two lengths, coloured by the sign of
+    ``det J_IK`` (the square IK's, :mod:`sagedu.fk_curves`; :func:`plot_curve_sign`), the seed
+    folds and the located points where it vanishes marked.
+
+    Parameters
+    ----------
+    ax : Axes
+    search : sagedu.fk_curves.CombinedFKSearch
+    box : bool
+        Set the axes' limits to the search's box (default: to the curves).
+
+    Returns
+    -------
+    list of Line2D
+        One per piece of constant sign.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from matplotlib.figure import Figure
+    >>> c = SimpleNamespace(points=np.array([[1, 1], [1.1, 1.2], [1.2, 1.3]]),
+    ...                     dets={"det_J_IK": np.array([1.0, -1.0, -2.0])})
+    >>> s = SimpleNamespace(curves=[c], found=[], params=("L0_1", "L0_2"), box=(0, 2, 0, 2))
+    >>> len(plot_fk_fold_curves(Figure().add_subplot(), s))
+    2
+    """
+    lines = []
+    labelled: set = set()
+    for c in search.curves:
+        lines += plot_curve_sign(ax, c, "det_J_IK", "det $J_{IK}$", labelled)
+    for f in getattr(search, "folds", []):
+        ax.plot(*f["point"], "ko", ms=4, mfc="none",
+                label=None if "o" in labelled else "fold of section IV")
+        labelled.add("o")
+    for f in search.found:
+        if f.get("located"):
+            ax.plot(*f["point"], "kx", ms=9, mew=2,
+                    label=None if "x" in labelled else "det $J_{IK}$ = 0 (certified)")
+            labelled.add("x")
+    a, b = (f"$L_0^{p.split('_')[1]}$ (m)" for p in search.params)
+    if box:
+        ax.set_xlim(search.box[0], search.box[1])
+        ax.set_ylim(search.box[2], search.box[3])
+    ax.set_xlabel(a)
+    ax.set_ylabel(b)
     ax.grid(alpha=0.3)
     return lines

@@ -39,7 +39,8 @@ from .kinematics import (
 from .pose import COORDINATES, Pose
 from .robot import Robot
 
-__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value"]
+__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
+           "OneEquationMore", "scaled_jacobian"]
 
 
 def _arb_prec() -> int:
@@ -708,7 +709,8 @@ class System:
         Raises
         ------
         InvalidInputError
-            ``param`` is not a parameter of this robot.
+            ``param`` names neither a pose coordinate nor a cable quantity (``L0``, ``Fx``,
+            ``Fz``, ``alpha`` of cable 1 to n) of this robot.
 
         Examples
         --------
@@ -784,7 +786,7 @@ class System:
         Raises
         ------
         InvalidInputError
-            ``param`` is not an unknown of this system.
+            ``param`` is not an unknown of this system (not freed: :meth:`free`).
 
         Examples
         --------
@@ -826,6 +828,73 @@ def exact_coordinates(pose) -> np.ndarray:
                                 "pitch, yaw)")
     return exact_array(q, "pose")
 
+
+
+class OneEquationMore:
+    """A mixin for a system built on another, ``inner``, with its unknowns and one equation
+    more (:class:`sagedu.singularity.DeterminantSystem`: a determinant;
+    :class:`sagedu.workspace.Pinned`: a pinned unknown). The class says which system is
+    ``inner``.
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> class Extended(OneEquationMore):
+    ...     inner = ik
+    >>> Extended().n_unknowns == ik.n_unknowns, Extended().n_equations - ik.n_equations
+    (True, 1)
+    """
+
+    inner: Any
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of ``inner``."""
+        return self.inner.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of ``inner``, and the one more."""
+        return self.inner.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The names of ``inner``'s unknowns."""
+        return self.inner.names
+
+
+def scaled_jacobian(system, u) -> np.ndarray:
+    """The Jacobian at ``u`` in natural units, float64: rows divided by the equations' scales,
+    columns multiplied by the unknowns' (``diag(1/equation_scale) J diag(unknown_scale)``).
+
+    The scaling under which :func:`sagedu.singularity.classify` decides ranks and the
+    continuation and curve tracers compare determinants and singular values, so that metres,
+    newtons and radians weigh alike.
+
+    Parameters
+    ----------
+    system : System or an augmented system
+        Anything with ``jacobian``, ``equation_scale`` and ``unknown_scale``.
+    u : array (n_unknowns,)
+        The state.
+
+    Returns
+    -------
+    ndarray (n_equations, n_unknowns)
+
+    Examples
+    --------
+    >>> from sagedu.examples import marionet_ik
+    >>> robot, system, u = marionet_ik()
+    >>> J = scaled_jacobian(system, u)
+    >>> J.shape, bool(np.isfinite(J).all())
+    ((18, 18), True)
+    """
+    u = np.asarray(u, dtype=float)
+    J = np.asarray(system.jacobian(u), dtype=float)
+    es = np.asarray(system.equation_scale, dtype=float)
+    return J / es[:, None] * np.asarray(system.unknown_scale(u), dtype=float)[None, :]
 
 
 def _state_entry(key: str, doc: str) -> property:

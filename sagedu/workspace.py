@@ -49,14 +49,15 @@ from .errors import ConvergenceError, Interrupted, InvalidInputError, SageduErro
 from .newton import newton
 from .robot import Robot
 from .singularity import MooreSpence, classify
-from .systems import System, ik_system
+from .systems import OneEquationMore, System, ik_system, scaled_jacobian
 
 __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",
            "GridSection", "grid_section", "cross_sections",
            "crossings_parity", "plane_system", "fold_curve_at", "length_curve_at",
            "solve_square", "PathAnswer", "det_J_IK_sign", "ik_path", "search_path",
-           "scaled_conditioning", "certify_path",
+           "scaled_conditioning", "certify_path", "path_extremes", "fold_cusps",
+           "around_cusp", "CUSP_CHORD",
            "CombinedSystem", "CombinedSearch", "combined_singularities"]
 
 
@@ -170,6 +171,8 @@ def plane_system(robot: Robot, plane: Plane, a: float, b: float) -> System:
     Returns
     -------
     System
+        The IK system at that pose with the plane's two coordinates freed
+        (:meth:`sagedu.systems.System.free`), first among the unknowns.
 
     Examples
     --------
@@ -243,7 +246,7 @@ class FoldCurve(MooreSpence):
         self._gscale = np.maximum(g, 1e-12 * float(np.max(g)))
 
 
-class Pinned:
+class Pinned(OneEquationMore):
     """A system made one equation longer by the row ``w_k - value = 0``.
 
     On a curve system (one equation short of square) this is the square system of one point
@@ -285,19 +288,9 @@ class Pinned:
         return self.n_unknowns == self.n_equations
 
     @property
-    def n_unknowns(self) -> int:
-        """Those of the base."""
-        return self.base.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of the base and the pin."""
-        return self.base.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The base's."""
-        return self.base.names
+    def inner(self):
+        """The base: the unknowns are its own, the equations its own and the pin."""
+        return self.base
 
     @property
     def positive(self) -> np.ndarray:
@@ -389,6 +382,7 @@ def full_system(robot: Robot, pose) -> System:
     Returns
     -------
     System
+        The IK system at ``pose`` with ``x, y, z, roll, pitch, yaw`` freed, in that order.
 
     Examples
     --------
@@ -444,8 +438,7 @@ def point_dets(full: System, u) -> dict:
     u = np.asarray(u, dtype=float)
     n = full.robot.n
     _, L0, Fx, Fz, _ = full.unpack(u)
-    J = np.asarray(full.jacobian(u), dtype=float) * full.unknown_scale(u) / \
-        full.equation_scale[:, None]
+    J = scaled_jacobian(full, u)
     ik_rows = list(range(2 * n)) + list(range(3 * n, 3 * n + 6))
     ik_cols = list(range(6, 6 + 3 * n))
     fk_cols = list(range(6)) + list(range(6 + n, 6 + 4 * n))
@@ -511,7 +504,8 @@ class Curve:
         The cable (from 1) of a length-limit curve.
     system : FoldCurve or LengthCurve
         The curve's system (``w`` are its unknowns).
-    plane : Plane
+    plane : Plane or None
+        None for a curve in a plane of lengths (:mod:`sagedu.fk_curves`).
     w : ndarray (m, n_unknowns)
         The traced points, in order.
     residuals : ndarray (m,)
@@ -531,12 +525,14 @@ class Curve:
     seconds : float
     max_length : float or None
         The length limit of the section.
+    coords : (int, int)
+        The columns of ``w`` that are the plane's coordinates (:func:`trace_curve`).
     """
 
     kind: str
     cable: int | None
     system: Any
-    plane: Plane
+    plane: Plane | None
     w: np.ndarray
     residuals: np.ndarray
     dets: dict
@@ -548,11 +544,12 @@ class Curve:
     types: dict = field(default_factory=dict)
     seconds: float = 0.0
     max_length: float | None = None
+    coords: tuple = (0, 1)
 
     @property
     def points(self) -> np.ndarray:
         """The traced points in the plane's two coordinates, ``(m, 2)``."""
-        return self.w[:, :2]
+        return self.w[:, list(self.coords)]
 
     def state(self, k: int) -> dict:
         """The IK state at point k: ``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha`` (float64)."""
@@ -561,10 +558,11 @@ class Curve:
 
     def pinned(self, k: int) -> Pinned:
         """The square system of point k: the plane coordinate along which the curve moves
-        least there is pinned at its value (the curve crosses that line transversally)."""
+        most there is pinned at its value (the curve crosses that line transversally)."""
         j = max(0, min(k, len(self.w) - 2))
-        d = np.abs(self.w[j + 1, :2] - self.w[j, :2]) if len(self.w) > 1 else np.array([0, 1])
-        c = int(np.argmin(d))
+        P = self.points
+        d = np.abs(P[j + 1] - P[j]) if len(self.w) > 1 else np.array([0, 1])
+        c = self.coords[int(np.argmax(d))]
         return Pinned(self.system, c, float(self.w[k, c]))
 
     def certify_sample(self, count: int = 5, dps: int | None = None) -> dict:
@@ -674,7 +672,8 @@ def solve_square(system, w0, max_iter: int = 30):
     return r.u if r.converged else None
 
 
-def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point):
+def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point,
+               coords=(0, 1)):
     """Follow ``cs`` from ``w0`` along ``t0`` (scaled tangent); returns (points, reason)."""
     s = cs.unknown_scale(w0)
     e = cs.equation_scale
@@ -684,6 +683,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
 
     pts = [np.asarray(w0, dtype=float)]
     travelled = [0.0]
+    cc = list(coords)
 
     def advance(a, b, state):
         w, t, Jz = state
@@ -715,7 +715,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
             return None
         # chord vs arc: the corrector moved the point by ~ kappa h^2 / 2 normal to the
         # tangent; the chord strays from the arc by a quarter of that
-        dev = float(np.linalg.norm((z - zp)[:2] * s[:2])) / 4
+        dev = float(np.linalg.norm((z - zp)[cc] * s[cc])) / 4
         if dev > chord_tol:
             return None
         try:
@@ -728,7 +728,7 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
         pts.append(wn)
         travelled.append(travelled[-1] + step)
         on_point(pts)
-        _check_stop(pts, box, travelled, step, s)
+        _check_stop(pts, box, travelled, step, s, cc)
         grow = 1.0 if it > 3 else min(2.0, 0.8 * math.sqrt(chord_tol / max(dev, 1e-300)))
         return (wn, tn, Jn), max(grow, 1.0)
 
@@ -745,9 +745,9 @@ def _trace_one(cs, w0, t0, box, h, h_max, h_min, chord_tol, max_points, on_point
     return pts, reason
 
 
-def _check_stop(pts, box, travelled, step, s):
+def _check_stop(pts, box, travelled, step, s, cc=(0, 1)):
     """End the trace where the curve leaves the box or comes back to its start."""
-    a, b = pts[-1][:2]
+    a, b = pts[-1][list(cc)]
     if box is not None and not (box[0] <= a <= box[1] and box[2] <= b <= box[3]):
         raise _Stop("box")
     if travelled[-1] > 20 * step and len(pts) > 10:
@@ -756,12 +756,12 @@ def _check_stop(pts, box, travelled, step, s):
             raise _Stop("closed")
 
 
-def _clip_to_box(cs, w_in, w_out, box):
+def _clip_to_box(cs, w_in, w_out, box, coords=(0, 1)):
     """The point where the curve crosses the box's edge between ``w_in`` (inside) and
     ``w_out`` (outside), by Newton on the curve pinned at that edge; ``None`` if it fails."""
     best = None
-    for c in (0, 1):
-        lo, hi = box[2 * c], box[2 * c + 1]
+    for j, c in enumerate(coords):
+        lo, hi = box[2 * j], box[2 * j + 1]
         for edge in (lo, hi):
             if (w_in[c] - edge) * (w_out[c] - edge) < 0:
                 f = (edge - w_in[c]) / (w_out[c] - w_in[c])
@@ -776,7 +776,8 @@ def _clip_to_box(cs, w_in, w_out, box):
 
 def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
                 h_min: float = 1e-9, chord_tol: float = 5e-7, max_points: int = 20000,
-                progress=None) -> tuple[np.ndarray, bool, tuple[str, str]]:
+                progress=None, coords=(0, 1),
+                along=None) -> tuple[np.ndarray, bool, tuple[str, str]]:
     """Follow a curve system (one equation short of square) through ``w0`` both ways.
 
     Each step is one call of :func:`sagedu.continuation.walk`'s ``advance``: a tangent
@@ -800,6 +801,14 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
         Per direction.
     progress : callable, optional
         Called with the number of points traced so far.
+    coords : (int, int)
+        The columns of ``w`` that are the plane's two coordinates (the box's, the chord's):
+        the first two for :func:`plane_system`'s curves, the two freed lengths for an FK
+        fold curve (:mod:`sagedu.fk_curves`).
+    along : array (n_unknowns,), optional
+        Trace one way only, the way whose first step has a positive component along
+        ``along`` (to go on from the end of an earlier trace, with the scales of a new
+        system); ``stopped[0]`` is then ``"start"``.
 
     Returns
     -------
@@ -840,6 +849,9 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
     s = cs.unknown_scale(w0)
     J0 = np.asarray(cs.jacobian(w0), dtype=float) * s / cs.equation_scale[:, None]
     t0 = _null(J0)
+    signs: tuple[float, ...] = (1.0, -1.0)
+    if along is not None:
+        signs = (1.0 if float(t0 @ (np.asarray(along, dtype=float) / s)) >= 0 else -1.0,)
     halves = []
     count = [0]
 
@@ -849,11 +861,11 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
             progress(count[0])
 
     try:
-        for sign in (1.0, -1.0):
+        for sign in signs:
             pts, reason = _trace_one(cs, w0, sign * t0, box, h, h_max, h_min, chord_tol,
-                                     max_points, on_point)
+                                     max_points, on_point, coords)
             if reason == "box":
-                clip = _clip_to_box(cs, pts[-2], pts[-1], box)
+                clip = _clip_to_box(cs, pts[-2], pts[-1], box, coords)
                 pts = pts[:-1] + ([clip] if clip is not None else [])
                 reason = "left the box"
             elif reason == "closed":
@@ -865,6 +877,8 @@ def trace_curve(cs, w0, box=None, *, h: float = 0.01, h_max: float = 0.05,
         done = halves[0][0] if halves else [w0]
         raise Interrupted((np.array(done), False, ("interrupted", "interrupted")),
                           "curve tracing") from exc
+    if along is not None:
+        return np.array(halves[0][0]), halves[0][1] == "closed", ("start", halves[0][1])
     if len(halves) == 1:
         return np.array(halves[0][0]), True, ("closed", "closed")
     fwd, back = halves
@@ -1316,8 +1330,8 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
     box : (amin, amax, bmin, bmax)
         The part of the plane, in its two coordinates (m).
     max_length : float, optional
-        Rest-length limit (default: the robot's; None and no limit on the robot: no length
-        curves).
+        Rest-length limit (default: the robot's; ``math.inf``, or None and no limit on the
+        robot: no length curves).
     reference : (a, b), optional
         The anchor point (default: the box's centre).
     scan : int
@@ -1370,6 +1384,8 @@ def cross_section(robot: Robot, plane: Plane | str, box, max_length: float | Non
                                 f"BMIN < BMAX, got {box}")
     if max_length is None:
         max_length = robot.max_length
+    if max_length is not None and math.isinf(max_length):
+        max_length = None  # math.inf: no limit, no length-limit curves
     if reference is None:
         reference = (0.5 * (box[0] + box[1]), 0.5 * (box[2] + box[3]))
     say = progress or (lambda text: None)
@@ -1486,6 +1502,7 @@ def grid_section(robot: Robot, plane: Plane | str, box, shape=(10, 10),
     Returns
     -------
     GridSection
+        The counts of IK solutions of each sign of ``det J_IK`` at every grid point.
 
     Examples
     --------
@@ -1604,7 +1621,12 @@ class PathAnswer:
         :meth:`System.equation_scale`, columns multiplied by :meth:`System.unknown_scale`)
         over the path's points: 0 at a singularity.
     region : dict
-        The region searched: plane, box, spacing, grid nodes and states visited.
+        The region searched: plane, box, spacing, grid nodes and states visited; ``cusps``
+        (the cusps of the fold curves found in the box and the loops tried around them,
+        :func:`around_cusp`) when the grid did not join the solutions.
+    extremes : dict
+        Along the path found (:func:`path_extremes`): smallest conditioning and ``|det|`` of
+        the scaled ``J_IK``, smallest ``Fx``, largest ``L0``; empty otherwise.
     interrupted : bool
         True if Ctrl-C stopped the search (``region`` says what was searched).
     """
@@ -1618,6 +1640,7 @@ class PathAnswer:
     closest_approach: float | None = None
     region: dict = field(default_factory=dict)
     interrupted: bool = False
+    extremes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON-ready (the CLI's ``--json``)."""
@@ -1625,7 +1648,7 @@ class PathAnswer:
                 "solutions": [s.to_dict() for s in self.solutions],
                 "det_J_IK": self.det_J_IK, "signs": self.signs, "path": self.path,
                 "closest_approach": self.closest_approach, "region": self.region,
-                "interrupted": self.interrupted}
+                "interrupted": self.interrupted, "extremes": self.extremes}
 
 
 def det_J_IK_sign(solution) -> tuple[int, str]:
@@ -1693,6 +1716,7 @@ def scaled_conditioning(system: System, u) -> float:
     Returns
     -------
     float
+        In ``[0, 1]``; 1 when the scaled Jacobian is a multiple of an orthogonal matrix.
 
     Examples
     --------
@@ -1701,9 +1725,7 @@ def scaled_conditioning(system: System, u) -> float:
     >>> 0 < scaled_conditioning(ik, u) < 1e-3   # the pose of III.A.2 is next to a fold
     True
     """
-    x = np.asarray(u, dtype=float)
-    J = system.jacobian(x) / system.equation_scale[:, None] * system.unknown_scale(x)[None, :]
-    s = np.linalg.svd(J, compute_uv=False)
+    s = np.linalg.svd(scaled_jacobian(system, u), compute_uv=False)
     return float(s[-1] / s[0])
 
 
@@ -1762,8 +1784,9 @@ def certify_path(system: System, plane: str | None, steps) -> list[dict]:
         Per point: ``pose`` (six coordinates), ``L0``, ``Fx``, ``Fz``, ``certified``
         (:func:`sagedu.certify.certify` on the IK system at that pose), ``det_sign`` (the sign
         of ``det J_IK`` proved on the certified box by :func:`det_J_IK_sign`, 0 if not
-        proved), ``node`` (a grid node, or a continuation step between two) and
-        ``conditioning`` (:func:`scaled_conditioning`).
+        proved), ``node`` (a grid node, or a continuation step between two),
+        ``conditioning`` (:func:`scaled_conditioning`) and ``det_J_IK`` (the determinant of
+        the same scaled ``J_IK``, float64).
     """
     from .solutions import Solution
 
@@ -1778,8 +1801,49 @@ def certify_path(system: System, plane: str | None, steps) -> list[dict]:
                     "L0": [float(v) for v in st["L0"]], "Fx": [float(v) for v in st["Fx"]],
                     "Fz": [float(v) for v in st["Fz"]], "certified": bool(cert.certified),
                     "det_sign": int(sign), "node": bool(node),
-                    "conditioning": scaled_conditioning(s, x)})
+                    "conditioning": scaled_conditioning(s, x),
+                    "det_J_IK": float(np.linalg.det(scaled_jacobian(s, x)))})
     return out
+
+
+def path_extremes(path: list[dict], max_length: float) -> dict:
+    """The closest approach of a path (:func:`certify_path`) to a singularity and to the
+    limits: over its points, the smallest ``sigma_min / sigma_max`` and ``|det|`` of the
+    scaled ``J_IK``, the smallest ``Fx`` and the largest ``L0`` (with the limit's margin).
+
+    Parameters
+    ----------
+    path : list of dict
+        From :func:`certify_path`.
+    max_length : float
+        The limit of the search (``math.inf``: none).
+
+    Returns
+    -------
+    dict
+        ``min_conditioning``, ``min_abs_det_J_IK``, ``min_Fx`` (N), ``max_L0`` (m),
+        ``length_margin`` (``max_length - max_L0``, m; None without a limit), and ``at``:
+        the index of the point reaching each.
+
+    Examples
+    --------
+    >>> pts = [{"conditioning": 1e-3, "det_J_IK": -2e-6, "Fx": [5.0, 1.5], "L0": [10.0, 20.0]},
+    ...        {"conditioning": 2e-4, "det_J_IK": -4e-6, "Fx": [4.0, 2.0], "L0": [11.0, 22.0]}]
+    >>> e = path_extremes(pts, 25.0)
+    >>> e["min_conditioning"], e["min_abs_det_J_IK"], e["min_Fx"], e["max_L0"], e["length_margin"]
+    (0.0002, 2e-06, 1.5, 22.0, 3.0)
+    """
+    picks = {"min_conditioning": min(range(len(path)), key=lambda k: path[k]["conditioning"]),
+             "min_abs_det_J_IK": min(range(len(path)), key=lambda k: abs(path[k]["det_J_IK"])),
+             "min_Fx": min(range(len(path)), key=lambda k: min(path[k]["Fx"])),
+             "max_L0": max(range(len(path)), key=lambda k: max(path[k]["L0"]))}
+    p = {key: path[k] for key, k in picks.items()}
+    max_L0 = float(max(p["max_L0"]["L0"]))
+    return {"min_conditioning": float(p["min_conditioning"]["conditioning"]),
+            "min_abs_det_J_IK": float(abs(p["min_abs_det_J_IK"]["det_J_IK"])),
+            "min_Fx": float(min(p["min_Fx"]["Fx"])), "max_L0": max_L0,
+            "length_margin": None if math.isinf(max_length) else float(max_length - max_L0),
+            "at": picks}
 
 
 def search_path(system: System, start, goals, max_length: float, *, plane: str | None = "z",
@@ -1895,9 +1959,173 @@ def search_path(system: System, start, goals, max_length: float, *, plane: str |
     return None, [], region
 
 
+def fold_cusps(section: CrossSection, spread: float = 1e-3, refine: bool = True) -> list[dict]:
+    """The cusps of a cross-section's fold curves: where a traced *sing* curve turns back in
+    the plane (its ``"cusp"`` events).
+
+    At a cusp the fold curve is smooth in the state space but its tangent there is the null
+    vector of ``J_IK`` (no component in the plane), so its projection on the plane stops and
+    turns back: two pieces of the sing curve leave the point in the same direction and bound a
+    thin wedge, in which the IK has two more solutions than outside (three sheets over the
+    wedge, one outside, locally). The two outer sheets have the same sign of ``det J_IK``
+    and are joined around the cusp point (:func:`around_cusp`).
+
+    Parameters
+    ----------
+    section : CrossSection
+        From :func:`cross_section` (its curves may be traced with a coarse chord).
+    spread : float
+        Distance (m) from the cusp point at which the wedge's axis is measured.
+    refine : bool
+        Trace the fold curve again near each cusp (:func:`trace_curve` with its default
+        chord, in a box of half-width ``spread`` or more) and locate the cusp on that trace.
+
+    Returns
+    -------
+    list of dict
+        One per cusp: ``curve`` (index in ``section.curves``), ``point`` (the plane's two
+        coordinates: the traced point where the plane steps are shortest, the cusp point to
+        the traced points' spacing there), ``axis`` (unit vector in the plane along which the
+        wedge opens), ``state`` (the IK state there, as :meth:`Curve.state`).
+
+    Examples
+    --------
+    See :func:`ik_path` (MARIONET-CRANE's cusp at ``z_g = 1``, ``tests/test_workspace_paths.py``).
+    """
+    out: list[dict] = []
+    for k, c in enumerate(section.curves):
+        if c.kind != "sing":
+            continue
+        for e in c.events:
+            if e.kind != "cusp":
+                continue
+            W = c.w
+            j, axis = _cusp_on(W[:, :2], e.index, spread)
+            if refine:
+                half = max(spread, 4 * float(np.max(np.linalg.norm(
+                    W[max(j - 1, 0):j + 2, :2] - W[j, :2], axis=1))))
+                a, b = W[j, :2]
+                try:
+                    fine, _, _ = trace_curve(c.system, W[j], (a - half, a + half, b - half,
+                                                              b + half))
+                except SageduError:
+                    fine = W[:0]
+                P = fine[:, :2]
+                d = np.diff(P, axis=0)
+                turns = np.nonzero(np.einsum("ij,ij->i", d[:-1], d[1:]) < 0)[0] + 1
+                if len(turns):
+                    i = int(turns[np.argmin(np.linalg.norm(P[turns] - W[j, :2], axis=1))])
+                    W = fine
+                    j, axis = _cusp_on(P, i, spread)
+            if any(math.dist(q["point"], W[j, :2]) < 1e-6 for q in out):
+                continue  # the same cusp, on a curve traced twice
+            y, _ = c.system.split(W[j])
+            out.append({"curve": k, "point": tuple(float(v) for v in W[j, :2]),
+                        "axis": tuple(float(v) for v in axis), "state": c.system.aug.state(y)})
+    return out
+
+
+def _cusp_on(P: np.ndarray, index: int, spread: float) -> tuple[int, np.ndarray]:
+    """The point of the polyline ``P`` nearest a turn back at ``index`` (shortest steps on
+    both sides) and the unit axis along which its two sides leave it."""
+    m = len(P)
+    step = np.r_[np.inf, np.linalg.norm(np.diff(P, axis=0), axis=1), np.inf]
+    lo, hi = max(index - 2, 1), min(index + 2, m - 2)
+    j = min(range(lo, hi + 1), key=lambda i: step[i] + step[i + 1]) if lo <= hi else index
+    d = np.linalg.norm(P - P[j], axis=1)
+    ends = []
+    for way in (-1, 1):
+        i = j
+        while 0 < i < m - 1 and d[i] < spread:
+            i += way
+        ends.append((P[i] - P[j]) / max(d[i], 1e-300))
+    axis = ends[0] + ends[1]
+    return j, axis / max(float(np.linalg.norm(axis)), 1e-300)
+
+
+def around_cusp(system: System, start, goals, cusp, max_length: float, *,
+                plane: str = "z", shrink=(0.4, 0.25, 0.0), vertices: int = 32,
+                h_min: float = 1e-6) -> tuple:
+    """Follow the IK solution ``start`` around loops of poses that enclose a cusp point and
+    pass through the pose of ``system``: a path to one of ``goals`` when it comes back at
+    another solution.
+
+    Each loop is a circle through the pose ``p``, centred at ``c + f (p - c)`` (``c`` the cusp
+    point, ``f`` in ``shrink``: 0 is the circle centred at the cusp; larger ``f`` keeps the
+    loop nearer to the cusp point, which passes closer to it), approximated by a polygon of
+    ``vertices`` vertices; each side is the same float continuation as :func:`search_path`'s
+    edges (every step keeps the sign of ``det J_IK``, every ``Fx > 0``, the lengths within
+    ``max_length``, no unknown moving by more than a tenth of its scale), both ways round.
+    Started on an outer sheet of the cusp's wedge, it leaves the wedge across the piece of the
+    fold where the two other sheets meet, goes round the cusp point where the IK has a single
+    solution nearby, and comes back into the wedge on the other outer sheet: the two outer
+    sheets are joined without a singularity.
+
+    Parameters
+    ----------
+    system : System
+        The square IK system at the pose.
+    start : array
+        The solution followed.
+    goals : list of array
+        Solutions at the pose; coming back at one of them is a path.
+    cusp : dict
+        From :func:`fold_cusps` (its ``point``, in the plane's two coordinates).
+    max_length : float
+    plane : str
+        The fixed coordinate.
+    shrink, vertices, h_min
+        The loops tried, their polygons, and the smallest continuation step (fraction of a
+        side).
+
+    Returns
+    -------
+    (int or None, list, dict)
+        As :func:`search_path`: the goal reached, the path (``(point, state, is_node)``
+        triples, nodes at the polygon's vertices) and the loops tried (``loops``: per loop
+        ``centre``, ``radius``, ``direction``, ``sides`` followed, ``end``).
+    """
+    names = _free_coords(plane)
+    x0 = np.asarray(start, dtype=float)
+    origin = np.array([float(system.parameter_value(c)) for c in names])
+    c = np.asarray(cusp["point"], dtype=float)
+    sign = 1 if np.linalg.det(system.jacobian(x0)) > 0 else -1
+    scale = system.unknown_scale(x0)
+    info: dict[str, Any] = {"cusp": list(cusp["point"]), "loops": []}
+    for f in shrink:
+        centre = c + f * (origin - c)
+        radius = float(np.linalg.norm(origin - centre))
+        theta0 = math.atan2(origin[1] - centre[1], origin[0] - centre[0])
+        for direction in (1, -1):
+            x, P = x0, origin
+            path: list = [(origin, x0, True)]
+            loop = {"centre": centre.tolist(), "radius": radius, "direction": direction,
+                    "sides": 0, "end": "failed"}
+            info["loops"].append(loop)
+            for k in range(1, vertices + 1):
+                th = theta0 + direction * 2 * math.pi * k / vertices
+                Q = origin if k == vertices else centre + radius * np.array(
+                    [math.cos(th), math.sin(th)])
+                steps = _edge(system, x, names, P, Q, sign, max_length, h_min)
+                if steps is None:
+                    break
+                path += [(pt, st, False) for pt, st in steps[:-1]] + [(Q, steps[-1][1], True)]
+                x, P = steps[-1][1], Q
+                loop["sides"] = k
+            else:
+                hit = [m for m, y in enumerate(goals)
+                       if np.max(np.abs(x - y) / scale) < 1e-6]
+                if hit:
+                    loop["end"] = f"goal {hit[0]}"
+                    return hit[0], path, info
+                loop["end"] = ("start" if np.max(np.abs(x - x0) / scale) < 1e-6
+                               else "another solution")
+    return None, [], info
+
+
 def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None, *,
             seed: int = 0, plane: str | None = "z", spacing: float = 0.1, radius: int = 10,
-            progress=None) -> PathAnswer:
+            cusps: bool = True, progress=None) -> PathAnswer:
     """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
     path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
     within the limits (conclusion of the paper, "motion planning").
@@ -1920,8 +2148,16 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     minimum over the points). Between consecutive points the sign is checked in float only
     (no certified tube): the path is a certified chain of regular points, not a proof about
     the segments.
-    When the search ends without reaching ``j`` the answer is "no path within the searched
-    region" (``exists=None``, the region stated), never a proof.
+
+    When the grid does not join them (in a plane), the fold curves of the grid's box are
+    traced (:func:`cross_section`, chord :data:`CUSP_CHORD`) and their cusps located on a
+    fine trace nearby (:func:`fold_cusps`); around a cusp
+    the two outer sheets of its wedge, which have the same sign, are joined by a loop of poses
+    round the cusp point (:func:`around_cusp`), nearest cusp first. The grid misses such a
+    path when the wedge is much thinner than its spacing (at MARIONET-CRANE's cusps it is
+    1e-4 m wide 1 cm from the cusp point).
+    When neither reaches ``j`` the answer is "no path within the searched region"
+    (``exists=None``, the region stated), never a proof.
 
     Parameters
     ----------
@@ -1935,6 +2171,8 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         Of the IK search.
     plane, spacing, radius
         The searched grid (:func:`search_path`).
+    cusps : bool
+        Also try loops around the cusps of the fold curves in the grid's box (in a plane).
     progress : callable, optional
         Called with a status line.
 
@@ -1959,6 +2197,14 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     >>> ans = ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 2)
     >>> ans.exists, sorted(ans.signs)
     (False, [-1, 1])
+
+    Two solutions of the same sign in the wedge of a cusp of MARIONET-CRANE's fold curve in
+    the plane ``z_g = 1`` (within the 25 m limit), joined around the cusp point:
+
+    >>> ans = ik_path(robots.marionet_crane(), [3.532, 7.1587, 1], 1, 3, spacing=0.002,
+    ...               radius=3)  # doctest: +SKIP
+    >>> ans.exists, ans.signs, ans.extremes["max_L0"] < 25  # doctest: +SKIP
+    (True, [1, 1], True)
     """
     from .solutions import ik_solutions
 
@@ -2004,6 +2250,12 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
     where = (f"grid of spacing {spacing:g} m {span}, {box}, "
              f"orientation fixed ({region['states']} states, {region['edges']} edges "
              "followed)")
+    loop = None
+    if hit is None and plane is not None and cusps and not region["interrupted"]:
+        hit, steps, loop = _cusp_loops(robot, system, pair[0].u, goals, limit, plane, region,
+                                       progress)
+        where += (f"; then loops around the {len(loop['cusps'])} cusp(s) of the fold curves "
+                  "traced in that box")
     if hit is None:
         what = "interrupted" if region["interrupted"] else "no path within the searched region"
         reason = (f"{what}: det J_IK has the same sign at both solutions, so it is no "
@@ -2019,16 +2271,72 @@ def ik_path(robot: Robot, pose, i: int, j: int, max_length: float | None = None,
         progress(f"certifying the {len(steps)} points of the path")
     path = certify_path(system, plane, steps)
     closest = min(p["conditioning"] for p in path)
+    extremes = path_extremes(path, limit)
     ok = all(p["certified"] and p["det_sign"] == signs[0] for p in path)
-    reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} grid nodes) "
+    if loop is not None:
+        lp = loop["found"]
+        where = (f"loop of poses round the cusp of the fold curve at ({lp['cusp'][0]:.6f}, "
+                 f"{lp['cusp'][1]:.6f}) in the plane {region['plane']} (circle of radius "
+                 f"{lp['radius']:.3g} m through the pose, {lp['sides']} sides; the grid, "
+                 f"spacing {spacing:g} m, did not join them)")
+    nodes = "loop vertices" if loop is not None else "grid nodes"
+    reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} {nodes}) "
               f"from solution {i} to solution {j} on a {where}; "
               + ("every point certified with det J_IK of sign "
                  f"{'+' if signs[0] > 0 else '-'} proved on its box" if ok else
                  "not every point could be certified or its sign proved")
               + f"; closest approach to a singularity (sigma_min/sigma_max of the scaled "
-              f"J_IK) {closest:.3e}")
+              f"J_IK) {closest:.3e}, smallest |det J_IK| (scaled) "
+              f"{extremes['min_abs_det_J_IK']:.3e}, smallest Fx {extremes['min_Fx']:.4g} N, "
+              f"largest L0 {extremes['max_L0']:.6g} m")
     return PathAnswer(True if ok else None, reason, pair, texts, signs, path, closest,
-                      region)
+                      region, extremes=extremes)
+
+
+#: Chord tolerance (m) of the fold curves that :func:`ik_path` traces for their cusps.
+CUSP_CHORD = 1e-4
+
+
+def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane: str,
+                region: dict, progress) -> tuple:
+    """:func:`ik_path`'s second stage: the cusps of the fold curves in the grid's box, nearest
+    first, and :func:`around_cusp` at each; ``region["cusps"]`` records them."""
+    names = _free_coords(plane)
+    origin = [float(system.parameter_value(c)) for c in names]
+    section_plane = Plane(plane, repr(float(system.parameter_value(plane))),
+                          tuple(repr(float(system.parameter_value(c)))
+                                for c in ("roll", "pitch", "yaw")))
+    box = [v for c in names for v in region["box"][c]]
+    record: dict[str, Any] = {"cusps": [], "loops": [], "found": None}
+    region["cusps"] = record
+    t0 = time.perf_counter()
+    try:
+        if progress is not None:
+            progress("tracing the fold curves of the box for cusps")
+        # the cusps only: a coarse chord (a turn back shows at any chord), the cusp points
+        # then located on a fine trace nearby (fold_cusps)
+        sec = cross_section(robot, section_plane, box, limit, reference=origin,
+                            h_max=0.2, chord_tol=CUSP_CHORD, certify_count=0,
+                            classify_count=0, progress=progress)
+        found = sorted(fold_cusps(sec), key=lambda cu: math.dist(cu["point"], origin))
+        record["cusps"] = [cu["point"] for cu in found]
+        for cu in found:
+            if progress is not None:
+                progress(f"loops around the cusp at ({cu['point'][0]:.6f}, "
+                         f"{cu['point'][1]:.6f})")
+            hit, steps, info = around_cusp(system, start, goals, cu, limit, plane=plane)
+            record["loops"] += info["loops"]
+            if hit is not None:
+                lp = info["loops"][-1]
+                record["found"] = {"cusp": list(cu["point"]), "radius": lp["radius"],
+                                   "centre": lp["centre"], "sides": lp["sides"],
+                                   "direction": lp["direction"]}
+                record["seconds"] = time.perf_counter() - t0
+                return hit, steps, record
+    except (KeyboardInterrupt, Interrupted):
+        region["interrupted"] = True
+    record["seconds"] = time.perf_counter() - t0
+    return None, [], record
 
 
 # ------------------------------------------------------------------ combined singularities
@@ -2049,15 +2357,26 @@ class CombinedSystem:
     those of the plane's fixed ones held at their values), whose residuals, Jacobians and
     second derivatives this class assembles.
 
+    The same assembly serves any two-parameter family: ``plane`` may instead name the fixed
+    unknowns of ``full`` with their values (for COGIRO's FK fold curves in ``(L0^1, L0^2)``,
+    :mod:`sagedu.fk_curves`: the pose free, ``L0^3 ... L0^8`` fixed), and for ``n > 6`` the IK
+    block is the square IK of :func:`sagedu.systems.ik_system` with the lengths ``given``
+    (its columns leave them out).
+
     Parameters
     ----------
     full : System
-        :func:`full_system`.
-    plane : Plane
+        :func:`full_system`, or any system with every pose coordinate, ``L0``, ``Fx``, ``Fz``
+        and ``alpha`` unknown (pose coordinates first).
+    plane : Plane or dict
+        The plane, or ``{unknown name: value}`` of the fixed unknowns (values as written:
+        decimal strings stay exact in the certificate's balls).
     y6 : array (full.n_unknowns,)
         A state near the combined singularity.
     v0, u0 : arrays (full.n_equations,)
         Approximate null vectors of the IK and FK blocks there.
+    given : sequence of str
+        ``L0`` names left out of the IK block (``n - 6`` of them; none for ``n = 6``).
 
     Examples
     --------
@@ -2081,20 +2400,33 @@ class CombinedSystem:
     kind = "combined"
     is_square = True
 
-    def __init__(self, full: System, plane: Plane, y6, v0, u0):
+    def __init__(self, full: System, plane: Plane | dict, y6, v0, u0, given=()):
         self.full = full
         self.plane = plane
-        n = full.robot.n
         self.N = full.n_equations
-        names = ("x", "y", "z", "roll", "pitch", "yaw")
-        fixed = [plane.fixed, "roll", "pitch", "yaw"]
-        self.fixed_cols = [names.index(c) for c in fixed]
-        self.fixed_values = [float(plane.value), *(float(v) for v in plane.orientation)]
+        if isinstance(plane, Plane):
+            names = ("x", "y", "z", "roll", "pitch", "yaw")
+            fixed = [plane.fixed, "roll", "pitch", "yaw"]
+            self.fixed_cols = [names.index(c) for c in fixed]
+            self.fixed_values = [plane.value, *plane.orientation]
+        else:
+            self.fixed_cols = [full.index(c) for c in plane]
+            self.fixed_values = list(plane.values())
         self.free_cols = [k for k in range(full.n_unknowns) if k not in self.fixed_cols]
         y6 = np.asarray(y6, dtype=float).copy()
-        y6[self.fixed_cols] = self.fixed_values
-        self.ik = FoldCurve(full, y6, v0, columns=range(6, full.n_unknowns))
-        self.fk = FoldCurve(full, y6, u0, columns=[*range(6), *range(6 + n, 6 + 4 * n)])
+        y6[self.fixed_cols] = [float(v) for v in self.fixed_values]
+        npose = len(full.layout.pose_unknowns)
+        skip = {full.index(g) for g in given}
+        # J_IK's block: every cable unknown (the given lengths left out); J_FK's: every
+        # unknown but the lengths (eq. 7 with pose-coordinate columns)
+        ik_cols = [k for k in range(npose, full.n_unknowns) if k not in skip]
+        fk_cols = [k for k, nm in enumerate(full.names) if not nm.startswith("L0_")]
+        if len(ik_cols) != self.N or len(fk_cols) != self.N:
+            raise InvalidInputError(f"the IK and FK blocks need {self.N} columns each, got "
+                                    f"{len(ik_cols)} and {len(fk_cols)} (give n - 6 lengths "
+                                    "in `given`)")
+        self.ik = FoldCurve(full, y6, v0, columns=ik_cols)
+        self.fk = FoldCurve(full, y6, u0, columns=fk_cols)
 
     @property
     def n_unknowns(self) -> int:
@@ -2142,7 +2474,7 @@ class CombinedSystem:
         out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
         out[self.free_cols] = np.asarray(y)
         for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
-            out[k] = bk.number(val) if bk.name != "float" else val
+            out[k] = bk.number(val) if bk.name != "float" else float(val)
         return out
 
     def split(self, w):

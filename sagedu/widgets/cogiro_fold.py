@@ -12,6 +12,7 @@ import html
 import ipywidgets as w
 import numpy as np
 
+from ..docstrings import shared_docs
 from ..geometry import robot_geometry
 from .common import BlitPNG, figure_image, html_table
 
@@ -303,6 +304,7 @@ def _quantity(state: dict, quantity: str) -> float:
     return float(state_value(state, quantity))
 
 
+@shared_docs
 def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step: float = 1e-3,
                          max_order: int = 1) -> CogiroFoldExplorer:
     """COGIRO's FK branches (paper section IV.A) with one slider on ``L0^1``.
@@ -330,7 +332,7 @@ def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step:
     Returns
     -------
     CogiroFoldExplorer
-        An :class:`ipywidgets.VBox`; display it (last expression of a cell).
+        {widget_display}
 
     Examples
     --------
