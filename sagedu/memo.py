@@ -66,10 +66,16 @@ def key(fn, args: tuple, kwargs: dict) -> str:
     """
     h = hashlib.sha256(_package_digest().encode())
     h.update(f"{fn.__module__}.{fn.__qualname__}".encode())
-    inputs = pickle.dumps((args, sorted(kwargs.items())), protocol=4)
-    # once more through pickle: a freshly computed input and the same input loaded from the
-    # cache then give the same bytes (caches dropped, shared objects as pickle restores them)
-    h.update(pickle.dumps(pickle.loads(inputs), protocol=4))
+    # each input pickled on its own: inputs that share parts when freshly computed (a search's
+    # solutions hold the robot that the next call also receives, a ``Robot.replace`` copy
+    # shares its arrays) share nothing once one of them comes from the cache, and one pickle
+    # of all of them would record the sharing, giving another key
+    for name, value in [*enumerate(args), *sorted(kwargs.items())]:
+        h.update(repr(name).encode())
+        # once more through pickle: a freshly computed input and the same input loaded from
+        # the cache then give the same bytes (caches dropped, inner sharing as pickle restores
+        # it)
+        h.update(pickle.dumps(pickle.loads(pickle.dumps(value, protocol=4)), protocol=4))
     return h.hexdigest()[:32]
 
 

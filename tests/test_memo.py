@@ -70,3 +70,22 @@ def test_a_system_pickles_without_its_compiled_cache():
     assert np.array_equal(back.residual(u), r)
     # fresh and loaded inputs give the same key
     assert memo.key(_square_sum, (system,), {}) == memo.key(_square_sum, (back,), {})
+
+
+def test_an_input_loaded_from_the_cache_gives_the_same_key():
+    """A second run loads a search's result from the cache and passes it on with the robot it
+    was computed for (section IV: the FK solutions and ``robot.replace(suspended=False)``):
+    the next call's key must not depend on whether the two inputs shared parts."""
+    import pickle
+
+    from sagedu import robots
+
+    robot = robots.cogiro()
+    follow_robot = robot.replace(suspended=False)  # shares the robot's arrays
+    fresh = {"robot": robot}
+    loaded = pickle.loads(pickle.dumps(fresh, protocol=4))
+    assert memo.key(_square_sum, (fresh,), {"robot": follow_robot}) == \
+        memo.key(_square_sum, (loaded,), {"robot": follow_robot})
+    # and the inputs still count: another robot is another key
+    assert memo.key(_square_sum, (fresh,), {"robot": robot.replace(suspended=True)}) != \
+        memo.key(_square_sum, (fresh,), {"robot": follow_robot})
