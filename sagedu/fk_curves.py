@@ -302,7 +302,7 @@ def trace_fk_fold_curve(robot: Robot, L0, state: dict, box, *, params=FK_CURVE_L
                   {k: np.array(v) for k, v in mon.items()}, np.array(L0s), [], closed,
                   stopped, seconds=0.0, coords=coords)
     if certify_count:
-        _certify_sample(curve, certify_count)
+        curve.certify_sample(certify_count, own_scales=True)
     if classify_count:
         curve.classify_sample(classify_count)
     _fk_events(curve, given)
@@ -345,20 +345,6 @@ def _trace_segments(fc: FoldCurve, w0, box, coords, max_segments: int, **opts) -
             stopped[end] = "closed" if closed else why[1]
     # a loop is traced whole, whichever half met the other
     return W, closed, ("closed", "closed") if closed else tuple(stopped)
-
-
-def _certify_sample(curve: Curve, count: int) -> None:
-    """Prove ``count`` points spread along the curve (Kantorovich, ball arithmetic): each the
-    Moore-Spence system with the unknowns' scales of that point and the plane coordinate
-    that moves most pinned (:meth:`sagedu.workspace.Curve.pinned`), so that a point where a
-    force grew by orders of magnitude is proved in its own units."""
-    fc = curve.system
-    m = len(curve.w)
-    for k in sorted(set(np.linspace(0, m - 1, min(count, m)).round().astype(int).tolist())):
-        y, v = fc.split(curve.w[k])
-        pin = curve.pinned(k)
-        own = Pinned(FoldCurve(fc.aug, y, v, columns=fc.ucols), pin.k, pin.value)
-        curve.certificates[k] = certify(own, curve.w[k])
 
 
 def _given(robot: Robot, state: dict) -> tuple:

@@ -565,7 +565,8 @@ class Curve:
         c = self.coords[int(np.argmax(d))]
         return Pinned(self.system, c, float(self.w[k, c]))
 
-    def certify_sample(self, count: int = 5, dps: int | None = None) -> dict:
+    def certify_sample(self, count: int = 5, dps: int | None = None,
+                       own_scales: bool = False) -> dict:
         """Prove ``count`` points spread along the curve in ball arithmetic, a Kantorovich
         certificate of the pinned square system (:meth:`pinned`), and every point where it
         meets a length limit (the curve's system with that ``L0_i = max_length``).
@@ -575,6 +576,10 @@ class Curve:
         count : int
         dps : int, optional
             Digits of the certificate (default float64's).
+        own_scales : bool
+            Certify each point in the unknowns' scales of that point (its fold system rebuilt
+            there), not of the trace's start: along COGIRO's FK fold curves a force grows by
+            orders of magnitude (:mod:`sagedu.fk_curves`).
 
         Returns
         -------
@@ -585,7 +590,13 @@ class Curve:
         idx = sorted(set(np.linspace(0, m - 1, min(count, m)).round().astype(int).tolist()))
         for k in idx:
             if k not in self.certificates:
-                self.certificates[k] = certify(self.pinned(k), self.w[k], dps=dps)
+                square = self.pinned(k)
+                if own_scales:
+                    fc = self.system
+                    y, v = fc.split(self.w[k])
+                    square = Pinned(FoldCurve(fc.aug, y, v, columns=fc.ucols), square.k,
+                                    square.value)
+                self.certificates[k] = certify(square, self.w[k], dps=dps)
         for e in self.events:
             if e.kind == "length_limit" and e.located and e.index < m and \
                     self.max_length is not None and np.array_equal(self.w[e.index], e.w):
