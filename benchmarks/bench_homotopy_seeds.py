@@ -21,11 +21,11 @@ import time
 
 import numpy as np
 
-from sagedu import robots
+from sagedu.analyses import StopRule, fk_search, merge_root
 from sagedu.continuation import walk
 from sagedu.errors import SageduError
-from sagedu.newton import newton
-from sagedu.search import StopRule, fk_search, merge_root
+from sagedu.model import robots
+from sagedu.solvers import newton
 from sagedu.systems import fk_system
 
 sys.path.insert(0, os.path.dirname(__file__))

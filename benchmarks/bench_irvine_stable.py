@@ -6,9 +6,9 @@ Contenders, each evaluating eq. 2 and its six partials (the kernels ``irvine_d0`
 ``irvine_d1``):
 
 * *stable*: the kernels sagedu generates from
-  :func:`sagedu.symbolic.irvine_stable_expressions` (what every backend runs now);
-* *printed*: the same generator (:func:`sagedu.codegen.generate_source`) applied to eq. 2
-  as printed (:func:`sagedu.symbolic.irvine_expressions`) and its SymPy derivatives, what
+  :func:`sagedu.model.irvine_stable_expressions` (what every backend runs now);
+* *printed*: the same generator (:func:`sagedu.model.generate_source`) applied to eq. 2
+  as printed (:func:`sagedu.model.irvine_expressions`) and its SymPy derivatives, what
   the kernels were before.
 
 Both are timed on the numpy backend over 10^5 cables and compiled by numba (one cable per
@@ -26,7 +26,8 @@ def printed_sources():
     """Kernels of eq. 2 as printed and of its SymPy partials, from sagedu's generator."""
     import sympy as sp
 
-    from sagedu import codegen, symbolic
+    import sagedu.model as codegen
+    import sagedu.model as symbolic
 
     Fx, Fz, L0 = sp.symbols("F_x F_z L_0", real=True)
     EA, w = sp.symbols("EA w", positive=True)
@@ -42,8 +43,8 @@ def main() -> int:
 
     from numba import njit
 
-    from sagedu import symbolic
-    from sagedu.backend import FLOAT
+    import sagedu.model as symbolic
+    from sagedu.numbers import FLOAT
 
     rng = np.random.default_rng(1)
     n = 100_000

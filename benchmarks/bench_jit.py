@@ -5,7 +5,7 @@ Run: ``python benchmarks/bench_jit.py [--quick] [--first-compile] [--damping]``.
 Every ratio is of two timings taken here, interleaved (each repetition runs every contender
 once, in turn) and summarised by medians. Baselines:
 
-* the numpy path of sagedu itself (``sagedu.jit.use(False)``, what ``SAGEDU_JIT=0`` runs);
+* the numpy path of sagedu itself (``sagedu.compiled.use(False)``, what ``SAGEDU_JIT=0`` runs);
 * what a user would write instead: a compact numpy residual of the IK of eq. 2 and eq. 4 with
   its analytic Jacobian (both written below, independently of sagedu) under
   ``scipy.optimize.root(method="hybr")``, and the same with hybr's finite differences.
@@ -334,7 +334,7 @@ def bench_damping(sd, rows):
     cases.append(("COGIRO", sd.ik_solutions(cog, sd.Pose([1.0, 0.0, 2.0]),
                                             max_length=math.inf, patience=40)))
     out = []
-    from sagedu.newton import DAMPINGS
+    from sagedu.solvers import DAMPINGS
 
     tally = {d: {"same": 0, "other": 0, "fails": 0, "it": []} for d in DAMPINGS}
     for name, sols in cases:
@@ -393,7 +393,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import sagedu as sd
-    from sagedu import jit
+    import sagedu.compiled as jit
 
     if not jit.enabled():
         print("the compiled path is off (numba missing or SAGEDU_JIT=0): nothing to compare")

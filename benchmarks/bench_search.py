@@ -5,9 +5,9 @@ LocalCluster against in-process, and MARIONET-CRANE's FK at its IK solutions' le
 Two sets of lengths, both from the IK of COGIRO at the paper's pose (1, 0, 2), R = I:
 
 * ``preset``: sagedu's default tension distribution (cables 7 and 8 at the lengths of
-  :func:`sagedu.solutions.default_fixed_lengths`), the lengths of ``sagedu reproduce``;
+  :func:`sagedu.analyses.default_fixed_lengths`), the lengths of ``sagedu reproduce``;
 * ``min-norm``: the member of the IK family with the smallest tension norm
-  (:func:`sagedu.tension.min_tension_ik`), a different tension distribution.
+  (:func:`sagedu.analyses.min_tension_ik`), a different tension distribution.
 
 Each is searched in the paper's suspended model (every attachment below its anchor, the
 preset's ``suspended = true``) and with ``above_anchors=True`` (that check lifted: eq. 2-4 hold
@@ -33,12 +33,10 @@ import time
 import numpy as np
 
 import sagedu
-from sagedu import robots
-from sagedu.certify import certify
-from sagedu.newton import newton
+from sagedu.analyses import StopRule, fk_search, min_tension_ik
+from sagedu.model import robots
 from sagedu.paper import COGIRO_POSE, cogiro_lengths
-from sagedu.search import StopRule, fk_search
-from sagedu.tension import min_tension_ik
+from sagedu.solvers import certify, newton
 
 sys.path.insert(0, os.path.dirname(__file__))
 from fk_baseline import LENGTHS, multistart, to_sagedu  # noqa: E402

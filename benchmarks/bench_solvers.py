@@ -51,8 +51,7 @@ def main(argv=None) -> int:
 
     import sagedu as sd
     from sagedu.continuation import follow_arclength
-    from sagedu.paper import marionet_branches
-    from sagedu.reproduce import reproduce
+    from sagedu.paper import marionet_branches, reproduce
 
     rob = sd.robots.marionet_crane()
     pose = sd.Pose([1.196, 11.83, 2.0])

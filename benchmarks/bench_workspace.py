@@ -1,4 +1,4 @@
-"""Cross-sections (sagedu.workspace): tracing the curves against a grid of IK solves at the same
+"""Cross-sections (sagedu.analyses): tracing the curves against a grid of IK solves at the same
 resolution, and several planes on a 2-worker Dask LocalCluster against in-process.
 
 The traced curves of MARIONET-CRANE's section at z_g = 2 (box
@@ -20,9 +20,9 @@ import time
 
 import numpy as np
 
-from sagedu import robots
+from sagedu.analyses import cross_section, cross_sections, grid_section
+from sagedu.model import robots
 from sagedu.paper import MARIONET_POSE, MARIONET_SECTION_BOX
-from sagedu.workspace import cross_section, cross_sections, grid_section
 
 
 def main() -> None:

@@ -354,7 +354,7 @@ def multistart(robot, L0, starts: int, seed: int = 0, batch: int = 2000):
 def to_sagedu(robot, L0, sol):
     """The FK system of sagedu at ``L0`` and the unknown vector of a baseline solution
     (roll-pitch-yaw of ``R``, cable angles of the planes through ``A_i`` and ``B_i``)."""
-    from sagedu.pose import angles_from_rotation
+    from sagedu.model import angles_from_rotation
     from sagedu.systems import fk_system
 
     system = fk_system(robot, L0)
@@ -366,9 +366,8 @@ def to_sagedu(robot, L0, sol):
 
 
 def main() -> None:
-    from sagedu import robots
-    from sagedu.certify import certify
-    from sagedu.newton import newton
+    from sagedu.model import robots
+    from sagedu.solvers import certify, newton
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--starts", type=int, default=6000)

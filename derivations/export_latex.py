@@ -1,11 +1,11 @@
-"""Write derivations/equations.tex from the SymPy expressions of sagedu.symbolic.
+"""Write derivations/equations.tex from the SymPy expressions of sagedu.model.
 
 Usage::
 
     python derivations/export_latex.py            # (re)write equations.tex
     python derivations/export_latex.py --check    # exit 1 if equations.tex is out of date
 
-The text comes from :func:`sagedu.latex.document`, the same pieces that the notebook
+The text comes from :func:`sagedu.model.document`, the same pieces that the notebook
 ``irvine_and_jacobians.ipynb`` displays. The output depends on the SymPy version (named in the
 file's second line): a different SymPy may print the same expressions differently.
 """
@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sagedu.latex import document
+from sagedu.model import document
 
 TARGET = Path(__file__).with_name("equations.tex")
 

@@ -2,7 +2,7 @@
 
 The notebooks run searches and continuations that take tens of seconds (notebook 02's IK and
 FK searches, notebook 04's branches and folds). :func:`cached` computes such a result once and
-keeps it, pickled, in ``<cache>/results/`` (:func:`sagedu.codegen.cache_dir`:
+keeps it, pickled, in ``<cache>/results/`` (:func:`sagedu.model.cache_dir`:
 ``$SAGEDU_CACHE`` or the user cache); a later run with the same inputs loads it in
 milliseconds. The key is a digest of
 
@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from .codegen import cache_dir
+from sagedu.model._codegen import cache_dir
 
 __all__ = ["cached", "enabled", "results_dir", "key"]
 

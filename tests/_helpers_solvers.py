@@ -17,7 +17,7 @@ import mpmath
 import numpy as np
 
 import sagedu
-from sagedu.backend import MPMATH
+from sagedu.numbers._backend import MPMATH
 
 #: The pose of paper section III.A.2 (R = I), as the paper writes it and in float64.
 MARIONET_POSE_TEXT = ("1.196", "11.83", "2")
@@ -27,7 +27,7 @@ MARIONET_FOLD = mpmath.mpf("1.19895104362426953")
 
 
 def marionet():
-    return sagedu.robots.marionet_crane()
+    return sagedu.model.robots.marionet_crane()
 
 
 @functools.cache
@@ -139,7 +139,7 @@ def straight_cable_start(system):
     """
     robot = system.robot
     q = np.asarray(system.q, dtype=float)
-    R = sagedu.pose.rotation_matrix(*q[3:])
+    R = sagedu.model._pose.rotation_matrix(*q[3:])
     r = (robot.B - robot.center_of_mass) @ R.T
     d = q[:3] + r - robot.A
     chord = np.linalg.norm(d, axis=1)

@@ -42,7 +42,7 @@ def voila_server(notebook_dir: Path | None = None, env: dict | None = None,
     The kernels inherit ``env`` (default: this process's environment with the repository on
     ``PYTHONPATH``, so that they import this checkout's sagedu).
     """
-    from sagedu.app import voila_command
+    from sagedu.presentation._app import voila_command
 
     port = _free_port()
     env = dict(os.environ if env is None else env)
@@ -173,7 +173,7 @@ def press(page, handle, key: str = "ArrowRight", timeout_s: float = 60.0) -> flo
 
 
 #: an app that computes for seconds shows a readout of this class meanwhile
-#: (``sagedu.widgets.common.BUSY``)
+#: (``sagedu.presentation.widgets._common.BUSY``)
 _BUSY = ".sagedu-busy"
 
 

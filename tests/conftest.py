@@ -127,7 +127,7 @@ def random_robot(rng, n=None, suspended=True):
     B = np.stack([rng.uniform(-0.6, 0.6, n), rng.uniform(-0.6, 0.6, n),
                   rng.uniform(-0.3, 0.3, n)], axis=1)
     # the data are these binary numbers exactly (Fraction(float) is exact): the robot "as
-    # written" (sagedu.exact) is then the one the tests' float and mpmath references use
+    # written" (sagedu.numbers._exact) is then the one the tests' float and mpmath references use
     def exact(a):
         return np.vectorize(Fraction, otypes=[object])(np.asarray(a, dtype=float))
 
@@ -149,7 +149,7 @@ def random_pose_coordinates(rng):
 
 
 def rotation(roll, pitch, yaw, lib=np):
-    """``Rz(yaw) Ry(pitch) Rx(roll)``, written here independently of sagedu.pose."""
+    """``Rz(yaw) Ry(pitch) Rx(roll)``, written here independently of sagedu.model._pose."""
     cr, sr, cp, sp, cy, sy = (lib.cos(roll), lib.sin(roll), lib.cos(pitch), lib.sin(pitch),
                               lib.cos(yaw), lib.sin(yaw))
     Rx = [[1, 0, 0], [0, cr, -sr], [0, sr, cr]]

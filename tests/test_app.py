@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from sagedu import app, cli
+import sagedu.cli._cli as cli
+import sagedu.presentation._app as app
 from sagedu.errors import InvalidInputError
 
 

@@ -110,7 +110,7 @@ def assert_matches_reference(x, z, xr, zr, rtol, what=""):
 def test_irvine_float_matches_80_digit_reference(args):
     """Float64 eq. 2 is accurate to 1e-13 over the whole input range.
 
-    The tolerance is about 500 ulp: the cancellation-free formula of ``sagedu.cable`` loses no
+    The tolerance is about 500 ulp: the cancellation-free formula of ``sagedu.model`` loses no
     digits except the rounding of a handful of operations, so a failure signals a
     cancellation that has come back (the printed formula gives O(1) errors in these cases).
     ``z`` is measured relative to ``|x| + |z|``: when ``Fz = w L0 / 2`` exactly, ``z = 0`` and

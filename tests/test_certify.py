@@ -506,7 +506,7 @@ def test_bounds_rounded_up():
     the other way."""
     import flint
 
-    from sagedu.certify import _lower, arb_precision, upper_bound
+    from sagedu.solvers._certify import _lower, arb_precision, upper_bound
 
     rng = np.random.default_rng(4)
     above = below = 0
@@ -531,7 +531,7 @@ def test_arb_enclosures_contain_sampled_values(fast_roots):
     certificates rely on, exercised directly. The robot's data balls contain the decimals."""
     import flint
 
-    from sagedu.backend import get_backend
+    from sagedu.numbers._backend import get_backend
 
     ARB = get_backend("arb")
     rng = np.random.default_rng(6)
@@ -548,13 +548,13 @@ def test_arb_enclosures_contain_sampled_values(fast_roots):
             t = rng.choice([-1.0, 1.0], len(u)) if _ % 2 else rng.uniform(-1, 1, len(u))
             y = np.array([mpmath.mpf(float(x)) + mpmath.mpf(float(tk)) * rad * float(sk)
                           for x, tk, sk in zip(u, t, s, strict=True)], dtype=object)
-            Fy = system.residual(y, sagedu.backend.MPMATH)
-            Jy = system.jacobian(y, sagedu.backend.MPMATH)
+            Fy = system.residual(y, sagedu.numbers._backend.MPMATH)
+            Jy = system.jacobian(y, sagedu.numbers._backend.MPMATH)
             for a, b in zip(F, Fy, strict=True):
                 assert a.contains(ARB.number(b))
             for a, b in zip(J.ravel(), Jy.ravel(), strict=True):
                 assert ARB.number(a).contains(ARB.number(b))  # (exact constants may be ints)
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     with mpmath.workdps(50):
         data = robot.numbers(ARB)
         assert data.A[0, 0].contains(flint.arb("-3.259"))
@@ -564,7 +564,7 @@ def test_arb_enclosures_contain_sampled_values(fast_roots):
 
 def _JG(system, u, s, rho, Mm, t):
     """``M J(u + rho S t) S`` at the working mpmath precision."""
-    from sagedu.backend import MPMATH
+    from sagedu.numbers._backend import MPMATH
 
     N = len(u)
     y = np.array([mpmath.mpf(float(u[k])) + mpmath.mpf(float(t[k])) * rho * float(s[k])
@@ -581,8 +581,8 @@ def test_gamma_is_a_lipschitz_bound(fast_roots):
     below it (a gamma inflated by 1e6 would be sound but useless)."""
     import flint
 
-    from sagedu.backend import get_backend
-    from sagedu.certify import _gamma, _preconditioned, arb_precision
+    from sagedu.numbers._backend import get_backend
+    from sagedu.solvers._certify import _gamma, _preconditioned, arb_precision
 
     ARB = get_backend("arb")
     rng = np.random.default_rng(10)

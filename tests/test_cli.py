@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import sagedu
-from sagedu.cli import main
-from sagedu.robots import PRESETS
+from sagedu.cli._cli import main
+from sagedu.model.robots import PRESETS
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -38,7 +38,7 @@ def test_robot_list_names_every_preset(capsys):
 def test_robot_show_table_is_describe(capsys, name):
     code, out, err = run(capsys, "robot", "show", name)
     assert code == 0 and err == ""
-    assert out == sagedu.robots.load(name).describe() + "\n"
+    assert out == sagedu.model.robots.load(name).describe() + "\n"
 
 
 def test_robot_show_accepts_underscores_and_case(capsys):
@@ -50,7 +50,7 @@ def test_robot_show_accepts_underscores_and_case(capsys):
 def test_robot_show_json_is_to_dict(capsys):
     code, out, err = run(capsys, "robot", "show", "cogiro", "--json")
     assert code == 0 and err == ""
-    assert json.loads(out) == sagedu.robots.cogiro().to_dict()
+    assert json.loads(out) == sagedu.model.robots.cogiro().to_dict()
 
 
 def test_robot_show_toml_round_trips(capsys, tmp_path):
@@ -59,8 +59,8 @@ def test_robot_show_toml_round_trips(capsys, tmp_path):
     tomllib.loads(out)  # valid TOML
     path = tmp_path / "crane.toml"
     path.write_text(out)
-    again = sagedu.robots.load(path)
-    ref = sagedu.robots.marionet_crane()
+    again = sagedu.model.robots.load(path)
+    ref = sagedu.model.robots.marionet_crane()
     np.testing.assert_array_equal(again.A, ref.A)
     np.testing.assert_array_equal(again.B, ref.B)
     np.testing.assert_array_equal(again.EA, ref.EA)
@@ -72,7 +72,7 @@ def test_robot_show_toml_round_trips(capsys, tmp_path):
 
 def test_robot_show_json_file(capsys, tmp_path):
     path = tmp_path / "six.json"
-    path.write_text(json.dumps(sagedu.robots.symmetric_six().to_dict()))
+    path.write_text(json.dumps(sagedu.model.robots.symmetric_six().to_dict()))
     code, out, err = run(capsys, "robot", "show", str(path))
     assert code == 0 and err == ""
     assert out.startswith("robot symmetric-six: 6 cables")

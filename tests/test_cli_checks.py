@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import sagedu
-from sagedu import robots
-from sagedu.cli import main
+import sagedu.model.robots as robots
+from sagedu.cli._cli import main
 from sagedu.errors import FloatOverflowError, Interrupted, InvalidInputError
 
 POSE = ["1.196", "11.83", "2"]
@@ -44,9 +44,9 @@ def no_search(monkeypatch):
 
     import importlib
 
-    import sagedu.solutions
+    import sagedu.analyses._solutions
 
-    for name in ("sagedu.figures", "sagedu.reproduce"):  # where figures() lives
+    for name in ("sagedu.paper.figures", "sagedu.paper._reproduce"):  # where figures() lives
         # imported before the searches are replaced: a module imported while they are would
         # keep `refuse` as its own ik_solutions for the rest of the session
         try:
@@ -56,8 +56,8 @@ def no_search(monkeypatch):
         if callable(getattr(module, "figures", None)):
             monkeypatch.setattr(module, "figures", refuse)
             break
-    monkeypatch.setattr(sagedu.solutions, "ik_solutions", refuse)
-    monkeypatch.setattr(sagedu.solutions, "fk_solutions", refuse)
+    monkeypatch.setattr(sagedu.analyses._solutions, "ik_solutions", refuse)
+    monkeypatch.setattr(sagedu.analyses._solutions, "fk_solutions", refuse)
 
 
 def _usage_error(status, out, err, *fragments):
@@ -185,7 +185,7 @@ def test_item6_irvine_overflow_is_a_project_error_naming_the_function():
         with pytest.raises(FloatOverflowError, match="irvine: float64 cannot evaluate"):
             sagedu.irvine(1e300, 1e300, 1e300, 1.2e6, 0.079)
         # the inverse problem too, on the compiled and on the numpy path alike: inputs beyond
-        # sagedu.cable.FLOAT64_INPUT_LIMIT are refused before either runs
+        # sagedu.model._cable.FLOAT64_INPUT_LIMIT are refused before either runs
         with pytest.raises(FloatOverflowError, match="cable_forces"):
             sagedu.cable_forces(1e300, -1e300, 1e300, 1.2e6, 0.079)
     # the same numbers in mpmath are fine: the limit is float64's, not the model's
@@ -355,11 +355,11 @@ def test_item11_text_output_flags_the_singular_solution(capsys):
 
 
 def test_item11_fk_side_uses_the_same_mechanism(symmetric_ik):
-    """The FK search shares the fallback (sagedu.solutions._try_singular). At the lengths of
+    """The FK search shares the fallback (sagedu.analyses). At the lengths of
     the equal-tension solution J_FK has full rank 24 (sagedu.classify), so from a start next
     to the symmetric pose the fallback reaches an isolated root and certifies it: a root is
     called singular only where the Jacobian is."""
-    from sagedu.solutions import SolutionSet, _try_singular
+    from sagedu.analyses._solutions import SolutionSet, _try_singular
 
     s = symmetric_ik["singular_solutions"][0]
     assert s["rank_J_FK"] == 24
@@ -398,7 +398,7 @@ def test_item12_interrupted_search_raises_with_the_partial_result():
 
 def test_item12_reproduce_interrupted_prints_the_rows_done_and_exits_130(capsys,
                                                                         monkeypatch):
-    import sagedu.reproduce as rep
+    import sagedu.paper._paper._reproduce as rep
 
     def ctrl_c(*a, **k):
         raise KeyboardInterrupt
@@ -469,7 +469,7 @@ def test_items12_13_sigint_during_reproduce_prints_completed_rows():
 def test_item13_progress_prints_periodic_lines_when_not_a_terminal():
     import io
 
-    from sagedu.progress import Progress
+    from sagedu.presentation._progress import Progress
 
     stream = io.StringIO()
     with Progress("job", stream=stream, delay=0.05, interval=0.05) as bar:
@@ -494,7 +494,7 @@ def test_item13_quiet_turns_progress_off():
 
 
 def _subparser(cmd):
-    from sagedu.cli import build_parser
+    from sagedu.cli._cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.choices and cmd in a.choices)
@@ -532,7 +532,7 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
     import re
     import shlex
 
-    from sagedu.cli import build_parser
+    from sagedu.cli._cli import build_parser
 
     text = (ROOT / "README.md").read_text()
     block = text.split("## Command line", 1)[1].split("```", 2)[1]
@@ -550,7 +550,7 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
                                             (("--no-hop",), False)])
 def test_fk_hop_has_three_states(flags, hop):
     """fk's branch hopping: automatic unless --hop (always) or --no-hop (never) is given."""
-    from sagedu.cli import build_parser
+    from sagedu.cli._cli import build_parser
 
     args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
     assert args.hop is hop

@@ -217,12 +217,12 @@ def test_arclength_keeps_the_platform_angles_within_a_turn():
     turn converges by Newton to the branch there, the short way round (not through yaw 0)."""
     import math
 
-    from sagedu.continuation import crossings
-    from sagedu.newton import newton
-    from sagedu.solutions import ik_solutions
-    from sagedu.systems import fk_system
+    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.continuation._continuation import crossings
+    from sagedu.solvers._newton import newton
+    from sagedu.systems._system import fk_system
 
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     pose = [1.196, 11.83, 2, 0, 0, math.pi - 2e-3]
     s = ik_solutions(robot, pose, max_length=math.inf, max_starts=20)[0]
     fk = fk_system(robot, s.L0)

@@ -1,4 +1,4 @@
-"""derivations/: equations.tex is what export_latex.py writes from sagedu.symbolic today."""
+"""derivations/: equations.tex is what export_latex.py writes from sagedu.model._symbolic today."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 import sympy
 
-from sagedu import latex, symbolic
+import sagedu.model._latex as latex
+import sagedu.model._symbolic as symbolic
 
 DERIVATIONS = Path(__file__).resolve().parent.parent / "derivations"
 TEX = DERIVATIONS / "equations.tex"

@@ -3,10 +3,10 @@
 
 * traced points are FK folds: the FK residual (``fk_system`` at the point's lengths, not the
   Moore-Spence system that traced them) is ~1e-40 once refined at 50 digits in mpmath, and there
-  the smallest singular value of ``J_FK`` (eq. 7, :func:`sagedu.kinematics.jacobian` at 50
+  the smallest singular value of ``J_FK`` (eq. 7, :func:`sagedu.model._kinematics.jacobian` at 50
   digits) is ~1e-40 of the largest;
 * a sample of points is certified (Kantorovich, ball arithmetic);
-* the IK monitor agrees with the IK Jacobian of :mod:`sagedu.kinematics` evaluated directly at
+* the IK monitor agrees with the IK Jacobian of :mod:`sagedu.model` evaluated directly at
   the state in mpmath (the square IK's determinant: sign and magnitude; ``J_IK``'s rank);
 * a bracket whose answer is known: around the point where the square IK (``L0^7, L0^8``
   given) is singular on an FK fold curve (seeded from its pose and two lengths, 6 digits),
@@ -22,34 +22,34 @@ import mpmath
 import numpy as np
 import pytest
 
-from sagedu import robots
-from sagedu.backend import MPMATH
-from sagedu.errors import InvalidInputError
-from sagedu.fk_curves import (
+import sagedu.model.robots as robots
+from sagedu.analyses._fk_curves import (
     combined_search,
     fk_full_system,
     fk_length_system,
     ik_monitor,
     trace_fk_fold_curve,
 )
-from sagedu.kinematics import FK_LAYOUT, IK_LAYOUT, cable_angles, jacobian
-from sagedu.newton import newton
-from sagedu.paper import COGIRO_L0
-from sagedu.singularity import singular_values
-from sagedu.systems import fk_system
+from sagedu.analyses._singularity import singular_values
+from sagedu.errors import InvalidInputError
+from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, cable_angles, jacobian
+from sagedu.numbers._backend import MPMATH
+from sagedu.paper._paper import COGIRO_L0
+from sagedu.solvers._newton import newton
+from sagedu.systems._system import fk_system
 
 GIVEN = ("L0_7", "L0_8")
 #: Seeds (7 digits; the tests locate the points again from them, and check them
 #: independently): states near two FK folds of COGIRO, L0_3 ... L0_8 those of COGIRO_L0, as
 #: ``L0_1``, ``L0_2``, pose, ``Fx``, ``Fz`` (alpha from the pose, eq. 3).
 #: The first FK fold of the branch from the IK pose (1, 0, 2) as L0_1 decreases (section IV.A,
-#: ``sagedu.paper.cogiro_fk_study(short=True)`` locates it certified):
+#: ``sagedu.paper._paper.cogiro_fk_study(short=True)`` locates it certified):
 FOLD_SEED = ((3.694791, 9.83911826), (-1.83659, -1.674708, 5.914181, -1.092312, 1.453517,
                                       -1.015398),
              (851218.3, 2.24568, 4.033256, 3.351683, 387786.5, 361034.0, 173502.2, 12474.2),
              (924.2882, 4.244016, 4.46497, 4.211056, -1846.03, 274.8541, -1796.503, 1449.471))
 #: A point of that fold's curve near which the square IK (L0_7, L0_8 given) is singular too,
-#: as the full search (``sagedu.paper.cogiro_combined_search``) found it:
+#: as the full search (``sagedu.paper._paper.cogiro_combined_search``) found it:
 BRACKET_SEED = ((0.5876188, 0.9923302), (-6.126583, -4.4858, 5.58474, 1.123994, 1.01568,
                                           1.284285),
                 (1729270.0, 1569760.0, 13623.96, 86.4129, 1174856.0, 1080805.0, 700814.9,
@@ -164,7 +164,7 @@ def bracket_curve(robot):
 
 
 def test_known_bracket_is_found_located_certified_and_not_combined(robot, bracket_curve):
-    from sagedu.fk_curves import locate_combined
+    from sagedu.analyses._fk_curves import locate_combined
 
     ev = [e for e in bracket_curve.events if e.kind == "det_J_IK_sign"]
     assert len(ev) == 1
@@ -196,7 +196,7 @@ def test_search_over_a_study_reports_its_extent(robot, fold_state):
     """combined_search on a one-fold study: one curve, its extent, no bracket in this box."""
     from types import SimpleNamespace
 
-    from sagedu.fk_curves import fk_fold_curve_at
+    from sagedu.analyses._fk_curves import fk_fold_curve_at
 
     _, w = fk_fold_curve_at(robot, COGIRO_L0, fold_state)
     fold = SimpleNamespace(state=fold_state)
@@ -229,7 +229,8 @@ def test_cogiro_combined_search_short_and_its_command(capsys):
     """
     import json
 
-    from sagedu import cli, paper
+    import sagedu.cli._cli as cli
+    import sagedu.paper._paper as paper
 
     s = paper.cogiro_combined_search(short=True, cache=False)
     assert len(s.curves) == 1 and not s.interrupted

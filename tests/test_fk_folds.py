@@ -1,7 +1,7 @@
 """Section IV.A: FK branches followed to their ends, FK folds certified, partners, the CLI.
 
 The fold checked here is the first fold of COGIRO's FK branch through the IK pose (1, 0, 2) as
-``L0_1`` decreases (the lengths of :data:`sagedu.paper.COGIRO_L0`), followed with the
+``L0_1`` decreases (the lengths of :data:`sagedu.paper._paper.COGIRO_L0`), followed with the
 suspended model's restriction lifted (``suspended = False``), where it reaches ``Fx ~ 8.5e5 N``:
 the high-tension regime of the paper's Table III. The independent checks use mpmath at 50
 digits and the FK residual and Jacobian directly, not the Moore-Spence system that certified it.
@@ -16,16 +16,16 @@ import mpmath
 import numpy as np
 import pytest
 
-from sagedu import robots
-from sagedu.backend import MPMATH
-from sagedu.branch_ends import end_diagnostics, follow_to_ends, same_fold
-from sagedu.certify import certify
-from sagedu.continuation import crossings, follow_arclength
+import sagedu.model.robots as robots
+from sagedu.analyses._branch_ends import end_diagnostics, follow_to_ends, same_fold
+from sagedu.analyses._solutions import Solution, reduced_fk
+from sagedu.continuation._continuation import crossings, follow_arclength
 from sagedu.errors import Interrupted, InvalidInputError
-from sagedu.kinematics import FK_LAYOUT, cable_geometry, jacobian
-from sagedu.paper import COGIRO_L0
-from sagedu.solutions import Solution, reduced_fk
-from sagedu.systems import fk_system
+from sagedu.model._kinematics import FK_LAYOUT, cable_geometry, jacobian
+from sagedu.numbers._backend import MPMATH
+from sagedu.paper._paper import COGIRO_L0
+from sagedu.solvers._certify import certify
+from sagedu.systems._system import fk_system
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_end_diagnostics_against_cauchy_binet_and_svd(lifted_end):
     d = end_diagnostics(robot, st)
     assert d.minors.shape == (28,)
     assert np.isclose(d.det_J, np.sqrt(np.sum(d.minors ** 2)), rtol=1e-9)
-    from sagedu.kinematics import wrench_matrix
+    from sagedu.model._kinematics import wrench_matrix
 
     W = wrench_matrix(robot, st["pose"], st["Fx"], st["Fz"])
     assert np.isclose(d.det_J, np.prod(np.linalg.svd(W, compute_uv=False)), rtol=1e-9)
@@ -190,7 +190,7 @@ def test_no_solutions_is_refused():
 
 @pytest.fixture(scope="module")
 def marionet_search():
-    from sagedu.search import fk_search
+    from sagedu.analyses._search import fk_search
 
     return fk_search(robots.marionet_crane(), [13.97, 19.10, 18.39, 11.31, 8.77, 15.69],
                      max_starts=300, hop=False)
@@ -203,8 +203,8 @@ def test_partner_through_the_fold_returns_to_a_solution_of_the_search(marionet_s
     crossing lands in the certified enclosure of that search solution; and the branch of that
     solution, followed the same way, ends at the same fold: the two are a pair (proved by
     :func:`same_fold`, and their certified values agree)."""
-    from sagedu.newton import newton
-    from sagedu.search import merge_root
+    from sagedu.analyses._search import merge_root
+    from sagedu.solvers._newton import newton
 
     sols = marionet_search
     assert len(sols) >= 2
@@ -241,7 +241,7 @@ def test_partner_through_the_fold_returns_to_a_solution_of_the_search(marionet_s
 def test_perturbation_method_finds_two_branches_at_the_fold(lifted_end):
     """The paper's check (lengths moved by < 0.01 mm, homotopy back): two distinct
     certified FK solutions next to the fold, whose homotopies reach the fold's lengths."""
-    from sagedu.branch_ends import perturbation_partner
+    from sagedu.analyses._branch_ends import perturbation_partner
 
     p = perturbation_partner(lifted_end.ends[0].fold)
     assert p.found and len(p.roots) >= 2
@@ -256,7 +256,7 @@ def test_perturbation_method_finds_two_branches_at_the_fold(lifted_end):
 
 
 def _run(capsys, *argv):
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     status = main(list(argv))
     out, err = capsys.readouterr()
@@ -271,12 +271,12 @@ def _run(capsys, *argv):
     (["--pose", "1", "0", "2", "--along", "L0_1"], "with --pose the moving parameter"),
 ])
 def test_cli_bad_input_is_refused_before_any_search(capsys, monkeypatch, argv, fragment):
-    import sagedu.search
+    import sagedu.analyses._search
 
     def refuse(*a, **k):
         raise AssertionError("a search ran although an option was invalid")
 
-    monkeypatch.setattr(sagedu.search, "fk_search", refuse)
+    monkeypatch.setattr(sagedu.analyses._search, "fk_search", refuse)
     status, out, err = _run(capsys, "fold", "cogiro", *argv)
     assert status == 2 and out == "" and fragment in err
 
@@ -285,15 +285,15 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
     """``sagedu fold cogiro --L0 ... --along L0_1 --direction -1 --json`` (the FK search
     replaced by the one solution of the fixture): one ``branches`` entry with the keys of
     issue 11 item 7, the pose with the keys of ``sagedu fk --json``, and ``folds``."""
-    import sagedu.search
-    from sagedu.solutions import SolutionSet
+    import sagedu.analyses._search
+    from sagedu.analyses._solutions import SolutionSet
 
     def one(robot, L0, **kw):
         s = SolutionSet()
         s.solutions.append(cogiro_start)
         return s
 
-    monkeypatch.setattr(sagedu.search, "fk_search", one)
+    monkeypatch.setattr(sagedu.analyses._search, "fk_search", one)
     status, out, err = _run(capsys, "fold", "cogiro", "--L0", *COGIRO_L0, "--along", "L0_1",
                             "--direction", "-1", "--max-folds", "1", "--no-perturb",
                             "--past-anchors", "--dps", "20", "--json", "--quiet")

@@ -3,7 +3,7 @@
 COGIRO's FK branches reach horizontal forces of 1e5 to 5e6 N, where eq. 2 as printed is a
 difference of two terms of size ``|F| / w`` (~7e5 m) whose result is a few metres, and every
 partial again such a difference. The kernels are generated from
-:func:`sagedu.symbolic.irvine_stable_expressions`; here they are compared, in float64, with
+:func:`sagedu.model._symbolic.irvine_stable_expressions`; here they are compared, in float64, with
 eq. 2 **as printed**, evaluated at 60 digits by mpmath from the exact float inputs, and
 differentiated by :func:`mpmath.diff` (an independent path: no sagedu code).
 
@@ -29,9 +29,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sagedu import symbolic
-from sagedu.backend import FLOAT
-from sagedu.robots import CABLE_EA, CABLE_MU
+import sagedu.model._symbolic as symbolic
+from sagedu.model.robots import CABLE_EA, CABLE_MU
+from sagedu.numbers._backend import FLOAT
 
 EPS = float(np.finfo(float).eps)
 C = 64
@@ -157,7 +157,7 @@ def test_flexibility_is_positive_definite_at_any_tension(log_Fx, slope, L0):
 
 
 def test_kernel_cache_key_follows_the_expressions():
-    """The kernels' cache key is the text of :mod:`sagedu.symbolic`: the stable form is part
+    """The kernels' cache key is the text of :mod:`sagedu.model._symbolic`: the stable form is part
     of it, so no cached kernel of the printed form can be loaded."""
     import inspect
 
@@ -172,7 +172,7 @@ def test_balls_contain_the_reference_and_stay_narrow_at_high_tension(Fx):
     radius stays a few ulps at any tension (eq. 2 as printed gave radii of 1e-9 at 1e7 N:
     what a certified continuation step must beat)."""
     flint = pytest.importorskip("flint")
-    from sagedu.backend import get_backend
+    from sagedu.numbers._backend import get_backend
 
     AR = get_backend("arb")
     args = (Fx, 2.5 * Fx, 12.5, CABLE_EA, W_COGIRO)
@@ -203,8 +203,8 @@ def test_cable_inverse_at_high_tension_is_as_accurate_as_its_conditioning(log_Fx
     ``|x| + |z| + L0`` (plus the endpoint's own rounding), so the forces' error is at most
     ``||K^-1||_inf (2 tol + 2 eps) (|x| + |z| + L0)`` with ``K`` the flexibility
     ``d(x, z)/d(Fx, Fz)`` at 60 digits (times 4 for the rounding of the partials)."""
-    from sagedu import jit
-    from sagedu.cable import cable_forces
+    import sagedu.compiled._jit as jit
+    from sagedu.model._cable import cable_forces
 
     Fx = 10.0**log_Fx
     Fz = slope * Fx

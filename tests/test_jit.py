@@ -1,4 +1,4 @@
-"""The compiled float64 path (sagedu.jit) against the numpy path, and the kernel cache.
+"""The compiled float64 path (sagedu.compiled._jit) against the numpy path, and the kernel cache.
 
 Both paths run the same algorithms on the same generated kernel source; they may differ in
 the last bits (libm against numpy's elementary functions, a hand LU against LAPACK). The
@@ -22,7 +22,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sagedu
-from sagedu import codegen, jit
+import sagedu.compiled._jit as jit
+import sagedu.model._codegen as codegen
 
 REL = 1e-13
 
@@ -31,7 +32,7 @@ pytestmark = pytest.mark.skipif(not jit.available(), reason="numba is not instal
 
 @pytest.fixture(scope="module")
 def marionet():
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     sols = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), patience=30,
                                max_length=math.inf)
     return robot, sols
@@ -266,14 +267,14 @@ def test_reduced_ik_compiled_equals_numpy_and_batch_equals_single(marionet):
     robot, sols = marionet
     system = sols[0].system
     rng = np.random.default_rng(5)
-    xr = np.hypot(*sagedu.kinematics.cable_geometry(robot, system.q)[0][:, :2].T)
-    z = sagedu.kinematics.cable_geometry(robot, system.q)[0][:, 2]
+    xr = np.hypot(*sagedu.model._kinematics.cable_geometry(robot, system.q)[0][:, :2].T)
+    z = sagedu.model._kinematics.cable_geometry(robot, system.q)[0][:, 2]
     starts = np.hypot(xr, z) * (1 + 10 ** rng.uniform(-4, 1.5, (24, 6)))
     with jit.use(True):
-        b1 = sagedu.solutions.reduced_ik(system, starts)
-        single = [sagedu.solutions.reduced_ik(system, s) for s in starts[:6]]
+        b1 = sagedu.analyses._solutions.reduced_ik(system, starts)
+        single = [sagedu.analyses._solutions.reduced_ik(system, s) for s in starts[:6]]
     with jit.use(False):
-        b0 = sagedu.solutions.reduced_ik(system, starts)
+        b0 = sagedu.analyses._solutions.reduced_ik(system, starts)
     assert [u is None for u in b1] == [u is None for u in b0]
     assert sum(u is not None for u in b1) >= 5
     for u1, u0 in zip(b1, b0, strict=True):
@@ -312,7 +313,7 @@ def test_sagedu_jit_0_selects_numpy_with_the_same_results(marionet, tmp_path):
         "import json, sys, numpy as np, sagedu\n"
         "from sagedu import jit\n"
         "u = np.array(json.loads(sys.argv[1]))\n"
-        "rob = sagedu.robots.marionet_crane()\n"
+        "rob = sagedu.model.robots.marionet_crane()\n"
         "S = sagedu.ik_system(rob, sagedu.Pose([1.197, 11.83, 2.0]))\n"
         "r = sagedu.newton(S, u)\n"
         "print(json.dumps({'enabled': jit.enabled(), 'numba': 'numba' in sys.modules,\n"
@@ -343,7 +344,7 @@ def test_import_sagedu_compiles_nothing():
 
 
 def test_reduced_fk_compiled_equals_numpy():
-    robot = sagedu.robots.cogiro()
+    robot = sagedu.model.robots.cogiro()
     ik = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=20,
                              max_length=math.inf)
     target = sagedu.fk_system(robot, ik[0].L0)
@@ -352,9 +353,9 @@ def test_reduced_fk_compiled_equals_numpy():
     for _ in range(12):
         q = np.concatenate([[1.0, 0.0, 2.0] + rng.uniform(-2, 2, 3), rng.uniform(-0.3, 0.3, 3)])
         with jit.use(True):
-            u1 = sagedu.solutions.reduced_fk(target, q)
+            u1 = sagedu.analyses._solutions.reduced_fk(target, q)
         with jit.use(False):
-            u0 = sagedu.solutions.reduced_fk(target, q)
+            u0 = sagedu.analyses._solutions.reduced_fk(target, q)
         assert (u1 is None) == (u0 is None)
         if u0 is not None:
             s = target.unknown_scale(u0)
@@ -374,7 +375,7 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
     reached another root twice, hybrid and residual damping never). Within the branch, the
     default reaches the root that small warm steps follow, in a few iterations where
     residual damping needs many."""
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     sols = sagedu.ik_solutions(robot, sagedu.Pose([1.196, 11.83, 2.0]), seed=0)
     sol = sols[1]
     with jit.use(compiled):
@@ -399,9 +400,9 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
 def test_fk_homotopy_and_deflation_compiled_equal_numpy():
     """The FK search's length homotopy and deflated iteration end at the same points both
     ways (COGIRO: an IK solution at one pose carried to the lengths of another)."""
-    from sagedu.solutions import _deflated_newton, _homotopy
+    from sagedu.analyses._solutions import _deflated_newton, _homotopy
 
-    robot = sagedu.robots.cogiro()
+    robot = sagedu.model.robots.cogiro()
     a = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,
                             max_length=math.inf)[0]
     b = sagedu.ik_solutions(robot, sagedu.Pose([1.3, 0.2, 2.1]), patience=10,
@@ -442,13 +443,13 @@ def test_arclength_compiled_equals_numpy(marionet, preset, k):
     value of J) for 25 steps. The unknowns agree to 1e-11 of their scale (the corrector
     stops at a 1e-11 correction), determinants to 1e-13 of their Hadamard bound (a near-fold
     determinant has no relative accuracy to compare)."""
-    from sagedu.continuation import follow_arclength
+    from sagedu.continuation._continuation import follow_arclength
 
     if preset == "marionet":
         sol = marionet[1][k]
         kw = dict(h=0.002, h_max=0.01, max_steps=300, max_folds=1, bounds=(0.9, 1.5))
     else:
-        robot = sagedu.robots.cogiro()
+        robot = sagedu.model.robots.cogiro()
         sol = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,
                                   max_length=math.inf)[0]
         kw = dict(h=0.01, h_max=0.05, max_steps=25)
@@ -483,7 +484,7 @@ def test_arclength_compiled_equals_numpy(marionet, preset, k):
 
 
 def test_numba_import_skips_only_the_blas_probe():
-    """sagedu.jit imports numba without numba's scipy.linalg probe (first-call latency), and
+    """sagedu.compiled imports numba without numba's scipy.linalg probe (first-call latency), and
     leaves the import system as it was: scipy.linalg still imports, and numba still compiles
     linear algebra afterwards."""
     code = ("import sys\nfrom sagedu import jit\nassert jit.available()\n"

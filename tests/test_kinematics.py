@@ -31,7 +31,7 @@ from hypothesis import strategies as st
 
 import sagedu
 from sagedu import IrvineSingularityError
-from sagedu.kinematics import pose_to_twist_matrix
+from sagedu.model._kinematics import pose_to_twist_matrix
 
 # ----------------------------------------------------------------------------- states
 
@@ -382,7 +382,7 @@ def test_rank_V_can_exceed_rank_J_at_the_symmetric_singularity():
     parts ``(u_i, 0)`` of C1^s span the horizontal plane and the columns ``(e_z, r_i x e_z)``
     of C2^s three more dimensions: ``rank V = 5``. (Singular values below 1e-10 of the
     largest count as zero; the others are above 0.1 of it.)"""
-    robot = sagedu.robots.symmetric_six()
+    robot = sagedu.model.robots.symmetric_six()
     q = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
     Fx, Fz, L0 = np.full(6, 200.0), np.full(6, -150.0), np.full(6, 8.0)
     kb = sagedu.kinematic_blocks(robot, q, L0, Fx, Fz)
@@ -619,7 +619,7 @@ def test_residual_at_zero_Fx_is_finite():
 
 def test_ik_jacobian_of_marionet_crane_is_square_18x18():
     """Section III.A.2: MARIONET-CRANE's J_IK is 18 x 18."""
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     q = np.array([1.196, 11.83, 2.0, 0, 0, 0])
     J = sagedu.ik_jacobian(robot, q, np.full(6, 10.0), np.full(6, 100.0), np.full(6, -50.0))
     assert J.shape == (18, 18) and J.dtype == np.float64

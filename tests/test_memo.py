@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sagedu import memo
+import sagedu.memo as memo
 
 calls: list = []
 
@@ -56,9 +56,9 @@ def test_off_computes_every_time(monkeypatch):
 def test_a_system_pickles_without_its_compiled_cache():
     import pickle
 
-    from sagedu import robots
-    from sagedu.paper import symmetric_solution
-    from sagedu.systems import ik_system
+    import sagedu.model.robots as robots
+    from sagedu.paper._paper import symmetric_solution
+    from sagedu.systems._system import ik_system
 
     robot = robots.symmetric_six()
     pose, L0, Fx, Fz = symmetric_solution(robot)
@@ -78,7 +78,7 @@ def test_an_input_loaded_from_the_cache_gives_the_same_key():
     the next call's key must not depend on whether the two inputs shared parts."""
     import pickle
 
-    from sagedu import robots
+    import sagedu.model.robots as robots
 
     robot = robots.cogiro()
     follow_robot = robot.replace(suspended=False)  # shares the robot's arrays

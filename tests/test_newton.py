@@ -24,7 +24,7 @@ from _helpers_solvers import (
 
 import sagedu
 from sagedu import ConvergenceError, InvalidInputError
-from sagedu.newton import DAMPINGS
+from sagedu.solvers._newton import DAMPINGS
 
 
 @pytest.fixture(scope="module")

@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 
 import sagedu
 from sagedu import InvalidInputError, Pose
-from sagedu.kinematics import pose_to_twist_matrix
-from sagedu.pose import angles_from_rotation, angular_velocity_matrix, rotation_matrix
+from sagedu.model._kinematics import pose_to_twist_matrix
+from sagedu.model._pose import angles_from_rotation, angular_velocity_matrix, rotation_matrix
 
 angle = st.floats(-math.pi, math.pi)
 pitch = st.floats(-1.5, 1.5)
@@ -159,7 +159,7 @@ def test_mpmath_poses_work_through_the_kinematics():
     """A Pose of mpmath numbers keeps them (object arrays of mpf), its R is an mpmath
     rotation, and the residual evaluated at it is an mpmath array that agrees with the
     float evaluation (1e-12 of the residual's size)."""
-    robot = sagedu.robots.marionet_crane()
+    robot = sagedu.model.robots.marionet_crane()
     L0, Fx, Fz = np.full(6, 10.0), np.full(6, 100.0), np.full(6, -50.0)
     with mpmath.workdps(30):
         p = Pose([mpmath.mpf("1.196"), mpmath.mpf("11.83"), mpmath.mpf(2)],

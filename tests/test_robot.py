@@ -11,8 +11,8 @@ import pytest
 from conftest import random_robot, to_mp
 
 import sagedu
+import sagedu.model.robots as presets
 from sagedu import InvalidInputError, InvalidRobotError, Robot, UnknownPresetError
-from sagedu import robots as presets
 
 # ----------------------------------------------------------------------------- presets
 

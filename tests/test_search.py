@@ -1,4 +1,4 @@
-"""The multistart engine of sagedu.search: completeness estimates, uniform rotations, seeded
+"""The multistart engine of sagedu.analyses: completeness estimates, uniform rotations, seeded
 chunks that give the same roots wherever they run (in-process and on a 2-worker Dask
 LocalCluster bound to 127.0.0.1), merging by certificates, and Ctrl-C."""
 
@@ -14,12 +14,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import sagedu
-from sagedu import robots
-from sagedu.certify import certify
-from sagedu.errors import Interrupted, InvalidInputError
-from sagedu.newton import newton
-from sagedu.pose import rotation_matrix
-from sagedu.search import (
+import sagedu.model.robots as robots
+from sagedu.analyses._search import (
     ChunkResult,
     StopRule,
     completeness,
@@ -32,7 +28,11 @@ from sagedu.search import (
     twist_jacobian,
     twist_newton,
 )
-from sagedu.systems import fk_system
+from sagedu.errors import Interrupted, InvalidInputError
+from sagedu.model._pose import rotation_matrix
+from sagedu.solvers._certify import certify
+from sagedu.solvers._newton import newton
+from sagedu.systems._system import fk_system
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks"))
 from fk_baseline import LENGTHS, Baseline, multistart, to_sagedu  # noqa: E402

@@ -1,7 +1,7 @@
 """Section IV.A presented: the paper's Tables III and IV as data, this computation's tables
 beside them, Fig. 5 and 6, the rows of ``sagedu reproduce --only IV`` and notebook 06's app.
 
-The fast tests use the short form of the experiment (:func:`sagedu.paper.cogiro_fk_study`,
+The fast tests use the short form of the experiment (:func:`sagedu.paper._paper.cogiro_fk_study`,
 ``short=True``: the FK branch from COGIRO's IK pose through two folds, some ten seconds); the
 whole experiment (minutes) runs in the slow test of ``reproduce``.
 """
@@ -14,9 +14,9 @@ import matplotlib
 import numpy as np
 import pytest
 
-from sagedu import paper
-from sagedu.branch_ends import end_diagnostics
-from sagedu.kinematics import IK_LAYOUT, jacobian
+import sagedu.paper._paper as paper
+from sagedu.analyses._branch_ends import end_diagnostics
+from sagedu.model._kinematics import IK_LAYOUT, jacobian
 
 matplotlib.use("Agg")
 
@@ -94,7 +94,7 @@ def test_taut_and_sagging_follow_their_definition(study):
 
 
 def test_figures_5_and_6_draw_the_fold(study, tmp_path):
-    from sagedu.figures import figure_5, figure_6
+    from sagedu.paper._paper.figures import figure_5, figure_6
 
     k = paper.figure_5_branch(study)
     f5 = figure_5(study, k, tmp_path / "f5.png")
@@ -120,7 +120,7 @@ def test_end_diagnostics_at_the_fold_agree_with_a_direct_evaluation(study):
 
 
 def test_explorer_moves_every_branch_and_shows_the_merge(study):
-    from sagedu.widgets import cogiro_fold_explorer
+    from sagedu.presentation.widgets import cogiro_fold_explorer
 
     e = cogiro_fold_explorer(study, dpi=20)
     fold = float(study.ends[0].fold.value)
@@ -136,7 +136,7 @@ def test_explorer_moves_every_branch_and_shows_the_merge(study):
     e.L0_1.value = round(fold - 0.05, 3)
     assert e.status == "0 solutions" and e.current == []
     # interpolated states are close to solutions: Newton from them converges at once
-    from sagedu.newton import newton
+    from sagedu.solvers._newton import newton
 
     e.L0_1.value = round(fold + 0.3, 3)
     p, st = e.current[0]
@@ -156,7 +156,7 @@ def test_explorer_moves_every_branch_and_shows_the_merge(study):
 
 @pytest.mark.slow
 def test_reproduce_section_IV_rows_and_tables():
-    from sagedu.reproduce import PAPER, reproduce
+    from sagedu.paper._paper._reproduce import PAPER, reproduce
 
     tables: dict = {}
     rows = reproduce("IV", tables=tables)

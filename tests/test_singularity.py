@@ -1,4 +1,4 @@
-"""Singularities (``sagedu.singularity``): the MARIONET-CRANE full IK singularity of paper
+"""Singularities (``sagedu.analyses._singularity``): the MARIONET-CRANE full IK singularity of paper
 section III.A.2 located and certified, the augmented systems' derivatives, Jacobi's formula,
 the classification, and the symmetric robot of section III.A.1.
 """
@@ -19,8 +19,8 @@ from _helpers_solvers import (
 from conftest import fd_jacobian, irvine_reference
 
 import sagedu
-from sagedu.backend import MPMATH
-from sagedu.singularity import DeterminantSystem, MooreSpence
+from sagedu.analyses._singularity import DeterminantSystem, MooreSpence
+from sagedu.numbers._backend import MPMATH
 
 PAPER_FOLD = mpmath.mpf("1.1989510436242703461")
 
@@ -329,7 +329,7 @@ def symmetric():
     symmetry for any common Fx), and ``(L0, Fx)`` solve the two Irvine equations of one
     cable, here by ``mpmath.findroot`` on eq. 2 at 40 digits (``conftest.irvine_reference``).
     """
-    robot = sagedu.robots.symmetric_six()
+    robot = sagedu.model.robots.symmetric_six()
     system = sagedu.ik_system(robot, sagedu.Pose(list(SYM_POSE)))
     EA, mu = float(robot.EA[0]), float(robot.mu[0])
     Fz = -robot.weight / 6
@@ -396,7 +396,7 @@ def test_symmetric_robot_translated_keeps_rank_five(q):
     lies in its plane, hence meets that line, and the six lines belong to one linear complex
     (no moment about that line). So "x = 0.3 gives rank 6 again" is false for this preset.
     Checked: sigma_6 / sigma_1 < 1e-12, sigma_5 / sigma_1 > 1e-3 (rank exactly 5)."""
-    robot = sagedu.robots.symmetric_six()
+    robot = sagedu.model.robots.symmetric_six()
     for seed in range(3):
         sv = _random_forces_wrench(robot, np.array(q, float), seed)
         assert sv[-1] / sv[0] < 1e-12
@@ -410,7 +410,7 @@ def test_symmetric_robot_rotated_has_rank_six(q):
     cable forces (sigma_6 / sigma_1 > 1e-8, far above rounding and above ``classify``'s
     rank tolerance 1e-10; the matrix stays ill-conditioned, ~1e-6 ... 1e-2, because the
     platform hexagon is still close to similar to the base one)."""
-    robot = sagedu.robots.symmetric_six()
+    robot = sagedu.model.robots.symmetric_six()
     for seed in range(3):
         sv = _random_forces_wrench(robot, np.array(q, float), seed)
         assert sv[-1] / sv[0] > 1e-8

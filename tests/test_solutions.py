@@ -29,7 +29,7 @@ def independent_ik_residual(robot, q, L0, Fx, Fz):
     ``-(Fx_i u_i, Fz_i)``, gravity is ``(0, 0, -m g)``, moments about the centre of mass.
     """
     q = np.asarray(q, dtype=float)
-    R = sagedu.pose.rotation_matrix(*q[3:])
+    R = sagedu.model._pose.rotation_matrix(*q[3:])
     r = (robot.B - robot.center_of_mass) @ R.T
     d = q[:3] + r - robot.A
     xr = np.hypot(d[:, 0], d[:, 1])
@@ -115,12 +115,12 @@ def test_batched_reduced_ik_is_one_start_at_a_time():
     only shares numpy's per-call cost."""
     robot = marionet()
     system = sagedu.ik_system(robot, sagedu.Pose(list(MARIONET_POSE)))
-    d, _ = sagedu.kinematics.cable_geometry(robot, system.q)
+    d, _ = sagedu.model._kinematics.cable_geometry(robot, system.q)
     chord = np.linalg.norm(d, axis=1)
     rng = np.random.default_rng(7)
     starts = chord * (1 + 10.0 ** rng.uniform(-4, math.log10(60), (24, robot.n)))
-    batch = sagedu.solutions.reduced_ik(system, starts)
-    alone = [sagedu.solutions.reduced_ik(system, s) for s in starts]
+    batch = sagedu.analyses._solutions.reduced_ik(system, starts)
+    alone = [sagedu.analyses._solutions.reduced_ik(system, s) for s in starts]
     assert sum(u is not None for u in alone) >= 12  # enough successes to compare
     for b, a in zip(batch, alone, strict=True):
         assert (a is None) == (b is None)
@@ -194,7 +194,7 @@ def test_reduced_fk_returns_to_the_ik_pose():
     target = sagedu.fk_system(robot, ik.L0)
     q_ik = np.array([*MARIONET_POSE, 0.0, 0.0, 0.0])
     q0 = q_ik + np.array([0.05, -0.05, 0.05, 0.05, -0.05, 0.05])
-    u = sagedu.solutions.reduced_fk(target, q0)
+    u = sagedu.analyses._solutions.reduced_fk(target, q0)
     assert u is not None
     F = target.residual(u) / target.equation_scale
     assert np.max(np.abs(F[:3 * robot.n])) < 1e-12
@@ -209,7 +209,7 @@ def test_reduced_fk_refuses_a_pose_above_the_anchors():
     robot = marionet()
     target = sagedu.fk_system(robot, marionet_ik()[0].L0)
     q0 = np.array([1.196, 11.83, 50.0, 0.0, 0.0, 0.0])
-    assert sagedu.solutions.reduced_fk(target, q0) is None
+    assert sagedu.analyses._solutions.reduced_fk(target, q0) is None
 
 
 def test_cogiro_fk_finds_a_second_solution():
@@ -219,7 +219,7 @@ def test_cogiro_fk_finds_a_second_solution():
     (Fx > 500 N) and four sag (Fx < 10 N), the kind of configuration the paper describes
     for its FK solutions ("4 extremely taught cables while the 4 others are sagging").
     Each is checked against eq. 2 at 80 digits and the statics written out in this file."""
-    robot = sagedu.robots.cogiro()
+    robot = sagedu.model.robots.cogiro()
     q_ik = np.array([1.0, 0.0, 2.0, 0.0, 0.0, 0.0])
     ik = sagedu.ik_solutions(robot, sagedu.Pose(q_ik[:3]), patience=30, max_length=math.inf)
     L0 = min(ik, key=lambda s: float(np.max(s.L0))).L0

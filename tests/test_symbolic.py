@@ -32,8 +32,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sagedu
-from sagedu import symbolic
-from sagedu.backend import get_backend
+import sagedu.model._symbolic as symbolic
+from sagedu.numbers._backend import get_backend
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -193,7 +193,7 @@ def test_paper_blocks_symbolic_statements():
 
 
 def _exact_mp(x):
-    """An exact datum (a Fraction, as sagedu.exact keeps g = 9.81) at the working precision."""
+    """An exact datum (a Fraction, as sagedu.numbers keeps g = 9.81) at the working precision."""
     from fractions import Fraction
 
     f = Fraction(x)
@@ -385,7 +385,7 @@ def test_kernels_regenerate_identically_in_an_empty_cache(tmp_path):
     code = (
         "import numpy as np, sagedu\n"
         "from sagedu import symbolic\n"
-        "r = sagedu.robots.marionet_crane()\n"
+        "r = sagedu.model.robots.marionet_crane()\n"
         "J = sagedu.ik_jacobian(r, [1.196, 11.83, 2, 0, 0, 0], np.full(6, 10.), "
         "np.full(6, 100.), np.full(6, -50.))\n"
         "print(repr(J.tolist()))\n"

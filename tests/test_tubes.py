@@ -1,4 +1,4 @@
-"""Certified path tracking with tubes (``sagedu.tubes``): every step proved for all parameter
+"""Certified path tracking with tubes (``sagedu.continuation``): every step proved for all parameter
 values in it, consecutive tubes linked. Checked against 40-digit roots recomputed
 independently (mpmath Newton at sampled parameter values), on MARIONET-CRANE as written."""
 
@@ -8,9 +8,9 @@ import mpmath
 import numpy as np
 import pytest
 from _helpers_solvers import marionet_solution, mp_newton
+from sagedu.continuation._continuation._tubes import follow_tubes
 
 import sagedu
-from sagedu.tubes import follow_tubes
 
 
 @pytest.fixture(scope="module")

@@ -15,8 +15,8 @@ import pytest
 
 import sagedu
 from sagedu import ConvergenceError
-from sagedu.nbutil import ci_mode, naive_irvine, sweep_points
-from sagedu.robots import CABLE_EA, CABLE_MU
+from sagedu.model.robots import CABLE_EA, CABLE_MU
+from sagedu.presentation._nbutil import ci_mode, naive_irvine, sweep_points
 
 # the widgets draw on matplotlib.figure.Figure (no pyplot), so any backend would do; Agg
 # makes sure that nothing here ever needs a display
@@ -37,7 +37,7 @@ def ax():
 
 
 def test_import_sagedu_imports_neither_matplotlib_nor_ipywidgets():
-    code = ("import sys, sagedu, sagedu.plots, sagedu.cli; "
+    code = ("import sys, sagedu, sagedu.presentation.plots, sagedu.cli._cli; "
             "print('matplotlib' in sys.modules, 'ipywidgets' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
@@ -45,7 +45,7 @@ def test_import_sagedu_imports_neither_matplotlib_nor_ipywidgets():
 
 
 def test_plots_and_widgets_are_attributes_of_the_package():
-    assert sagedu.plots.plot_cable is not None
+    assert sagedu.presentation.plots.plot_cable is not None
     assert sagedu.widgets.cable_explorer is not None
     with pytest.raises(AttributeError):
         sagedu.no_such_module  # noqa: B018
@@ -55,7 +55,7 @@ def test_plots_and_widgets_are_attributes_of_the_package():
 
 
 def test_cable_models_endpoint_and_straight_lengths():
-    m = sagedu.cable_models.cable_models(10.0, -2.0, 10.0, EA, MU)
+    m = sagedu.model._cable_models.cable_models(10.0, -2.0, 10.0, EA, MU)
     x, z = sagedu.irvine(10.0, -2.0, 10.0, EA, MU)
     assert (m.x, m.z) == (float(x), float(z))
     assert m.L0_ideal == pytest.approx(math.hypot(x, z))
@@ -73,7 +73,7 @@ def test_cable_models_endpoint_and_straight_lengths():
 def test_massless_limit_is_the_straight_elastic_cable():
     # as mu -> 0 the Irvine endpoint lies along (Fx, Fz) at distance L0 (1 + tau / EA)
     Fx, Fz, L0 = 300.0, -400.0, 10.0
-    m = sagedu.cable_models.cable_models(Fx, Fz, L0, EA, 1e-9)
+    m = sagedu.model._cable_models.cable_models(Fx, Fz, L0, EA, 1e-9)
     assert m.chord == pytest.approx(L0 * (1 + 500.0 / EA), rel=1e-9)
     assert m.L0_elastic == pytest.approx(L0, rel=1e-9)
     assert math.atan2(m.z, m.x) == pytest.approx(math.atan2(Fz, Fx), abs=1e-9)
@@ -83,7 +83,7 @@ def test_massless_limit_is_the_straight_elastic_cable():
 
 
 def test_plot_cable_draws_shape_chord_and_pulls(ax):
-    a = sagedu.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU)
+    a = sagedu.presentation.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU)
     m = a.models
     xs, zs = a.sagging.get_data()
     np.testing.assert_allclose(xs[-1], m.x)
@@ -106,8 +106,8 @@ def test_plot_cable_draws_shape_chord_and_pulls(ax):
 
 
 def test_update_cable_moves_the_artists(ax):
-    a = sagedu.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU, force_scale=0.01)
-    m = sagedu.plots.update_cable(a, 3.0, -3.0, 12.0, EA, MU)
+    a = sagedu.presentation.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU, force_scale=0.01)
+    m = sagedu.presentation.plots.update_cable(a, 3.0, -3.0, 12.0, EA, MU)
     assert a.models is m and m.L0 == 12.0
     xs, zs = a.sagging.get_data()
     assert (xs[-1], zs[-1]) == pytest.approx((m.x, m.z), rel=1e-14)
@@ -117,15 +117,15 @@ def test_update_cable_moves_the_artists(ax):
 
 
 def test_update_cable_invalid_data_leaves_the_figure(ax):
-    a = sagedu.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU)
+    a = sagedu.presentation.plots.plot_cable(ax, 10.0, -2.0, 10.0, EA, MU)
     before = a.sagging.get_data()[0].copy()
     with pytest.raises(sagedu.InvalidInputError):
-        sagedu.plots.update_cable(a, -1.0, -2.0, 10.0, EA, MU)
+        sagedu.presentation.plots.update_cable(a, -1.0, -2.0, 10.0, EA, MU)
     np.testing.assert_array_equal(a.sagging.get_data()[0], before)
 
 
 def test_vertical_cable_plots(ax):
-    a = sagedu.plots.plot_cable(ax, 0.0, -50.0, 5.0, EA, MU)
+    a = sagedu.presentation.plots.plot_cable(ax, 0.0, -50.0, 5.0, EA, MU)
     assert a.models.x == 0.0 and a.models.z < 0
 
 
@@ -133,11 +133,11 @@ def test_tension_vs_length_elastic_slack_sagging_not(ax):
     x, z = 8.0, -5.0
     rho = math.hypot(x, z)
     L0 = rho * np.array([0.999, 1.0, 1.05, 1.2])
-    sag, el = sagedu.cable_models.tension_vs_length(x, z, L0, EA, MU)
+    sag, el = sagedu.model._cable_models.tension_vs_length(x, z, L0, EA, MU)
     assert el[0] > 0 and (el[1:] == 0).all()
     assert (sag > 0).all()
     assert sag[0] == pytest.approx(el[0], rel=0.05)  # taut: the models agree
-    lines = sagedu.plots.plot_tension_vs_length(ax, x, z, EA, MU, num=5)
+    lines = sagedu.presentation.plots.plot_tension_vs_length(ax, x, z, EA, MU, num=5)
     assert len(lines["sagging"].get_xdata()) == 5
 
 
@@ -146,7 +146,7 @@ def test_tension_vs_length_elastic_slack_sagging_not(ax):
 
 @pytest.fixture
 def explorer():
-    return sagedu.widgets.cable_explorer(L0=10.0, Fx=10.0, Fz=-2.0)
+    return sagedu.presentation.widgets.cable_explorer(L0=10.0, Fx=10.0, Fz=-2.0)
 
 
 def test_explorer_initial_state(explorer):
@@ -222,7 +222,7 @@ def test_endpoint_failure_shows_a_message(explorer, monkeypatch):
     def fail(*args, **kwargs):
         raise ConvergenceError("Newton did not reach the tolerance")
 
-    monkeypatch.setattr(sagedu.widgets.cable, "cable_forces", fail)
+    monkeypatch.setattr(sagedu.presentation.widgets._cable, "cable_forces", fail)
     e.x.value = 4.0
     assert "Newton did not reach the tolerance" in e.error
     assert "Cannot draw this cable" in e.readout.value
@@ -285,7 +285,7 @@ def test_naive_irvine_is_eq2_as_printed():
 
 
 def test_cancellation_study_orders():
-    s = sagedu.nbutil.cancellation_study(n=40)
+    s = sagedu.presentation._nbutil.cancellation_study(n=40)
     assert s.order(s.naive_x) >= -12 > s.order(s.sagedu_x)
     assert s.order(s.sagedu_x) <= -15 and s.order(s.sagedu_z) <= -15
     assert s.order(np.zeros(3)) == -17

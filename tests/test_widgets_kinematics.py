@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import sagedu
-import sagedu.geometry  # not loaded by `import sagedu` (a test run alone needs it)
+import sagedu.model._geometry  # not loaded by `import sagedu` (a test run alone needs it)
 from sagedu import InvalidInputError
 
 matplotlib.use("Agg")  # the figures are drawn on matplotlib.figure.Figure: no display needed
@@ -30,7 +30,7 @@ PAST_FOLD = 1.25
 @functools.cache
 def marionet_solutions():
     """The two IK solutions at the paper's pose (a short search: they come first)."""
-    rob = sagedu.robots.marionet_crane()
+    rob = sagedu.model.robots.marionet_crane()
     sols = sagedu.ik_solutions(rob, sagedu.Pose(list(POSE)), patience=10)
     assert len(sols) == 2
     return rob, sols
@@ -61,8 +61,8 @@ def test_geometry_cables_end_at_the_attachments():
     rob, sols = marionet_solutions()
     for sol in sols:
         st = sol.state
-        geo = sagedu.geometry.robot_geometry(rob, st, num=31)
-        # B_i = C + R (b_i - c), R = I here, written without sagedu.kinematics
+        geo = sagedu.model._geometry.robot_geometry(rob, st, num=31)
+        # B_i = C + R (b_i - c), R = I here, written without sagedu.model._kinematics
         B = np.array(POSE) + (rob.B - rob.center_of_mass)
         np.testing.assert_allclose(geo.attachments, B, atol=1e-12)
         np.testing.assert_array_equal(geo.anchors, rob.A)
@@ -88,7 +88,7 @@ def test_geometry_of_a_state_that_is_no_solution_shows_the_gap():
     rob, sols = marionet_solutions()
     st = dict(sols[0].state)
     st["L0"] = st["L0"] * 1.01  # longer cables: their ends drop below the platform
-    geo = sagedu.geometry.robot_geometry(rob, st)
+    geo = sagedu.model._geometry.robot_geometry(rob, st)
     assert geo.end_gap > 0.05
 
 
@@ -104,7 +104,7 @@ def pieces(line) -> list[np.ndarray]:
 
 def test_plot_robot_draws_every_part(ax3d):
     rob, sols = marionet_solutions()
-    a = sagedu.plots.plot_robot(ax3d, rob, sols[0].state, label="solution 1")
+    a = sagedu.presentation.plots.plot_robot(ax3d, rob, sols[0].state, label="solution 1")
     cables, chords = pieces(a.cables), pieces(a.chords)
     assert len(cables) == rob.n and len(chords) == rob.n
     assert a.chords.get_linestyle() == "--" and a.cables.get_linestyle() == "-"
@@ -124,7 +124,7 @@ def test_plot_robot_draws_every_part(ax3d):
 
 def test_plot_robot_without_chords_and_overlaid(ax3d):
     rob, sols = marionet_solutions()
-    first = sagedu.plots.plot_robot(ax3d, rob, sols[0].state)
+    first = sagedu.presentation.plots.plot_robot(ax3d, rob, sols[0].state)
     second = sagedu.plots.plot_robot(ax3d, rob, sols[1].state, chords=False, anchors=False,
                                      color="C1")
     assert second.chords is None
@@ -139,27 +139,27 @@ def test_plot_robot_without_chords_and_overlaid(ax3d):
 
 def test_update_robot_moves_the_artists(ax3d):
     rob, sols = marionet_solutions()
-    a = sagedu.plots.plot_robot(ax3d, rob, sols[0].state)
+    a = sagedu.presentation.plots.plot_robot(ax3d, rob, sols[0].state)
     a.set_visible(False)
-    geo = sagedu.plots.update_robot(a, rob, sols[1].state)
+    geo = sagedu.presentation.plots.update_robot(a, rob, sols[1].state)
     assert a.geometry is geo
     for drawn, pts in zip(pieces(a.cables), geo.cables, strict=True):
         np.testing.assert_allclose(drawn, pts)
     assert a.cables.get_visible()
     # solution 2's cable 6 is much longer than solution 1's: the drawings differ
     assert not np.allclose(a.geometry.cables[5][len(geo.cables[5]) // 2],
-                           sagedu.geometry.robot_geometry(rob, sols[0].state).cables[5][
+                           sagedu.model._geometry.robot_geometry(rob, sols[0].state).cables[5][
                                len(geo.cables[5]) // 2])
 
 
 def test_update_robot_with_an_invalid_state_leaves_the_drawing(ax3d):
     rob, sols = marionet_solutions()
-    a = sagedu.plots.plot_robot(ax3d, rob, sols[0].state)
+    a = sagedu.presentation.plots.plot_robot(ax3d, rob, sols[0].state)
     before = pieces(a.cables)
     bad = dict(sols[1].state)
     bad["Fx"] = -bad["Fx"]
     with pytest.raises(InvalidInputError):
-        sagedu.plots.update_robot(a, rob, bad)
+        sagedu.presentation.plots.update_robot(a, rob, bad)
     for drawn, b in zip(pieces(a.cables), before, strict=True):
         np.testing.assert_array_equal(drawn, b)
 
@@ -246,7 +246,7 @@ def test_a_long_move_is_made_in_halved_steps(explorer):
     # the halved steps get there; the branch of solution 1 ends at a fold near 1.1856
     t1 = explorer.tracked[0]
     direct = sagedu.newton(t1.system.with_values(x=1.19), t1.u,
-                           max_iter=sagedu.widgets.NEWTON_ITERATIONS)
+                           max_iter=sagedu.presentation.widgets.NEWTON_ITERATIONS)
     assert not direct.converged
     explorer.x.value = 1.19
     assert t1.ok and t1.certificate.certified
@@ -290,8 +290,8 @@ def test_slider_callbacks_run_no_search_and_no_sympy(explorer, monkeypatch):
     def forbidden(*args, **kwargs):
         raise AssertionError("the slider callback must not search nor use SymPy")
 
-    monkeypatch.setattr(sagedu.solutions, "ik_solutions", forbidden)
-    monkeypatch.setattr(sagedu.codegen, "generate_source", forbidden)
+    monkeypatch.setattr(sagedu.analyses._solutions, "ik_solutions", forbidden)
+    monkeypatch.setattr(sagedu.model._codegen, "generate_source", forbidden)
     for name in ("diff", "cse", "lambdify", "simplify"):
         monkeypatch.setattr(sympy, name, forbidden)
     explorer.x.value = 1.1967
@@ -314,7 +314,7 @@ def test_explorer_defaults_and_checks():
     e = sagedu.widgets.kinematics_explorer(search={"patience": 5})
     assert len(e.tracked) == 2 and e.x.value == POSE[0] and e.z.value == POSE[2]
     with pytest.raises(InvalidInputError, match="pose"):
-        sagedu.widgets.kinematics_explorer(sagedu.robots.symmetric_six())
+        sagedu.widgets.kinematics_explorer(sagedu.model.robots.symmetric_six())
     with pytest.raises(InvalidInputError, match="coordinates"):
         sagedu.widgets.kinematics_explorer(rob, (1.0, 2.0), solutions=sols)
     with pytest.raises(InvalidInputError, match="not IK solutions at the pose"):

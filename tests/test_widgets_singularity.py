@@ -1,5 +1,5 @@
 """The singularity widgets (sagedu.widgets.symmetric_explorer, marionet_fold_explorer) and the
-branch and singular-value plots behind them (sagedu.plots).
+branch and singular-value plots behind them (sagedu.presentation.plots).
 
 Widget callbacks run without a front end: setting a slider's ``value`` fires its observers.
 The expensive parts (the symmetric robot's explorer, MARIONET-CRANE's two branches and their
@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 import sagedu
-from sagedu import plots, widgets
-from sagedu.paper import first_fold, marionet_branches
+import sagedu.presentation.plots as plots
+import sagedu.presentation.widgets as widgets
+from sagedu.paper._paper import first_fold, marionet_branches
 
 matplotlib.use("Agg")
 
@@ -184,7 +185,7 @@ def test_float_classification_agrees_with_classify(marionet, symmetric):
     (where the rank deficiency holds to 30 digits, not to float64's)."""
     import mpmath
 
-    from sagedu.paper import symmetric_solution
+    from sagedu.paper._paper import symmetric_solution
 
     branches, _ = marionet
     robot = branches[0].system.robot
@@ -230,7 +231,7 @@ def test_plot_branches_up_to_the_fold(marionet):
     ax2 = Figure().add_subplot()
     lines = plots.plot_branches(ax2, branches, "det")
     assert [len(ln.get_data()[0]) for ln in lines] == [len(b.points) for b in branches]
-    assert sagedu.singularity.fold_value(fold, "det") == 0.0
+    assert sagedu.analyses._singularity.fold_value(fold, "det") == 0.0
 
 
 def test_plot_singular_values_rank():

@@ -17,18 +17,18 @@ import mpmath
 import numpy as np
 import pytest
 
-from sagedu import robots
-from sagedu.backend import MPMATH
-from sagedu.errors import InvalidInputError
-from sagedu.newton import newton
-from sagedu.singularity import singular_values
-from sagedu.workspace import (
+import sagedu.model.robots as robots
+from sagedu.analyses._singularity import singular_values
+from sagedu.analyses._workspace import (
     Pinned,
     Plane,
     cross_section,
     grid_section,
     solve_square,
 )
+from sagedu.errors import InvalidInputError
+from sagedu.numbers._backend import MPMATH
+from sagedu.solvers._newton import newton
 
 #: a detail of Fig. 4 (right): the pose of section III.A.2 and the corner of the sing curve
 BOX = (1.1, 1.3, 11.7, 11.95)
@@ -162,9 +162,9 @@ def test_no_path_between_the_two_solutions_of_section_III_A_2():
     fold. ik_path proves no path exists; independently, the float64 determinants have opposite
     signs, and the arclength branch of solution 1 reaches solution 2 only through a sign change
     of det J_IK at its fold."""
-    from sagedu.continuation import follow_arclength
-    from sagedu.paper import MARIONET_POSE
-    from sagedu.workspace import ik_path
+    from sagedu.analyses._workspace import ik_path
+    from sagedu.continuation._continuation import follow_arclength
+    from sagedu.paper._paper import MARIONET_POSE
 
     robot = robots.marionet_crane()
     ans = ik_path(robot, MARIONET_POSE, 1, 2)
@@ -184,8 +184,8 @@ def test_no_path_between_the_two_solutions_of_section_III_A_2():
 
 
 def test_path_bad_input():
-    from sagedu.paper import MARIONET_POSE
-    from sagedu.workspace import ik_path
+    from sagedu.analyses._workspace import ik_path
+    from sagedu.paper._paper import MARIONET_POSE
 
     with pytest.raises(InvalidInputError, match="does not exist"):
         ik_path(robots.marionet_crane(), MARIONET_POSE, 1, 3)
@@ -196,7 +196,7 @@ def test_path_bad_input():
 def test_cli_path_json(capsys):
     import json
 
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     assert main(["path", "marionet-crane", "--pose", "1.196", "11.83", "2", "--from", "1",
                  "--to", "2", "--json", "-q"]) == 1
@@ -205,7 +205,7 @@ def test_cli_path_json(capsys):
 
 
 def test_cli_workspace_errors(capsys):
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     assert main(["workspace", "marionet-crane", "--box", "1", "0", "11", "12", "-q"]) == 2
     assert "box" in capsys.readouterr().err
@@ -219,7 +219,7 @@ def test_cli_workspace_errors(capsys):
 def test_combined_system_derivatives(section):
     """The square combined system's Jacobian and second derivatives against central
     differences (of its residual and of its Jacobian), at a point of the sing curve."""
-    from sagedu.workspace import CombinedSystem, full_system
+    from sagedu.analyses._workspace import CombinedSystem, full_system
 
     c = next(c for c in section.curves if c.kind == "sing")
     y, v = c.system.split(c.w[len(c.w) // 2])
@@ -254,8 +254,8 @@ def test_combined_system_derivatives(section):
 def test_no_combined_singularity_on_the_sing_curves(section):
     """No sign change of det J_FK along the fold curves of the box; independently, the smallest
     singular value of the scaled J_FK (classify's SVD) stays far from 0 at sampled points."""
-    from sagedu.singularity import classify
-    from sagedu.workspace import combined_singularities
+    from sagedu.analyses._singularity import classify
+    from sagedu.analyses._workspace import combined_singularities
 
     search = combined_singularities(section)
     assert search.brackets == 0 and not search.found
@@ -271,7 +271,7 @@ def test_no_combined_singularity_on_the_sing_curves(section):
 
 @pytest.mark.slow
 def test_planes_on_dask_match_in_process():
-    from sagedu.workspace import cross_sections
+    from sagedu.analyses._workspace import cross_sections
 
     robot = robots.marionet_crane()
     box = (1.15, 1.25, 11.78, 11.88)
@@ -286,7 +286,7 @@ def test_planes_on_dask_match_in_process():
 
 
 def test_widget_shows_a_section_and_redraws(section):
-    from sagedu.widgets.workspace import workspace_explorer
+    from sagedu.presentation.widgets._workspace import workspace_explorer
 
     e = workspace_explorer(section=section, dpi=20)
     assert e.section is section and e.image.value[:4] == b"\x89PNG"
@@ -306,7 +306,7 @@ def test_widget_shows_a_section_and_redraws(section):
 def test_cli_workspace_json(capsys):
     import json
 
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     box = ["1.195", "1.205", "11.825", "11.85"]
     assert main(["workspace", "marionet-crane", "--plane", "z=2", "--box", *box,
@@ -323,7 +323,7 @@ def test_cli_workspace_json(capsys):
 
 
 def test_interrupt_returns_the_curves_traced(monkeypatch):
-    import sagedu.workspace as ws
+    import sagedu.analyses._workspace as ws
     from sagedu.errors import Interrupted
 
     real = ws.trace_curve
@@ -351,7 +351,7 @@ def _check_path(robot, path, sign, spacing):
     digits (mpmath residual of the state as printed), consecutive points are at most one grid
     edge apart, every Fx > 0, and det J_IK (float64) has ``sign`` at every point and at every
     midpoint between consecutive points, re-solved there by Newton from the average state."""
-    from sagedu.systems import ik_system
+    from sagedu.systems._system import ik_system
 
     def system_at(pose):
         return ik_system(robot, pose)
@@ -385,9 +385,9 @@ def test_search_path_returns_a_checked_path():
     returns (certified by certify_path) passes the independent check above."""
     import math
 
-    from sagedu.paper import MARIONET_POSE
-    from sagedu.solutions import ik_solutions
-    from sagedu.workspace import certify_path, scaled_conditioning, search_path
+    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._workspace import certify_path, scaled_conditioning, search_path
+    from sagedu.paper._paper import MARIONET_POSE
 
     robot = robots.marionet_crane()
     s = ik_solutions(robot, MARIONET_POSE)[1]
@@ -398,9 +398,9 @@ def test_search_path_returns_a_checked_path():
     assert sum(p["node"] for p in path) >= 3
     assert np.allclose(path[0]["pose"], path[-1]["pose"]) and path[0]["node"]
     _check_path(robot, path, sign, 0.05)
-    # the conditioning is that of sagedu.singularity.singular_values at 30 digits
+    # the conditioning is that of sagedu.analyses._singularity.singular_values at 30 digits
     p = min(path, key=lambda p: p["conditioning"])
-    from sagedu.systems import ik_system
+    from sagedu.systems._system import ik_system
     sys_ = ik_system(robot, p["pose"])
     u = np.concatenate([p["L0"], p["Fx"], p["Fz"]])
     J = sys_.jacobian(u) / sys_.equation_scale[:, None] * sys_.unknown_scale(u)[None, :]
@@ -416,7 +416,7 @@ def test_same_sign_pair_is_searched_not_proved(capsys):
     carries the same."""
     import json
 
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     code = main(["path", "marionet-crane", "--pose", "1.196", "11.83", "2", "--from", "1",
                  "--to", "3", "--no-limit", "--spacing", "0.05", "--radius", "2", "--json",
@@ -435,9 +435,9 @@ def test_path_search_interrupted():
     stops ik_path with Interrupted carrying the undecided answer and the region searched."""
     import math
 
+    from sagedu.analyses._workspace import ik_path
     from sagedu.errors import Interrupted
-    from sagedu.paper import MARIONET_POSE
-    from sagedu.workspace import ik_path
+    from sagedu.paper._paper import MARIONET_POSE
 
     calls = []
 

@@ -28,18 +28,18 @@ import mpmath
 import numpy as np
 import pytest
 
-from sagedu import robots
-from sagedu.backend import MPMATH
-from sagedu.newton import newton
-from sagedu.singularity import singular_values
-from sagedu.systems import ik_system
+import sagedu.model.robots as robots
+from sagedu.analyses._singularity import singular_values
+from sagedu.numbers._backend import MPMATH
+from sagedu.solvers._newton import newton
+from sagedu.systems._system import ik_system
 
 #: the pose (in the wedge of the cusp, 3 mm from the cusp point) and the pair joined
 CASE = ["path", "marionet-crane", "--pose", "3.532", "7.1587", "1", "--from", "1", "--to", "3"]
 
 
 def _run_cli(args):
-    from sagedu.cli import main
+    from sagedu.cli._cli import main
 
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
@@ -127,7 +127,7 @@ def test_closest_approach_recomputed(found):
 def test_the_grid_alone_does_not_join_them():
     """Without the cusp loops the same grid does not reach solution 3 (the wedge is far
     thinner than the spacing): the answer is undecided, not a proof."""
-    from sagedu.workspace import ik_path
+    from sagedu.analyses._workspace import ik_path
 
     ans = ik_path(robots.marionet_crane(), [3.532, 7.1587, 1], 1, 3, spacing=0.01, radius=1,
                   cusps=False)
@@ -151,8 +151,13 @@ def test_fold_cusps_locates_the_cusp_and_its_wedge():
     same point as the fine trace of the README to 1e-7 m; the state there is a fold (scaled
     J_IK singular to float64 precision), and complete IK searches 3 mm from it confirm the
     wedge: along the axis 3 solutions (signs +, -, +), behind the point 1."""
-    from sagedu.solutions import ik_solutions
-    from sagedu.workspace import cross_section, det_J_IK_sign, fold_cusps, scaled_conditioning
+    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._workspace import (
+        cross_section,
+        det_J_IK_sign,
+        fold_cusps,
+        scaled_conditioning,
+    )
 
     robot = robots.marionet_crane()
     sec = cross_section(robot, "z=1", (3.52, 3.545, 7.145, 7.17), reference=(3.532, 7.1587),

@@ -1,0 +1,170 @@
+"""Roots at which the Jacobian of the search's system is singular (paper section III.A.1).
+
+At such a root the Kantorovich theorem cannot apply (it needs ``J^-1``), Newton loses its
+quadratic convergence and the searches of :mod:`sagedu.analyses` used to discard the start.
+The paper's example: the symmetric 6-cable robot at its symmetric pose, where every cable
+carries the same forces, ``J`` has rank 3 and ``J_IK`` rank 15 of 18, so the IK solutions are
+not isolated.
+
+:func:`singular_root` runs a minimum-norm Gauss-Newton (steps through the truncated SVD of the
+scaled Jacobian: they stay finite where ``J`` is rank-deficient, and converge quadratically
+onto a manifold of roots of constant rank) from the point where a search gave up. If that
+reaches a root (scaled residual <= :data:`ROOT_TOL`) whose scaled Jacobian has numerical rank
+below the number of unknowns (relative tolerance :data:`RANK_TOL`), the root is returned as a
+:class:`SingularSolution` with its ranks: flagged singular, never certified.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sagedu.errors import SageduError
+from sagedu.systems._system import StateView, scaled_jacobian
+
+if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
+    from sagedu.analyses._singularity import Classification
+    from sagedu.systems._system import System
+
+__all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL", "RANK_TOL"]
+
+ROOT_TOL = 1e-12
+"""Largest scaled residual (``max |F_i| / scale_i``) of a singular root, float64."""
+
+RANK_TOL = 1e-9
+"""Singular values of the scaled Jacobian below ``RANK_TOL`` times the largest count as zero."""
+
+
+@dataclass(frozen=True)
+class SingularSolution(StateView):
+    """A root of a search's system at which its Jacobian is rank-deficient.
+
+    Attributes
+    ----------
+    u : array
+        The unknown vector (float64).
+    system : System
+    rank : int
+        Numerical rank of the system's scaled Jacobian (``J_IK`` for an IK search, ``J_FK``
+        for an FK search) at relative tolerance :data:`RANK_TOL`, of ``n_unknowns``.
+    residual_norm : float
+        Scaled residual at ``u``.
+    classification : sagedu.analyses.Classification
+        Ranks of ``J``, ``J_IK`` and ``J_FK`` (:func:`sagedu.classify`).
+    """
+
+    u: np.ndarray
+    system: System
+    rank: int
+    residual_norm: float
+    classification: Classification
+
+    certified = False  # Kantorovich needs an invertible Jacobian
+    singular = True
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.system.n_unknowns
+
+
+    @property
+    def reason(self) -> str:
+        name = "J_IK" if self.system.kind == "IK" else "J_FK"
+        return (f"{name} has rank {self.rank} of {self.n_unknowns}: the root is not isolated "
+                "(or is multiple), so the Kantorovich theorem cannot certify it")
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (the CLI's ``--json`` entries)."""
+        c = self.classification
+        d = self.state_dict()
+        d.update({"singular": True, "certified": False, "rank": self.rank,
+                  "n_unknowns": self.n_unknowns, "rank_J": c.rank_J, "rank_J_IK": c.rank_J_IK,
+                  "rank_J_FK": c.rank_J_FK, "type": c.type,
+                  "residual": self.residual_norm, "reason": self.reason})
+        return d
+
+
+def _scaled_jacobian(system, u):
+    """:func:`sagedu.systems.scaled_jacobian` with the two scales it used."""
+    es = np.asarray(system.equation_scale, dtype=float)
+    return scaled_jacobian(system, u), es, np.asarray(system.unknown_scale(u), dtype=float)
+
+
+def _norm(system, u, es) -> float:
+    try:
+        F = np.asarray(system.residual(u), dtype=float)
+    except (SageduError, FloatingPointError):
+        return math.inf
+    r = float(np.max(np.abs(F) / es))
+    return r if math.isfinite(r) else math.inf
+
+
+def min_norm_newton(system, u0, max_iter: int = 60, rtol: float = RANK_TOL
+                    ) -> tuple[np.ndarray, float]:
+    """Gauss-Newton with minimum-norm steps (truncated SVD of the scaled Jacobian).
+
+    Each step is ``-J^+ F`` with the singular values below ``rtol`` times the largest
+    dropped, halved until the scaled residual decreases and cut so that every ``Fx`` and
+    ``L0`` stays > 0. Returns the last iterate and its scaled residual.
+    """
+    u = np.array(u0, dtype=float)
+    pos = system.positive
+    try:
+        J, es, s = _scaled_jacobian(system, u)
+    except (SageduError, FloatingPointError, np.linalg.LinAlgError):
+        return u, math.inf
+    rn = _norm(system, u, es)
+    for _ in range(max_iter):
+        if not math.isfinite(rn) or rn <= ROOT_TOL:
+            break
+        try:
+            J, es, s = _scaled_jacobian(system, u)
+            if not np.isfinite(J).all():
+                break
+            U, S, Vt = np.linalg.svd(J)
+        except (SageduError, FloatingPointError, np.linalg.LinAlgError):
+            break
+        F = np.asarray(system.residual(u), dtype=float) / es
+        r = int(np.sum(S > rtol * S[0]))
+        d = -(Vt[:r].T @ ((U[:, :r].T @ F) / S[:r])) * s
+        t = 1.0
+        for k in pos:
+            if d[k] < 0:
+                t = min(t, 0.9 * u[k] / -d[k])
+        while t > 1e-10:
+            rt = _norm(system, u + t * d, es)
+            if rt < (1 - 1e-4 * t) * rn:
+                break
+            t /= 2
+        else:
+            break
+        u, rn = u + t * d, rt
+    return u, rn
+
+
+def singular_root(system, u0, max_iter: int = 60):
+    """Look for a root near ``u0`` (module docstring).
+
+    Returns ``(u, singular)``: ``u`` the root reached (None if none), ``singular`` a
+    :class:`SingularSolution` if the Jacobian is rank-deficient there, else None (a regular
+    root, for the caller to certify).
+    """
+    from sagedu.analyses._singularity import classify
+
+    u, rn = min_norm_newton(system, u0, max_iter=max_iter)
+    if not rn <= ROOT_TOL:
+        return None, None
+    st = system.state(u)
+    if (st["Fx"] <= 0).any() or (st["L0"] <= 0).any():
+        return None, None
+    J, _, _ = _scaled_jacobian(system, u)
+    S = np.linalg.svd(J, compute_uv=False)
+    rank = int(np.sum(S > RANK_TOL * S[0]))
+    if rank >= system.n_unknowns:
+        return u, None
+    c = classify(system.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"],
+                 kind=system.kind)
+    return u, SingularSolution(u, system, rank, rn, c)

@@ -1,0 +1,41 @@
+"""Layer 5, continuation: the warm-started step-halving walk, the paper's certified steps, pseudo-
+arclength through folds, and Krawczyk tubes.
+"""
+
+from sagedu.continuation._continuation import (
+    END_CODES,
+    Branch,
+    BranchPoint,
+    Event,
+    branch_start,
+    branch_values,
+    crossings,
+    follow_arclength,
+    follow_certified,
+    platform_angles,
+    point_diagnostics,
+    walk,
+)
+from sagedu.continuation._tubes import (
+    Tube,
+    TubeBranch,
+    follow_tubes,
+)
+
+__all__ = [
+    "branch_start",
+    "BranchPoint",
+    "Event",
+    "Branch",
+    "branch_values",
+    "follow_certified",
+    "follow_arclength",
+    "point_diagnostics",
+    "walk",
+    "END_CODES",
+    "crossings",
+    "platform_angles",
+    "Tube",
+    "TubeBranch",
+    "follow_tubes",
+]

@@ -1,0 +1,1045 @@
+"""Following a solution branch as one parameter moves.
+
+Two schemes, for two purposes:
+
+* :func:`follow_certified` -- the paper's scheme (section III.A.2): the parameter moves by
+  ``eps``; the previous solution is a valid Newton start for the new system only if the
+  Kantorovich certificate holds there, which guarantees that Newton converges to the unique root
+  near it, so the branch cannot jump to another one. A failed certificate halves ``eps``, down to
+  ``min_step``; the stop is then reported as *close to a singularity*, with the last certified
+  point.
+* :func:`follow_arclength` -- pseudo-arclength continuation in (unknowns, parameter), which goes
+  through folds: a reader sees two branches join and the parameter turn back. Unknowns are scaled
+  by their natural sizes so that the arclength weighs lengths, forces and angles alike.
+
+Along either path, :class:`Branch` records the events the paper talks about: sign changes of the
+square system's Jacobian determinant (``det J_IK`` or ``det J_FK``), of the tangent's parameter
+component (a fold), of ``det J`` (the wrench matrix of eq. 5: parallel-robot singularity), and
+any ``Fx`` reaching 0 (Irvine singularity).
+
+The parameter is a pose coordinate (``"x"``, ..., ``"yaw"``) or one cable quantity (``"L0_1"``).
+
+Ctrl-C during either raises :class:`sagedu.errors.Interrupted` (a ``KeyboardInterrupt``) whose
+``partial`` is the branch followed so far, ``stopped = "interrupted"``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+import sagedu.compiled._jit as jit
+from sagedu._docstrings import shared_docs
+from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
+from sagedu.model._kinematics import IK_LAYOUT, jacobian
+from sagedu.solvers._certify import certify
+from sagedu.solvers._newton import newton
+from sagedu.systems._system import System, parameter_name
+
+__all__ = ["branch_start", "BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
+           "follow_arclength", "point_diagnostics", "walk", "END_CODES", "crossings",
+           "platform_angles"]
+
+#: The codes of :attr:`Branch.end`, with their meaning.
+END_CODES = {
+    "folds": "passed the requested number of folds (max_folds)",
+    "range": "the parameter left the range (bounds)",
+    "returned": "after a fold, the parameter came back to the value asked for (returns_to)",
+    "reached": "the parameter reached stop_at (certified following)",
+    "model_edge": "a cable's attachment reached its anchor's height: the edge of the "
+                  "suspended model",
+    "Fx_zero": "some Fx -> 0 (Irvine singularity)",
+    "stalled": "no step was accepted down to the smallest step: close to a singularity "
+               "(a fold for the certified scheme) or a singular augmented system",
+    "max_steps": "the step budget ran out",
+    "interrupted": "Ctrl-C",
+}
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One point of a branch (float64 values, for plots and event detection).
+
+    Attributes
+    ----------
+    parameter : float
+        The parameter's value.
+    u : ndarray
+        Unknowns of the system at that fixed parameter.
+    det : float
+        Determinant of the square system's Jacobian (``J_IK`` or ``J_FK``, eq. 7).
+    det_J : float
+        Determinant of the wrench matrix J (eq. 5) for ``n = 6``, else its smallest singular
+        value.
+    min_Fx : float
+        Smallest ``Fx``, N (0 is the Irvine singularity).
+    tangent_p : float
+        Parameter component of the unit tangent (pseudo-arclength only; its sign change is a
+        fold).
+    certified_radius : float
+        Existence radius of the point's certificate (certified following only).
+
+    Examples
+    --------
+    >>> p = BranchPoint(1.2, np.zeros(18), det=-3.0, det_J=0.5, min_Fx=12.0)
+    >>> p.parameter, bool(np.isnan(p.tangent_p))
+    (1.2, True)
+    """
+
+    parameter: float
+    u: np.ndarray            # unknowns of the system at fixed parameter
+    det: float               # det of the square system's Jacobian (J_IK or J_FK)
+    det_J: float             # det of the wrench matrix J (eq. 5), n = 6 only (else min s.v.)
+    min_Fx: float
+    tangent_p: float = math.nan  # parameter component of the unit tangent (arclength only)
+    certified_radius: float = math.nan
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happens between two consecutive points ``index - 1`` and ``index``.
+
+    Attributes
+    ----------
+    kind : str
+        ``"fold"`` (the parameter turns back), ``"det_sign"`` (the square Jacobian changes
+        sign), ``"det_J_sign"`` (the wrench matrix of eq. 5 changes sign: a parallel-robot
+        singularity) or ``"Fx_zero"`` (an Irvine singularity).
+    index : int
+        The later of the two points.
+    parameter : float
+        Midpoint of the two parameter values.
+    note : str
+        A sentence for reports.
+
+    Examples
+    --------
+    >>> Event("fold", 12, 1.2413).kind
+    'fold'
+    """
+
+    kind: str                # "fold", "det_sign", "det_J_sign", "Fx_zero"
+    index: int
+    parameter: float
+    note: str = ""
+
+
+@dataclass
+class Branch:
+    """A followed branch: its points, events and why it stopped.
+
+    Attributes
+    ----------
+    system : System
+        The square system at the starting parameter value.
+    parameter : str
+        The parameter's canonical name (``"x"``, ``"L0_1"`` ...).
+    points : list of BranchPoint
+        In the order followed.
+    events : list of Event
+        Folds, sign changes and Irvine singularities between consecutive points.
+    stopped : str
+        Why the following stopped.
+    seconds : float
+        Wall time.
+    last_step : float
+        The step that would have been tried next (certified following).
+    end : str
+        Why it stopped, as a code for programs (:data:`END_CODES`); ``stopped`` says it in
+        words.
+
+    Examples
+    --------
+    A few pseudo-arclength steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose
+    of section III.A.2:
+
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
+    >>> len(branch.points), branch.stopped, branch.folds
+    (4, 'max_steps = 3 reached', [])
+    >>> bool(np.all(np.diff(branch.parameters) > 0)), branch.values("L0_1").shape
+    (True, (4,))
+    >>> bool(np.allclose(branch.state(3)["pose"][0], branch.parameters[3]))
+    True
+    >>> bool(float(branch.system_at(3).q[0]) == branch.parameters[3])
+    True
+    """
+
+    system: System
+    parameter: str
+    points: list[BranchPoint] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    stopped: str = ""
+    seconds: float = 0.0
+    last_step: float = math.nan
+    end: str = ""
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """The parameter's values, one per point."""
+        return np.array([p.parameter for p in self.points])
+
+    def values(self, name: str) -> np.ndarray:
+        """An unknown's values along the branch (``"L0_1"``, ``"Fx_3"`` ...).
+
+        Parameters
+        ----------
+        name : str
+            An unknown of :attr:`system`.
+
+        Returns
+        -------
+        ndarray
+            One float per point.
+
+        Raises
+        ------
+        InvalidInputError
+            ``name`` is not an unknown of :attr:`system` (:meth:`sagedu.systems.System.index`
+            finds it).
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.systems import fk_system
+        >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> points = [BranchPoint(12.0 + k, np.arange(24.0) + k, 1.0, 1.0, 1.0) for k in range(3)]
+        >>> Branch(fk, "L0_1", points).values("z_g").tolist()
+        [2.0, 3.0, 4.0]
+        """
+        k = self.system.index(name)
+        return np.array([float(p.u[k]) for p in self.points])
+
+    @property
+    def dets(self) -> np.ndarray:
+        """Determinants of the square Jacobian (``J_IK`` or ``J_FK``), one per point."""
+        return np.array([p.det for p in self.points])
+
+    @property
+    def det_Js(self) -> np.ndarray:
+        """Determinants of the wrench matrix J (eq. 5), one per point."""
+        return np.array([p.det_J for p in self.points])
+
+    @property
+    def folds(self) -> list[Event]:
+        """The fold events."""
+        return [e for e in self.events if e.kind == "fold"]
+
+    def state(self, k: int) -> dict:
+        """Full state at point k.
+
+        Parameters
+        ----------
+        k : int
+            Index in :attr:`points` (negative counts from the end, as for a list).
+
+        Returns
+        -------
+        dict
+            As :meth:`sagedu.systems.System.state`, with the parameter at its value there.
+
+        Examples
+        --------
+        See the class example.
+        """
+        return self.system_at(k).state(self.points[k].u)
+
+    def system_at(self, k: int) -> System:
+        """The square system at point k's parameter value.
+
+        Parameters
+        ----------
+        k : int
+            As for :meth:`state`.
+
+        Returns
+        -------
+        System
+            :attr:`system` with the parameter set; ``points[k].u`` solves it.
+
+        Examples
+        --------
+        See the class example.
+        """
+        return self.system.with_values(**{self.parameter: self.points[k].parameter})
+
+
+def branch_values(branch: Branch, quantity: str) -> np.ndarray:
+    """A quantity along a branch, one value per point.
+
+    Parameters
+    ----------
+    branch : Branch
+    quantity : str
+        An unknown of the branch's system (``"L0_1"``, ``"Fx_3"`` ...), or ``"det"`` (the
+        square Jacobian's determinant, ``det J_IK`` for an IK branch), ``"det_J"`` (the wrench
+        matrix J of eq. 5) or ``"min_Fx"``.
+
+    Returns
+    -------
+    ndarray
+        One float per point of the branch.
+
+    Examples
+    --------
+    >>> branch_values(Branch(None, "x"), "det")
+    array([], dtype=float64)
+    """
+    if quantity == "det":
+        return branch.dets
+    if quantity == "det_J":
+        return branch.det_Js
+    if quantity == "min_Fx":
+        return np.array([p.min_Fx for p in branch.points])
+    return branch.values(quantity)
+
+
+def point_diagnostics(system: System, u) -> tuple[float, float, float]:
+    """``(det of the square Jacobian, det J or its smallest singular value, min Fx)``.
+
+    The square Jacobian is ``J_IK`` for an IK system (the paper's 3n x 3n matrix, with
+    ``alpha`` from the pose) and ``J_FK`` (eq. 7, twist columns) for an FK system.
+
+    Parameters
+    ----------
+    system : System
+        The system ``u`` solves.
+    u : array
+        A state (any backend; evaluated in float64).
+
+    Returns
+    -------
+    det : float
+        ``det J_IK`` or ``det J_FK`` (nan if the system is not square).
+    det_J : float
+        ``det J`` of eq. 5 for 6 cables, else its smallest singular value.
+    min_Fx : float
+        Smallest ``Fx``, N.
+
+    Raises
+    ------
+    InvalidInputError
+        The system has no ``Fx`` and ``Fz`` unknowns.
+
+    Examples
+    --------
+    The symmetric pose of section III.A.1 is a parallel-robot singularity: ``det J`` vanishes
+    to rounding (relative to the forces' scale, about 100 N per entry):
+
+    >>> from sagedu.paper import symmetric_ik
+    >>> robot, ik, u = symmetric_ik()
+    >>> det, det_J, min_Fx = point_diagnostics(ik, u)
+    >>> bool(abs(det_J) < 1e-30), bool(np.isclose(min_Fx, ik.state(u)["Fx"].min()))
+    (True, True)
+    """
+    # diagnostics are for plots and sign changes: float64 is enough
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(u).astype(float))
+    robot = system.robot
+    if system.kind == "IK" and robot.n == 6 and not system.layout.pose_unknowns:
+        layout = IK_LAYOUT
+        if system.layout == IK_LAYOUT:  # the same matrix, through the compiled path
+            Jsq = system.jacobian(np.asarray(u).astype(float))
+        else:
+            Jsq = jacobian(robot, layout, q, L0, Fx, Fz, alpha)
+    else:
+        layout = system.layout
+        Jsq = system.jacobian(np.asarray(u).astype(float),
+                              wrt="twist" if system.kind == "FK" else "pose")
+    det = float(np.linalg.det(Jsq)) if Jsq.shape[0] == Jsq.shape[1] else math.nan
+    W = _wrench_from_jacobian(layout, robot.n, Jsq, Fx, Fz)
+    dJ = float(np.linalg.det(W)) if W.shape == (6, 6) else float(np.linalg.svd(W)[1][-1])
+    return det, dJ, float(np.min(Fx))
+
+
+def _wrench_from_jacobian(layout, n: int, Jsq, Fx, Fz) -> np.ndarray:
+    """J of eq. 5 from the static rows of a Jacobian with Fx and Fz columns: ``J = V U``
+    (paper section II), ``V`` those rows' ``(Fx, Fz)`` columns and ``U`` the directions
+    ``(cos beta_i, sin beta_i)``; equal to :func:`sagedu.wrench_matrix` without a second
+    kernel call (tests check the two agree)."""
+    if "Fx" not in layout.blocks or "Fz" not in layout.blocks:
+        raise InvalidInputError("this system has no Fx and Fz unknowns")
+    k = len(layout.pose_unknowns)
+    cx = k + layout.blocks.index("Fx") * n
+    cz = k + layout.blocks.index("Fz") * n
+    tau = np.hypot(Fx, Fz)
+    static = Jsq[-6:]
+    return static[:, cx:cx + n] * (Fx / tau) + static[:, cz:cz + n] * (Fz / tau)
+
+
+def _point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:
+    """A BranchPoint with its diagnostics."""
+    det, dJ, mfx = point_diagnostics(system_at_p, u)
+    return BranchPoint(float(p), np.array(u, dtype=float), det, dJ, mfx, tangent_p, radius)
+
+
+def _detect(branch: Branch):
+    """Events between the last two points."""
+    if len(branch.points) < 2:
+        return
+    a, b = branch.points[-2], branch.points[-1]
+    k = len(branch.points) - 1
+    pm = 0.5 * (a.parameter + b.parameter)
+    if np.sign(a.det) != np.sign(b.det) and a.det != 0:
+        branch.events.append(Event("det_sign", k, pm, "the square Jacobian changes sign"))
+    if np.sign(a.det_J) != np.sign(b.det_J) and a.det_J != 0:
+        branch.events.append(Event("det_J_sign", k, pm, "det J changes sign: parallel-robot "
+                                   "singularity between these points"))
+    if (a.min_Fx > 0) != (b.min_Fx > 0):
+        branch.events.append(Event("Fx_zero", k, pm, "some Fx reaches 0: Irvine singularity"))
+    if math.isfinite(a.tangent_p) and np.sign(a.tangent_p) != np.sign(b.tangent_p):
+        branch.events.append(Event("fold", k, pm, "the parameter turns back: two branches meet"))
+
+
+def check_parameter(system: System, param) -> str:
+    """The canonical name of ``param``, refused if it is not a fixed value of the system."""
+    name = parameter_name(param)
+    try:
+        system.parameter_value(name)
+    except InvalidInputError:
+        raise
+    if system.layout.pose_unknowns and name in system.layout.pose_unknowns:
+        raise InvalidInputError(f"{name} is an unknown of the system, not a parameter")
+    return name
+
+
+@shared_docs
+def branch_start(system: System, u0, param, direction: int) -> tuple[str, System, int,
+                                                                     np.ndarray, np.ndarray]:
+    """Where every branch following starts: the checked parameter, the augmented system
+    ``system.free(param)``, the parameter's index in it and the start polished by Newton.
+
+    Parameters
+    ----------
+    system : System
+        The square system, the parameter fixed.
+    u0 : array
+        A solution of ``system`` (or close to one).
+    param : str or (str, int)
+        The parameter to free (:func:`check_parameter`).
+    direction : int
+        +1 or -1.
+
+    Returns
+    -------
+    name : str
+    aug : System
+    kp : int
+        ``aug.index(name)``.
+    y : ndarray (aug.n_unknowns,)
+        The start in ``aug``'s unknowns, float64.
+    u : ndarray (system.n_unknowns,)
+        The same start in ``system``'s unknowns, as Newton returned it.
+
+    Raises
+    ------
+    {raises_start}
+
+    Examples
+    --------
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> name, aug, kp, y, u = branch_start(ik, u, "x", 1)
+    >>> name, aug.names[kp], float(y[kp])
+    ('x', 'x_g', 1.196)
+    """
+    name = check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    res = newton(system, u0)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    aug = system.free(name)
+    q, L0, Fx, Fz, alpha = system.unpack(np.asarray(res.u, dtype=float))
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha).astype(float)
+    return name, aug, aug.index(name), y, res.u
+
+
+# ------------------------------------------------------------------ step-halving walk
+
+
+@dataclass
+class Walk:
+    """Where :func:`walk` stopped.
+
+    Attributes
+    ----------
+    t : float or mpmath number
+        The parameter value reached (of the last accepted step).
+    u : object
+        The solution there (what the last accepted ``advance`` returned).
+    h : float
+        The step that would have been tried next.
+    accepted, tries : int
+        Accepted steps, and calls of ``advance``.
+    stopped : str
+        ``"reached"`` (``t == t_end``), ``"step below h_min"``, ``"max_tries"`` or
+        ``"max_steps"``.
+
+    Examples
+    --------
+    >>> w = walk(lambda t, t_new, u: (u, 1.0), None, 0.0, 1.0, 0.5, h_min=0.1)
+    >>> w.reached, w.t, w.accepted
+    (True, 1.0, 2)
+    >>> walk(lambda t, t_new, u: None, None, 0.0, 1.0, 0.5, h_min=0.1).reached
+    False
+    """
+
+    t: object
+    u: object
+    h: float
+    accepted: int
+    tries: int
+    stopped: str
+
+    @property
+    def reached(self) -> bool:
+        """Whether the walk got to ``t_end``."""
+        return self.stopped == "reached"
+
+
+def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.inf,
+         max_tries: int | None = None, max_steps: int | None = None) -> Walk:
+    """Move a solution from ``t`` towards ``t_end`` in steps that halve on failure.
+
+    The paper's increment rule (section III.A.2): try a step; if it fails, halve it, down to
+    ``h_min``; after a success, let ``advance`` say by how much the next step may grow (at
+    most ``h_max``). Every warm-started path of sagedu is this walk: the certified branch
+    following of :func:`follow_certified`, the FK homotopy of the searches and the widgets'
+    moves; only ``advance``, what a step is, differs.
+
+    Parameters
+    ----------
+    advance : callable
+        ``advance(t, t_new, u)`` returns ``None`` if the step from ``t`` to ``t_new`` fails,
+        else ``(u_new, grow)``: the solution at ``t_new`` and the factor for the next step.
+    u : object
+        The solution at ``t``.
+    t, t_end : float or mpmath number
+        Start and end of the walk; ``t_end`` may be infinite (then the walk ends only by
+        ``h_min``, ``max_tries`` or ``max_steps``). The last step is clipped to ``t_end``.
+    h, h_min, h_max : float
+        First, smallest and largest step (positive).
+    max_tries, max_steps : int, optional
+        Stop after that many calls of ``advance``, or accepted steps.
+
+    Returns
+    -------
+    Walk
+        Where it stopped and why.
+
+    Examples
+    --------
+    Halving until a step of at most 0.3 is accepted, then doubling:
+
+    >>> def advance(t, t_new, u):
+    ...     return (u + 1, 2.0) if t_new - t <= 0.3 else None
+    >>> w = walk(advance, 0, 0.0, 1.0, 1.0, h_min=1e-3)
+    >>> w.stopped, w.accepted, w.tries
+    ('reached', 4, 8)
+    """
+    sign = 1 if t_end >= t else -1
+    accepted = tries = 0
+    while True:
+        if (t_end - t) * sign <= 0:
+            return Walk(t, u, h, accepted, tries, "reached")
+        if max_steps is not None and accepted >= max_steps:
+            return Walk(t, u, h, accepted, tries, "max_steps")
+        if max_tries is not None and tries >= max_tries:
+            return Walk(t, u, h, accepted, tries, "max_tries")
+        t_new = t + sign * h
+        if (t_new - t_end) * sign > 0:
+            t_new = t_end
+        tries += 1
+        out = advance(t, t_new, u)
+        if out is None:
+            h /= 2
+            if h < h_min:
+                return Walk(t, u, h, accepted, tries, "step below h_min")
+        else:
+            u, grow = out
+            t = t_new
+            accepted += 1
+            h = min(h_max, h * grow)
+
+
+# ------------------------------------------------------------------ paper's scheme
+
+
+@shared_docs
+def follow_certified(system: System, u0, param, direction: int = 1, step: float = 1e-3,
+                     max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
+                     max_points: int = 10_000, dps: int | None = None,
+                     predictor: str = "tangent", progress: bool = False,
+                     mode: str = "paper"):
+    """Follow a branch by certified steps (the paper's scheme; module docstring).
+
+    Parameters
+    ----------
+    system : System
+        Square system at the starting parameter value; ``u0`` one of its solutions.
+    param : str
+        The parameter that moves.
+    direction : +1 or -1
+    step, max_step, min_step : float
+        First, largest and smallest parameter increment. The paper goes down to 1e-40, which
+        needs ``dps`` of about 50.
+    stop_at : float, optional
+        Stop when the parameter reaches this value.
+    predictor : ``"tangent"`` or ``"previous"``
+        Newton start for the next parameter value: the previous solution moved along the
+        branch's tangent (default), or the previous solution itself (the paper's literal
+        choice; much smaller certified steps near a fold). Either way the step is accepted only
+        if the start is certified.
+    dps : int, optional
+        Work in mpmath at ``dps`` digits (certificates at that precision).
+
+    mode : ``"paper"`` or ``"tubes"``
+        ``"paper"``: one certified point per step (the paper's scheme, module docstring);
+        ``"tubes"``: a parametric Krawczyk test proves every step for all parameter values in
+        it, consecutive tubes linked (:func:`sagedu.continuation.follow_tubes`, which is returned).
+
+    Returns
+    -------
+    Branch
+        ``stopped`` says why: ``"close to a singularity"`` when ``eps < min_step`` failed, with
+        the last certified point as the branch's last point.
+
+    Raises
+    ------
+    {raises_start}
+
+    Examples
+    --------
+    Three certified steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose of
+    section III.A.2 (the paper's experiment, which goes on to the fold):
+
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> branch = follow_certified(ik, u, "x", step=1e-3, max_points=4)
+    >>> len(branch.points), branch.stopped
+    (4, 'max_points = 4 reached')
+    >>> all(0 < p.certified_radius < 1e-3 for p in branch.points)
+    True
+    >>> F = branch.system_at(3).residual(branch.points[3].u)
+    >>> bool(np.abs(F / ik.equation_scale).max() < 1e-9)
+    True
+    >>> bool(np.all(np.diff(branch.parameters) > 0))
+    True
+    """
+    if mode == "tubes":
+        # every step a theorem over the whole parameter interval (sagedu.continuation)
+        from sagedu.continuation._tubes import follow_tubes
+
+        return follow_tubes(system, u0, param, direction=direction, step=step,
+                            max_step=max_step, min_step=min_step, stop_at=stop_at,
+                            max_points=max_points)
+    if mode != "paper":
+        raise InvalidInputError(f"mode must be 'paper' or 'tubes', not {mode!r}")
+    from tqdm.auto import tqdm
+
+    name = check_parameter(system, param)
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    t0 = time.perf_counter()
+    p = system.parameter_value(name)
+    res = newton(system, u0, dps=dps)
+    if not res.converged:
+        raise ConvergenceError(f"the start is not a solution: {res.message}")
+    u = res.u
+    branch = Branch(system, name)
+    cert0 = certify(system, u)
+    branch.points.append(_point(system, p, u, radius=cert0.existence_radius))
+    bar = tqdm(total=None, desc=f"following {name}", disable=None if progress else True,
+               leave=False)
+    last = {"h": float(step)}
+
+    def advance(p, p_new, u):
+        """One certified step: certify the predicted start at p_new, then Newton."""
+        sys_new = system.with_values(**{name: p_new})
+        start = u if predictor == "previous" else _tangent_predict(system, name, p, u,
+                                                                  p_new - p, dps)
+        cert = certify(sys_new, start)
+        if not cert.certified:
+            return None
+        r = newton(sys_new, start, dps=dps)
+        if not (r.converged and cert.contains(r.u)):
+            return None
+        branch.points.append(_point(sys_new, p_new, r.u, radius=cert.existence_radius))
+        _detect(branch)
+        bar.update(1)
+        return r.u, 2.0
+
+    end = direction * math.inf if stop_at is None else stop_at
+    if (end - p) * direction < 0:
+        end = p  # already beyond stop_at: nothing to follow
+    try:
+        done = walk(advance, u, p, end, float(step), h_min=min_step, h_max=max_step,
+                    max_steps=max_points - 1)
+        last["h"] = done.h
+        branch.stopped = {"reached": f"reached {name} = {stop_at}",
+                          "step below h_min": "close to a singularity",
+                          "max_steps": f"max_points = {max_points} reached"}[done.stopped]
+        branch.end = {"reached": "reached", "step below h_min": "stalled",
+                      "max_steps": "max_steps"}[done.stopped]
+    except KeyboardInterrupt as exc:
+        raise _interrupted(branch, t0) from exc
+    finally:
+        bar.close()
+    branch.last_step = last["h"]
+    branch.seconds = time.perf_counter() - t0
+    return branch
+
+
+def _interrupted(branch: Branch, t0: float) -> Interrupted:
+    """Ctrl-C stops the caller too: the branch followed so far (since ``t0``) goes with it."""
+    branch.end, branch.stopped = "interrupted", "interrupted"
+    branch.seconds = time.perf_counter() - t0
+    return Interrupted(branch, "branch")
+
+
+def _tangent_predict(system: System, name: str, p, u, dp, dps):
+    """``u + dp du/dp`` with ``du/dp`` from the augmented Jacobian (implicit function)."""
+    import mpmath
+
+    from sagedu.numbers._backend import FLOAT, MPMATH
+    from sagedu.solvers._newton import solve_linear
+
+    bk = FLOAT if dps is None else MPMATH
+    aug = system.free(name)
+    kp = aug.index(name)
+    q, L0, Fx, Fz, alpha = system.unpack(u, bk)
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=alpha)
+    ctx = mpmath.workdps(dps) if dps else _null()
+    with ctx:
+        J = aug.jacobian(y, bk)
+        others = [k for k in range(len(y)) if k != kp]
+        try:
+            dy = solve_linear(bk, J[:, others], -J[:, kp])
+        except ZeroDivisionError:
+            return u
+        y_new = y.copy()
+        y_new[kp] = y[kp] + dp
+        y_new[others] = y[others] + dp * dy
+        qn, L0n, Fxn, Fzn, an = aug.unpack(y_new, bk)
+        return system.with_values(**{name: y_new[kp]}).pack(q=qn, L0=L0n, Fx=Fxn, Fz=Fzn,
+                                                            alpha=an)
+
+
+class _null:
+    """A context manager that does nothing (float64: no mpmath precision to set)."""
+
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+# ------------------------------------------------------------------ pseudo-arclength
+
+
+#: A cable closer than this (m) to its anchor's height, or with ``Fx`` below this fraction of
+#: its force scale, explains why a branch could not be continued.
+_LIMIT_MARGIN = 1e-6
+
+
+def _why_stalled(aug: System, y) -> tuple[str, str]:
+    """Why the corrector failed at ``y`` for every step down to the smallest: ``(code,
+    sentence)``, the code one of :data:`END_CODES`.
+
+    Where the branch reaches the edge of the model, say so (``"model_edge"``): an attachment
+    at the height of its anchor (the suspended model's Irvine frame needs B below A); or some
+    ``Fx -> 0`` (``"Fx_zero"``, the Irvine singularity). Otherwise (``"stalled"``) the
+    augmented system is (nearly) singular there.
+    """
+    from sagedu.model._kinematics import cable_geometry
+
+    q, L0, Fx, Fz, _ = aug.unpack(y)
+    dz = np.asarray(cable_geometry(aug.robot, np.asarray(q, dtype=float))[0][:, 2], float)
+    if aug.robot.suspended and float(np.max(dz)) > -_LIMIT_MARGIN * 1e3:
+        i = int(np.argmax(dz))
+        return "model_edge", (f"cable {i + 1} reaches the height of its anchor (B "
+                              f"{-dz[i]:.1e} m below A): the edge of the suspended model")
+    force = np.maximum(np.abs(np.asarray(Fx, float)), np.abs(np.asarray(Fz, float)))
+    ratio = np.asarray(Fx, float) / np.maximum(force, 1.0)
+    if float(np.min(ratio)) < _LIMIT_MARGIN * 1e3:
+        i = int(np.argmin(ratio))
+        return "Fx_zero", (f"cable {i + 1}: Fx -> 0 (Fx = {float(Fx[i]):.2e} N, the Irvine "
+                           "singularity)")
+    return "stalled", "step became too small (singular augmented system?)"
+
+
+def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, np.ndarray]]:
+    """Where a branch crosses ``parameter = value``: a linear guess between the two points.
+
+    Parameters
+    ----------
+    branch : Branch
+    value : float
+        The parameter value.
+    start : int
+        First point examined.
+
+    Returns
+    -------
+    list of (int, ndarray)
+        ``(k, u)``: the parameter is at ``value`` between points ``k`` and ``k + 1``, and
+        ``u`` interpolates their unknowns there (a Newton start for the system at ``value``).
+
+    Examples
+    --------
+    >>> pts = [BranchPoint(p, np.array([p, 2 * p]), 1.0, 1.0, 1.0) for p in (3.0, 1.0, 2.0)]
+    >>> [(k, u.tolist()) for k, u in crossings(Branch(None, "L0_1", pts), 1.5)]
+    [(0, [1.5, 3.0]), (1, [1.5, 3.0])]
+    """
+    p = branch.parameters
+    turns = [] if branch.system is None else platform_angles(branch.system.names)
+    out = []
+    for k in range(start, len(p) - 1):
+        a, b = p[k] - value, p[k + 1] - value
+        if a * b > 0 or p[k] == p[k + 1] or (b == 0 and k + 2 < len(p)):
+            continue  # an exact hit at a point counts once, as the end of the later pair
+        t = (value - p[k]) / (p[k + 1] - p[k])
+        d = branch.points[k + 1].u - branch.points[k].u
+        # an angle brought back to (-pi, pi] between the two points (follow_arclength) moves
+        # by the short way round, not by the whole turn
+        d[turns] = _wrap_angles(d[turns])
+        out.append((k, _wrap_at(branch.points[k].u + t * d, turns)))
+    return out
+
+
+def platform_angles(names) -> list[int]:
+    """The positions of the platform's angles (``roll``, ``pitch``, ``yaw``) among unknowns.
+
+    Parameters
+    ----------
+    names : list of str
+        A system's unknown names.
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> platform_angles(["x", "roll", "yaw", "L0_1"])
+    [1, 2]
+    """
+    return [k for k, n in enumerate(names) if n in ("roll", "pitch", "yaw")]
+
+
+def _wrap_angles(a):
+    """Angles brought back to (-pi, pi] by whole turns (every equation is 2 pi-periodic in
+    the platform's angles exactly)."""
+    a = np.asarray(a, dtype=float)
+    return a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
+
+
+def _wrap_at(u, idx):
+    """A copy of ``u`` with the entries ``idx`` wrapped (``u`` itself when none needs it)."""
+    if not idx:
+        return u
+    w = _wrap_angles(u[idx])
+    if np.array_equal(w, u[idx]):
+        return u
+    u = np.array(u, dtype=float)
+    u[idx] = w
+    return u
+
+
+@shared_docs
+def follow_arclength(system: System, u0, param, direction: int = 1, h: float = 0.01,
+                     h_max: float = 0.2, h_min: float = 1e-9, bounds=None,
+                     max_steps: int = 2000, max_folds: int | None = None,
+                     returns_to: float | None = None, rescale: bool = False,
+                     progress: bool = False) -> Branch:
+    """Pseudo-arclength continuation of a branch through folds (float64).
+
+    Parameters
+    ----------
+    system : System
+        Square system at the starting parameter value; ``u0`` one of its solutions.
+    param : str
+        The parameter (becomes an unknown of the augmented system ``system.free(param)``).
+    direction : +1 or -1
+        Initial direction of the parameter.
+    h, h_max, h_min : float
+        Arclength step in scaled units (initial, largest, smallest).
+    bounds : (lo, hi), optional
+        Stop when the parameter leaves this interval.
+    max_folds : int, optional
+        Stop after passing that many folds (1 to see two branches join and come back).
+    returns_to : float, optional
+        After a fold, stop as soon as the parameter crosses this value (``end =
+        "returned"``): the branch is then at another solution of the system at that value
+        (:func:`crossings` gives the points on either side).
+    rescale : bool
+        Reset the unknowns' scales (:meth:`sagedu.systems.System.unknown_scale`) whenever one
+        has changed by more than a factor 2 along the branch (default: the scales of the
+        start throughout). Needed where forces grow by orders of magnitude, as on COGIRO's
+        FK branches (section IV.A).
+
+    Returns
+    -------
+    Branch
+        ``end`` says why it stopped (:data:`END_CODES`): a bound, a fold count, the return,
+        the model's edge, ``Fx -> 0``, a stall or the step budget. Points carry the tangent's
+        parameter component; the ``u`` of each point is the
+        unknown vector of ``system`` (parameter fixed) so that branches of both schemes read
+        alike.
+
+    Raises
+    ------
+    {raises_start}
+
+    Examples
+    --------
+    From an IK solution of MARIONET-CRANE at the pose of section III.A.2 (see
+    :func:`sagedu.paper.marionet_branches` for the full branches and their fold):
+
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
+    >>> all(p.tangent_p > 0 for p in branch.points), branch.stopped
+    (True, 'max_steps = 3 reached')
+    >>> follow_arclength(ik, u, "roll", direction=2)
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: direction must be +1 or -1
+    """
+    from tqdm.auto import tqdm
+
+    t0 = time.perf_counter()
+    name, aug, kp, y, _ = branch_start(system, u0, param, direction)
+    s = aug.unknown_scale(y)
+    branch = Branch(system, name)
+
+    def base_u(yv):
+        """The system at the parameter of yv, and yv's unknowns in it."""
+        qv, L0v, Fxv, Fzv, av = aug.unpack(yv)
+        sys_p = system.with_values(**{name: float(yv[kp])})
+        return sys_p, sys_p.pack(q=qv, L0=L0v, Fx=Fxv, Fz=Fzv, alpha=av)
+
+    def tangent(yv, prev):
+        """Unit tangent at yv (scaled), oriented by the previous tangent."""
+        Jz = aug.jacobian(yv) * s
+        A = np.vstack([Jz, prev])
+        rhs = np.zeros(len(yv))
+        rhs[-1] = 1.0
+        t = np.linalg.solve(A, rhs)
+        return t / np.linalg.norm(t)
+
+    # the platform's angles among the unknowns (the parameter itself excepted): brought back
+    # to (-pi, pi] after every step, so that a branch whose yaw runs past pi does not carry
+    # states a whole turn away from the same poses found elsewhere (the equations are
+    # 2 pi-periodic in them; the tangent is unchanged)
+    turns = [k for k in platform_angles(aug.names) if k != kp]
+    turns_u = platform_angles(system.names)
+    prev_t = np.zeros(len(y))
+    prev_t[kp] = direction
+    t_vec = tangent(y, prev_t)
+    if t_vec[kp] * direction < 0:
+        t_vec = -t_vec
+    sys_p, ub = base_u(y)
+    branch.points.append(_point(sys_p, y[kp], ub, tangent_p=t_vec[kp]))
+    n_folds = 0
+    # the same step compiled (corrector, tangent and the point's diagnostics), where it applies
+    fast = jit.arclength_stepper(system, aug, s) if jit.enabled() else None
+    bar = tqdm(total=max_steps, desc=f"arclength in {name}",
+               disable=None if progress else True, leave=False)
+    try:
+        for _ in range(max_steps):
+            bar.update(1)
+            accepted, t_fast, point = False, None, None
+            if fast is not None:
+                accepted, z, it, h, t_fast, got = fast(y, t_vec, h, h_min)
+                if got is not None:
+                    ub, det, det_J, min_Fx = got
+                    point = BranchPoint(float(z[kp] * s[kp]), ub, det, det_J, min_Fx, t_fast[kp])
+            while not accepted and h >= h_min:
+                z_pred = y / s + h * t_vec
+                z = z_pred.copy()
+                ok = False
+                A = None
+                for it in range(10):  # noqa: B007 (read after the loop)
+                    yz = z * s
+                    try:
+                        F = aug.residual(yz) / aug.equation_scale
+                        if A is None:
+                            # chord corrector: the bordered Jacobian at the predicted point
+                            # serves every iteration (the step is small: the contraction is
+                            # O(h)); a slow or failed correction halves h
+                            Jz = (aug.jacobian(yz) * s) / aug.equation_scale[:, None]
+                            A = np.vstack([Jz, t_vec])
+                    except SageduError:
+                        break
+                    G = np.concatenate([F, [t_vec @ (z - z_pred)]])
+                    try:
+                        dz = np.linalg.solve(A, -G)
+                    except np.linalg.LinAlgError:
+                        break
+                    z = z + dz
+                    if np.max(np.abs(dz)) < 1e-11 and np.max(np.abs(F)) < 1e-8:
+                        ok = True
+                        break
+                if ok and all(z[k] * s[k] > 0 for k in aug.positive):
+                    accepted = True
+                    break
+                h /= 2
+            if not accepted:
+                branch.end, branch.stopped = _why_stalled(aug, y)
+                break
+            y_new = z * s
+            try:
+                t_new = tangent(y_new, t_vec) if t_fast is None else t_fast
+            except np.linalg.LinAlgError:
+                branch.end, branch.stopped = "stalled", "singular bordered Jacobian"
+                break
+            y, t_vec = _wrap_at(y_new, turns), t_new
+            if rescale:
+                s_new = aug.unknown_scale(y)
+                if float(np.max(np.abs(np.log(s_new / s)))) > math.log(2.0):
+                    # a force grew (or shrank) by more than 2x since the scales were set:
+                    # measure the arclength in the current sizes again, so that a cable
+                    # tightening to 1e5 N does not eat every step (the same tangent)
+                    t_vec = t_vec * s / s_new
+                    t_vec = t_vec / np.linalg.norm(t_vec)
+                    s = s_new
+                    if fast is not None:  # the compiled step works in the scales it was given
+                        fast = jit.arclength_stepper(system, aug, s)
+            if point is None:
+                sys_p, ub = base_u(y)
+                point = _point(sys_p, y[kp], ub, tangent_p=t_vec[kp])
+            elif turns:
+                point = replace(point, u=_wrap_at(point.u, turns_u))
+            branch.points.append(point)
+            _detect(branch)
+            if branch.events and branch.events[-1].kind == "fold" and \
+                    branch.events[-1].index == len(branch.points) - 1:
+                n_folds += 1
+            if it <= 3:
+                h = min(h_max, h * 1.5)
+            if max_folds is not None and n_folds >= max_folds and \
+                    len(branch.points) - branch.folds[-1].index >= 3:
+                branch.end, branch.stopped = "folds", f"passed {n_folds} fold(s)"
+                break
+            if bounds is not None and not bounds[0] <= y[kp] <= bounds[1]:
+                branch.end, branch.stopped = "range", f"{name} left [{bounds[0]}, {bounds[1]}]"
+                break
+            if returns_to is not None and n_folds and crossings(branch, returns_to,
+                                                                 len(branch.points) - 2):
+                branch.end = "returned"
+                branch.stopped = f"back at {name} = {returns_to} after {n_folds} fold(s)"
+                break
+        else:
+            branch.end, branch.stopped = "max_steps", f"max_steps = {max_steps} reached"
+    except KeyboardInterrupt as exc:
+        raise _interrupted(branch, t0) from exc
+    finally:
+        bar.close()
+    branch.seconds = time.perf_counter() - t0
+    return branch

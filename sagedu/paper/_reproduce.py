@@ -1,0 +1,421 @@
+"""Every number of the paper that sagedu reproduces, computed from scratch.
+
+:func:`reproduce` returns rows ``(id, quantity, paper, computed, agrees, note)``; the ids are
+stable (the CLI's ``sagedu reproduce --json`` prints them):
+
+=========================  ===============================================================
+``III.A.1.rank_J``         symmetric 6-cable robot at its symmetric pose: rank of J (paper 3)
+``III.A.1.rank_J_IK``      ... rank of J_IK (paper 15 of 18)
+``III.A.2.ik_solutions``   MARIONET-CRANE at (1.196, 11.83, 2), R = I: IK solutions with
+                           L0 <= 25 m (paper 2)
+``III.A.2.fold_x``         x_g of the fold where those two branches meet (paper
+                           1.1989510436242703461)
+``III.A.2.fold_det_J``     |J| at the fold (paper 0.08538)
+``III.A.2.fold_min_Fx``    lowest Fx at the fold (paper 1.1115666)
+``III.A.2.fold_type``      singularity type at the fold (paper: full IK singularity)
+``IV.A.L0_1``              COGIRO: L0 of cable 1 from the IK at (1, 0, 2) (paper 10.48214993)
+``IV.A.fk_solutions``      COGIRO: FK solutions at those lengths (paper 50)
+``IV.A.stops_below_0.1``   branches along decreasing L0^1 that reach L0^1 < 0.1 (paper 2)
+``IV.A.pairs``             pairs of starting branches ending at the same fold (paper 7)
+``IV.A.non_parallel``      other folds, J regular: not parallel-robot singularities (paper 34)
+``IV.A.partners_found``    of those, how many have their partner branch shown (paper 34)
+``IV.A.combined``          folds where J_IK is singular too: combined singularities (paper 0)
+=========================  ===============================================================
+
+Section IV.A also has the analogues of the paper's Tables III and IV, printed beside the
+paper's values: :func:`sagedu.paper.format_tables_III_IV` (``sagedu reproduce --only IV``
+prints them after the rows).
+
+How close a number must be, and why, is in each row's note. The cable and mass data of
+MARIONET-CRANE are not in the paper (see its robot file); those of COGIRO are assumptions, so
+section IV's numbers are reported, not expected to agree.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+import mpmath
+import numpy as np
+
+import sagedu.model.robots as robots
+from sagedu.analyses._singularity import classify
+from sagedu.errors import InvalidInputError, NoSolutionError
+from sagedu.paper._paper import (
+    COGIRO_L0,
+    PAPER_TABLE_III,
+    PAPER_TABLE_IV,
+    cogiro_fk_singularities,
+    cogiro_lengths,
+    first_fold,
+    format_tables_III_IV,
+    marionet_branches,
+    symmetric_solution,
+    table_III,
+    table_IV,
+)
+
+__all__ = ["Row", "reproduce", "format_table", "SECTIONS", "PAPER"]
+
+#: The paper's numbers, as printed.
+PAPER = {
+    "III.A.1.rank_J": 3,
+    "III.A.1.rank_J_IK": 15,
+    "III.A.2.ik_solutions": 2,
+    "III.A.2.fold_x": "1.1989510436242703461",
+    "III.A.2.fold_det_J": 0.08538,
+    "III.A.2.fold_min_Fx": 1.1115666,
+    "III.A.2.fold_type": "full IK",
+    "IV.A.L0_1": 10.48214993,
+    "IV.A.fk_solutions": 50,
+    "IV.A.stops_below_0.1": 2,
+    "IV.A.pairs": 7,
+    "IV.A.non_parallel": 34,
+    "IV.A.partners_found": 34,
+    "IV.A.combined": 0,
+}
+SECTIONS = ("III.A.1", "III.A.2", "IV.A")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One number of the paper and sagedu's value of it.
+
+    Attributes
+    ----------
+    id : str
+        Stable identifier (module docstring), e.g. ``"III.A.2.fold_x"``.
+    quantity : str
+        What the number is.
+    paper : object
+        The paper's value, as printed (:data:`PAPER`).
+    computed : object
+        sagedu's value (None if it could not be computed).
+    agrees : bool
+        Whether it agrees to the tolerance stated in ``note``.
+    note : str
+        How it was computed, and why that tolerance.
+
+    Examples
+    --------
+    >>> row = Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled, tolerance 1e-10")
+    >>> row.to_dict()["computed"], row.agrees
+    (3, True)
+    """
+
+    id: str
+    quantity: str
+    paper: object
+    computed: object
+    agrees: bool
+    note: str
+
+    def to_dict(self) -> dict:
+        """The row as a JSON-ready dict (the CLI's ``reproduce --json``).
+
+        Returns
+        -------
+        dict
+            Keys ``id``, ``quantity``, ``paper``, ``computed``, ``agrees``, ``note``.
+
+        Examples
+        --------
+        >>> list(Row("IV.A.L0_1", "L0_1", 10.48, 10.49, False, "").to_dict())
+        ['id', 'quantity', 'paper', 'computed', 'agrees', 'note']
+        """
+        return asdict(self)
+
+
+# ------------------------------------------------------------------ III.A.1
+
+
+def _rows_III_A_1(dps: int = 40) -> list[Row]:
+    """Section III.A.1: the ranks at the symmetric pose."""
+    rob = robots.symmetric_six()
+    # the data exact and the solution at the working precision: the symmetry (the rank
+    # deficiency) holds to dps digits, not to float64's
+    pose, L0, Fx, Fz = symmetric_solution(rob, dps=dps)
+    with mpmath.workdps(dps):
+        c = classify(rob, pose, L0, Fx, Fz)
+    note = (f"symmetric_six() defaults (dimensions not in the paper), solved at {dps} digits "
+            f"from the exact data; numerical ranks of the scaled matrices at relative "
+            f"tolerance {c.tol:g}; proved (ball arithmetic): {_proofs_text(c)}; numerical: "
+            f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}; "
+            f"type: {c.type}")
+    return [
+        Row("III.A.1.rank_J", "rank J at the symmetric pose", PAPER["III.A.1.rank_J"],
+            c.rank_J, c.rank_J == 3, note),
+        Row("III.A.1.rank_J_IK", "rank J_IK (18 x 18) at the symmetric pose",
+            PAPER["III.A.1.rank_J_IK"], c.rank_J_IK, c.rank_J_IK == 15, note),
+    ]
+
+
+def _proofs_text(c) -> str:
+    return "; ".join(f"{k}: {v}" for k, v in c.proofs.items()) or "nothing"
+
+
+# ------------------------------------------------------------------ III.A.2
+
+
+def _rows_III_A_2(dps: int = 40) -> list[Row]:
+    """Section III.A.2: MARIONET-CRANE's IK solutions and their fold."""
+    sols, branches = marionet_branches()
+    rows = [Row("III.A.2.ik_solutions", "IK solutions with L0 <= 25 m at (1.196, 11.83, 2)",
+                PAPER["III.A.2.ik_solutions"], len(sols), len(sols) == 2,
+                f"seeded search, {sols.starts} starts, stopped: {sols.stopped}; each solution "
+                "certified (Kantorovich)")]
+    folds = [first_fold(b, dps) for b in branches if b.folds]
+    if not folds:
+        rows.append(Row("III.A.2.fold_x", "x_g of the fold", PAPER["III.A.2.fold_x"],
+                        None, False, "no branch folded"))
+        return rows
+    f = folds[0]
+    same = all(abs(g.value - f.value) <= g.radius + f.radius for g in folds[1:])
+    paper_x = mpmath.mpf(PAPER["III.A.2.fold_x"])
+    diff = float(abs(f.value - paper_x))
+    rows.append(Row(
+        "III.A.2.fold_x", "x_g at the fold (m)", PAPER["III.A.2.fold_x"], f.value_string,
+        diff <= 1e-13 and f.certified,
+        f"{f.digits} digits certified (Moore-Spence, Kantorovich, radius {f.radius:.1e}); the "
+        f"paper's determinant system agrees: {f.agree}; both branches fold at the same point: "
+        f"{same}; |computed - paper| = {diff:.1e} (must be <= 1e-13: the paper's last digits "
+        "are float noise, and the preset cable data were fitted to the paper)"))
+    c = f.classification
+    assert c is not None  # first_fold classifies the fold
+    rows.append(Row("III.A.2.fold_det_J", "|J| at the fold", PAPER["III.A.2.fold_det_J"],
+                    round(c.det_J, 6), abs(c.det_J - 0.08538) < 5e-5,
+                    "the paper prints 4 significant digits: agreement to 5e-5"))
+    mfx = float(np.min(f.state["Fx"]))
+    rows.append(Row("III.A.2.fold_min_Fx", "lowest Fx at the fold (N)",
+                    PAPER["III.A.2.fold_min_Fx"], round(mfx, 6),
+                    abs(mfx - 1.1115666) < 5e-7,
+                    "reported as computed, not tuned: the preset cable data (fitted to the "
+                    "fold location) give about 1.11170, 1e-4 relative from the paper's value"))
+    rows.append(Row("III.A.2.fold_type", "singularity type at the fold",
+                    PAPER["III.A.2.fold_type"], c.type, c.type == "full IK",
+                    f"{c.summary()} ({f.dps} digits); proved: {_proofs_text(c)}; numerical: "
+                    f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}"))
+    return rows
+
+
+# ------------------------------------------------------------------ IV.A
+
+
+def _rows_IV_A(tables: dict | None = None) -> list[Row]:
+    """Section IV.A: COGIRO's lengths, its FK solutions there, and their branches' ends;
+    Tables III and IV into ``tables["IV.A"]`` (see :func:`reproduce`)."""
+    rob = robots.cogiro()
+    try:
+        normal, _ = cogiro_lengths(rob)
+    except NoSolutionError:
+        return [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2)",
+                    PAPER["IV.A.L0_1"], None, False, "no IK solution found")]
+    L0 = normal.L0
+    rows = [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2) (m)", PAPER["IV.A.L0_1"],
+                round(float(L0[0]), 8), False,
+                "not expected to agree: the paper's cable data, mass and tension distribution "
+                "are unknown; sagedu assumes the MARIONET cable, 100 kg, and fixes the lengths "
+                "of cables 7 and 8 (sagedu.analyses.default_fixed_lengths)")]
+    # the experiment starts from those lengths to 8 digits (sagedu.paper.COGIRO_L0); its
+    # search and its branches are kept on disk (sagedu.memo)
+    study = cogiro_fk_singularities(COGIRO_L0, robot=rob)
+    fk = study.search
+    rows.append(Row("IV.A.fk_solutions", "COGIRO FK solutions at those lengths",
+                    PAPER["IV.A.fk_solutions"], len(fk), False,
+                    f"complete search (sagedu.fk_search) at the lengths to 8 digits "
+                    f"(sagedu.paper.COGIRO_L0): {fk.starts} starts in {fk.seconds:.0f} s, "
+                    f"stopped: {fk.stopped}; Good-Turing coverage {fk.coverage:.4f}, Chao1 "
+                    f"estimate {fk.estimated_total:.1f}; hits per solution {fk.hits}; different "
+                    "data, so a different count is expected"))
+    rows += _rows_IV_A_branches(study)
+    if tables is not None:
+        tables["IV.A"] = {
+            "text": format_tables_III_IV(study),
+            "table_III": table_III(study), "table_IV": table_IV(study),
+            "paper_table_III": [{"sol": k, "c": c, "max_Fx": f}
+                                for k, (c, f) in sorted(PAPER_TABLE_III.items())],
+            "paper_table_IV": [{"sol": k, "L0_1": v and v[0], "det_J_FK": v and v[1],
+                                "det_J": v and v[2]} for k, v in sorted(PAPER_TABLE_IV.items())],
+        }
+    return rows
+
+
+def _rows_IV_A_branches(study) -> list[Row]:
+    """Section IV.A's experiment: every FK branch along decreasing L0^1 to its end
+    (:func:`sagedu.paper.cogiro_fk_singularities`)."""
+    c = study.counts()
+    ends = ", ".join(f"{k}: {c[k]}" for k in ("folds", "certified_folds", "stops_below_range",
+                                              "left_range_high", "model_edge", "Fx_zero",
+                                              "stalled", "max_steps") if c.get(k))
+    data = ("COGIRO preset (assumed cables, mass and tensions: not the paper's data, so the "
+            "counts compare in structure and order of magnitude, not in value)")
+    pairs = ", ".join(f"{i + 1}-{j + 1}" for i, j in study.pairs()) or "none"
+    types = ", ".join(f"{t}: {sum(e.type == t for e in study.ends)}" for t in
+                      sorted({e.type for e in study.ends if e.type}))
+    return [
+        Row("IV.A.stops_below_0.1", "branches reaching L0^1 < 0.1",
+            PAPER["IV.A.stops_below_0.1"], c["stops_below_range"], False,
+            f"{c['fk_solutions']} branches followed in {study.seconds:.0f} s; their ends: "
+            f"{ends}; {data}"),
+        Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
+            PAPER["IV.A.pairs"], c["pairs"], False,
+            f"proved to end at the same fold (sagedu.analyses.same_fold); pairs (branch "
+            f"numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
+            f"24-50, 28-46, 37-41, 38-45; {data}"),
+        Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
+            PAPER["IV.A.non_parallel"], c["non_parallel"], False,
+            f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}"),
+        Row("IV.A.partners_found", "of those, partner branch shown",
+            PAPER["IV.A.partners_found"], c["partners_found"],
+            c["partners_found"] == c["non_parallel"],
+            f"through the fold by pseudo-arclength, or by the paper's perturbation (< 0.01 mm) "
+            f"and homotopy ({c['partners_by_perturbation']} by perturbation); partner branches "
+            f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
+            f"{c['found_by_partners']} ({c.get('found_by_partners_in_model', 0)} of them with "
+            "every attachment below its anchor, the suspended model the search covers); agrees "
+            "means every such fold has its partner, as in the paper"),
+        Row("IV.A.combined", "combined singularities (J_IK singular too)",
+            PAPER["IV.A.combined"], c["combined"], c["combined"] == 0,
+            f"J_IK's rank at each fold, proved in ball arithmetic; parallel-robot folds: "
+            f"{c['parallel']}; agrees means none, as in the paper"),
+    ]
+
+
+#: What each section computes (progress reports).
+_SECTION_WORK = {
+    "III.A.1": "ranks at the symmetric pose of symmetric-six",
+    "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
+    "IV.A": "COGIRO: IK at (1, 0, 2), the complete FK search at its lengths, then every FK "
+            "branch along decreasing L0^1 to its end (both kept on disk: sagedu.memo)",
+}
+
+
+def reproduce(only: str | None = None, dps: int = 40, progress=False,
+              tables: dict | None = None) -> list[Row]:
+    """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
+
+    ``dps``: working digits of section III (the symmetric solution, the fold, their
+    classifications); ranks and types do not depend on it (30, 50 and 80 agree).
+
+    Parameters
+    ----------
+    only : str, optional
+        A section or a prefix of one (:data:`SECTIONS`).
+    dps : int
+        Working digits of section III.
+    progress : bool or callable
+        True: a line on stderr after each section; a callable: called with a status string
+        (rows done of rows, the section running) before and after each section.
+    tables : dict, optional
+        Filled with the tables of the sections computed: ``tables["IV.A"]`` has ``text``
+        (:func:`sagedu.paper.format_tables_III_IV`), ``table_III``, ``table_IV`` (this
+        computation's, :func:`sagedu.paper.table_III` ...) and ``paper_table_III``,
+        ``paper_table_IV`` (the paper's).
+
+    Returns
+    -------
+    list of Row
+        In the order of :data:`SECTIONS`.
+
+    Raises
+    ------
+    InvalidInputError
+        ``only`` matches no section.
+    sagedu.errors.Interrupted
+        On Ctrl-C; its ``partial`` is the list of the rows of the sections completed.
+
+    Examples
+    --------
+    Section III.A.1, the ranks at the symmetric pose (some seconds: the ranks are confirmed at
+    60 digits):
+
+    >>> rows = reproduce("III.A.1")  # doctest: +SKIP
+    >>> [(r.id, r.computed, r.agrees) for r in rows]  # doctest: +SKIP
+    [('III.A.1.rank_J', 3, True), ('III.A.1.rank_J_IK', 15, True)]
+    >>> reproduce("V")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: unknown section 'V'; sections are III.A.1, III.A.2, IV.A ...
+    """
+    from sagedu.errors import Interrupted
+
+    wanted = [s for s in SECTIONS if only is None or s.startswith(only)]
+    if not wanted:
+        raise InvalidInputError(f"unknown section {only!r}; sections are "
+                                f"{', '.join(SECTIONS)} (or a prefix such as III)")
+    total = sum(1 for k in PAPER if any(k.startswith(s + ".") for s in wanted))
+    report = progress if callable(progress) else None
+    rows: list[Row] = []
+    try:
+        for s in wanted:
+            t0 = time.perf_counter()
+            if report is not None:
+                report(f"{len(rows)} of {total} rows done; section {s}: {_SECTION_WORK[s]}")
+            if s == "III.A.1":
+                rows += _rows_III_A_1(dps)
+            elif s == "III.A.2":
+                rows += _rows_III_A_2(dps)
+            elif s == "IV.A":
+                rows += _rows_IV_A(tables)
+            if progress is True:
+                print(f"[{s}: {len(rows)} of {total} rows, {time.perf_counter() - t0:.1f} s]",
+                      file=sys.stderr)
+            if report is not None:
+                report(f"{len(rows)} of {total} rows done")
+    except KeyboardInterrupt as exc:
+        raise Interrupted(rows, "reproduce") from exc
+    return rows
+
+
+def format_table(rows: list[Row]) -> str:
+    """A plain-text table of the rows.
+
+    Parameters
+    ----------
+    rows : list of Row
+
+    Returns
+    -------
+    str
+        A header, a rule, then per row one line of values and one indented line with its note.
+
+    Examples
+    --------
+    >>> table = format_table([Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled")])
+    >>> for line in table.splitlines():
+    ...     print(line.rstrip())
+    id              paper  computed  agrees
+    --------------  -----  --------  ------
+    III.A.1.rank_J  3      3         yes
+        scaled
+    """
+    head = ("id", "paper", "computed", "agrees")
+    data = [(r.id, str(r.paper), str(r.computed), "yes" if r.agrees else "no") for r in rows]
+    widths = [max(len(h), *(len(d[k]) for d in data)) for k, h in enumerate(head)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    for r, d in zip(rows, data, strict=True):
+        lines.append("  ".join(c.ljust(w) for c, w in zip(d, widths, strict=True)))
+        lines.append("    " + r.note)
+    return "\n".join(lines)
+
+
+# names that lived here before sagedu.paper and sagedu.figures existed
+_MOVED = {"symmetric_solution": "paper", "marionet_branches": "paper", "first_fold": "paper",
+          "MARIONET_POSE": "paper", "figure_3": "figures", "figure_4": "figures",
+          "figures": "figures"}
+
+
+def __getattr__(name: str):
+    """The names that moved to :mod:`sagedu.paper` and :mod:`sagedu.figures`, with a warning."""
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        where = _MOVED[name]
+        warnings.warn(f"sagedu.paper.{name} moved to sagedu.{where}.{name}",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(f".{where}", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,40 @@
+"""Interactive widgets for the notebooks (ipywidgets), one module per notebook app.
+
+* :mod:`~sagedu.presentation.widgets` -- notebook 01: :func:`cable_explorer`, one sagging cable;
+* :mod:`~sagedu.presentation.widgets` -- notebook 02: :func:`kinematics_explorer`, the IK
+  solutions of a robot followed while sliders move the pose;
+* :mod:`~sagedu.presentation.widgets` -- notebook 03: :func:`symmetric_explorer`, the symmetric
+  robot of section III.A.1 near its parallel-robot singularity;
+* :mod:`~sagedu.presentation.widgets` -- notebook 04: :func:`marionet_fold_explorer`,
+  MARIONET-CRANE's two IK branches and their fold (section III.A.2);
+* :mod:`~sagedu.presentation.widgets` -- notebook 06: :func:`cogiro_fold_explorer`, COGIRO's
+  FK branches along ``L0^1`` and their folds (section IV.A);
+* :mod:`~sagedu.presentation.widgets` -- notebook 07: :func:`workspace_explorer`, a cross-section
+  of the workspace (Fig. 4 right) with sliders on the plane's height and the length limit;
+* :mod:`~sagedu.presentation.widgets` -- what they share (rendering, tables, warm-started moves).
+
+Figures are plain :class:`matplotlib.figure.Figure` objects rendered to PNG into an
+:class:`ipywidgets.Image`, so that the apps work with any matplotlib backend and their
+callbacks run without a front end: setting a slider's ``value`` in a test redraws the figure
+and the readout. The numerics come from the package (no logic lives here that a script would
+need).
+"""
+
+from sagedu.presentation.widgets._cable import ENDPOINT, FORCES, CableExplorer, cable_explorer
+from sagedu.presentation.widgets._cogiro_fold import CogiroFoldExplorer, cogiro_fold_explorer
+from sagedu.presentation.widgets._common import NEWTON_RUNS
+from sagedu.presentation.widgets._kinematics import (
+           NEWTON_ITERATIONS,
+           KinematicsExplorer,
+           TrackedSolution,
+           kinematics_explorer,
+)
+from sagedu.presentation.widgets._marionet_fold import MarionetFoldExplorer, marionet_fold_explorer
+from sagedu.presentation.widgets._symmetric import SymmetricExplorer, symmetric_explorer
+from sagedu.presentation.widgets._workspace import WorkspaceExplorer, workspace_explorer
+
+__all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT", "KinematicsExplorer",
+           "kinematics_explorer", "TrackedSolution", "NEWTON_ITERATIONS", "NEWTON_RUNS",
+           "SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
+           "marionet_fold_explorer", "CogiroFoldExplorer", "cogiro_fold_explorer",
+           "WorkspaceExplorer", "workspace_explorer"]

@@ -1,0 +1,23 @@
+"""Layer 3, systems: square systems with named unknowns and parameters (``ik_system``,
+``fk_system``, ``System.free``).
+"""
+
+from sagedu.systems._system import (
+    OneEquationMore,
+    System,
+    fk_system,
+    ik_system,
+    parameter_name,
+    scaled_jacobian,
+    state_value,
+)
+
+__all__ = [
+    "System",
+    "ik_system",
+    "fk_system",
+    "parameter_name",
+    "state_value",
+    "OneEquationMore",
+    "scaled_jacobian",
+]

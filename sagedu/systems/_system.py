@@ -1,0 +1,1115 @@
+"""Square systems F(u) = 0 for the IK and the FK, with named unknowns.
+
+A :class:`System` is a :class:`~sagedu.model.Layout` (which quantities are unknown, in
+which order) together with the values of everything else (the fixed pose coordinates, lengths,
+forces, angles). It evaluates the residual, the Jacobian and the higher derivatives needed by the
+certificates, in any backend (float64, mpmath, arb), from the unknown vector ``u``.
+
+* :func:`ik_system` -- the IK at a pose (paper section III): ``u = (L0, Fx, Fz)``.
+  For ``n > 6`` cables the IK is underdetermined; ``fixed_lengths`` supplies the ``n - 6``
+  extra conditions (chosen lengths). For ``n < 6``, ``free`` names ``6 - n`` pose coordinates
+  that become unknowns (with the angles ``alpha`` and eq. 3).
+* :func:`fk_system` -- the FK at given L0 (section IV): ``u = (X, Fx, Fz, alpha)``, 3n + 6.
+* :meth:`System.free` -- one more unknown (a pose coordinate or one ``L0_i``), for
+  continuation and fold location.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+import sagedu.compiled._jit as jit
+from sagedu._docstrings import shared_docs
+from sagedu.errors import InvalidInputError
+from sagedu.model._kinematics import (
+    BLOCKS,
+    FK_LAYOUT,
+    Layout,
+    cable_angles,
+    hessian_entries,
+    jacobian,
+    pose_coordinates,
+    residual,
+)
+from sagedu.model._pose import COORDINATES, Pose
+from sagedu.model._robot import Robot
+from sagedu.numbers._backend import FLOAT, Backend, backend_of
+
+__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
+           "OneEquationMore", "scaled_jacobian"]
+
+
+def _arb_prec() -> int:
+    """Working precision of python-flint's arb, in bits."""
+    import flint
+
+    return flint.ctx.prec
+
+
+def parameter_name(param: str | tuple[str, int]) -> str:
+    """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``.
+
+    Parameters
+    ----------
+    param : str or (str, int)
+        A name (returned as it is) or a pair ``(block, i)`` with a 0-based cable index.
+
+    Returns
+    -------
+    str
+        The name, with the cable numbered from 1.
+
+    Examples
+    --------
+    >>> parameter_name(("L0", 2)), parameter_name("x")
+    ('L0_3', 'x')
+    """
+    if isinstance(param, tuple):
+        return f"{param[0]}_{param[1] + 1}"
+    return str(param)
+
+
+def state_value(state: dict, name: str) -> float:
+    """One cable quantity of a state dict, by its unknown's name.
+
+    Parameters
+    ----------
+    state : dict
+        ``L0``, ``Fx``, ``Fz``, ``alpha`` arrays (as :meth:`System.state` gives).
+    name : str
+        ``"L0_1"``, ``"Fx_3"`` ... (cables numbered from 1).
+
+    Returns
+    -------
+    float
+        The value of that quantity.
+
+    Raises
+    ------
+    KeyError
+        ``state`` has no such block.
+    IndexError
+        The cable number is beyond the arrays.
+
+    Examples
+    --------
+    >>> state_value({"L0": [10.0, 12.5]}, "L0_2")
+    12.5
+    """
+    block, _, index = name.rpartition("_")
+    return float(state[block][int(index) - 1])
+
+
+def _parse_parameter(param, n: int):
+    """``"x"`` -> ("pose", 0); ``"L0_1"`` or ("L0", 0) -> ("L0", 0)."""
+    if isinstance(param, tuple):
+        name, i = param
+    else:
+        text = str(param)
+        if text in COORDINATES:
+            return "pose", COORDINATES.index(text)
+        if text.endswith("_g") and text[:-2] in COORDINATES:
+            return "pose", COORDINATES.index(text[:-2])
+        if "_" not in text:
+            raise InvalidInputError(
+                f"{text!r} is not a parameter: expected a pose coordinate "
+                f"({', '.join(COORDINATES)}) or a cable quantity like 'L0_1'"
+            )
+        name, _, idx = text.rpartition("_")
+        try:
+            i = int(idx) - 1
+        except ValueError:
+            raise InvalidInputError(f"{text!r} is not a parameter") from None
+    if name not in BLOCKS or not 0 <= i < n:
+        raise InvalidInputError(f"{param!r} is not a cable quantity of a {n}-cable robot")
+    return name, i
+
+
+@dataclass(frozen=True, eq=False)
+class System:
+    """A system of the kinematic equations with some quantities unknown.
+
+    Attributes
+    ----------
+    robot : Robot
+    layout : Layout
+        Unknowns and equations (see :mod:`sagedu.model`).
+    q : array (6,)
+        Pose coordinates; those in ``layout.pose_unknowns`` are overwritten by ``u``.
+    L0, Fx, Fz, alpha : arrays (n,)
+        Cable quantities; those in ``layout.blocks`` / ``layout.extra`` come from ``u``.
+    kind : str
+        ``"IK"`` or ``"FK"`` (what the system solves for; used in reports).
+
+    See Also
+    --------
+    ik_system, fk_system : the usual constructors.
+
+    Examples
+    --------
+    The IK of the symmetric robot at its symmetric pose (section III.A.1): the equal-tension
+    solution solves the 18 equations, and ``J_IK`` is singular there, the paper's point.
+
+    >>> from sagedu.paper import symmetric_state
+    >>> robot, pose, L0, Fx, Fz = symmetric_state()
+    >>> system = ik_system(robot, pose)
+    >>> system.n_unknowns, system.n_equations, system.is_square
+    (18, 18, True)
+    >>> system.names[:2], system.equation_names[:2]
+    (['L0_1', 'L0_2'], ['E_I_x_1', 'E_I_z_1'])
+    >>> u = system.pack(L0=L0, Fx=Fx, Fz=Fz)
+    >>> bool(np.abs(system.residual(u)).max() < 1e-9)
+    True
+    >>> int(np.linalg.matrix_rank(system.jacobian(u))) < 18
+    True
+    """
+
+    robot: Robot
+    layout: Layout
+    q: np.ndarray
+    L0: np.ndarray
+    Fx: np.ndarray
+    Fz: np.ndarray
+    alpha: np.ndarray
+    kind: str = "IK"
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    #: the fixed pose coordinates as written (exact, :mod:`sagedu.numbers`); mpmath and arb
+    #: evaluations convert these, not the float64 ``q``
+    q_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
+    #: the fixed rest lengths as written (FK lengths, chosen lengths of the IK), likewise
+    L0_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+    def __getstate__(self) -> dict:
+        # the cache holds compiled plans (modules): a pickled system rebuilds them when used
+        return {**self.__dict__, "_cache": {}}
+
+    # ------------------------------------------------------------- shape
+    @property
+    def n_unknowns(self) -> int:
+        """Length of the unknown vector ``u``."""
+        return self.layout.n_unknowns(self.robot.n)
+
+    @property
+    def n_equations(self) -> int:
+        """Number of equations (rows of the residual)."""
+        return self.layout.n_equations(self.robot.n)
+
+    @property
+    def is_square(self) -> bool:
+        """Whether there are as many equations as unknowns."""
+        return self.n_unknowns == self.n_equations
+
+    @property
+    def names(self) -> list[str]:
+        """Names of the unknowns, in order (``L0_1``, ..., ``x_g``, ...)."""
+        return self.layout.unknown_names(self.robot.n)
+
+    @property
+    def equation_names(self) -> list[str]:
+        """Names of the equations, in order (``E_I_x_1``, ..., ``E_s_...``)."""
+        return self.layout.equation_names(self.robot.n)
+
+    def index(self, name: str | tuple[str, int]) -> int:
+        """Position of an unknown in ``u`` (``"Fx_2"``, ``"x"``, ``("L0", 0)`` ...).
+
+        Parameters
+        ----------
+        name : str or (str, int)
+            The unknown's name; ``"x"``, ``"y"``, ``"z"`` also find ``x_g`` ...
+
+        Returns
+        -------
+        int
+            Its 0-based position in ``u``.
+
+        Raises
+        ------
+        InvalidInputError
+            ``name`` is not an unknown of this system.
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> system.index("Fx_2"), system.index(("L0", 0)), system.free("x").index("x")
+        (7, 0, 0)
+        """
+        key = parameter_name(name)
+        names = self.names
+        alias = key + "_g" if key in ("x", "y", "z") else key
+        for k in (key, alias):
+            if k in names:
+                return names.index(k)
+        raise InvalidInputError(f"{name!r} is not an unknown of this system ({', '.join(names)})")
+
+    # ------------------------------------------------------------- packing
+    def _slices(self) -> dict[str, slice]:
+        """Where each unknown block sits in ``u``."""
+        hit = self._cache.get("slices")
+        if hit is None:
+            n, k = self.robot.n, len(self.layout.pose_unknowns)
+            hit = {b: slice(k + j * n, k + (j + 1) * n) for j, b in enumerate(self.layout.blocks)}
+            self._cache["slices"] = hit
+        return hit
+
+    @shared_docs
+    def unpack(self, u, bk: Backend | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
+
+        For an IK system whose angles are not unknowns, ``alpha`` follows from the pose (eq. 3),
+        in the backend of ``u``.
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector (floats, mpmath or arb numbers).
+        {bk_u}
+
+        Returns
+        -------
+        q : array (6,)
+            Pose coordinates.
+        L0, Fx, Fz, alpha : arrays (n,)
+            Cable quantities.
+
+        Raises
+        ------
+        {raises_u}
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> q, L0, Fx, Fz, alpha = system.unpack(np.arange(1.0, 19.0))
+        >>> L0.tolist(), float(Fz[0]), float(q[0])
+        ([1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 13.0, 1.196)
+        """
+        bk = bk or backend_of(u)
+        u = bk.asarray(u)
+        if u.shape != (self.n_unknowns,):
+            raise InvalidInputError(
+                f"the unknown vector must have {self.n_unknowns} values, got shape {u.shape}"
+            )
+        q = self._q(bk).copy()
+        for j, c in enumerate(self.layout.pose_unknowns):
+            q[COORDINATES.index(c)] = u[j]
+        slices = self._slices()
+        full = {b: (u[slices[b]] if b in slices else self._fixed(b, bk)).copy()
+                for b in BLOCKS}
+        base = len(self.layout.pose_unknowns) + len(self.layout.blocks) * self.robot.n
+        for e, (b, i) in enumerate(self.layout.extra):
+            full[b][i] = u[base + e]
+        if self.kind == "IK" and "alpha" not in self.layout.blocks:
+            # alpha follows from the pose (eq. 3), computed at the working precision so that
+            # a 50-digit solution is a solution of the exact IK, not of rounded angles
+            full["alpha"] = self._fixed_pose_values(bk)[0] if not self.layout.pose_unknowns \
+                else cable_angles(self.robot, q, bk)
+        return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
+
+    def _fixed(self, b: str, bk: Backend) -> np.ndarray:
+        """A fixed per-cable block in ``bk`` (the exact lengths for mpmath and arb)."""
+        if b != "L0" or bk.name == "float" or self.L0_exact is None:
+            return bk.asarray(getattr(self, b))
+        return self._converted("L0", self.L0_exact, bk)
+
+    def _q(self, bk: Backend) -> np.ndarray:
+        """The fixed pose coordinates in ``bk``: the exact ones converted at the working
+        precision (mpmath, arb), the float64 ones otherwise."""
+        if bk.name == "float" or self.q_exact is None:
+            return bk.asarray(self.q)
+        return self._converted("q", self.q_exact, bk)
+
+    def _converted(self, what: str, exact, bk: Backend) -> np.ndarray:
+        """``exact`` in ``bk``, converted once per backend and precision."""
+        import mpmath
+
+        key = (what, bk.name, mpmath.mp.prec if bk.name == "mpmath" else _arb_prec())
+        hit = self._cache.get(key)
+        if hit is None:
+            from sagedu.numbers._exact import to_backend
+
+            hit = to_backend(exact, bk)
+            self._cache[key] = hit
+        return hit
+
+    def _fixed_pose_values(self, bk: Backend) -> Any:
+        """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
+        import mpmath
+
+        from sagedu.model._kinematics import cable_geometry
+
+        key = ("pose", bk.name, mpmath.mp.prec if bk.name == "mpmath" else 0,
+               _arb_prec() if bk.name == "arb" else 0)
+        hit = self._cache.get(key)
+        if hit is None:
+            q = self._q(bk)
+            geo = cable_geometry(self.robot, q, bk)
+            hit = (bk.atan2(geo[0][:, 1], geo[0][:, 0]), geo)
+            self._cache[key] = hit
+        return hit
+
+    def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
+        """The unknown vector from full quantities (missing ones taken from the system).
+
+        The inverse of :meth:`unpack`.
+
+        Parameters
+        ----------
+        q : array (6,) or Pose, optional
+            Pose coordinates.
+        L0, Fx, Fz, alpha : arrays (n,), optional
+            Cable quantities.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            In the backend of the values given.
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> bool(np.array_equal(system.pack(*system.unpack(u)), u))
+        True
+        """
+        vals = {"L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
+        bk = backend_of(q, *vals.values())
+        qq = pose_coordinates(bk, self.q if q is None else q)
+        parts = [bk.asarray([qq[COORDINATES.index(c)] for c in self.layout.pose_unknowns])]
+        for b in self.layout.blocks:
+            v = getattr(self, b) if vals[b] is None else vals[b]
+            parts.append(bk.asarray(v))
+        parts.append(bk.asarray([(getattr(self, b) if vals[b] is None else vals[b])[i]
+                                 for b, i in self.layout.extra]))
+        return np.concatenate([p.reshape(-1) for p in parts])
+
+    def state(self, u) -> dict:
+        """The full state at ``u`` as a dict of float arrays (for reports and plots).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector, in any backend.
+
+        Returns
+        -------
+        dict
+            ``pose`` (6,), ``L0``, ``Fx``, ``Fz``, ``alpha`` (n,), float64.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> state = system.state(np.arange(1.0, 19.0))
+        >>> sorted(state), state_value(state, "Fx_1")
+        (['Fx', 'Fz', 'L0', 'alpha', 'pose'], 7.0)
+        """
+        q, L0, Fx, Fz, alpha = (FLOAT.asarray(a) for a in self.unpack(u))
+        return {"pose": q, "L0": L0, "Fx": Fx, "Fz": Fz, "alpha": alpha}
+
+    # ------------------------------------------------------------- evaluation
+    @shared_docs
+    def residual(self, u, bk: Backend | None = None) -> np.ndarray:
+        """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        {bk_u}
+
+        Returns
+        -------
+        ndarray (n_equations,)
+            In the order of :attr:`equation_names`.
+
+        Raises
+        ------
+        {raises_u}
+
+        Examples
+        --------
+        The equal-tension solution of section III.A.1 solves the FK at its own lengths too:
+
+        >>> from sagedu.paper import symmetric_state
+        >>> robot, pose, L0, Fx, Fz = symmetric_state()
+        >>> fk = fk_system(robot, L0)
+        >>> alpha = ik_system(robot, pose).alpha
+        >>> F = fk.residual(fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=alpha))
+        >>> F.shape, bool(np.abs(F).max() < 1e-9)
+        ((24,), True)
+        """
+        if _compiled(self, u, bk):
+            return jit.residual(self, u)
+        bk = bk or backend_of(u)
+        geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
+        return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
+
+    @shared_docs
+    def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
+        """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        {bk_u}
+        wrt : str
+            ``"pose"``: columns of pose unknowns are derivatives with respect to the
+            coordinates; see :func:`sagedu.model.jacobian` for the twist variant.
+
+        Returns
+        -------
+        ndarray (n_equations, n_unknowns)
+
+        Raises
+        ------
+        IrvineSingularityError
+            Some ``Fx`` is 0, where the Jacobian is unbounded.
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> J = system.jacobian(u)
+        >>> e = np.zeros(18); e[6] = 1e-6  # Fx_1
+        >>> fd = (system.residual(u + e) - system.residual(u - e)) / 2e-6
+        >>> J.shape, bool(np.allclose(J[:, 6], fd, atol=1e-6))
+        ((18, 18), True)
+        """
+        if wrt == "pose" and _compiled(self, u, bk):
+            return jit.jacobian(self, u)
+        bk = bk or backend_of(u)
+        return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
+
+    @shared_docs
+    def derivatives(self, u, order: int, bk: Backend | None = None):
+        """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
+
+        Used by the certificates (:mod:`sagedu.solvers`) to bound the second derivatives.
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector.
+        order : int
+            2 for the Hessian entries, 3 ...
+        {bk_u}
+
+        Returns
+        -------
+        rows : ndarray (k,)
+            Equation of each nonzero entry.
+        cols : ndarray (k, order)
+            Unknowns it is differentiated by.
+        vals : ndarray (k,)
+            The values.
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> rows, cols, vals = system.derivatives(u, 2)
+        >>> cols.shape[1], len(rows) == len(vals)
+        (2, True)
+        """
+        bk = bk or backend_of(u)
+        return hessian_entries(self.robot, self.layout, *self.unpack(u, bk), bk, order=order)
+
+    # ------------------------------------------------------------- scales
+    @property
+    def positive(self) -> np.ndarray:
+        """Indices of unknowns that must stay > 0 (every ``L0`` and ``Fx``).
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> [system.names[k] for k in system.positive][:2]
+        ['Fx_1', 'Fx_2']
+        """
+        hit = self._cache.get("positive")
+        if hit is None:
+            hit = np.array([k for k, s in enumerate(self.names)
+                            if s.startswith(("L0_", "Fx_"))], int)
+            self._cache["positive"] = hit
+        return hit
+
+    def unknown_scale(self, u) -> np.ndarray:
+        """Natural size of each unknown (:meth:`sagedu.model.Layout.unknown_scale`).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The state whose lengths and forces set the scales.
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            Positive float64 scales.
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> s = system.unknown_scale(u)
+        >>> s.shape, bool((s > 0).all())
+        ((18,), True)
+        """
+        _, L0, Fx, Fz, _ = (FLOAT.asarray(a) for a in self.unpack(u))
+        return self.layout.unknown_scale(L0, Fx, Fz)
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """m for the geometric rows, the platform weight for the static ones.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> robot = robots.marionet_crane()
+        >>> scale = fk_system(robot, np.full(6, 12.0)).equation_scale
+        >>> float(scale[0]), bool(scale[-1] == robot.weight)
+        (1.0, True)
+        """
+        return self.layout.equation_scale(self.robot.weight, self.robot.n)
+
+    # ------------------------------------------------------------- derived systems
+    def with_values(self, **values) -> System:
+        """A copy with fixed values changed: pose coordinates by name (``x=1.2``), or
+        ``L0=array``, or a single length ``L0_1=10.4``.
+
+        For an IK system whose angles are fixed, ``alpha`` is recomputed from the new pose
+        (eq. 3).
+
+        Parameters
+        ----------
+        **values
+            New fixed values by name.
+
+        Returns
+        -------
+        System
+            A new system; this one is unchanged.
+
+        Raises
+        ------
+        InvalidInputError
+            A name is neither a pose coordinate nor a cable quantity of this robot.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> moved = system.with_values(x=1.2)
+        >>> float(moved.q[0]), bool((moved.alpha != system.alpha).all())
+        (1.2, True)
+        >>> float(system.with_values(L0_2=10.4).L0[1])
+        10.4
+        """
+        q = np.array(self.q, dtype=object if self.q.dtype == object else float)
+        q_exact = None if self.q_exact is None else self.q_exact.copy()
+        L0_exact = None if self.L0_exact is None else self.L0_exact.copy()
+        arrays: dict[str, Any] = {b: np.array(getattr(self, b), dtype=getattr(self, b).dtype)
+                                  for b in BLOCKS}
+        for key, value in values.items():
+            if key in COORDINATES:
+                q[COORDINATES.index(key)] = value
+                if q_exact is not None:
+                    from sagedu.numbers._exact import to_exact
+
+                    q_exact[COORDINATES.index(key)] = to_exact(value, key)
+            elif key in BLOCKS:
+                arrays[key] = np.asarray(value, dtype=arrays[key].dtype)
+                if key == "L0" and L0_exact is not None:
+                    from sagedu.numbers._exact import exact_array
+
+                    L0_exact = exact_array(value, "L0")
+            else:
+                name, i = _parse_parameter(key, self.robot.n)
+                arrays[name][i] = value
+                if name == "L0" and L0_exact is not None:
+                    from sagedu.numbers._exact import to_exact
+
+                    L0_exact[i] = to_exact(value, key)
+        if self.kind == "IK" and "alpha" not in self.layout.blocks:
+            arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
+        return replace(self, q=q, _cache={}, q_exact=q_exact, L0_exact=L0_exact, **arrays)
+
+    def canonical(self, u) -> np.ndarray:
+        """``u`` with its angles brought to one representation of each rotation.
+
+        Roll-pitch-yaw angles that differ by whole turns, or by the symmetry
+        ``(roll, pitch, yaw) -> (roll + pi, pi - pitch, yaw + pi)``, describe the same pose; so
+        do cable angles ``alpha`` that differ by whole turns. Canonical: roll and yaw in
+        ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, alpha in ``(-pi, pi]`` (when only some
+        angles are unknowns, each is only brought into ``(-pi, pi]``).
+
+        Parameters
+        ----------
+        u : array (n_unknowns,)
+            The unknown vector (float).
+
+        Returns
+        -------
+        ndarray (n_unknowns,)
+            A copy; only angle entries differ from ``u``.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+        >>> u = np.r_[0, 0, 2, 2 * np.pi + 0.1, 0, 0, np.ones(12), np.full(6, 7.0)]
+        >>> v = system.canonical(u)
+        >>> round(float(v[3]), 12), round(float(v[-1]), 12)
+        (0.1, 0.71681469282)
+        """
+        from sagedu.model._pose import angles_from_rotation, rotation_matrix
+
+        u = np.array(u, copy=True)
+        lay = self.layout
+        names = self.names
+        rot = [c for c in ("roll", "pitch", "yaw") if c in lay.pose_unknowns]
+        if rot and len(rot) < 3:
+            # with some angles fixed, only whole turns of the free ones are the same pose
+            for c in rot:
+                k = names.index(c)
+                u[k] = math.remainder(float(u[k]), 2 * math.pi)
+        elif rot:
+            q, *_ = self.unpack(u)
+            qf = np.vectorize(float, otypes=[float])(q)
+            ang = angles_from_rotation(rotation_matrix(*qf[3:]))
+            for c in rot:
+                u[names.index(c)] = ang[("roll", "pitch", "yaw").index(c)]
+        for k, name in enumerate(names):
+            if name.startswith("alpha_"):
+                u[k] = math.remainder(float(u[k]), 2 * math.pi)
+        return u
+
+    def parameter_value(self, param: str | tuple[str, int]):
+        """The fixed value of a parameter (pose coordinate or cable quantity).
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            ``"x"``, ``"z_g"``, ``"L0_1"``, ``("L0", 0)`` ...
+
+        Returns
+        -------
+        number
+            As stored (float, or mpmath/arb for a high-precision system).
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` names neither a pose coordinate nor a cable quantity (``L0``, ``Fx``,
+            ``Fz``, ``alpha`` of cable 1 to n) of this robot.
+
+        Examples
+        --------
+        The rest lengths of an IK system are unknowns; what it stores for them (1 m) is not used:
+
+        >>> from sagedu.paper import marionet_ik
+        >>> robot, system, u = marionet_ik()
+        >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
+        (11.83, 1.0)
+        """
+        kind, i = _parse_parameter(param, self.robot.n)
+        return self.q[i] if kind == "pose" else getattr(self, kind)[i]
+
+    def free(self, param: str | tuple[str, int]) -> System:
+        """The system with ``param`` (a pose coordinate or ``L0_i`` ...) as an extra unknown.
+
+        Freeing a pose coordinate of an IK system also makes ``alpha`` unknown, with the
+        equations ``E_alpha`` (eq. 3): the angles then move with the pose (paper section III.A.2,
+        system G).
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            The parameter to free.
+
+        Returns
+        -------
+        System
+            One more unknown than equations (plus ``n`` of each for the angles).
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` is not a parameter, or is already an unknown.
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> from sagedu.paper import MARIONET_POSE
+        >>> g = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
+        >>> g.names[0], g.n_unknowns, g.n_equations
+        ('x_g', 25, 24)
+        """
+        kind, i = _parse_parameter(param, self.robot.n)
+        lay = self.layout
+        if kind == "pose":
+            c = COORDINATES[i]
+            if c in lay.pose_unknowns:
+                raise InvalidInputError(f"{c} is already an unknown")
+            blocks = lay.blocks
+            if "alpha" not in blocks:
+                blocks = tuple(b for b in BLOCKS if b in blocks or b == "alpha")
+            new = Layout((*lay.pose_unknowns, c), blocks, lay.extra)
+        else:
+            if kind in lay.blocks or (kind, i) in lay.extra:
+                raise InvalidInputError(f"{kind}_{i + 1} is already an unknown")
+            new = Layout(lay.pose_unknowns, lay.blocks, (*lay.extra, (kind, i)))
+        return replace(self, layout=new, _cache={})
+
+    def parameter_index(self, param: str | tuple[str, int]) -> int:
+        """Column of a freed parameter in ``u``.
+
+        Parameters
+        ----------
+        param : str or (str, int)
+            A freed parameter.
+
+        Returns
+        -------
+        int
+            Its position in ``u`` (the last, for the parameter :meth:`free` added).
+
+        Raises
+        ------
+        InvalidInputError
+            ``param`` is not an unknown of this system (not freed: :meth:`free`).
+
+        Examples
+        --------
+        >>> from sagedu import robots
+        >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0)).free("L0_1")
+        >>> fk.parameter_index("L0_1") == fk.n_unknowns - 1
+        True
+        """
+        return self.index(param)
+
+
+def _compiled(system: System, u, bk) -> bool:
+    """Whether a float64 evaluation at ``u`` runs compiled (:mod:`sagedu.compiled`)."""
+    return ((bk is None or bk is FLOAT) and type(u) is np.ndarray and u.dtype == np.float64
+            and u.shape == (system.n_unknowns,) and jit.enabled())
+
+
+def exact_coordinates(pose) -> np.ndarray:
+    """The 6 pose coordinates as written (exact numbers, :mod:`sagedu.numbers`).
+
+    Parameters
+    ----------
+    pose : Pose or sequence of 3 or 6 numbers (floats, decimal strings, Decimal, Fraction,
+        mpmath numbers)
+
+    Returns
+    -------
+    ndarray (6,) of objects
+    """
+    from sagedu.numbers._exact import exact_array
+
+    if isinstance(pose, Pose):
+        return pose.exact.copy()
+    q = list(np.asarray(pose, dtype=object).ravel())
+    if len(q) == 3:
+        q += [0, 0, 0]
+    if len(q) != 6:
+        raise InvalidInputError("a pose is a sagedu.Pose or 6 coordinates (x, y, z, roll, "
+                                "pitch, yaw)")
+    return exact_array(q, "pose")
+
+
+
+class OneEquationMore:
+    """A mixin for a system built on another, ``inner``, with its unknowns and one equation
+    more (:class:`sagedu.analyses.DeterminantSystem`: a determinant;
+    :class:`sagedu.analyses.Pinned`: a pinned unknown). The class says which system is
+    ``inner``.
+
+    Examples
+    --------
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> class Extended(OneEquationMore):
+    ...     inner = ik
+    >>> Extended().n_unknowns == ik.n_unknowns, Extended().n_equations - ik.n_equations
+    (True, 1)
+    """
+
+    inner: Any
+
+    @property
+    def n_unknowns(self) -> int:
+        """Those of ``inner``."""
+        return self.inner.n_unknowns
+
+    @property
+    def n_equations(self) -> int:
+        """Those of ``inner``, and the one more."""
+        return self.inner.n_equations + 1
+
+    @property
+    def names(self) -> list[str]:
+        """The names of ``inner``'s unknowns."""
+        return self.inner.names
+
+
+def scaled_jacobian(system, u) -> np.ndarray:
+    """The Jacobian at ``u`` in natural units, float64: rows divided by the equations' scales,
+    columns multiplied by the unknowns' (``diag(1/equation_scale) J diag(unknown_scale)``).
+
+    The scaling under which :func:`sagedu.analyses.classify` decides ranks and the
+    continuation and curve tracers compare determinants and singular values, so that metres,
+    newtons and radians weigh alike.
+
+    Parameters
+    ----------
+    system : System or an augmented system
+        Anything with ``jacobian``, ``equation_scale`` and ``unknown_scale``.
+    u : array (n_unknowns,)
+        The state.
+
+    Returns
+    -------
+    ndarray (n_equations, n_unknowns)
+
+    Examples
+    --------
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, system, u = marionet_ik()
+    >>> J = scaled_jacobian(system, u)
+    >>> J.shape, bool(np.isfinite(J).all())
+    ((18, 18), True)
+    """
+    u = np.asarray(u, dtype=float)
+    J = np.asarray(system.jacobian(u), dtype=float)
+    es = np.asarray(system.equation_scale, dtype=float)
+    return J / es[:, None] * np.asarray(system.unknown_scale(u), dtype=float)[None, :]
+
+
+def _state_entry(key: str, doc: str) -> property:
+    # one read-only property per entry of the state dict, with its unit in the docstring
+    def get(self) -> np.ndarray:
+        return self.state[key]
+
+    get.__doc__ = doc
+    return property(get)
+
+
+class StateView:
+    """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
+    hold both: :class:`sagedu.Solution`, :class:`sagedu.analyses.SingularSolution`)."""
+
+    system: System
+    u: np.ndarray
+
+    @property
+    def state(self) -> dict:
+        """The full state, float64 (:meth:`System.state`)."""
+        return self.system.state(self.u)
+
+    L0 = _state_entry("L0", "Rest lengths, m.")
+    Fx = _state_entry("Fx", "Horizontal forces at the attachments, N.")
+    Fz = _state_entry("Fz", "Vertical forces at the attachments, N.")
+    alpha = _state_entry("alpha", "Angles of the cable planes (eq. 3), rad.")
+
+    @property
+    def pose(self) -> Pose:
+        """The platform's pose."""
+        return Pose.from_coordinates(self.state["pose"])
+
+    def state_dict(self) -> dict:
+        """The state as JSON-ready lists: ``L0``, ``Fx``, ``Fz``, and for an FK system also
+        ``pose`` (``x``, ``y``, ``z``, ``roll``, ``pitch``, ``yaw``: m, rad) and ``alpha``.
+
+        Returns
+        -------
+        dict
+            The entries that every ``--json`` report of a state shares.
+
+        Examples
+        --------
+        >>> from sagedu.paper import symmetric_fk
+        >>> from sagedu.analyses import Solution
+        >>> robot, fk, u = symmetric_fk()
+        >>> sorted(Solution(u, fk, None).state_dict()["pose"])
+        ['pitch', 'roll', 'x', 'y', 'yaw', 'z']
+        """
+        st = self.state
+        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
+        if self.system.kind == "FK":
+            d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
+                                 np.asarray(st["pose"], dtype=float).tolist(), strict=True))
+            d["alpha"] = st["alpha"].tolist()
+        return d
+
+
+@shared_docs
+def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
+    """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
+
+    Parameters
+    ----------
+    {robot_pose}
+    fixed_lengths : dict {cable index (0-based): L0}, optional
+        For ``n > 6``: the ``n - 6`` extra conditions that make the IK square. Those lengths
+        are then given, not unknown (the documented choice of sagedu; the tension distribution
+        follows from the equations).
+    free : sequence of pose coordinate names
+        For ``n < 6``: the ``6 - n`` pose coordinates that become unknowns.
+
+    Returns
+    -------
+    System
+        Square, ``kind="IK"``; the angles ``alpha`` are fixed by the pose (eq. 3).
+
+    Raises
+    ------
+    InvalidInputError
+        The system would not be square, a fixed length is not positive or names no cable, or
+        the pose is not below the anchors.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+    >>> system.kind, system.n_unknowns
+    ('IK', 18)
+    >>> ik_system(robots.cogiro(), [1.0, 0.0, 2.0])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: the IK of a 8-cable robot ... give 2 lengths with fixed_lengths
+    >>> square = ik_system(robots.cogiro(), [1.0, 0.0, 2.0], fixed_lengths={6: 10.0, 7: 10.0})
+    >>> square.is_square, square.names[-1], "L0_7" in square.names
+    (True, 'L0_6', False)
+    """
+    n = robot.n
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
+    q = pose_coordinates(bk, pose)
+    from sagedu.model._kinematics import cable_geometry
+    from sagedu.model._robot import check_pose_below_anchors
+
+    check_pose_below_anchors(robot, np.vectorize(float, otypes=[float])(
+        cable_geometry(robot, q, bk)[0][:, 2]))
+    alpha = cable_angles(robot, q, bk)
+    zeros = np.zeros(n)
+    L0 = np.ones(n)
+    fixed_lengths = dict(fixed_lengths or {})
+    for i, value in fixed_lengths.items():
+        if not 0 <= int(i) < n:
+            raise InvalidInputError(f"fixed_lengths names cable {i}, the robot has {n}")
+        if not np.isfinite(value) or value <= 0:
+            raise InvalidInputError(f"fixed length of cable {int(i) + 1} must be > 0")
+        L0[int(i)] = value
+    from sagedu.numbers._exact import to_exact
+
+    L0_exact = np.array([to_exact(fixed_lengths.get(i, 1)) if i in fixed_lengths else
+                         to_exact(1) for i in range(n)], dtype=object) if fixed_lengths else None
+    sys = System(robot, Layout((), ("L0", "Fx", "Fz")), q, L0, zeros, zeros.copy(), alpha, "IK",
+                 q_exact=exact_coordinates(pose), L0_exact=L0_exact)
+    if fixed_lengths:
+        # the chosen lengths leave the L0 block: keep the others as single unknowns
+        keep = [i for i in range(n) if i not in fixed_lengths]
+        sys = replace(sys, layout=Layout((), ("Fx", "Fz"), tuple(("L0", i) for i in keep)))
+    for c in free:
+        sys = sys.free(c)
+    if not sys.is_square:
+        hint = ""
+        if n > 6:
+            hint = f": give {n - 6} lengths with fixed_lengths"
+        elif n < 6:
+            hint = f": free {6 - n} pose coordinates with free=..."
+        raise InvalidInputError(
+            f"the IK of a {n}-cable robot has {sys.n_equations} equations and "
+            f"{sys.n_unknowns} unknowns{hint}"
+        )
+    return sys
+
+
+@shared_docs
+def ik_system_underdetermined(robot: Robot, pose) -> System:
+    """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
+    than equations), for continuation along the solution manifold.
+
+    Parameters
+    ----------
+    {robot_pose}
+
+    Returns
+    -------
+    System
+        Unknowns ``(L0, Fx, Fz)``, ``2n + 6`` equations.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> system = ik_system_underdetermined(robots.cogiro(), [1.0, 0.0, 2.0])
+    >>> system.n_unknowns, system.n_equations
+    (24, 22)
+    """
+    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
+    q = pose_coordinates(bk, pose)
+    n = robot.n
+    return System(robot, Layout((), ("L0", "Fx", "Fz")), q, np.ones(n), np.zeros(n),
+                  np.zeros(n), cable_angles(robot, q, bk), "IK", q_exact=exact_coordinates(pose))
+
+
+def fk_system(robot: Robot, L0) -> System:
+    """The FK system at lengths ``L0``: unknowns ``(X, Fx, Fz, alpha)``, 3n + 6 equations.
+
+    Section IV: ``F_FK(X, Fx, Fz, alpha) = 0`` with ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) and
+    ``E_s`` (eq. 4); its Jacobian is ``J_FK`` (eq. 7).
+
+    Parameters
+    ----------
+    robot : Robot
+    L0 : array (n,)
+        Rest lengths, m (floats, mpmath or arb numbers).
+
+    Returns
+    -------
+    System
+        Square, ``kind="FK"``.
+
+    Raises
+    ------
+    InvalidInputError
+        ``L0`` has the wrong length, or a value that is not finite and positive.
+
+    Examples
+    --------
+    >>> from sagedu import robots
+    >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
+    >>> system.names[:3], system.n_unknowns, system.is_square
+    (['x_g', 'y_g', 'z_g'], 24, True)
+    >>> fk_system(robots.marionet_crane(), np.full(6, -1.0))
+    Traceback (most recent call last):
+    ...
+    sagedu.errors.InvalidInputError: L0 must be > 0 for every cable
+    """
+    n = robot.n
+    bk = backend_of(L0)
+    L0a = bk.asarray(L0)
+    if L0a.shape != (n,):
+        raise InvalidInputError(f"L0 must have {n} values (one per cable), got shape {L0a.shape}")
+    vals = np.vectorize(float, otypes=[float])(L0a)
+    if not np.isfinite(vals).all():
+        raise InvalidInputError("L0 has a non-finite value")
+    if (vals <= 0).any():
+        raise InvalidInputError("L0 must be > 0 for every cable")
+    zeros = np.zeros(n)
+    from sagedu.numbers._exact import exact_array
+
+    return System(robot, FK_LAYOUT, np.zeros(6), L0a, zeros, zeros.copy(), zeros.copy(), "FK",
+                  L0_exact=exact_array(np.asarray(L0, dtype=object).ravel(), "L0"))
