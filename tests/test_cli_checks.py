@@ -398,7 +398,7 @@ def test_item12_interrupted_search_raises_with_the_partial_result():
 
 def test_item12_reproduce_interrupted_prints_the_rows_done_and_exits_130(capsys,
                                                                         monkeypatch):
-    import sagedu.paper._paper._reproduce as rep
+    import sagedu.paper._reproduce as rep
 
     def ctrl_c(*a, **k):
         raise KeyboardInterrupt

@@ -131,7 +131,7 @@ def test_reproduce_unknown_section_is_an_error(capsys):
 
 
 def test_figures_writes_the_papers_figures(capsys, tmp_path, monkeypatch):
-    import sagedu.paper._paper.figures
+    import sagedu.paper.figures
 
     from sagedu.paper._paper import cogiro_fk_study
 

@@ -94,7 +94,7 @@ def test_taut_and_sagging_follow_their_definition(study):
 
 
 def test_figures_5_and_6_draw_the_fold(study, tmp_path):
-    from sagedu.paper._paper.figures import figure_5, figure_6
+    from sagedu.paper.figures import figure_5, figure_6
 
     k = paper.figure_5_branch(study)
     f5 = figure_5(study, k, tmp_path / "f5.png")
@@ -156,7 +156,7 @@ def test_explorer_moves_every_branch_and_shows_the_merge(study):
 
 @pytest.mark.slow
 def test_reproduce_section_IV_rows_and_tables():
-    from sagedu.paper._paper._reproduce import PAPER, reproduce
+    from sagedu.paper._reproduce import PAPER, reproduce
 
     tables: dict = {}
     rows = reproduce("IV", tables=tables)

@@ -8,7 +8,7 @@ import mpmath
 import numpy as np
 import pytest
 from _helpers_solvers import marionet_solution, mp_newton
-from sagedu.continuation._continuation._tubes import follow_tubes
+from sagedu.continuation._tubes import follow_tubes
 
 import sagedu
 
