@@ -179,7 +179,7 @@ class Interrupted(KeyboardInterrupt):
     IK search [1, 2]
     """
 
-    def __init__(self, partial=None, what: str = ""):
+    def __init__(self, partial: object = None, what: str = "") -> None:
         super().__init__(what or "interrupted")
         self.partial = partial
         self.what = what

@@ -24,6 +24,7 @@ respect to ``q`` (what Newton needs) is the twist Jacobian times ``T``; at ``R =
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -31,12 +32,17 @@ import numpy as np
 from sagedu.errors import InvalidInputError
 from sagedu.numbers._backend import Backend, backend_of
 
+#: a pose coordinate or angle: a float, an exact datum (str, Decimal, Fraction) or an mpmath
+#: number
+Scalar = Any
+
 __all__ = ["Pose", "rotation_matrix", "angular_velocity_matrix", "angles_from_rotation"]
 
 COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
-def rotation_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
+def rotation_matrix(roll: Scalar, pitch: Scalar, yaw: Scalar,
+                    backend: Backend | None = None) -> np.ndarray:
     """``Rz(yaw) Ry(pitch) Rx(roll)`` as a 3 x 3 array of the backend's numbers.
 
     Parameters
@@ -76,7 +82,8 @@ def rotation_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndar
     return R
 
 
-def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) -> np.ndarray:
+def angular_velocity_matrix(roll: Scalar, pitch: Scalar, yaw: Scalar,
+                            backend: Backend | None = None) -> np.ndarray:
     """``E`` with ``omega = E d(roll, pitch, yaw)/dt`` (module docstring).
 
     Parameters
@@ -112,7 +119,7 @@ def angular_velocity_matrix(roll, pitch, yaw, backend: Backend | None = None) ->
     )
 
 
-def angles_from_rotation(R, check: bool = True) -> tuple[float, float, float]:
+def angles_from_rotation(R: Any, check: bool = True) -> tuple[float, float, float]:
     """Roll, pitch, yaw of a rotation matrix (float64), inverse of :func:`rotation_matrix`.
 
     Parameters
@@ -200,7 +207,7 @@ class Pose:
 
     __slots__ = ("position", "angles", "exact")
 
-    def __init__(self, position, rotation=None):
+    def __init__(self, position: Any, rotation: Any = None) -> None:
         from sagedu.numbers._exact import exact_array
 
         pos_exact = _exact_vector(position, "position")
@@ -226,7 +233,7 @@ class Pose:
         self.exact = np.concatenate([pos_exact, ang_exact])
 
     @classmethod
-    def from_coordinates(cls, q) -> Pose:
+    def from_coordinates(cls, q: Any) -> Pose:
         """Pose from ``(x, y, z, roll, pitch, yaw)``.
 
         Parameters
@@ -264,7 +271,7 @@ class Pose:
         """Rotation matrix from the platform frame to the world frame."""
         return rotation_matrix(*self.angles)
 
-    def replace(self, **coords) -> Pose:
+    def replace(self, **coords: Scalar) -> Pose:
         """A copy with some coordinates changed: ``pose.replace(x=1.2)``.
 
         Parameters

@@ -92,7 +92,8 @@ def _cable_arguments(*given):
                  for k, v in zip(("Fx", "Fz", "L0", "EA", "w"), given, strict=True))
 
 
-def irvine_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any, Any]:
+def irvine_expressions(Fx: Any = None, Fz: Any = None, L0: Any = None, EA: Any = None,
+                       w: Any = None) -> tuple[Any, Any]:
     """The Irvine elastic catenary, paper eq. 2, as SymPy expressions ``(x, z)``.
 
     ``w = mu g`` is the weight per unit unstretched length; ``(Fx, Fz)`` is the force that the
@@ -276,7 +277,8 @@ def irvine_delta_classes() -> tuple[Any, Any]:
     return _delta_classes()
 
 
-def irvine_stable_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tuple[Any, Any]:
+def irvine_stable_expressions(Fx: Any = None, Fz: Any = None, L0: Any = None, EA: Any = None,
+                              w: Any = None) -> tuple[Any, Any]:
     """Eq. 2 with its two differences kept as symbols (:func:`irvine_delta_classes`), ``(x, z)``.
 
     Equal to :func:`irvine_expressions` (``z``'s elastic terms are gathered as
@@ -312,7 +314,7 @@ def irvine_stable_expressions(Fx=None, Fz=None, L0=None, EA=None, w=None) -> tup
     return x, z
 
 
-def stable_form(expr) -> Any:
+def stable_form(expr: Any) -> Any:
     """``expr`` with every difference of :func:`irvine_delta_classes` written out in its
     cancellation-free form (what the kernels print).
 

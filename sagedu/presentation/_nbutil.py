@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sagedu.errors import InvalidInputError
 from sagedu.model._cable import G, irvine
@@ -94,7 +95,8 @@ def _naive_function():
     return sp.lambdify((Fx, Fz, L0, EA, w), (x, z), modules="numpy")
 
 
-def naive_irvine(Fx, Fz, L0, EA, mu, g=G):
+def naive_irvine(Fx: ArrayLike, Fz: ArrayLike, L0: ArrayLike, EA: float, mu: float,
+                 g: float = G) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 2 evaluated as printed, in float64 (``numpy.arcsinh``, ``numpy.sqrt``).
 
     This is :func:`sagedu.model.irvine_expressions` turned into numpy code by
