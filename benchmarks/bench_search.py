@@ -1,4 +1,4 @@
-"""The complete FK search (sagedu.fk_search) on COGIRO: solutions found, time, coverage, a long
+"""The multistart FK search (sagedu.fk_search) on COGIRO: solutions found, time, coverage, a long
 run's count, starts per second, the independent baseline's solutions, a 2-worker Dask
 LocalCluster against in-process, and MARIONET-CRANE's FK at its IK solutions' lengths.
 
@@ -58,9 +58,8 @@ def lengths() -> dict[str, np.ndarray]:
 
 def describe(name: str, sols, seconds: float) -> str:
     return (f"{name}: {len(sols)} solutions in {sols.starts} starts, {seconds:.1f} s "
-            f"({sols.starts / seconds:.0f} starts/s), coverage {sols.coverage:.4f}, "
-            f"Chao1 {sols.estimated_total:.1f}, hits {sols.hits}, first found "
-            f"{sols.first_found}; stopped: {sols.stopped}")
+            f"({sols.starts / seconds:.0f} starts/s), {sols.hit_summary()}; hits {sols.hits}, "
+            f"first found {sols.first_found}; stopped: {sols.stopped}")
 
 
 def missed_by(found, reference) -> list[int]:

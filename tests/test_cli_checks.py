@@ -44,7 +44,8 @@ def no_search(monkeypatch):
 
     import importlib
 
-    import sagedu.analyses._solutions
+    import sagedu.analyses._fk_search
+    import sagedu.analyses._ik_search
 
     for name in ("sagedu.paper.figures", "sagedu.paper._reproduce"):  # where figures() lives
         # imported before the searches are replaced: a module imported while they are would
@@ -56,8 +57,8 @@ def no_search(monkeypatch):
         if callable(getattr(module, "figures", None)):
             monkeypatch.setattr(module, "figures", refuse)
             break
-    monkeypatch.setattr(sagedu.analyses._solutions, "ik_solutions", refuse)
-    monkeypatch.setattr(sagedu.analyses._solutions, "fk_solutions", refuse)
+    monkeypatch.setattr(sagedu.analyses._ik_search, "ik_solutions", refuse)
+    monkeypatch.setattr(sagedu.analyses._fk_search, "fk_solutions", refuse)
 
 
 def _usage_error(status, out, err, *fragments):
@@ -359,7 +360,7 @@ def test_item11_fk_side_uses_the_same_mechanism(symmetric_ik):
     the equal-tension solution J_FK has full rank 24 (sagedu.classify), so from a start next
     to the symmetric pose the fallback reaches an isolated root and certifies it: a root is
     called singular only where the Jacobian is."""
-    from sagedu.analyses._solutions import SolutionSet, _try_singular
+    from sagedu.analyses._solutions import SolutionSet, try_singular
 
     s = symmetric_ik["singular_solutions"][0]
     assert s["rank_J_FK"] == 24
@@ -371,7 +372,7 @@ def test_item11_fk_side_uses_the_same_mechanism(symmetric_ik):
     start = u + 1e-4 * np.random.default_rng(0).standard_normal(len(u)) * \
         system.unknown_scale(u)
     sols = SolutionSet()
-    _try_singular(system, start, sols, None)
+    try_singular(system, start, sols, None)
     assert sols.singular == [] and len(sols) == 1
     assert sols[0].certificate.certified
     np.testing.assert_allclose(sols[0].state["pose"], [0, 0, 2, 0, 0, 0], atol=1e-9)

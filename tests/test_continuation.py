@@ -217,7 +217,7 @@ def test_arclength_keeps_the_platform_angles_within_a_turn():
     turn converges by Newton to the branch there, the short way round (not through yaw 0)."""
     import math
 
-    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.continuation._continuation import crossings
     from sagedu.solvers._newton import newton
     from sagedu.systems._system import fk_system

@@ -18,7 +18,8 @@ import pytest
 
 import sagedu.model.robots as robots
 from sagedu.analyses._branch_ends import end_diagnostics, follow_to_ends, same_fold
-from sagedu.analyses._solutions import Solution, reduced_fk
+from sagedu.analyses._fk_starts import reduced_fk
+from sagedu.analyses._solutions import Solution
 from sagedu.continuation._continuation import crossings, follow_arclength
 from sagedu.errors import Interrupted, InvalidInputError
 from sagedu.model._kinematics import FK_LAYOUT, cable_geometry, jacobian
@@ -190,7 +191,7 @@ def test_no_solutions_is_refused():
 
 @pytest.fixture(scope="module")
 def marionet_search():
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
 
     return fk_search(robots.marionet_crane(), [13.97, 19.10, 18.39, 11.31, 8.77, 15.69],
                      max_starts=300, hop=False)
@@ -203,7 +204,7 @@ def test_partner_through_the_fold_returns_to_a_solution_of_the_search(marionet_s
     crossing lands in the certified enclosure of that search solution; and the branch of that
     solution, followed the same way, ends at the same fold: the two are a pair (proved by
     :func:`same_fold`, and their certified values agree)."""
-    from sagedu.analyses._search import merge_root
+    from sagedu.analyses._solutions import merge_root
     from sagedu.solvers._newton import newton
 
     sols = marionet_search
@@ -271,12 +272,12 @@ def _run(capsys, *argv):
     (["--pose", "1", "0", "2", "--along", "L0_1"], "with --pose the moving parameter"),
 ])
 def test_cli_bad_input_is_refused_before_any_search(capsys, monkeypatch, argv, fragment):
-    import sagedu.analyses._search
+    import sagedu.analyses._fk_search
 
     def refuse(*a, **k):
         raise AssertionError("a search ran although an option was invalid")
 
-    monkeypatch.setattr(sagedu.analyses._search, "fk_search", refuse)
+    monkeypatch.setattr(sagedu.analyses._fk_search, "fk_search", refuse)
     status, out, err = _run(capsys, "fold", "cogiro", *argv)
     assert status == 2 and out == "" and fragment in err
 
@@ -285,7 +286,7 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
     """``sagedu fold cogiro --L0 ... --along L0_1 --direction -1 --json`` (the FK search
     replaced by the one solution of the fixture): one ``branches`` entry with the keys of
     issue 11 item 7, the pose with the keys of ``sagedu fk --json``, and ``folds``."""
-    import sagedu.analyses._search
+    import sagedu.analyses._fk_search
     from sagedu.analyses._solutions import SolutionSet
 
     def one(robot, L0, **kw):
@@ -293,7 +294,7 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
         s.solutions.append(cogiro_start)
         return s
 
-    monkeypatch.setattr(sagedu.analyses._search, "fk_search", one)
+    monkeypatch.setattr(sagedu.analyses._fk_search, "fk_search", one)
     status, out, err = _run(capsys, "fold", "cogiro", "--L0", *COGIRO_L0, "--along", "L0_1",
                             "--direction", "-1", "--max-folds", "1", "--no-perturb",
                             "--past-anchors", "--dps", "20", "--json", "--quiet")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import sagedu as sd
-from sagedu.analyses._solutions import default_fixed_lengths
+from sagedu.analyses._ik_search import default_fixed_lengths
 
 
 def three_cable_robot():

@@ -271,10 +271,10 @@ def test_reduced_ik_compiled_equals_numpy_and_batch_equals_single(marionet):
     z = sagedu.model._kinematics.cable_geometry(robot, system.q)[0][:, 2]
     starts = np.hypot(xr, z) * (1 + 10 ** rng.uniform(-4, 1.5, (24, 6)))
     with jit.use(True):
-        b1 = sagedu.analyses._solutions.reduced_ik(system, starts)
-        single = [sagedu.analyses._solutions.reduced_ik(system, s) for s in starts[:6]]
+        b1 = sagedu.analyses._ik_search.reduced_ik(system, starts)
+        single = [sagedu.analyses._ik_search.reduced_ik(system, s) for s in starts[:6]]
     with jit.use(False):
-        b0 = sagedu.analyses._solutions.reduced_ik(system, starts)
+        b0 = sagedu.analyses._ik_search.reduced_ik(system, starts)
     assert [u is None for u in b1] == [u is None for u in b0]
     assert sum(u is not None for u in b1) >= 5
     for u1, u0 in zip(b1, b0, strict=True):
@@ -353,9 +353,9 @@ def test_reduced_fk_compiled_equals_numpy():
     for _ in range(12):
         q = np.concatenate([[1.0, 0.0, 2.0] + rng.uniform(-2, 2, 3), rng.uniform(-0.3, 0.3, 3)])
         with jit.use(True):
-            u1 = sagedu.analyses._solutions.reduced_fk(target, q)
+            u1 = sagedu.analyses._fk_starts.reduced_fk(target, q)
         with jit.use(False):
-            u0 = sagedu.analyses._solutions.reduced_fk(target, q)
+            u0 = sagedu.analyses._fk_starts.reduced_fk(target, q)
         assert (u1 is None) == (u0 is None)
         if u0 is not None:
             s = target.unknown_scale(u0)
@@ -400,7 +400,7 @@ def test_default_warm_start_past_a_fold_does_not_jump_to_another_root(compiled):
 def test_fk_homotopy_and_deflation_compiled_equal_numpy():
     """The FK search's length homotopy and deflated iteration end at the same points both
     ways (COGIRO: an IK solution at one pose carried to the lengths of another)."""
-    from sagedu.analyses._solutions import _deflated_newton, _homotopy
+    from sagedu.analyses._fk_starts import _deflated_newton, _homotopy
 
     robot = sagedu.model.robots.cogiro()
     a = sagedu.ik_solutions(robot, sagedu.Pose([1.0, 0.0, 2.0]), patience=10,

@@ -15,19 +15,12 @@ from hypothesis import strategies as st
 
 import sagedu
 import sagedu.model.robots as robots
-from sagedu.analyses._search import (
-    ChunkResult,
-    StopRule,
-    completeness,
-    fk_chunk,
-    fk_search,
-    hanging_box,
-    rotation_step,
-    run_chunks,
-    sample_rotations,
-    twist_jacobian,
-    twist_newton,
-)
+from sagedu.analyses._coverage import StopRule, completeness
+from sagedu.analyses._engine import ChunkResult, run_chunks
+from sagedu.analyses._fk_search import fk_search
+from sagedu.analyses._fk_starts import fk_chunk, hanging_box
+from sagedu.analyses._rotations import rotation_step, sample_rotations
+from sagedu.analyses._twist import twist_jacobian, twist_newton
 from sagedu.errors import Interrupted, InvalidInputError
 from sagedu.model._pose import rotation_matrix
 from sagedu.solvers._certify import certify
@@ -198,7 +191,14 @@ def test_run_chunks_stops_on_the_rule_and_refuses_bad_sizes():
     state = run_chunks(chunk, (), merged.append, seed=0, chunk_size=5, max_starts=100,
                        stop=lambda starts: starts >= 15)
     assert [r.chunk for r in merged] == [0, 1, 2] and state["starts"] == 15
-    assert state["stopped"] == "completeness estimate reached"
+    # issue 18: the stop is said as what it is, a stopping rule (no "completeness")
+    assert state["stopped"] == "stopping rule met" and state["by_rule"]
+    state = run_chunks(chunk, (), merged.append, seed=0, chunk_size=5, max_starts=100,
+                       stop=lambda starts: "no new root" if starts >= 10 else "")
+    assert state["stopped"] == "no new root" and state["starts"] == 10
+    state = run_chunks(chunk, (), merged.append, seed=0, chunk_size=5, max_starts=12,
+                       stop=lambda starts: False)
+    assert state["stopped"] == "max_starts = 12 reached" and not state["by_rule"]
     with pytest.raises(InvalidInputError):
         run_chunks(chunk, (), merged.append, seed=0, chunk_size=0, max_starts=10,
                    stop=lambda s: False)

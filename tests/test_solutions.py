@@ -119,8 +119,8 @@ def test_batched_reduced_ik_is_one_start_at_a_time():
     chord = np.linalg.norm(d, axis=1)
     rng = np.random.default_rng(7)
     starts = chord * (1 + 10.0 ** rng.uniform(-4, math.log10(60), (24, robot.n)))
-    batch = sagedu.analyses._solutions.reduced_ik(system, starts)
-    alone = [sagedu.analyses._solutions.reduced_ik(system, s) for s in starts]
+    batch = sagedu.analyses._ik_search.reduced_ik(system, starts)
+    alone = [sagedu.analyses._ik_search.reduced_ik(system, s) for s in starts]
     assert sum(u is not None for u in alone) >= 12  # enough successes to compare
     for b, a in zip(batch, alone, strict=True):
         assert (a is None) == (b is None)
@@ -194,7 +194,7 @@ def test_reduced_fk_returns_to_the_ik_pose():
     target = sagedu.fk_system(robot, ik.L0)
     q_ik = np.array([*MARIONET_POSE, 0.0, 0.0, 0.0])
     q0 = q_ik + np.array([0.05, -0.05, 0.05, 0.05, -0.05, 0.05])
-    u = sagedu.analyses._solutions.reduced_fk(target, q0)
+    u = sagedu.analyses._fk_starts.reduced_fk(target, q0)
     assert u is not None
     F = target.residual(u) / target.equation_scale
     assert np.max(np.abs(F[:3 * robot.n])) < 1e-12
@@ -209,7 +209,7 @@ def test_reduced_fk_refuses_a_pose_above_the_anchors():
     robot = marionet()
     target = sagedu.fk_system(robot, marionet_ik()[0].L0)
     q0 = np.array([1.196, 11.83, 50.0, 0.0, 0.0, 0.0])
-    assert sagedu.analyses._solutions.reduced_fk(target, q0) is None
+    assert sagedu.analyses._fk_starts.reduced_fk(target, q0) is None
 
 
 def test_cogiro_fk_finds_a_second_solution():
@@ -234,3 +234,79 @@ def test_cogiro_fk_finds_a_second_solution():
         assert s.certificate.certified
         geo, stat = independent_ik_residual(robot, st["pose"], L0, st["Fx"], st["Fz"])
         assert np.abs(geo).max() < 1e-9 and np.abs(stat).max() < 1e-9, (geo, stat)
+
+
+# ------------------------------------------------------------------ issue 18: merging, evidence
+
+
+def _cert(x, existence=1e-3, uniqueness=2e-3):
+    """A hand-made certificate of a 2-unknown root at ``(x, 0)``, scales 1: only the radii
+    and the centre matter to the comparisons."""
+    from sagedu.solvers._certify import Certificate
+
+    return Certificate(True, 1.0, 1e-9, 1.0, 1e-9, existence, uniqueness, 1.0,
+                       np.array([1.0, 1.0]), 3, np.array([x, 0.0]), "h <= 1/2")
+
+
+def test_merging_is_proved_or_recorded_as_numerical():
+    """Issue 18, merging: a certified root is the kept one only when proved
+    (:meth:`Certificate.same_root`, either way round); proved distinct, it is new; neither
+    (existence boxes that meet, neither inside the other's uniqueness box: 1.5e-3 apart with
+    radii 1e-3 and 2e-3) it is merged as before but the identity is recorded with evidence
+    "numerical" (the old code took "not proved distinct" for "the same root")."""
+    from sagedu.analyses._solutions import Solution, SolutionSet, identify
+
+    kept = [Solution(np.zeros(2), None, _cert(0.0))]
+    assert identify(_cert(0.5e-3), kept) == (0, "proved")  # 0.5e-3 + 1e-3 <= 2e-3
+    assert identify(_cert(5e-3), kept) == (-1, None)  # disjoint boxes
+    assert identify(_cert(1.5e-3), kept) == (0, "numerical")
+    # same_root one way only (a small existence box inside a large uniqueness box)
+    assert identify(_cert(0.5e-3, existence=1e-4, uniqueness=1e-4), kept) == (0, "proved")
+    sols = SolutionSet(solutions=list(kept))
+    assert not sols.add(Solution(np.zeros(2), None, _cert(0.5e-3)), start=3)
+    assert sols.unproved_identities == []
+    assert not sols.add(Solution(np.zeros(2), None, _cert(1.5e-3)), start=7)
+    assert sols.unproved_identities == [{"start": 7, "solution": 0, "evidence": "numerical"}]
+    assert sols.add(Solution(np.zeros(2), None, _cert(5e-3))) and len(sols) == 2
+
+
+def test_solution_and_set_say_their_evidence():
+    """Issue 18: every solution is "proved" (certified on the robot as written), the set's
+    "no other solution" is "searched", with the region of its starts and its budget; the keys
+    the CLI printed stay."""
+    import json
+
+    sols = sagedu.ik_solutions(marionet(), sagedu.Pose(list(MARIONET_POSE)), max_starts=4,
+                               time_limit=600)
+    d = json.loads(json.dumps(sols.to_dict()))
+    assert d["evidence"] == "searched" and all(s["evidence"] == "proved"
+                                               for s in d["solutions"])
+    assert [s.evidence for s in sols] == ["proved"] * len(sols)
+    for key in ("solutions", "singular_solutions", "singular_starts", "starts", "seconds",
+                "stopped", "partial"):
+        assert key in d
+    assert d["budget"]["max_starts"] == 4 and d["budget"]["time_limit"] == 600
+    assert d["budget"]["stopping_rule"] == {"rule": "Patience", "patience": 150}
+    assert d["region"]["kind"] == "IK" and d["region"]["max_length"] == 25.0
+    assert "searched" in d["statement"] and "4 starts" in d["statement"]
+
+
+def test_quick_fk_search_is_fk_search_with_the_quick_options():
+    """Issue 18, one FK search: fk_solutions is fk_search with homotopy starts and patience,
+    the same roots bit for bit; and the homotopy starts refuse Dask (they share state)."""
+    from sagedu.analyses import HomotopyStarts, Patience
+    from sagedu.errors import InvalidInputError
+
+    robot = marionet()
+    L0 = marionet_ik()[0].L0
+    a = sagedu.fk_solutions(robot, L0, max_starts=8, patience=8, seed=3)
+    b = sagedu.fk_search(robot, L0, max_starts=8, stop=Patience(8), seed=3, hop=False,
+                         starts=HomotopyStarts())
+    assert len(a) == len(b) >= 1 and a.starts == b.starts == 8
+    for s, t in zip(a, b, strict=True):
+        np.testing.assert_array_equal(s.u, t.u)
+    assert a.hits == [] and a.to_dict()["region"]["starts"].startswith("homotopy")
+    with pytest.raises(InvalidInputError):
+        sagedu.fk_search(robot, L0, starts="homotopy", workers=2)
+    with pytest.raises(InvalidInputError):
+        sagedu.fk_search(robot, L0, starts="somewhere")

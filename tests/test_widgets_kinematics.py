@@ -290,7 +290,7 @@ def test_slider_callbacks_run_no_search_and_no_sympy(explorer, monkeypatch):
     def forbidden(*args, **kwargs):
         raise AssertionError("the slider callback must not search nor use SymPy")
 
-    monkeypatch.setattr(sagedu.analyses._solutions, "ik_solutions", forbidden)
+    monkeypatch.setattr(sagedu.analyses._ik_search, "ik_solutions", forbidden)
     monkeypatch.setattr(sagedu.model._codegen, "generate_source", forbidden)
     for name in ("diff", "cse", "lambdify", "simplify"):
         monkeypatch.setattr(sympy, name, forbidden)

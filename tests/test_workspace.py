@@ -385,7 +385,7 @@ def test_search_path_returns_a_checked_path():
     returns (certified by certify_path) passes the independent check above."""
     import math
 
-    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.analyses._workspace import certify_path, scaled_conditioning, search_path
     from sagedu.paper._paper import MARIONET_POSE
 

@@ -151,7 +151,7 @@ def test_fold_cusps_locates_the_cusp_and_its_wedge():
     same point as the fine trace of the README to 1e-7 m; the state there is a fold (scaled
     J_IK singular to float64 precision), and complete IK searches 3 mm from it confirm the
     wedge: along the axis 3 solutions (signs +, -, +), behind the point 1."""
-    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.analyses._workspace import (
         cross_section,
         det_J_IK_sign,

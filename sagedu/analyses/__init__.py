@@ -13,6 +13,17 @@ from sagedu.analyses._branch_ends import (
     perturbation_partner,
     same_fold,
 )
+from sagedu.analyses._coverage import (
+    Completeness,
+    Patience,
+    StopRule,
+    completeness,
+)
+from sagedu.analyses._engine import (
+    ChunkResult,
+    run_chunks,
+    run_starts,
+)
 from sagedu.analyses._fk_curves import (
     FK_CURVE_LENGTHS,
     CombinedFKSearch,
@@ -24,22 +35,26 @@ from sagedu.analyses._fk_curves import (
     locate_combined,
     trace_fk_fold_curve,
 )
-from sagedu.analyses._search import (
-    SAME_ROOT,
-    ChunkResult,
-    Completeness,
-    StopRule,
-    completeness,
-    fk_chunk,
+from sagedu.analyses._fk_search import (
     fk_search,
-    hanging_box,
+    fk_solutions,
     hop_branches,
-    merge_root,
+)
+from sagedu.analyses._fk_starts import (
+    HomotopyStarts,
+    fk_chunk,
+    hanging_box,
+    reduced_fk,
+)
+from sagedu.analyses._ik_search import (
+    default_fixed_lengths,
+    ideal_tensions,
+    ik_solutions,
+    reduced_ik,
+)
+from sagedu.analyses._rotations import (
     rotation_step,
-    run_chunks,
     sample_rotations,
-    twist_jacobian,
-    twist_newton,
 )
 from sagedu.analyses._singular_roots import (
     RANK_TOL,
@@ -63,17 +78,18 @@ from sagedu.analyses._singularity import (
     singular_values,
 )
 from sagedu.analyses._solutions import (
+    SAME_ROOT,
     Solution,
     SolutionSet,
-    default_fixed_lengths,
-    fk_solutions,
-    ideal_tensions,
-    ik_solutions,
-    reduced_fk,
-    reduced_ik,
+    identify,
+    merge_root,
 )
 from sagedu.analyses._tension import (
     min_tension_ik,
+)
+from sagedu.analyses._twist import (
+    twist_jacobian,
+    twist_newton,
 )
 from sagedu.analyses._workspace import (
     CUSP_CHORD,
@@ -131,6 +147,10 @@ __all__ = [
     "Completeness",
     "completeness",
     "StopRule",
+    "Patience",
+    "HomotopyStarts",
+    "run_starts",
+    "identify",
     "ChunkResult",
     "fk_chunk",
     "sample_rotations",

@@ -16,6 +16,8 @@ corrections (minimum-norm) back onto ``E = 0``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from sagedu.errors import ConvergenceError, InvalidInputError
@@ -25,7 +27,8 @@ from sagedu.systems._system import System, ik_system, ik_system_underdetermined
 __all__ = ["min_tension_ik"]
 
 
-def _correct(under: System, y: np.ndarray, tol: float = 1e-13, max_iter: int = 30):
+def _correct(under: System, y: np.ndarray, tol: float = 1e-13,
+             max_iter: int = 30) -> np.ndarray:
     """Minimum-norm Newton corrections of the under-determined IK back to ``E = 0``."""
     es = under.equation_scale
     for _ in range(max_iter):
@@ -38,7 +41,7 @@ def _correct(under: System, y: np.ndarray, tol: float = 1e-13, max_iter: int = 3
     raise ConvergenceError("min_tension_ik: the corrector did not return to the IK family")
 
 
-def min_tension_ik(robot: Robot, pose, L0, Fx, Fz, *, tol: float = 1e-10,
+def min_tension_ik(robot: Robot, pose: Any, L0: Any, Fx: Any, Fz: Any, *, tol: float = 1e-10,
                    max_iter: int = 200) -> tuple[System, np.ndarray]:
     """The IK solution at ``pose`` with the smallest tension norm, from a solution nearby.
 

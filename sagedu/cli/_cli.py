@@ -314,7 +314,7 @@ def _search(args: argparse.Namespace, robot, kind: str, run, where: str = "") ->
 
 def _ik(args: argparse.Namespace) -> int:
     """All IK solutions found at a pose."""
-    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.model.robots import load
 
     robot = load(args.robot)
@@ -364,7 +364,7 @@ def _completeness_json(sols) -> dict:
 
 def _fk(args: argparse.Namespace) -> int:
     """All FK solutions at given lengths: the complete search (:func:`sagedu.fk_search`)."""
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
     from sagedu.model.robots import load
 
     robot = load(args.robot)
@@ -518,8 +518,8 @@ def _along(text: str) -> str:
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.analyses._singularity import locate_fold
-    from sagedu.analyses._solutions import ik_solutions
     from sagedu.continuation._continuation import follow_arclength
     from sagedu.errors import InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
@@ -570,7 +570,7 @@ def _fold_fk(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from sagedu.analyses._branch_ends import follow_to_ends
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
     from sagedu.errors import Interrupted, InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
     from sagedu.systems._system import fk_system

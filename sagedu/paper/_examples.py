@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 import sagedu.model.robots as robots
-from sagedu.analyses._solutions import reduced_ik
+from sagedu.analyses._ik_search import reduced_ik
 from sagedu.model._kinematics import cable_geometry
 from sagedu.model._pose import Pose
 from sagedu.model._robot import Robot

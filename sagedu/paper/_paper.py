@@ -31,8 +31,9 @@ from typing import Any
 import numpy as np
 
 import sagedu.model.robots as robots
+from sagedu.analyses._ik_search import ik_solutions
 from sagedu.analyses._singularity import Fold, locate_fold
-from sagedu.analyses._solutions import Solution, SolutionSet, ik_solutions
+from sagedu.analyses._solutions import Solution, SolutionSet
 from sagedu.continuation._continuation import Branch, follow_arclength
 from sagedu.errors import ConvergenceError, InvalidInputError, NoSolutionError
 from sagedu.model._cable import irvine, irvine_jacobian
@@ -374,7 +375,7 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     (4, 'fold')
     """
     from sagedu.analyses._branch_ends import follow_to_ends
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
     from sagedu.memo import cached
 
     rob = robots.cogiro() if robot is None else robot
@@ -699,15 +700,15 @@ def cogiro_fk_study(short: bool = False, cache: bool = True):
 
 def _short_study():
     from sagedu.analyses._branch_ends import follow_to_ends
-    from sagedu.analyses._solutions import reduced_fk
+    from sagedu.analyses._fk_starts import reduced_fk
     from sagedu.solvers._certify import certify
     from sagedu.systems._system import fk_system
 
     rob = robots.cogiro()
     fk = fk_system(rob, list(COGIRO_L0))
     u = reduced_fk(fk, np.array([*COGIRO_POSE, 0.0, 0.0, 0.0]))
-    cert = certify(fk, u)
-    if not cert.certified:
+    cert = None if u is None else certify(fk, u)
+    if u is None or cert is None or not cert.certified:
         raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
     return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
                           perturb=False, robot=rob.replace(suspended=False))

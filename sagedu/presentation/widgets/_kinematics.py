@@ -14,7 +14,7 @@ import ipywidgets as w
 import numpy as np
 
 from sagedu._docstrings import shared_docs
-from sagedu.analyses._solutions import ik_solutions
+from sagedu.analyses._ik_search import ik_solutions
 from sagedu.errors import InvalidInputError
 from sagedu.model._pose import Pose
 from sagedu.model.robots import marionet_crane
