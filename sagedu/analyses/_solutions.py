@@ -338,14 +338,17 @@ class SolutionSet:
 
         Examples
         --------
-        >>> s = SolutionSet(starts=10, max_starts=10, stopped="max_starts = 10 reached")
+        >>> s = SolutionSet(starts=10, max_starts=10, stopped="max_starts = 10 reached",
+        ...                 region={"starts": "uniform poses"})
         >>> print(s.statement())  # doctest: +NORMALIZE_WHITESPACE
-        no other solution found in 10 starts (max_starts 10; stopped: max_starts = 10
-        reached): searched (nothing found within the stated region and budget; not a proof)
+        no other solution found in 10 starts (uniform poses; max_starts 10; stopped:
+        max_starts = 10 reached): searched (nothing found within the stated region and
+        budget; not a proof)
         """
+        where = f"{self.region['starts']}; " if self.region.get("starts") else ""
         limit = f"max_starts {self.max_starts}" + (
             f", time limit {self.time_limit:g} s" if self.time_limit is not None else "")
-        return (f"no other solution found in {self.starts} starts ({limit}; stopped: "
+        return (f"no other solution found in {self.starts} starts ({where}{limit}; stopped: "
                 f"{self.stopped}): {describe(self.evidence)}")
 
     def to_dict(self) -> dict:

@@ -140,9 +140,8 @@ def _search_status(bar, what: str) -> Callable:
     """A search's progress callback: starts tried, solutions, the stopping rule's count."""
     def update(sols) -> None:
         extra = f" + {len(sols.singular)} singular" if sols.singular else ""
-        if sols.hits:  # the complete search: its completeness estimate
-            rule = (f"coverage {sols.coverage:.3f}, estimated total "
-                    f"{sols.estimated_total:.1f} (it stops when nothing seems missing)")
+        if sols.hits:  # the multistart FK search: the hit statistics its rule reads
+            rule = sols.hit_summary()
         else:
             rule = (f"{sols.fruitless} of {sols.patience} starts without a new one (then it "
                     "stops)")
@@ -329,15 +328,9 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
     """Print a search's solutions as JSON (``--json``) or as a table."""
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
-        entries = [s.to_dict() for s in sols]
-        if sols.hits:  # the complete search's statistics, per solution
-            for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
-                d.update(hits=h, first_found=f)
-        _print_json({"robot": robot.name, "solutions": entries,
-                     "singular_solutions": [s.to_dict() for s in sols.singular],
-                     "singular_starts": sols.singular_starts,
-                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
-                     "partial": sols.partial, **_completeness_json(sols)})
+        # the set's own dict: every solution with its evidence, the set's "searched" claim
+        # with its region and budget, and the keys printed before (SolutionSet.to_dict)
+        _print_json({"robot": robot.name, **sols.to_dict()})
     else:
         sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
                 f"not certified ({sols.singular_starts} starts reached one)"
@@ -345,21 +338,16 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
         print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
               f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
         if sols.hits:
-            print(f"completeness: Good-Turing coverage {sols.coverage:.4f}, Chao1 estimate "
-                  f"{sols.estimated_total:.1f} solutions; hits per solution "
+            print(f"hit statistics: {sols.hit_summary()}; hits per solution "
                   f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
                   "by branch hopping)")
+        if len(sols):
+            print("evidence: each solution proved (a certified enclosure of the true root)")
+        print(f"evidence of 'no other solution': {sols.statement()}")
         table = _solutions_table(sols, kind)
         if table:
             print(table)
     return 0
-
-
-def _completeness_json(sols) -> dict:
-    """The complete search's statistics for ``--json`` (nothing for the IK search)."""
-    if not sols.hits:
-        return {}
-    return {"coverage": sols.coverage, "estimated_total": sols.estimated_total}
 
 
 def _fk(args: argparse.Namespace) -> int:
