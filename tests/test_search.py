@@ -318,3 +318,27 @@ def test_default_search_finds_every_baseline_solution():
         # certificate, computed from other floats, encloses the same root
         cert = certify(system, v, domain_factor=1e6)
         assert any(cert.same_root(f.certificate) for f in found)
+
+
+def test_fk_search_says_its_evidence_region_and_budget(marionet_ik):
+    """Issue 18: the multistart's solutions are each "proved"; its "no other solution" is
+    "searched" with the box and SO(3) of its starts and its budget; the hit statistics are
+    stated as the one fact they rest on (f1), and a stop by the rule says the rule."""
+    import json
+
+    sols = _search(marionet_ik[0].L0)
+    d = json.loads(json.dumps(sols.to_dict()))
+    assert d["evidence"] == "searched" and {s["evidence"] for s in d["solutions"]} == {"proved"}
+    assert d["region"]["kind"] == "FK" and "SO(3)" in d["region"]["starts"]
+    lo, hi = hanging_box(robots.marionet_crane(), marionet_ik[0].L0)
+    assert d["region"]["box"] == [lo.tolist(), hi.tolist()]
+    assert d["budget"]["max_starts"] == 60 and d["budget"]["stopping_rule"]["rule"] == "StopRule"
+    assert [s["hits"] for s in d["solutions"]] == sols.hits
+    f1 = d["hit_statistics"]["singletons"]
+    assert d["hit_statistics"]["summary"] == completeness(sols.hits).summary()
+    assert (f1 == 0) == d["hit_statistics"]["summary"].startswith("no solution reached")
+    assert d["coverage"] == sols.coverage and d["estimated_total"] == sols.estimated_total
+    ruled = fk_search(robots.marionet_crane(), marionet_ik[0].L0, chunk_size=10,
+                      max_starts=200, hop=False,
+                      stop=StopRule(min_starts=20, min_successes=5, factor=1.5, min_hits=2))
+    assert ruled.stopped_by_rule and ruled.stopped.startswith("stopping rule met")

@@ -175,7 +175,8 @@ def fk_search(robot: Robot, L0: Any, *, seed: int = 0, chunk_size: int = 50,
         (``max_starts`` or ``time_limit`` did), or some solution was reached by one start
         only. Hopping costs about a minute per solution on COGIRO (16 branches through their
         folds), while a search stopped by its rule had every solution hit several times;
-        ``benchmarks/bench_search.py`` measures what it adds.
+        ``benchmarks/bench_search.py`` measures what it adds. With homotopy starts only
+        ``hop=True`` hops (they keep no hit counts).
     workers, client, scheduler :
         Dask scale-out (:mod:`sagedu.analyses`, the engine); uniform starts only.
     progress : bool or callable
