@@ -208,7 +208,7 @@ def run_starts(attempt: Callable[[int, SolutionSet], Solution | None], max_start
     """The loop of the sequential searches: ``attempt(k, sols)`` tries start k and returns the
     new Solution or None; stop after ``patience`` fruitless starts in a row (the rule
     :class:`sagedu.analyses.Patience`), ``max_starts`` or ``time_limit`` seconds. Ctrl-C raises
-    :class:`Interrupted` carrying what was found (``partial = True``).
+    :class:`sagedu.errors.Interrupted` carrying what was found (``partial = True``).
 
     ``sols``: the set to fill (a new one by default).
 

@@ -102,7 +102,7 @@ def hop_branches(solution: Solution, *, lengths: Sequence[int] | None = None,
     -------
     list of ndarray
         Converged unknown vectors at the original lengths (not certified; see
-        :func:`merge_root`).
+        :func:`sagedu.analyses.merge_root`).
     """
     from sagedu.continuation._continuation import follow_arclength
 

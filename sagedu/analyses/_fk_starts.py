@@ -61,9 +61,9 @@ __all__ = ["hanging_box", "reduced_fk", "fk_chunk", "HomotopyStarts", "GIMBAL_LO
 FAILED_KEPT = 2
 
 #: ``|cos(pitch)|`` below which a start whose Newton failed in angle coordinates is run
-#: again by :func:`twist_newton` (within 6 degrees of the lock; measured on COGIRO, preset
-#: lengths, 1500 starts: 0.3 rescued 7 of 108 starts, all to solutions hit hundreds of times,
-#: for 45 % of the search's time; 0.1 costs 20 %)
+#: again by :func:`sagedu.analyses.twist_newton` (within 6 degrees of the lock; measured on
+#: COGIRO, preset lengths, 1500 starts: 0.3 rescued 7 of 108 starts, all to solutions hit
+#: hundreds of times, for 45 % of the search's time; 0.1 costs 20 %)
 GIMBAL_LOCK = 0.1
 
 
@@ -99,8 +99,9 @@ def reduced_fk(system: System, q0: Any, max_iter: int = 60, tol: float = 1e-11,
                max_move: tuple[float, float] = (1.0, 0.5)) -> np.ndarray | None:
     """Solve the FK at given lengths in the pose only, from pose coordinates ``q0``; float64.
 
-    The FK analogue of :func:`reduced_ik`: at every iterate each cable is the exact catenary
-    of its length between its anchor and its attachment point (:func:`sagedu.cable_forces`),
+    The FK analogue of :func:`sagedu.analyses.reduced_ik`: at every iterate each cable is the
+    exact catenary of its length between its anchor and its attachment point
+    (:func:`sagedu.cable_forces`),
     so eq. 2 and eq. 3 hold and only the 6 static equations remain, in the 6 pose
     coordinates. Their Jacobian is the Schur complement of the cable block of the FK
     Jacobian: with rows (cables, statics) and columns (pose, cable unknowns),
@@ -193,13 +194,13 @@ def fk_chunk(robot: Robot, L0: Any, seed: int, chunk: int, size: int) -> ChunkRe
     """Run starts ``chunk * size`` to ``(chunk + 1) * size - 1`` of the FK search at ``L0``.
 
     Each start: a position uniform in :func:`hanging_box`, an orientation uniform over SO(3)
-    (:func:`sample_rotations`), the exact catenary of each target length at that pose; then
-    :func:`sagedu.analyses.reduced_fk` (Newton in the 6 pose coordinates, eq. 2 and 3 held
-    exactly) and, if it fails, damped Newton on the full FK system, and if that fails within
-    :data:`GIMBAL_LOCK` of ``pitch = +-pi/2``, :func:`twist_newton`. A start that puts an
-    attachment above its anchor is rejected for a suspended robot. Everything a start uses
-    comes from ``default_rng([seed, chunk])``: a pure function of its arguments, so that it can
-    run anywhere (a Dask worker) and give the same roots.
+    (:func:`sagedu.analyses.sample_rotations`), the exact catenary of each target length at
+    that pose; then :func:`sagedu.analyses.reduced_fk` (Newton in the 6 pose coordinates, eq. 2
+    and 3 held exactly) and, if it fails, damped Newton on the full FK system, and if that fails
+    within :data:`GIMBAL_LOCK` of ``pitch = +-pi/2``, :func:`sagedu.analyses.twist_newton`. A
+    start that puts an attachment above its anchor is rejected for a suspended robot.
+    Everything a start uses comes from ``default_rng([seed, chunk])``: a pure function of its
+    arguments, so that it can run anywhere (a Dask worker) and give the same roots.
 
     Parameters
     ----------

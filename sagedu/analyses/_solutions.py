@@ -204,7 +204,7 @@ class SolutionSet:
         Per solution, for the multistart FK search: starts that reached it, and the first
         that did (-1: found by branch hopping). Empty for the sequential searches.
     coverage, estimated_total : float
-        Good-Turing coverage and Chao1 estimate of the hits (:func:`completeness`).
+        Good-Turing coverage and Chao1 estimate of the hits (:func:`sagedu.analyses.completeness`).
     unproved_identities : list of dict
         Certified roots merged with a kept solution they were not proved to be (module
         docstring): ``{"start", "solution", "evidence": "numerical"}``.

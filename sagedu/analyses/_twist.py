@@ -51,13 +51,14 @@ def twist_jacobian(system: System, u: np.ndarray) -> np.ndarray:
 
 def twist_newton(system: System, u0: np.ndarray, max_iter: int = 60,
                  tol: float = 1e-10) -> tuple[np.ndarray, bool]:
-    """Damped Newton on an FK system whose rotation steps are twists (:func:`rotation_step`).
+    """Damped Newton on an FK system whose rotation steps are twists
+    (:func:`sagedu.analyses.rotation_step`).
 
     Each step solves ``J_W d = -F`` (:func:`twist_jacobian`), is cut to keep every ``Fx`` and
     ``L0`` positive (at most 90 % of the way to 0), and is halved until the 2-norm of the
     scaled residual decreases (Armijo). A start at any rotation, a flipped platform or the
-    gimbal lock, is treated alike. Float64; the result is for :func:`merge_root` to polish
-    and certify.
+    gimbal lock, is treated alike. Float64; the result is for
+    :func:`sagedu.analyses.merge_root` to polish and certify.
 
     Parameters
     ----------
