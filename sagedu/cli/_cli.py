@@ -140,9 +140,8 @@ def _search_status(bar, what: str) -> Callable:
     """A search's progress callback: starts tried, solutions, the stopping rule's count."""
     def update(sols) -> None:
         extra = f" + {len(sols.singular)} singular" if sols.singular else ""
-        if sols.hits:  # the complete search: its completeness estimate
-            rule = (f"coverage {sols.coverage:.3f}, estimated total "
-                    f"{sols.estimated_total:.1f} (it stops when nothing seems missing)")
+        if sols.hits:  # the multistart FK search: the hit statistics its rule reads
+            rule = sols.hit_summary()
         else:
             rule = (f"{sols.fruitless} of {sols.patience} starts without a new one (then it "
                     "stops)")
@@ -314,7 +313,7 @@ def _search(args: argparse.Namespace, robot, kind: str, run, where: str = "") ->
 
 def _ik(args: argparse.Namespace) -> int:
     """All IK solutions found at a pose."""
-    from sagedu.analyses._solutions import ik_solutions
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.model.robots import load
 
     robot = load(args.robot)
@@ -329,15 +328,9 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
     """Print a search's solutions as JSON (``--json``) or as a table."""
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
-        entries = [s.to_dict() for s in sols]
-        if sols.hits:  # the complete search's statistics, per solution
-            for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
-                d.update(hits=h, first_found=f)
-        _print_json({"robot": robot.name, "solutions": entries,
-                     "singular_solutions": [s.to_dict() for s in sols.singular],
-                     "singular_starts": sols.singular_starts,
-                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
-                     "partial": sols.partial, **_completeness_json(sols)})
+        # the set's own dict: every solution with its evidence, the set's "searched" claim
+        # with its region and budget, and the keys printed before (SolutionSet.to_dict)
+        _print_json({"robot": robot.name, **sols.to_dict()})
     else:
         sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
                 f"not certified ({sols.singular_starts} starts reached one)"
@@ -345,26 +338,21 @@ def _report(args: argparse.Namespace, robot, sols, kind: str, where: str = "") -
         print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
               f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
         if sols.hits:
-            print(f"completeness: Good-Turing coverage {sols.coverage:.4f}, Chao1 estimate "
-                  f"{sols.estimated_total:.1f} solutions; hits per solution "
+            print(f"hit statistics: {sols.hit_summary()}; hits per solution "
                   f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
                   "by branch hopping)")
+        if len(sols):
+            print("evidence: each solution proved (a certified enclosure of the true root)")
+        print(f"evidence of 'no other solution': {sols.statement()}")
         table = _solutions_table(sols, kind)
         if table:
             print(table)
     return 0
 
 
-def _completeness_json(sols) -> dict:
-    """The complete search's statistics for ``--json`` (nothing for the IK search)."""
-    if not sols.hits:
-        return {}
-    return {"coverage": sols.coverage, "estimated_total": sols.estimated_total}
-
-
 def _fk(args: argparse.Namespace) -> int:
     """All FK solutions at given lengths: the complete search (:func:`sagedu.fk_search`)."""
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
     from sagedu.model.robots import load
 
     robot = load(args.robot)
@@ -518,8 +506,8 @@ def _along(text: str) -> str:
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
+    from sagedu.analyses._ik_search import ik_solutions
     from sagedu.analyses._singularity import locate_fold
-    from sagedu.analyses._solutions import ik_solutions
     from sagedu.continuation._continuation import follow_arclength
     from sagedu.errors import InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
@@ -570,7 +558,7 @@ def _fold_fk(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from sagedu.analyses._branch_ends import follow_to_ends
-    from sagedu.analyses._search import fk_search
+    from sagedu.analyses._fk_search import fk_search
     from sagedu.errors import Interrupted, InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
     from sagedu.systems._system import fk_system
