@@ -6,7 +6,7 @@ importing it warns (``DeprecationWarning``) with the new home. New code imports 
 subpackages (``from sagedu.analyses import cross_section``) or from ``sagedu`` itself.
 
 A stand-in forwards reads only: assigning to one of its names (``monkeypatch.setattr``) does not
-reach the module that defines the name; patch that module (``sagedu.analyses._workspace``).
+reach the module that defines the name; patch that module (``sagedu.analyses._cross_sections``).
 """
 
 from __future__ import annotations
@@ -47,8 +47,10 @@ MOVED: dict[str, tuple[str, ...]] = {
     "singularity": ("analyses._singularity",),
     "singular_roots": ("analyses._singular_roots",),
     "branch_ends": ("analyses._branch_ends",),
-    "workspace": ("analyses._workspace",),
-    "fk_curves": ("analyses._fk_curves",),
+    "workspace": ("analyses._cross_sections", "analyses._paths", "analyses._cusps",
+                  "analyses._combined", "analyses._curve_systems", "systems._augmented",
+                  "continuation._curves"),
+    "fk_curves": ("analyses._fk_curves", "analyses._combined"),
     "examples": ("paper._examples",),
     "reproduce": ("paper._reproduce",),
     "figures": ("paper.figures",),

@@ -23,8 +23,8 @@ import numpy as np
 import pytest
 
 import sagedu.model.robots as robots
+from sagedu.analyses._combined import combined_search
 from sagedu.analyses._fk_curves import (
-    combined_search,
     fk_full_system,
     fk_length_system,
     ik_monitor,
@@ -164,7 +164,7 @@ def bracket_curve(robot):
 
 
 def test_known_bracket_is_found_located_certified_and_not_combined(robot, bracket_curve):
-    from sagedu.analyses._fk_curves import locate_combined
+    from sagedu.analyses._combined import locate_combined
 
     ev = [e for e in bracket_curve.events if e.kind == "det_J_IK_sign"]
     assert len(ev) == 1
@@ -173,6 +173,8 @@ def test_known_bracket_is_found_located_certified_and_not_combined(robot, bracke
     assert np.allclose(r["point"], BRACKET_SEED[0], atol=2e-6)
     assert r["types"] == ["full FK"] and r["ranks"]["J_IK"] == 3 * robot.n - 2
     assert r["confirmed"] and r["proofs"]["J_IK"].startswith("full rank")
+    # the point is proved (a certified ball); its ranks only at the float centre
+    assert r["evidence"] == "proved" and r["type_evidence"] == "proved_at_point"
     st = r["state"]
     n = robot.n
     with mpmath.workdps(50):
@@ -211,6 +213,8 @@ def test_search_over_a_study_reports_its_extent(robot, fold_state):
     assert ext["stalls"] == []
     assert ext["range"][1] == pytest.approx([9.6, 10.2])
     assert "1 FK fold curves traced" in s.summary()
+    assert s.evidence == "searched" and s.to_dict()["evidence"] == "searched"
+    assert "not a proof of absence" in s.summary()
 
 
 def test_bad_input_is_refused(robot):

@@ -19,7 +19,8 @@ import pytest
 import sagedu.model.robots as robots
 from sagedu.analyses._branch_ends import end_diagnostics, follow_to_ends, same_fold
 from sagedu.analyses._solutions import Solution, reduced_fk
-from sagedu.continuation._continuation import crossings, follow_arclength
+from sagedu.continuation._arclength import follow_arclength
+from sagedu.continuation._continuation import crossings
 from sagedu.errors import Interrupted, InvalidInputError
 from sagedu.model._kinematics import FK_LAYOUT, cable_geometry, jacobian
 from sagedu.numbers._backend import MPMATH

@@ -443,7 +443,7 @@ def test_arclength_compiled_equals_numpy(marionet, preset, k):
     value of J) for 25 steps. The unknowns agree to 1e-11 of their scale (the corrector
     stops at a 1e-11 correction), determinants to 1e-13 of their Hadamard bound (a near-fold
     determinant has no relative accuracy to compare)."""
-    from sagedu.continuation._continuation import follow_arclength
+    from sagedu.continuation._arclength import follow_arclength
 
     if preset == "marionet":
         sol = marionet[1][k]

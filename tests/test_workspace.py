@@ -18,17 +18,13 @@ import numpy as np
 import pytest
 
 import sagedu.model.robots as robots
+from sagedu.analyses._cross_sections import cross_section, grid_section
 from sagedu.analyses._singularity import singular_values
-from sagedu.analyses._workspace import (
-    Pinned,
-    Plane,
-    cross_section,
-    grid_section,
-    solve_square,
-)
+from sagedu.continuation._curves import solve_square
 from sagedu.errors import InvalidInputError
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._newton import newton
+from sagedu.systems._augmented import Pinned, Plane
 
 #: a detail of Fig. 4 (right): the pose of section III.A.2 and the corner of the sing curve
 BOX = (1.1, 1.3, 11.7, 11.95)
@@ -143,6 +139,15 @@ def test_json_layout(section):
     for c in d["curves"]:
         assert (c["cable"] is None) == (c["kind"] == "sing")
         assert len(c["points"][0]) == 2
+    # float traces, their certified points proved (issue 18's evidence)
+    assert d["evidence"] == "numerical" and section.evidence == "numerical"
+    for t, c in zip(d["traced"], section.curves, strict=True):
+        assert t["evidence"] == "numerical" == c.to_dict()["evidence"]
+        assert t["certified_sample"] and all(
+            s["evidence"] == ("proved" if s["certified"] else "numerical")
+            for s in t["certified_sample"])
+        assert t["types_evidence"] == "numerical"
+        assert np.array_equal(np.array(c.to_dict()["points"]), c.points)
 
 
 def test_bad_input():
@@ -162,13 +167,14 @@ def test_no_path_between_the_two_solutions_of_section_III_A_2():
     fold. ik_path proves no path exists; independently, the float64 determinants have opposite
     signs, and the arclength branch of solution 1 reaches solution 2 only through a sign change
     of det J_IK at its fold."""
-    from sagedu.analyses._workspace import ik_path
-    from sagedu.continuation._continuation import follow_arclength
+    from sagedu.analyses._paths import ik_path
+    from sagedu.continuation._arclength import follow_arclength
     from sagedu.paper._paper import MARIONET_POSE
 
     robot = robots.marionet_crane()
     ans = ik_path(robot, MARIONET_POSE, 1, 2)
     assert ans.exists is False and "no path" in ans.reason
+    assert ans.evidence == "proved" and ans.to_dict()["evidence"] == "proved"
     dets = [np.linalg.det(s.system.jacobian(s.u)) for s in ans.solutions]
     assert list(np.sign(dets).astype(int)) == ans.signs
     s1, s2 = ans.solutions
@@ -184,7 +190,7 @@ def test_no_path_between_the_two_solutions_of_section_III_A_2():
 
 
 def test_path_bad_input():
-    from sagedu.analyses._workspace import ik_path
+    from sagedu.analyses._paths import ik_path
     from sagedu.paper._paper import MARIONET_POSE
 
     with pytest.raises(InvalidInputError, match="does not exist"):
@@ -202,6 +208,7 @@ def test_cli_path_json(capsys):
                  "--to", "2", "--json", "-q"]) == 1
     d = json.loads(capsys.readouterr().out)
     assert d["exists"] is False and sorted(d["signs"]) == [-1, 1] and len(d["solutions"]) == 2
+    assert d["evidence"] == "proved"
 
 
 def test_cli_workspace_errors(capsys):
@@ -219,7 +226,8 @@ def test_cli_workspace_errors(capsys):
 def test_combined_system_derivatives(section):
     """The square combined system's Jacobian and second derivatives against central
     differences (of its residual and of its Jacobian), at a point of the sing curve."""
-    from sagedu.analyses._workspace import CombinedSystem, full_system
+    from sagedu.analyses._curve_systems import CombinedSystem
+    from sagedu.systems._augmented import full_system
 
     c = next(c for c in section.curves if c.kind == "sing")
     y, v = c.system.split(c.w[len(c.w) // 2])
@@ -254,11 +262,12 @@ def test_combined_system_derivatives(section):
 def test_no_combined_singularity_on_the_sing_curves(section):
     """No sign change of det J_FK along the fold curves of the box; independently, the smallest
     singular value of the scaled J_FK (classify's SVD) stays far from 0 at sampled points."""
+    from sagedu.analyses._combined import combined_singularities
     from sagedu.analyses._singularity import classify
-    from sagedu.analyses._workspace import combined_singularities
 
     search = combined_singularities(section)
     assert search.brackets == 0 and not search.found
+    assert search.evidence == "searched" and search.to_dict()["evidence"] == "searched"
     sing = [c for c in section.curves if c.kind == "sing"]
     assert len(search.extent) == len(sing)
     for c in sing:
@@ -271,7 +280,7 @@ def test_no_combined_singularity_on_the_sing_curves(section):
 
 @pytest.mark.slow
 def test_planes_on_dask_match_in_process():
-    from sagedu.analyses._workspace import cross_sections
+    from sagedu.analyses._cross_sections import cross_sections
 
     robot = robots.marionet_crane()
     box = (1.15, 1.25, 11.78, 11.88)
@@ -323,7 +332,7 @@ def test_cli_workspace_json(capsys):
 
 
 def test_interrupt_returns_the_curves_traced(monkeypatch):
-    import sagedu.analyses._workspace as ws
+    import sagedu.analyses._cross_sections as ws
     from sagedu.errors import Interrupted
 
     real = ws.trace_curve
@@ -385,8 +394,8 @@ def test_search_path_returns_a_checked_path():
     returns (certified by certify_path) passes the independent check above."""
     import math
 
+    from sagedu.analyses._paths import certify_path, scaled_conditioning, search_path
     from sagedu.analyses._solutions import ik_solutions
-    from sagedu.analyses._workspace import certify_path, scaled_conditioning, search_path
     from sagedu.paper._paper import MARIONET_POSE
 
     robot = robots.marionet_crane()
@@ -396,6 +405,7 @@ def test_search_path_returns_a_checked_path():
     assert hit == 0 and not region["interrupted"] and region["edges"] >= 2
     path = certify_path(s.system, "z", steps)
     assert sum(p["node"] for p in path) >= 3
+    assert all(p["evidence"] == "proved" for p in path)  # certified, the sign proved
     assert np.allclose(path[0]["pose"], path[-1]["pose"]) and path[0]["node"]
     _check_path(robot, path, sign, 0.05)
     # the conditioning is that of sagedu.analyses._singularity.singular_values at 30 digits
@@ -424,6 +434,7 @@ def test_same_sign_pair_is_searched_not_proved(capsys):
     d = json.loads(capsys.readouterr().out)
     assert code == 1 and d["signs"] == [1, 1]
     assert d["exists"] is None and d["path"] == [] and d["closest_approach"] is None
+    assert d["evidence"] == "searched"
     assert "no path within the searched region" in d["reason"] and "not a proof" in d["reason"]
     assert d["region"]["box"]["x"] == pytest.approx([1.096, 1.296])
     assert d["region"]["box"]["y"] == pytest.approx([11.73, 11.93])
@@ -435,7 +446,7 @@ def test_path_search_interrupted():
     stops ik_path with Interrupted carrying the undecided answer and the region searched."""
     import math
 
-    from sagedu.analyses._workspace import ik_path
+    from sagedu.analyses._paths import ik_path
     from sagedu.errors import Interrupted
     from sagedu.paper._paper import MARIONET_POSE
 

@@ -88,6 +88,9 @@ def test_path_found_around_a_cusp_within_the_limits(found):
     code, d = found
     assert code == 0 and d["exists"] is True and d["signs"] == [1, 1]
     assert "cusp" in d["reason"] and d["region"]["cusps"]["found"] is not None
+    # the float walk between the points is numerical; each certified point is proved
+    assert d["evidence"] == "numerical" and "numerical for the float walk" in d["reason"]
+    assert all(p["evidence"] == "proved" for p in d["path"])
     s1, s3 = d["solutions"]
     # two distinct solutions at one pose
     assert max(abs(a - b) for a, b in zip(s1["L0"], s3["L0"], strict=True)) > 1.0
@@ -127,11 +130,12 @@ def test_closest_approach_recomputed(found):
 def test_the_grid_alone_does_not_join_them():
     """Without the cusp loops the same grid does not reach solution 3 (the wedge is far
     thinner than the spacing): the answer is undecided, not a proof."""
-    from sagedu.analyses._workspace import ik_path
+    from sagedu.analyses._paths import ik_path
 
     ans = ik_path(robots.marionet_crane(), [3.532, 7.1587, 1], 1, 3, spacing=0.01, radius=1,
                   cusps=False)
     assert ans.exists is None and "not a proof" in ans.reason and "cusps" not in ans.region
+    assert ans.evidence == "searched"
 
 
 @pytest.mark.slow
@@ -151,13 +155,10 @@ def test_fold_cusps_locates_the_cusp_and_its_wedge():
     same point as the fine trace of the README to 1e-7 m; the state there is a fold (scaled
     J_IK singular to float64 precision), and complete IK searches 3 mm from it confirm the
     wedge: along the axis 3 solutions (signs +, -, +), behind the point 1."""
+    from sagedu.analyses._cross_sections import cross_section
+    from sagedu.analyses._cusps import fold_cusps
+    from sagedu.analyses._paths import det_J_IK_sign, scaled_conditioning
     from sagedu.analyses._solutions import ik_solutions
-    from sagedu.analyses._workspace import (
-        cross_section,
-        det_J_IK_sign,
-        fold_cusps,
-        scaled_conditioning,
-    )
 
     robot = robots.marionet_crane()
     sec = cross_section(robot, "z=1", (3.52, 3.545, 7.145, 7.17), reference=(3.532, 7.1587),

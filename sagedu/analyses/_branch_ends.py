@@ -62,7 +62,8 @@ import mpmath
 import numpy as np
 
 from sagedu.analyses._singularity import Fold, locate_fold
-from sagedu.continuation._continuation import Branch, crossings, follow_arclength
+from sagedu.continuation._arclength import follow_arclength
+from sagedu.continuation._continuation import Branch, crossings
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from sagedu.numbers._backend import MPMATH

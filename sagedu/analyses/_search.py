@@ -736,7 +736,7 @@ def hop_branches(solution, *, lengths: Sequence[int] | None = None, max_folds: i
         Converged unknown vectors at the original lengths (not certified; see
         :func:`merge_root`).
     """
-    from sagedu.continuation._continuation import follow_arclength
+    from sagedu.continuation._arclength import follow_arclength
 
     system = solution.system
     L0 = np.asarray(system.L0, dtype=float)

@@ -520,7 +520,7 @@ def _fold(args: argparse.Namespace) -> int:
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
     from sagedu.analyses._singularity import locate_fold
     from sagedu.analyses._solutions import ik_solutions
-    from sagedu.continuation._continuation import follow_arclength
+    from sagedu.continuation._arclength import follow_arclength
     from sagedu.errors import InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
 
@@ -821,8 +821,9 @@ def _add_reproduce(subparsers: argparse._SubParsersAction) -> None:
 
 def _workspace(args: argparse.Namespace) -> int:
     """``sagedu workspace``: the boundary curves of a cross-section (Fig. 4 right)."""
-    from sagedu.analyses._workspace import Plane, cross_section
+    from sagedu.analyses._cross_sections import cross_section
     from sagedu.model.robots import load
+    from sagedu.systems._augmented import Plane
 
     robot = load(args.robot)
     plane = Plane.parse(args.plane)
@@ -872,7 +873,7 @@ def _workspace_report(args: argparse.Namespace, cx) -> int:
 
 def _path(args: argparse.Namespace) -> int:
     """``sagedu path``: can two IK solutions be joined without crossing a singularity?"""
-    from sagedu.analyses._workspace import ik_path
+    from sagedu.analyses._paths import ik_path
     from sagedu.model.robots import load
 
     robot = load(args.robot)

@@ -33,7 +33,8 @@ import numpy as np
 import sagedu.model.robots as robots
 from sagedu.analyses._singularity import Fold, locate_fold
 from sagedu.analyses._solutions import Solution, SolutionSet, ik_solutions
-from sagedu.continuation._continuation import Branch, follow_arclength
+from sagedu.continuation._arclength import follow_arclength
+from sagedu.continuation._continuation import Branch
 from sagedu.errors import ConvergenceError, InvalidInputError, NoSolutionError
 from sagedu.model._cable import irvine, irvine_jacobian
 from sagedu.model._kinematics import cable_geometry
@@ -756,7 +757,7 @@ def cogiro_combined_search(short: bool = False, cache: bool = True, progress=Fal
     >>> search.found[0]["type"], search.found[0]["ranks"]["J_IK"]  # doctest: +SKIP
     (['full FK'], 22)
     """
-    from sagedu.analyses._fk_curves import combined_search
+    from sagedu.analyses._combined import combined_search
     from sagedu.memo import cached
 
     study = cogiro_fk_study(short=short, cache=cache)

@@ -279,7 +279,7 @@ def figures(out_dir) -> list[Path]:
     figure_3(branches, paths[0])
     figure_4(branches, paths[1])
     import sagedu.model.robots as robots
-    from sagedu.analyses._workspace import cross_section
+    from sagedu.analyses._cross_sections import cross_section
     from sagedu.paper._paper import MARIONET_POSE, MARIONET_SECTION_BOX
 
     section = cross_section(robots.marionet_crane(), "z=2", MARIONET_SECTION_BOX,

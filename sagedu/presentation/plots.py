@@ -777,7 +777,7 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     --------
     >>> from types import SimpleNamespace
     >>> from matplotlib.figure import Figure
-    >>> from sagedu.analyses import Plane
+    >>> from sagedu.systems import Plane
     >>> curve = SimpleNamespace(kind="sing", cable=None, points=np.array([[0, 0], [1, 1.0]]))
     >>> sec = SimpleNamespace(curves=[curve], plane=Plane.parse("z=2"), max_length=25.0,
     ...     pieces=[{"curve": 0, "start": 0, "stop": 1, "branch": "+-", "active": True}],

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import ipywidgets as w
 
-from sagedu.analyses._workspace import cross_section
+from sagedu.analyses._cross_sections import cross_section
 from sagedu.model.robots import marionet_crane
 from sagedu.paper._paper import MARIONET_POSE, MARIONET_SECTION_BOX
 from sagedu.presentation.plots import plot_cross_section
