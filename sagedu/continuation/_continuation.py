@@ -155,6 +155,7 @@ class Branch:
     A few pseudo-arclength steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose
     of section III.A.2:
 
+    >>> from sagedu.continuation import follow_arclength
     >>> from sagedu.paper import marionet_ik
     >>> robot, ik, u = marionet_ik()
     >>> branch = follow_arclength(ik, u, "x", h=0.01, max_steps=3)
