@@ -132,7 +132,6 @@ def test_reproduce_unknown_section_is_an_error(capsys):
 
 def test_figures_writes_the_papers_figures(capsys, tmp_path, monkeypatch):
     import sagedu.paper.figures
-
     from sagedu.paper._paper import cogiro_fk_study
 
     # Fig. 5 and 6 from the short form of section IV's experiment (the whole one takes

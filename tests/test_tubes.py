@@ -8,9 +8,9 @@ import mpmath
 import numpy as np
 import pytest
 from _helpers_solvers import marionet_solution, mp_newton
-from sagedu.continuation._tubes import follow_tubes
 
 import sagedu
+from sagedu.continuation._tubes import follow_tubes
 
 
 @pytest.fixture(scope="module")

@@ -62,7 +62,8 @@ import mpmath
 import numpy as np
 
 from sagedu.analyses._singularity import Fold, locate_fold
-from sagedu.continuation._continuation import Branch, crossings, follow_arclength
+from sagedu.continuation._arclength import follow_arclength
+from sagedu.continuation._continuation import Branch, crossings
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
 from sagedu.numbers._backend import MPMATH
@@ -684,7 +685,7 @@ def _follow_one(index: int, sol, system: System, param: str, direction: int, bou
                 known: list, *, dps: int, max_folds: int, perturb: bool, seed: int,
                 h: float, h_max: float, max_steps: int) -> BranchEnd:
     """One starting solution's branch to its end (see :func:`follow_to_ends`)."""
-    from sagedu.analyses._search import merge_root
+    from sagedu.analyses._solutions import merge_root
 
     start_value = float(system.parameter_value(param))
     # one turn more than max_folds stops the following: after its last allowed fold the

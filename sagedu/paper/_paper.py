@@ -34,7 +34,8 @@ import sagedu.model.robots as robots
 from sagedu.analyses._ik_search import ik_solutions
 from sagedu.analyses._singularity import Fold, locate_fold
 from sagedu.analyses._solutions import Solution, SolutionSet
-from sagedu.continuation._continuation import Branch, follow_arclength
+from sagedu.continuation._arclength import follow_arclength
+from sagedu.continuation._continuation import Branch
 from sagedu.errors import ConvergenceError, InvalidInputError, NoSolutionError
 from sagedu.model._cable import irvine, irvine_jacobian
 from sagedu.model._kinematics import cable_geometry
@@ -757,7 +758,7 @@ def cogiro_combined_search(short: bool = False, cache: bool = True, progress=Fal
     >>> search.found[0]["type"], search.found[0]["ranks"]["J_IK"]  # doctest: +SKIP
     (['full FK'], 22)
     """
-    from sagedu.analyses._fk_curves import combined_search
+    from sagedu.analyses._combined import combined_search
     from sagedu.memo import cached
 
     study = cogiro_fk_study(short=short, cache=cache)

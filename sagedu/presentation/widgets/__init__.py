@@ -1,17 +1,17 @@
 """Interactive widgets for the notebooks (ipywidgets), one module per notebook app.
 
-* :mod:`~sagedu.presentation.widgets` -- notebook 01: :func:`cable_explorer`, one sagging cable;
-* :mod:`~sagedu.presentation.widgets` -- notebook 02: :func:`kinematics_explorer`, the IK
+* ``_cable`` -- notebook 01: :func:`cable_explorer`, one sagging cable;
+* ``_kinematics`` -- notebook 02: :func:`kinematics_explorer`, the IK
   solutions of a robot followed while sliders move the pose;
-* :mod:`~sagedu.presentation.widgets` -- notebook 03: :func:`symmetric_explorer`, the symmetric
+* ``_symmetric`` -- notebook 03: :func:`symmetric_explorer`, the symmetric
   robot of section III.A.1 near its parallel-robot singularity;
-* :mod:`~sagedu.presentation.widgets` -- notebook 04: :func:`marionet_fold_explorer`,
+* ``_marionet_fold`` -- notebook 04: :func:`marionet_fold_explorer`,
   MARIONET-CRANE's two IK branches and their fold (section III.A.2);
-* :mod:`~sagedu.presentation.widgets` -- notebook 06: :func:`cogiro_fold_explorer`, COGIRO's
+* ``_cogiro_fold`` -- notebook 06: :func:`cogiro_fold_explorer`, COGIRO's
   FK branches along ``L0^1`` and their folds (section IV.A);
-* :mod:`~sagedu.presentation.widgets` -- notebook 07: :func:`workspace_explorer`, a cross-section
+* ``_workspace`` -- notebook 07: :func:`workspace_explorer`, a cross-section
   of the workspace (Fig. 4 right) with sliders on the plane's height and the length limit;
-* :mod:`~sagedu.presentation.widgets` -- what they share (rendering, tables, warm-started moves).
+* ``_common`` -- what they share (rendering, tables, warm-started moves).
 
 Figures are plain :class:`matplotlib.figure.Figure` objects rendered to PNG into an
 :class:`ipywidgets.Image`, so that the apps work with any matplotlib backend and their
