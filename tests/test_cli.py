@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import sagedu
-from sagedu.cli._cli import main
+from sagedu.cli import main
 from sagedu.model.robots import PRESETS
 
 

@@ -23,7 +23,7 @@ import pytest
 
 import sagedu
 import sagedu.model.robots as robots
-from sagedu.cli._cli import main
+from sagedu.cli import main
 from sagedu.errors import FloatOverflowError, Interrupted, InvalidInputError
 
 POSE = ["1.196", "11.83", "2"]
@@ -411,8 +411,13 @@ def test_item12_reproduce_interrupted_prints_the_rows_done_and_exits_130(capsys,
     assert err.endswith("sagedu: interrupted\n") and "Traceback" not in err
 
 
-def _spawn(*argv):
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+def _spawn(*argv, **more_env):
+    """``python -m sagedu ARGV`` in a subprocess that does not depend on the machine's speed
+    or on what earlier runs cached: its status line from the start, a line every 0.1 s
+    (SAGEDU_PROGRESS_DELAY, SAGEDU_PROGRESS_INTERVAL), and no results loaded from the cache
+    (SAGEDU_MEMO=0: the work a test interrupts is done, not loaded in milliseconds)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", SAGEDU_PROGRESS_DELAY="0",
+               SAGEDU_PROGRESS_INTERVAL="0.1", SAGEDU_MEMO="0", **more_env)
     # a shell's background job (`pytest ... &`) starts with SIGINT ignored, and Python then
     # installs no KeyboardInterrupt handler: give the child the default, as in a terminal
     return subprocess.Popen([sys.executable, "-m", "sagedu", *argv], cwd=ROOT, env=env,
@@ -453,8 +458,14 @@ def test_items12_13_sigint_during_fk_stops_it_and_exits_130():
 
 
 def test_items12_13_sigint_during_reproduce_prints_completed_rows():
-    """reproduce reports rows done of rows; Ctrl-C after section III.A.1 prints its rows."""
-    proc = _spawn("reproduce", "--only", "III")
+    """reproduce reports rows done of rows; Ctrl-C after section III.A.1 prints its rows.
+
+    Section III.A.2 runs on the numpy path (SAGEDU_JIT=0) and computes its branches afresh
+    (SAGEDU_MEMO=0): some ten seconds of work after the line "2 of 7 rows done", on any
+    machine, however warm its caches (with its results cached it ended in about 2 s, inside
+    the default 2 s of silence of the status line, and the test never saw a line to stop on).
+    """
+    proc = _spawn("reproduce", "--only", "III", SAGEDU_JIT="0")
     _wait_for(proc, "2 of 7 rows done")
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
@@ -494,7 +505,7 @@ def test_item13_quiet_turns_progress_off():
 
 
 def _subparser(cmd):
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.choices and cmd in a.choices)
@@ -532,7 +543,7 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
     import re
     import shlex
 
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     text = (ROOT / "README.md").read_text()
     block = text.split("## Command line", 1)[1].split("```", 2)[1]
@@ -550,7 +561,7 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
                                             (("--no-hop",), False)])
 def test_fk_hop_has_three_states(flags, hop):
     """fk's branch hopping: automatic unless --hop (always) or --no-hop (never) is given."""
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
     assert args.hop is hop

@@ -1,6 +1,6 @@
 """The solver commands of the ``sagedu`` CLI: ik, fk, fold, reproduce, figures.
 
-Each test runs :func:`sagedu.cli._cli.main` in-process and reads what it printed, as a user of the
+Each test runs :func:`sagedu.cli.main` in-process and reads what it printed, as a user of the
 command would. The numbers checked are those of the paper's section III.A (MARIONET-CRANE at
 (1.196, 11.83, 2), R = I) and are explained in tests/test_singularity.py; here they show that
 the command reports them.
@@ -14,7 +14,7 @@ import mpmath
 import pytest
 from _helpers_solvers import marionet_independent_fold
 
-from sagedu.cli._cli import main
+from sagedu.cli import main
 
 POSE = ["1.196", "11.83", "2"]
 
@@ -132,7 +132,6 @@ def test_reproduce_unknown_section_is_an_error(capsys):
 
 def test_figures_writes_the_papers_figures(capsys, tmp_path, monkeypatch):
     import sagedu.paper.figures
-
     from sagedu.paper._paper import cogiro_fk_study
 
     # Fig. 5 and 6 from the short form of section IV's experiment (the whole one takes

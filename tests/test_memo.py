@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -89,3 +91,79 @@ def test_an_input_loaded_from_the_cache_gives_the_same_key():
     # and the inputs still count: another robot is another key
     assert memo.key(_square_sum, (fresh,), {"robot": robot.replace(suspended=True)}) != \
         memo.key(_square_sum, (fresh,), {"robot": follow_robot})
+
+
+# ------------------------------------------------------------------ what the key covers
+
+
+def test_the_key_covers_the_data_files_the_libraries_dps_and_the_float64_path():
+    import sagedu.memo as m
+
+    assert set(m.LIBRARIES) == {"numpy", "mpmath", "python-flint", "sympy", "numba"}
+    assert set(m.inputs()) == {"package", "dps", "jit"}
+
+
+def test_an_edited_preset_in_a_copy_of_the_package_is_recomputed(tmp_path):
+    """The stale case of issue 18: a result keyed by a preset's *name* (``load("cogiro")``)
+    computed, the preset's file edited, the same call again. In a copy of the package (the
+    real one is not touched), in fresh processes sharing one result cache: the second call
+    loads, the call after the edit computes anew (a new key) and sees the edited mass."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    src = Path(memo.__file__).resolve().parent
+    pkg = tmp_path / "pkg"
+    shutil.copytree(src, pkg / "sagedu", ignore=shutil.ignore_patterns("__pycache__"))
+    cache = tmp_path / "cache"
+    code = ("import sagedu.memo as m, sagedu.model.robots as r; "
+            "print('KEY', m.key(r.load, ('cogiro',), {})); "
+            "print('MASS', m.cached(r.load, 'cogiro').mass)")
+
+    def run():
+        env = {k: v for k, v in os.environ.items() if k not in ("SAGEDU_MEMO", "PYTHONPATH")}
+        env.update(PYTHONPATH=str(pkg), SAGEDU_CACHE=str(cache))
+        out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=300, check=True).stdout
+        lines = dict(line.split(" ", 1) for line in out.splitlines()
+                     if line.startswith(("KEY", "MASS")))
+        return lines["KEY"], float(lines["MASS"]), "loaded from" in out
+
+    key1, mass1, loaded1 = run()
+    key2, mass2, loaded2 = run()
+    assert (key2, mass2) == (key1, mass1) == (key1, 100.0) and not loaded1 and loaded2
+    preset = pkg / "sagedu" / "data" / "cogiro.toml"
+    text = preset.read_text()
+    assert "mass = 100.0\n" in text
+    preset.write_text(text.replace("mass = 100.0\n", "mass = 120.0\n", 1))
+    key3, mass3, loaded3 = run()
+    assert key3 != key1 and mass3 == 120.0 and not loaded3
+
+
+def test_another_precision_is_another_key():
+    import mpmath
+
+    a = np.arange(3.0)
+    k = memo.key(_square_sum, (a,), {})
+    with mpmath.workdps(mpmath.mp.dps + 10):
+        assert memo.key(_square_sum, (a,), {}) != k
+    assert memo.key(_square_sum, (a,), {}) == k
+
+
+@pytest.mark.parametrize("off", ["0", "false", "off"])
+def test_the_float64_path_is_part_of_the_key(monkeypatch, off):
+    """SAGEDU_JIT=0 (the numpy path) and the compiled path give results that may differ in
+    their last bits: not one key (where numba is absent both are the numpy path)."""
+    import importlib.util
+
+    a = np.arange(3.0)
+    monkeypatch.setenv("SAGEDU_JIT", "1")
+    on = memo.key(_square_sum, (a,), {})
+    monkeypatch.setenv("SAGEDU_JIT", off)
+    numpy_path = memo.key(_square_sum, (a,), {})
+    assert memo.inputs()["jit"] == "numpy"
+    if importlib.util.find_spec("numba") is not None:
+        assert numpy_path != on
+    else:  # pragma: no cover - numba is a dependency
+        assert numpy_path == on

@@ -324,7 +324,8 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
                             suspended: bool = False, param: str = "L0_1", direction: int = -1,
                             bounds: tuple[float, float] | None = None, dps: int = 40,
                             max_folds: int = 4, perturb: bool = True, seed: int = 0,
-                            solutions=None, cache: bool = True, progress=None):
+                            solutions=None, h: float | None = None, cache: bool = True,
+                            progress=None):
     """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
 
     Every FK solution at the lengths ``L0`` (the complete search, :func:`sagedu.fk_search`,
@@ -353,7 +354,10 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
         As :func:`sagedu.analyses.follow_to_ends` (the paper: ``L0_1``, decreasing, down
         to 0.1).
     solutions : sequence of Solution, optional
-        The starting FK solutions (default: the search's).
+        The starting FK solutions (default: the search's; ``sagedu fold --L0`` gives its own
+        search's, made with ``--above-anchors`` or not).
+    h : float, optional
+        The initial arclength step (default :func:`sagedu.analyses.follow_to_ends`'s).
     cache : bool
         Keep and reuse the results on disk (:mod:`sagedu.memo`; ``SAGEDU_MEMO=0`` turns it
         off everywhere). A ``progress`` callback does not pickle: with one, the following is
@@ -386,6 +390,8 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     follow_robot = rob if suspended else rob.replace(suspended=False)
     options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
                "robot": follow_robot}
+    if h is not None:
+        options["h"] = h
     if cache and progress is None:
         return cached(follow_to_ends, solutions, param, direction, bounds, **options)
     return follow_to_ends(solutions, param, direction, bounds, progress=progress, **options)

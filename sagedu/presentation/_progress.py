@@ -9,16 +9,37 @@ knows more (rows done, starts tried, solutions found); a background thread print
 
 Nothing is printed during the first ``delay`` seconds, so that short commands stay silent.
 The thread only reads the status string: the computation never waits for it.
+
+Two environment variables set the defaults (an explicit argument wins): ``SAGEDU_PROGRESS_DELAY``
+(seconds, default 2) and ``SAGEDU_PROGRESS_INTERVAL`` (seconds between lines when not on a
+terminal, default 5). A test that waits for a status line sets them to 0 and a fraction of a
+second, so that it sees the line however fast the machine and however warm its caches.
 """
 
 from __future__ import annotations
 
+import math
+import os
 import sys
 import threading
 import time
 from typing import TextIO
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "env_seconds"]
+
+
+def env_seconds(name: str, default: float) -> float:
+    """The number of seconds in the environment variable ``name`` (finite, >= 0), else
+    ``default`` (also when it is not a number: progress lines never stop a command).
+
+    >>> env_seconds("SAGEDU_NO_SUCH_VARIABLE", 2.0)
+    2.0
+    """
+    try:
+        v = float(os.environ.get(name, ""))
+    except ValueError:
+        return default
+    return v if math.isfinite(v) and v >= 0 else default
 
 
 class Progress:
@@ -30,15 +51,15 @@ class Progress:
         What runs (the command), printed before the status.
     enabled : bool
         ``False`` (``--quiet``) prints nothing at all.
-    delay : float
-        Seconds before the first print.
+    delay : float, optional
+        Seconds before the first print (default ``$SAGEDU_PROGRESS_DELAY``, else 2).
     interval : float, optional
-        Seconds between lines when ``stream`` is not a terminal (default 5); on a terminal
-        the line is redrawn every 0.25 s.
+        Seconds between lines when ``stream`` is not a terminal (default
+        ``$SAGEDU_PROGRESS_INTERVAL``, else 5); on a terminal the line is redrawn every 0.25 s.
     """
 
     def __init__(self, desc: str, enabled: bool = True, stream: TextIO | None = None,
-                 delay: float = 2.0, interval: float | None = None):
+                 delay: float | None = None, interval: float | None = None) -> None:
         self.desc = desc
         self.enabled = enabled
         self.stream = sys.stderr if stream is None else stream
@@ -46,8 +67,10 @@ class Progress:
             self.tty = bool(self.stream.isatty())
         except (AttributeError, ValueError):
             self.tty = False
-        self.delay = delay
-        self.interval = (0.25 if self.tty else 5.0) if interval is None else interval
+        self.delay = env_seconds("SAGEDU_PROGRESS_DELAY", 2.0) if delay is None else delay
+        if interval is None:
+            interval = 0.25 if self.tty else env_seconds("SAGEDU_PROGRESS_INTERVAL", 5.0)
+        self.interval = interval
         self.status = "starting"
         self.t0 = time.perf_counter()
         self._lock = threading.Lock()

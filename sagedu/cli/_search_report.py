@@ -1,0 +1,106 @@
+"""A search's solutions on the command line (``sagedu ik`` and ``sagedu fk``): a status line
+while it runs, then a table with each certificate and its evidence, or one JSON object."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import Any
+
+from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
+
+__all__ = ["run_search", "report", "solutions_table", "evidence_of"]
+
+#: Printed under the table: what the numbers are.
+_LEGEND = ("h: the Kantorovich quantity beta*eta*gamma (a root is proved within the radius "
+           "when h <= 1/2); radius: of the existence ball, in the scaled max norm (relative "
+           "for lengths and forces). Forces: (Fx, Fz) applied by the platform on each cable at "
+           "B, in the cable's frame (x horizontal from A, z up), N; L0: unstretched lengths, "
+           "m; pose: m and rad.")
+
+
+def evidence_of(obj: Any, fallback: str) -> str:
+    """The ``evidence`` a result object states (:mod:`sagedu.evidence`), else ``fallback``
+    (what its certificate says: a result object without the attribute)."""
+    label = getattr(obj, "evidence", None)
+    return fallback if label is None else str(label)
+
+
+def _state_lines(st: dict, kind: str) -> list[str]:
+    lines = []
+    if kind == "FK":
+        q = st["pose"]
+        lines.append("  pose x y z (m) roll pitch yaw (rad): "
+                     + " ".join(f"{v:.10g}" for v in q))
+    lines.append("  L0 (m): " + " ".join(f"{v:.10g}" for v in st["L0"]))
+    lines.append("  Fx (N): " + " ".join(f"{v:.6g}" for v in st["Fx"]))
+    lines.append("  Fz (N): " + " ".join(f"{v:.6g}" for v in st["Fz"]))
+    return lines
+
+
+def solutions_table(sols: Any, kind: str) -> str:
+    """Plain-text listing of IK or FK solutions with their certificates and evidence."""
+    lines = []
+    for k, s in enumerate(sols, start=1):
+        c = s.certificate
+        ev = evidence_of(s, "proved" if c.certified else "numerical")
+        lines.append(f"solution {k}: certified {c.certified} (h = {c.h:.2e}, radius "
+                     f"{c.existence_radius:.1e}, {c.digits} digits); {evidence_words(ev)}")
+        lines += _state_lines(s.state, kind)
+    for k, s in enumerate(getattr(sols, "singular", ()), start=1):
+        c = s.classification
+        ev = evidence_of(s, "numerical")
+        lines.append(f"singular solution {k}: NOT certified (rank J = {c.rank_J}, rank "
+                     f"J_{kind} = {s.rank} of {s.n_unknowns}; residual {s.residual_norm:.1e}): "
+                     f"{s.reason}; {evidence_words(ev)}")
+        lines += _state_lines(s.state, kind)
+    if len(sols) or sols.singular:
+        lines.append(_LEGEND)
+    return "\n".join(lines)
+
+
+def run_search(args: argparse.Namespace, robot: Any, kind: str,
+               run: Callable[[Callable[[Any], None]], Any], where: str = "") -> int:
+    """Run a search with a status line; print its report, also the part found before
+    Ctrl-C."""
+    with progress(args, f"sagedu {kind.lower()}") as bar:
+        sols = interruptible(bar, lambda part: report(args, robot, part, kind, where),
+                             lambda: run(search_status(bar, f"{kind} search")))
+    return report(args, robot, sols, kind, where)
+
+
+def _completeness_json(sols: Any) -> dict:
+    """The complete search's statistics for ``--json`` (nothing for the IK search)."""
+    if not sols.hits:
+        return {}
+    return {"coverage": sols.coverage, "estimated_total": sols.estimated_total}
+
+
+def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: str = "") -> int:
+    """Print a search's solutions as JSON (``--json``) or as a table."""
+    stopped = sols.stopped + (" (partial result)" if sols.partial else "")
+    if args.json:
+        entries = [s.to_dict() for s in sols]
+        if sols.hits:  # the complete search's statistics, per solution
+            for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
+                d.update(hits=h, first_found=f)
+        print_json({"robot": robot.name, "solutions": entries,
+                    "singular_solutions": [s.to_dict() for s in sols.singular],
+                    "singular_starts": sols.singular_starts,
+                    "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
+                    "partial": sols.partial, **_completeness_json(sols)})
+    else:
+        sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
+                f"not certified ({sols.singular_starts} starts reached one)"
+                if sols.singular else "")
+        print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
+              f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
+        if sols.hits:
+            print(f"completeness: Good-Turing coverage {sols.coverage:.4f}, Chao1 estimate "
+                  f"{sols.estimated_total:.1f} solutions; hits per solution "
+                  f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
+                  "by branch hopping)")
+        table = solutions_table(sols, kind)
+        if table:
+            print(table)
+    return 0

@@ -1,0 +1,89 @@
+"""``sagedu workspace ROBOT --box ...``: the curves bounding a cross-section of the workspace
+(paper Fig. 4 right, :func:`sagedu.analyses.cross_section`)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from sagedu.cli._common import (
+    add_json,
+    add_length_limit,
+    add_seed,
+    command,
+    evidence_words,
+    finite_arg,
+    print_json,
+    reported,
+)
+
+__all__ = ["add"]
+
+
+def _workspace(args: argparse.Namespace) -> int:
+    """``sagedu workspace``: the boundary curves of a cross-section (Fig. 4 right)."""
+    from sagedu.analyses._workspace import Plane, cross_section
+    from sagedu.model.robots import load
+
+    robot = load(args.robot)
+    plane = Plane.parse(args.plane)
+    limit = math.inf if args.no_limit else (args.max_length or robot.max_length)
+    return reported(args, "sagedu workspace", _workspace_report, lambda status: cross_section(
+        robot, plane, args.box, limit, reference=args.reference, scan=args.scan,
+        seed=args.seed, progress=status))
+
+
+def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
+    import numpy as np
+
+    if args.json:
+        print_json(cx.to_dict())
+        return 0
+    a, b = cx.plane.coords
+    print(f"{cx.robot.name}, plane {cx.plane.fixed} = {cx.plane.value}, box {a} in "
+          f"[{cx.box[0]:g}, {cx.box[1]:g}], {b} in [{cx.box[2]:g}, {cx.box[3]:g}], "
+          f"limit {'none' if cx.max_length is None else f'{cx.max_length:g} m'}: "
+          f"{len(cx.curves)} curve(s), {cx.seconds:.1f} s")
+    for k, c in enumerate(cx.curves):
+        name = "sing" if c.kind == "sing" else f"L0_{c.cable} = {cx.max_length:g}"
+        certs = c.certificates.values()
+        ev = getattr(c, "evidence", None)
+        print(f"curve {k}: {name}, {len(c.w)} points, max residual "
+              f"{float(np.max(c.residuals)):.1e}, {sum(ct.certified for ct in certs)}/"
+              f"{len(certs)} sample points certified, types {sorted(set(c.types.values()))}, "
+              f"ends: {', '.join(c.stopped)}" + ("" if ev is None else f"; {evidence_words(ev)}"))
+        for e in c.events:
+            if e.kind != "box":
+                print(f"    {e.kind} at ({e.point[0]:.9f}, {e.point[1]:.9f}): {e.note}")
+    for p in cx.pieces:
+        c = cx.curves[p["curve"]]
+        P = c.points[p["start"]:p["stop"] + 1]
+        print(f"piece of curve {p['curve']}: branch {p['branch']}, "
+              f"{'bounds the region' if p['active'] else 'outside the limits'}, from "
+              f"({P[0, 0]:.6f}, {P[0, 1]:.6f}) to ({P[-1, 0]:.6f}, {P[-1, 1]:.6f})")
+    return 0
+
+
+def add(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``workspace`` command."""
+    ws = command(subparsers, "workspace",
+                 "trace a cross-section's singular and length-limit curves",
+                 "Trace the curves that bound a cross-section of the workspace in a plane "
+                 "(paper Fig. 4 right): fold curves (sing), where two IK branches meet, and "
+                 "length-limit curves L0_i = max_length, by pseudo-arclength, with events and "
+                 "a certified sample of points.", _workspace)
+    ws.add_argument("--plane", default="z=2", help="the fixed coordinate: x=V, y=V or z=V "
+                                                   "(default z=2; orientation R = I)")
+    ws.add_argument("--box", nargs=4, type=finite_arg, required=True,
+                    metavar=("AMIN", "AMAX", "BMIN", "BMAX"),
+                    help="the part of the plane, in its two free coordinates (m)")
+    ws.add_argument("--reference", nargs=2, type=finite_arg, metavar=("A", "B"),
+                    help="the anchor point whose IK solutions seed the curves (default: the "
+                         "box's centre)")
+    ws.add_argument("--scan", type=int, default=2,
+                    help="scan lines across the box that seed more curves (default 2)")
+    add_length_limit(ws)
+    add_seed(ws, "seed of the IK searches")
+    add_json(ws, ": curves (kind, cable, branch, active, points), traced (events, certified "
+                 "sample), reference")
