@@ -565,3 +565,55 @@ def test_fk_hop_has_three_states(flags, hop):
 
     args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
     assert args.hop is hop
+
+
+def _readme_code_lines() -> list[str]:
+    """Every line of every fenced code block of the README."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"^```[^\n]*\n(.*?)^```", text, flags=re.S | re.M)
+    return [line for b in blocks for line in b.splitlines()]
+
+
+def _sagedu_commands(line: str) -> list[list[str]]:
+    """The ``sagedu ...`` commands of a shell line (``a && b``, ``.venv/bin/sagedu``), as
+    argument lists without the program: a comment, a redirection and the optional parts in
+    brackets dropped."""
+    import re
+    import shlex
+
+    out = []
+    for part in line.split("&&"):
+        words = shlex.split(re.sub(r"\[[^\]]*\]", "", part.split("#")[0]))
+        if not words or Path(words[0]).name != "sagedu":
+            continue
+        if ">" in words:
+            words = words[:words.index(">")]
+        out.append(words[1:])
+    return out
+
+
+def test_every_readme_command_parses_and_every_benchmark_it_names_exists():
+    """Issue 18 point 6: each number of the README comes with the command that prints it, so
+    each command shown must be one the parser accepts as written (``--help``-level: parsed,
+    not run), and each benchmark script named must exist."""
+    import re
+
+    from sagedu.cli import build_parser
+
+    parser = build_parser()
+    commands = [argv for line in _readme_code_lines() for argv in _sagedu_commands(line)]
+    assert len(commands) >= 20
+    assert ["reproduce"] in commands and ["figures"] in commands  # the quick start's
+    for argv in commands:
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # pragma: no cover - the message names the command
+            raise AssertionError(f"README: 'sagedu {' '.join(argv)}' does not parse") from exc
+        assert callable(args.func), argv
+    text = (ROOT / "README.md").read_text()
+    scripts = set(re.findall(r"benchmarks/[\w.-]+\.py", text))
+    assert "benchmarks/combined_marionet.py" in scripts
+    missing = sorted(s for s in scripts if not (ROOT / s).is_file())
+    assert not missing, missing

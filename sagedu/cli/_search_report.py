@@ -8,6 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
+from sagedu.evidence import SEARCHED
 
 __all__ = ["run_search", "report", "solutions_table", "evidence_of"]
 
@@ -77,7 +78,11 @@ def _completeness_json(sols: Any) -> dict:
 
 
 def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: str = "") -> int:
-    """Print a search's solutions as JSON (``--json``) or as a table."""
+    """Print a search's solutions as JSON (``--json``) or as a table.
+
+    Each solution carries its own ``evidence`` (its ``to_dict()``); the list as a whole, "no
+    other solution", is what the search found within its budget: the top-level ``evidence``
+    is ``"searched"`` (:mod:`sagedu.evidence`), and the text says so in words."""
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
         entries = [s.to_dict() for s in sols]
@@ -88,7 +93,8 @@ def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: st
                     "singular_solutions": [s.to_dict() for s in sols.singular],
                     "singular_starts": sols.singular_starts,
                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
-                    "partial": sols.partial, **_completeness_json(sols)})
+                    "partial": sols.partial, **_completeness_json(sols),
+                    "evidence": SEARCHED})
     else:
         sing = (f" and {len(sols.singular)} singular solution(s), not isolated or multiple, "
                 f"not certified ({sols.singular_starts} starts reached one)"
@@ -100,6 +106,7 @@ def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: st
                   f"{sols.estimated_total:.1f} solutions; hits per solution "
                   f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
                   "by branch hopping)")
+        print(f"no other solution: {evidence_words(SEARCHED)}")
         table = solutions_table(sols, kind)
         if table:
             print(table)

@@ -43,6 +43,16 @@ import numpy as np
 import sagedu.model.robots as robots
 from sagedu.analyses._singularity import classify
 from sagedu.errors import InvalidInputError, NoSolutionError
+from sagedu.evidence import (
+    NUMERICAL,
+    PROVED,
+    PROVED_AT_POINT,
+    SEARCHED,
+    Evidence,
+    check,
+    describe,
+    weakest,
+)
 from sagedu.paper._paper import (
     COGIRO_L0,
     PAPER_TABLE_III,
@@ -97,12 +107,19 @@ class Row:
         Whether it agrees to the tolerance stated in ``note``.
     note : str
         How it was computed, and why that tolerance.
+    evidence : str
+        What the computed value rests on (:mod:`sagedu.evidence`), the weakest of its parts:
+        ``"proved"`` (a certified enclosure of the true object), ``"proved_at_point"`` (a
+        proof at a computed point only, e.g. the ranks at the symmetric pose of III.A.1, which
+        cannot be certified), ``"numerical"`` (a value evaluated in floating point) or
+        ``"searched"`` (a count: what a search found within its budget, no proof that nothing
+        is missing). Default ``"numerical"``: a row never claims more than it is given.
 
     Examples
     --------
     >>> row = Row("III.A.1.rank_J", "rank J", 3, 3, True, "scaled, tolerance 1e-10")
-    >>> row.to_dict()["computed"], row.agrees
-    (3, True)
+    >>> row.to_dict()["computed"], row.agrees, row.evidence
+    (3, True, 'numerical')
     """
 
     id: str
@@ -111,6 +128,10 @@ class Row:
     computed: object
     agrees: bool
     note: str
+    evidence: Evidence = NUMERICAL
+
+    def __post_init__(self) -> None:
+        check(self.evidence)
 
     def to_dict(self) -> dict:
         """The row as a JSON-ready dict (the CLI's ``reproduce --json``).
@@ -118,14 +139,41 @@ class Row:
         Returns
         -------
         dict
-            Keys ``id``, ``quantity``, ``paper``, ``computed``, ``agrees``, ``note``.
+            Keys ``id``, ``quantity``, ``paper``, ``computed``, ``agrees``, ``note``,
+            ``evidence``.
 
         Examples
         --------
         >>> list(Row("IV.A.L0_1", "L0_1", 10.48, 10.49, False, "").to_dict())
-        ['id', 'quantity', 'paper', 'computed', 'agrees', 'note']
+        ['id', 'quantity', 'paper', 'computed', 'agrees', 'note', 'evidence']
         """
         return asdict(self)
+
+
+# ------------------------------------------------------------------ evidence of a row
+
+
+def _label(obj, fallback: Evidence) -> Evidence:
+    """The label a result object states (its ``evidence``), else ``fallback``."""
+    own = getattr(obj, "evidence", None)
+    return fallback if own is None else check(own)
+
+
+def _classification_label(c) -> Evidence:
+    """A classification's label; without one, what ``confirmed`` guarantees: every rank
+    proved at least at the enclosure's centre (proved at a point), else numerical."""
+    if c is None:
+        return NUMERICAL
+    return _label(c, PROVED_AT_POINT if c.confirmed else NUMERICAL)
+
+
+def _fold_label(f, typed: bool = False) -> Evidence:
+    """A located fold's label (its location: proved when certified by Kantorovich); with
+    ``typed``, also its type's (the classification's), the weaker of the two."""
+    where = _label(f, PROVED if f.certified else NUMERICAL)
+    if not typed:
+        return where
+    return weakest(where, _classification_label(f.classification))
 
 
 # ------------------------------------------------------------------ III.A.1
@@ -144,11 +192,14 @@ def _rows_III_A_1(dps: int = 40) -> list[Row]:
             f"tolerance {c.tol:g}; proved (ball arithmetic): {_proofs_text(c)}; numerical: "
             f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}; "
             f"type: {c.type}")
+    # the symmetric pose's solution is not isolated: it cannot be certified, so whatever is
+    # proved there is proved at the computed point, not about the true solution
+    ev = weakest(PROVED_AT_POINT, _classification_label(c))
     return [
         Row("III.A.1.rank_J", "rank J at the symmetric pose", PAPER["III.A.1.rank_J"],
-            c.rank_J, c.rank_J == 3, note),
+            c.rank_J, c.rank_J == 3, note, ev),
         Row("III.A.1.rank_J_IK", "rank J_IK (18 x 18) at the symmetric pose",
-            PAPER["III.A.1.rank_J_IK"], c.rank_J_IK, c.rank_J_IK == 15, note),
+            PAPER["III.A.1.rank_J_IK"], c.rank_J_IK, c.rank_J_IK == 15, note, ev),
     ]
 
 
@@ -165,7 +216,8 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
     rows = [Row("III.A.2.ik_solutions", "IK solutions with L0 <= 25 m at (1.196, 11.83, 2)",
                 PAPER["III.A.2.ik_solutions"], len(sols), len(sols) == 2,
                 f"seeded search, {sols.starts} starts, stopped: {sols.stopped}; each solution "
-                "certified (Kantorovich)")]
+                "certified (Kantorovich); that there are no others is what the search found, "
+                "not a proof", SEARCHED)]
     folds = [first_fold(b, dps) for b in branches if b.folds]
     if not folds:
         rows.append(Row("III.A.2.fold_x", "x_g of the fold", PAPER["III.A.2.fold_x"],
@@ -181,22 +233,26 @@ def _rows_III_A_2(dps: int = 40) -> list[Row]:
         f"{f.digits} digits certified (Moore-Spence, Kantorovich, radius {f.radius:.1e}); the "
         f"paper's determinant system agrees: {f.agree}; both branches fold at the same point: "
         f"{same}; |computed - paper| = {diff:.1e} (must be <= 1e-13: the paper's last digits "
-        "are float noise, and the preset cable data were fitted to the paper)"))
+        "are float noise, and the preset cable data were fitted to the paper)",
+        _fold_label(f)))
     c = f.classification
     assert c is not None  # first_fold classifies the fold
     rows.append(Row("III.A.2.fold_det_J", "|J| at the fold", PAPER["III.A.2.fold_det_J"],
                     round(c.det_J, 6), abs(c.det_J - 0.08538) < 5e-5,
-                    "the paper prints 4 significant digits: agreement to 5e-5"))
+                    "the paper prints 4 significant digits: agreement to 5e-5; evaluated at the "
+                    "certified fold's centre", NUMERICAL))
     mfx = float(np.min(f.state["Fx"]))
     rows.append(Row("III.A.2.fold_min_Fx", "lowest Fx at the fold (N)",
                     PAPER["III.A.2.fold_min_Fx"], round(mfx, 6),
                     abs(mfx - 1.1115666) < 5e-7,
                     "reported as computed, not tuned: the preset cable data (fitted to the "
-                    "fold location) give about 1.11170, 1e-4 relative from the paper's value"))
+                    "fold location) give about 1.11170, 1e-4 relative from the paper's value; "
+                    "evaluated at the certified fold's centre", NUMERICAL))
     rows.append(Row("III.A.2.fold_type", "singularity type at the fold",
                     PAPER["III.A.2.fold_type"], c.type, c.type == "full IK",
                     f"{c.summary()} ({f.dps} digits); proved: {_proofs_text(c)}; numerical: "
-                    f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}"))
+                    f"{'; '.join(m for m in c.notes if m.startswith('rank')) or 'nothing'}",
+                    _fold_label(f, typed=True)))
     return rows
 
 
@@ -211,13 +267,14 @@ def _rows_IV_A(tables: dict | None = None) -> list[Row]:
         normal, _ = cogiro_lengths(rob)
     except NoSolutionError:
         return [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2)",
-                    PAPER["IV.A.L0_1"], None, False, "no IK solution found")]
+                    PAPER["IV.A.L0_1"], None, False, "no IK solution found", SEARCHED)]
     L0 = normal.L0
     rows = [Row("IV.A.L0_1", "COGIRO L0_1 from the IK at (1, 0, 2) (m)", PAPER["IV.A.L0_1"],
                 round(float(L0[0]), 8), False,
                 "not expected to agree: the paper's cable data, mass and tension distribution "
                 "are unknown; sagedu assumes the MARIONET cable, 100 kg, and fixes the lengths "
-                "of cables 7 and 8 (sagedu.analyses.default_fixed_lengths)")]
+                "of cables 7 and 8 (sagedu.analyses.default_fixed_lengths)",
+                _label(normal, PROVED if normal.certificate.certified else NUMERICAL))]
     # the experiment starts from those lengths to 8 digits (sagedu.paper.COGIRO_L0); its
     # search and its branches are kept on disk (sagedu.memo)
     study = cogiro_fk_singularities(COGIRO_L0, robot=rob)
@@ -228,7 +285,7 @@ def _rows_IV_A(tables: dict | None = None) -> list[Row]:
                     f"(sagedu.paper.COGIRO_L0): {fk.starts} starts in {fk.seconds:.0f} s, "
                     f"stopped: {fk.stopped}; Good-Turing coverage {fk.coverage:.4f}, Chao1 "
                     f"estimate {fk.estimated_total:.1f}; hits per solution {fk.hits}; different "
-                    "data, so a different count is expected"))
+                    "data, so a different count is expected", SEARCHED))
     rows += _rows_IV_A_branches(study)
     if tables is not None:
         tables["IV.A"] = {
@@ -254,19 +311,24 @@ def _rows_IV_A_branches(study) -> list[Row]:
     pairs = ", ".join(f"{i + 1}-{j + 1}" for i, j in study.pairs()) or "none"
     types = ", ".join(f"{t}: {sum(e.type == t for e in study.ends)}" for t in
                       sorted({e.type for e in study.ends if e.type}))
+    folds = [e.fold for e in study.ends if e.fold is not None]
+    located = weakest(*(_fold_label(f) for f in folds)) if folds else NUMERICAL
+    typed = weakest(*(_fold_label(f, typed=True) for f in folds)) if folds else NUMERICAL
     return [
+        # an end below the range is where the float64 walk crossed L0^1 = 0.1
         Row("IV.A.stops_below_0.1", "branches reaching L0^1 < 0.1",
             PAPER["IV.A.stops_below_0.1"], c["stops_below_range"], False,
             f"{c['fk_solutions']} branches followed in {study.seconds:.0f} s; their ends: "
-            f"{ends}; {data}"),
+            f"{ends}; {data}", NUMERICAL),
         Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
             PAPER["IV.A.pairs"], c["pairs"], False,
             f"proved to end at the same fold (sagedu.analyses.same_fold); pairs (branch "
             f"numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
-            f"24-50, 28-46, 37-41, 38-45; {data}"),
+            f"24-50, 28-46, 37-41, 38-45; {data}", located),
         Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
             PAPER["IV.A.non_parallel"], c["non_parallel"], False,
-            f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}"),
+            f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}", typed),
+        # the partner branches are followed in float64 (pseudo-arclength, homotopy)
         Row("IV.A.partners_found", "of those, partner branch shown",
             PAPER["IV.A.partners_found"], c["partners_found"],
             c["partners_found"] == c["non_parallel"],
@@ -275,11 +337,12 @@ def _rows_IV_A_branches(study) -> list[Row]:
             f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
             f"{c['found_by_partners']} ({c.get('found_by_partners_in_model', 0)} of them with "
             "every attachment below its anchor, the suspended model the search covers); agrees "
-            "means every such fold has its partner, as in the paper"),
+            "means every such fold has its partner, as in the paper", NUMERICAL),
         Row("IV.A.combined", "combined singularities (J_IK singular too)",
             PAPER["IV.A.combined"], c["combined"], c["combined"] == 0,
             f"J_IK's rank at each fold, proved in ball arithmetic; parallel-robot folds: "
-            f"{c['parallel']}; agrees means none, as in the paper"),
+            f"{c['parallel']}; agrees means none, as in the paper (among the folds these "
+            "branches reach)", typed),
     ]
 
 
@@ -379,7 +442,8 @@ def format_table(rows: list[Row]) -> str:
     Returns
     -------
     str
-        A header, a rule, then per row one line of values and one indented line with its note.
+        A header, a rule, then per row one line of values and two indented lines: its note and
+        its evidence in words (:func:`sagedu.evidence.describe`).
 
     Examples
     --------
@@ -390,6 +454,7 @@ def format_table(rows: list[Row]) -> str:
     --------------  -----  --------  ------
     III.A.1.rank_J  3      3         yes
         scaled
+        evidence: numerical (floating-point evidence only)
     """
     head = ("id", "paper", "computed", "agrees")
     data = [(r.id, str(r.paper), str(r.computed), "yes" if r.agrees else "no") for r in rows]
@@ -399,6 +464,7 @@ def format_table(rows: list[Row]) -> str:
     for r, d in zip(rows, data, strict=True):
         lines.append("  ".join(c.ljust(w) for c, w in zip(d, widths, strict=True)))
         lines.append("    " + r.note)
+        lines.append("    evidence: " + describe(r.evidence))
     return "\n".join(lines)
 
 
