@@ -13,7 +13,7 @@ Usage::
 
     python benchmarks/combined_marionet.py [--planes 1.5 2 2.5]
 
-Some minutes on a 2-core machine (273 s under load when the README was written).
+Some minutes on a 2-core machine (142 s at a load average of 5-6).
 """
 
 from __future__ import annotations

@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable, Sequence
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -39,6 +40,10 @@ from sagedu.model._cable import irvine, irvine_jacobian
 from sagedu.model._kinematics import cable_geometry
 from sagedu.model._pose import Pose
 from sagedu.model._robot import Robot
+
+if TYPE_CHECKING:  # annotations only
+    from sagedu.analyses._branch_ends import BranchEnds
+    from sagedu.analyses._fk_curves import CombinedFKSearch
 
 __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "MARIONET_SECTION_BOX",
            "COGIRO_POSE", "symmetric_solution",
@@ -320,12 +325,14 @@ def cogiro_lengths(robot: Robot | None = None) -> tuple[Solution, SolutionSet]:
     return normal, sols
 
 
-def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
+def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | None = None,
                             suspended: bool = False, param: str = "L0_1", direction: int = -1,
                             bounds: tuple[float, float] | None = None, dps: int = 40,
                             max_folds: int = 4, perturb: bool = True, seed: int = 0,
-                            solutions=None, h: float | None = None, cache: bool = True,
-                            progress=None):
+                            solutions: Sequence[Solution] | None = None,
+                            h: float | None = None, cache: bool = True,
+                            progress: Callable[[int, int, str], None] | None = None
+                            ) -> BranchEnds:
     """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
 
     Every FK solution at the lengths ``L0`` (the complete search, :func:`sagedu.fk_search`,
@@ -411,7 +418,7 @@ PAPER_TABLE_IV = {int(k): tuple(v) or None for k, v in _TABLES["IV"].items()}
 PAPER_IV_PAIRS = ((3, 16), (10, 15), (17, 18), (24, 50), (28, 46), (37, 41), (38, 45))
 
 
-def table_III(study) -> list[dict]:
+def table_III(study: BranchEnds) -> list[dict]:
     """The analogue of the paper's Table III: per branch, ``cond J_IK`` and the largest ``Fx``
     at its end.
 
@@ -440,7 +447,7 @@ def table_III(study) -> list[dict]:
     return rows
 
 
-def table_IV(study) -> list[dict]:
+def table_IV(study: BranchEnds) -> list[dict]:
     """The analogue of the paper's Table IV: per branch, ``L0^1`` at its end, ``|J_FK|`` and
     ``|J|`` there (``sqrt(det(J J^T))`` for COGIRO's 8 cables, see
     :class:`sagedu.analyses.EndDiagnostics`).
@@ -501,7 +508,7 @@ def _side_by_side(head_ours, ours, head_paper, paper) -> list[str]:
     return out
 
 
-def format_tables_III_IV(study) -> str:
+def format_tables_III_IV(study: BranchEnds) -> str:
     """Tables III and IV of this computation beside the paper's, and their orders of magnitude.
 
     The paper's COGIRO data (cables, mass, tension distribution) are not published and
@@ -591,7 +598,7 @@ def taut_and_sagging(robot: Robot, state: dict, ratio: float = 100.0) -> tuple[l
             np.flatnonzero(Fx < weight).tolist())
 
 
-def figure_5_branch(study) -> int:
+def figure_5_branch(study: BranchEnds) -> int:
     """The branch whose end is drawn in Fig. 5 and followed in Fig. 6: a certified full FK
     singularity with as many very taut as sagging cables (four and four for COGIRO's eight,
     as the paper's singularity 2), the largest spread of ``Fx`` breaking ties.
@@ -632,7 +639,7 @@ def figure_5_branch(study) -> int:
     return best
 
 
-def cond_J_IK_along(study, k: int) -> tuple[np.ndarray, np.ndarray]:
+def cond_J_IK_along(study: BranchEnds, k: int) -> tuple[np.ndarray, np.ndarray]:
     """``L0^1`` and the condition number of ``J_IK`` along branch ``k`` up to its fold
     (paper Fig. 6), the fold itself last.
 
@@ -666,7 +673,7 @@ def cond_J_IK_along(study, k: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array(params), np.array(conds)
 
 
-def cogiro_fk_study(short: bool = False, cache: bool = True):
+def cogiro_fk_study(short: bool = False, cache: bool = True) -> BranchEnds:
     """Section IV.A's experiment in full, or its short form for a notebook under CI.
 
     ``short=False``: :func:`cogiro_fk_singularities` (the complete FK search, every branch).
@@ -722,8 +729,9 @@ def _short_study():
 # ------------------------------------------------------------------ beyond: combined singularities
 
 
-def cogiro_combined_search(short: bool = False, cache: bool = True, progress=False,
-                           **options):
+def cogiro_combined_search(short: bool = False, cache: bool = True,
+                           progress: bool | Callable[[str], None] = False,
+                           **options: Any) -> CombinedFKSearch:
     """The search for combined singularities along COGIRO's FK fold curves (issue 14, part 2).
 
     Every certified FK fold of section IV.A (:func:`cogiro_fk_study`) is a point of a curve

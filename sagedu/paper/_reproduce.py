@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import mpmath
@@ -355,7 +356,8 @@ _SECTION_WORK = {
 }
 
 
-def reproduce(only: str | None = None, dps: int = 40, progress=False,
+def reproduce(only: str | None = None, dps: int = 40,
+              progress: bool | Callable[[str], None] = False,
               tables: dict | None = None) -> list[Row]:
     """Compute the rows of the sections asked (``"III"``, ``"III.A.2"``, ``"IV"`` ...).
 

@@ -17,6 +17,7 @@ matplotlib is imported inside the functions, so importing this module is cheap.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sagedu._docstrings import shared_docs
 from sagedu.continuation._continuation import Branch
@@ -29,6 +30,12 @@ from sagedu.paper._paper import (
     up_to_fold,
 )
 
+if TYPE_CHECKING:  # annotations only
+    from matplotlib.figure import Figure
+
+    from sagedu.analyses._branch_ends import BranchEnds
+    from sagedu.analyses._workspace import CrossSection
+
 __all__ = ["figure_3", "figure_4", "figure_4_right", "figure_5", "figure_6", "figures"]
 
 
@@ -40,7 +47,7 @@ def _saved(fig, path):
 
 
 @shared_docs
-def figure_3(branches: list[Branch], path=None):
+def figure_3(branches: list[Branch], path: str | Path | None = None) -> Figure:
     """Paper Fig. 3: det J_IK on both branches (left) and det J (right) against x_g.
 
     Parameters
@@ -77,7 +84,7 @@ def figure_3(branches: list[Branch], path=None):
     return _saved(fig, path)
 
 
-def figure_4(branches: list[Branch], path=None):
+def figure_4(branches: list[Branch], path: str | Path | None = None) -> Figure:
     """Paper Fig. 4 (left): L0 of cable 1 on both branches against x_g.
 
     The arguments and the result are those of :func:`figure_3`: the branches of
@@ -107,7 +114,7 @@ def figure_4(branches: list[Branch], path=None):
     return _saved(fig, path)
 
 
-def figure_4_right(section, path=None):
+def figure_4_right(section: CrossSection, path: str | Path | None = None) -> Figure:
     """Paper Fig. 4 (right): the curves bounding the two branches' regions near the pose of
     section III.A.2 (the *sing* curve, where they meet, and the length limits).
 
@@ -134,7 +141,8 @@ def figure_4_right(section, path=None):
 
 
 @shared_docs
-def figure_5(study, k: int | None = None, path=None):
+def figure_5(study: BranchEnds, k: int | None = None,
+             path: str | Path | None = None) -> Figure:
     """Paper Fig. 5: the robot at the end of branch ``k`` (a full FK singularity), in
     perspective (left) and seen from the side, along ``y`` (right).
 
@@ -215,7 +223,8 @@ def figure_5(study, k: int | None = None, path=None):
 
 
 @shared_docs
-def figure_6(study, k: int | None = None, path=None):
+def figure_6(study: BranchEnds, k: int | None = None,
+             path: str | Path | None = None) -> Figure:
     """Paper Fig. 6: the condition number of ``J_IK`` against ``L0^1`` along branch ``k``,
     from its start to its fold (:func:`sagedu.paper.cond_J_IK_along`).
 
@@ -248,7 +257,7 @@ def figure_6(study, k: int | None = None, path=None):
     return _saved(fig, path)
 
 
-def figures(out_dir) -> list[Path]:
+def figures(out_dir: str | Path) -> list[Path]:
     """Regenerate the paper's figures that sagedu reproduces into ``out_dir``.
 
     Parameters
