@@ -286,7 +286,7 @@ def search_status(bar: Any, what: str) -> Callable[[Any], None]:
     """A search's progress callback: starts tried, solutions, the stopping rule's count."""
     def update(sols: Any) -> None:
         extra = f" + {len(sols.singular)} singular" if sols.singular else ""
-        if sols.hits:  # the complete search: its completeness estimate
+        if sols.hits:  # the FK search: its stopping rule (an estimate, not a proof)
             rule = (f"coverage {sols.coverage:.3f}, estimated total "
                     f"{sols.estimated_total:.1f} (it stops when nothing seems missing)")
         else:

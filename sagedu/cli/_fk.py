@@ -1,4 +1,4 @@
-"""``sagedu fk ROBOT --L0 ...``: every FK solution at given lengths, by the complete search
+"""``sagedu fk ROBOT --L0 ...``: the FK solutions found at given lengths, by the multistart search
 (:func:`sagedu.analyses.fk_search`, paper section IV), each certified."""
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ ABOVE_ANCHORS_HELP = ("also the solutions with an attachment above its anchor (o
 
 
 def _fk(args: argparse.Namespace) -> int:
-    """All FK solutions at given lengths: the complete search (:func:`sagedu.fk_search`)."""
+    """All FK solutions at given lengths: the multistart search (:func:`sagedu.fk_search`)."""
     from sagedu.analyses._search import fk_search
     from sagedu.model.robots import load
 

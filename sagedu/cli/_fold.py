@@ -3,7 +3,7 @@
 With ``--pose``: each IK solution at the pose is followed along a pose coordinate
 (pseudo-arclength) to its first fold (paper section III.A.2: Moore-Spence and the paper's
 determinant system, Kantorovich). With ``--L0``: every FK solution at the lengths (the
-complete search, in the suspended model or, with ``--above-anchors``, beyond it) is followed
+multistart search, in the suspended model or, with ``--above-anchors``, beyond it) is followed
 along a length ``L0_i`` to its branch's end (paper section IV.A): this is
 :func:`sagedu.paper.cogiro_fk_singularities` on any robot, so that ``--along L0_1 --direction
 -1 --above-anchors --past-anchors`` on COGIRO is the study of ``sagedu reproduce --only IV``.

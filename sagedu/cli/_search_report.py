@@ -102,10 +102,11 @@ def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: st
         print(f"{robot.name}: {len(sols)} certified {kind} solution(s){sing}{where} "
               f"({sols.starts} starts, {sols.seconds:.1f} s; stopped: {stopped})")
         if sols.hits:
-            print(f"completeness: Good-Turing coverage {sols.coverage:.4f}, Chao1 estimate "
-                  f"{sols.estimated_total:.1f} solutions; hits per solution "
-                  f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
-                  "by branch hopping)")
+            # coverage and Chao1 come from the same hit counts: one fact, stated once
+            print(f"stopping rule (an estimate, not a proof): Good-Turing coverage "
+                  f"{sols.coverage:.4f}, Chao1 estimate {sols.estimated_total:.1f} solutions, "
+                  f"both from the hits per solution {list(sols.hits)} (first found at start "
+                  f"{list(sols.first_found)}; -1: by branch hopping)")
         print(f"no other solution: {evidence_words(SEARCHED)}")
         table = solutions_table(sols, kind)
         if table:

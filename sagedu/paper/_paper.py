@@ -335,7 +335,7 @@ def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | Non
                             ) -> BranchEnds:
     """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
 
-    Every FK solution at the lengths ``L0`` (the complete search, :func:`sagedu.fk_search`,
+    Every FK solution at the lengths ``L0`` (the multistart search, :func:`sagedu.fk_search`,
     unless ``solutions`` are given) is followed as ``L0_1`` decreases, the other lengths fixed
     (:func:`sagedu.analyses.follow_to_ends`): each branch ends at a fold (located to
     ``dps - 5`` digits, certified, classified, with its diagnostics: Tables III and IV), at
@@ -676,7 +676,7 @@ def cond_J_IK_along(study: BranchEnds, k: int) -> tuple[np.ndarray, np.ndarray]:
 def cogiro_fk_study(short: bool = False, cache: bool = True) -> BranchEnds:
     """Section IV.A's experiment in full, or its short form for a notebook under CI.
 
-    ``short=False``: :func:`cogiro_fk_singularities` (the complete FK search, every branch).
+    ``short=False``: :func:`cogiro_fk_singularities` (the multistart FK search, every branch).
     ``short=True``: only the FK solution at the IK pose (1, 0, 2) (the FK branch the
     experiment starts from, found in a second from that pose by :func:`sagedu.analyses.
     reduced_fk` and certified), followed through two folds at 30 digits, without the

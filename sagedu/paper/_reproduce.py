@@ -282,10 +282,11 @@ def _rows_IV_A(tables: dict | None = None) -> list[Row]:
     fk = study.search
     rows.append(Row("IV.A.fk_solutions", "COGIRO FK solutions at those lengths",
                     PAPER["IV.A.fk_solutions"], len(fk), False,
-                    f"complete search (sagedu.fk_search) at the lengths to 8 digits "
+                    f"multistart search (sagedu.fk_search) at the lengths to 8 digits "
                     f"(sagedu.paper.COGIRO_L0): {fk.starts} starts in {fk.seconds:.0f} s, "
-                    f"stopped: {fk.stopped}; Good-Turing coverage {fk.coverage:.4f}, Chao1 "
-                    f"estimate {fk.estimated_total:.1f}; hits per solution {fk.hits}; different "
+                    f"stopped: {fk.stopped} (a stopping rule, not a proof: Good-Turing coverage "
+                    f"{fk.coverage:.4f} and Chao1 estimate {fk.estimated_total:.1f}, both from "
+                    f"the hits per solution {fk.hits}); different "
                     "data, so a different count is expected", SEARCHED))
     rows += _rows_IV_A_branches(study)
     if tables is not None:
@@ -351,7 +352,7 @@ def _rows_IV_A_branches(study) -> list[Row]:
 _SECTION_WORK = {
     "III.A.1": "ranks at the symmetric pose of symmetric-six",
     "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
-    "IV.A": "COGIRO: IK at (1, 0, 2), the complete FK search at its lengths, then every FK "
+    "IV.A": "COGIRO: IK at (1, 0, 2), the multistart FK search at its lengths, then every FK "
             "branch along decreasing L0^1 to its end (both kept on disk: sagedu.memo)",
 }
 
