@@ -431,7 +431,8 @@ def table_III(study: BranchEnds) -> list[dict]:
     -------
     list of dict
         One per starting solution, numbered from 1 as the paper's ``sol``: ``branch``,
-        ``end``, ``cond_J_IK``, ``max_Fx`` (None where the end has no diagnostics).
+        ``end``, ``cond_J_IK``, ``max_Fx`` (None where the end has no diagnostics),
+        ``evidence`` (``"numerical"``: values evaluated in floating point, :mod:`sagedu.evidence`).
 
     Examples
     --------
@@ -443,7 +444,9 @@ def table_III(study: BranchEnds) -> list[dict]:
         d = e.diagnostics
         rows.append({"branch": e.index + 1, "end": e.end,
                      "cond_J_IK": None if d is None else d.cond_J_IK,
-                     "max_Fx": None if d is None else d.max_Fx})
+                     "max_Fx": None if d is None else d.max_Fx,
+                     # evaluated in floating point at the end's point (a fold's centre)
+                     "evidence": "numerical"})
     return rows
 
 
@@ -461,7 +464,8 @@ def table_IV(study: BranchEnds) -> list[dict]:
     list of dict
         ``branch``, ``end``, ``L0_1`` (the fold's certified digits as a string, else the last
         point's value), ``det_J_FK`` (SI units), ``det_J_FK_scaled`` (scaled, over Hadamard's
-        bound), ``det_J``, ``pair`` (the other branch's number or None).
+        bound), ``det_J``, ``pair`` (the other branch's number or None), ``evidence``
+        (``"numerical"``: the determinants are evaluated in floating point).
 
     Examples
     --------
@@ -475,7 +479,10 @@ def table_IV(study: BranchEnds) -> list[dict]:
                      "det_J_FK": None if d is None else d.det_J_FK,
                      "det_J_FK_scaled": None if d is None else d.det_J_FK_scaled,
                      "det_J": None if d is None else d.det_J,
-                     "pair": None if e.pair is None else e.pair + 1})
+                     "pair": None if e.pair is None else e.pair + 1,
+                     # L0_1 of a certified fold is proved; the determinants are evaluated at
+                     # its centre in floating point, so the row as a whole is numerical
+                     "evidence": "numerical"})
     return rows
 
 
