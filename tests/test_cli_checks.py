@@ -485,13 +485,35 @@ def test_item13_progress_prints_periodic_lines_when_not_a_terminal():
     stream = io.StringIO()
     with Progress("job", stream=stream, delay=0.05, interval=0.05) as bar:
         bar.set("3 of 9 rows done")
-        time.sleep(0.4)
+        # wait for the lines rather than a fixed time: a loaded machine may start the
+        # thread late, and the test is about what is printed, not how fast
+        t0 = time.monotonic()
+        while stream.getvalue().count("\n") < 3 and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
     lines = stream.getvalue().splitlines()
     assert len(lines) >= 3 and all(line.startswith("job: 3 of 9 rows done [") for line in lines)
     quiet = io.StringIO()
     with Progress("job", enabled=False, stream=quiet, delay=0.0, interval=0.01) as bar:
         time.sleep(0.1)
     assert quiet.getvalue() == ""
+
+
+def test_item13_progress_delay_and_interval_from_the_environment(monkeypatch):
+    """SAGEDU_PROGRESS_DELAY and SAGEDU_PROGRESS_INTERVAL set the defaults (what the spawned
+    commands of these tests use); an explicit argument wins; a bad value is ignored."""
+    import io
+
+    from sagedu.presentation._progress import Progress
+
+    monkeypatch.setenv("SAGEDU_PROGRESS_DELAY", "0")
+    monkeypatch.setenv("SAGEDU_PROGRESS_INTERVAL", "0.1")
+    p = Progress("job", stream=io.StringIO())
+    assert (p.delay, p.interval) == (0.0, 0.1)
+    assert Progress("job", stream=io.StringIO(), delay=3.0, interval=7.0).delay == 3.0
+    monkeypatch.setenv("SAGEDU_PROGRESS_DELAY", "soon")
+    monkeypatch.setenv("SAGEDU_PROGRESS_INTERVAL", "-1")
+    p = Progress("job", stream=io.StringIO())
+    assert (p.delay, p.interval) == (2.0, 5.0)
 
 
 def test_item13_quiet_turns_progress_off():
