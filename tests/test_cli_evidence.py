@@ -5,8 +5,8 @@ branch end, rank/type and ``reproduce`` row; and the text output says it in word
 The JSON is walked recursively: every dict that is an entry of a list of solutions, folds,
 branches or rows, or that states a claim (a ``certified``, ``rank`` or ``type`` key), must
 carry the key. The solutions' and the branch ends' keys come from their ``to_dict()``
-(:mod:`sagedu.analyses`); the fold entries of ``fold --pose`` and the rows are the CLI's and
-:mod:`sagedu.paper`'s own.
+(:mod:`sagedu.analyses`) where it states one, else from what the CLI reads on the object (a
+certified solution or fold: proved); the rows are :mod:`sagedu.paper`'s own.
 """
 
 from __future__ import annotations
@@ -61,16 +61,9 @@ def test_the_walk_finds_a_claim_without_evidence():
         ["$.a.b[0]: evidence 'sure'"]
 
 
-#: the solutions' ``evidence`` is their ``to_dict()``'s (sagedu.analyses' Solution and
-#: SingularSolution, issue 18's other part): until it is there, these two fail
-_SOLUTIONS = pytest.mark.xfail(reason="Solution.to_dict and SingularSolution.to_dict carry no "
-                                      "evidence yet (sagedu.analyses, merged separately)",
-                               strict=False)
-
-
 @pytest.mark.parametrize("argv", [
-    pytest.param(("ik", "symmetric-six", "--pose", "0", "0", "2"), marks=_SOLUTIONS),
-    pytest.param(("ik", "marionet-crane", "--pose", "1.196", "11.83", "2"), marks=_SOLUTIONS),
+    ("ik", "symmetric-six", "--pose", "0", "0", "2"),
+    ("ik", "marionet-crane", "--pose", "1.196", "11.83", "2"),
     ("fold", "marionet-crane", "--pose", "1.196", "11.83", "2", "--along", "x"),
     ("reproduce", "--only", "III"),
 ], ids=["ik-symmetric", "ik-marionet", "fold-marionet", "reproduce-III"])

@@ -18,6 +18,7 @@ import json
 
 import mpmath
 import pytest
+from test_cli_evidence import missing_evidence
 
 from sagedu.cli import main
 from sagedu.cli._fold import fold_range
@@ -118,12 +119,19 @@ def _study_args(cogiro_file, *more):
             "--above-anchors", "--past-anchors", *more]
 
 
+def _without_evidence(obj):
+    if isinstance(obj, dict):
+        return {k: _without_evidence(v) for k, v in obj.items() if k != "evidence"}
+    if isinstance(obj, list):
+        return [_without_evidence(v) for v in obj]
+    return obj
+
+
 def _same_branches(cli: dict, api: dict) -> None:
     assert len(cli["branches"]) == len(api["branches"]) == cli["counts"]["fk_solutions"]
     for a, b in zip(cli["branches"], api["branches"], strict=True):
         # evidence may be set by the CLI where the API's dict has none: compare the rest
-        a = {k: v for k, v in a.items() if k != "evidence"}
-        b = {k: v for k, v in b.items() if k != "evidence"}
+        a, b = _without_evidence(a), _without_evidence(b)
         assert a == b, (a["index"], a["end"], b["end"])
     assert cli["counts"] == api["counts"]
 
@@ -146,6 +154,10 @@ def test_fold_L0_follows_the_api_branches_on_a_robot_file(cogiro_file):
     assert cli["counts"]["fk_solutions"] == 14  # the search beyond the suspended model
     folds = [b for b in cli["branches"] if b["end"] == "fold"]
     assert len(folds) >= 2 and all(b["certified"] for b in folds)
+    # every branch end, fold and solution says what backs it (issue 18 point 4)
+    assert missing_evidence(cli) == []
+    assert all(b["evidence"] == "numerical" for b in cli["branches"] if b["end"] == "range")
+    assert {b["evidence"] for b in folds} <= {"proved", "proved_at_point"}
 
 
 @pytest.mark.slow

@@ -45,6 +45,7 @@ from sagedu.cli._common import (
     search_status,
 )
 from sagedu.cli._fk import ABOVE_ANCHORS_HELP
+from sagedu.cli._search_report import evidence_of, with_evidence
 
 __all__ = ["add", "fold_range"]
 
@@ -213,7 +214,30 @@ def _fold_fk(args: argparse.Namespace) -> int:
 def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
     """Print the FK branch ends; status 1 if an end is neither certified nor explained."""
     if args.json:
-        print_json(ends.to_dict())
+        d = ends.to_dict()
+        by_index = {e.index: e for e in ends.ends}
+        for b in d["branches"]:
+            # a branch end's own label where its to_dict states one; else its fold's (an end
+            # at a fold), or numerical (the float64 walk left the range or stopped)
+            e = by_index[b["index"]]
+            b.setdefault("evidence", _fold_evidence(e.fold) if e.fold is not None
+                         else evidence_of(e, "numerical"))
+            if isinstance(b.get("fold"), dict) and e.fold is not None:
+                b["fold"].setdefault("evidence", _fold_evidence(e.fold))
+            # the partner branch is followed in float64: where it comes back is numerical
+            b["partner_chain"].setdefault("evidence", "numerical")
+        for f in d["folds"]:
+            if "evidence" not in f:
+                e = by_index[f["branch"]]
+                chain = [e.fold] + list(e.chain) if e.fold is not None else list(e.chain)
+                match = [g for g in chain if g.value_string == f["value"]]
+                f["evidence"] = _fold_evidence(match[0]) if match else "numerical"
+        d["new_solutions"] = [with_evidence(x, s, "proved" if s.certificate.certified
+                                            else "numerical")
+                              for x, s in zip(d["new_solutions"],
+                                              [ends.solutions[k] for k in ends.found_by_partners],
+                                              strict=True)]
+        print_json(d)
     else:
         print(f"{ends.robot.name}: {ends.n_start} FK solution(s) followed along "
               f"{ends.parameter} (direction {ends.direction:+d}, range [{ends.bounds[0]:g}, "

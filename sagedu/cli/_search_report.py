@@ -10,7 +10,7 @@ from typing import Any
 from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
 from sagedu.evidence import SEARCHED
 
-__all__ = ["run_search", "report", "solutions_table", "evidence_of"]
+__all__ = ["run_search", "report", "solutions_table", "evidence_of", "with_evidence"]
 
 #: Printed under the table: what the numbers are.
 _LEGEND = ("h: the Kantorovich quantity beta*eta*gamma (a root is proved within the radius "
@@ -25,6 +25,14 @@ def evidence_of(obj: Any, fallback: str) -> str:
     (what its certificate says: a result object without the attribute)."""
     label = getattr(obj, "evidence", None)
     return fallback if label is None else str(label)
+
+
+def with_evidence(d: dict, obj: Any, fallback: str) -> dict:
+    """``d`` (``obj.to_dict()``) with its ``evidence``: the object's own, as its ``to_dict``
+    states it, else :func:`evidence_of` (a certified solution: a Kantorovich ball holds the
+    true root, proved; a singular one is not certified: numerical)."""
+    d.setdefault("evidence", evidence_of(obj, fallback))
+    return d
 
 
 def _state_lines(st: dict, kind: str) -> list[str]:
@@ -85,12 +93,14 @@ def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: st
     is ``"searched"`` (:mod:`sagedu.evidence`), and the text says so in words."""
     stopped = sols.stopped + (" (partial result)" if sols.partial else "")
     if args.json:
-        entries = [s.to_dict() for s in sols]
+        entries = [with_evidence(s.to_dict(), s, "proved" if s.certificate.certified
+                                  else "numerical") for s in sols]
         if sols.hits:  # the complete search's statistics, per solution
             for d, h, f in zip(entries, sols.hits, sols.first_found, strict=True):
                 d.update(hits=h, first_found=f)
         print_json({"robot": robot.name, "solutions": entries,
-                    "singular_solutions": [s.to_dict() for s in sols.singular],
+                    "singular_solutions": [with_evidence(s.to_dict(), s, "numerical")
+                                           for s in sols.singular],
                     "singular_starts": sols.singular_starts,
                     "starts": sols.starts, "seconds": sols.seconds, "stopped": sols.stopped,
                     "partial": sols.partial, **_completeness_json(sols),
