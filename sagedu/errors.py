@@ -6,6 +6,8 @@ caller (or a notebook cell) can catch the package's own complaints without hidin
 
 from __future__ import annotations
 
+from typing import Any
+
 __all__ = [
     "SageduError",
     "InvalidInputError",
@@ -179,7 +181,7 @@ class Interrupted(KeyboardInterrupt):
     IK search [1, 2]
     """
 
-    def __init__(self, partial: object = None, what: str = "") -> None:
+    def __init__(self, partial: Any = None, what: str = "") -> None:
         super().__init__(what or "interrupted")
         self.partial = partial
         self.what = what

@@ -23,7 +23,7 @@ import pytest
 
 import sagedu
 import sagedu.model.robots as robots
-from sagedu.cli._cli import main
+from sagedu.cli import main
 from sagedu.errors import FloatOverflowError, Interrupted, InvalidInputError
 
 POSE = ["1.196", "11.83", "2"]
@@ -412,8 +412,13 @@ def test_item12_reproduce_interrupted_prints_the_rows_done_and_exits_130(capsys,
     assert err.endswith("sagedu: interrupted\n") and "Traceback" not in err
 
 
-def _spawn(*argv):
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+def _spawn(*argv, **more_env):
+    """``python -m sagedu ARGV`` in a subprocess that does not depend on the machine's speed
+    or on what earlier runs cached: its status line from the start, a line every 0.1 s
+    (SAGEDU_PROGRESS_DELAY, SAGEDU_PROGRESS_INTERVAL), and no results loaded from the cache
+    (SAGEDU_MEMO=0: the work a test interrupts is done, not loaded in milliseconds)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", SAGEDU_PROGRESS_DELAY="0",
+               SAGEDU_PROGRESS_INTERVAL="0.1", SAGEDU_MEMO="0", **more_env)
     # a shell's background job (`pytest ... &`) starts with SIGINT ignored, and Python then
     # installs no KeyboardInterrupt handler: give the child the default, as in a terminal
     return subprocess.Popen([sys.executable, "-m", "sagedu", *argv], cwd=ROOT, env=env,
@@ -454,8 +459,14 @@ def test_items12_13_sigint_during_fk_stops_it_and_exits_130():
 
 
 def test_items12_13_sigint_during_reproduce_prints_completed_rows():
-    """reproduce reports rows done of rows; Ctrl-C after section III.A.1 prints its rows."""
-    proc = _spawn("reproduce", "--only", "III")
+    """reproduce reports rows done of rows; Ctrl-C after section III.A.1 prints its rows.
+
+    Section III.A.2 runs on the numpy path (SAGEDU_JIT=0) and computes its branches afresh
+    (SAGEDU_MEMO=0): some ten seconds of work after the line "2 of 7 rows done", on any
+    machine, however warm its caches (with its results cached it ended in about 2 s, inside
+    the default 2 s of silence of the status line, and the test never saw a line to stop on).
+    """
+    proc = _spawn("reproduce", "--only", "III", SAGEDU_JIT="0")
     _wait_for(proc, "2 of 7 rows done")
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
@@ -475,13 +486,35 @@ def test_item13_progress_prints_periodic_lines_when_not_a_terminal():
     stream = io.StringIO()
     with Progress("job", stream=stream, delay=0.05, interval=0.05) as bar:
         bar.set("3 of 9 rows done")
-        time.sleep(0.4)
+        # wait for the lines rather than a fixed time: a loaded machine may start the
+        # thread late, and the test is about what is printed, not how fast
+        t0 = time.monotonic()
+        while stream.getvalue().count("\n") < 3 and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
     lines = stream.getvalue().splitlines()
     assert len(lines) >= 3 and all(line.startswith("job: 3 of 9 rows done [") for line in lines)
     quiet = io.StringIO()
     with Progress("job", enabled=False, stream=quiet, delay=0.0, interval=0.01) as bar:
         time.sleep(0.1)
     assert quiet.getvalue() == ""
+
+
+def test_item13_progress_delay_and_interval_from_the_environment(monkeypatch):
+    """SAGEDU_PROGRESS_DELAY and SAGEDU_PROGRESS_INTERVAL set the defaults (what the spawned
+    commands of these tests use); an explicit argument wins; a bad value is ignored."""
+    import io
+
+    from sagedu.presentation._progress import Progress
+
+    monkeypatch.setenv("SAGEDU_PROGRESS_DELAY", "0")
+    monkeypatch.setenv("SAGEDU_PROGRESS_INTERVAL", "0.1")
+    p = Progress("job", stream=io.StringIO())
+    assert (p.delay, p.interval) == (0.0, 0.1)
+    assert Progress("job", stream=io.StringIO(), delay=3.0, interval=7.0).delay == 3.0
+    monkeypatch.setenv("SAGEDU_PROGRESS_DELAY", "soon")
+    monkeypatch.setenv("SAGEDU_PROGRESS_INTERVAL", "-1")
+    p = Progress("job", stream=io.StringIO())
+    assert (p.delay, p.interval) == (2.0, 5.0)
 
 
 def test_item13_quiet_turns_progress_off():
@@ -495,7 +528,7 @@ def test_item13_quiet_turns_progress_off():
 
 
 def _subparser(cmd):
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.choices and cmd in a.choices)
@@ -533,7 +566,7 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
     import re
     import shlex
 
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     text = (ROOT / "README.md").read_text()
     block = text.split("## Command line", 1)[1].split("```", 2)[1]
@@ -551,7 +584,59 @@ def test_item15_readme_commands_parse_and_timings_name_the_machine():
                                             (("--no-hop",), False)])
 def test_fk_hop_has_three_states(flags, hop):
     """fk's branch hopping: automatic unless --hop (always) or --no-hop (never) is given."""
-    from sagedu.cli._cli import build_parser
+    from sagedu.cli import build_parser
 
     args = build_parser().parse_args(["fk", "cogiro", "--L0", *["10"] * 8, *flags])
     assert args.hop is hop
+
+
+def _readme_code_lines() -> list[str]:
+    """Every line of every fenced code block of the README."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"^```[^\n]*\n(.*?)^```", text, flags=re.S | re.M)
+    return [line for b in blocks for line in b.splitlines()]
+
+
+def _sagedu_commands(line: str) -> list[list[str]]:
+    """The ``sagedu ...`` commands of a shell line (``a && b``, ``.venv/bin/sagedu``), as
+    argument lists without the program: a comment, a redirection and the optional parts in
+    brackets dropped."""
+    import re
+    import shlex
+
+    out = []
+    for part in line.split("&&"):
+        words = shlex.split(re.sub(r"\[[^\]]*\]", "", part.split("#")[0]))
+        if not words or Path(words[0]).name != "sagedu":
+            continue
+        if ">" in words:
+            words = words[:words.index(">")]
+        out.append(words[1:])
+    return out
+
+
+def test_every_readme_command_parses_and_every_benchmark_it_names_exists():
+    """Issue 18 point 6: each number of the README comes with the command that prints it, so
+    each command shown must be one the parser accepts as written (``--help``-level: parsed,
+    not run), and each benchmark script named must exist."""
+    import re
+
+    from sagedu.cli import build_parser
+
+    parser = build_parser()
+    commands = [argv for line in _readme_code_lines() for argv in _sagedu_commands(line)]
+    assert len(commands) >= 20
+    assert ["reproduce"] in commands and ["figures"] in commands  # the quick start's
+    for argv in commands:
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # pragma: no cover - the message names the command
+            raise AssertionError(f"README: 'sagedu {' '.join(argv)}' does not parse") from exc
+        assert callable(args.func), argv
+    text = (ROOT / "README.md").read_text()
+    scripts = set(re.findall(r"benchmarks/[\w.-]+\.py", text))
+    assert "benchmarks/combined_marionet.py" in scripts
+    missing = sorted(s for s in scripts if not (ROOT / s).is_file())
+    assert not missing, missing

@@ -1,6 +1,6 @@
 """The solver commands of the ``sagedu`` CLI: ik, fk, fold, reproduce, figures.
 
-Each test runs :func:`sagedu.cli._cli.main` in-process and reads what it printed, as a user of the
+Each test runs :func:`sagedu.cli.main` in-process and reads what it printed, as a user of the
 command would. The numbers checked are those of the paper's section III.A (MARIONET-CRANE at
 (1.196, 11.83, 2), R = I) and are explained in tests/test_singularity.py; here they show that
 the command reports them.
@@ -14,7 +14,7 @@ import mpmath
 import pytest
 from _helpers_solvers import marionet_independent_fold
 
-from sagedu.cli._cli import main
+from sagedu.cli import main
 
 POSE = ["1.196", "11.83", "2"]
 

@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable, Sequence
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,6 +42,10 @@ from sagedu.model._cable import irvine, irvine_jacobian
 from sagedu.model._kinematics import cable_geometry
 from sagedu.model._pose import Pose
 from sagedu.model._robot import Robot
+
+if TYPE_CHECKING:  # annotations only
+    from sagedu.analyses._branch_ends import BranchEnds
+    from sagedu.analyses._combined import CombinedFKSearch
 
 __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "MARIONET_SECTION_BOX",
            "COGIRO_POSE", "symmetric_solution",
@@ -322,14 +327,17 @@ def cogiro_lengths(robot: Robot | None = None) -> tuple[Solution, SolutionSet]:
     return normal, sols
 
 
-def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
+def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | None = None,
                             suspended: bool = False, param: str = "L0_1", direction: int = -1,
                             bounds: tuple[float, float] | None = None, dps: int = 40,
                             max_folds: int = 4, perturb: bool = True, seed: int = 0,
-                            solutions=None, cache: bool = True, progress=None):
+                            solutions: Sequence[Solution] | SolutionSet | None = None,
+                            h: float | None = None, cache: bool = True,
+                            progress: Callable[[int, int, str], None] | None = None
+                            ) -> BranchEnds:
     """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
 
-    Every FK solution at the lengths ``L0`` (the complete search, :func:`sagedu.fk_search`,
+    Every FK solution at the lengths ``L0`` (the multistart search, :func:`sagedu.fk_search`,
     unless ``solutions`` are given) is followed as ``L0_1`` decreases, the other lengths fixed
     (:func:`sagedu.analyses.follow_to_ends`): each branch ends at a fold (located to
     ``dps - 5`` digits, certified, classified, with its diagnostics: Tables III and IV), at
@@ -355,7 +363,10 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
         As :func:`sagedu.analyses.follow_to_ends` (the paper: ``L0_1``, decreasing, down
         to 0.1).
     solutions : sequence of Solution, optional
-        The starting FK solutions (default: the search's).
+        The starting FK solutions (default: the search's; ``sagedu fold --L0`` gives its own
+        search's, made with ``--above-anchors`` or not).
+    h : float, optional
+        The initial arclength step (default :func:`sagedu.analyses.follow_to_ends`'s).
     cache : bool
         Keep and reuse the results on disk (:mod:`sagedu.memo`; ``SAGEDU_MEMO=0`` turns it
         off everywhere). A ``progress`` callback does not pickle: with one, the following is
@@ -388,6 +399,8 @@ def cogiro_fk_singularities(L0=COGIRO_L0, *, robot: Robot | None = None,
     follow_robot = rob if suspended else rob.replace(suspended=False)
     options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
                "robot": follow_robot}
+    if h is not None:
+        options["h"] = h
     if cache and progress is None:
         return cached(follow_to_ends, solutions, param, direction, bounds, **options)
     return follow_to_ends(solutions, param, direction, bounds, progress=progress, **options)
@@ -407,7 +420,7 @@ PAPER_TABLE_IV = {int(k): tuple(v) or None for k, v in _TABLES["IV"].items()}
 PAPER_IV_PAIRS = ((3, 16), (10, 15), (17, 18), (24, 50), (28, 46), (37, 41), (38, 45))
 
 
-def table_III(study) -> list[dict]:
+def table_III(study: BranchEnds) -> list[dict]:
     """The analogue of the paper's Table III: per branch, ``cond J_IK`` and the largest ``Fx``
     at its end.
 
@@ -420,7 +433,8 @@ def table_III(study) -> list[dict]:
     -------
     list of dict
         One per starting solution, numbered from 1 as the paper's ``sol``: ``branch``,
-        ``end``, ``cond_J_IK``, ``max_Fx`` (None where the end has no diagnostics).
+        ``end``, ``cond_J_IK``, ``max_Fx`` (None where the end has no diagnostics),
+        ``evidence`` (``"numerical"``: values evaluated in floating point, :mod:`sagedu.evidence`).
 
     Examples
     --------
@@ -432,11 +446,13 @@ def table_III(study) -> list[dict]:
         d = e.diagnostics
         rows.append({"branch": e.index + 1, "end": e.end,
                      "cond_J_IK": None if d is None else d.cond_J_IK,
-                     "max_Fx": None if d is None else d.max_Fx})
+                     "max_Fx": None if d is None else d.max_Fx,
+                     # evaluated in floating point at the end's point (a fold's centre)
+                     "evidence": "numerical"})
     return rows
 
 
-def table_IV(study) -> list[dict]:
+def table_IV(study: BranchEnds) -> list[dict]:
     """The analogue of the paper's Table IV: per branch, ``L0^1`` at its end, ``|J_FK|`` and
     ``|J|`` there (``sqrt(det(J J^T))`` for COGIRO's 8 cables, see
     :class:`sagedu.analyses.EndDiagnostics`).
@@ -450,7 +466,8 @@ def table_IV(study) -> list[dict]:
     list of dict
         ``branch``, ``end``, ``L0_1`` (the fold's certified digits as a string, else the last
         point's value), ``det_J_FK`` (SI units), ``det_J_FK_scaled`` (scaled, over Hadamard's
-        bound), ``det_J``, ``pair`` (the other branch's number or None).
+        bound), ``det_J``, ``pair`` (the other branch's number or None), ``evidence``
+        (``"numerical"``: the determinants are evaluated in floating point).
 
     Examples
     --------
@@ -464,7 +481,10 @@ def table_IV(study) -> list[dict]:
                      "det_J_FK": None if d is None else d.det_J_FK,
                      "det_J_FK_scaled": None if d is None else d.det_J_FK_scaled,
                      "det_J": None if d is None else d.det_J,
-                     "pair": None if e.pair is None else e.pair + 1})
+                     "pair": None if e.pair is None else e.pair + 1,
+                     # L0_1 of a certified fold is proved; the determinants are evaluated at
+                     # its centre in floating point, so the row as a whole is numerical
+                     "evidence": "numerical"})
     return rows
 
 
@@ -497,7 +517,7 @@ def _side_by_side(head_ours, ours, head_paper, paper) -> list[str]:
     return out
 
 
-def format_tables_III_IV(study) -> str:
+def format_tables_III_IV(study: BranchEnds) -> str:
     """Tables III and IV of this computation beside the paper's, and their orders of magnitude.
 
     The paper's COGIRO data (cables, mass, tension distribution) are not published and
@@ -587,7 +607,7 @@ def taut_and_sagging(robot: Robot, state: dict, ratio: float = 100.0) -> tuple[l
             np.flatnonzero(Fx < weight).tolist())
 
 
-def figure_5_branch(study) -> int:
+def figure_5_branch(study: BranchEnds) -> int:
     """The branch whose end is drawn in Fig. 5 and followed in Fig. 6: a certified full FK
     singularity with as many very taut as sagging cables (four and four for COGIRO's eight,
     as the paper's singularity 2), the largest spread of ``Fx`` breaking ties.
@@ -628,7 +648,7 @@ def figure_5_branch(study) -> int:
     return best
 
 
-def cond_J_IK_along(study, k: int) -> tuple[np.ndarray, np.ndarray]:
+def cond_J_IK_along(study: BranchEnds, k: int) -> tuple[np.ndarray, np.ndarray]:
     """``L0^1`` and the condition number of ``J_IK`` along branch ``k`` up to its fold
     (paper Fig. 6), the fold itself last.
 
@@ -662,10 +682,10 @@ def cond_J_IK_along(study, k: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array(params), np.array(conds)
 
 
-def cogiro_fk_study(short: bool = False, cache: bool = True):
+def cogiro_fk_study(short: bool = False, cache: bool = True) -> BranchEnds:
     """Section IV.A's experiment in full, or its short form for a notebook under CI.
 
-    ``short=False``: :func:`cogiro_fk_singularities` (the complete FK search, every branch).
+    ``short=False``: :func:`cogiro_fk_singularities` (the multistart FK search, every branch).
     ``short=True``: only the FK solution at the IK pose (1, 0, 2) (the FK branch the
     experiment starts from, found in a second from that pose by :func:`sagedu.analyses.
     reduced_fk` and certified), followed through two folds at 30 digits, without the
@@ -718,8 +738,9 @@ def _short_study():
 # ------------------------------------------------------------------ beyond: combined singularities
 
 
-def cogiro_combined_search(short: bool = False, cache: bool = True, progress=False,
-                           **options):
+def cogiro_combined_search(short: bool = False, cache: bool = True,
+                           progress: bool | Callable[[str], None] = False,
+                           **options: Any) -> CombinedFKSearch:
     """The search for combined singularities along COGIRO's FK fold curves (issue 14, part 2).
 
     Every certified FK fold of section IV.A (:func:`cogiro_fk_study`) is a point of a curve
