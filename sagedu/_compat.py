@@ -37,7 +37,7 @@ MOVED: dict[str, tuple[str, ...]] = {
     "kinematics": ("model._kinematics",),
     "geometry": ("model._geometry",),
     "jit": ("compiled._jit",),
-    "jitcore": ("compiled._jitcore",),
+    "jitcore": ("compiled._jitcore", "compiled._jitsolve", "model._scalar"),
     "newton": ("solvers._newton",),
     "certify": ("solvers._certify",),
     "tubes": ("continuation._tubes",),

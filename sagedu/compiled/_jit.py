@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 import sagedu.model._codegen as codegen
+from sagedu.numbers._float64_path import Float64Path, register_float64_path
 
 __all__ = ["enabled", "available", "use", "cable_forces", "newton", "residual", "jacobian",
            "residual_jacobian", "reduced_ik", "arclength_stepper"]
@@ -163,22 +164,47 @@ _ENTRY_POINTS = ("cable_forces_array", "evaluate", "newton_solve", "reduced_ik_b
 #: a dynamic global, and numba refuses to cache what uses one.
 _INLINED = ("monotone_root",)
 
+def _loop_sources() -> list[tuple[str, list[str]]]:
+    """The source of each module of loops that the generated module holds, without its
+    ``sagedu`` imports (the generated module defines those names itself), and the names of
+    its functions."""
+    import ast
+
+    import sagedu.compiled._jitcore as jitcore
+    import sagedu.compiled._jitsolve as jitsolve
+    import sagedu.model._scalar as scalar
+
+    out = []
+    for mod in (scalar, jitcore, jitsolve):
+        src = inspect.getsource(mod)
+        lines = src.splitlines(keepends=True)
+        for node in ast.parse(src).body:
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("sagedu"):
+                for k in range(node.lineno - 1, node.end_lineno or node.lineno):
+                    lines[k] = "\n"
+        names = [n for n, v in vars(mod).items()
+                 if inspect.isfunction(v) and v.__module__ == mod.__name__]
+        out.append(("".join(lines), names))
+    return out
+
+
 @functools.cache
 def _module(cable_kernel=None):
     """The compiled module for one cable kernel (or for eq. 2 alone)."""
-    import sagedu.compiled._jitcore as jitcore
     import sagedu.model._symbolic as symbolic
 
     irv = symbolic.irvine_kernel(1)
-    parts = [_HEADER, inspect.getsource(jitcore), "\n\n", irv.kernel.source, "\n\n",
-             _irvine_wrapper(irv)]
+    parts = [_HEADER]
+    names: list[str] = []
+    for src, funcs in _loop_sources():
+        parts += [src, "\n\n"]
+        names += funcs
+    parts += [irv.kernel.source, "\n\n", _irvine_wrapper(irv)]
     name = "jit_irvine"
     if cable_kernel is not None:
         parts += ["\n\n", cable_kernel.kernel.source, "\n\n",
                   _value_wrapper("cable_values", cable_kernel)]
         name = "jit_" + cable_kernel.name
-    names = [n for n, v in vars(jitcore).items()
-             if inspect.isfunction(v) and v.__module__ == jitcore.__name__]
     names += ["_q", "Abs", irv.kernel.name, "irvine_d1_full"]
     if cable_kernel is not None:
         names += [cable_kernel.kernel.name, "cable_values"]
@@ -403,12 +429,13 @@ _MESSAGES = {
 }
 
 
-def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_step: float):
+def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_step: float
+           ) -> tuple[np.ndarray, bool, int, float, float, str]:
     """:func:`sagedu.solvers.newton` in float64 (start already validated; ``mode`` the index
     of the damping in :data:`sagedu.solvers.DAMPINGS`, ``theta`` and ``max_step`` the
-    hybrid's contraction and longest step)."""
+    hybrid's contraction and longest step): ``(u, converged, iterations, residual norm, step
+    norm, message)``, the fields of a :class:`sagedu.solvers.NewtonResult`."""
     from sagedu.errors import SageduError
-    from sagedu.solvers._newton import NewtonResult
 
     p = plan(system)
     out = np.empty_like(u)
@@ -427,7 +454,7 @@ def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_st
         msg = f"no convergence in {max_iter} iterations"
     else:
         msg = _MESSAGES[code]
-    return NewtonResult(out, code <= 2, int(it), float(rn), float(sn), msg, None)
+    return out, code <= 2, int(it), float(rn), float(sn), msg
 
 
 # ------------------------------------------------------------------ reduced IK
@@ -550,3 +577,8 @@ def arclength_stepper(system, aug, s):
         return True, z, it, h, t_new, ((z * s)[dcols], det, det_J, min_fx)
 
     return step
+
+
+# the one-cable inverse of sagedu.model.cable_forces runs compiled through this registration:
+# the model, below this package, never imports it
+register_float64_path(Float64Path(enabled=enabled, cable_forces=cable_forces))

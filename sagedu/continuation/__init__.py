@@ -7,19 +7,23 @@ from sagedu.continuation._continuation import (
     Branch,
     BranchPoint,
     Event,
-    branch_start,
     branch_values,
     crossings,
     follow_arclength,
     follow_certified,
     platform_angles,
     point_diagnostics,
-    walk,
 )
 from sagedu.continuation._tubes import (
     Tube,
     TubeBranch,
     follow_tubes,
+)
+from sagedu.continuation._walk import (
+    Walk,
+    branch_start,
+    check_parameter,
+    walk,
 )
 
 __all__ = [
@@ -38,4 +42,6 @@ __all__ = [
     "Tube",
     "TubeBranch",
     "follow_tubes",
+    "Walk",
+    "check_parameter",
 ]

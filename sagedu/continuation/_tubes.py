@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sagedu.continuation._walk import branch_start, walk
 from sagedu.errors import ConvergenceError, SageduError
 from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision, upper_bound
@@ -118,7 +119,6 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
     -------
     TubeBranch
     """
-    from sagedu.continuation._continuation import branch_start, walk
 
     t0 = time.perf_counter()
     name, aug, kp, y0, u_start = branch_start(system, u0, param, direction)

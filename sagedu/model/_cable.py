@@ -35,10 +35,8 @@ from typing import Any
 import mpmath
 import numpy as np
 
-import sagedu.compiled._jit as jit
 import sagedu.model._symbolic as symbolic
 from sagedu._docstrings import shared_docs
-from sagedu.compiled._jitcore import monotone_root, weight_terms
 from sagedu.errors import (
     ConvergenceError,
     FloatOverflowError,
@@ -46,7 +44,10 @@ from sagedu.errors import (
     IrvineSingularityError,
     SageduError,
 )
+from sagedu.model._constants import G
+from sagedu.model._scalar import monotone_root, weight_terms
 from sagedu.numbers._backend import Backend, as_bool, backend_of
+from sagedu.numbers._float64_path import float64_path
 
 __all__ = [
     "G",
@@ -58,10 +59,6 @@ __all__ = [
     "cable_ends",
     "cable_forces",
 ]
-
-G = 9.81
-"""Default gravitational acceleration, m/s^2 (the paper's value)."""
-
 
 # --------------------------------------------------------------------- exact w L0
 def _weight_terms(bk: Backend, Fz, mu, g, L0):
@@ -563,13 +560,14 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
                             allow_zero=("x",))
     x, z, L0, EA, mu, g = (np.broadcast_to(a[k], shape).reshape(-1) if shape else
                            a[k].reshape(1) for k in ("x", "z", "L0", "EA", "mu", "g"))
-    if bk.name == "float" and jit.enabled():
-        # the same iteration, one cable at a time, compiled (sagedu.compiled)
+    fast = float64_path() if bk.name == "float" else None
+    if fast is not None:
+        # the same iteration, one cable at a time, compiled (sagedu.compiled registers it)
         if start is not None:
             start = tuple(np.array(np.broadcast_to(bk.asarray(v), shape).reshape(-1),
                                    dtype=float) for v in start)
         xf, zf, L0f, EAf, muf, gf = (np.array(v, dtype=float) for v in (x, z, L0, EA, mu, g))
-        Fx, Fz = jit.cable_forces(xf, zf, L0f, EAf, muf, gf, 1e-15 if tol is None else tol,
+        Fx, Fz = fast.cable_forces(xf, zf, L0f, EAf, muf, gf, 1e-15 if tol is None else tol,
                                   max_iter, start)
         if shape == ():
             return Fx[0], Fz[0]

@@ -45,7 +45,7 @@ import numpy as np
 
 from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError, InvalidRobotError
-from sagedu.model._cable import G
+from sagedu.model._constants import G
 
 __all__ = ["Robot", "DegenerateRobotWarning"]
 

@@ -328,8 +328,9 @@ def _checked_start(system, bk, u0, check_start) -> np.ndarray:
 def _newton_compiled(system, u0, tol, max_iter, check_start, mode) -> NewtonResult:
     """The same iteration as :func:`_newton` in float64, compiled (:mod:`sagedu.compiled`)."""
     u = _checked_start(system, FLOAT, u0, check_start)
-    return jit.newton(system, np.ascontiguousarray(u, dtype=float), tol, int(max_iter), mode,
-                      THETA, HYBRID_STEP)
+    out, ok, it, rn, sn, msg = jit.newton(system, np.ascontiguousarray(u, dtype=float), tol,
+                                          int(max_iter), mode, THETA, HYBRID_STEP)
+    return NewtonResult(out, ok, it, rn, sn, msg, None)
 
 
 def _newton(system, bk, u0, tol, max_iter, check_start, dps, mode) -> NewtonResult:
