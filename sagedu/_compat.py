@@ -34,7 +34,7 @@ MOVED: dict[str, tuple[str, ...]] = {
     "pose": ("model._pose",),
     "robot": ("model._robot",),
     "robots": ("model.robots",),
-    "kinematics": ("model._kinematics",),
+    "kinematics": ("model._kinematics", "model._layout"),
     "geometry": ("model._geometry",),
     "jit": ("compiled._jit",),
     "jitcore": ("compiled._jitcore", "compiled._jitsolve", "model._scalar"),

@@ -32,7 +32,8 @@ from sagedu.analyses._fk_curves import (
 )
 from sagedu.analyses._singularity import singular_values
 from sagedu.errors import InvalidInputError
-from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, cable_angles, jacobian
+from sagedu.model._kinematics import cable_angles, jacobian
+from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._newton import newton

@@ -21,7 +21,8 @@ from sagedu.analyses._branch_ends import end_diagnostics, follow_to_ends, same_f
 from sagedu.analyses._solutions import Solution, reduced_fk
 from sagedu.continuation._continuation import crossings, follow_arclength
 from sagedu.errors import Interrupted, InvalidInputError
-from sagedu.model._kinematics import FK_LAYOUT, cable_geometry, jacobian
+from sagedu.model._kinematics import cable_geometry, jacobian
+from sagedu.model._layout import FK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._certify import certify

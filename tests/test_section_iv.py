@@ -16,7 +16,8 @@ import pytest
 
 import sagedu.paper._paper as paper
 from sagedu.analyses._branch_ends import end_diagnostics
-from sagedu.model._kinematics import IK_LAYOUT, jacobian
+from sagedu.model._kinematics import jacobian
+from sagedu.model._layout import IK_LAYOUT
 
 matplotlib.use("Agg")
 

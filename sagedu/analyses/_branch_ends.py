@@ -64,7 +64,8 @@ import numpy as np
 from sagedu.analyses._singularity import Fold, locate_fold
 from sagedu.continuation._continuation import Branch, crossings, follow_arclength
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
-from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
+from sagedu.model._kinematics import jacobian, wrench_matrix
+from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton

@@ -23,7 +23,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sagedu.errors import SageduError
-from sagedu.systems._system import StateView, scaled_jacobian
+from sagedu.systems._protocol import scaled_jacobian
+from sagedu.systems._state import StateView
 
 if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
     from sagedu.analyses._singularity import Classification

@@ -30,11 +30,14 @@ import numpy as np
 
 from sagedu._docstrings import shared_docs
 from sagedu.errors import ConvergenceError, InvalidInputError, SageduError
-from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
+from sagedu.model._kinematics import jacobian, wrench_matrix
+from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.numbers._backend import MPMATH, Backend, backend_of
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.solvers._newton import NewtonResult, newton
-from sagedu.systems._system import OneEquationMore, System, state_value
+from sagedu.systems._parameters import state_value
+from sagedu.systems._protocol import OneEquationMore
+from sagedu.systems._system import System
 
 __all__ = ["MooreSpence", "DeterminantSystem", "Fold", "fold_value", "locate_fold",
            "Classification", "classify", "singular_values", "numerical_rank", "RANK_RTOL",

@@ -56,11 +56,13 @@ from sagedu._docstrings import shared_docs
 from sagedu.continuation._continuation import walk
 from sagedu.errors import Interrupted, InvalidInputError, SageduError
 from sagedu.model._cable import cable_forces
-from sagedu.model._kinematics import FK_LAYOUT, cable_geometry
+from sagedu.model._kinematics import cable_geometry
+from sagedu.model._layout import FK_LAYOUT
 from sagedu.model._robot import Robot
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.solvers._newton import NewtonResult, newton
-from sagedu.systems._system import StateView, System, fk_system, ik_system
+from sagedu.systems._state import StateView
+from sagedu.systems._system import System, fk_system, ik_system
 
 __all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik", "reduced_fk",
            "ideal_tensions", "default_fixed_lengths"]

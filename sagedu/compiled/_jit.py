@@ -304,7 +304,8 @@ def _layout_plan(system) -> _Plan:
     hit = _LAYOUT_PLANS.get(key)
     if hit is not None and hit[0] is robot:
         return hit[1]
-    from sagedu.model._kinematics import BLOCKS, kernel_for, scatter_plan
+    from sagedu.model._kinematics import kernel_for, scatter_plan
+    from sagedu.model._layout import BLOCKS
     from sagedu.model._pose import COORDINATES
 
     n = robot.n
@@ -341,7 +342,7 @@ def plan(system) -> _Plan:
     hit = system._cache.get("jit_plan")
     if hit is not None:
         return hit
-    from sagedu.model._kinematics import BLOCKS
+    from sagedu.model._layout import BLOCKS
     from sagedu.numbers._backend import FLOAT
 
     lp = _layout_plan(system)
@@ -538,7 +539,7 @@ def arclength_stepper(system, aug, s):
     ``t_new`` and ``point`` are None where the tangent's bordered system failed (the caller
     then computes them with numpy, which says why).
     """
-    from sagedu.model._kinematics import IK_LAYOUT
+    from sagedu.model._layout import IK_LAYOUT
 
     lay = system.layout
     n = system.robot.n

@@ -35,7 +35,8 @@ import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
 from sagedu.continuation._walk import branch_start, check_parameter, walk
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
-from sagedu.model._kinematics import IK_LAYOUT, jacobian
+from sagedu.model._kinematics import jacobian
+from sagedu.model._layout import IK_LAYOUT
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
 from sagedu.systems._system import System

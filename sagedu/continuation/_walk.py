@@ -16,7 +16,8 @@ import numpy as np
 from sagedu._docstrings import shared_docs
 from sagedu.errors import ConvergenceError, InvalidInputError
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import System, parameter_name
+from sagedu.systems._parameters import parameter_name
+from sagedu.systems._system import System
 
 __all__ = ["check_parameter", "branch_start", "Walk", "walk"]
 

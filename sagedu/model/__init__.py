@@ -35,9 +35,6 @@ from sagedu.model._geometry import (
     tangent_lines,
 )
 from sagedu.model._kinematics import (
-    FK_LAYOUT,
-    IK_LAYOUT,
-    Layout,
     as_mpmatrix,
     cable_angles,
     cable_geometry,
@@ -69,6 +66,7 @@ from sagedu.model._latex import (
     sections,
     show,
 )
+from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT, Layout
 from sagedu.model._pose import (
     Pose,
     angles_from_rotation,

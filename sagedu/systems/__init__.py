@@ -1,18 +1,21 @@
-"""Layer 3, systems: square systems with named unknowns and parameters (``ik_system``,
-``fk_system``, ``System.free``).
+"""Layer 3, systems: the protocol every system satisfies (``SquareSystem``), square systems
+with named unknowns and parameters (``ik_system``, ``fk_system``, ``System.free``), and the
+state of a solution by name.
 """
 
-from sagedu.systems._system import (
+from sagedu.systems._parameters import parameter_name, state_value
+from sagedu.systems._protocol import (
+    DifferentiableSystem,
     OneEquationMore,
-    System,
-    fk_system,
-    ik_system,
-    parameter_name,
+    SquareSystem,
     scaled_jacobian,
-    state_value,
 )
+from sagedu.systems._state import StateView
+from sagedu.systems._system import System, fk_system, ik_system
 
 __all__ = [
+    "SquareSystem",
+    "DifferentiableSystem",
     "System",
     "ik_system",
     "fk_system",
@@ -20,4 +23,5 @@ __all__ = [
     "state_value",
     "OneEquationMore",
     "scaled_jacobian",
+    "StateView",
 ]

@@ -26,21 +26,19 @@ import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError
 from sagedu.model._kinematics import (
-    BLOCKS,
-    FK_LAYOUT,
-    Layout,
     cable_angles,
     hessian_entries,
     jacobian,
     pose_coordinates,
     residual,
 )
+from sagedu.model._layout import BLOCKS, FK_LAYOUT, Layout
 from sagedu.model._pose import COORDINATES, Pose
 from sagedu.model._robot import Robot
 from sagedu.numbers._backend import FLOAT, Backend, backend_of
+from sagedu.systems._parameters import parameter_name, parse_parameter
 
-__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
-           "OneEquationMore", "scaled_jacobian"]
+__all__ = ["System", "ik_system", "fk_system", "ik_system_underdetermined", "exact_coordinates"]
 
 
 def _arb_prec() -> int:
@@ -48,85 +46,6 @@ def _arb_prec() -> int:
     import flint
 
     return flint.ctx.prec
-
-
-def parameter_name(param: str | tuple[str, int]) -> str:
-    """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``.
-
-    Parameters
-    ----------
-    param : str or (str, int)
-        A name (returned as it is) or a pair ``(block, i)`` with a 0-based cable index.
-
-    Returns
-    -------
-    str
-        The name, with the cable numbered from 1.
-
-    Examples
-    --------
-    >>> parameter_name(("L0", 2)), parameter_name("x")
-    ('L0_3', 'x')
-    """
-    if isinstance(param, tuple):
-        return f"{param[0]}_{param[1] + 1}"
-    return str(param)
-
-
-def state_value(state: dict, name: str) -> float:
-    """One cable quantity of a state dict, by its unknown's name.
-
-    Parameters
-    ----------
-    state : dict
-        ``L0``, ``Fx``, ``Fz``, ``alpha`` arrays (as :meth:`System.state` gives).
-    name : str
-        ``"L0_1"``, ``"Fx_3"`` ... (cables numbered from 1).
-
-    Returns
-    -------
-    float
-        The value of that quantity.
-
-    Raises
-    ------
-    KeyError
-        ``state`` has no such block.
-    IndexError
-        The cable number is beyond the arrays.
-
-    Examples
-    --------
-    >>> state_value({"L0": [10.0, 12.5]}, "L0_2")
-    12.5
-    """
-    block, _, index = name.rpartition("_")
-    return float(state[block][int(index) - 1])
-
-
-def _parse_parameter(param, n: int):
-    """``"x"`` -> ("pose", 0); ``"L0_1"`` or ("L0", 0) -> ("L0", 0)."""
-    if isinstance(param, tuple):
-        name, i = param
-    else:
-        text = str(param)
-        if text in COORDINATES:
-            return "pose", COORDINATES.index(text)
-        if text.endswith("_g") and text[:-2] in COORDINATES:
-            return "pose", COORDINATES.index(text[:-2])
-        if "_" not in text:
-            raise InvalidInputError(
-                f"{text!r} is not a parameter: expected a pose coordinate "
-                f"({', '.join(COORDINATES)}) or a cable quantity like 'L0_1'"
-            )
-        name, _, idx = text.rpartition("_")
-        try:
-            i = int(idx) - 1
-        except ValueError:
-            raise InvalidInputError(f"{text!r} is not a parameter") from None
-    if name not in BLOCKS or not 0 <= i < n:
-        raise InvalidInputError(f"{param!r} is not a cable quantity of a {n}-cable robot")
-    return name, i
 
 
 @dataclass(frozen=True, eq=False)
@@ -407,6 +326,7 @@ class System:
         >>> from sagedu import robots
         >>> from sagedu.paper import MARIONET_POSE
         >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> from sagedu.systems import state_value
         >>> state = system.state(np.arange(1.0, 19.0))
         >>> sorted(state), state_value(state, "Fx_1")
         (['Fx', 'Fz', 'L0', 'alpha', 'pose'], 7.0)
@@ -633,7 +553,7 @@ class System:
 
                     L0_exact = exact_array(value, "L0")
             else:
-                name, i = _parse_parameter(key, self.robot.n)
+                name, i = parse_parameter(key, self.robot.n)
                 arrays[name][i] = value
                 if name == "L0" and L0_exact is not None:
                     from sagedu.numbers._exact import to_exact
@@ -721,7 +641,7 @@ class System:
         >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
         (11.83, 1.0)
         """
-        kind, i = _parse_parameter(param, self.robot.n)
+        kind, i = parse_parameter(param, self.robot.n)
         return self.q[i] if kind == "pose" else getattr(self, kind)[i]
 
     def free(self, param: str | tuple[str, int]) -> System:
@@ -754,7 +674,7 @@ class System:
         >>> g.names[0], g.n_unknowns, g.n_equations
         ('x_g', 25, 24)
         """
-        kind, i = _parse_parameter(param, self.robot.n)
+        kind, i = parse_parameter(param, self.robot.n)
         lay = self.layout
         if kind == "pose":
             c = COORDINATES[i]
@@ -828,130 +748,6 @@ def exact_coordinates(pose) -> np.ndarray:
                                 "pitch, yaw)")
     return exact_array(q, "pose")
 
-
-
-class OneEquationMore:
-    """A mixin for a system built on another, ``inner``, with its unknowns and one equation
-    more (:class:`sagedu.analyses.DeterminantSystem`: a determinant;
-    :class:`sagedu.analyses.Pinned`: a pinned unknown). The class says which system is
-    ``inner``.
-
-    Examples
-    --------
-    >>> from sagedu.paper import marionet_ik
-    >>> robot, ik, u = marionet_ik()
-    >>> class Extended(OneEquationMore):
-    ...     inner = ik
-    >>> Extended().n_unknowns == ik.n_unknowns, Extended().n_equations - ik.n_equations
-    (True, 1)
-    """
-
-    inner: Any
-
-    @property
-    def n_unknowns(self) -> int:
-        """Those of ``inner``."""
-        return self.inner.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of ``inner``, and the one more."""
-        return self.inner.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The names of ``inner``'s unknowns."""
-        return self.inner.names
-
-
-def scaled_jacobian(system, u) -> np.ndarray:
-    """The Jacobian at ``u`` in natural units, float64: rows divided by the equations' scales,
-    columns multiplied by the unknowns' (``diag(1/equation_scale) J diag(unknown_scale)``).
-
-    The scaling under which :func:`sagedu.analyses.classify` decides ranks and the
-    continuation and curve tracers compare determinants and singular values, so that metres,
-    newtons and radians weigh alike.
-
-    Parameters
-    ----------
-    system : System or an augmented system
-        Anything with ``jacobian``, ``equation_scale`` and ``unknown_scale``.
-    u : array (n_unknowns,)
-        The state.
-
-    Returns
-    -------
-    ndarray (n_equations, n_unknowns)
-
-    Examples
-    --------
-    >>> from sagedu.paper import marionet_ik
-    >>> robot, system, u = marionet_ik()
-    >>> J = scaled_jacobian(system, u)
-    >>> J.shape, bool(np.isfinite(J).all())
-    ((18, 18), True)
-    """
-    u = np.asarray(u, dtype=float)
-    J = np.asarray(system.jacobian(u), dtype=float)
-    es = np.asarray(system.equation_scale, dtype=float)
-    return J / es[:, None] * np.asarray(system.unknown_scale(u), dtype=float)[None, :]
-
-
-def _state_entry(key: str, doc: str) -> property:
-    # one read-only property per entry of the state dict, with its unit in the docstring
-    def get(self) -> np.ndarray:
-        return self.state[key]
-
-    get.__doc__ = doc
-    return property(get)
-
-
-class StateView:
-    """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
-    hold both: :class:`sagedu.Solution`, :class:`sagedu.analyses.SingularSolution`)."""
-
-    system: System
-    u: np.ndarray
-
-    @property
-    def state(self) -> dict:
-        """The full state, float64 (:meth:`System.state`)."""
-        return self.system.state(self.u)
-
-    L0 = _state_entry("L0", "Rest lengths, m.")
-    Fx = _state_entry("Fx", "Horizontal forces at the attachments, N.")
-    Fz = _state_entry("Fz", "Vertical forces at the attachments, N.")
-    alpha = _state_entry("alpha", "Angles of the cable planes (eq. 3), rad.")
-
-    @property
-    def pose(self) -> Pose:
-        """The platform's pose."""
-        return Pose.from_coordinates(self.state["pose"])
-
-    def state_dict(self) -> dict:
-        """The state as JSON-ready lists: ``L0``, ``Fx``, ``Fz``, and for an FK system also
-        ``pose`` (``x``, ``y``, ``z``, ``roll``, ``pitch``, ``yaw``: m, rad) and ``alpha``.
-
-        Returns
-        -------
-        dict
-            The entries that every ``--json`` report of a state shares.
-
-        Examples
-        --------
-        >>> from sagedu.paper import symmetric_fk
-        >>> from sagedu.analyses import Solution
-        >>> robot, fk, u = symmetric_fk()
-        >>> sorted(Solution(u, fk, None).state_dict()["pose"])
-        ['pitch', 'roll', 'x', 'y', 'yaw', 'z']
-        """
-        st = self.state
-        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
-        if self.system.kind == "FK":
-            d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
-                                 np.asarray(st["pose"], dtype=float).tolist(), strict=True))
-            d["alpha"] = st["alpha"].tolist()
-        return d
 
 
 @shared_docs

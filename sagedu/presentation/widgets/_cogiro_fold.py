@@ -296,7 +296,7 @@ class CogiroFoldExplorer(w.VBox):
 def _quantity(state: dict, quantity: str) -> float:
     """A pose coordinate (``"z_g"`` ...) or a cable quantity (``"Fx_1"`` ...) of a state."""
     from sagedu.model._pose import COORDINATES
-    from sagedu.systems._system import state_value
+    from sagedu.systems._parameters import state_value
 
     name = quantity.removesuffix("_g")  # the unknowns x_g, y_g, z_g are pose x, y, z
     if name in COORDINATES:

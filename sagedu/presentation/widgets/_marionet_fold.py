@@ -18,7 +18,7 @@ from sagedu.paper._paper import first_fold, marionet_branches
 from sagedu.presentation.plots import plot_branches
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import state_value
+from sagedu.systems._parameters import state_value
 
 __all__ = ["MarionetFoldExplorer", "marionet_fold_explorer"]
 
