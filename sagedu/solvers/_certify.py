@@ -26,15 +26,18 @@ arithmetic over the whole ball ``D``: ``||J_G(y) - J_G(y')|| <= gamma ||y - y'||
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError, SageduError
 from sagedu.numbers._backend import get_backend
+from sagedu.systems._protocol import DifferentiableSystem, SquareSystem
 
 __all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_solution"]
 
@@ -294,7 +297,8 @@ def _digits(center, scale, radius) -> int:
 
 
 @shared_docs
-def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Certificate:
+def certify(system: DifferentiableSystem, u: ArrayLike, dps: int | None = None,
+            domain_factor: float = 2.0) -> Certificate:
     """Kantorovich certificate of a zero of ``system`` near ``u``.
 
     Parameters
@@ -453,7 +457,8 @@ class KrawczykResult:
 
 
 @shared_docs
-def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
+def krawczyk(system: SquareSystem, u: ArrayLike, radii: Sequence[float] | None = None,
+             dps: int | None = None) -> KrawczykResult:
     """Krawczyk test of a zero near ``u`` (module docstring).
 
     Tries the scaled box radii ``radii`` (default: 1.5, 2, 4 and 16 times the Newton step
@@ -539,7 +544,8 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
 
 
 @shared_docs
-def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]:
+def certified_solution(system: DifferentiableSystem, u: ArrayLike, digits: int
+                       ) -> tuple[np.ndarray, Certificate]:
     """Refine ``u`` by mpmath Newton and certify it to ``digits`` significant digits.
 
     Returns ``(u_mp, certificate)``; the certificate's ``digits >= digits`` is checked, and a

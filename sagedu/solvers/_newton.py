@@ -21,11 +21,13 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from numpy.typing import ArrayLike
 
 import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
 from sagedu.errors import ConvergenceError, InvalidInputError, SageduError
 from sagedu.numbers._backend import FLOAT, MPMATH, Backend
+from sagedu.systems._protocol import SquareSystem
 from sagedu.systems._system import System
 
 __all__ = ["NewtonResult", "linear_solver", "newton", "polish", "solve_linear", "DAMPINGS",
@@ -229,8 +231,9 @@ def _scaled_max(bk, v, scale) -> float:
 
 
 @shared_docs
-def newton(system, u0, dps: int | None = None, tol: float | None = None, max_iter: int = 60,
-           check_start: bool = True, damping: str = "hybrid") -> NewtonResult:
+def newton(system: SquareSystem, u0: ArrayLike, dps: int | None = None,
+           tol: float | None = None, max_iter: int = 60, check_start: bool = True,
+           damping: str = "hybrid") -> NewtonResult:
     """Solve ``system.residual(u) = 0`` from ``u0``.
 
     Parameters
@@ -325,7 +328,7 @@ def _checked_start(system, bk, u0, check_start) -> np.ndarray:
     return u
 
 
-def _newton_compiled(system, u0, tol, max_iter, check_start, mode) -> NewtonResult:
+def _newton_compiled(system: System, u0, tol, max_iter, check_start, mode) -> NewtonResult:
     """The same iteration as :func:`_newton` in float64, compiled (:mod:`sagedu.compiled`)."""
     u = _checked_start(system, FLOAT, u0, check_start)
     out, ok, it, rn, sn, msg = jit.newton(system, np.ascontiguousarray(u, dtype=float), tol,
@@ -442,7 +445,7 @@ def _newton(system, bk, u0, tol, max_iter, check_start, dps, mode) -> NewtonResu
 
 
 @shared_docs
-def polish(system, u, digits: int, max_iter: int = 30) -> NewtonResult:
+def polish(system: SquareSystem, u: ArrayLike, digits: int, max_iter: int = 30) -> NewtonResult:
     """Refine a (float64) solution to ``digits`` significant digits by mpmath Newton.
 
     Works at ``digits + 10`` decimal digits; quadratic convergence means a handful of steps.
