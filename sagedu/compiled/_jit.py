@@ -38,7 +38,7 @@ import sagedu.model._codegen as codegen
 from sagedu.numbers._float64_path import Float64Path, register_float64_path
 
 __all__ = ["enabled", "available", "use", "cable_forces", "newton", "residual", "jacobian",
-           "residual_jacobian", "reduced_ik", "arclength_stepper"]
+           "residual_jacobian", "reduced_ik", "arclength_stepper", "layout_plan", "bind_plan"]
 
 _override: bool | None = None
 
@@ -293,22 +293,18 @@ class _Plan:
     nu: int
 
 
-_LAYOUT_PLANS: dict = {}
-
-
-def _layout_plan(system) -> _Plan:
-    """The part of a plan that depends on the robot and the layout only (not on the fixed
-    values), shared by the systems that ``with_values`` derives from one another."""
-    robot, lay = system.robot, system.layout
-    key = (id(robot), lay, system.kind)
-    hit = _LAYOUT_PLANS.get(key)
-    if hit is not None and hit[0] is robot:
-        return hit[1]
+def layout_plan(robot, layout, kind: str, equation_scale: np.ndarray, positive: np.ndarray,
+                n_equations: int, n_unknowns: int) -> _Plan:
+    """The part of a compiled plan that depends on the robot and the layout only (not on the
+    fixed values): the compiled module of the layout's kernel, the robot's data as flat arrays
+    and where each derivative lands. The systems layer makes it once per evaluator
+    (:class:`sagedu.systems.System`'s evaluator) and completes it with :func:`bind_plan`."""
     from sagedu.model._kinematics import kernel_for, scatter_plan
     from sagedu.model._layout import BLOCKS
     from sagedu.model._pose import COORDINATES
 
     n = robot.n
+    lay = layout
     dk = kernel_for("X", 1, lay)
     p = _Plan()
     p.module = _module(dk)
@@ -322,47 +318,36 @@ def _layout_plan(system) -> _Plan:
         [robot.A, robot.B_rel, robot.EA, robot.mu, w]).astype(float))
     p.par = np.array([robot.g, robot.weight, 1.0 if robot.suspended else 0.0])
     keep, target, unique = scatter_plan(dk, lay, n)
-    alpha_from_pose = system.kind == "IK" and "alpha" not in lay.blocks
+    alpha_from_pose = kind == "IK" and "alpha" not in lay.blocks
     p.iflags = np.array([1 if alpha_from_pose else 0, 0 if lay.pose_unknowns else 1,
                          1 if lay.alpha_rows else 0, 1 if unique else 0], dtype=np.int64)
     p.npat = len(dk.pattern)
     p.src = np.flatnonzero(keep).astype(np.int64)
     p.target = np.asarray(target, dtype=np.int64)
-    p.eq_scale = np.asarray(system.equation_scale, dtype=float)
-    p.pos = np.asarray(system.positive, dtype=np.int64)
-    p.neq, p.nu = system.n_equations, system.n_unknowns
-    if len(_LAYOUT_PLANS) > 256:
-        _LAYOUT_PLANS.clear()
-    _LAYOUT_PLANS[key] = (robot, p)
+    # writeable copies: numba compiles read-only arrays as another type
+    p.eq_scale = np.array(equation_scale, dtype=float)
+    p.pos = np.array(positive, dtype=np.int64)
+    p.neq, p.nu = n_equations, n_unknowns
+    return p
+
+
+def bind_plan(layout: _Plan, s0: np.ndarray, dr0: np.ndarray) -> _Plan:
+    """The compiled plan of one system: ``layout`` (:func:`layout_plan`) with the system's
+    fixed values ``s0`` (pose, then ``L0, Fx, Fz, alpha``, float64) and the cable geometry
+    ``dr0`` at its fixed pose (``(n, 6)``: ``d`` and ``r``; zeros when the pose is unknown)."""
+    p = _Plan()
+    for name in _Plan.__slots__:
+        if name not in ("s0", "dr0"):
+            setattr(p, name, getattr(layout, name))
+    p.s0 = s0
+    p.dr0 = dr0
     return p
 
 
 def plan(system) -> _Plan:
-    """The compiled evaluation plan of ``system`` (cached on the system)."""
-    hit = system._cache.get("jit_plan")
-    if hit is not None:
-        return hit
-    from sagedu.model._layout import BLOCKS
-    from sagedu.numbers._backend import FLOAT
-
-    lp = _layout_plan(system)
-    p = _Plan()
-    for name in _Plan.__slots__:
-        if name not in ("s0", "dr0"):
-            setattr(p, name, getattr(lp, name))
-    n = system.robot.n
-    q = np.asarray(FLOAT.asarray(system.q), dtype=float)
-    alpha = np.asarray(FLOAT.asarray(system.alpha), dtype=float)
-    p.dr0 = np.zeros((n, 6))
-    if lp.iflags[1]:
-        a_fixed, (d, r) = system._fixed_pose_values(FLOAT)
-        p.dr0[:, :3], p.dr0[:, 3:] = d, r
-        if lp.iflags[0]:
-            alpha = np.asarray(a_fixed, dtype=float)
-    p.s0 = np.concatenate([q] + [np.asarray(FLOAT.asarray(getattr(system, b)), dtype=float)
-                                 for b in BLOCKS[:3]] + [alpha])
-    system._cache["jit_plan"] = p
-    return p
+    """The compiled evaluation plan of ``system`` (bound once by the system:
+    :meth:`sagedu.systems.System.compiled_plan`)."""
+    return system.compiled_plan()
 
 
 def _eval(system, u, want_J: bool):

@@ -345,7 +345,7 @@ def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
                                          float(cert.scale[j]))))
             elif nm.startswith("alpha_"):
                 if angles is None:
-                    angles = cable_angles(system.robot, system._q(ARB), ARB)
+                    angles = cable_angles(system.robot, system.fixed_coordinates(ARB), ARB)
                 out.append(angles[int(nm.split("_")[1]) - 1])
             else:
                 return None

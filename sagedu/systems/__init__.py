@@ -3,6 +3,7 @@ with named unknowns and parameters (``ik_system``, ``fk_system``, ``System.free`
 state of a solution by name.
 """
 
+from sagedu.systems._evaluator import Evaluator, evaluator_for
 from sagedu.systems._parameters import parameter_name, state_value
 from sagedu.systems._protocol import (
     DifferentiableSystem,
@@ -24,4 +25,6 @@ __all__ = [
     "OneEquationMore",
     "scaled_jacobian",
     "StateView",
+    "Evaluator",
+    "evaluator_for",
 ]

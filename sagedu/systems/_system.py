@@ -27,6 +27,7 @@ from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError
 from sagedu.model._kinematics import (
     cable_angles,
+    cable_geometry,
     hessian_entries,
     jacobian,
     pose_coordinates,
@@ -36,6 +37,7 @@ from sagedu.model._layout import BLOCKS, FK_LAYOUT, Layout
 from sagedu.model._pose import COORDINATES, Pose
 from sagedu.model._robot import Robot
 from sagedu.numbers._backend import FLOAT, Backend, backend_of
+from sagedu.systems._evaluator import Evaluator, evaluator_for
 from sagedu.systems._parameters import parameter_name, parse_parameter
 
 __all__ = ["System", "ik_system", "fk_system", "ik_system_underdetermined", "exact_coordinates"]
@@ -101,6 +103,16 @@ class System:
     q_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
     #: the fixed rest lengths as written (FK lengths, chosen lengths of the IK), likewise
     L0_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
+    #: what the evaluation needs that the fixed values and the state do not change (shape,
+    #: scales, the compiled kernels): bound when the system is built, shared by the systems
+    #: that :meth:`with_values` derives (:class:`~sagedu.systems.Evaluator`)
+    evaluator: Evaluator = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        ev = self.evaluator
+        if ev is None or not ev.matches(self.robot, self.layout, self.kind):
+            object.__setattr__(self, "evaluator", evaluator_for(self.robot, self.layout,
+                                                                self.kind))
 
     def __getstate__(self) -> dict:
         # the cache holds compiled plans (modules): a pickled system rebuilds them when used
@@ -110,12 +122,12 @@ class System:
     @property
     def n_unknowns(self) -> int:
         """Length of the unknown vector ``u``."""
-        return self.layout.n_unknowns(self.robot.n)
+        return self.evaluator.n_unknowns
 
     @property
     def n_equations(self) -> int:
         """Number of equations (rows of the residual)."""
-        return self.layout.n_equations(self.robot.n)
+        return self.evaluator.n_equations
 
     @property
     def is_square(self) -> bool:
@@ -166,15 +178,6 @@ class System:
         raise InvalidInputError(f"{name!r} is not an unknown of this system ({', '.join(names)})")
 
     # ------------------------------------------------------------- packing
-    def _slices(self) -> dict[str, slice]:
-        """Where each unknown block sits in ``u``."""
-        hit = self._cache.get("slices")
-        if hit is None:
-            n, k = self.robot.n, len(self.layout.pose_unknowns)
-            hit = {b: slice(k + j * n, k + (j + 1) * n) for j, b in enumerate(self.layout.blocks)}
-            self._cache["slices"] = hit
-        return hit
-
     @shared_docs
     def unpack(self, u, bk: Backend | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -215,10 +218,10 @@ class System:
             raise InvalidInputError(
                 f"the unknown vector must have {self.n_unknowns} values, got shape {u.shape}"
             )
-        q = self._q(bk).copy()
+        q = self.fixed_coordinates(bk).copy()
         for j, c in enumerate(self.layout.pose_unknowns):
             q[COORDINATES.index(c)] = u[j]
-        slices = self._slices()
+        slices = self.evaluator.slices
         full = {b: (u[slices[b]] if b in slices else self._fixed(b, bk)).copy()
                 for b in BLOCKS}
         base = len(self.layout.pose_unknowns) + len(self.layout.blocks) * self.robot.n
@@ -227,7 +230,7 @@ class System:
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             # alpha follows from the pose (eq. 3), computed at the working precision so that
             # a 50-digit solution is a solution of the exact IK, not of rounded angles
-            full["alpha"] = self._fixed_pose_values(bk)[0] if not self.layout.pose_unknowns \
+            full["alpha"] = self.fixed_pose(bk)[0] if not self.layout.pose_unknowns \
                 else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
 
@@ -237,9 +240,27 @@ class System:
             return bk.asarray(getattr(self, b))
         return self._converted("L0", self.L0_exact, bk)
 
-    def _q(self, bk: Backend) -> np.ndarray:
+    def fixed_coordinates(self, bk: Backend) -> np.ndarray:
         """The fixed pose coordinates in ``bk``: the exact ones converted at the working
-        precision (mpmath, arb), the float64 ones otherwise."""
+        precision (mpmath, arb), the float64 ones otherwise (converted once per backend and
+        precision; the array is shared: copy it before changing it).
+
+        Parameters
+        ----------
+        bk : Backend
+
+        Returns
+        -------
+        ndarray (6,)
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> from sagedu.numbers import MPMATH
+        >>> robot, system, u = marionet_ik()
+        >>> str(system.fixed_coordinates(MPMATH)[0])
+        '1.196'
+        """
         if bk.name == "float" or self.q_exact is None:
             return bk.asarray(self.q)
         return self._converted("q", self.q_exact, bk)
@@ -257,20 +278,66 @@ class System:
             self._cache[key] = hit
         return hit
 
-    def _fixed_pose_values(self, bk: Backend) -> Any:
-        """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
-        import mpmath
+    def fixed_pose(self, bk: Backend) -> Any:
+        """``(alpha, (d, r))`` at the fixed pose: the angles of eq. 3 and the cable geometry
+        (:func:`sagedu.model.cable_geometry`), computed once per backend and precision.
 
-        from sagedu.model._kinematics import cable_geometry
+        Parameters
+        ----------
+        bk : Backend
+
+        Returns
+        -------
+        alpha : ndarray (n,)
+        (d, r) : ndarrays (n, 3)
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> from sagedu.numbers import FLOAT
+        >>> robot, system, u = marionet_ik()
+        >>> alpha, (d, r) = system.fixed_pose(FLOAT)
+        >>> bool(np.array_equal(alpha, system.alpha)), d.shape
+        (True, (6, 3))
+        """
+        import mpmath
 
         key = ("pose", bk.name, mpmath.mp.prec if bk.name == "mpmath" else 0,
                _arb_prec() if bk.name == "arb" else 0)
         hit = self._cache.get(key)
         if hit is None:
-            q = self._q(bk)
+            q = self.fixed_coordinates(bk)
             geo = cable_geometry(self.robot, q, bk)
             hit = (bk.atan2(geo[0][:, 1], geo[0][:, 0]), geo)
             self._cache[key] = hit
+        return hit
+
+    def compiled_plan(self) -> Any:
+        """The compiled evaluation of this system (:mod:`sagedu.compiled`): the evaluator's
+        kernels completed with the fixed values, bound on first use and kept.
+
+        Returns
+        -------
+        object
+            The plan the compiled loops take (:func:`sagedu.compiled.bind_plan`).
+        """
+        hit = self._cache.get("jit_plan")
+        if hit is not None:
+            return hit
+        lay = self.layout
+        n = self.robot.n
+        q = np.asarray(FLOAT.asarray(self.q), dtype=float)
+        alpha = np.asarray(FLOAT.asarray(self.alpha), dtype=float)
+        dr0 = np.zeros((n, 6))
+        if not lay.pose_unknowns:
+            a_fixed, (d, r) = self.fixed_pose(FLOAT)
+            dr0[:, :3], dr0[:, 3:] = d, r
+            if self.kind == "IK" and "alpha" not in lay.blocks:
+                alpha = np.asarray(a_fixed, dtype=float)
+        s0 = np.concatenate([q] + [np.asarray(FLOAT.asarray(getattr(self, b)), dtype=float)
+                                   for b in BLOCKS[:3]] + [alpha])
+        hit = jit.bind_plan(self.evaluator.compiled_layout(), s0, dr0)
+        self._cache["jit_plan"] = hit
         return hit
 
     def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
@@ -367,9 +434,9 @@ class System:
         ((24,), True)
         """
         if _compiled(self, u, bk):
-            return jit.residual(self, u)
+            return jit.residual(self, u)  # the kernels bound in compiled_plan
         bk = bk or backend_of(u)
-        geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
+        geo = None if self.layout.pose_unknowns else self.fixed_pose(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
     @shared_docs
@@ -455,12 +522,7 @@ class System:
         >>> [system.names[k] for k in system.positive][:2]
         ['Fx_1', 'Fx_2']
         """
-        hit = self._cache.get("positive")
-        if hit is None:
-            hit = np.array([k for k, s in enumerate(self.names)
-                            if s.startswith(("L0_", "Fx_"))], int)
-            self._cache["positive"] = hit
-        return hit
+        return self.evaluator.positive
 
     def unknown_scale(self, u) -> np.ndarray:
         """Natural size of each unknown (:meth:`sagedu.model.Layout.unknown_scale`).
@@ -498,7 +560,7 @@ class System:
         >>> float(scale[0]), bool(scale[-1] == robot.weight)
         (1.0, True)
         """
-        return self.layout.equation_scale(self.robot.weight, self.robot.n)
+        return self.evaluator.equation_scale
 
     # ------------------------------------------------------------- derived systems
     def with_values(self, **values) -> System:
@@ -559,9 +621,23 @@ class System:
                     from sagedu.numbers._exact import to_exact
 
                     L0_exact[i] = to_exact(value, key)
+        pose_moved = any(key in COORDINATES for key in values)
+        lengths_moved = any(key == "L0" or key.startswith("L0_") for key in values)
+        # what the move leaves as it was is kept: the fixed pose's conversions and geometry
+        # when only cable quantities move, the exact lengths' conversions when only the pose
+        # moves (the compiled plan holds every fixed value: it is bound again)
+        cache = {k: v for k, v in self._cache.items() if isinstance(k, tuple) and
+                 not (pose_moved and k[0] in ("q", "pose")) and
+                 not (lengths_moved and k[0] == "L0")}
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
-            arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
-        return replace(self, q=q, _cache={}, q_exact=q_exact, L0_exact=L0_exact, **arrays)
+            if pose_moved:
+                bk = backend_of(q)
+                geo = cable_geometry(self.robot, q, bk)
+                arrays["alpha"] = bk.atan2(geo[0][:, 1], geo[0][:, 0])  # eq. 3, as cable_angles
+                if bk is FLOAT:  # the fixed pose's float64 values: computed here once
+                    cache[("pose", "float", 0, 0)] = (arrays["alpha"], geo)
+            # else: the pose is where it was, and so are its angles (copied above)
+        return replace(self, q=q, _cache=cache, q_exact=q_exact, L0_exact=L0_exact, **arrays)
 
     def canonical(self, u) -> np.ndarray:
         """``u`` with its angles brought to one representation of each rotation.
@@ -793,7 +869,6 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     n = robot.n
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
     q = pose_coordinates(bk, pose)
-    from sagedu.model._kinematics import cable_geometry
     from sagedu.model._robot import check_pose_below_anchors
 
     check_pose_below_anchors(robot, np.vectorize(float, otypes=[float])(
