@@ -38,7 +38,8 @@ import sagedu.model._codegen as codegen
 from sagedu.numbers._float64_path import Float64Path, register_float64_path
 
 __all__ = ["enabled", "available", "use", "cable_forces", "newton", "residual", "jacobian",
-           "residual_jacobian", "reduced_ik", "arclength_stepper", "layout_plan", "bind_plan"]
+           "residual_jacobian", "reduced_ik", "arclength_stepper", "layout_plan", "bind_plan",
+           "evaluate", "attachment_heights", "NEWTON_MESSAGES"]
 
 _override: bool | None = None
 
@@ -350,13 +351,28 @@ def plan(system) -> _Plan:
     return system.compiled_plan()
 
 
-def _eval(system, u, want_J: bool):
-    p = plan(system)
+def evaluate(p: _Plan, u: np.ndarray, want_J: bool) -> tuple[int, np.ndarray, np.ndarray]:
+    """The residual (and with ``want_J`` the Jacobian) of the system whose plan is ``p`` at
+    float64 ``u`` (contiguous) in one compiled call: ``(status, F, J)``, status 0 where the
+    evaluation succeeded (1: an attachment at or above its anchor's height; otherwise outside
+    the model's domain), ``J`` a placeholder without ``want_J``."""
     F = np.empty(p.neq)
     J = np.empty((p.neq, p.nu)) if want_J else np.empty((1, 1))
     st = p.module.evaluate(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0, p.npat, p.src,
                            p.target, F, J, want_J)
-    return st, F, J
+    return int(st), F, J
+
+
+def attachment_heights(p: _Plan, u: np.ndarray) -> np.ndarray:
+    """The heights ``d_z`` of the attachments above their anchors at ``u`` (the geometry of
+    the compiled plan ``p``), what the suspended model's domain check reads."""
+    dz = np.empty(p.consts.shape[0])
+    p.module.attachment_heights(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0, dz)
+    return dz
+
+
+def _eval(system, u, want_J: bool):
+    return evaluate(plan(system), u, want_J)
 
 
 def residual_jacobian(system, u):
@@ -393,17 +409,16 @@ def _raise_like_numpy(system, u, st):
         # times: 0.4-0.5 ms each through numpy, a third of the COGIRO FK search, measured)
         from sagedu.model._robot import check_pose_below_anchors
 
-        p = plan(system)
-        dz = np.empty(system.robot.n)
-        p.module.attachment_heights(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0, dz)
-        check_pose_below_anchors(system.robot, dz)
+        check_pose_below_anchors(system.robot, attachment_heights(plan(system), u))
     with use(False):
         system.residual(u)
         system.jacobian(u)
     raise SageduError(f"compiled evaluation failed with status {st}")  # pragma: no cover
 
 
-_MESSAGES = {
+#: The outcome codes of the compiled Newton (codes 10, start outside the model's domain, and
+#: 15, no convergence, say more with the system and the budget: :func:`sagedu.solvers.newton`)
+NEWTON_MESSAGES = {
     0: "converged",
     1: "converged (residual at rounding level)",
     2: "converged (zero residual)",
@@ -415,32 +430,19 @@ _MESSAGES = {
 }
 
 
-def newton(system, u, tol: float, max_iter: int, mode: int, theta: float, max_step: float
-           ) -> tuple[np.ndarray, bool, int, float, float, str]:
-    """:func:`sagedu.solvers.newton` in float64 (start already validated; ``mode`` the index
-    of the damping in :data:`sagedu.solvers.DAMPINGS`, ``theta`` and ``max_step`` the
-    hybrid's contraction and longest step): ``(u, converged, iterations, residual norm, step
-    norm, message)``, the fields of a :class:`sagedu.solvers.NewtonResult`."""
-    from sagedu.errors import SageduError
-
-    p = plan(system)
+def newton(p: _Plan, u: np.ndarray, tol: float, max_iter: int, mode: int, theta: float,
+           max_step: float) -> tuple[np.ndarray, int, int, float, float]:
+    """:func:`sagedu.solvers.newton` in float64 for the system whose compiled plan is ``p``
+    (start already validated; ``mode`` the index of the damping in
+    :data:`sagedu.solvers.DAMPINGS`, ``theta`` and ``max_step`` the hybrid's contraction and
+    longest step): ``(u, code, iterations, residual norm, step norm)``, ``code`` a key of
+    :data:`NEWTON_MESSAGES` (converged: ``code <= 2``), 10 or 15."""
     out = np.empty_like(u)
     code, it, rn, sn = p.module.newton_solve(u, p.s0, p.upos, p.consts, p.par, p.iflags, p.dr0,
                                              p.npat, p.src, p.target, p.eq_scale, p.pos,
                                              float(tol), int(max_iter), int(mode),
                                              float(theta), float(max_step), out)
-    if code == 10:
-        try:
-            with use(False):
-                system.residual(u)
-            msg = "the start is outside the model's domain"
-        except SageduError as exc:
-            msg = f"the start is outside the model's domain: {exc}"
-    elif code == 15:
-        msg = f"no convergence in {max_iter} iterations"
-    else:
-        msg = _MESSAGES[code]
-    return out, code <= 2, int(it), float(rn), float(sn), msg
+    return out, int(code), int(it), float(rn), float(sn)
 
 
 # ------------------------------------------------------------------ reduced IK

@@ -331,9 +331,21 @@ def _checked_start(system, bk, u0, check_start) -> np.ndarray:
 def _newton_compiled(system: System, u0, tol, max_iter, check_start, mode) -> NewtonResult:
     """The same iteration as :func:`_newton` in float64, compiled (:mod:`sagedu.compiled`)."""
     u = _checked_start(system, FLOAT, u0, check_start)
-    out, ok, it, rn, sn, msg = jit.newton(system, np.ascontiguousarray(u, dtype=float), tol,
-                                          int(max_iter), mode, THETA, HYBRID_STEP)
-    return NewtonResult(out, ok, it, rn, sn, msg, None)
+    out, code, it, rn, sn = jit.newton(system.compiled_plan(),
+                                       np.ascontiguousarray(u, dtype=float), tol,
+                                       int(max_iter), mode, THETA, HYBRID_STEP)
+    if code == 10:
+        try:
+            with jit.use(False):
+                system.residual(u)
+            msg = "the start is outside the model's domain"
+        except SageduError as exc:
+            msg = f"the start is outside the model's domain: {exc}"
+    elif code == 15:
+        msg = f"no convergence in {max_iter} iterations"
+    else:
+        msg = jit.NEWTON_MESSAGES[code]
+    return NewtonResult(out, code <= 2, it, rn, sn, msg, None)
 
 
 def _newton(system, bk, u0, tol, max_iter, check_start, dps, mode) -> NewtonResult:

@@ -24,7 +24,7 @@ import numpy as np
 
 import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
-from sagedu.errors import InvalidInputError
+from sagedu.errors import InvalidInputError, SageduError
 from sagedu.model._kinematics import (
     cable_angles,
     cable_geometry,
@@ -35,7 +35,7 @@ from sagedu.model._kinematics import (
 )
 from sagedu.model._layout import BLOCKS, FK_LAYOUT, Layout
 from sagedu.model._pose import COORDINATES, Pose
-from sagedu.model._robot import Robot
+from sagedu.model._robot import Robot, check_pose_below_anchors
 from sagedu.numbers._backend import FLOAT, Backend, backend_of
 from sagedu.systems._evaluator import Evaluator, evaluator_for
 from sagedu.systems._parameters import parameter_name, parse_parameter
@@ -434,10 +434,28 @@ class System:
         ((24,), True)
         """
         if _compiled(self, u, bk):
-            return jit.residual(self, u)  # the kernels bound in compiled_plan
+            return self._evaluate_compiled(u, False)[0]
         bk = bk or backend_of(u)
         geo = None if self.layout.pose_unknowns else self.fixed_pose(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
+
+    def _evaluate_compiled(self, u: np.ndarray, want_J: bool) -> tuple[np.ndarray, np.ndarray]:
+        """``(F, J)`` at float64 ``u`` through the kernels bound in :meth:`compiled_plan` (one
+        compiled call); outside the model's domain, the numpy path raises its error."""
+        u = np.ascontiguousarray(u, dtype=float)
+        p = self.compiled_plan()
+        st, F, J = jit.evaluate(p, u, want_J)
+        if st:
+            if st == 1:
+                # the attachment heights from the compiled geometry: the numpy path's check and
+                # message without its whole evaluation (searches hit the domain's edge
+                # thousands of times: 0.4-0.5 ms each through numpy, measured)
+                check_pose_below_anchors(self.robot, jit.attachment_heights(p, u))
+            with jit.use(False):
+                self.residual(u)
+                self.jacobian(u)
+            raise SageduError(f"compiled evaluation failed with status {st}")  # pragma: no cover
+        return F, J
 
     @shared_docs
     def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
@@ -472,7 +490,7 @@ class System:
         ((18, 18), True)
         """
         if wrt == "pose" and _compiled(self, u, bk):
-            return jit.jacobian(self, u)
+            return self._evaluate_compiled(u, True)[1]
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
@@ -869,7 +887,6 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
     n = robot.n
     bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
     q = pose_coordinates(bk, pose)
-    from sagedu.model._robot import check_pose_below_anchors
 
     check_pose_below_anchors(robot, np.vectorize(float, otypes=[float])(
         cable_geometry(robot, q, bk)[0][:, 2]))
