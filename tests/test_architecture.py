@@ -148,7 +148,9 @@ def _public_functions():
                     fn = fn.fget if isinstance(fn, property) else fn
                     if isinstance(fn, (staticmethod, classmethod)):
                         fn = fn.__func__
-                    if inspect.isfunction(fn) and (not attr.startswith("_") or attr == "__init__"):
+                    # (fn.__module__: not what typing.Protocol puts in as a protocol's __init__)
+                    if inspect.isfunction(fn) and fn.__module__ == m \
+                            and (not attr.startswith("_") or attr == "__init__"):
                         yield m, f"{name}.{attr}", fn
 
 

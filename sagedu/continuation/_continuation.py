@@ -27,12 +27,15 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
+from sagedu.continuation._tubes import TubeBranch
 from sagedu.continuation._walk import branch_start, check_parameter, walk
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from sagedu.model._kinematics import jacobian
@@ -299,7 +302,7 @@ def branch_values(branch: Branch, quantity: str) -> np.ndarray:
     return branch.values(quantity)
 
 
-def point_diagnostics(system: System, u) -> tuple[float, float, float]:
+def point_diagnostics(system: System, u: ArrayLike) -> tuple[float, float, float]:
     """``(det of the square Jacobian, det J or its smallest singular value, min Fx)``.
 
     The square Jacobian is ``J_IK`` for an IK system (the paper's 3n x 3n matrix, with
@@ -399,11 +402,11 @@ def _detect(branch: Branch):
 
 
 @shared_docs
-def follow_certified(system: System, u0, param, direction: int = 1, step: float = 1e-3,
-                     max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
-                     max_points: int = 10_000, dps: int | None = None,
-                     predictor: str = "tangent", progress: bool = False,
-                     mode: str = "paper"):
+def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int],
+                     direction: int = 1, step: float = 1e-3, max_step: float = 0.05,
+                     min_step: float = 1e-12, stop_at: float | None = None,
+                     max_points: int = 10_000, dps: int | None = None, predictor: str = "tangent",
+                     progress: bool = False, mode: str = "paper") -> Branch | TubeBranch:
     """Follow a branch by certified steps (the paper's scheme; module docstring).
 
     Parameters
@@ -641,7 +644,7 @@ def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, n
     return out
 
 
-def platform_angles(names) -> list[int]:
+def platform_angles(names: Sequence[str]) -> list[int]:
     """The positions of the platform's angles (``roll``, ``pitch``, ``yaw``) among unknowns.
 
     Parameters

@@ -34,6 +34,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sagedu.continuation._walk import branch_start, walk
 from sagedu.errors import ConvergenceError, SageduError
@@ -94,9 +95,10 @@ def _solve(J, b):
     return np.linalg.solve(J, b)
 
 
-def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e-3,
-                 max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
-                 max_points: int = 10_000, bits: int = 64) -> TubeBranch:
+def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], direction: int = 1,
+                 step: float = 1e-3, max_step: float = 0.05, min_step: float = 1e-12,
+                 stop_at: float | None = None, max_points: int = 10_000, bits: int = 64
+                 ) -> TubeBranch:
     """Follow a branch with a proved tube over every step (module docstring).
 
     Parameters

@@ -9,9 +9,12 @@ move with :func:`walk`; only what one step is differs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sagedu._docstrings import shared_docs
 from sagedu.errors import ConvergenceError, InvalidInputError
@@ -22,7 +25,7 @@ from sagedu.systems._system import System
 __all__ = ["check_parameter", "branch_start", "Walk", "walk"]
 
 
-def check_parameter(system: System, param) -> str:
+def check_parameter(system: System, param: str | tuple[str, int]) -> str:
     """The canonical name of ``param``, refused if it is not a fixed value of the system."""
     name = parameter_name(param)
     try:
@@ -35,8 +38,8 @@ def check_parameter(system: System, param) -> str:
 
 
 @shared_docs
-def branch_start(system: System, u0, param, direction: int) -> tuple[str, System, int,
-                                                                     np.ndarray, np.ndarray]:
+def branch_start(system: System, u0: ArrayLike, param: str | tuple[str, int], direction: int
+                 ) -> tuple[str, System, int, np.ndarray, np.ndarray]:
     """Where every branch following starts: the checked parameter, the augmented system
     ``system.free(param)``, the parameter's index in it and the start polished by Newton.
 
@@ -129,8 +132,9 @@ class Walk:
         return self.stopped == "reached"
 
 
-def walk(advance, u, t, t_end, h: float, *, h_min: float, h_max: float = math.inf,
-         max_tries: int | None = None, max_steps: int | None = None) -> Walk:
+def walk(advance: Callable[[Any, Any, Any], tuple[Any, float] | None], u: Any, t: Any, t_end: Any,
+         h: float, *, h_min: float, h_max: float = math.inf, max_tries: int | None = None,
+         max_steps: int | None = None) -> Walk:
     """Move a solution from ``t`` towards ``t_end`` in steps that halve on failure.
 
     The paper's increment rule (section III.A.2): try a step; if it fails, halve it, down to

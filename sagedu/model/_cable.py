@@ -48,6 +48,7 @@ from sagedu.model._constants import G
 from sagedu.model._scalar import monotone_root, weight_terms
 from sagedu.numbers._backend import Backend, as_bool, backend_of
 from sagedu.numbers._float64_path import float64_path
+from sagedu.numbers._types import Numbers
 
 __all__ = [
     "G",
@@ -73,7 +74,8 @@ def _weight_terms(bk: Backend, Fz, mu, g, L0):
     return sub(wl, 0), sub(Fz, wl), sub(2 * Fz, wl)
 
 
-def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
+def irvine_unchecked(bk: Backend, Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers,
+                     g: Numbers) -> tuple[Any, Any]:
     """Eq. 2 without validation: :func:`irvine` for callers that have checked their inputs.
 
     Parameters
@@ -232,7 +234,8 @@ def _unwrap(shape, *values):
 
 
 @_float64_guard
-def irvine(Fx, Fz, L0, EA, mu, g=G):
+def irvine(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G
+           ) -> tuple[Any, Any]:
     """Endpoint ``(x, z)`` of a sagging elastic cable, paper eq. 2.
 
     Parameters
@@ -300,7 +303,8 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
 
 @_float64_guard
 @shared_docs
-def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
+def irvine_jacobian(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G
+                    ) -> np.ndarray:
     """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
 
     The expressions are SymPy's derivatives of eq. 2, generated from
@@ -349,7 +353,8 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
 
 
 @_float64_guard
-def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
+def cable_shape(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G,
+                num: int = 101) -> tuple[Any, Any, Any]:
     """Points along the cable, from A (``s = 0``) to B (``s = L0``).
 
     The piece of cable between A and the point at unstretched arc length ``s`` from A is itself
@@ -437,7 +442,7 @@ class CableEnds:
 
 
 @_float64_guard
-def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
+def cable_ends(Fx: Numbers, Fz: Numbers, L0: Numbers, mu: Numbers, g: Numbers = G) -> CableEnds:
     """Tension vectors at both ends of a cable (REFERENCE.md section 1).
 
     Parameters
@@ -502,7 +507,9 @@ def _start(bk: Backend, x, z, L0, EA, w):
 
 
 @_float64_guard
-def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None):
+def cable_forces(x: Numbers, z: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G,
+                 tol: float | None = None, max_iter: int = 40,
+                 start: tuple[Numbers, ...] | None = None) -> tuple[Any, Any]:
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 
     Damped Newton on eq. 2, element-wise over arrays, that never goes more than 90% of the way

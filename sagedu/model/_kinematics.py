@@ -19,6 +19,7 @@ arrays or numpy object arrays of mpmath numbers accordingly (``sagedu.as_mpmatri
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from sagedu.model._layout import BLOCKS, FK_LAYOUT, IK_LAYOUT, Layout
 from sagedu.model._pose import COORDINATES, Pose, angular_velocity_matrix, rotation_matrix
 from sagedu.model._robot import Robot, check_pose_below_anchors
 from sagedu.numbers._backend import Backend, as_bool, backend_of
+from sagedu.numbers._types import Numbers, PoseLike
 
 __all__ = [
     "cable_geometry",
@@ -74,7 +76,7 @@ def _per_cable(bk: Backend, x, name: str, n: int, positive=False, nonneg=False) 
     return a
 
 
-def pose_coordinates(bk: Backend, pose) -> np.ndarray:
+def pose_coordinates(bk: Backend, pose: PoseLike) -> np.ndarray:
     """The 6 pose coordinates ``(x, y, z, roll, pitch, yaw)`` as an array of ``bk``.
 
     Parameters
@@ -122,7 +124,8 @@ def pose_coordinates(bk: Backend, pose) -> np.ndarray:
 
 
 @shared_docs
-def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarray, np.ndarray]:
+def cable_geometry(robot: Robot, q: PoseLike, bk: Backend | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """``d = A_i B_i`` and ``r = C B_i`` (world frame), arrays ``(n, 3)``, at pose coordinates q.
 
     Parameters
@@ -159,7 +162,7 @@ def cable_geometry(robot: Robot, q, bk: Backend | None = None) -> tuple[np.ndarr
 
 
 @shared_docs
-def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
+def cable_angles(robot: Robot, pose: PoseLike, bk: Backend | None = None) -> np.ndarray:
     """``alpha_i`` solving eq. 3 with ``x_i^r > 0`` at a pose (0 for a vertical cable).
 
     Parameters
@@ -198,8 +201,9 @@ def cable_angles(robot: Robot, pose, bk: Backend | None = None) -> np.ndarray:
 
 
 @shared_docs
-def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
-             geometry=None) -> np.ndarray:
+def residual(robot: Robot, layout: Layout, q: Numbers, L0: Numbers, Fx: Numbers, Fz: Numbers,
+             alpha: Numbers, bk: Backend | None = None,
+             geometry: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Residual of the equations of ``layout`` (module docstring), generic over backends.
 
     All arguments are given in full (pose coordinates ``q`` of length 6 and per-cable arrays);
@@ -259,7 +263,8 @@ def residual(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | N
     return np.concatenate(parts)
 
 
-def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
+def static_rows(r: Numbers, ca: Numbers, sa: Numbers, Fx: Numbers, Fz: Numbers, weight: Numbers
+                ) -> np.ndarray:
     """The six static equations ``E_s = sum_i (f_i, CB_i x f_i) - (F_ext, 0)`` (eq. 4 times -1).
 
     ``f_i = (Fx_i cos(alpha_i), Fx_i sin(alpha_i), Fz_i)``, ``F_ext = (0, 0, -weight)``: the
@@ -311,7 +316,7 @@ def static_rows(r, ca, sa, Fx, Fz, weight) -> np.ndarray:
 
 
 @functools.cache
-def scatter_plan(dk, layout: Layout, n: int):
+def scatter_plan(dk: Any, layout: Layout, n: int) -> tuple[np.ndarray, np.ndarray, bool]:
     """Where a derivative kernel's values go in a Jacobian of ``layout``.
 
     Parameters
@@ -359,7 +364,7 @@ def _scatter(bk: Backend, dk, layout: Layout, n: int, vals, shape) -> np.ndarray
 
 
 @functools.cache
-def kernel_for(family: str, order: int, layout: Layout):
+def kernel_for(family: str, order: int, layout: Layout) -> Any:
     """The derivative kernel of ``family`` and ``order`` restricted to ``layout``'s unknowns.
 
     Parameters
@@ -400,8 +405,8 @@ def _kernel_args_W(bk, robot, q, p1, p2, L0, alpha):
 
 
 @shared_docs
-def jacobian(robot: Robot, layout: Layout, q, L0, Fx, Fz, alpha, bk: Backend | None = None,
-             wrt: str = "pose") -> np.ndarray:
+def jacobian(robot: Robot, layout: Layout, q: Numbers, L0: Numbers, Fx: Numbers, Fz: Numbers,
+             alpha: Numbers, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
     """Jacobian of :func:`residual` for ``layout``.
 
     ``wrt="pose"``: derivatives with respect to the pose coordinates (what Newton uses);
@@ -530,7 +535,7 @@ def _ik_inputs(robot, pose, L0, first, second, names=("Fx", "Fz")):
 
 
 @shared_docs
-def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
+def ik_residual(robot: Robot, pose: PoseLike, L0: Numbers, Fx: Numbers, Fz: Numbers) -> np.ndarray:
     """Residual of the IK system at a pose: ``(E_I, E_s)``, ``2n + 6`` values (eq. 2, 4).
 
     ``alpha_i`` are computed from the pose (eq. 3), so ``E_alpha`` holds by construction.
@@ -570,7 +575,7 @@ def ik_residual(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
 
 
 @shared_docs
-def ik_jacobian(robot: Robot, pose, L0, Fx, Fz) -> np.ndarray:
+def ik_jacobian(robot: Robot, pose: PoseLike, L0: Numbers, Fx: Numbers, Fz: Numbers) -> np.ndarray:
     """``J_IK = [[A', C1, C2], [0, C1^s, C2^s]]``, ``(2n + 6) x 3n`` (paper section III).
 
     Parameters
@@ -611,7 +616,8 @@ def _tau_beta(bk, Fx, Fz):
 
 
 @shared_docs
-def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
+def ik_residual_tau_beta(robot: Robot, pose: PoseLike, L0: Numbers, tau: Numbers, beta: Numbers
+                         ) -> np.ndarray:
     """The IK residual in the ``(L0, tau, beta)`` unknowns (``Fx = tau cos beta``, ...).
 
     Parameters
@@ -644,7 +650,8 @@ def ik_residual_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
 
 
 @shared_docs
-def ik_jacobian_tau_beta(robot: Robot, pose, L0, tau, beta) -> np.ndarray:
+def ik_jacobian_tau_beta(robot: Robot, pose: PoseLike, L0: Numbers, tau: Numbers, beta: Numbers
+                         ) -> np.ndarray:
     """Jacobian of :func:`ik_residual_tau_beta`, ``(2n + 6) x 3n``; its lower-middle block
     ``C1^s`` is the wrench matrix ``J`` of eq. 5.
 
@@ -690,7 +697,8 @@ def _fk_inputs(robot, L0, pose, Fx, Fz, alpha):
 
 
 @shared_docs
-def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
+def fk_residual(robot: Robot, L0: Numbers, pose: PoseLike, Fx: Numbers, Fz: Numbers, alpha: Numbers
+                ) -> np.ndarray:
     """Residual of the FK system: ``(E_I, E_alpha, E_s)``, ``3n + 6`` values (eq. 2-4).
 
     Parameters
@@ -726,7 +734,8 @@ def fk_residual(robot: Robot, L0, pose, Fx, Fz, alpha) -> np.ndarray:
 
 
 @shared_docs
-def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.ndarray:
+def fk_jacobian(robot: Robot, L0: Numbers, pose: PoseLike, Fx: Numbers, Fz: Numbers, alpha: Numbers,
+                wrt: str = "pose") -> np.ndarray:
     """Jacobian of the FK system, ``(3n + 6) x (3n + 6)``, columns ``(X, Fx, Fz, alpha)``.
 
     ``wrt="twist"`` gives the paper's ``J_FK`` (eq. 7) with pose columns for the twist ``W``;
@@ -767,7 +776,7 @@ def fk_jacobian(robot: Robot, L0, pose, Fx, Fz, alpha, wrt: str = "pose") -> np.
 
 
 @shared_docs
-def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
+def wrench_matrix(robot: Robot, pose: PoseLike, Fx: Numbers, Fz: Numbers) -> np.ndarray:
     """The matrix ``J`` of eq. 5, ``6 x n``: column i is ``(n_i, C B_i x n_i)``.
 
     ``n_i = (Fx_i cos(alpha_i), Fx_i sin(alpha_i), Fz_i) / tau_i`` is the unit tangent of cable
@@ -820,8 +829,8 @@ def wrench_matrix(robot: Robot, pose, Fx, Fz) -> np.ndarray:
 
 
 @shared_docs
-def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
-                     tau_beta: bool = False) -> dict[str, np.ndarray]:
+def kinematic_blocks(robot: Robot, pose: PoseLike, L0: Numbers, Fx: Numbers, Fz: Numbers,
+                     alpha: Numbers | None = None, tau_beta: bool = False) -> dict[str, np.ndarray]:
     """The numerical blocks of eq. 6 for the whole robot, as a dict of arrays.
 
     Keys ``A'`` (2n x n), ``B1`` (2n x 6), ``B2`` (n x 6), ``C1``, ``C2``, ``C3`` (2n x n),
@@ -892,7 +901,7 @@ def kinematic_blocks(robot: Robot, pose, L0, Fx, Fz, alpha=None,
 
 
 @shared_docs
-def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
+def pose_to_twist_matrix(q: PoseLike, bk: Backend | None = None) -> np.ndarray:
     """``T = diag(I_3, E)`` with ``W = T dq/dt`` (:mod:`sagedu.model`).
 
     Parameters
@@ -925,7 +934,7 @@ def pose_to_twist_matrix(q, bk: Backend | None = None) -> np.ndarray:
     return T
 
 
-def as_mpmatrix(a):
+def as_mpmatrix(a: Numbers) -> Any:
     """A numpy array (float or object) as an ``mpmath.matrix``.
 
     Parameters

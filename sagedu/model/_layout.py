@@ -14,6 +14,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sagedu.errors import InvalidInputError
 from sagedu.model._pose import COORDINATES
@@ -122,7 +123,7 @@ class Layout:
         """
         return 2 * n + (n if self.alpha_rows else 0) + 6
 
-    def unknown_scale(self, L0, Fx, Fz) -> np.ndarray:
+    def unknown_scale(self, L0: ArrayLike, Fx: ArrayLike, Fz: ArrayLike) -> np.ndarray:
         """Natural size of each unknown, in this layout's order.
 
         m for lengths and positions, rad for angles, and the larger force component of its

@@ -46,6 +46,7 @@ import numpy as np
 from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError, InvalidRobotError
 from sagedu.model._constants import G
+from sagedu.numbers._backend import Backend
 
 __all__ = ["Robot", "DegenerateRobotWarning"]
 
@@ -193,7 +194,7 @@ class Robot:
         irrational constants); see :mod:`sagedu.numbers`."""
         return self._exact
 
-    def replace(self, **changes) -> Robot:
+    def replace(self, **changes: Any) -> Robot:
         """A copy with some fields changed and the others' data as written kept.
 
         (:func:`dataclasses.replace` would read the data again from their float64 values,
@@ -221,7 +222,7 @@ class Robot:
         data = {k: e[k] for k in ("A", "B", "EA", "mu", "center_of_mass", "mass", "g")}
         return dataclasses.replace(self, **{**data, **changes})
 
-    def numbers(self, bk) -> SimpleNamespace:
+    def numbers(self, bk: Backend) -> SimpleNamespace:
         """The robot's data as numbers of the backend ``bk``, converted from the exact data.
 
         Attributes ``A``, ``B_rel`` (``B - center_of_mass``), ``EA``, ``mu``, ``g``, ``w``

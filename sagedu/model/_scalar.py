@@ -11,12 +11,17 @@ nothing from the compiled path.
 
 # ruff: noqa: N803  (the paper's symbols: Fz, L0)
 
+# (no ``from __future__``: sagedu.compiled copies this source into a module whose first line
+# has it; annotations stay unevaluated there and here they name only builtins and these)
+from collections.abc import Callable
+from typing import Any
+
 __all__ = ["two_prod", "two_sum", "weight_terms", "monotone_root"]
 
 _SPLIT = 134217729.0  # 2**27 + 1 (Dekker)
 
 
-def two_prod(a, b):
+def two_prod(a: Any, b: Any) -> tuple[Any, Any]:
     """``(p, e)`` with ``p = fl(a b)`` and ``p + e = a b`` exactly (Dekker's product)."""
     p = a * b
     c = _SPLIT * a
@@ -28,14 +33,14 @@ def two_prod(a, b):
     return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
-def two_sum(a, b):
+def two_sum(a: Any, b: Any) -> tuple[Any, Any]:
     """``(s, e)`` with ``s = fl(a + b)`` and ``s + e = a + b`` exactly (Knuth's sum)."""
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
 
 
-def weight_terms(Fz, mu, g, L0):
+def weight_terms(Fz: Any, mu: Any, g: Any, L0: Any) -> tuple[Any, Any, Any]:
     """``(w L0, Fz - w L0, 2 Fz - w L0)`` with ``w L0 = mu g L0`` carried to twice float64's
     precision, so that the differences lose nothing to cancellation (element-wise: the numpy
     path of :mod:`sagedu.model` calls it on arrays)."""
@@ -49,7 +54,8 @@ def weight_terms(Fz, mu, g, L0):
     return hi + lo, v, s
 
 
-def monotone_root(f, args, lo, hi, flo, fhi, tol_x):
+def monotone_root(f: Callable[..., Any], args: tuple, lo: Any, hi: Any, flo: Any, fhi: Any,
+                  tol_x: Any) -> Any:
     """Root of ``t -> f(t, *args)``, increasing, bracketed by ``lo < hi`` with values ``flo < 0
     < fhi`` (Illinois regula falsi, at most 400 steps).
 

@@ -27,7 +27,7 @@ from sagedu.errors import InvalidInputError
 __all__ = ["Backend", "FLOAT", "MPMATH", "backend_of", "get_backend", "as_bool"]
 
 
-def as_bool(a) -> np.ndarray:
+def as_bool(a: Any) -> np.ndarray:
     """A comparison's result as a boolean array, whatever the backend produced.
 
     Comparisons of object arrays (mpmath numbers, arb balls) give object arrays of bools;
@@ -91,7 +91,7 @@ class Backend:
         except KeyError:  # pragma: no cover - programming error
             raise AttributeError(item) from None
 
-    def asarray(self, x) -> np.ndarray:
+    def asarray(self, x: Any) -> np.ndarray:
         """Convert ``x`` to an array of this backend's numbers.
 
         Parameters
@@ -119,7 +119,7 @@ class Backend:
         """
         return self.namespace["_asarray"](x)
 
-    def zeros(self, shape) -> np.ndarray:
+    def zeros(self, shape: int | tuple[int, ...]) -> np.ndarray:
         """An array of this backend's zeros.
 
         Parameters
@@ -361,7 +361,7 @@ def _kind(x) -> str:
     return "float"
 
 
-def backend_of(*values) -> Backend:
+def backend_of(*values: Any) -> Backend:
     """The backend that the given inputs call for: arb > mpmath > float.
 
     Parameters

@@ -36,12 +36,12 @@ __all__ = ["Exact", "to_exact", "exact_array", "to_backend", "to_float", "exact_
 Exact = Any
 
 
-def is_exact_input(x) -> bool:
+def is_exact_input(x: Any) -> bool:
     """Whether ``x`` is a number given as text or as an exact type (not a binary float)."""
     return isinstance(x, (str, decimal.Decimal, Fraction))
 
 
-def to_exact(x, what: str = "value") -> Exact:
+def to_exact(x: Any, what: str = "value") -> Exact:
     """``x`` as an exact number (module docstring).
 
     Parameters
@@ -114,7 +114,7 @@ def to_exact(x, what: str = "value") -> Exact:
     raise InvalidInputError(f"{what} must be a number, got {type(x).__name__}")
 
 
-def exact_array(x, what: str = "value") -> np.ndarray:
+def exact_array(x: Any, what: str = "value") -> np.ndarray:
     """An object array of exact numbers (:func:`to_exact`) with the shape of ``x``."""
     a = np.asarray(x, dtype=object)
     out = np.empty(a.shape, dtype=object)
@@ -210,7 +210,7 @@ def _to_arb(x: Exact):
     return _sympy_eval(x, _arb_table())
 
 
-def to_backend(values, bk) -> np.ndarray:
+def to_backend(values: Any, bk: Any) -> np.ndarray:
     """Exact numbers as numbers of the backend ``bk`` (module docstring), same shape.
 
     float64: one correct rounding; mpmath: rounded at ``mpmath.mp.prec``; arb: balls (at the

@@ -17,10 +17,12 @@ certificates, in any backend (float64, mpmath, arb), from the unknown vector ``u
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
@@ -37,6 +39,7 @@ from sagedu.model._layout import BLOCKS, FK_LAYOUT, Layout
 from sagedu.model._pose import COORDINATES, Pose
 from sagedu.model._robot import Robot, check_pose_below_anchors
 from sagedu.numbers._backend import FLOAT, Backend, backend_of
+from sagedu.numbers._types import Numbers, PoseLike
 from sagedu.systems._evaluator import Evaluator, evaluator_for
 from sagedu.systems._parameters import parameter_name, parse_parameter
 
@@ -179,7 +182,7 @@ class System:
 
     # ------------------------------------------------------------- packing
     @shared_docs
-    def unpack(self, u, bk: Backend | None = None
+    def unpack(self, u: Numbers, bk: Backend | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
 
@@ -340,7 +343,8 @@ class System:
         self._cache["jit_plan"] = hit
         return hit
 
-    def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
+    def pack(self, q: PoseLike = None, L0: Numbers = None, Fx: Numbers = None,
+             Fz: Numbers = None, alpha: Numbers = None) -> np.ndarray:
         """The unknown vector from full quantities (missing ones taken from the system).
 
         The inverse of :meth:`unpack`.
@@ -375,7 +379,7 @@ class System:
                                  for b, i in self.layout.extra]))
         return np.concatenate([p.reshape(-1) for p in parts])
 
-    def state(self, u) -> dict:
+    def state(self, u: Numbers) -> dict:
         """The full state at ``u`` as a dict of float arrays (for reports and plots).
 
         Parameters
@@ -403,7 +407,7 @@ class System:
 
     # ------------------------------------------------------------- evaluation
     @shared_docs
-    def residual(self, u, bk: Backend | None = None) -> np.ndarray:
+    def residual(self, u: Numbers, bk: Backend | None = None) -> np.ndarray:
         """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
 
         Parameters
@@ -458,7 +462,7 @@ class System:
         return F, J
 
     @shared_docs
-    def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
+    def jacobian(self, u: Numbers, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
         """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
 
         Parameters
@@ -495,7 +499,8 @@ class System:
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
     @shared_docs
-    def derivatives(self, u, order: int, bk: Backend | None = None):
+    def derivatives(self, u: Numbers, order: int, bk: Backend | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
 
         Used by the certificates (:mod:`sagedu.solvers`) to bound the second derivatives.
@@ -542,7 +547,7 @@ class System:
         """
         return self.evaluator.positive
 
-    def unknown_scale(self, u) -> np.ndarray:
+    def unknown_scale(self, u: Numbers) -> np.ndarray:
         """Natural size of each unknown (:meth:`sagedu.model.Layout.unknown_scale`).
 
         Parameters
@@ -581,7 +586,7 @@ class System:
         return self.evaluator.equation_scale
 
     # ------------------------------------------------------------- derived systems
-    def with_values(self, **values) -> System:
+    def with_values(self, **values: Any) -> System:
         """A copy with fixed values changed: pose coordinates by name (``x=1.2``), or
         ``L0=array``, or a single length ``L0_1=10.4``.
 
@@ -657,7 +662,7 @@ class System:
             # else: the pose is where it was, and so are its angles (copied above)
         return replace(self, q=q, _cache=cache, q_exact=q_exact, L0_exact=L0_exact, **arrays)
 
-    def canonical(self, u) -> np.ndarray:
+    def canonical(self, u: ArrayLike) -> np.ndarray:
         """``u`` with its angles brought to one representation of each rotation.
 
         Roll-pitch-yaw angles that differ by whole turns, or by the symmetry
@@ -707,7 +712,7 @@ class System:
                 u[k] = math.remainder(float(u[k]), 2 * math.pi)
         return u
 
-    def parameter_value(self, param: str | tuple[str, int]):
+    def parameter_value(self, param: str | tuple[str, int]) -> Any:
         """The fixed value of a parameter (pose coordinate or cable quantity).
 
         Parameters
@@ -818,7 +823,7 @@ def _compiled(system: System, u, bk) -> bool:
             and u.shape == (system.n_unknowns,) and jit.enabled())
 
 
-def exact_coordinates(pose) -> np.ndarray:
+def exact_coordinates(pose: PoseLike) -> np.ndarray:
     """The 6 pose coordinates as written (exact numbers, :mod:`sagedu.numbers`).
 
     Parameters
@@ -845,7 +850,8 @@ def exact_coordinates(pose) -> np.ndarray:
 
 
 @shared_docs
-def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
+def ik_system(robot: Robot, pose: PoseLike, fixed_lengths: dict | None = None,
+              free: Sequence[str] = ()) -> System:
     """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
 
     Parameters
@@ -926,7 +932,7 @@ def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) ->
 
 
 @shared_docs
-def ik_system_underdetermined(robot: Robot, pose) -> System:
+def ik_system_underdetermined(robot: Robot, pose: PoseLike) -> System:
     """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
     than equations), for continuation along the solution manifold.
 
@@ -953,7 +959,7 @@ def ik_system_underdetermined(robot: Robot, pose) -> System:
                   np.zeros(n), cable_angles(robot, q, bk), "IK", q_exact=exact_coordinates(pose))
 
 
-def fk_system(robot: Robot, L0) -> System:
+def fk_system(robot: Robot, L0: Numbers) -> System:
     """The FK system at lengths ``L0``: unknowns ``(X, Fx, Fz, alpha)``, 3n + 6 equations.
 
     Section IV: ``F_FK(X, Fx, Fz, alpha) = 0`` with ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) and
