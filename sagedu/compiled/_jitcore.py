@@ -31,17 +31,22 @@ import numpy as np
 from sagedu.model._scalar import monotone_root, weight_terms
 
 
-def irvine_d1_full(Fx, Fz, L0, EA, w):  # pragma: no cover - replaced by generated code
-    raise NotImplementedError
+def irvine_d1_full(Fx: float, Fz: float, L0: float, EA: float, w: float
+                   ) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
+    raise NotImplementedError  # replaced by generated code
 
 
-def cable_values(L0, Fx, Fz, alpha, q0, q1, q2, q3, q4, q5, Ax, Ay, Az, bx, by, bz, EA, w,
-                 V):  # pragma: no cover - replaced by generated code
-    raise NotImplementedError
+def cable_values(L0: np.ndarray, Fx: np.ndarray, Fz: np.ndarray, alpha: np.ndarray,
+                 q0: np.ndarray, q1: np.ndarray, q2: np.ndarray, q3: np.ndarray, q4: np.ndarray,
+                 q5: np.ndarray, Ax: np.ndarray, Ay: np.ndarray, Az: np.ndarray, bx: np.ndarray,
+                 by: np.ndarray, bz: np.ndarray, EA: np.ndarray, w: np.ndarray, V: np.ndarray
+                 ) -> None:  # pragma: no cover
+    raise NotImplementedError  # replaced by generated code
 
 
 # ------------------------------------------------------------------ eq. 2, one cable
-def irvine_xz(Fx, Fz, L0, EA, mu, g):
+def irvine_xz(Fx: float, Fz: float, L0: float, EA: float, mu: float, g: float
+              ) -> tuple[float, float]:
     """Eq. 2 in the cancellation-free form of :mod:`sagedu.model`, one cable."""
     w = mu * g
     wL0, v, s = weight_terms(Fz, mu, g, L0)
@@ -63,7 +68,7 @@ def irvine_xz(Fx, Fz, L0, EA, mu, g):
 
 
 # ------------------------------------------------------------------ one-cable inverse
-def start_forces(x, z, L0, EA, w):
+def start_forces(x: float, z: float, L0: float, EA: float, w: float) -> tuple[float, float]:
     """``sagedu.model._start`` for one cable."""
     chord = math.hypot(x, z)
     chord_safe = chord if chord > 0 else 1.0
@@ -81,16 +86,17 @@ def start_forces(x, z, L0, EA, w):
     return Fx_s, a + d / 2 * math.sqrt(1 + 4 * Fx_s * Fx_s / den)
 
 
-def _z_value(Fz, h, z, L0, EA, mu, g):
+def _z_value(Fz: float, h: float, z: float, L0: float, EA: float, mu: float, g: float) -> float:
     return irvine_xz(h, Fz, L0, EA, mu, g)[1] - z
 
 
-def _x_value(xi, x, z, L0, EA, mu, g, tol):
+def _x_value(xi: float, x: float, z: float, L0: float, EA: float, mu: float, g: float, tol: float
+             ) -> float:
     h = math.exp(xi)
     return irvine_xz(h, Fz_at(h, z, L0, EA, mu, g, tol), L0, EA, mu, g)[0] - x
 
 
-def Fz_at(h, z, L0, EA, mu, g, tol):
+def Fz_at(h: float, z: float, L0: float, EA: float, mu: float, g: float, tol: float) -> float:
     """``sagedu.model._Fz_at``: the Fz that puts the end at height z for horizontal force h."""
     w = mu * g
     lo, hi = -(w * L0 + abs(h) + 1), w * L0 + abs(h) + 1
@@ -106,7 +112,8 @@ def Fz_at(h, z, L0, EA, mu, g, tol):
                          tol * (abs(lo) + abs(hi) + w * L0))
 
 
-def bracketed_forces(x, z, L0, EA, mu, g, tol):
+def bracketed_forces(x: float, z: float, L0: float, EA: float, mu: float, g: float, tol: float
+                     ) -> tuple[float, float, int]:
     """``sagedu.model._bracketed_forces``; status 1 when no bracket is found."""
     w = mu * g
     xi0 = math.log(w * L0 + EA * 1e-6)
@@ -143,7 +150,8 @@ def bracketed_forces(x, z, L0, EA, mu, g, tol):
     return h, Fz, 0
 
 
-def cable_forces_one(x, z, L0, EA, mu, g, tol, max_iter, Fx0, Fz0, warm):
+def cable_forces_one(x: float, z: float, L0: float, EA: float, mu: float, g: float, tol: float,
+                     max_iter: int, Fx0: float, Fz0: float, warm: bool) -> tuple[float, float, int]:
     """``sagedu.model.cable_forces`` for one cable: ``(Fx, Fz, status)``, status 1 when no
     bracket holds the root (the numpy path raises ConvergenceError there)."""
     w = mu * g
@@ -197,7 +205,9 @@ def cable_forces_one(x, z, L0, EA, mu, g, tol, max_iter, Fx0, Fz0, warm):
     return Fx, Fz, status
 
 
-def cable_forces_array(x, z, L0, EA, mu, g, tol, max_iter, Fx0, Fz0, warm, Fx, Fz):
+def cable_forces_array(x: np.ndarray, z: np.ndarray, L0: np.ndarray, EA: np.ndarray, mu: np.ndarray,
+                       g: np.ndarray, tol: float, max_iter: int, Fx0: np.ndarray, Fz0: np.ndarray,
+                       warm: bool, Fx: np.ndarray, Fz: np.ndarray) -> int:
     """:func:`cable_forces_one` over 1-D arrays; returns the worst status."""
     worst = 0
     for i in range(x.shape[0]):
@@ -214,7 +224,7 @@ def cable_forces_array(x, z, L0, EA, mu, g, tol, max_iter, Fx0, Fz0, warm, Fx, F
 # iflags: alpha_mode (0: from the state, 1: from the pose), pose_fixed, alpha_rows, unique
 
 
-def rotation(roll, pitch, yaw):
+def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """``sagedu.model.rotation_matrix``: ``Rz(yaw) Ry(pitch) Rx(roll)``."""
     cr, cp, cy = math.cos(roll), math.cos(pitch), math.cos(yaw)
     sr, sp, sy = math.sin(roll), math.sin(pitch), math.sin(yaw)
@@ -231,7 +241,7 @@ def rotation(roll, pitch, yaw):
     return R
 
 
-def geometry(q, consts, dr):
+def geometry(q: np.ndarray, consts: np.ndarray, dr: np.ndarray) -> None:
     """``d = A_i B_i`` into ``dr[:, :3]`` and ``r = C B_i`` into ``dr[:, 3:]``."""
     R = rotation(q[3], q[4], q[5])
     for i in range(consts.shape[0]):
@@ -241,14 +251,14 @@ def geometry(q, consts, dr):
             dr[i, k] = q[k] + rk - consts[i, k]
 
 
-def state(u, s0, upos, n):
+def state(u: np.ndarray, s0: np.ndarray, upos: np.ndarray, n: int) -> np.ndarray:
     s = s0.copy()
     for k in range(u.shape[0]):
         s[upos[k]] = u[k]
     return s
 
 
-def pairwise_sum(a):
+def pairwise_sum(a: np.ndarray) -> float:
     """numpy's summation order for fewer than 128 terms (8 partial sums from 8 terms on)."""
     m = a.shape[0]
     if m < 8:
@@ -271,7 +281,8 @@ def pairwise_sum(a):
     return res
 
 
-def prepare(u, s0, upos, consts, par, iflags, dr0):
+def prepare(u: np.ndarray, s0: np.ndarray, upos: np.ndarray, consts: np.ndarray, par: np.ndarray,
+            iflags: np.ndarray, dr0: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
     """Full state and geometry at ``u``; status 1 if an attachment is not below its anchor."""
     n = consts.shape[0]
     s = state(u, s0, upos, n)
@@ -291,7 +302,8 @@ def prepare(u, s0, upos, consts, par, iflags, dr0):
     return s, dr, status
 
 
-def wrench_column(terms, i, Fx, Fz, ca, sa, dr_i):
+def wrench_column(terms: np.ndarray, i: int, Fx: float, Fz: float, ca: float, sa: float,
+                  dr_i: np.ndarray) -> None:
     """Column ``i`` of the wrench sum: the force of cable ``i`` on the platform,
     ``(Fx cos(alpha), Fx sin(alpha), Fz)``, and its moment ``r x f`` about C (``r = dr_i[3:]``)."""
     f0, f1, f2 = Fx * ca, Fx * sa, Fz
@@ -304,7 +316,8 @@ def wrench_column(terms, i, Fx, Fz, ca, sa, dr_i):
     terms[5, i] = r0 * f1 - r1 * f0
 
 
-def residual_into(s, dr, consts, par, iflags, F):
+def residual_into(s: np.ndarray, dr: np.ndarray, consts: np.ndarray, par: np.ndarray,
+                  iflags: np.ndarray, F: np.ndarray) -> None:
     """:func:`sagedu.model.residual` at the full state ``s``."""
     n = consts.shape[0]
     g = par[0]
@@ -331,7 +344,8 @@ def residual_into(s, dr, consts, par, iflags, F):
     F[base + 2] = F[base + 2] + par[1]
 
 
-def jacobian_into(s, consts, iflags, npat, src, target, J):
+def jacobian_into(s: np.ndarray, consts: np.ndarray, iflags: np.ndarray, npat: int, src: np.ndarray,
+                  target: np.ndarray, J: np.ndarray) -> int:
     """:func:`sagedu.model.jacobian` (pose columns) at the full state ``s``; status 2 at
     ``Fx = 0`` (the Irvine singularity)."""
     n = consts.shape[0]
@@ -359,7 +373,9 @@ def jacobian_into(s, consts, iflags, npat, src, target, J):
     return 0
 
 
-def attachment_heights(u, s0, upos, consts, par, iflags, dr0, dz):
+def attachment_heights(u: np.ndarray, s0: np.ndarray, upos: np.ndarray, consts: np.ndarray,
+                       par: np.ndarray, iflags: np.ndarray, dr0: np.ndarray, dz: np.ndarray
+                       ) -> None:
     """``z(B_i) - z(A_i)`` at ``u`` into ``dz`` (what the domain check of :func:`prepare`
     tests), for the error message of :func:`sagedu.model.check_pose_below_anchors`."""
     _, dr, _ = prepare(u, s0, upos, consts, par, iflags, dr0)
@@ -367,7 +383,9 @@ def attachment_heights(u, s0, upos, consts, par, iflags, dr0, dz):
         dz[i] = dr[i, 2]
 
 
-def evaluate(u, s0, upos, consts, par, iflags, dr0, npat, src, target, F, J, want_J):
+def evaluate(u: np.ndarray, s0: np.ndarray, upos: np.ndarray, consts: np.ndarray, par: np.ndarray,
+             iflags: np.ndarray, dr0: np.ndarray, npat: int, src: np.ndarray, target: np.ndarray,
+             F: np.ndarray, J: np.ndarray, want_J: bool) -> int:
     """Residual (and Jacobian) at ``u``: status 0, 1 (domain) or 2 (Irvine singularity)."""
     s, dr, status = prepare(u, s0, upos, consts, par, iflags, dr0)
     if status:

@@ -36,7 +36,7 @@ from sagedu.compiled._jitcore import (
 
 
 # ------------------------------------------------------------------ linear algebra
-def lu_factor(A, LU, piv):
+def lu_factor(A: np.ndarray, LU: np.ndarray, piv: np.ndarray) -> bool:
     """LU with partial pivoting of a square matrix into ``LU``; False if singular."""
     m = A.shape[0]
     for i in range(m):
@@ -70,7 +70,7 @@ def lu_factor(A, LU, piv):
     return True
 
 
-def lu_solve(LU, piv, b, x):
+def lu_solve(LU: np.ndarray, piv: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
     """Solve with the factors of :func:`lu_factor`; False if the result is not finite."""
     m = LU.shape[0]
     for i in range(m):
@@ -97,7 +97,7 @@ def lu_solve(LU, piv, b, x):
     return True
 
 
-def scaled_max(v, scale):
+def scaled_max(v: np.ndarray, scale: np.ndarray) -> float:
     m = 0.0
     for i in range(v.shape[0]):
         a = abs(v[i]) / scale[i]
@@ -106,7 +106,7 @@ def scaled_max(v, scale):
     return m
 
 
-def unknown_scale(u, s0, upos, n):
+def unknown_scale(u: np.ndarray, s0: np.ndarray, upos: np.ndarray, n: int) -> np.ndarray:
     """:meth:`sagedu.systems.System.unknown_scale`."""
     s = state(u, s0, upos, n)
     out = np.empty(u.shape[0])
@@ -132,8 +132,11 @@ def unknown_scale(u, s0, upos, n):
 # 13 Irvine singularity in the Jacobian, 14 damping failed, 15 no convergence
 
 
-def newton_solve(u0, s0, upos, consts, par, iflags, dr0, npat, src, target, eq_scale, pos,
-                 tol, max_iter, mode, theta, max_step, out):
+def newton_solve(u0: np.ndarray, s0: np.ndarray, upos: np.ndarray, consts: np.ndarray,
+                 par: np.ndarray, iflags: np.ndarray, dr0: np.ndarray, npat: int, src: np.ndarray,
+                 target: np.ndarray, eq_scale: np.ndarray, pos: np.ndarray, tol: float,
+                 max_iter: int, mode: int, theta: float, max_step: float, out: np.ndarray
+                 ) -> tuple[int, int, float, float]:
     """:func:`sagedu.solvers._newton` in float64. ``out`` receives the last iterate; returns
     ``(code, iterations, residual_norm, step_norm)``."""
     n = consts.shape[0]
@@ -250,7 +253,10 @@ def newton_solve(u0, s0, upos, consts, par, iflags, dr0, npat, src, target, eq_s
 
 
 # ------------------------------------------------------------------ reduced IK
-def reduced_static(L, xr, zc, consts, par, ca, sa, dr0, Fg, Fzg, warm, Fx, Fz, Es):
+def reduced_static(L: np.ndarray, xr: np.ndarray, zc: np.ndarray, consts: np.ndarray,
+                   par: np.ndarray, ca: np.ndarray, sa: np.ndarray, dr0: np.ndarray, Fg: np.ndarray,
+                   Fzg: np.ndarray, warm: bool, Fx: np.ndarray, Fz: np.ndarray, Es: np.ndarray
+                   ) -> float:
     """Forces (exact catenaries) and static residual at lengths ``L``; its scaled max norm,
     ``inf`` outside the model's domain or when a cable became vertical."""
     n = consts.shape[0]
@@ -280,8 +286,10 @@ def reduced_static(L, xr, zc, consts, par, ca, sa, dr0, Fg, Fzg, warm, Fx, Fz, E
     return rn
 
 
-def reduced_ik_one(L0, free, xr, zc, consts, par, ca, sa, dr0, colx, colz, max_iter, tol,
-                   Fx, Fz):
+def reduced_ik_one(L0: np.ndarray, free: np.ndarray, xr: np.ndarray, zc: np.ndarray,
+                   consts: np.ndarray, par: np.ndarray, ca: np.ndarray, sa: np.ndarray,
+                   dr0: np.ndarray, colx: np.ndarray, colz: np.ndarray, max_iter: int, tol: float,
+                   Fx: np.ndarray, Fz: np.ndarray) -> bool:
     """:func:`sagedu.analyses.reduced_ik` for one start; True when it ends at a point whose
     scaled static residual is at most 1e-6 (``L0``, ``Fx``, ``Fz`` hold it)."""
     n = consts.shape[0]
@@ -352,8 +360,10 @@ def reduced_ik_one(L0, free, xr, zc, consts, par, ca, sa, dr0, colx, colz, max_i
     return rn <= 1e-6
 
 
-def reduced_ik_batch(L0s, free, xr, zc, consts, par, ca, sa, dr0, colx, colz, max_iter, tol,
-                     Fx, Fz, ok):
+def reduced_ik_batch(L0s: np.ndarray, free: np.ndarray, xr: np.ndarray, zc: np.ndarray,
+                     consts: np.ndarray, par: np.ndarray, ca: np.ndarray, sa: np.ndarray,
+                     dr0: np.ndarray, colx: np.ndarray, colz: np.ndarray, max_iter: int, tol: float,
+                     Fx: np.ndarray, Fz: np.ndarray, ok: np.ndarray) -> None:
     """:func:`reduced_ik_one` for every row of ``L0s`` (lengths overwritten in place)."""
     for k in range(L0s.shape[0]):
         ok[k] = reduced_ik_one(L0s[k], free, xr, zc, consts, par, ca, sa, dr0, colx, colz,
@@ -361,7 +371,8 @@ def reduced_ik_batch(L0s, free, xr, zc, consts, par, ca, sa, dr0, colx, colz, ma
 
 
 # ------------------------------------------------------------------ reduced FK
-def fk_point(q, s, consts, par, iflags, dr, F):
+def fk_point(q: np.ndarray, s: np.ndarray, consts: np.ndarray, par: np.ndarray, iflags: np.ndarray,
+             dr: np.ndarray, F: np.ndarray) -> float:
     """Exact catenaries of the lengths in ``s`` at pose ``q``: fills the state (pose, Fx, Fz,
     alpha), the geometry and the residual; the scaled static residual, or inf outside the
     model's domain (attachment not below its anchor, no catenary, a vertical cable)."""
@@ -391,8 +402,10 @@ def fk_point(q, s, consts, par, iflags, dr, F):
     return rn / par[1]
 
 
-def reduced_fk_one(q0, s0, consts, par, iflags, npat, src, target, max_iter, tol, move_p,
-                   move_a, s_out):
+def reduced_fk_one(q0: np.ndarray, s0: np.ndarray, consts: np.ndarray, par: np.ndarray,
+                   iflags: np.ndarray, npat: int, src: np.ndarray, target: np.ndarray,
+                   max_iter: int, tol: float, move_p: float, move_a: float, s_out: np.ndarray
+                   ) -> bool:
     """:func:`sagedu.analyses.reduced_fk`: Newton in the pose on the static rows, every
     iterate with exact catenaries; the reduced Jacobian is the Schur complement
     ``D - C A^-1 B`` of the cable block of the FK Jacobian. True when the end point has a
@@ -476,8 +489,10 @@ def reduced_fk_one(q0, s0, consts, par, iflags, npat, src, target, max_iter, tol
 
 
 # ------------------------------------------------------------------ deflation
-def deflated_steps(u0, known, power, shift, max_iter, s0, upos, consts, par, iflags, dr0,
-                   npat, src, target, pos, out):
+def deflated_steps(u0: np.ndarray, known: np.ndarray, power: float, shift: float, max_iter: int,
+                   s0: np.ndarray, upos: np.ndarray, consts: np.ndarray, par: np.ndarray,
+                   iflags: np.ndarray, dr0: np.ndarray, npat: int, src: np.ndarray,
+                   target: np.ndarray, pos: np.ndarray, out: np.ndarray) -> bool:
     """The deflated iteration of :func:`sagedu.analyses._deflated_newton` (Farrell et al.),
     Newton on ``m(u) F(u)`` with ``m = prod_k (1/||u - u_k||^p + shift)``. False where the
     numpy code returns None (a residual outside the domain, a singular Jacobian, a known
@@ -536,8 +551,10 @@ def deflated_steps(u0, known, power, shift, max_iter, s0, upos, consts, par, ifl
 
 
 # ------------------------------------------------------------------ FK length homotopy
-def homotopy_fk(u0, L_from, L_to, s0, upos, consts, par, iflags, dr0, npat, src, target,
-                eq_scale, pos, max_steps, out):
+def homotopy_fk(u0: np.ndarray, L_from: np.ndarray, L_to: np.ndarray, s0: np.ndarray,
+                upos: np.ndarray, consts: np.ndarray, par: np.ndarray, iflags: np.ndarray,
+                dr0: np.ndarray, npat: int, src: np.ndarray, target: np.ndarray,
+                eq_scale: np.ndarray, pos: np.ndarray, max_steps: int, out: np.ndarray) -> bool:
     """:func:`sagedu.analyses._homotopy`: an FK solution at lengths ``L_from`` carried to
     ``L_to`` along ``L0(t) = L_from + t (L_to - L_from)``, warm-started Newton (at most 12
     iterations, a step kept if at most 8) with a secant predictor and step halving. True
@@ -596,7 +613,7 @@ def homotopy_fk(u0, L_from, L_to, s0, upos, consts, par, iflags, dr0, npat, src,
 
 
 # ------------------------------------------------------------------ pseudo-arclength
-def lu_det(LU, piv):
+def lu_det(LU: np.ndarray, piv: np.ndarray) -> float:
     """The determinant from the factors of :func:`lu_factor`."""
     d = 1.0
     for k in range(LU.shape[0]):
@@ -606,9 +623,13 @@ def lu_det(LU, piv):
     return d
 
 
-def arclength_step(y, t_vec, h, h_min, s, s0, upos, consts, par, iflags, dr0, npat, src,
-                   target, eq_scale, pos, drows, dcols, ifx, ifz, cx, cz, z_out, t_out, Jsq, W,
-                   diag):
+def arclength_step(y: np.ndarray, t_vec: np.ndarray, h: float, h_min: float, s: np.ndarray,
+                   s0: np.ndarray, upos: np.ndarray, consts: np.ndarray, par: np.ndarray,
+                   iflags: np.ndarray, dr0: np.ndarray, npat: int, src: np.ndarray,
+                   target: np.ndarray, eq_scale: np.ndarray, pos: np.ndarray, drows: np.ndarray,
+                   dcols: np.ndarray, ifx: np.ndarray, ifz: np.ndarray, cx: int, cz: int,
+                   z_out: np.ndarray, t_out: np.ndarray, Jsq: np.ndarray, W: np.ndarray,
+                   diag: np.ndarray) -> tuple[int, float, int]:
     """One step of :func:`sagedu.continuation.follow_arclength` on its augmented system:
     the predictor ``y / s + h t``, the chord corrector on the bordered system (its Jacobian
     at the predicted point serves every iteration; at most 10), ``h`` halved down to
