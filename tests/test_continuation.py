@@ -220,7 +220,7 @@ def test_arclength_keeps_the_platform_angles_within_a_turn():
     from sagedu.analyses._solutions import ik_solutions
     from sagedu.continuation._continuation import crossings
     from sagedu.solvers._newton import newton
-    from sagedu.systems._system import fk_system
+    from sagedu.systems._constructors import fk_system
 
     robot = sagedu.model.robots.marionet_crane()
     pose = [1.196, 11.83, 2, 0, 0, math.pi - 2e-3]

@@ -37,7 +37,7 @@ from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 GIVEN = ("L0_7", "L0_8")
 #: Seeds (7 digits; the tests locate the points again from them, and check them

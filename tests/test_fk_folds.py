@@ -26,7 +26,7 @@ from sagedu.model._layout import FK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._certify import certify
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 
 @pytest.fixture(scope="module")

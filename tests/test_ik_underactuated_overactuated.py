@@ -67,7 +67,7 @@ def test_cogiro_ik_with_the_documented_fixed_lengths():
 
 
 def test_underdetermined_ik_system_has_more_unknowns_than_equations():
-    from sagedu.systems._system import ik_system_underdetermined
+    from sagedu.systems._constructors import ik_system_underdetermined
 
     s = ik_system_underdetermined(sd.robots.cogiro(), sd.Pose([1.0, 0.0, 2.0]))
     assert (s.n_unknowns, s.n_equations) == (24, 22)

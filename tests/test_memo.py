@@ -58,7 +58,7 @@ def test_a_system_pickles_without_its_compiled_cache():
 
     import sagedu.model.robots as robots
     from sagedu.paper._paper import symmetric_solution
-    from sagedu.systems._system import ik_system
+    from sagedu.systems._constructors import ik_system
 
     robot = robots.symmetric_six()
     pose, L0, Fx, Fz = symmetric_solution(robot)

@@ -32,7 +32,7 @@ from sagedu.errors import Interrupted, InvalidInputError
 from sagedu.model._pose import rotation_matrix
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks"))
 from fk_baseline import LENGTHS, Baseline, multistart, to_sagedu  # noqa: E402

@@ -351,7 +351,7 @@ def _check_path(robot, path, sign, spacing):
     digits (mpmath residual of the state as printed), consecutive points are at most one grid
     edge apart, every Fx > 0, and det J_IK (float64) has ``sign`` at every point and at every
     midpoint between consecutive points, re-solved there by Newton from the average state."""
-    from sagedu.systems._system import ik_system
+    from sagedu.systems._constructors import ik_system
 
     def system_at(pose):
         return ik_system(robot, pose)
@@ -400,7 +400,7 @@ def test_search_path_returns_a_checked_path():
     _check_path(robot, path, sign, 0.05)
     # the conditioning is that of sagedu.analyses._singularity.singular_values at 30 digits
     p = min(path, key=lambda p: p["conditioning"])
-    from sagedu.systems._system import ik_system
+    from sagedu.systems._constructors import ik_system
     sys_ = ik_system(robot, p["pose"])
     u = np.concatenate([p["L0"], p["Fx"], p["Fz"]])
     J = sys_.jacobian(u) / sys_.equation_scale[:, None] * sys_.unknown_scale(u)[None, :]

@@ -32,7 +32,7 @@ import sagedu.model.robots as robots
 from sagedu.analyses._singularity import singular_values
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import ik_system
+from sagedu.systems._constructors import ik_system
 
 #: the pose (in the wedge of the cusp, 3 mm from the cusp point) and the pair joined
 CASE = ["path", "marionet-crane", "--pose", "3.532", "7.1587", "1", "--from", "1", "--to", "3"]

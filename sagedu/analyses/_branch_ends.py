@@ -69,7 +69,8 @@ from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import System, fk_system
+from sagedu.systems._constructors import fk_system
+from sagedu.systems._system import System
 
 __all__ = ["EndDiagnostics", "end_diagnostics", "PerturbationPartner", "perturbation_partner",
            "same_fold", "BranchEnd", "BranchEnds", "follow_to_ends"]

@@ -59,8 +59,9 @@ from sagedu.analyses._workspace import (
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
 from sagedu.model._robot import Robot
 from sagedu.solvers._certify import certify
+from sagedu.systems._constructors import fk_system
 from sagedu.systems._protocol import scaled_jacobian
-from sagedu.systems._system import System, fk_system
+from sagedu.systems._system import System
 
 __all__ = ["FK_CURVE_LENGTHS", "fk_length_system", "fk_full_system", "fk_fold_curve_at",
            "ik_monitor", "trace_fk_fold_curve", "locate_combined", "CombinedFKSearch",

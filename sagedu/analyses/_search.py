@@ -475,7 +475,7 @@ def fk_chunk(robot: Robot, L0, seed: int, chunk: int, size: int) -> ChunkResult:
     """
     from sagedu.analyses._solutions import reduced_fk
     from sagedu.model._cable import cable_forces
-    from sagedu.systems._system import fk_system
+    from sagedu.systems._constructors import fk_system
 
     t0 = time.perf_counter()
     target = fk_system(robot, L0)
@@ -837,7 +837,7 @@ def fk_search(robot: Robot, L0, *, seed: int = 0, chunk_size: int = 50,
     """
     from sagedu.analyses._solutions import SolutionSet, check_fk_lengths
     from sagedu.errors import Interrupted
-    from sagedu.systems._system import fk_system
+    from sagedu.systems._constructors import fk_system
 
     if above_anchors and robot.suspended:
         robot = robot.replace(suspended=False)

@@ -61,8 +61,9 @@ from sagedu.model._layout import FK_LAYOUT
 from sagedu.model._robot import Robot
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.solvers._newton import NewtonResult, newton
+from sagedu.systems._constructors import fk_system, ik_system
 from sagedu.systems._state import StateView
-from sagedu.systems._system import System, fk_system, ik_system
+from sagedu.systems._system import System
 
 __all__ = ["Solution", "SolutionSet", "ik_solutions", "fk_solutions", "reduced_ik", "reduced_fk",
            "ideal_tensions", "default_fixed_lengths"]

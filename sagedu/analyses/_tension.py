@@ -20,7 +20,8 @@ import numpy as np
 
 from sagedu.errors import ConvergenceError, InvalidInputError
 from sagedu.model._robot import Robot
-from sagedu.systems._system import System, ik_system, ik_system_underdetermined
+from sagedu.systems._constructors import ik_system, ik_system_underdetermined
+from sagedu.systems._system import System
 
 __all__ = ["min_tension_ik"]
 

@@ -49,8 +49,9 @@ from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, Sage
 from sagedu.model._robot import Robot
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
+from sagedu.systems._constructors import ik_system
 from sagedu.systems._protocol import OneEquationMore, scaled_jacobian
-from sagedu.systems._system import System, ik_system
+from sagedu.systems._system import System
 
 __all__ = ["Plane", "FoldCurve", "LengthCurve", "Pinned", "Curve", "CurveEvent",
            "trace_curve", "point_dets", "CrossSection", "cross_section", "full_system",

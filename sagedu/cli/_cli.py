@@ -573,7 +573,7 @@ def _fold_fk(args: argparse.Namespace) -> int:
     from sagedu.analyses._search import fk_search
     from sagedu.errors import Interrupted, InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
-    from sagedu.systems._system import fk_system
+    from sagedu.systems._constructors import fk_system
 
     robot = load(args.robot)
     if args.along in _COORDS:

@@ -3,11 +3,16 @@
 """
 
 from sagedu.compiled._jit import (
+    NEWTON_MESSAGES,
     arclength_stepper,
+    attachment_heights,
     available,
+    bind_plan,
     cable_forces,
     enabled,
+    evaluate,
     jacobian,
+    layout_plan,
     newton,
     reduced_ik,
     residual,
@@ -26,4 +31,9 @@ __all__ = [
     "residual_jacobian",
     "reduced_ik",
     "arclength_stepper",
+    "layout_plan",
+    "bind_plan",
+    "evaluate",
+    "attachment_heights",
+    "NEWTON_MESSAGES",
 ]

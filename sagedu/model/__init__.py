@@ -7,7 +7,6 @@ LaTeX.
 from sagedu.model import robots
 from sagedu.model._cable import (
     CableEnds,
-    G,
     cable_ends,
     cable_forces,
     cable_shape,
@@ -27,6 +26,7 @@ from sagedu.model._codegen import (
     cache_dir,
     compiled_module,
 )
+from sagedu.model._constants import G
 from sagedu.model._geometry import (
     RobotGeometry,
     TangentLines,
@@ -77,6 +77,7 @@ from sagedu.model._robot import (
     DegenerateRobotWarning,
     Robot,
 )
+from sagedu.model._scalar import monotone_root, two_prod, two_sum, weight_terms
 from sagedu.model._symbolic import (
     ROWS,
     VARS_TB,
@@ -97,6 +98,10 @@ from sagedu.model._symbolic import (
 
 __all__ = [
     "G",
+    "monotone_root",
+    "two_prod",
+    "two_sum",
+    "weight_terms",
     "irvine",
     "irvine_unchecked",
     "irvine_jacobian",

@@ -1,5 +1,6 @@
 """Layer 0, numbers: the three backends (float64, mpmath, arb balls) behind one code path, and
-exact data (robot files' decimals kept as written).
+exact data (robot files' decimals kept as written), and where a compiled float64 path plugs
+in.
 """
 
 from sagedu.numbers._backend import (
@@ -19,6 +20,8 @@ from sagedu.numbers._exact import (
     to_exact,
     to_float,
 )
+from sagedu.numbers._float64_path import Float64Path, float64_path, register_float64_path
+from sagedu.numbers._types import Numbers, PoseLike
 
 __all__ = [
     "Backend",
@@ -34,4 +37,9 @@ __all__ = [
     "to_float",
     "exact_text",
     "is_exact_input",
+    "Float64Path",
+    "register_float64_path",
+    "float64_path",
+    "Numbers",
+    "PoseLike",
 ]

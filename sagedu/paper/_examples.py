@@ -23,7 +23,8 @@ from sagedu.model._pose import Pose
 from sagedu.model._robot import Robot
 from sagedu.paper._paper import MARIONET_POSE, symmetric_solution
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import System, fk_system, ik_system
+from sagedu.systems._constructors import fk_system, ik_system
+from sagedu.systems._system import System
 
 __all__ = ["symmetric_state", "symmetric_ik", "symmetric_fk", "marionet_ik"]
 

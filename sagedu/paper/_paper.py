@@ -701,7 +701,7 @@ def _short_study():
     from sagedu.analyses._branch_ends import follow_to_ends
     from sagedu.analyses._solutions import reduced_fk
     from sagedu.solvers._certify import certify
-    from sagedu.systems._system import fk_system
+    from sagedu.systems._constructors import fk_system
 
     rob = robots.cogiro()
     fk = fk_system(rob, list(COGIRO_L0))

@@ -3,6 +3,7 @@ with named unknowns and parameters (``ik_system``, ``fk_system``, ``System.free`
 state of a solution by name.
 """
 
+from sagedu.systems._constructors import fk_system, ik_system
 from sagedu.systems._evaluator import Evaluator, evaluator_for
 from sagedu.systems._parameters import parameter_name, state_value
 from sagedu.systems._protocol import (
@@ -12,7 +13,7 @@ from sagedu.systems._protocol import (
     scaled_jacobian,
 )
 from sagedu.systems._state import StateView
-from sagedu.systems._system import System, fk_system, ik_system
+from sagedu.systems._system import System
 
 __all__ = [
     "SquareSystem",

@@ -19,7 +19,7 @@ from sagedu.model.robots import symmetric_six
 from sagedu.paper._paper import symmetric_solution
 from sagedu.presentation.plots import SV_HEADROOM, plot_singular_values
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table, newton_walk
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
