@@ -490,15 +490,14 @@ def reduced_fk(system: Any, q0: ArrayLike, max_iter: int, tol: float, max_move: 
     """The loop of :func:`sagedu.analyses.reduced_fk` (FK layout). Returns the full unknown
     vector at the end point, or None."""
     p = plan(system)
-    n = system.robot.n
     s_out = np.empty_like(p.s0)
     ok = p.module.reduced_fk_one(np.array(q0, dtype=float), p.s0, p.consts, p.par, p.iflags,
                                  p.npat, p.src, p.target, int(max_iter), float(tol),
                                  float(max_move[0]), float(max_move[1]), s_out)
     if not ok:
         return None
-    return system.pack(q=s_out[:6], Fx=s_out[6 + n:6 + 2 * n], Fz=s_out[6 + 2 * n:6 + 3 * n],
-                       alpha=s_out[6 + 3 * n:])
+    # the unknowns of the full state (pose, L0, Fx, Fz, alpha), as the plan places them
+    return s_out[p.upos]
 
 
 def deflated_steps(system: Any, u0: ArrayLike, known: Sequence[np.ndarray], power: float,
