@@ -90,3 +90,16 @@ def test_a_pickled_system_rebuilds_its_compiled_part():
     back = pickle.loads(pickle.dumps(ik))
     assert isinstance(back, System) and back._cache == {}
     assert np.array_equal(back.residual(u), ik.residual(u))
+
+
+def test_freeing_a_length_keeps_the_fixed_pose_values():
+    robot = robots.cogiro()
+    ik = ik_system(robot, [1.0, 0.0, 2.0], fixed_lengths={6: 10.0, 7: 10.0})
+    d = ik.fixed_pose(FLOAT)[1][0]
+    aug = ik.free("L0_7")
+    assert aug.evaluator is not ik.evaluator
+    assert aug.fixed_pose(FLOAT)[1][0] is d
+    fresh = ik_system(robot, [1.0, 0.0, 2.0], fixed_lengths={6: 10.0, 7: 10.0}).free("L0_7")
+    y = np.concatenate([np.full(8, 100.0), np.full(8, -100.0), np.full(6, 10.0), [10.0]])
+    assert np.array_equal(aug.residual(y), fresh.residual(y))
+    assert np.array_equal(aug.jacobian(y), fresh.jacobian(y))

@@ -793,7 +793,10 @@ class System:
             if kind in lay.blocks or (kind, i) in lay.extra:
                 raise InvalidInputError(f"{kind}_{i + 1} is already an unknown")
             new = Layout(lay.pose_unknowns, lay.blocks, (*lay.extra, (kind, i)))
-        return replace(self, layout=new, _cache={})
+        # the same fixed values: their conversions (and the fixed pose's geometry, where the
+        # pose stays fixed) hold for the new layout too; its evaluator is another one
+        return replace(self, layout=new,
+                       _cache={k: v for k, v in self._cache.items() if isinstance(k, tuple)})
 
     def parameter_index(self, param: str | tuple[str, int]) -> int:
         """Column of a freed parameter in ``u``.
