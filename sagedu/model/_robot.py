@@ -213,7 +213,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import cogiro
+        >>> from sagedu.model.robots import cogiro
         >>> free = cogiro().replace(suspended=False)
         >>> free.suspended, free.exact["A"][0, 0] == cogiro().exact["A"][0, 0]
         (False, True)
@@ -409,7 +409,7 @@ class Robot:
         Examples
         --------
         >>> import tempfile, pathlib
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> with tempfile.TemporaryDirectory() as tmp:
         ...     path = pathlib.Path(tmp) / "crane.toml"
         ...     _ = path.write_text(marionet_crane().to_toml())
@@ -445,7 +445,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> d = marionet_crane().to_dict()
         >>> d["cables"][0]["A"], d["cables"][0]["mu"]
         ([-3.259, -0.475, 8.826], 0.079)
@@ -478,7 +478,7 @@ class Robot:
         Examples
         --------
         >>> import tomllib
-        >>> from sagedu.robots import cogiro
+        >>> from sagedu.model.robots import cogiro
         >>> robot = cogiro()
         >>> again = Robot.from_dict(tomllib.loads(robot.to_toml()))
         >>> again.to_dict() == robot.to_dict()
@@ -517,7 +517,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> print(marionet_crane().describe().splitlines()[0])
         robot marionet-crane: 6 cables, platform mass 100 kg, g = 9.81 m/s^2
         """
@@ -660,7 +660,7 @@ def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> N
 
     Examples
     --------
-    >>> from sagedu.robots import marionet_crane
+    >>> from sagedu.model.robots import marionet_crane
     >>> check_pose_below_anchors(marionet_crane(), [-1.0] * 5 + [0.5])
     Traceback (most recent call last):
     ...
