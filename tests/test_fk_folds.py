@@ -23,11 +23,12 @@ from sagedu.analyses._solutions import Solution
 from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._continuation import crossings
 from sagedu.errors import Interrupted, InvalidInputError
-from sagedu.model._kinematics import FK_LAYOUT, cable_geometry, jacobian
+from sagedu.model._kinematics import cable_geometry, jacobian
+from sagedu.model._layout import FK_LAYOUT
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._certify import certify
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 
 @pytest.fixture(scope="module")

@@ -41,7 +41,7 @@ from sagedu.errors import Interrupted, InvalidInputError, SageduError
 from sagedu.evidence import NUMERICAL, PROVED, PROVED_AT_POINT, SEARCHED, Evidence
 from sagedu.solvers._certify import certify
 from sagedu.systems._augmented import full_system
-from sagedu.systems._system import scaled_jacobian
+from sagedu.systems._protocol import scaled_jacobian
 
 __all__ = ["locate_combined", "CombinedSearch", "combined_singularities", "CombinedFKSearch",
            "combined_search"]

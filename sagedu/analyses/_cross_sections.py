@@ -45,7 +45,8 @@ from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, Sage
 from sagedu.evidence import NUMERICAL, SEARCHED, Evidence
 from sagedu.model._robot import Robot
 from sagedu.systems._augmented import LengthCurve, Pinned, Plane, full_system, plane_system
-from sagedu.systems._system import System, scaled_jacobian
+from sagedu.systems._protocol import scaled_jacobian
+from sagedu.systems._system import System
 
 __all__ = ["point_dets", "fold_curve_at", "length_curve_at", "crossings_parity",
            "CrossSection", "cross_section", "GridSection", "grid_section", "cross_sections",

@@ -57,7 +57,9 @@ from sagedu.continuation._curves import Curve, CurveEvent, solve_square, trace_c
 from sagedu.errors import ConvergenceError, InvalidInputError
 from sagedu.model._robot import Robot
 from sagedu.systems._augmented import Pinned
-from sagedu.systems._system import System, fk_system, scaled_jacobian
+from sagedu.systems._constructors import fk_system
+from sagedu.systems._protocol import scaled_jacobian
+from sagedu.systems._system import System
 
 __all__ = ["FK_CURVE_LENGTHS", "fk_length_system", "fk_full_system", "fk_fold_curve_at",
            "ik_monitor", "trace_fk_fold_curve", "given_lengths"]

@@ -49,7 +49,7 @@ from sagedu.analyses._solutions import Solution, SolutionSet, merge_root
 from sagedu.errors import Interrupted, InvalidInputError, SageduError
 from sagedu.model._robot import Robot
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import fk_system
+from sagedu.systems._constructors import fk_system
 
 __all__ = ["fk_search", "fk_solutions", "hop_branches", "check_fk_lengths"]
 

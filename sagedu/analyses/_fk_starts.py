@@ -52,7 +52,8 @@ from sagedu.model._kinematics import FK_LAYOUT, cable_geometry
 from sagedu.model._pose import angles_from_rotation
 from sagedu.model._robot import Robot
 from sagedu.solvers._newton import newton
-from sagedu.systems._system import System, fk_system, ik_system
+from sagedu.systems._constructors import fk_system, ik_system
+from sagedu.systems._system import System
 
 __all__ = ["hanging_box", "reduced_fk", "fk_chunk", "HomotopyStarts", "GIMBAL_LOCK",
            "FAILED_KEPT"]

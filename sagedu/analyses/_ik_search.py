@@ -39,7 +39,8 @@ from sagedu.errors import InvalidInputError, SageduError
 from sagedu.model._cable import cable_forces
 from sagedu.model._kinematics import cable_geometry
 from sagedu.model._robot import Robot
-from sagedu.systems._system import System, ik_system
+from sagedu.systems._constructors import ik_system
+from sagedu.systems._system import System
 
 __all__ = ["ik_solutions", "reduced_ik", "ideal_tensions", "default_fixed_lengths",
            "cable_reach", "BATCH"]

@@ -30,7 +30,8 @@ from sagedu.model._robot import Robot
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
 from sagedu.systems._augmented import Plane
-from sagedu.systems._system import System, scaled_jacobian
+from sagedu.systems._protocol import scaled_jacobian
+from sagedu.systems._system import System
 
 __all__ = ["PathAnswer", "det_J_IK_sign", "scaled_conditioning", "certify_path",
            "path_extremes", "search_path", "around_cusp", "ik_path"]

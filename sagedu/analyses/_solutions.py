@@ -43,7 +43,8 @@ import numpy as np
 from sagedu.evidence import NUMERICAL, PROVED, SEARCHED, Evidence, describe
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.solvers._newton import NewtonResult, newton
-from sagedu.systems._system import StateView, System
+from sagedu.systems._state import StateView
+from sagedu.systems._system import System
 
 __all__ = ["Solution", "SolutionSet", "identify", "merge_root", "finish_start", "try_singular",
            "SAME_ROOT", "MAX_SINGULAR", "SINGULAR_TRIES"]

@@ -1,6 +1,5 @@
 """Layer 5, continuation: the warm-started step-halving walk, the paper's certified steps, pseudo-
-arclength through folds (one corrector), the sign-change bracket, Krawczyk tubes, and the tracing
-of curves one equation short of square.
+arclength through folds, and Krawczyk tubes.
 """
 
 from sagedu.continuation._arclength import (
@@ -16,13 +15,11 @@ from sagedu.continuation._continuation import (
     Branch,
     BranchPoint,
     Event,
-    branch_start,
     branch_values,
     crossings,
     follow_certified,
     platform_angles,
     point_diagnostics,
-    walk,
 )
 from sagedu.continuation._corrector import (
     RESIDUAL_TOL,
@@ -43,34 +40,42 @@ from sagedu.continuation._tubes import (
     TubeBranch,
     follow_tubes,
 )
+from sagedu.continuation._walk import (
+    Walk,
+    branch_start,
+    check_parameter,
+    walk,
+)
 
 __all__ = [
-    "branch_start",
+    "follow_arclength",
+    "sign_brackets",
+    "bracket_fraction",
+    "bracket_point",
     "BranchPoint",
     "Event",
     "Branch",
     "branch_values",
     "follow_certified",
-    "follow_arclength",
     "point_diagnostics",
-    "walk",
     "END_CODES",
     "crossings",
     "platform_angles",
-    "Tube",
-    "TubeBranch",
-    "follow_tubes",
     "Correction",
     "correct",
     "bordered_tangent",
     "null_vector",
     "STEP_TOL",
     "RESIDUAL_TOL",
-    "sign_brackets",
-    "bracket_fraction",
-    "bracket_point",
     "Curve",
     "CurveEvent",
     "trace_curve",
     "solve_square",
+    "Tube",
+    "TubeBranch",
+    "follow_tubes",
+    "check_parameter",
+    "branch_start",
+    "Walk",
+    "walk",
 ]

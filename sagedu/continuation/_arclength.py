@@ -29,7 +29,6 @@ from sagedu._docstrings import shared_docs
 from sagedu.continuation._continuation import (
     Branch,
     BranchPoint,
-    branch_start,
     crossings,
     detect_events,
     interrupted_branch,
@@ -38,6 +37,7 @@ from sagedu.continuation._continuation import (
     wrap_at,
 )
 from sagedu.continuation._corrector import bordered_tangent, correct
+from sagedu.continuation._walk import branch_start
 from sagedu.systems._system import System
 
 __all__ = ["follow_arclength"]

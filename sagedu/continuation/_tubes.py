@@ -34,7 +34,9 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from sagedu.continuation._walk import branch_start, walk
 from sagedu.errors import ConvergenceError, SageduError
 from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision, upper_bound
@@ -93,9 +95,10 @@ def _solve(J, b):
     return np.linalg.solve(J, b)
 
 
-def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e-3,
-                 max_step: float = 0.05, min_step: float = 1e-12, stop_at=None,
-                 max_points: int = 10_000, bits: int = 64) -> TubeBranch:
+def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], direction: int = 1,
+                 step: float = 1e-3, max_step: float = 0.05, min_step: float = 1e-12,
+                 stop_at: float | None = None, max_points: int = 10_000, bits: int = 64
+                 ) -> TubeBranch:
     """Follow a branch with a proved tube over every step (module docstring).
 
     Parameters
@@ -118,7 +121,6 @@ def follow_tubes(system: System, u0, param, direction: int = 1, step: float = 1e
     -------
     TubeBranch
     """
-    from sagedu.continuation._continuation import branch_start, walk
 
     t0 = time.perf_counter()
     name, aug, kp, y0, u_start = branch_start(system, u0, param, direction)
@@ -345,7 +347,7 @@ def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
                                          float(cert.scale[j]))))
             elif nm.startswith("alpha_"):
                 if angles is None:
-                    angles = cable_angles(system.robot, system._q(ARB), ARB)
+                    angles = cable_angles(system.robot, system.fixed_coordinates(ARB), ARB)
                 out.append(angles[int(nm.split("_")[1]) - 1])
             else:
                 return None

@@ -7,7 +7,6 @@ LaTeX.
 from sagedu.model import robots
 from sagedu.model._cable import (
     CableEnds,
-    G,
     cable_ends,
     cable_forces,
     cable_shape,
@@ -27,6 +26,7 @@ from sagedu.model._codegen import (
     cache_dir,
     compiled_module,
 )
+from sagedu.model._constants import G
 from sagedu.model._geometry import (
     RobotGeometry,
     TangentLines,
@@ -35,9 +35,6 @@ from sagedu.model._geometry import (
     tangent_lines,
 )
 from sagedu.model._kinematics import (
-    FK_LAYOUT,
-    IK_LAYOUT,
-    Layout,
     as_mpmatrix,
     cable_angles,
     cable_geometry,
@@ -69,6 +66,7 @@ from sagedu.model._latex import (
     sections,
     show,
 )
+from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT, Layout
 from sagedu.model._pose import (
     Pose,
     angles_from_rotation,
@@ -79,6 +77,7 @@ from sagedu.model._robot import (
     DegenerateRobotWarning,
     Robot,
 )
+from sagedu.model._scalar import monotone_root, two_prod, two_sum, weight_terms
 from sagedu.model._symbolic import (
     ROWS,
     VARS_TB,
@@ -99,6 +98,10 @@ from sagedu.model._symbolic import (
 
 __all__ = [
     "G",
+    "monotone_root",
+    "two_prod",
+    "two_sum",
+    "weight_terms",
     "irvine",
     "irvine_unchecked",
     "irvine_jacobian",

@@ -35,10 +35,8 @@ from typing import Any
 import mpmath
 import numpy as np
 
-import sagedu.compiled._jit as jit
 import sagedu.model._symbolic as symbolic
 from sagedu._docstrings import shared_docs
-from sagedu.compiled._jitcore import monotone_root, weight_terms
 from sagedu.errors import (
     ConvergenceError,
     FloatOverflowError,
@@ -46,7 +44,11 @@ from sagedu.errors import (
     IrvineSingularityError,
     SageduError,
 )
+from sagedu.model._constants import G
+from sagedu.model._scalar import monotone_root, weight_terms
 from sagedu.numbers._backend import Backend, as_bool, backend_of
+from sagedu.numbers._float64_path import float64_path
+from sagedu.numbers._types import Numbers
 
 __all__ = [
     "G",
@@ -58,10 +60,6 @@ __all__ = [
     "cable_ends",
     "cable_forces",
 ]
-
-G = 9.81
-"""Default gravitational acceleration, m/s^2 (the paper's value)."""
-
 
 # --------------------------------------------------------------------- exact w L0
 def _weight_terms(bk: Backend, Fz, mu, g, L0):
@@ -76,7 +74,8 @@ def _weight_terms(bk: Backend, Fz, mu, g, L0):
     return sub(wl, 0), sub(Fz, wl), sub(2 * Fz, wl)
 
 
-def irvine_unchecked(bk: Backend, Fx, Fz, L0, EA, mu, g):
+def irvine_unchecked(bk: Backend, Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers,
+                     g: Numbers) -> tuple[Any, Any]:
     """Eq. 2 without validation: :func:`irvine` for callers that have checked their inputs.
 
     Parameters
@@ -235,7 +234,8 @@ def _unwrap(shape, *values):
 
 
 @_float64_guard
-def irvine(Fx, Fz, L0, EA, mu, g=G):
+def irvine(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G
+           ) -> tuple[Any, Any]:
     """Endpoint ``(x, z)`` of a sagging elastic cable, paper eq. 2.
 
     Parameters
@@ -303,7 +303,8 @@ def irvine(Fx, Fz, L0, EA, mu, g=G):
 
 @_float64_guard
 @shared_docs
-def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
+def irvine_jacobian(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G
+                    ) -> np.ndarray:
     """Partials of eq. 2: array ``(..., 2, 3)`` of ``d(x, z)/d(Fx, Fz, L0)``.
 
     The expressions are SymPy's derivatives of eq. 2, generated from
@@ -352,7 +353,8 @@ def irvine_jacobian(Fx, Fz, L0, EA, mu, g=G):
 
 
 @_float64_guard
-def cable_shape(Fx, Fz, L0, EA, mu, g=G, num: int = 101):
+def cable_shape(Fx: Numbers, Fz: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G,
+                num: int = 101) -> tuple[Any, Any, Any]:
     """Points along the cable, from A (``s = 0``) to B (``s = L0``).
 
     The piece of cable between A and the point at unstretched arc length ``s`` from A is itself
@@ -440,7 +442,7 @@ class CableEnds:
 
 
 @_float64_guard
-def cable_ends(Fx, Fz, L0, mu, g=G) -> CableEnds:
+def cable_ends(Fx: Numbers, Fz: Numbers, L0: Numbers, mu: Numbers, g: Numbers = G) -> CableEnds:
     """Tension vectors at both ends of a cable (REFERENCE.md section 1).
 
     Parameters
@@ -505,7 +507,9 @@ def _start(bk: Backend, x, z, L0, EA, w):
 
 
 @_float64_guard
-def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None):
+def cable_forces(x: Numbers, z: Numbers, L0: Numbers, EA: Numbers, mu: Numbers, g: Numbers = G,
+                 tol: float | None = None, max_iter: int = 40,
+                 start: tuple[Numbers, ...] | None = None) -> tuple[Any, Any]:
     """The forces ``(Fx, Fz)`` that put the end of a cable of length ``L0`` at ``(x, z)``.
 
     Damped Newton on eq. 2, element-wise over arrays, that never goes more than 90% of the way
@@ -563,13 +567,14 @@ def cable_forces(x, z, L0, EA, mu, g=G, tol=None, max_iter: int = 40, start=None
                             allow_zero=("x",))
     x, z, L0, EA, mu, g = (np.broadcast_to(a[k], shape).reshape(-1) if shape else
                            a[k].reshape(1) for k in ("x", "z", "L0", "EA", "mu", "g"))
-    if bk.name == "float" and jit.enabled():
-        # the same iteration, one cable at a time, compiled (sagedu.compiled)
+    fast = float64_path() if bk.name == "float" else None
+    if fast is not None:
+        # the same iteration, one cable at a time, compiled (sagedu.compiled registers it)
         if start is not None:
             start = tuple(np.array(np.broadcast_to(bk.asarray(v), shape).reshape(-1),
                                    dtype=float) for v in start)
         xf, zf, L0f, EAf, muf, gf = (np.array(v, dtype=float) for v in (x, z, L0, EA, mu, g))
-        Fx, Fz = jit.cable_forces(xf, zf, L0f, EAf, muf, gf, 1e-15 if tol is None else tol,
+        Fx, Fz = fast.cable_forces(xf, zf, L0f, EAf, muf, gf, 1e-15 if tol is None else tol,
                                   max_iter, start)
         if shape == ():
             return Fx[0], Fz[0]

@@ -45,7 +45,8 @@ import numpy as np
 
 from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError, InvalidRobotError
-from sagedu.model._cable import G
+from sagedu.model._constants import G
+from sagedu.numbers._backend import Backend
 
 __all__ = ["Robot", "DegenerateRobotWarning"]
 
@@ -193,7 +194,7 @@ class Robot:
         irrational constants); see :mod:`sagedu.numbers`."""
         return self._exact
 
-    def replace(self, **changes) -> Robot:
+    def replace(self, **changes: Any) -> Robot:
         """A copy with some fields changed and the others' data as written kept.
 
         (:func:`dataclasses.replace` would read the data again from their float64 values,
@@ -212,7 +213,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import cogiro
+        >>> from sagedu.model.robots import cogiro
         >>> free = cogiro().replace(suspended=False)
         >>> free.suspended, free.exact["A"][0, 0] == cogiro().exact["A"][0, 0]
         (False, True)
@@ -221,7 +222,7 @@ class Robot:
         data = {k: e[k] for k in ("A", "B", "EA", "mu", "center_of_mass", "mass", "g")}
         return dataclasses.replace(self, **{**data, **changes})
 
-    def numbers(self, bk) -> SimpleNamespace:
+    def numbers(self, bk: Backend) -> SimpleNamespace:
         """The robot's data as numbers of the backend ``bk``, converted from the exact data.
 
         Attributes ``A``, ``B_rel`` (``B - center_of_mass``), ``EA``, ``mu``, ``g``, ``w``
@@ -408,7 +409,7 @@ class Robot:
         Examples
         --------
         >>> import tempfile, pathlib
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> with tempfile.TemporaryDirectory() as tmp:
         ...     path = pathlib.Path(tmp) / "crane.toml"
         ...     _ = path.write_text(marionet_crane().to_toml())
@@ -444,7 +445,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> d = marionet_crane().to_dict()
         >>> d["cables"][0]["A"], d["cables"][0]["mu"]
         ([-3.259, -0.475, 8.826], 0.079)
@@ -477,7 +478,7 @@ class Robot:
         Examples
         --------
         >>> import tomllib
-        >>> from sagedu.robots import cogiro
+        >>> from sagedu.model.robots import cogiro
         >>> robot = cogiro()
         >>> again = Robot.from_dict(tomllib.loads(robot.to_toml()))
         >>> again.to_dict() == robot.to_dict()
@@ -516,7 +517,7 @@ class Robot:
 
         Examples
         --------
-        >>> from sagedu.robots import marionet_crane
+        >>> from sagedu.model.robots import marionet_crane
         >>> print(marionet_crane().describe().splitlines()[0])
         robot marionet-crane: 6 cables, platform mass 100 kg, g = 9.81 m/s^2
         """
@@ -659,7 +660,7 @@ def check_pose_below_anchors(robot: Robot, d_z: Sequence[Any] | np.ndarray) -> N
 
     Examples
     --------
-    >>> from sagedu.robots import marionet_crane
+    >>> from sagedu.model.robots import marionet_crane
     >>> check_pose_below_anchors(marionet_crane(), [-1.0] * 5 + [0.5])
     Traceback (most recent call last):
     ...

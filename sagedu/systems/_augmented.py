@@ -20,7 +20,9 @@ import numpy as np
 
 from sagedu.errors import InvalidInputError
 from sagedu.model._robot import Robot
-from sagedu.systems._system import OneEquationMore, System, ik_system
+from sagedu.systems._constructors import ik_system
+from sagedu.systems._protocol import OneEquationMore
+from sagedu.systems._system import System
 
 __all__ = ["Plane", "plane_system", "full_system", "Pinned", "LengthCurve"]
 

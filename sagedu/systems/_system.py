@@ -5,13 +5,11 @@ which order) together with the values of everything else (the fixed pose coordin
 forces, angles). It evaluates the residual, the Jacobian and the higher derivatives needed by the
 certificates, in any backend (float64, mpmath, arb), from the unknown vector ``u``.
 
-* :func:`ik_system` -- the IK at a pose (paper section III): ``u = (L0, Fx, Fz)``.
-  For ``n > 6`` cables the IK is underdetermined; ``fixed_lengths`` supplies the ``n - 6``
-  extra conditions (chosen lengths). For ``n < 6``, ``free`` names ``6 - n`` pose coordinates
-  that become unknowns (with the angles ``alpha`` and eq. 3).
-* :func:`fk_system` -- the FK at given L0 (section IV): ``u = (X, Fx, Fz, alpha)``, 3n + 6.
-* :meth:`System.free` -- one more unknown (a pose coordinate or one ``L0_i``), for
-  continuation and fold location.
+The IK of section III and the FK of section IV are built by :func:`sagedu.systems.ik_system`
+and :func:`sagedu.systems.fk_system` (the systems' constructors module); :meth:`System.free`
+adds one more unknown (a pose coordinate or one ``L0_i``), for continuation and fold location,
+and :meth:`System.with_values` moves a fixed value. What the evaluation needs beyond the fixed
+values is bound once, in the system's :class:`~sagedu.systems.Evaluator`.
 """
 
 from __future__ import annotations
@@ -21,26 +19,28 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 import sagedu.compiled._jit as jit
 from sagedu._docstrings import shared_docs
-from sagedu.errors import InvalidInputError
+from sagedu.errors import InvalidInputError, SageduError
 from sagedu.model._kinematics import (
-    BLOCKS,
-    FK_LAYOUT,
-    Layout,
     cable_angles,
+    cable_geometry,
     hessian_entries,
     jacobian,
     pose_coordinates,
     residual,
 )
-from sagedu.model._pose import COORDINATES, Pose
-from sagedu.model._robot import Robot
+from sagedu.model._layout import BLOCKS, Layout
+from sagedu.model._pose import COORDINATES
+from sagedu.model._robot import Robot, check_pose_below_anchors
 from sagedu.numbers._backend import FLOAT, Backend, backend_of
+from sagedu.numbers._types import Numbers, PoseLike
+from sagedu.systems._evaluator import Evaluator, evaluator_for
+from sagedu.systems._parameters import parameter_name, parse_parameter
 
-__all__ = ["System", "ik_system", "fk_system", "parameter_name", "state_value",
-           "OneEquationMore", "scaled_jacobian"]
+__all__ = ["System"]
 
 
 def _arb_prec() -> int:
@@ -48,85 +48,6 @@ def _arb_prec() -> int:
     import flint
 
     return flint.ctx.prec
-
-
-def parameter_name(param: str | tuple[str, int]) -> str:
-    """Canonical name of a continuation parameter: ``"x"`` ... ``"yaw"`` or ``"L0_3"``.
-
-    Parameters
-    ----------
-    param : str or (str, int)
-        A name (returned as it is) or a pair ``(block, i)`` with a 0-based cable index.
-
-    Returns
-    -------
-    str
-        The name, with the cable numbered from 1.
-
-    Examples
-    --------
-    >>> parameter_name(("L0", 2)), parameter_name("x")
-    ('L0_3', 'x')
-    """
-    if isinstance(param, tuple):
-        return f"{param[0]}_{param[1] + 1}"
-    return str(param)
-
-
-def state_value(state: dict, name: str) -> float:
-    """One cable quantity of a state dict, by its unknown's name.
-
-    Parameters
-    ----------
-    state : dict
-        ``L0``, ``Fx``, ``Fz``, ``alpha`` arrays (as :meth:`System.state` gives).
-    name : str
-        ``"L0_1"``, ``"Fx_3"`` ... (cables numbered from 1).
-
-    Returns
-    -------
-    float
-        The value of that quantity.
-
-    Raises
-    ------
-    KeyError
-        ``state`` has no such block.
-    IndexError
-        The cable number is beyond the arrays.
-
-    Examples
-    --------
-    >>> state_value({"L0": [10.0, 12.5]}, "L0_2")
-    12.5
-    """
-    block, _, index = name.rpartition("_")
-    return float(state[block][int(index) - 1])
-
-
-def _parse_parameter(param, n: int):
-    """``"x"`` -> ("pose", 0); ``"L0_1"`` or ("L0", 0) -> ("L0", 0)."""
-    if isinstance(param, tuple):
-        name, i = param
-    else:
-        text = str(param)
-        if text in COORDINATES:
-            return "pose", COORDINATES.index(text)
-        if text.endswith("_g") and text[:-2] in COORDINATES:
-            return "pose", COORDINATES.index(text[:-2])
-        if "_" not in text:
-            raise InvalidInputError(
-                f"{text!r} is not a parameter: expected a pose coordinate "
-                f"({', '.join(COORDINATES)}) or a cable quantity like 'L0_1'"
-            )
-        name, _, idx = text.rpartition("_")
-        try:
-            i = int(idx) - 1
-        except ValueError:
-            raise InvalidInputError(f"{text!r} is not a parameter") from None
-    if name not in BLOCKS or not 0 <= i < n:
-        raise InvalidInputError(f"{param!r} is not a cable quantity of a {n}-cable robot")
-    return name, i
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +77,7 @@ class System:
 
     >>> from sagedu.paper import symmetric_state
     >>> robot, pose, L0, Fx, Fz = symmetric_state()
+    >>> from sagedu.systems import fk_system, ik_system
     >>> system = ik_system(robot, pose)
     >>> system.n_unknowns, system.n_equations, system.is_square
     (18, 18, True)
@@ -182,6 +104,16 @@ class System:
     q_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
     #: the fixed rest lengths as written (FK lengths, chosen lengths of the IK), likewise
     L0_exact: np.ndarray | None = field(default=None, repr=False, compare=False)
+    #: what the evaluation needs that the fixed values and the state do not change (shape,
+    #: scales, the compiled kernels): bound when the system is built, shared by the systems
+    #: that :meth:`with_values` derives (:class:`~sagedu.systems.Evaluator`)
+    evaluator: Evaluator = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        ev = self.evaluator
+        if ev is None or not ev.matches(self.robot, self.layout, self.kind):
+            object.__setattr__(self, "evaluator", evaluator_for(self.robot, self.layout,
+                                                                self.kind))
 
     def __getstate__(self) -> dict:
         # the cache holds compiled plans (modules): a pickled system rebuilds them when used
@@ -191,12 +123,12 @@ class System:
     @property
     def n_unknowns(self) -> int:
         """Length of the unknown vector ``u``."""
-        return self.layout.n_unknowns(self.robot.n)
+        return self.evaluator.n_unknowns
 
     @property
     def n_equations(self) -> int:
         """Number of equations (rows of the residual)."""
-        return self.layout.n_equations(self.robot.n)
+        return self.evaluator.n_equations
 
     @property
     def is_square(self) -> bool:
@@ -247,17 +179,8 @@ class System:
         raise InvalidInputError(f"{name!r} is not an unknown of this system ({', '.join(names)})")
 
     # ------------------------------------------------------------- packing
-    def _slices(self) -> dict[str, slice]:
-        """Where each unknown block sits in ``u``."""
-        hit = self._cache.get("slices")
-        if hit is None:
-            n, k = self.robot.n, len(self.layout.pose_unknowns)
-            hit = {b: slice(k + j * n, k + (j + 1) * n) for j, b in enumerate(self.layout.blocks)}
-            self._cache["slices"] = hit
-        return hit
-
     @shared_docs
-    def unpack(self, u, bk: Backend | None = None
+    def unpack(self, u: Numbers, bk: Backend | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Full ``(q, L0, Fx, Fz, alpha)`` with the unknowns taken from ``u``.
 
@@ -285,6 +208,7 @@ class System:
         --------
         >>> from sagedu import robots
         >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import fk_system, ik_system
         >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
         >>> q, L0, Fx, Fz, alpha = system.unpack(np.arange(1.0, 19.0))
         >>> L0.tolist(), float(Fz[0]), float(q[0])
@@ -296,10 +220,10 @@ class System:
             raise InvalidInputError(
                 f"the unknown vector must have {self.n_unknowns} values, got shape {u.shape}"
             )
-        q = self._q(bk).copy()
+        q = self.fixed_coordinates(bk).copy()
         for j, c in enumerate(self.layout.pose_unknowns):
             q[COORDINATES.index(c)] = u[j]
-        slices = self._slices()
+        slices = self.evaluator.slices
         full = {b: (u[slices[b]] if b in slices else self._fixed(b, bk)).copy()
                 for b in BLOCKS}
         base = len(self.layout.pose_unknowns) + len(self.layout.blocks) * self.robot.n
@@ -308,7 +232,7 @@ class System:
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
             # alpha follows from the pose (eq. 3), computed at the working precision so that
             # a 50-digit solution is a solution of the exact IK, not of rounded angles
-            full["alpha"] = self._fixed_pose_values(bk)[0] if not self.layout.pose_unknowns \
+            full["alpha"] = self.fixed_pose(bk)[0] if not self.layout.pose_unknowns \
                 else cable_angles(self.robot, q, bk)
         return q, full["L0"], full["Fx"], full["Fz"], full["alpha"]
 
@@ -318,9 +242,27 @@ class System:
             return bk.asarray(getattr(self, b))
         return self._converted("L0", self.L0_exact, bk)
 
-    def _q(self, bk: Backend) -> np.ndarray:
+    def fixed_coordinates(self, bk: Backend) -> np.ndarray:
         """The fixed pose coordinates in ``bk``: the exact ones converted at the working
-        precision (mpmath, arb), the float64 ones otherwise."""
+        precision (mpmath, arb), the float64 ones otherwise (converted once per backend and
+        precision; the array is shared: copy it before changing it).
+
+        Parameters
+        ----------
+        bk : Backend
+
+        Returns
+        -------
+        ndarray (6,)
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> from sagedu.numbers import MPMATH
+        >>> robot, system, u = marionet_ik()
+        >>> str(system.fixed_coordinates(MPMATH)[0])
+        '1.196'
+        """
         if bk.name == "float" or self.q_exact is None:
             return bk.asarray(self.q)
         return self._converted("q", self.q_exact, bk)
@@ -338,23 +280,70 @@ class System:
             self._cache[key] = hit
         return hit
 
-    def _fixed_pose_values(self, bk: Backend) -> Any:
-        """``(alpha, (d, r))`` at the fixed pose, cached per backend and precision."""
-        import mpmath
+    def fixed_pose(self, bk: Backend) -> Any:
+        """``(alpha, (d, r))`` at the fixed pose: the angles of eq. 3 and the cable geometry
+        (:func:`sagedu.model.cable_geometry`), computed once per backend and precision.
 
-        from sagedu.model._kinematics import cable_geometry
+        Parameters
+        ----------
+        bk : Backend
+
+        Returns
+        -------
+        alpha : ndarray (n,)
+        (d, r) : ndarrays (n, 3)
+
+        Examples
+        --------
+        >>> from sagedu.paper import marionet_ik
+        >>> from sagedu.numbers import FLOAT
+        >>> robot, system, u = marionet_ik()
+        >>> alpha, (d, r) = system.fixed_pose(FLOAT)
+        >>> bool(np.array_equal(alpha, system.alpha)), d.shape
+        (True, (6, 3))
+        """
+        import mpmath
 
         key = ("pose", bk.name, mpmath.mp.prec if bk.name == "mpmath" else 0,
                _arb_prec() if bk.name == "arb" else 0)
         hit = self._cache.get(key)
         if hit is None:
-            q = self._q(bk)
+            q = self.fixed_coordinates(bk)
             geo = cable_geometry(self.robot, q, bk)
             hit = (bk.atan2(geo[0][:, 1], geo[0][:, 0]), geo)
             self._cache[key] = hit
         return hit
 
-    def pack(self, q=None, L0=None, Fx=None, Fz=None, alpha=None) -> np.ndarray:
+    def compiled_plan(self) -> Any:
+        """The compiled evaluation of this system (:mod:`sagedu.compiled`): the evaluator's
+        kernels completed with the fixed values, bound on first use and kept.
+
+        Returns
+        -------
+        object
+            The plan the compiled loops take (:func:`sagedu.compiled.bind_plan`).
+        """
+        hit = self._cache.get("jit_plan")
+        if hit is not None:
+            return hit
+        lay = self.layout
+        n = self.robot.n
+        q = np.asarray(FLOAT.asarray(self.q), dtype=float)
+        alpha = np.asarray(FLOAT.asarray(self.alpha), dtype=float)
+        dr0 = np.zeros((n, 6))
+        if not lay.pose_unknowns:
+            a_fixed, (d, r) = self.fixed_pose(FLOAT)
+            dr0[:, :3], dr0[:, 3:] = d, r
+            if self.kind == "IK" and "alpha" not in lay.blocks:
+                alpha = np.asarray(a_fixed, dtype=float)
+        s0 = np.concatenate([q] + [np.asarray(FLOAT.asarray(getattr(self, b)), dtype=float)
+                                   for b in BLOCKS[:3]] + [alpha])
+        hit = jit.bind_plan(self.evaluator.compiled_layout(), s0, dr0)
+        self._cache["jit_plan"] = hit
+        return hit
+
+    def pack(self, q: PoseLike = None, L0: Numbers = None, Fx: Numbers = None,
+             Fz: Numbers = None, alpha: Numbers = None) -> np.ndarray:
         """The unknown vector from full quantities (missing ones taken from the system).
 
         The inverse of :meth:`unpack`.
@@ -389,7 +378,7 @@ class System:
                                  for b, i in self.layout.extra]))
         return np.concatenate([p.reshape(-1) for p in parts])
 
-    def state(self, u) -> dict:
+    def state(self, u: Numbers) -> dict:
         """The full state at ``u`` as a dict of float arrays (for reports and plots).
 
         Parameters
@@ -406,7 +395,9 @@ class System:
         --------
         >>> from sagedu import robots
         >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import fk_system, ik_system
         >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
+        >>> from sagedu.systems import state_value
         >>> state = system.state(np.arange(1.0, 19.0))
         >>> sorted(state), state_value(state, "Fx_1")
         (['Fx', 'Fz', 'L0', 'alpha', 'pose'], 7.0)
@@ -416,7 +407,7 @@ class System:
 
     # ------------------------------------------------------------- evaluation
     @shared_docs
-    def residual(self, u, bk: Backend | None = None) -> np.ndarray:
+    def residual(self, u: Numbers, bk: Backend | None = None) -> np.ndarray:
         """The equations ``F(u)``: ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) if present, ``E_s`` (eq. 4).
 
         Parameters
@@ -440,6 +431,7 @@ class System:
 
         >>> from sagedu.paper import symmetric_state
         >>> robot, pose, L0, Fx, Fz = symmetric_state()
+        >>> from sagedu.systems import fk_system, ik_system
         >>> fk = fk_system(robot, L0)
         >>> alpha = ik_system(robot, pose).alpha
         >>> F = fk.residual(fk.pack(q=pose.coordinates, Fx=Fx, Fz=Fz, alpha=alpha))
@@ -447,13 +439,31 @@ class System:
         ((24,), True)
         """
         if _compiled(self, u, bk):
-            return jit.residual(self, u)
+            return self._evaluate_compiled(u, False)[0]
         bk = bk or backend_of(u)
-        geo = None if self.layout.pose_unknowns else self._fixed_pose_values(bk)[1]
+        geo = None if self.layout.pose_unknowns else self.fixed_pose(bk)[1]
         return residual(self.robot, self.layout, *self.unpack(u, bk), bk, geometry=geo)
 
+    def _evaluate_compiled(self, u: np.ndarray, want_J: bool) -> tuple[np.ndarray, np.ndarray]:
+        """``(F, J)`` at float64 ``u`` through the kernels bound in :meth:`compiled_plan` (one
+        compiled call); outside the model's domain, the numpy path raises its error."""
+        u = np.ascontiguousarray(u, dtype=float)
+        p = self.compiled_plan()
+        st, F, J = jit.evaluate(p, u, want_J)
+        if st:
+            if st == 1:
+                # the attachment heights from the compiled geometry: the numpy path's check and
+                # message without its whole evaluation (searches hit the domain's edge
+                # thousands of times: 0.4-0.5 ms each through numpy, measured)
+                check_pose_below_anchors(self.robot, jit.attachment_heights(p, u))
+            with jit.use(False):
+                self.residual(u)
+                self.jacobian(u)
+            raise SageduError(f"compiled evaluation failed with status {st}")  # pragma: no cover
+        return F, J
+
     @shared_docs
-    def jacobian(self, u, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
+    def jacobian(self, u: Numbers, bk: Backend | None = None, wrt: str = "pose") -> np.ndarray:
         """The Jacobian ``dF/du`` (``J_IK`` of section III, ``J_FK`` of eq. 7).
 
         Parameters
@@ -485,12 +495,13 @@ class System:
         ((18, 18), True)
         """
         if wrt == "pose" and _compiled(self, u, bk):
-            return jit.jacobian(self, u)
+            return self._evaluate_compiled(u, True)[1]
         bk = bk or backend_of(u)
         return jacobian(self.robot, self.layout, *self.unpack(u, bk), bk, wrt=wrt)
 
     @shared_docs
-    def derivatives(self, u, order: int, bk: Backend | None = None):
+    def derivatives(self, u: Numbers, order: int, bk: Backend | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sparse ``order``-th derivatives ``(rows, cols, vals)``, see ``hessian_entries``.
 
         Used by the certificates (:mod:`sagedu.solvers`) to bound the second derivatives.
@@ -531,18 +542,14 @@ class System:
         Examples
         --------
         >>> from sagedu import robots
+        >>> from sagedu.systems import fk_system, ik_system
         >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
         >>> [system.names[k] for k in system.positive][:2]
         ['Fx_1', 'Fx_2']
         """
-        hit = self._cache.get("positive")
-        if hit is None:
-            hit = np.array([k for k, s in enumerate(self.names)
-                            if s.startswith(("L0_", "Fx_"))], int)
-            self._cache["positive"] = hit
-        return hit
+        return self.evaluator.positive
 
-    def unknown_scale(self, u) -> np.ndarray:
+    def unknown_scale(self, u: Numbers) -> np.ndarray:
         """Natural size of each unknown (:meth:`sagedu.model.Layout.unknown_scale`).
 
         Parameters
@@ -574,14 +581,15 @@ class System:
         --------
         >>> from sagedu import robots
         >>> robot = robots.marionet_crane()
+        >>> from sagedu.systems import fk_system, ik_system
         >>> scale = fk_system(robot, np.full(6, 12.0)).equation_scale
         >>> float(scale[0]), bool(scale[-1] == robot.weight)
         (1.0, True)
         """
-        return self.layout.equation_scale(self.robot.weight, self.robot.n)
+        return self.evaluator.equation_scale
 
     # ------------------------------------------------------------- derived systems
-    def with_values(self, **values) -> System:
+    def with_values(self, **values: Any) -> System:
         """A copy with fixed values changed: pose coordinates by name (``x=1.2``), or
         ``L0=array``, or a single length ``L0_1=10.4``.
 
@@ -607,6 +615,7 @@ class System:
         --------
         >>> from sagedu import robots
         >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import fk_system, ik_system
         >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
         >>> moved = system.with_values(x=1.2)
         >>> float(moved.q[0]), bool((moved.alpha != system.alpha).all())
@@ -633,17 +642,31 @@ class System:
 
                     L0_exact = exact_array(value, "L0")
             else:
-                name, i = _parse_parameter(key, self.robot.n)
+                name, i = parse_parameter(key, self.robot.n)
                 arrays[name][i] = value
                 if name == "L0" and L0_exact is not None:
                     from sagedu.numbers._exact import to_exact
 
                     L0_exact[i] = to_exact(value, key)
+        pose_moved = any(key in COORDINATES for key in values)
+        lengths_moved = any(key == "L0" or key.startswith("L0_") for key in values)
+        # what the move leaves as it was is kept: the fixed pose's conversions and geometry
+        # when only cable quantities move, the exact lengths' conversions when only the pose
+        # moves (the compiled plan holds every fixed value: it is bound again)
+        cache = {k: v for k, v in self._cache.items() if isinstance(k, tuple) and
+                 not (pose_moved and k[0] in ("q", "pose")) and
+                 not (lengths_moved and k[0] == "L0")}
         if self.kind == "IK" and "alpha" not in self.layout.blocks:
-            arrays["alpha"] = cable_angles(self.robot, q, backend_of(q))
-        return replace(self, q=q, _cache={}, q_exact=q_exact, L0_exact=L0_exact, **arrays)
+            if pose_moved:
+                bk = backend_of(q)
+                geo = cable_geometry(self.robot, q, bk)
+                arrays["alpha"] = bk.atan2(geo[0][:, 1], geo[0][:, 0])  # eq. 3, as cable_angles
+                if bk is FLOAT:  # the fixed pose's float64 values: computed here once
+                    cache[("pose", "float", 0, 0)] = (arrays["alpha"], geo)
+            # else: the pose is where it was, and so are its angles (copied above)
+        return replace(self, q=q, _cache=cache, q_exact=q_exact, L0_exact=L0_exact, **arrays)
 
-    def canonical(self, u) -> np.ndarray:
+    def canonical(self, u: ArrayLike) -> np.ndarray:
         """``u`` with its angles brought to one representation of each rotation.
 
         Roll-pitch-yaw angles that differ by whole turns, or by the symmetry
@@ -665,6 +688,7 @@ class System:
         Examples
         --------
         >>> from sagedu import robots
+        >>> from sagedu.systems import fk_system, ik_system
         >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
         >>> u = np.r_[0, 0, 2, 2 * np.pi + 0.1, 0, 0, np.ones(12), np.full(6, 7.0)]
         >>> v = system.canonical(u)
@@ -693,7 +717,7 @@ class System:
                 u[k] = math.remainder(float(u[k]), 2 * math.pi)
         return u
 
-    def parameter_value(self, param: str | tuple[str, int]):
+    def parameter_value(self, param: str | tuple[str, int]) -> Any:
         """The fixed value of a parameter (pose coordinate or cable quantity).
 
         Parameters
@@ -721,7 +745,7 @@ class System:
         >>> float(system.parameter_value("y")), float(system.parameter_value("L0_1"))
         (11.83, 1.0)
         """
-        kind, i = _parse_parameter(param, self.robot.n)
+        kind, i = parse_parameter(param, self.robot.n)
         return self.q[i] if kind == "pose" else getattr(self, kind)[i]
 
     def free(self, param: str | tuple[str, int]) -> System:
@@ -750,11 +774,12 @@ class System:
         --------
         >>> from sagedu import robots
         >>> from sagedu.paper import MARIONET_POSE
+        >>> from sagedu.systems import fk_system, ik_system
         >>> g = ik_system(robots.marionet_crane(), MARIONET_POSE).free("x")
         >>> g.names[0], g.n_unknowns, g.n_equations
         ('x_g', 25, 24)
         """
-        kind, i = _parse_parameter(param, self.robot.n)
+        kind, i = parse_parameter(param, self.robot.n)
         lay = self.layout
         if kind == "pose":
             c = COORDINATES[i]
@@ -768,7 +793,10 @@ class System:
             if kind in lay.blocks or (kind, i) in lay.extra:
                 raise InvalidInputError(f"{kind}_{i + 1} is already an unknown")
             new = Layout(lay.pose_unknowns, lay.blocks, (*lay.extra, (kind, i)))
-        return replace(self, layout=new, _cache={})
+        # the same fixed values: their conversions (and the fixed pose's geometry, where the
+        # pose stays fixed) hold for the new layout too; its evaluator is another one
+        return replace(self, layout=new,
+                       _cache={k: v for k, v in self._cache.items() if isinstance(k, tuple)})
 
     def parameter_index(self, param: str | tuple[str, int]) -> int:
         """Column of a freed parameter in ``u``.
@@ -791,6 +819,7 @@ class System:
         Examples
         --------
         >>> from sagedu import robots
+        >>> from sagedu.systems import fk_system, ik_system
         >>> fk = fk_system(robots.marionet_crane(), np.full(6, 12.0)).free("L0_1")
         >>> fk.parameter_index("L0_1") == fk.n_unknowns - 1
         True
@@ -802,314 +831,3 @@ def _compiled(system: System, u, bk) -> bool:
     """Whether a float64 evaluation at ``u`` runs compiled (:mod:`sagedu.compiled`)."""
     return ((bk is None or bk is FLOAT) and type(u) is np.ndarray and u.dtype == np.float64
             and u.shape == (system.n_unknowns,) and jit.enabled())
-
-
-def exact_coordinates(pose) -> np.ndarray:
-    """The 6 pose coordinates as written (exact numbers, :mod:`sagedu.numbers`).
-
-    Parameters
-    ----------
-    pose : Pose or sequence of 3 or 6 numbers (floats, decimal strings, Decimal, Fraction,
-        mpmath numbers)
-
-    Returns
-    -------
-    ndarray (6,) of objects
-    """
-    from sagedu.numbers._exact import exact_array
-
-    if isinstance(pose, Pose):
-        return pose.exact.copy()
-    q = list(np.asarray(pose, dtype=object).ravel())
-    if len(q) == 3:
-        q += [0, 0, 0]
-    if len(q) != 6:
-        raise InvalidInputError("a pose is a sagedu.Pose or 6 coordinates (x, y, z, roll, "
-                                "pitch, yaw)")
-    return exact_array(q, "pose")
-
-
-
-class OneEquationMore:
-    """A mixin for a system built on another, ``inner``, with its unknowns and one equation
-    more (:class:`sagedu.analyses.DeterminantSystem`: a determinant;
-    :class:`sagedu.analyses.Pinned`: a pinned unknown). The class says which system is
-    ``inner``.
-
-    Examples
-    --------
-    >>> from sagedu.paper import marionet_ik
-    >>> robot, ik, u = marionet_ik()
-    >>> class Extended(OneEquationMore):
-    ...     inner = ik
-    >>> Extended().n_unknowns == ik.n_unknowns, Extended().n_equations - ik.n_equations
-    (True, 1)
-    """
-
-    inner: Any
-
-    @property
-    def n_unknowns(self) -> int:
-        """Those of ``inner``."""
-        return self.inner.n_unknowns
-
-    @property
-    def n_equations(self) -> int:
-        """Those of ``inner``, and the one more."""
-        return self.inner.n_equations + 1
-
-    @property
-    def names(self) -> list[str]:
-        """The names of ``inner``'s unknowns."""
-        return self.inner.names
-
-
-def scaled_jacobian(system, u) -> np.ndarray:
-    """The Jacobian at ``u`` in natural units, float64: rows divided by the equations' scales,
-    columns multiplied by the unknowns' (``diag(1/equation_scale) J diag(unknown_scale)``).
-
-    The scaling under which :func:`sagedu.analyses.classify` decides ranks and the
-    continuation and curve tracers compare determinants and singular values, so that metres,
-    newtons and radians weigh alike.
-
-    Parameters
-    ----------
-    system : System or an augmented system
-        Anything with ``jacobian``, ``equation_scale`` and ``unknown_scale``.
-    u : array (n_unknowns,)
-        The state.
-
-    Returns
-    -------
-    ndarray (n_equations, n_unknowns)
-
-    Examples
-    --------
-    >>> from sagedu.paper import marionet_ik
-    >>> robot, system, u = marionet_ik()
-    >>> J = scaled_jacobian(system, u)
-    >>> J.shape, bool(np.isfinite(J).all())
-    ((18, 18), True)
-    """
-    u = np.asarray(u, dtype=float)
-    J = np.asarray(system.jacobian(u), dtype=float)
-    es = np.asarray(system.equation_scale, dtype=float)
-    return J / es[:, None] * np.asarray(system.unknown_scale(u), dtype=float)[None, :]
-
-
-def _state_entry(key: str, doc: str) -> property:
-    # one read-only property per entry of the state dict, with its unit in the docstring
-    def get(self) -> np.ndarray:
-        return self.state[key]
-
-    get.__doc__ = doc
-    return property(get)
-
-
-class StateView:
-    """The state of an unknown vector ``u`` of ``system``, by name (a mixin for results that
-    hold both: :class:`sagedu.Solution`, :class:`sagedu.analyses.SingularSolution`)."""
-
-    system: System
-    u: np.ndarray
-
-    @property
-    def state(self) -> dict:
-        """The full state, float64 (:meth:`System.state`)."""
-        return self.system.state(self.u)
-
-    L0 = _state_entry("L0", "Rest lengths, m.")
-    Fx = _state_entry("Fx", "Horizontal forces at the attachments, N.")
-    Fz = _state_entry("Fz", "Vertical forces at the attachments, N.")
-    alpha = _state_entry("alpha", "Angles of the cable planes (eq. 3), rad.")
-
-    @property
-    def pose(self) -> Pose:
-        """The platform's pose."""
-        return Pose.from_coordinates(self.state["pose"])
-
-    def state_dict(self) -> dict:
-        """The state as JSON-ready lists: ``L0``, ``Fx``, ``Fz``, and for an FK system also
-        ``pose`` (``x``, ``y``, ``z``, ``roll``, ``pitch``, ``yaw``: m, rad) and ``alpha``.
-
-        Returns
-        -------
-        dict
-            The entries that every ``--json`` report of a state shares.
-
-        Examples
-        --------
-        >>> from sagedu.paper import symmetric_fk
-        >>> from sagedu.analyses import Solution
-        >>> robot, fk, u = symmetric_fk()
-        >>> sorted(Solution(u, fk, None).state_dict()["pose"])
-        ['pitch', 'roll', 'x', 'y', 'yaw', 'z']
-        """
-        st = self.state
-        d = {"L0": st["L0"].tolist(), "Fx": st["Fx"].tolist(), "Fz": st["Fz"].tolist()}
-        if self.system.kind == "FK":
-            d["pose"] = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"),
-                                 np.asarray(st["pose"], dtype=float).tolist(), strict=True))
-            d["alpha"] = st["alpha"].tolist()
-        return d
-
-
-@shared_docs
-def ik_system(robot: Robot, pose, fixed_lengths: dict | None = None, free=()) -> System:
-    """The IK system at ``pose``: unknowns ``(L0, Fx, Fz)``, equations ``(E_I, E_s)``.
-
-    Parameters
-    ----------
-    {robot_pose}
-    fixed_lengths : dict {cable index (0-based): L0}, optional
-        For ``n > 6``: the ``n - 6`` extra conditions that make the IK square. Those lengths
-        are then given, not unknown (the documented choice of sagedu; the tension distribution
-        follows from the equations).
-    free : sequence of pose coordinate names
-        For ``n < 6``: the ``6 - n`` pose coordinates that become unknowns.
-
-    Returns
-    -------
-    System
-        Square, ``kind="IK"``; the angles ``alpha`` are fixed by the pose (eq. 3).
-
-    Raises
-    ------
-    InvalidInputError
-        The system would not be square, a fixed length is not positive or names no cable, or
-        the pose is not below the anchors.
-
-    Examples
-    --------
-    >>> from sagedu import robots
-    >>> from sagedu.paper import MARIONET_POSE
-    >>> system = ik_system(robots.marionet_crane(), MARIONET_POSE)
-    >>> system.kind, system.n_unknowns
-    ('IK', 18)
-    >>> ik_system(robots.cogiro(), [1.0, 0.0, 2.0])  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    sagedu.errors.InvalidInputError: the IK of a 8-cable robot ... give 2 lengths with fixed_lengths
-    >>> square = ik_system(robots.cogiro(), [1.0, 0.0, 2.0], fixed_lengths={6: 10.0, 7: 10.0})
-    >>> square.is_square, square.names[-1], "L0_7" in square.names
-    (True, 'L0_6', False)
-    """
-    n = robot.n
-    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
-    q = pose_coordinates(bk, pose)
-    from sagedu.model._kinematics import cable_geometry
-    from sagedu.model._robot import check_pose_below_anchors
-
-    check_pose_below_anchors(robot, np.vectorize(float, otypes=[float])(
-        cable_geometry(robot, q, bk)[0][:, 2]))
-    alpha = cable_angles(robot, q, bk)
-    zeros = np.zeros(n)
-    L0 = np.ones(n)
-    fixed_lengths = dict(fixed_lengths or {})
-    for i, value in fixed_lengths.items():
-        if not 0 <= int(i) < n:
-            raise InvalidInputError(f"fixed_lengths names cable {i}, the robot has {n}")
-        if not np.isfinite(value) or value <= 0:
-            raise InvalidInputError(f"fixed length of cable {int(i) + 1} must be > 0")
-        L0[int(i)] = value
-    from sagedu.numbers._exact import to_exact
-
-    L0_exact = np.array([to_exact(fixed_lengths.get(i, 1)) if i in fixed_lengths else
-                         to_exact(1) for i in range(n)], dtype=object) if fixed_lengths else None
-    sys = System(robot, Layout((), ("L0", "Fx", "Fz")), q, L0, zeros, zeros.copy(), alpha, "IK",
-                 q_exact=exact_coordinates(pose), L0_exact=L0_exact)
-    if fixed_lengths:
-        # the chosen lengths leave the L0 block: keep the others as single unknowns
-        keep = [i for i in range(n) if i not in fixed_lengths]
-        sys = replace(sys, layout=Layout((), ("Fx", "Fz"), tuple(("L0", i) for i in keep)))
-    for c in free:
-        sys = sys.free(c)
-    if not sys.is_square:
-        hint = ""
-        if n > 6:
-            hint = f": give {n - 6} lengths with fixed_lengths"
-        elif n < 6:
-            hint = f": free {6 - n} pose coordinates with free=..."
-        raise InvalidInputError(
-            f"the IK of a {n}-cable robot has {sys.n_equations} equations and "
-            f"{sys.n_unknowns} unknowns{hint}"
-        )
-    return sys
-
-
-@shared_docs
-def ik_system_underdetermined(robot: Robot, pose) -> System:
-    """The IK at ``pose`` with every ``L0`` unknown, square or not (``n > 6``: more unknowns
-    than equations), for continuation along the solution manifold.
-
-    Parameters
-    ----------
-    {robot_pose}
-
-    Returns
-    -------
-    System
-        Unknowns ``(L0, Fx, Fz)``, ``2n + 6`` equations.
-
-    Examples
-    --------
-    >>> from sagedu import robots
-    >>> system = ik_system_underdetermined(robots.cogiro(), [1.0, 0.0, 2.0])
-    >>> system.n_unknowns, system.n_equations
-    (24, 22)
-    """
-    bk = backend_of(pose.coordinates if isinstance(pose, Pose) else pose)
-    q = pose_coordinates(bk, pose)
-    n = robot.n
-    return System(robot, Layout((), ("L0", "Fx", "Fz")), q, np.ones(n), np.zeros(n),
-                  np.zeros(n), cable_angles(robot, q, bk), "IK", q_exact=exact_coordinates(pose))
-
-
-def fk_system(robot: Robot, L0) -> System:
-    """The FK system at lengths ``L0``: unknowns ``(X, Fx, Fz, alpha)``, 3n + 6 equations.
-
-    Section IV: ``F_FK(X, Fx, Fz, alpha) = 0`` with ``E_I`` (eq. 2), ``E_alpha`` (eq. 3) and
-    ``E_s`` (eq. 4); its Jacobian is ``J_FK`` (eq. 7).
-
-    Parameters
-    ----------
-    robot : Robot
-    L0 : array (n,)
-        Rest lengths, m (floats, mpmath or arb numbers).
-
-    Returns
-    -------
-    System
-        Square, ``kind="FK"``.
-
-    Raises
-    ------
-    InvalidInputError
-        ``L0`` has the wrong length, or a value that is not finite and positive.
-
-    Examples
-    --------
-    >>> from sagedu import robots
-    >>> system = fk_system(robots.marionet_crane(), np.full(6, 12.0))
-    >>> system.names[:3], system.n_unknowns, system.is_square
-    (['x_g', 'y_g', 'z_g'], 24, True)
-    >>> fk_system(robots.marionet_crane(), np.full(6, -1.0))
-    Traceback (most recent call last):
-    ...
-    sagedu.errors.InvalidInputError: L0 must be > 0 for every cable
-    """
-    n = robot.n
-    bk = backend_of(L0)
-    L0a = bk.asarray(L0)
-    if L0a.shape != (n,):
-        raise InvalidInputError(f"L0 must have {n} values (one per cable), got shape {L0a.shape}")
-    vals = np.vectorize(float, otypes=[float])(L0a)
-    if not np.isfinite(vals).all():
-        raise InvalidInputError("L0 has a non-finite value")
-    if (vals <= 0).any():
-        raise InvalidInputError("L0 must be > 0 for every cable")
-    zeros = np.zeros(n)
-    from sagedu.numbers._exact import exact_array
-
-    return System(robot, FK_LAYOUT, np.zeros(6), L0a, zeros, zeros.copy(), zeros.copy(), "FK",
-                  L0_exact=exact_array(np.asarray(L0, dtype=object).ravel(), "L0"))
