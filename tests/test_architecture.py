@@ -52,7 +52,8 @@ def _imports(mod: str, path: Path) -> list[tuple[str, str | None]]:
                 target = node.module or ""
             for a in node.names:
                 full = f"{target}.{a.name}"
-                out.append((full, None) if full in MODULES else (target, a.name))
+                # ``from pkg import _mod`` imports a private name too (the module ``_mod``)
+                out.append((full if full in MODULES else target, a.name))
     return [(t, n) for t, n in out if t == "sagedu" or t.startswith("sagedu.")]
 
 

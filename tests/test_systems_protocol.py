@@ -20,9 +20,16 @@ from sagedu.analyses import (
     MooreSpence,
     ik_solutions,
 )
-from sagedu.systems import LengthCurve, Pinned, Plane, full_system, plane_system
 from sagedu.paper import MARIONET_POSE, marionet_ik
-from sagedu.systems import DifferentiableSystem, SquareSystem
+from sagedu.systems import (
+    DifferentiableSystem,
+    LengthCurve,
+    Pinned,
+    Plane,
+    SquareSystem,
+    full_system,
+    plane_system,
+)
 
 #: protocol method -> the positional arguments a caller passes (besides self)
 METHODS = {"unknown_scale": 1, "residual": 2, "jacobian": 2}

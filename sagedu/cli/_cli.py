@@ -42,19 +42,17 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from sagedu.cli import (
-    _app,
-    _combined,
-    _figures,
-    _fk,
-    _fold,
-    _ik,
-    _path,
-    _reproduce,
-    _robot,
-    _workspace,
-)
+from sagedu.cli._app import add as add_app
+from sagedu.cli._combined import add as add_combined
 from sagedu.cli._common import EXIT_INTERRUPTED, EXIT_USAGE, needs_subcommand
+from sagedu.cli._figures import add as add_figures
+from sagedu.cli._fk import add as add_fk
+from sagedu.cli._fold import add as add_fold
+from sagedu.cli._ik import add as add_ik
+from sagedu.cli._path import add as add_path
+from sagedu.cli._reproduce import add as add_reproduce
+from sagedu.cli._robot import add as add_robot
+from sagedu.cli._workspace import add as add_workspace
 from sagedu.errors import SageduError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
@@ -62,8 +60,8 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 #: The commands, each a function adding its subparser, in the order ``sagedu --help`` lists
 #: them (see the module docstring).
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _robot.add, _ik.add, _fk.add, _fold.add, _reproduce.add, _figures.add, _app.add,
-    _workspace.add, _path.add, _combined.add]
+    add_robot, add_ik, add_fk, add_fold, add_reproduce, add_figures, add_app, add_workspace,
+    add_path, add_combined]
 
 
 def build_parser() -> argparse.ArgumentParser:
