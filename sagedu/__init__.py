@@ -52,7 +52,6 @@ from sagedu.analyses import (
     fk_solutions,
     ik_solutions,
     locate_fold,
-    numerical_rank,
 )
 from sagedu.continuation import Branch, follow_arclength, follow_certified
 from sagedu.errors import (
@@ -97,6 +96,7 @@ from sagedu.solvers import (
     certify,
     krawczyk,
     newton,
+    numerical_rank,
     polish,
 )
 from sagedu.systems import System, fk_system, ik_system

@@ -30,12 +30,12 @@ from sagedu.analyses._fk_curves import (
     ik_monitor,
     trace_fk_fold_curve,
 )
-from sagedu.analyses._singularity import singular_values
 from sagedu.errors import InvalidInputError
 from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, cable_angles, jacobian
 from sagedu.numbers._backend import MPMATH
 from sagedu.paper._paper import COGIRO_L0
 from sagedu.solvers._newton import newton
+from sagedu.solvers._rank import singular_values
 from sagedu.systems._system import fk_system
 
 GIVEN = ("L0_7", "L0_8")
@@ -172,7 +172,8 @@ def test_known_bracket_is_found_located_certified_and_not_combined(robot, bracke
     assert r["located"] and r["certified"] and r["digits"] >= 10
     assert np.allclose(r["point"], BRACKET_SEED[0], atol=2e-6)
     assert r["types"] == ["full FK"] and r["ranks"]["J_IK"] == 3 * robot.n - 2
-    assert r["confirmed"] and r["proofs"]["J_IK"].startswith("full rank")
+    # proved at the located point, not on a certified enclosure: not "confirmed" (issue 18)
+    assert not r["confirmed"] and r["proofs"]["J_IK"].startswith("full rank")
     st = r["state"]
     n = robot.n
     with mpmath.workdps(50):

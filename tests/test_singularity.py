@@ -1,5 +1,6 @@
-"""Singularities (``sagedu.analyses._singularity``): the MARIONET-CRANE full IK singularity of paper
-section III.A.2 located and certified, the augmented systems' derivatives, Jacobi's formula,
+"""Singularities (``sagedu.analyses._folds``, ``sagedu.analyses._classify``,
+``sagedu.systems._fold_systems``): the MARIONET-CRANE full IK singularity of paper section
+III.A.2 located and certified, the augmented systems' derivatives, Jacobi's formula,
 the classification, and the symmetric robot of section III.A.1.
 """
 
@@ -19,8 +20,8 @@ from _helpers_solvers import (
 from conftest import fd_jacobian, irvine_reference
 
 import sagedu
-from sagedu.analyses._singularity import DeterminantSystem, MooreSpence
 from sagedu.numbers._backend import MPMATH
+from sagedu.systems._fold_systems import DeterminantSystem, MooreSpence
 
 PAPER_FOLD = mpmath.mpf("1.1989510436242703461")
 
@@ -107,6 +108,9 @@ def test_fold_classification():
     assert abs(c.min_Fx - float(min(ind_Fx))) < 1e-12
     assert abs(c.min_Fx - 1.1115666) > 1e-4  # not the paper's value: different cable data
     assert c.confirmed
+    assert c.evidence == "proved"
+    assert c.rank_evidence == {"J": "proved", "J_IK": "proved", "J_FK": "proved"}
+    assert c.to_dict()["evidence"] == "proved"
     assert c.proofs["J_IK"].startswith("rank = 17 exactly at the fold")
     assert "whole certified enclosure" in c.proofs["J"]
     assert "whole certified enclosure" in c.proofs["J_FK"]
@@ -114,7 +118,9 @@ def test_fold_classification():
 
 def test_regular_point_classified_regular():
     """MARIONET-CRANE's IK solution 0 at the paper's pose (3e-3 before the fold) is regular:
-    full ranks (6, 18, 24), type "regular", confirmed."""
+    full ranks (6, 18, 24), type "regular". The full ranks are proved at the state given (a
+    float Newton point, not a certified enclosure): "proved_at_point", and ``confirmed`` (set
+    only by a proof on a certified enclosure, issue 18) is False."""
     robot = marionet()
     for k in range(len(marionet_ik())):
         system, u = marionet_solution(k)
@@ -122,7 +128,10 @@ def test_regular_point_classified_regular():
         c = sagedu.classify(robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
         assert c.type == "regular" and not c.types
         assert (c.rank_J, c.rank_J_IK, c.rank_J_FK) == (6, 18, 24)
-        assert c.confirmed
+        assert not c.confirmed
+        assert c.evidence == "proved_at_point"
+        assert all(p.startswith("full rank") and p.endswith("at the given state")
+                   for p in c.proofs.values()), c.proofs
         assert c.min_Fx == pytest.approx(float(np.min(st["Fx"])), rel=1e-15)
         np.testing.assert_allclose(st["pose"], [*MARIONET_POSE, 0, 0, 0], atol=0)
 
@@ -349,7 +358,10 @@ def test_symmetric_solution_is_parallel_robot_singular(symmetric):
     *parallel robot* singularity: the cable tangents at the B_i meet at one point of the
     axis, "rank only 3 leading to a rank of 15 for the matrix J_IK instead of 18". The
     state solves the IK (scaled residual < 1e-12), and ``classify`` gives rank J = 3, rank
-    J_IK = 15, type "parallel robot", confirmed at two precisions."""
+    J_IK = 15, type "parallel robot". The pose cannot be certified (the root is not isolated):
+    the lower bounds rank J >= 3 and rank J_IK >= 15 are proved at the computed point only and
+    the deficiencies rest on the SVD, so the evidence is "numerical" and ``confirmed`` is
+    False (issue 18: nothing proved at this point is a theorem about a true root)."""
     robot, system, u = symmetric
     res = np.abs(system.residual(u)) / system.equation_scale
     assert res.max() < 1e-12
@@ -359,7 +371,10 @@ def test_symmetric_solution_is_parallel_robot_singular(symmetric):
     assert c.rank_J == 3
     assert c.rank_J_IK == 15
     assert c.type == "parallel robot"
-    assert c.confirmed
+    assert not c.confirmed
+    assert c.rank_evidence["J"] == c.rank_evidence["J_IK"] == "numerical"
+    assert c.evidence == "numerical"
+    assert c.proofs["J"].startswith("rank >= 3") and c.proofs["J_IK"].startswith("rank >= 15")
     assert abs(c.det_J) < 1e-12
 
 

@@ -194,11 +194,12 @@ def test_float_classification_agrees_with_classify(marionet, symmetric):
             st = b.state(k)
             args = (st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
             c1, c2 = sagedu.classify(robot, *args), sagedu.classify(robot, *args, confirm=False)
-            assert c1.confirmed
+            # proved at the branch's float points, not on a certified enclosure (issue 18)
+            assert c1.evidence == "proved_at_point" and not c1.confirmed
             assert all(p.startswith("full rank") for p in c1.proofs.values()), c1.proofs
             assert (c2.types, c2.rank_J, c2.rank_J_IK, c2.rank_J_FK) == ([], 6, 18, 24)
             assert c2.det_J == pytest.approx(c1.det_J, rel=1e-12)
-            assert not c2.confirmed and not c2.proofs
+            assert not c2.confirmed and not c2.proofs and c2.evidence == "numerical"
     symmetric.reset.click()
     st = symmetric.state
     args = (st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
@@ -208,7 +209,9 @@ def test_float_classification_agrees_with_classify(marionet, symmetric):
         c30 = sagedu.classify(symmetric.robot, pose, L0, Fx, Fz)
     assert (c2.types, c2.rank_J, c2.rank_J_IK, c2.rank_J_FK) == \
         (c30.types, c30.rank_J, c30.rank_J_IK, c30.rank_J_FK)
-    assert c30.type == "parallel robot" and c30.confirmed
+    # the deficiency rests on the 30-digit SVD at a point that cannot be certified
+    assert c30.type == "parallel robot" and c30.evidence == "numerical"
+    assert c30.proofs["J"].startswith("rank >= 3")
     assert not c2.confirmed
 
 
@@ -231,7 +234,7 @@ def test_plot_branches_up_to_the_fold(marionet):
     ax2 = Figure().add_subplot()
     lines = plots.plot_branches(ax2, branches, "det")
     assert [len(ln.get_data()[0]) for ln in lines] == [len(b.points) for b in branches]
-    assert sagedu.analyses._singularity.fold_value(fold, "det") == 0.0
+    assert sagedu.analyses._folds.fold_value(fold, "det") == 0.0
 
 
 def test_plot_singular_values_rank():

@@ -18,7 +18,6 @@ import numpy as np
 import pytest
 
 import sagedu.model.robots as robots
-from sagedu.analyses._singularity import singular_values
 from sagedu.analyses._workspace import (
     Pinned,
     Plane,
@@ -29,6 +28,7 @@ from sagedu.analyses._workspace import (
 from sagedu.errors import InvalidInputError
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._newton import newton
+from sagedu.solvers._rank import singular_values
 
 #: a detail of Fig. 4 (right): the pose of section III.A.2 and the corner of the sing curve
 BOX = (1.1, 1.3, 11.7, 11.95)
@@ -254,7 +254,7 @@ def test_combined_system_derivatives(section):
 def test_no_combined_singularity_on_the_sing_curves(section):
     """No sign change of det J_FK along the fold curves of the box; independently, the smallest
     singular value of the scaled J_FK (classify's SVD) stays far from 0 at sampled points."""
-    from sagedu.analyses._singularity import classify
+    from sagedu.analyses._classify import classify
     from sagedu.analyses._workspace import combined_singularities
 
     search = combined_singularities(section)
@@ -398,7 +398,7 @@ def test_search_path_returns_a_checked_path():
     assert sum(p["node"] for p in path) >= 3
     assert np.allclose(path[0]["pose"], path[-1]["pose"]) and path[0]["node"]
     _check_path(robot, path, sign, 0.05)
-    # the conditioning is that of sagedu.analyses._singularity.singular_values at 30 digits
+    # the conditioning is that of sagedu.solvers.singular_values at 30 digits
     p = min(path, key=lambda p: p["conditioning"])
     from sagedu.systems._system import ik_system
     sys_ = ik_system(robot, p["pose"])

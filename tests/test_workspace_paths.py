@@ -29,9 +29,9 @@ import numpy as np
 import pytest
 
 import sagedu.model.robots as robots
-from sagedu.analyses._singularity import singular_values
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._newton import newton
+from sagedu.solvers._rank import singular_values
 from sagedu.systems._system import ik_system
 
 #: the pose (in the wedge of the cusp, 3 mm from the cusp point) and the pair joined

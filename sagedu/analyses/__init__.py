@@ -13,6 +13,11 @@ from sagedu.analyses._branch_ends import (
     perturbation_partner,
     same_fold,
 )
+from sagedu.analyses._classify import (
+    Classification,
+    classify,
+    prove_ranks,
+)
 from sagedu.analyses._fk_curves import (
     FK_CURVE_LENGTHS,
     CombinedFKSearch,
@@ -23,6 +28,11 @@ from sagedu.analyses._fk_curves import (
     ik_monitor,
     locate_combined,
     trace_fk_fold_curve,
+)
+from sagedu.analyses._folds import (
+    Fold,
+    fold_value,
+    locate_fold,
 )
 from sagedu.analyses._search import (
     SAME_ROOT,
@@ -42,25 +52,10 @@ from sagedu.analyses._search import (
     twist_newton,
 )
 from sagedu.analyses._singular_roots import (
-    RANK_TOL,
     ROOT_TOL,
     SingularSolution,
     min_norm_newton,
     singular_root,
-)
-from sagedu.analyses._singularity import (
-    RANK_RTOL,
-    Classification,
-    DeterminantSystem,
-    Fold,
-    MooreSpence,
-    certified_minor,
-    classify,
-    fold_value,
-    locate_fold,
-    numerical_rank,
-    prove_ranks,
-    singular_values,
 )
 from sagedu.analyses._solutions import (
     Solution,
@@ -147,19 +142,12 @@ __all__ = [
     "min_norm_newton",
     "singular_root",
     "ROOT_TOL",
-    "RANK_TOL",
-    "MooreSpence",
-    "DeterminantSystem",
     "Fold",
     "fold_value",
     "locate_fold",
     "Classification",
     "classify",
-    "singular_values",
-    "numerical_rank",
-    "RANK_RTOL",
     "prove_ranks",
-    "certified_minor",
     "Solution",
     "SolutionSet",
     "ik_solutions",

@@ -19,8 +19,10 @@ At each end, :func:`end_diagnostics` gives the paper's Table III and IV quantiti
 ``|J|`` (for ``n > 6`` cables the 6 x n wrench matrix has no determinant: ``sqrt(det(J J^T))``
 and every 6 x 6 minor), the condition number of ``J_IK`` and the largest ``Fx``.
 
-**Pairs and partners.** Two starting branches that end at the same fold (proved:
-:func:`same_fold`) are a *pair*: the paper's full FK singularities. For the others the paper
+**Pairs and partners.** Two starting branches whose certified folds are proved to be one
+point (:func:`same_fold`: both certified enclosures hold the same root of the Moore-Spence
+system) are a *pair*: the paper's full FK singularities. That the two float branches lead to
+those folds is what the continuation found (numerical). For the others the paper
 perturbs all ``L0`` by less than 0.01 mm and follows a homotopy back
 (:func:`perturbation_partner`). Here the pseudo-arclength continuation also goes *through* the
 fold: past the turning point it is on the partner branch, followed until the length comes back
@@ -46,6 +48,14 @@ Public API (other modules build on it):
 * :class:`EndDiagnostics` and :func:`end_diagnostics` ``(robot, state, dps=None)``.
 * :func:`same_fold` ``(a, b) -> bool`` and :func:`perturbation_partner`.
 
+**Evidence** (:mod:`sagedu.evidence`). A fold located by the Moore-Spence system and
+certified (Kantorovich on the augmented system) is ``"proved"``; a branch end that is only the
+float continuation's (a turn of the parameter seen as a sign change, a fold not located, the
+range, the model's edge, a stall) is ``"numerical"``; a pair is ``"proved"`` (its two folds
+are one point); partner branches, their returns and the paper's perturbation check rest on
+float continuations and homotopies: ``"numerical"``. Each end, fold, pair and partner entry
+of the JSON carries its label.
+
 Ctrl-C during :func:`follow_to_ends` raises :class:`sagedu.errors.Interrupted` whose
 ``partial`` is the :class:`BranchEnds` completed so far (``interrupted = True``).
 """
@@ -55,18 +65,21 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Callable, Collection, Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import mpmath
 import numpy as np
 
-from sagedu.analyses._singularity import Fold, locate_fold
+from sagedu.analyses._folds import Fold, locate_fold
 from sagedu.continuation._continuation import Branch, crossings, follow_arclength
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
+from sagedu.evidence import NUMERICAL, PROVED, Evidence
 from sagedu.model._kinematics import FK_LAYOUT, IK_LAYOUT, jacobian, wrench_matrix
-from sagedu.numbers._backend import MPMATH
-from sagedu.solvers._certify import certify
+from sagedu.model._robot import Robot
+from sagedu.numbers._backend import MPMATH, get_backend
+from sagedu.solvers._certify import arb_precision, certify
 from sagedu.solvers._newton import newton
 from sagedu.systems._system import System, fk_system
 
@@ -148,7 +161,7 @@ def _cond(M) -> float:
     return float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
 
 
-def end_diagnostics(robot, state: dict, dps: int | None = None) -> EndDiagnostics:
+def end_diagnostics(robot: Robot, state: dict, dps: int | None = None) -> EndDiagnostics:
     """``|J_FK|``, ``|J|`` (and J's 6 x 6 minors), ``cond J_IK`` and the largest ``Fx`` at a
     state (paper section IV.A, Tables III and IV).
 
@@ -233,13 +246,42 @@ class _NoContext:
 # ------------------------------------------------------------------ folds: same or not
 
 
+def _fixed_values(aug: System, param: str) -> list:
+    """The fixed lengths and pose coordinates of ``aug`` other than ``param``, as the system
+    evaluates them in ball arithmetic (exact as written when known, else the float64 ones)."""
+    L0 = aug.L0 if aug.L0_exact is None else aug.L0_exact
+    q = aug.q if aug.q_exact is None else aug.q_exact
+    coords = ("x", "y", "z", "roll", "pitch", "yaw")
+    return ([x for k, x in enumerate(np.asarray(L0).ravel()) if f"L0_{k + 1}" != param]
+            + [x for k, x in enumerate(np.asarray(q).ravel()) if coords[k] != param])
+
+
+def _box_inside(cert: Any, box: list) -> bool:
+    """Whether every point of ``box`` (balls, one per unknown) provably lies in the
+    uniqueness ball of ``cert`` (scaled max norm), in ball arithmetic."""
+    ARB = get_backend("arb")
+    ru = ARB.number(cert.uniqueness_radius)
+    return all(bool(abs(x - ARB.number(c)) <= ru * ARB.number(float(s)))
+               for x, c, s in zip(box, cert.center, cert.scale, strict=True))
+
+
 def same_fold(a: Fold, b: Fold) -> bool:
     """Whether two certified folds are provably the same point (a *pair* of branches).
 
-    ``b``'s point, its null vector normalised for ``a``'s Moore-Spence system, is certified in
-    that system, over a ball wide enough to reach all of ``a``'s existence box; the two are
-    the same fold when that box lies inside the uniqueness ball of the new certificate
-    (:meth:`sagedu.solvers.Certificate.same_root`), in ball arithmetic.
+    What is proved when it returns True: the true folds that ``a``'s and ``b``'s certificates
+    enclose are one point of the augmented system (same robot, parameter and fixed values,
+    compared as the systems evaluate them). ``b``'s point, its angles shifted by whole turns
+    next to ``a``'s and its null vector normalised for ``a``'s Moore-Spence system, is
+    certified in that system (:func:`sagedu.solvers.certify`) over a ball wide enough to reach
+    both folds' existence boxes; then, in ball arithmetic,
+
+    * ``a``'s existence box lies in the uniqueness ball of that certificate
+      (:meth:`sagedu.solvers.Certificate.same_root`): ``a``'s true fold is its root;
+    * ``b``'s own existence box (in ``b``'s Moore-Spence system), mapped into ``a``'s system
+      (the same turns added to the angles, ``v`` divided by ``l_a . v``, which is proved
+      nonzero on the box), lies in the same uniqueness ball: ``b``'s true fold, a root of
+      ``a``'s system after that map (the system is exactly 2 pi-periodic in the angles), is
+      that root too.
 
     Parameters
     ----------
@@ -263,20 +305,22 @@ def same_fold(a: Fold, b: Fold) -> bool:
     if not (a.certified and b.certified) or a.parameter != b.parameter or a.system is None:
         return False
     ms = a.system
-    if len(b.y) != len(a.y) or a.aug.names != b.aug.names:
+    ca, cb = a.certificate, b.certificate
+    if ca is None or cb is None or b.system is None:
         return False
-    # the same fixed values (the freed parameter's stored value is only where it was freed)
-    fixed = [k for k in range(a.aug.robot.n) if f"L0_{k + 1}" != a.parameter]
-    coords = [k for k, c in enumerate(("x", "y", "z", "roll", "pitch", "yaw"))
-              if c != a.parameter]
-    if not (np.array_equal(np.asarray(a.aug.L0, dtype=float)[fixed],
-                           np.asarray(b.aug.L0, dtype=float)[fixed])
-            and np.array_equal(np.asarray(a.aug.q, dtype=float)[coords],
-                               np.asarray(b.aug.q, dtype=float)[coords])):
+    if len(b.y) != len(a.y) or a.aug.names != b.aug.names or a.aug.robot is not b.aug.robot \
+            and a.aug.robot != b.aug.robot:
+        return False
+    # the same fixed values (the freed parameter's stored value is only where it was freed),
+    # compared exactly as the ball evaluations use them
+    fa, fb = _fixed_values(a.aug, a.parameter), _fixed_values(b.aug, a.parameter)
+    if len(fa) != len(fb) or not all(bool(x == y) for x, y in zip(fa, fb, strict=True)):
         return False
     # cheap refusal first: values apart by more than both radii
     if abs(float(a.value - b.value)) > 1e3 * (a.radius + b.radius) + 1e-12 * abs(float(a.value)):
         return False
+    n = len(a.y)
+    angles = [k for k, name in enumerate(a.aug.names) if name in ("roll", "pitch", "yaw")]
     with mpmath.workdps(max(a.dps, b.dps)):
         lv = sum((mpmath.mpf(float(c)) * x for c, x in zip(ms.l, b.v, strict=True)),
                  mpmath.mpf(0))
@@ -286,28 +330,52 @@ def same_fold(a: Fold, b: Fold) -> bool:
         # (-pi, pi], but a fold at yaw ~ pi can be reached as pi - e and as -pi + e): the
         # system is 2 pi-periodic in them exactly, so shift b's angles next to a's first
         yb = np.array(b.y, dtype=object)
-        for k, name in enumerate(a.aug.names):
-            if name in ("roll", "pitch", "yaw"):
-                turns = mpmath.nint((mpmath.mpf(a.y[k]) - mpmath.mpf(yb[k])) / (2 * mpmath.pi))
-                yb[k] = mpmath.mpf(yb[k]) + turns * 2 * mpmath.pi
+
+        def turns_to_a(x: Any, k: int) -> int:
+            """Whole turns that bring angle k of a point next to ``a``'s."""
+            return int(mpmath.nint((mpmath.mpf(a.y[k]) - mpmath.mpf(x)) / (2 * mpmath.pi)))
+
+        for k in angles:
+            yb[k] = mpmath.mpf(yb[k]) + turns_to_a(yb[k], k) * 2 * mpmath.pi
+        # the turns of b's certified box (its centre is b's point as certified)
+        turns = {k: turns_to_a(cb.center[k], k) for k in angles}
         w = ms.pack(yb, np.array([x / lv for x in b.v], dtype=object))
-        ca = a.certificate
-        if ca is None:
-            return False
         try:
             c0 = certify(ms, w)
             if not c0.certified:
                 return False
-            # the uniqueness ball around b's point must hold a's whole existence box: bound
-            # gamma over a ball that large (the existence radius stays b's)
+            # the uniqueness ball around b's point must hold both existence boxes: bound
+            # gamma over a ball that large (the existence radius stays b's); b's box is
+            # centred at w, its v part divided by l_a . v
             sc = np.asarray(c0.scale, dtype=float)
-            reach = max(abs(float(w[k] - ca.center[k])) / sc[k] + ca.existence_radius *
-                        float(ca.scale[k]) / sc[k] for k in range(len(sc)))
+            reach_a = max(abs(float(w[k] - ca.center[k])) / sc[k] + ca.existence_radius *
+                          float(ca.scale[k]) / sc[k] for k in range(len(sc)))
+            reach_b = max(2 * cb.existence_radius * float(cb.scale[k]) / sc[k] *
+                          (1.0 if k < n else 1.0 / abs(float(lv))) for k in range(len(sc)))
+            reach = max(reach_a, reach_b)
             factor = max(2.0, 2.0 * reach / max(c0.eta, 1e-300))
             cert = certify(ms, w, domain_factor=factor) if factor > 2.0 else c0
         except SageduError:
             return False
-    return bool(cert.same_root(ca))
+    if not cert.same_root(ca):
+        return False
+    # b's own enclosure, mapped into a's system, must lie in the same uniqueness ball
+    import flint
+
+    ARB = get_backend("arb")
+    bits = 2 * max(mpmath.mp.prec, 53, max(a.dps, b.dps) * 4) + 64
+    with arb_precision(bits):
+        r = ARB.number(cb.existence_radius)
+        box = [ARB.number(x) + (r * ARB.number(float(s))) * flint.arb(0, 1)
+               for x, s in zip(cb.center, cb.scale, strict=True)]
+        for k in angles:
+            box[k] = box[k] + turns[k] * 2 * flint.arb.pi()
+        lv_box = sum((ARB.number(float(c)) * x for c, x in zip(ms.l, box[n:], strict=True)),
+                     flint.arb(0))
+        if lv_box.contains(0):
+            return False
+        mapped = box[:n] + [x / lv_box for x in box[n:]]
+        return _box_inside(cert, mapped)
 
 
 # ------------------------------------------------------------------ the paper's perturbation
@@ -343,9 +411,15 @@ class PerturbationPartner:
     tries: int = 0
     found: bool = False
 
+    @property
+    def evidence(self) -> Evidence:
+        """``"numerical"``: the two roots next to the fold are certified, but that their
+        branches meet at the fold rests on a float homotopy."""
+        return NUMERICAL
+
 
 def perturbation_partner(fold: Fold, *, size: float = 1e-5, seed: int = 0, tries: int = 6,
-                         robot=None) -> PerturbationPartner:
+                         robot: Robot | None = None) -> PerturbationPartner:
     """The paper's perturbation method at a located fold (:class:`PerturbationPartner`).
 
     Parameters
@@ -507,6 +581,22 @@ class BranchEnd:
         return bool(self.fold is not None and self.fold.certified)
 
     @property
+    def evidence(self) -> Evidence:
+        """What backs the end: a certified fold's ``"proved"``; otherwise ``"numerical"`` (the
+        float continuation's end: a turn of the parameter whose fold was not certified, the
+        range, the model's edge, ``Fx -> 0``, a stall, the step budget)."""
+        if self.end == "fold" and self.fold is not None:
+            return self.fold.evidence
+        return NUMERICAL
+
+    @property
+    def type_evidence(self) -> Evidence | None:
+        """What backs the fold's type (:attr:`sagedu.analyses.Classification.evidence`),
+        None when the end has no classified fold."""
+        c = self.fold.classification if self.fold is not None else None
+        return c.evidence if c is not None else None
+
+    @property
     def type(self) -> str | None:
         """The fold's type (:attr:`sagedu.analyses.Classification.type`), else None."""
         c = self.fold.classification if self.fold is not None else None
@@ -519,27 +609,36 @@ class BranchEnd:
         -------
         dict
             ``index``, ``pose`` (the starting pose, the keys of ``sagedu fk --json``),
-            ``end``, ``reason``, ``value``, ``digits``, ``certified``, ``type``,
-            ``det_J_FK``, ``det_J``, ``cond_J_IK``, ``max_Fx`` (and the other diagnostics),
-            ``pair``, ``partner_chain`` (``{"folds": [values], "returns_to": index or
-            None, "new": bool}``), ``perturbation``.
+            ``end``, ``reason``, ``value``, ``digits``, ``certified``, ``evidence`` (of the
+            end), ``type``, ``type_evidence``, ``det_J_FK``, ``det_J``, ``cond_J_IK``,
+            ``max_Fx`` (and the other diagnostics), ``pair``, ``pair_evidence``
+            (``"proved"`` for a pair, else None), ``partner_chain`` (``{"folds": [values],
+            "certified": [...], "fold_evidence": [...], "returns_to": index or None, "new":
+            bool, "evidence": "numerical"}``), ``perturbation`` (with its ``evidence``).
         """
         q = self.start.state["pose"]
         pose = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4], "yaw": q[5]}
         d: dict = {"index": self.index, "pose": pose, "end": self.end, "reason": self.reason,
                    "value": self.value, "digits": self.digits, "certified": self.certified,
-                   "type": self.type}
+                   "evidence": self.evidence, "type": self.type,
+                   "type_evidence": self.type_evidence}
         diag = self.diagnostics.to_dict() if self.diagnostics is not None else {
             k: None for k in ("det_J_FK", "det_J", "cond_J_IK", "max_Fx")}
         d.update(diag)
         d["pair"] = self.pair
+        # a pair is set only when same_fold proved the two folds one point
+        d["pair_evidence"] = PROVED if self.pair is not None else None
+        # the partner branch is the float continuation through the fold; its folds carry
+        # their own labels
         d["partner_chain"] = {"folds": [f.value_string for f in self.chain],
                               "certified": [f.certified for f in self.chain],
-                              "returns_to": self.returns_to, "new": self.returned_new}
+                              "fold_evidence": [f.evidence for f in self.chain],
+                              "returns_to": self.returns_to, "new": self.returned_new,
+                              "evidence": NUMERICAL}
         p = self.perturbation
         d["perturbation"] = None if p is None else {
             "found": p.found, "roots": len(p.roots), "eps_reached": p.eps_reached,
-            "tries": p.tries}
+            "tries": p.tries, "evidence": p.evidence}
         if self.fold is not None:
             d["fold"] = self.fold.to_dict()
         d["notes"] = list(self.notes)
@@ -762,10 +861,12 @@ def _mp_state(fold: Fold) -> dict:
     return {"pose": qf, "L0": L0f, "Fx": Fxf, "Fz": Fzf, "alpha": af}
 
 
-def follow_to_ends(solutions, param: str = "L0_1", direction: int = -1, bounds=None, *,
-                   dps: int = 40, max_folds: int = 4, perturb: bool = True, seed: int = 0,
-                   robot=None, h: float = 0.02, h_max: float = 0.2, max_steps: int = 4000,
-                   only=None, progress=None) -> BranchEnds:
+def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int = -1,
+                   bounds: tuple[float, float] | None = None, *, dps: int = 40,
+                   max_folds: int = 4, perturb: bool = True, seed: int = 0,
+                   robot: Robot | None = None, h: float = 0.02, h_max: float = 0.2,
+                   max_steps: int = 4000, only: Collection[int] | None = None,
+                   progress: Callable[[int, int, str], Any] | None = None) -> BranchEnds:
     """Follow every solution's branch in ``param`` to its end (module docstring).
 
     Parameters

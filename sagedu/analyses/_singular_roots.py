@@ -10,32 +10,34 @@ not isolated.
 scaled Jacobian: they stay finite where ``J`` is rank-deficient, and converge quadratically
 onto a manifold of roots of constant rank) from the point where a search gave up. If that
 reaches a root (scaled residual <= :data:`ROOT_TOL`) whose scaled Jacobian has numerical rank
-below the number of unknowns (relative tolerance :data:`RANK_TOL`), the root is returned as a
-:class:`SingularSolution` with its ranks: flagged singular, never certified.
+below the number of unknowns (the one rank rule, :func:`sagedu.solvers.numerical_rank` at
+:data:`sagedu.solvers.RANK_RTOL`; the same threshold truncates the Gauss-Newton steps), the
+root is returned as a :class:`SingularSolution` with its ranks: flagged singular, never
+certified. Its evidence is ``"numerical"``: the root is a float64 point (no certificate can
+exist where the Jacobian is singular) and its rank deficiency rests on the SVD.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sagedu.errors import SageduError
+from sagedu.evidence import NUMERICAL, Evidence
+from sagedu.solvers._rank import RANK_RTOL, numerical_rank
 from sagedu.systems._system import StateView, scaled_jacobian
 
 if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
-    from sagedu.analyses._singularity import Classification
+    from sagedu.analyses._classify import Classification
     from sagedu.systems._system import System
 
-__all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL", "RANK_TOL"]
+__all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL"]
 
 ROOT_TOL = 1e-12
 """Largest scaled residual (``max |F_i| / scale_i``) of a singular root, float64."""
-
-RANK_TOL = 1e-9
-"""Singular values of the scaled Jacobian below ``RANK_TOL`` times the largest count as zero."""
 
 
 @dataclass(frozen=True)
@@ -49,11 +51,15 @@ class SingularSolution(StateView):
     system : System
     rank : int
         Numerical rank of the system's scaled Jacobian (``J_IK`` for an IK search, ``J_FK``
-        for an FK search) at relative tolerance :data:`RANK_TOL`, of ``n_unknowns``.
+        for an FK search) at relative tolerance :data:`sagedu.solvers.RANK_RTOL`, of
+        ``n_unknowns``.
     residual_norm : float
         Scaled residual at ``u``.
     classification : sagedu.analyses.Classification
-        Ranks of ``J``, ``J_IK`` and ``J_FK`` (:func:`sagedu.classify`).
+        Ranks of ``J``, ``J_IK`` and ``J_FK`` (:func:`sagedu.classify`), with their own
+        evidence (at most ``"proved_at_point"``: ``u`` is not a certified root).
+    evidence : str
+        ``"numerical"``: the root is a float64 point and its rank deficiency rests on the SVD.
     """
 
     u: np.ndarray
@@ -64,14 +70,16 @@ class SingularSolution(StateView):
 
     certified = False  # Kantorovich needs an invertible Jacobian
     singular = True
+    evidence: Evidence = NUMERICAL
 
     @property
     def n_unknowns(self) -> int:
+        """The number of unknowns of the system."""
         return self.system.n_unknowns
-
 
     @property
     def reason(self) -> str:
+        """Why the root is not certified, in words."""
         name = "J_IK" if self.system.kind == "IK" else "J_FK"
         return (f"{name} has rank {self.rank} of {self.n_unknowns}: the root is not isolated "
                 "(or is multiple), so the Kantorovich theorem cannot certify it")
@@ -83,17 +91,19 @@ class SingularSolution(StateView):
         d.update({"singular": True, "certified": False, "rank": self.rank,
                   "n_unknowns": self.n_unknowns, "rank_J": c.rank_J, "rank_J_IK": c.rank_J_IK,
                   "rank_J_FK": c.rank_J_FK, "type": c.type,
-                  "residual": self.residual_norm, "reason": self.reason})
+                  "residual": self.residual_norm, "reason": self.reason,
+                  "evidence": self.evidence, "type_evidence": c.evidence,
+                  "rank_evidence": dict(c.rank_evidence)})
         return d
 
 
-def _scaled_jacobian(system, u):
+def _scaled_jacobian(system: Any, u: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`sagedu.systems.scaled_jacobian` with the two scales it used."""
     es = np.asarray(system.equation_scale, dtype=float)
     return scaled_jacobian(system, u), es, np.asarray(system.unknown_scale(u), dtype=float)
 
 
-def _norm(system, u, es) -> float:
+def _norm(system: Any, u: Any, es: np.ndarray) -> float:
     try:
         F = np.asarray(system.residual(u), dtype=float)
     except (SageduError, FloatingPointError):
@@ -102,13 +112,14 @@ def _norm(system, u, es) -> float:
     return r if math.isfinite(r) else math.inf
 
 
-def min_norm_newton(system, u0, max_iter: int = 60, rtol: float = RANK_TOL
+def min_norm_newton(system: System, u0: Any, max_iter: int = 60, rtol: float = RANK_RTOL
                     ) -> tuple[np.ndarray, float]:
     """Gauss-Newton with minimum-norm steps (truncated SVD of the scaled Jacobian).
 
-    Each step is ``-J^+ F`` with the singular values below ``rtol`` times the largest
-    dropped, halved until the scaled residual decreases and cut so that every ``Fx`` and
-    ``L0`` stays > 0. Returns the last iterate and its scaled residual.
+    Each step is ``-J^+ F`` with the singular values that the rank rule counts as zero
+    (:func:`sagedu.solvers.numerical_rank` at ``rtol``) dropped, halved until the scaled
+    residual decreases and cut so that every ``Fx`` and ``L0`` stays > 0. Returns the last
+    iterate and its scaled residual.
     """
     u = np.array(u0, dtype=float)
     pos = system.positive
@@ -128,7 +139,7 @@ def min_norm_newton(system, u0, max_iter: int = 60, rtol: float = RANK_TOL
         except (SageduError, FloatingPointError, np.linalg.LinAlgError):
             break
         F = np.asarray(system.residual(u), dtype=float) / es
-        r = int(np.sum(S > rtol * S[0]))
+        r = numerical_rank(S, rtol)
         d = -(Vt[:r].T @ ((U[:, :r].T @ F) / S[:r])) * s
         t = 1.0
         for k in pos:
@@ -145,14 +156,15 @@ def min_norm_newton(system, u0, max_iter: int = 60, rtol: float = RANK_TOL
     return u, rn
 
 
-def singular_root(system, u0, max_iter: int = 60):
+def singular_root(system: System, u0: Any, max_iter: int = 60
+                  ) -> tuple[np.ndarray | None, SingularSolution | None]:
     """Look for a root near ``u0`` (module docstring).
 
     Returns ``(u, singular)``: ``u`` the root reached (None if none), ``singular`` a
     :class:`SingularSolution` if the Jacobian is rank-deficient there, else None (a regular
     root, for the caller to certify).
     """
-    from sagedu.analyses._singularity import classify
+    from sagedu.analyses._classify import classify
 
     u, rn = min_norm_newton(system, u0, max_iter=max_iter)
     if not rn <= ROOT_TOL:
@@ -162,7 +174,7 @@ def singular_root(system, u0, max_iter: int = 60):
         return None, None
     J, _, _ = _scaled_jacobian(system, u)
     S = np.linalg.svd(J, compute_uv=False)
-    rank = int(np.sum(S > RANK_TOL * S[0]))
+    rank = numerical_rank(S)
     if rank >= system.n_unknowns:
         return u, None
     c = classify(system.robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"],

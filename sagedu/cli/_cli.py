@@ -518,7 +518,7 @@ def _along(text: str) -> str:
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
-    from sagedu.analyses._singularity import locate_fold
+    from sagedu.analyses._folds import locate_fold
     from sagedu.analyses._solutions import ik_solutions
     from sagedu.continuation._continuation import follow_arclength
     from sagedu.errors import InvalidInputError, NoSolutionError

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 import sagedu.model.robots as robots
-from sagedu.analyses._singularity import Fold, locate_fold
+from sagedu.analyses._folds import Fold, locate_fold
 from sagedu.analyses._solutions import Solution, SolutionSet, ik_solutions
 from sagedu.continuation._continuation import Branch, follow_arclength
 from sagedu.errors import ConvergenceError, InvalidInputError, NoSolutionError

@@ -41,7 +41,7 @@ import mpmath
 import numpy as np
 
 import sagedu.model.robots as robots
-from sagedu.analyses._singularity import classify
+from sagedu.analyses._classify import classify
 from sagedu.errors import InvalidInputError, NoSolutionError
 from sagedu.paper._paper import (
     COGIRO_L0,

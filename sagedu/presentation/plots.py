@@ -22,11 +22,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sagedu.analyses._singularity import RANK_RTOL, fold_value, numerical_rank
+from sagedu.analyses._folds import fold_value
 from sagedu.continuation._continuation import branch_values
 from sagedu.model._cable import G
 from sagedu.model._cable_models import CableModels, cable_models, tension_vs_length
 from sagedu.model._geometry import RobotGeometry, TangentLines, robot_geometry, tangent_lines
+from sagedu.solvers._rank import RANK_RTOL, numerical_rank
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
     from matplotlib.axes import Axes
@@ -648,7 +649,7 @@ def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float =
     sv : sequence of float or mpmath numbers
         Singular values, largest first.
     tol : float
-        Relative rank threshold (:data:`sagedu.analyses.RANK_RTOL`).
+        Relative rank threshold (:data:`sagedu.solvers.RANK_RTOL`).
     floor : float
         Smallest value drawn.
     title : str, optional

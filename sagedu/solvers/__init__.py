@@ -1,12 +1,14 @@
 """Layer 4, solvers: damped Newton in float64 and any precision; Kantorovich and Krawczyk
-certificates in ball arithmetic.
+certificates in ball arithmetic; the rank rule (numerical rank, proved lower bound).
 """
 
 from sagedu.solvers._certify import (
     Certificate,
     KrawczykResult,
+    certified_digits,
     certified_solution,
     certify,
+    floor_log10,
     krawczyk,
 )
 from sagedu.solvers._newton import (
@@ -19,6 +21,14 @@ from sagedu.solvers._newton import (
     polish,
     solve_linear,
 )
+from sagedu.solvers._rank import (
+    RANK_RTOL,
+    certified_minor,
+    numerical_rank,
+    prove_rank,
+    rank_rtol,
+    singular_values,
+)
 
 __all__ = [
     "Certificate",
@@ -26,6 +36,8 @@ __all__ = [
     "certify",
     "krawczyk",
     "certified_solution",
+    "floor_log10",
+    "certified_digits",
     "NewtonResult",
     "linear_solver",
     "newton",
@@ -34,4 +46,10 @@ __all__ = [
     "DAMPINGS",
     "THETA",
     "HYBRID_STEP",
+    "RANK_RTOL",
+    "rank_rtol",
+    "singular_values",
+    "numerical_rank",
+    "certified_minor",
+    "prove_rank",
 ]

@@ -28,6 +28,8 @@ from __future__ import annotations
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -36,7 +38,8 @@ from sagedu._docstrings import shared_docs
 from sagedu.errors import InvalidInputError, SageduError
 from sagedu.numbers._backend import get_backend
 
-__all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_solution"]
+__all__ = ["Certificate", "KrawczykResult", "certify", "krawczyk", "certified_solution",
+           "floor_log10", "certified_digits"]
 
 
 @contextmanager
@@ -218,12 +221,21 @@ class Certificate:
         --------
         >>> c = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 2e-9, 1.0, 1.0, np.array([10.0, 1.0]),
         ...                 8, np.array([12.0, 0.5]), "h <= 1/2")
-        >>> c.radius_of(0)
-        2e-08
-        """
-        return self.existence_radius * float(self.scale[k])
+        >>> c.radius_of(0) >= 2e-08
+        True
 
-    def contains(self, u) -> bool:
+        The product is rounded up (a bound rounded to nearest may fall half an ulp short):
+
+        >>> from fractions import Fraction
+        >>> c = Certificate(True, 1.0, 1e-9, 1.0, 1e-9, 1e-9, 1.0, 1.0, np.array([5.0]), 0,
+        ...                 np.array([1.0]), "h <= 1/2")
+        >>> Fraction(1e-9) * 5 > Fraction(1e-9 * 5), Fraction(c.radius_of(0)) >= Fraction(1e-9) * 5
+        (True, True)
+        """
+        with arb_precision(128):  # the product of two doubles is exact at 106 bits
+            return upper_bound(_ball(self.existence_radius) * _ball(float(self.scale[k])))
+
+    def contains(self, u: Any) -> bool:
         """Whether ``u`` provably lies in the existence ball (scaled max norm): compared in
         ball arithmetic from the exact values of ``u``, the centre, the radius and the scales
         (no float rounding can turn an outside point into an inside one)."""
@@ -281,20 +293,98 @@ def _balls(v) -> list:
     return [_ball(x) for x in np.asarray(v).ravel()]
 
 
-def _digits(center, scale, radius) -> int:
+def _exact(x: Any) -> Fraction:
+    """A float, int or mpmath number as the rational it is (all are dyadic)."""
+    if isinstance(x, mpmath.mpf):
+        man, exp = x.man_exp
+        return Fraction(int(man)) * Fraction(2) ** int(exp)
+    return Fraction(x)
+
+
+def floor_log10(x: Any) -> int:
+    """``floor(log10(x))`` for ``x > 0``, exactly: ``x`` (a float, int, mpmath number or
+    Fraction) is taken as the rational it is and compared with powers of ten in integer
+    arithmetic (a float ``log10`` can be off by one next to a power of ten).
+
+    Parameters
+    ----------
+    x : float, int, mpmath number or Fraction
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> floor_log10(1000), floor_log10(999.9999999999999), floor_log10(0.001)
+    (3, 2, -3)
+    >>> floor_log10(Fraction(1) / Fraction(1e-3)), math.floor(-math.log10(1e-3))
+    (2, 3)
+    """
+    q = x if isinstance(x, Fraction) else _exact(x)
+    if q <= 0:
+        raise InvalidInputError("floor_log10 needs x > 0")
+    f = float(q)  # an estimate, corrected exactly below
+    d = int(math.floor(math.log10(f))) if 0 < f < math.inf else 0
+    while Fraction(10) ** d > q:
+        d -= 1
+    while Fraction(10) ** (d + 1) <= q:
+        d += 1
+    return d
+
+
+def certified_digits(x: Any, radius: float) -> int:
+    """``floor(log10(|x| / radius))``, exactly (:func:`floor_log10`), at least 1 (0 for
+    ``x = 0``): the significant digits of ``x`` that the enclosure ``x +- radius``
+    guarantees, the last one to +-1 unit.
+
+    Parameters
+    ----------
+    x : float or mpmath number
+    radius : float
+        > 0.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    The float 1e-3 is a little above 1/1000, so ``1 +- 1e-3`` guarantees 2 digits, not the 3
+    that ``log10(1) - log10(1e-3)`` gives in floating point:
+
+    >>> certified_digits(mpmath.mpf(1), 1e-3), certified_digits(mpmath.mpf(1000), 1.0)
+    (2, 3)
+    """
+    ax, r = abs(_exact(x)), _exact(radius)
+    if ax == 0:
+        return 0
+    if r <= 0:
+        raise InvalidInputError("the radius must be > 0")
+    return max(1, floor_log10(ax / r))
+
+
+def _digits(center: Any, scale: Any, radius: float) -> int:
     """Guaranteed significant digits, each component counted relative to the larger of its
-    value and its natural size (an angle of 1e-17 rad known to 1e-14 rad has 14 digits)."""
+    value and its natural size (an angle of 1e-17 rad known to 1e-14 rad has 14 digits):
+    ``min_k floor(log10(ref_k / (radius s_k)))``, exactly (:func:`floor_log10`)."""
     if radius <= 0:
         return 99
-    worst = math.inf
+    if not math.isfinite(radius):
+        return 0
+    r = _exact(radius)
+    worst: int | None = None
     for c, s in zip(center, scale, strict=True):
-        ref = max(abs(float(c)), float(s))
-        worst = min(worst, -math.log10(radius * float(s) / ref))
-    return max(0, int(math.floor(worst)))
+        sk = _exact(float(s))
+        ref = max(abs(_exact(c) if isinstance(c, mpmath.mpf) else _exact(float(c))), sk)
+        d = floor_log10(ref / (r * sk))
+        worst = d if worst is None else min(worst, d)
+    return 0 if worst is None else max(0, worst)
 
 
 @shared_docs
-def certify(system, u, dps: int | None = None, domain_factor: float = 2.0) -> Certificate:
+def certify(system: Any, u: Any, dps: int | None = None, domain_factor: float = 2.0
+            ) -> Certificate:
     """Kantorovich certificate of a zero of ``system`` near ``u``.
 
     Parameters
@@ -453,7 +543,7 @@ class KrawczykResult:
 
 
 @shared_docs
-def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
+def krawczyk(system: Any, u: Any, radii: Any = None, dps: int | None = None) -> KrawczykResult:
     """Krawczyk test of a zero near ``u`` (module docstring).
 
     Tries the scaled box radii ``radii`` (default: 1.5, 2, 4 and 16 times the Newton step
@@ -539,7 +629,7 @@ def krawczyk(system, u, radii=None, dps: int | None = None) -> KrawczykResult:
 
 
 @shared_docs
-def certified_solution(system, u, digits: int) -> tuple[np.ndarray, Certificate]:
+def certified_solution(system: Any, u: Any, digits: int) -> tuple[np.ndarray, Certificate]:
     """Refine ``u`` by mpmath Newton and certify it to ``digits`` significant digits.
 
     Returns ``(u_mp, certificate)``; the certificate's ``digits >= digits`` is checked, and a

@@ -1,7 +1,12 @@
 """Layer 3, systems: square systems with named unknowns and parameters (``ik_system``,
-``fk_system``, ``System.free``).
+``fk_system``, ``System.free``); the augmented systems of a fold (``MooreSpence``,
+``DeterminantSystem``).
 """
 
+from sagedu.systems._fold_systems import (
+    DeterminantSystem,
+    MooreSpence,
+)
 from sagedu.systems._system import (
     OneEquationMore,
     System,
@@ -20,4 +25,6 @@ __all__ = [
     "state_value",
     "OneEquationMore",
     "scaled_jacobian",
+    "MooreSpence",
+    "DeterminantSystem",
 ]

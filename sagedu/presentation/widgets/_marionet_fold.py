@@ -12,7 +12,8 @@ import ipywidgets as w
 import numpy as np
 
 from sagedu._docstrings import shared_docs
-from sagedu.analyses._singularity import classify, fold_value
+from sagedu.analyses._classify import classify
+from sagedu.analyses._folds import fold_value
 from sagedu.continuation._continuation import point_diagnostics
 from sagedu.paper._paper import first_fold, marionet_branches
 from sagedu.presentation.plots import plot_branches

@@ -12,13 +12,14 @@ import ipywidgets as w
 import numpy as np
 
 from sagedu._docstrings import shared_docs
-from sagedu.analyses._singularity import Classification, classify, numerical_rank
+from sagedu.analyses._classify import Classification, classify
 from sagedu.errors import SageduError
 from sagedu.model._kinematics import cable_angles
 from sagedu.model.robots import symmetric_six
 from sagedu.paper._paper import symmetric_solution
 from sagedu.presentation.plots import SV_HEADROOM, plot_singular_values
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table, newton_walk
+from sagedu.solvers._rank import numerical_rank
 from sagedu.systems._system import fk_system
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
