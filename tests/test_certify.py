@@ -608,3 +608,60 @@ def test_gamma_is_a_lipschitz_bound(fast_roots):
             assert best <= gamma, (rho, best, gamma)
             ratios.append(best / gamma)
     assert max(ratios) > 1e-3, ratios
+
+
+def test_radius_of_is_rounded_up():
+    """``Certificate.radius_of`` multiplies the scaled radius by the scale rounded up (issue 18):
+    on random pairs, the float returned is >= the exact product, and at most one ulp above;
+    round-to-nearest falls below the exact product for many of them."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(7)
+    below = 0
+    for _ in range(300):
+        r, s = float(rng.uniform(1e-12, 1e-8)), float(rng.uniform(0.1, 1e4))
+        c = sagedu.Certificate(True, 1.0, r, 1.0, r, r, 1.0, 1.0, np.array([s]), 0,
+                               np.array([1.0]), "h <= 1/2")
+        got, exact = Fraction(c.radius_of(0)), Fraction(r) * Fraction(s)
+        assert exact <= got <= exact + Fraction(math.ulp(float(exact)))
+        below += Fraction(r * s) < exact
+    assert below > 50
+
+
+def test_digits_are_exact_where_a_float_log10_is_off_by_one():
+    """The certified digits of a value and a radius are ``floor(log10(|x| / r))`` computed
+    exactly (issue 18). The float 1e-3 is a little above 1/1000, so ``1 +- 1e-3`` guarantees
+    2 digits; the float formula ``log10(1) - log10(1e-3)`` gives 3. Likewise just below a
+    power of ten in mpmath (1000 - 2^-60 is not 4 digits' worth of 1000 at radius 1)."""
+    from sagedu.analyses._folds import _digits_string
+    from sagedu.solvers import certified_digits, floor_log10
+
+    assert math.floor(math.log10(1.0) - math.log10(1e-3)) == 3
+    assert certified_digits(mpmath.mpf(1), 1e-3) == 2
+    assert _digits_string(mpmath.mpf(1), 1e-3) == ("1.0", 2)
+    with mpmath.workdps(40):
+        x = mpmath.mpf(1000) - mpmath.mpf(2) ** -60
+        assert math.floor(math.log10(float(x)) - math.log10(1.0)) == 3
+        assert certified_digits(x, 1.0) == 2
+        assert certified_digits(mpmath.mpf(1000), 1.0) == 3
+    # floor_log10 against exact powers of ten and their neighbours (mpf(10) ** 23 at 15
+    # digits is not 10^23 but just below it: exactly so)
+    from fractions import Fraction
+
+    assert floor_log10(mpmath.mpf(10) ** 22) == 22 and floor_log10(mpmath.mpf(10) ** 23) == 22
+    for d in range(-20, 21):
+        assert floor_log10(Fraction(10) ** d) == d
+        assert floor_log10(Fraction(10) ** d * (1 - Fraction(1, 10**40))) == d - 1
+    # a certificate's digits: the same exact rule, per component
+    c = sagedu.certify(*_sym_fk_point())
+    worst = min(math.floor(math.log10(max(abs(float(x)), float(s)) /
+                                      (c.existence_radius * float(s))))
+                for x, s in zip(c.center, c.scale, strict=True))
+    assert abs(c.digits - worst) <= 1 and c.digits >= 10
+
+
+def _sym_fk_point():
+    from sagedu.paper import symmetric_fk
+
+    _, fk, u = symmetric_fk()
+    return fk, u

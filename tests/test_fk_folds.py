@@ -126,6 +126,40 @@ def test_same_fold_proves_equality_and_refuses_a_point_elsewhere(lifted_end):
     assert not same_fold(f, other)
 
 
+def test_same_fold_proves_b_own_enclosure_too(lifted_end):
+    """``same_fold(a, b)`` must prove that ``b``'s own certified enclosure holds the same root,
+    not only that ``a``'s box lies near ``b``'s point: a fold whose point is ``a``'s but whose
+    certificate encloses a point 1e-6 away in L0_1 (relative to its size: far outside every
+    uniqueness radius) is refused, while ``a`` and ``b`` swapped with a consistent
+    certificate pass."""
+    f = lifted_end.ends[0].fold
+    k = f.aug.index("L0_1")
+    center = np.array(f.certificate.center, dtype=object)
+    with mpmath.workdps(f.dps):
+        center[k] = center[k] * (1 + mpmath.mpf("1e-6"))
+    elsewhere = dataclasses.replace(f, certificate=dataclasses.replace(f.certificate,
+                                                                       center=center))
+    assert same_fold(f, f)
+    assert not same_fold(f, elsewhere)
+
+
+def test_fold_and_end_carry_evidence(lifted_end):
+    """A certified fold is "proved", its type's evidence that of its classification, and the
+    end says so in its JSON (issue 18)."""
+    e = lifted_end.ends[0]
+    f = e.fold
+    assert f.certified and f.evidence == "proved" and e.evidence == "proved"
+    c = f.classification
+    assert c.rank_evidence["J_FK"] == "proved"  # the corank, from the certificate
+    assert c.confirmed == (c.evidence == "proved")
+    d = e.to_dict()
+    assert d["evidence"] == "proved" and d["type_evidence"] == c.evidence
+    assert d["fold"]["rank_evidence"] == c.rank_evidence
+    # an end that is not a certified fold is numerical
+    assert dataclasses.replace(e, fold=None).evidence == "numerical"
+    assert dataclasses.replace(e, end="range", fold=None).to_dict()["evidence"] == "numerical"
+
+
 def test_same_fold_sees_a_pose_whose_angles_are_two_pi_apart(lifted_end):
     """COGIRO's branches 7 and 11 (preset lengths, lifted model) meet at one fold, reached once
     with yaw 3.58 and once with yaw -2.70 = 3.58 - 2 pi: the same pose. The equations are
@@ -309,3 +343,8 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
     assert isinstance(b["value"], str) and mpmath.mpf(b["value"]) > 0.1
     assert b["pair"] is None and {"folds", "returns_to"} <= set(b["partner_chain"])
     assert len(d["folds"]) == 1 and d["folds"][0]["value"] == b["value"]
+    # evidence on each end, fold, pair and partner entry (issue 18)
+    assert b["evidence"] == "proved" and b["pair_evidence"] is None
+    assert b["partner_chain"]["evidence"] == "numerical"
+    assert d["folds"][0]["evidence"] == "proved" and b["fold"]["evidence"] == "proved"
+    assert d["folds"][0]["type_evidence"] in ("proved", "proved_at_point", "numerical")

@@ -455,3 +455,29 @@ def test_symmetric_solution_moved_to_x03(symmetric):
     c = sagedu.classify(robot, st["pose"], st["L0"], st["Fx"], st["Fz"], st["alpha"])
     assert c.rank_J == 5 and c.type == "parallel robot"
     assert c.proofs["J"].startswith("rank >= 5")
+
+
+def test_fold_ranks_not_proved_on_the_enclosure_are_not_confirmed(monkeypatch):
+    """When the proof on the whole certified enclosure fails (here forced), the fold's ranks
+    keep only the proof at the enclosure's centre: ``proofs`` says so, the evidence is at most
+    "proved_at_point" and ``confirmed`` is False (issue 18: it used to stay True)."""
+    import copy
+
+    import sagedu.analyses._folds as folds
+
+    fold = marionet_fold()
+    f = copy.copy(fold)
+    with mpmath.workdps(40):
+        qf, L0f, Fxf, Fzf, af = fold.aug.unpack(fold.y)
+        f.classification = sagedu.classify(fold.aug.robot, qf, L0f, Fxf, Fzf, af)
+    assert f.classification.evidence != "proved" and not f.classification.confirmed
+    monkeypatch.setattr(folds, "prove_ranks", lambda *a, **k: {
+        m: "not proved: forced by the test" for m in ("J", "J_IK", "J_FK")})
+    folds._prove_fold_ranks(f, fold.system, fold.certificate)
+    c = f.classification
+    assert not c.confirmed
+    assert c.evidence in ("proved_at_point", "numerical")
+    assert c.rank_evidence["J"] == "proved_at_point"  # full rank at the centre only
+    assert c.rank_evidence["J_IK"] == "numerical"  # rank 17 <= 17 rests on the SVD
+    assert "computed point" in c.proofs["J"] and "forced by the test" in c.proofs["J"]
+    assert "evidence: " in c.summary()

@@ -7,8 +7,9 @@ fixed, and the branch is followed until it ends. A branch ends
 * at a **fold** (``end = "fold"``): the length turns back, two FK branches meet, ``J_FK`` is
   singular. The fold is located by the Moore-Spence system and the paper's determinant system
   (``L0_1`` unknown, ``|J_FK| = 0``, Jacobi's formula), certified in ball arithmetic
-  (:func:`sagedu.analyses.locate_fold`) and classified with proved ranks (full FK, parallel
-  robot, combined, Irvine);
+  (:func:`sagedu.analyses.locate_fold`) and classified (full FK, parallel robot, combined,
+  Irvine), its ranks proved on the certified enclosure where that proof succeeds
+  (:attr:`sagedu.analyses.Classification.evidence` says what holds);
 * when the length leaves the range (``"range"``: the paper's ``L0^1 < 0.1``);
 * at the edge of the model (``"model_edge"``: an attachment reaches its anchor's height, which
   the suspended model excludes), at ``Fx -> 0`` (``"Fx_zero"``), or where no step is accepted
@@ -402,7 +403,10 @@ class PerturbationPartner:
         Perturbations tried.
     found : bool
         Two distinct certified roots next to the fold, each of whose homotopies stalls at
-        ``eps`` >= 0.99 or reaches 1: two branches meet at the fold.
+        ``eps`` >= 0.99 or reaches 1: numerical evidence (a float homotopy) that two
+        branches meet at the fold.
+    evidence : str
+        ``"numerical"`` (see ``found``).
     """
 
     L0n: np.ndarray
@@ -528,7 +532,7 @@ class BranchEnd:
     reason : str
         The end in words.
     fold : Fold or None
-        The first fold, located, certified and classified.
+        The first fold, located, and (if ``fold.certified``) certified; classified.
     diagnostics : EndDiagnostics or None
         At the fold, else at the branch's last point.
     chain : list of Fold
@@ -539,12 +543,16 @@ class BranchEnd:
     returned_new : bool
         That solution was not among the starting ones.
     pair : int or None
-        The other starting branch that ends at the same fold (proved, :func:`same_fold`).
+        The other starting branch whose certified fold is proved to be the same point
+        (:func:`same_fold`).
     perturbation : PerturbationPartner or None
         The paper's check at the fold.
     end_state : dict
         Float64 state at the end (``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha``).
     notes : list of str
+    evidence : str
+        Of the end (:attr:`evidence`): ``"proved"`` for a certified fold, else
+        ``"numerical"``.
     """
 
     index: int

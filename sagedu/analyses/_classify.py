@@ -123,7 +123,8 @@ class Classification:
         return self.types[0]
 
     def summary(self) -> str:
-        """One line: the type, the three ranks, ``det J`` and ``min Fx``.
+        """One line: the type, the three ranks, ``det J``, ``min Fx`` and the evidence in
+        words (:meth:`evidence_text`).
 
         Returns
         -------
@@ -135,7 +136,7 @@ class Classification:
         """
         return (f"{self.type}: rank J = {self.rank_J}, rank J_IK = {self.rank_J_IK}, "
                 f"rank J_FK = {self.rank_J_FK}, det J = {self.det_J:.6g}, "
-                f"min Fx = {self.min_Fx:.6g}")
+                f"min Fx = {self.min_Fx:.6g}; evidence: {self.evidence_text()}")
 
     def evidence_text(self) -> str:
         """The evidence in words, per matrix where they differ (for reports).

@@ -350,7 +350,10 @@ def _prove_fold_ranks(fold: Fold, ms: MooreSpence, cert: Certificate) -> None:
     invertible change from the twist where ``cos(pitch) != 0``). A certified nonzero
     ``(N - 1)``-minor of ``J_IK`` (``J_FK``) on the whole enclosure then gives corank exactly 1,
     and certified full-rank minors of the other matrices on it make the type (full IK, full
-    FK) a theorem about the true fold of the robot as written.
+    FK) a theorem about the true fold of the robot as written (``evidence = "proved"``,
+    ``confirmed``). Where a proof on the enclosure fails, that rank keeps only the proof at
+    the enclosure's centre, said so in ``proofs`` (``"proved_at_point"`` at most), and
+    ``confirmed`` stays False.
     """
     import flint
 
