@@ -111,7 +111,7 @@ class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         old = spec.name[7:]
         targets = MOVED[old]
         warnings.warn(f"sagedu.{old} moved: import from "
-                      f"{' or '.join('sagedu.' + public(t) for t in targets)}",
+                      f"{' or '.join(dict.fromkeys('sagedu.' + public(t) for t in targets))}",
                       DeprecationWarning, stacklevel=_caller_level())
         return _StandIn(spec.name, targets)
 

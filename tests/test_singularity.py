@@ -481,3 +481,23 @@ def test_fold_ranks_not_proved_on_the_enclosure_are_not_confirmed(monkeypatch):
     assert c.rank_evidence["J_IK"] == "numerical"  # rank 17 <= 17 rests on the SVD
     assert "computed point" in c.proofs["J"] and "forced by the test" in c.proofs["J"]
     assert "evidence: " in c.summary()
+
+
+def test_singular_root_and_classify_share_one_rank_rule(symmetric):
+    """The singular root at the symmetric pose (section III.A.1): the search's rank of its
+    scaled J_IK and ``classify``'s rank of J_IK are one decision (``numerical_rank`` at
+    ``RANK_RTOL``, issue 18: they used to be 1e-9 and 1e-10), and the root, a float point whose
+    deficiency rests on the SVD, says "numerical"."""
+    from sagedu.analyses._singular_roots import singular_root
+    from sagedu.solvers import RANK_RTOL, numerical_rank, singular_values
+
+    robot, system, u = symmetric
+    root, sing = singular_root(system, u)
+    assert root is not None and sing is not None
+    assert sing.rank == sing.classification.rank_J_IK == 15
+    assert sing.classification.tol == RANK_RTOL
+    sv = singular_values(sagedu.systems.scaled_jacobian(system, root))
+    assert numerical_rank(sv) == sing.rank
+    d = sing.to_dict()
+    assert d["evidence"] == "numerical" and d["type_evidence"] == "numerical"
+    assert d["rank_evidence"]["J_FK"] == "proved_at_point"

@@ -53,6 +53,7 @@ from sagedu.analyses._search import (
 )
 from sagedu.analyses._singular_roots import (
     ROOT_TOL,
+    STEP_RTOL,
     SingularSolution,
     min_norm_newton,
     singular_root,
@@ -142,6 +143,7 @@ __all__ = [
     "min_norm_newton",
     "singular_root",
     "ROOT_TOL",
+    "STEP_RTOL",
     "Fold",
     "fold_value",
     "locate_fold",

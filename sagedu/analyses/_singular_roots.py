@@ -11,8 +11,8 @@ scaled Jacobian: they stay finite where ``J`` is rank-deficient, and converge qu
 onto a manifold of roots of constant rank) from the point where a search gave up. If that
 reaches a root (scaled residual <= :data:`ROOT_TOL`) whose scaled Jacobian has numerical rank
 below the number of unknowns (the one rank rule, :func:`sagedu.solvers.numerical_rank` at
-:data:`sagedu.solvers.RANK_RTOL`; the same threshold truncates the Gauss-Newton steps), the
-root is returned as a :class:`SingularSolution` with its ranks: flagged singular, never
+:data:`sagedu.solvers.RANK_RTOL`, the rule :func:`sagedu.classify` applies to the same matrix),
+the root is returned as a :class:`SingularSolution` with its ranks: flagged singular, never
 certified. Its evidence is ``"numerical"``: the root is a float64 point (no certificate can
 exist where the Jacobian is singular) and its rank deficiency rests on the SVD.
 """
@@ -27,17 +27,26 @@ import numpy as np
 
 from sagedu.errors import SageduError
 from sagedu.evidence import NUMERICAL, Evidence
-from sagedu.solvers._rank import RANK_RTOL, numerical_rank
+from sagedu.solvers._rank import numerical_rank
 from sagedu.systems._system import StateView, scaled_jacobian
 
 if TYPE_CHECKING:  # annotations only: systems and singularity import the searches' layer
     from sagedu.analyses._classify import Classification
     from sagedu.systems._system import System
 
-__all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL"]
+__all__ = ["SingularSolution", "min_norm_newton", "singular_root", "ROOT_TOL", "STEP_RTOL"]
 
 ROOT_TOL = 1e-12
 """Largest scaled residual (``max |F_i| / scale_i``) of a singular root, float64."""
+
+STEP_RTOL = 1e-9
+"""Truncation of the minimum-norm Gauss-Newton steps: singular values below ``STEP_RTOL`` times
+the largest are dropped from the pseudo-inverse. Not a rank decision (that is
+:func:`sagedu.solvers.numerical_rank` at :data:`sagedu.solvers.RANK_RTOL`, ten times smaller):
+a direction whose singular value lies between the two is kept in the rank but left out of the
+step, where ``1 / sigma`` would throw the iterate far along a nearly singular direction. Its
+value decides which point of a manifold of roots the iteration reaches, so it stays the one
+the searches were run with."""
 
 
 @dataclass(frozen=True)
@@ -112,12 +121,12 @@ def _norm(system: Any, u: Any, es: np.ndarray) -> float:
     return r if math.isfinite(r) else math.inf
 
 
-def min_norm_newton(system: System, u0: Any, max_iter: int = 60, rtol: float = RANK_RTOL
+def min_norm_newton(system: System, u0: Any, max_iter: int = 60, rtol: float = STEP_RTOL
                     ) -> tuple[np.ndarray, float]:
     """Gauss-Newton with minimum-norm steps (truncated SVD of the scaled Jacobian).
 
-    Each step is ``-J^+ F`` with the singular values that the rank rule counts as zero
-    (:func:`sagedu.solvers.numerical_rank` at ``rtol``) dropped, halved until the scaled
+    Each step is ``-J^+ F`` with the singular values below ``rtol`` times the largest
+    dropped (:data:`STEP_RTOL`), halved until the scaled
     residual decreases and cut so that every ``Fx`` and ``L0`` stays > 0. Returns the last
     iterate and its scaled residual.
     """
@@ -139,7 +148,7 @@ def min_norm_newton(system: System, u0: Any, max_iter: int = 60, rtol: float = R
         except (SageduError, FloatingPointError, np.linalg.LinAlgError):
             break
         F = np.asarray(system.residual(u), dtype=float) / es
-        r = numerical_rank(S, rtol)
+        r = int(np.sum(S > rtol * S[0]))  # the step's truncation (STEP_RTOL), not a rank
         d = -(Vt[:r].T @ ((U[:, :r].T @ F) / S[:r])) * s
         t = 1.0
         for k in pos:
