@@ -762,9 +762,10 @@ class BranchEnds:
     def to_dict(self) -> dict:
         """JSON-ready: ``robot``, ``parameter``, ``L0``, ``folds`` (one entry per located
         fold, first folds and chains, as :meth:`sagedu.analyses.Fold.to_dict` with the
-        ``branch`` index), ``branches`` (:meth:`BranchEnd.to_dict`), ``new_solutions`` (the
-        solutions reached only through partners, as ``sagedu fk --json``), ``counts``,
-        ``seconds``, ``partial``."""
+        ``branch`` index), ``branches`` (:meth:`BranchEnd.to_dict`), ``pairs`` (``{"branches":
+        [i, j], "evidence": "proved"}``: their folds are proved one point, :func:`same_fold`),
+        ``new_solutions`` (the solutions reached only through partners, as ``sagedu fk
+        --json``), ``counts``, ``seconds``, ``partial``."""
         folds = []
         for e in self.ends:
             for f in ([e.fold] if e.fold is not None else []) + list(e.chain):
@@ -773,6 +774,7 @@ class BranchEnds:
                 "direction": self.direction, "range": list(self.bounds),
                 "L0": np.asarray(self.L0, dtype=float).tolist(), "folds": folds,
                 "branches": [e.to_dict() for e in self.ends],
+                "pairs": [{"branches": [i, j], "evidence": PROVED} for i, j in self.pairs()],
                 "new_solutions": [self.solutions[k].to_dict() for k in self.found_by_partners],
                 "counts": self.counts(), "seconds": self.seconds, "partial": self.interrupted}
 

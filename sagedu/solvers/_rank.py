@@ -32,13 +32,17 @@ __all__ = ["RANK_RTOL", "rank_rtol", "singular_values", "numerical_rank", "certi
 #: times the largest counts as zero. Why this value: the matrices it decides on are the scaled
 #: Jacobians of sagedu's systems (equations and unknowns divided by their natural sizes), whose
 #: float64 entries are accurate to about 1e-13 relative, so a singular value that is zero in
-#: exact arithmetic comes out near 1e-13 to 1e-15 of the largest: 1e-10 leaves three orders of
-#: magnitude above that noise. A root that a float64 Newton reaches to a scaled residual of
-#: 1e-12 lies within about 1e-12 / sigma of the exactly singular point, which moves a zero
-#: singular value by about as much: still far below 1e-10. Below it, a regular matrix of the
-#: robots of the paper has its smallest singular value at 1e-8 of the largest or more
-#: (the symmetric robot turned off its axis, tests/test_singularity.py), two orders above.
-#: The rank of a state closer than that to a singularity is not decided by float64.
+#: exact arithmetic comes out near 1e-13 to 1e-15 of the largest: 1e-10 leaves about three
+#: orders of magnitude above that noise. A root that a float64 Newton reaches to a scaled
+#: residual of 1e-12 is off the exactly singular point by about as much, which moves a zero
+#: singular value by about as much too: still far below. On the other side, the smallest
+#: singular value of a state at (scaled) distance ``d`` from a singularity is of order ``d``,
+#: so a state within about 1e-10 of one is counted singular: float64 does not decide the rank
+#: there (:func:`sagedu.analyses.classify` at higher precision, or the certified fold, does).
+#: The symmetric robot turned off its axis, regular with sigma_6 / sigma_1 of 1e-8 to 1e-2,
+#: stays regular (tests/test_singularity.py). One rule for all: the singular roots of the
+#: searches used 1e-9 until issue 18, and then disagreed with ``classify`` on a root whose
+#: ``sigma_17 / sigma_1`` lay between the two.
 RANK_RTOL = 1e-10
 
 
