@@ -47,11 +47,12 @@ MOVED: dict[str, tuple[str, ...]] = {
                "analyses._fk_starts", "analyses._rotations", "analyses._twist",
                "analyses._solutions"),
     "tension": ("analyses._tension",),
-    "singularity": ("analyses._singularity",),
+    "singularity": ("analyses._folds", "analyses._classify", "solvers._rank",
+                    "systems._fold_systems"),
     "singular_roots": ("analyses._singular_roots",),
     "branch_ends": ("analyses._branch_ends",),
     "workspace": ("analyses._cross_sections", "analyses._paths", "analyses._cusps",
-                  "analyses._combined", "analyses._curve_systems", "systems._augmented",
+                  "analyses._combined", "systems._curve_systems", "systems._augmented",
                   "continuation._curves"),
     "fk_curves": ("analyses._fk_curves", "analyses._combined"),
     "examples": ("paper._examples",),
@@ -115,7 +116,7 @@ class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         old = spec.name[7:]
         targets = MOVED[old]
         warnings.warn(f"sagedu.{old} moved: import from "
-                      f"{' or '.join('sagedu.' + public(t) for t in targets)}",
+                      f"{' or '.join(dict.fromkeys('sagedu.' + public(t) for t in targets))}",
                       DeprecationWarning, stacklevel=_caller_level())
         return _StandIn(spec.name, targets)
 

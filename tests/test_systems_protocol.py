@@ -13,17 +13,15 @@ import numpy as np
 import pytest
 
 from sagedu import robots
-from sagedu.analyses import (
-    CombinedSystem,
-    DeterminantSystem,
-    FoldCurve,
-    MooreSpence,
-    ik_solutions,
-)
+from sagedu.analyses import ik_solutions
 from sagedu.paper import MARIONET_POSE, marionet_ik
 from sagedu.systems import (
+    CombinedSystem,
+    DeterminantSystem,
     DifferentiableSystem,
+    FoldCurve,
     LengthCurve,
+    MooreSpence,
     Pinned,
     Plane,
     SquareSystem,

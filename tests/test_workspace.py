@@ -19,11 +19,11 @@ import pytest
 
 import sagedu.model.robots as robots
 from sagedu.analyses._cross_sections import cross_section, grid_section
-from sagedu.analyses._singularity import singular_values
 from sagedu.continuation._curves import solve_square
 from sagedu.errors import InvalidInputError
 from sagedu.numbers._backend import MPMATH
 from sagedu.solvers._newton import newton
+from sagedu.solvers._rank import singular_values
 from sagedu.systems._augmented import Pinned, Plane
 
 #: a detail of Fig. 4 (right): the pose of section III.A.2 and the corner of the sing curve
@@ -226,8 +226,8 @@ def test_cli_workspace_errors(capsys):
 def test_combined_system_derivatives(section):
     """The square combined system's Jacobian and second derivatives against central
     differences (of its residual and of its Jacobian), at a point of the sing curve."""
-    from sagedu.analyses._curve_systems import CombinedSystem
     from sagedu.systems._augmented import full_system
+    from sagedu.systems._curve_systems import CombinedSystem
 
     c = next(c for c in section.curves if c.kind == "sing")
     y, v = c.system.split(c.w[len(c.w) // 2])
@@ -262,8 +262,8 @@ def test_combined_system_derivatives(section):
 def test_no_combined_singularity_on_the_sing_curves(section):
     """No sign change of det J_FK along the fold curves of the box; independently, the smallest
     singular value of the scaled J_FK (classify's SVD) stays far from 0 at sampled points."""
+    from sagedu.analyses._classify import classify
     from sagedu.analyses._combined import combined_singularities
-    from sagedu.analyses._singularity import classify
 
     search = combined_singularities(section)
     assert search.brackets == 0 and not search.found
@@ -408,7 +408,7 @@ def test_search_path_returns_a_checked_path():
     assert all(p["evidence"] == "proved" for p in path)  # certified, the sign proved
     assert np.allclose(path[0]["pose"], path[-1]["pose"]) and path[0]["node"]
     _check_path(robot, path, sign, 0.05)
-    # the conditioning is that of sagedu.analyses._singularity.singular_values at 30 digits
+    # the conditioning is that of sagedu.solvers.singular_values at 30 digits
     p = min(path, key=lambda p: p["conditioning"])
     from sagedu.systems._constructors import ik_system
     sys_ = ik_system(robot, p["pose"])

@@ -13,6 +13,11 @@ from sagedu.analyses._branch_ends import (
     perturbation_partner,
     same_fold,
 )
+from sagedu.analyses._classify import (
+    Classification,
+    classify,
+    prove_ranks,
+)
 from sagedu.analyses._combined import (
     CombinedFKSearch,
     CombinedSearch,
@@ -37,10 +42,6 @@ from sagedu.analyses._cross_sections import (
     grid_section,
     length_curve_at,
     point_dets,
-)
-from sagedu.analyses._curve_systems import (
-    CombinedSystem,
-    FoldCurve,
 )
 from sagedu.analyses._cusps import (
     CUSP_CHORD,
@@ -77,6 +78,11 @@ from sagedu.analyses._fk_starts import (
     hanging_box,
     reduced_fk,
 )
+from sagedu.analyses._folds import (
+    Fold,
+    fold_value,
+    locate_fold,
+)
 from sagedu.analyses._ik_search import (
     BATCH,
     cable_reach,
@@ -101,25 +107,11 @@ from sagedu.analyses._rotations import (
     turn,
 )
 from sagedu.analyses._singular_roots import (
-    RANK_TOL,
     ROOT_TOL,
+    STEP_RTOL,
     SingularSolution,
     min_norm_newton,
     singular_root,
-)
-from sagedu.analyses._singularity import (
-    RANK_RTOL,
-    Classification,
-    DeterminantSystem,
-    Fold,
-    MooreSpence,
-    certified_minor,
-    classify,
-    fold_value,
-    locate_fold,
-    numerical_rank,
-    prove_ranks,
-    singular_values,
 )
 from sagedu.analyses._solutions import (
     MAX_SINGULAR,
@@ -149,6 +141,9 @@ __all__ = [
     "BranchEnd",
     "BranchEnds",
     "follow_to_ends",
+    "Classification",
+    "classify",
+    "prove_ranks",
     "locate_combined",
     "CombinedSearch",
     "combined_singularities",
@@ -168,8 +163,6 @@ __all__ = [
     "grid_section",
     "cross_sections",
     "classify_curve",
-    "FoldCurve",
-    "CombinedSystem",
     "fold_cusps",
     "CUSP_CHORD",
     "ChunkResult",
@@ -195,6 +188,9 @@ __all__ = [
     "HomotopyStarts",
     "GIMBAL_LOCK",
     "FAILED_KEPT",
+    "Fold",
+    "fold_value",
+    "locate_fold",
     "ik_solutions",
     "reduced_ik",
     "ideal_tensions",
@@ -216,19 +212,7 @@ __all__ = [
     "min_norm_newton",
     "singular_root",
     "ROOT_TOL",
-    "RANK_TOL",
-    "MooreSpence",
-    "DeterminantSystem",
-    "Fold",
-    "fold_value",
-    "locate_fold",
-    "Classification",
-    "classify",
-    "singular_values",
-    "numerical_rank",
-    "RANK_RTOL",
-    "prove_ranks",
-    "certified_minor",
+    "STEP_RTOL",
     "Solution",
     "SolutionSet",
     "identify",

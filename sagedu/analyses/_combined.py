@@ -25,15 +25,14 @@ from typing import Any
 
 import numpy as np
 
+from sagedu.analyses._classify import classify
 from sagedu.analyses._cross_sections import CrossSection
-from sagedu.analyses._curve_systems import CombinedSystem
 from sagedu.analyses._fk_curves import (
     FK_CURVE_LENGTHS,
     fk_full_system,
     given_lengths,
     trace_fk_fold_curve,
 )
-from sagedu.analyses._singularity import classify
 from sagedu.continuation._bracket import bracket_point, sign_brackets
 from sagedu.continuation._corrector import null_vector
 from sagedu.continuation._curves import Curve, solve_square
@@ -41,6 +40,7 @@ from sagedu.errors import Interrupted, InvalidInputError, SageduError
 from sagedu.evidence import NUMERICAL, PROVED, PROVED_AT_POINT, SEARCHED, Evidence
 from sagedu.solvers._certify import certify
 from sagedu.systems._augmented import full_system
+from sagedu.systems._curve_systems import CombinedSystem
 from sagedu.systems._protocol import scaled_jacobian
 
 __all__ = ["locate_combined", "CombinedSearch", "combined_singularities", "CombinedFKSearch",

@@ -35,8 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from sagedu.analyses._curve_systems import FoldCurve
-from sagedu.analyses._singularity import classify
+from sagedu.analyses._classify import classify
 from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._bracket import bracket_point, sign_brackets
 from sagedu.continuation._corrector import null_vector
@@ -45,6 +44,7 @@ from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, Sage
 from sagedu.evidence import NUMERICAL, SEARCHED, Evidence
 from sagedu.model._robot import Robot
 from sagedu.systems._augmented import LengthCurve, Pinned, Plane, full_system, plane_system
+from sagedu.systems._curve_systems import FoldCurve
 from sagedu.systems._protocol import scaled_jacobian
 from sagedu.systems._system import System
 

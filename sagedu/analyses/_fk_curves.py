@@ -51,13 +51,13 @@ from typing import Any
 import numpy as np
 
 from sagedu.analyses._cross_sections import classify_curve
-from sagedu.analyses._curve_systems import FoldCurve
 from sagedu.continuation._bracket import bracket_point, sign_brackets
 from sagedu.continuation._curves import Curve, CurveEvent, solve_square, trace_curve
 from sagedu.errors import ConvergenceError, InvalidInputError
 from sagedu.model._robot import Robot
 from sagedu.systems._augmented import Pinned
 from sagedu.systems._constructors import fk_system
+from sagedu.systems._curve_systems import FoldCurve
 from sagedu.systems._protocol import scaled_jacobian
 from sagedu.systems._system import System
 

@@ -107,8 +107,8 @@ def _fold_evidence(fold: Any) -> str:
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
+    from sagedu.analyses._folds import locate_fold
     from sagedu.analyses._ik_search import ik_solutions
-    from sagedu.analyses._singularity import locate_fold
     from sagedu.continuation._arclength import follow_arclength
     from sagedu.errors import InvalidInputError, NoSolutionError
     from sagedu.model.robots import load

@@ -32,8 +32,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import sagedu.model.robots as robots
+from sagedu.analyses._folds import Fold, locate_fold
 from sagedu.analyses._ik_search import ik_solutions
-from sagedu.analyses._singularity import Fold, locate_fold
 from sagedu.analyses._solutions import Solution, SolutionSet
 from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._continuation import Branch

@@ -16,9 +16,17 @@ from sagedu.systems._constructors import (
     ik_system,
     ik_system_underdetermined,
 )
+from sagedu.systems._curve_systems import (
+    CombinedSystem,
+    FoldCurve,
+)
 from sagedu.systems._evaluator import (
     Evaluator,
     evaluator_for,
+)
+from sagedu.systems._fold_systems import (
+    DeterminantSystem,
+    MooreSpence,
 )
 from sagedu.systems._parameters import (
     parameter_name,
@@ -48,8 +56,12 @@ __all__ = [
     "fk_system",
     "ik_system_underdetermined",
     "exact_coordinates",
+    "FoldCurve",
+    "CombinedSystem",
     "Evaluator",
     "evaluator_for",
+    "MooreSpence",
+    "DeterminantSystem",
     "parameter_name",
     "state_value",
     "parse_parameter",

@@ -3,10 +3,10 @@ with two parameters free: the *sing* curves of the paper's Fig. 4 right, and the
 in a plane of two lengths) and :class:`CombinedSystem` (``J_IK`` and ``J_FK`` singular at one
 state: two Moore-Spence blocks, square).
 
-They belong with the augmented systems of :mod:`sagedu.systems` (``Pinned``, ``LengthCurve``);
-they live here while :class:`sagedu.analyses.MooreSpence`, their base, is in the analyses layer
-(a module of ``sagedu.systems`` that subclassed it would import the analyses back, a cycle at
-import time).
+Like the other augmented systems of :mod:`sagedu.systems` (``Pinned``, ``LengthCurve``), they
+are one equation short of square (or square), traced by
+:func:`sagedu.continuation.trace_curve` and located by the analyses; their base
+:class:`sagedu.systems.MooreSpence` is in this layer too.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from sagedu.analyses._singularity import MooreSpence
 from sagedu.errors import InvalidInputError
 from sagedu.systems._augmented import Plane
+from sagedu.systems._fold_systems import MooreSpence
 from sagedu.systems._system import System
 
 __all__ = ["FoldCurve", "CombinedSystem"]
