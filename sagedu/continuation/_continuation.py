@@ -4,10 +4,13 @@ Two schemes, for two purposes:
 
 * :func:`follow_certified` -- the paper's scheme (section III.A.2): the parameter moves by
   ``eps``; the previous solution is a valid Newton start for the new system only if the
-  Kantorovich certificate holds there, which guarantees that Newton converges to the unique root
-  near it, so the branch cannot jump to another one. A failed certificate halves ``eps``, down to
-  ``min_step``; the stop is then reported as *close to a singularity*, with the last certified
-  point.
+  Kantorovich certificate holds there, which proves that the new system has exactly one root
+  within the uniqueness radius of that start and that Newton from it converges to that root. It
+  does not prove that this root lies on the branch followed between the two parameter values
+  (within one step the branch may turn back at a fold or pass near another branch):
+  :func:`sagedu.continuation.follow_tubes` proves that for every parameter value of every step.
+  A failed certificate halves ``eps``, down to ``min_step``; the stop is then reported as *close
+  to a singularity*, with the last certified point.
 * :func:`follow_arclength` -- pseudo-arclength continuation in (unknowns, parameter), which goes
   through folds: a reader sees two branches join and the parameter turn back. Unknowns are scaled
   by their natural sizes so that the arclength weighs lengths, forces and angles alike.
