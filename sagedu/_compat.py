@@ -75,12 +75,21 @@ MOVED: dict[str, tuple[str, ...]] = {
 
 def _caller_level() -> int:
     """The ``stacklevel`` that names the first frame outside the import machinery and this module
-    (so that the warning points at the user's import line and Python's filters see it there)."""
+    (so that the warning points at the user's import line and Python's filters see it there).
+
+    ``warnings.warn`` itself skips the frames of ``importlib._bootstrap`` when it counts a
+    ``stacklevel`` above 1, so only the other frames are counted here."""
     frame: types.FrameType | None = sys._getframe(1)
     level = 1
-    while frame is not None and (frame.f_code.co_filename.startswith("<frozen importlib")
-                                 or frame.f_globals.get("__name__") == __name__):
-        frame, level = frame.f_back, level + 1
+    while frame is not None:
+        internal = frame.f_code.co_filename.startswith("<frozen importlib")
+        # this module, importlib.import_module and sagedu's module __getattr__ are the way in
+        if not internal and frame.f_globals.get("__name__") not in (__name__, "importlib",
+                                                                     "sagedu"):
+            break
+        if not internal:
+            level += 1
+        frame = frame.f_back
     return level
 
 
@@ -90,6 +99,9 @@ class _StandIn(types.ModuleType):
     def __init__(self, name: str, targets: tuple[str, ...]):
         super().__init__(name, f"Moved: use {', '.join('sagedu.' + t for t in targets)}.")
         self.__targets = targets
+        if any(old.startswith(name[7:] + ".") for old in MOVED):
+            # an old package (sagedu.widgets): its old submodules are found by the finder
+            self.__path__: list[str] = []
 
     def _modules(self) -> list[types.ModuleType]:
         return [importlib.import_module("sagedu." + t) for t in self.__targets]
