@@ -289,3 +289,17 @@ def test_cancellation_study_orders():
     assert s.order(s.naive_x) >= -12 > s.order(s.sagedu_x)
     assert s.order(s.sagedu_x) <= -15 and s.order(s.sagedu_z) <= -15
     assert s.order(np.zeros(3)) == -17
+
+
+def test_workspace_explorer_refuses_a_section_without_length_limit():
+    """The explorer's slider is a length limit: a section traced without one (``max_length``
+    None) is refused at once, before anything is traced (it was a TypeError from float(None))."""
+    from types import SimpleNamespace
+
+    from sagedu.errors import InvalidInputError
+    from sagedu.presentation.widgets._workspace import workspace_explorer
+    from sagedu.systems import Plane
+
+    unlimited = SimpleNamespace(plane=Plane.parse("z=2"), max_length=None)
+    with pytest.raises(InvalidInputError, match="no length limit"):
+        workspace_explorer(section=unlimited, dpi=20)

@@ -29,6 +29,9 @@ from sagedu.model._cable_models import CableModels, cable_models, tension_vs_len
 from sagedu.model._geometry import RobotGeometry, TangentLines, robot_geometry, tangent_lines
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
+    from collections.abc import Iterable, Sequence
+    from typing import SupportsFloat
+
     from matplotlib.axes import Axes
     from matplotlib.lines import Line2D
     from matplotlib.quiver import Quiver
@@ -36,7 +39,9 @@ if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this mod
     from mpl_toolkits.mplot3d.art3d import Line3D
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from sagedu.model._robot import Robot
+    from sagedu.analyses import CombinedFKSearch, CrossSection, Fold, PathAnswer
+    from sagedu.continuation import Branch, Curve
+    from sagedu.model import Robot
 
 __all__ = [
     "CableArtists",
@@ -381,7 +386,7 @@ class RobotArtists:
     true_scale: bool = True
 
     @property
-    def lines(self) -> list:
+    def lines(self) -> list[Line3D]:
         """Every artist, in drawing order (see the class example)."""
         return [self.anchors, self.attachments, self.platform, self.cables,
                 *([self.chords] if self.chords is not None else [])]
@@ -406,7 +411,7 @@ class RobotArtists:
 def plot_robot(ax3d: Axes3D, robot: Robot, state: dict, *, num: int = 41, chords: bool = True,
                color: str = "C0", label: str | None = None, anchors: bool = True,
                fit: bool = True, true_scale: bool = True, platform_color: str = "k",
-               platform_order=None) -> RobotArtists:
+               platform_order: Sequence[int] | np.ndarray | None = None) -> RobotArtists:
     """Draw a CDPR in 3D: anchors, platform, sagging cables and (dashed) their chords.
 
     The platform is the polygon through the attachment points ``B_i`` at the state's pose;
@@ -537,7 +542,7 @@ def update_robot(artists: RobotArtists, robot: Robot, state: dict) -> RobotGeome
     return geo
 
 
-def _joined(parts) -> np.ndarray:
+def _joined(parts: Sequence[np.ndarray]) -> np.ndarray:
     """Point arrays ``(k_i, 3)`` as one ``(sum k_i + len - 1, 3)`` array, a row of NaN between
     two parts: one line artist draws them all, with a gap at each NaN."""
     gap = np.full((1, 3), np.nan)
@@ -571,8 +576,9 @@ _BRANCH_LABELS = {"det": r"$|\mathbf{J}_{IK}|$", "det_J": r"$|\mathbf{J}|$",
                   "min_Fx": r"min $F_x$ (N)", "L0_1": r"$L_0^1$ (m)"}
 
 
-def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False, fold=None,
-                  labels=None, marker: str = ".-") -> list[Line2D]:
+def plot_branches(ax: Axes, branches: Sequence[Branch], quantity: str, *,
+                  upto_fold: bool = False, fold: Fold | None = None,
+                  labels: Sequence[str] | None = None, marker: str = ".-") -> list[Line2D]:
     """Plot ``quantity`` (see :func:`branch_values`) against the branch parameter.
 
     Parameters
@@ -609,7 +615,7 @@ def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False,
     >>> line.get_ydata().tolist(), ax.get_xlabel()
     ([-1.0, 0.0, 1.0], '$x_g$ (m)')
     """
-    lines = []
+    lines: list[Line2D] = []
     for k, b in enumerate(branches):
         x = b.parameters
         y = branch_values(b, quantity)
@@ -633,8 +639,9 @@ def plot_branches(ax: Axes, branches, quantity: str, *, upto_fold: bool = False,
     return lines
 
 
-def plot_singular_values(ax: Axes, sv, *, tol: float = RANK_RTOL, floor: float = 1e-20,
-                         title: str | None = None, color: str = "C0"):
+def plot_singular_values(ax: Axes, sv: Iterable[SupportsFloat], *, tol: float = RANK_RTOL,
+                         floor: float = 1e-20, title: str | None = None,
+                         color: str = "C0") -> int:
     """Bar chart (log scale) of singular values, with the rank threshold ``tol * sv[0]``.
 
     Values at or below the threshold count as zeros for the numerical rank, as in
@@ -755,7 +762,8 @@ def plot_tangent_lines(ax: Axes, robot: Robot, state: dict, *, plane: str = "xz"
 BRANCH_COLOURS = {"+-": "black", "+": "tab:blue", "-": "tab:red"}
 
 
-def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -> list:
+def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float] | None = None,
+                       inactive: bool = True) -> list[Line2D]:
     """Draw a cross-section's curves (paper Fig. 4 right): the pieces that bound a branch's
     region solid, the rest (beyond the limits) dotted.
 
@@ -785,8 +793,8 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     >>> len(plot_cross_section(Figure().add_subplot(), sec))
     1
     """
-    lines = []
-    labelled = set()
+    lines: list[Line2D] = []
+    labelled: set[str | None] = set()
     for p in section.pieces:
         if not (p["active"] or inactive):
             continue
@@ -819,7 +827,8 @@ def plot_cross_section(ax: Axes, section, *, pose=None, inactive: bool = True) -
     return lines
 
 
-def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
+def plot_path(ax: Axes, answer: PathAnswer, coords: tuple[str, str] = ("x", "y"), *,
+              cusp: bool = True) -> list[Line2D]:
     """Draw a path between two IK solutions (:func:`sagedu.analyses.ik_path`) in a plane of
     poses: its points as a line, the start pose, and the cusp point it goes round (when the
     path is a loop round a cusp).
@@ -850,7 +859,7 @@ def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
     """
     k = [("x", "y", "z").index(c) for c in coords]
     P = np.array([[p["pose"][k[0]], p["pose"][k[1]]] for p in answer.path])
-    lines = []
+    lines: list[Line2D] = []
     if len(P):
         lines += ax.plot(P[:, 0], P[:, 1], "-", color="tab:green", lw=1.5,
                          label="path (certified points)")
@@ -864,7 +873,8 @@ def plot_path(ax: Axes, answer, coords=("x", "y"), *, cusp=True) -> list:
     return lines
 
 
-def plot_curve_sign(ax: Axes, curve, key: str, name: str, labelled: set | None = None) -> list:
+def plot_curve_sign(ax: Axes, curve: Curve, key: str, name: str,
+                    labelled: set[str] | None = None) -> list[Line2D]:
     """Draw a traced curve (its ``points``) in pieces of constant sign of ``curve.dets[key]``
     (blue ``> 0``, red ``< 0``), each sign labelled once per ``labelled`` set.
 
@@ -891,7 +901,7 @@ def plot_curve_sign(ax: Axes, curve, key: str, name: str, labelled: set | None =
     colours = {1: BRANCH_COLOURS["+"], -1: BRANCH_COLOURS["-"]}
     P = curve.points
     sg = np.sign(curve.dets[key]).astype(int)
-    lines = []
+    lines: list[Line2D] = []
     start = 0
     for j in range(1, len(P) + 1):
         if j == len(P) or sg[j] != sg[start]:
@@ -905,7 +915,8 @@ def plot_curve_sign(ax: Axes, curve, key: str, name: str, labelled: set | None =
     return lines
 
 
-def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
+def plot_fk_fold_curves(ax: Axes, search: CombinedFKSearch, *,
+                        box: bool = False) -> list[Line2D]:
     """Draw FK fold curves in the plane of their two lengths, coloured by the sign of
     ``det J_IK`` (the square IK's, :mod:`sagedu.analyses`; :func:`plot_curve_sign`), the seed
     folds and the located points where it vanishes marked.
@@ -932,8 +943,8 @@ def plot_fk_fold_curves(ax: Axes, search, *, box: bool = False) -> list:
     >>> len(plot_fk_fold_curves(Figure().add_subplot(), s))
     2
     """
-    lines = []
-    labelled: set = set()
+    lines: list[Line2D] = []
+    labelled: set[str] = set()
     for c in search.curves:
         lines += plot_curve_sign(ax, c, "det_J_IK", "det $J_{IK}$", labelled)
     for f in getattr(search, "folds", []):

@@ -8,6 +8,7 @@ to merge at a fold.
 from __future__ import annotations
 
 import html
+from typing import TYPE_CHECKING
 
 import ipywidgets as w
 import numpy as np
@@ -15,6 +16,10 @@ import numpy as np
 from sagedu._docstrings import shared_docs
 from sagedu.model._geometry import robot_geometry
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table
+
+if TYPE_CHECKING:
+    from sagedu.analyses import BranchEnds, Fold
+    from sagedu.continuation import Branch
 
 __all__ = ["Piece", "branch_pieces", "CogiroFoldExplorer", "cogiro_fold_explorer"]
 
@@ -38,7 +43,8 @@ class Piece:
         The FK system of the branch (its ``L0^1`` is set at each use).
     """
 
-    def __init__(self, branch: int, order: int, b, lo: int, hi: int, ends=(None, None)):
+    def __init__(self, branch: int, order: int, b: Branch, lo: int, hi: int,
+                 ends: tuple[Fold | None, Fold | None] = (None, None)) -> None:
         self.branch, self.order, self.system = branch, order, b.system
         ts = list(b.parameters[lo:hi + 1])
         us = [p.u for p in b.points[lo:hi + 1]]
@@ -75,7 +81,7 @@ class Piece:
         return self.system.with_values(L0_1=float(t)).state(u)
 
 
-def branch_pieces(study, max_order: int = 1) -> list[Piece]:
+def branch_pieces(study: BranchEnds, max_order: int = 1) -> list[Piece]:
     """Every branch of ``study`` cut at its folds into :class:`Piece` objects, up to the
     piece ``max_order`` (1: the starting branch and the partner past its first fold).
 
@@ -129,7 +135,8 @@ class CogiroFoldExplorer(w.VBox):
         ``"N solutions"``, or ``"fold of branch k"`` within ``fold_tolerance`` of a fold.
     """
 
-    def __init__(self, study, quantity: str, dpi: int, step: float, max_order: int):
+    def __init__(self, study: BranchEnds, quantity: str, dpi: int, step: float,
+                 max_order: int) -> None:
         from matplotlib.colors import to_rgba
         from matplotlib.figure import Figure
 
@@ -305,8 +312,8 @@ def _quantity(state: dict, quantity: str) -> float:
 
 
 @shared_docs
-def cogiro_fold_explorer(study=None, quantity: str = "z_g", dpi: int = 72, step: float = 1e-3,
-                         max_order: int = 1) -> CogiroFoldExplorer:
+def cogiro_fold_explorer(study: BranchEnds | None = None, quantity: str = "z_g", dpi: int = 72,
+                         step: float = 1e-3, max_order: int = 1) -> CogiroFoldExplorer:
     """COGIRO's FK branches (paper section IV.A) with one slider on ``L0^1``.
 
     The branches are computed once (:func:`sagedu.paper.cogiro_fk_study`) or given; the

@@ -12,13 +12,24 @@ from __future__ import annotations
 import html
 import struct
 import zlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import ipywidgets as w
 
 from sagedu.continuation._continuation import walk
 from sagedu.errors import SageduError
 from sagedu.solvers._newton import newton
+
+if TYPE_CHECKING:  # only for annotations: matplotlib and numpy are imported on first use
+    from collections.abc import Callable, Iterable
+
+    from matplotlib.artist import Artist
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from sagedu.solvers import NewtonResult
+    from sagedu.systems import SquareSystem
 
 __all__ = ["png", "png_pixels", "figure_image", "BlitPNG", "html_table", "newton_walk",
            "NEWTON_RUNS", "PIXEL_RATIO", "BUSY"]
@@ -36,7 +47,7 @@ BUSY = "sagedu-busy"
 NEWTON_RUNS = 40
 
 
-def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
+def png(figure: Figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     """The figure as PNG bytes, ``dpi * pixel_ratio`` pixels per inch, margins as they are.
 
     Drawn by Agg into its buffer and encoded by :func:`png_pixels`.
@@ -70,7 +81,7 @@ def png(figure, dpi: float, pixel_ratio: float = 1.0) -> bytes:
     return _encode(canvas)
 
 
-def _encode(canvas) -> bytes:
+def _encode(canvas: FigureCanvasAgg) -> bytes:
     """The canvas's pixels as PNG bytes (:func:`png_pixels`), RGBA as Agg holds them."""
     import numpy as np
 
@@ -83,7 +94,7 @@ def _chunk(tag: bytes, data: bytes) -> bytes:
             + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
 
 
-def png_pixels(pixels) -> bytes:
+def png_pixels(pixels: ArrayLike) -> bytes:
     """An 8-bit RGB or RGBA image as PNG bytes: every row filtered by "Up" (its difference
     from the row above), compressed by zlib at level 1.
 
@@ -144,12 +155,14 @@ class BlitPNG:
     figure : matplotlib.figure.Figure
     dpi : float
         CSS pixels per inch.
-    artists : list of matplotlib.artist.Artist
-        The artists that change between frames (made animated: a full draw skips them).
+    artists : iterable of matplotlib.artist.Artist
+        The artists that change between frames (made animated: a full draw skips them), each
+        in an axes of ``figure``.
     pixel_ratio : float
     """
 
-    def __init__(self, figure, dpi: float, artists, pixel_ratio: float = PIXEL_RATIO):
+    def __init__(self, figure: Figure, dpi: float, artists: Iterable[Artist],
+                 pixel_ratio: float = PIXEL_RATIO) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         figure.set_dpi(dpi * pixel_ratio)
@@ -176,11 +189,13 @@ class BlitPNG:
             if hasattr(a, "do_3d_projection"):
                 # a 3-D collection: projected by the 3-D axes' draw, which a frame skips
                 a.do_3d_projection()
-            a.axes.draw_artist(a)
+            ax = a.axes
+            assert ax is not None, "BlitPNG draws artists that are in axes"
+            ax.draw_artist(a)
         return _encode(self.canvas)
 
 
-def figure_image(figure, dpi: float) -> w.Image:
+def figure_image(figure: Figure, dpi: float) -> w.Image:
     """An empty :class:`ipywidgets.Image` of the figure's size at ``dpi`` CSS pixels per
     inch, which the layout cannot stretch or shrink (render into it with :func:`png` and
     :data:`PIXEL_RATIO`)."""
@@ -190,7 +205,7 @@ def figure_image(figure, dpi: float) -> w.Image:
                                                  object_fit="contain"))
 
 
-def html_table(rows) -> str:
+def html_table(rows: Iterable[tuple[str, str]]) -> str:
     """A two-column HTML table of ``(label, value)`` text pairs, escaped.
 
     Parameters
@@ -215,7 +230,8 @@ def html_table(rows) -> str:
     return f"<table style='font-family:monospace;font-size:90%'>{body}</table>"
 
 
-def newton_walk(system_at, u, max_halvings: int, max_iter: int = 60):
+def newton_walk(system_at: Callable[[float], SquareSystem], u: ArrayLike, max_halvings: int,
+                max_iter: int = 60) -> tuple[NewtonResult | None, int, str]:
     """Warm-started Newton from ``u``, a solution of ``system_at(0)``, to ``system_at(1)``.
 
     The whole move is tried first; after a failure the next piece is halved (at most

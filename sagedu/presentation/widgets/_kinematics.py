@@ -8,7 +8,9 @@ each move, drawn with :func:`sagedu.plots.plot_robot`.
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import ipywidgets as w
 import numpy as np
@@ -23,6 +25,12 @@ from sagedu.presentation.plots import plot_robot, update_robot
 from sagedu.presentation.widgets._common import NEWTON_RUNS, BlitPNG, figure_image, newton_walk
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.systems._system import System
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from sagedu.analyses import SolutionSet
+    from sagedu.model import Robot
 
 __all__ = ["TrackedSolution", "KinematicsExplorer", "kinematics_explorer", "NEWTON_ITERATIONS",
            "NEWTON_RUNS"]
@@ -102,8 +110,9 @@ class KinematicsExplorer(w.VBox):
     See :func:`kinematics_explorer`.
     """
 
-    def __init__(self, robot, q0, solutions, *, span, step, max_halvings: int, dpi: int,
-                 figsize_per_solution: float = 3.6):
+    def __init__(self, robot: Robot, q0: ArrayLike, solutions: SolutionSet, *,
+                 span: float | Sequence[float], step: float, max_halvings: int, dpi: int,
+                 figsize_per_solution: float = 3.6) -> None:
         from matplotlib.figure import Figure
 
         self.robot, self.q0 = robot, np.array(q0, dtype=float)
@@ -316,9 +325,11 @@ class KinematicsExplorer(w.VBox):
 
 
 @shared_docs
-def kinematics_explorer(robot=None, pose=None, *, solutions=None, search: dict | None = None,
-                        span=0.02, step: float = 0.0005, max_halvings: int = 6,
-                        dpi: int = 72) -> KinematicsExplorer:
+def kinematics_explorer(robot: Robot | None = None,
+                        pose: Pose | Sequence[float] | np.ndarray | None = None, *,
+                        solutions: SolutionSet | None = None, search: dict | None = None,
+                        span: float | Sequence[float] = 0.02, step: float = 0.0005,
+                        max_halvings: int = 6, dpi: int = 72) -> KinematicsExplorer:
     """The IK solutions of a robot at a pose, followed while sliders move the platform.
 
     The search (:func:`sagedu.ik_solutions`, with the robot's ``max_length``) runs once, at

@@ -7,6 +7,8 @@ with a slider on ``x_g``.
 from __future__ import annotations
 
 import html
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import ipywidgets as w
 import numpy as np
@@ -20,13 +22,17 @@ from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_tabl
 from sagedu.solvers._newton import newton
 from sagedu.systems._parameters import state_value
 
+if TYPE_CHECKING:
+    from sagedu.analyses import Fold
+    from sagedu.continuation import Branch
+
 __all__ = ["MarionetFoldExplorer", "marionet_fold_explorer"]
 
 
 class _Curve:
     """One IK solution curve of MARIONET-CRANE up to the fold: nodes for interpolation."""
 
-    def __init__(self, branch, fold):
+    def __init__(self, branch: Branch, fold: Fold) -> None:
         j = branch.folds[0].index
         self.system = branch.system
         xf = float(fold.value)
@@ -64,7 +70,8 @@ class MarionetFoldExplorer(w.VBox):
     See :func:`marionet_fold_explorer`.
     """
 
-    def __init__(self, branches, fold, step: float, dpi: int, quantity: str = "L0_3"):
+    def __init__(self, branches: Iterable[Branch], fold: Fold, step: float, dpi: int,
+                 quantity: str = "L0_3") -> None:
         from matplotlib.figure import Figure
 
         self.fold, self.dpi, self.quantity = fold, dpi, quantity
@@ -191,7 +198,8 @@ class MarionetFoldExplorer(w.VBox):
 
 
 @shared_docs
-def marionet_fold_explorer(branches=None, fold=None, step: float = 2.5e-5, dpi: int = 72,
+def marionet_fold_explorer(branches: Sequence[Branch] | None = None, fold: Fold | None = None,
+                           step: float = 2.5e-5, dpi: int = 72,
                            quantity: str = "L0_3") -> MarionetFoldExplorer:
     """MARIONET-CRANE's fold (paper section III.A.2) with a slider on ``x_g``.
 

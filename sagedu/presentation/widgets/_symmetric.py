@@ -7,6 +7,7 @@ The symmetric 6-cable robot of paper section III.A.1 at, and near, its symmetric
 from __future__ import annotations
 
 import html
+from typing import TYPE_CHECKING
 
 import ipywidgets as w
 import numpy as np
@@ -20,6 +21,9 @@ from sagedu.paper._paper import symmetric_solution
 from sagedu.presentation.plots import SV_HEADROOM, plot_singular_values
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table, newton_walk
 from sagedu.systems._constructors import fk_system
+
+if TYPE_CHECKING:
+    from sagedu.model import Robot
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
@@ -53,7 +57,8 @@ class SymmetricExplorer(w.VBox):
     See :func:`symmetric_explorer`.
     """
 
-    def __init__(self, robot, height: float, span_mm: float, step_mm: float, dpi: int):
+    def __init__(self, robot: Robot, height: float, span_mm: float, step_mm: float,
+                 dpi: int) -> None:
         from matplotlib.figure import Figure
 
         self.robot, self.dpi = robot, dpi
@@ -161,7 +166,7 @@ class SymmetricExplorer(w.VBox):
         self.image.value = self._frame()
         self.readout.value = self._readout()
 
-    def _draw(self, c) -> None:
+    def _draw(self, c: Classification) -> None:
         """The singular values: drawn by :func:`sagedu.plots.plot_singular_values` the first
         time, then only the bars' heights and colours, the threshold and the titles change
         (the same picture, without rebuilding the axes at every move)."""
@@ -220,7 +225,7 @@ class SymmetricExplorer(w.VBox):
 
 
 @shared_docs
-def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
+def symmetric_explorer(robot: Robot | None = None, height: float = 2.0, span_mm: float = 50.0,
                        step_mm: float = 1.0, dpi: int = 72) -> SymmetricExplorer:
     """The symmetric robot of paper section III.A.1 at, and near, its symmetric pose.
 

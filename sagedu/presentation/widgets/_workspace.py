@@ -8,13 +8,21 @@ no certificates, so that a move takes seconds); sections already seen are kept.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import ipywidgets as w
 
 from sagedu.analyses._cross_sections import cross_section
+from sagedu.errors import InvalidInputError
 from sagedu.model.robots import marionet_crane
 from sagedu.paper._paper import MARIONET_POSE, MARIONET_SECTION_BOX
 from sagedu.presentation.plots import plot_cross_section
 from sagedu.presentation.widgets._common import BUSY, PIXEL_RATIO, figure_image, html_table, png
+
+if TYPE_CHECKING:
+    from sagedu.analyses import CrossSection
+    from sagedu.model import Robot
 
 __all__ = ["WorkspaceExplorer", "workspace_explorer"]
 
@@ -36,8 +44,9 @@ class WorkspaceExplorer(w.VBox):
         are when the sliders come back).
     """
 
-    def __init__(self, robot, box, reference, z: float, max_length: float, dpi: int,
-                 chord_tol: float, section=None):
+    def __init__(self, robot: Robot, box: Sequence[float], reference: Sequence[float], z: float,
+                 max_length: float, dpi: int, chord_tol: float,
+                 section: CrossSection | None = None) -> None:
         from matplotlib.figure import Figure
 
         self.robot, self.box, self.reference = robot, tuple(box), tuple(reference)
@@ -45,6 +54,10 @@ class WorkspaceExplorer(w.VBox):
         self.sections: dict = {}
         self.frames: dict = {}
         if section is not None:
+            if section.max_length is None:
+                # (a float() of None here was a TypeError): the slider's sections all have one
+                raise InvalidInputError("the section given has no length limit: the explorer "
+                                        "shows sections traced with max_length")
             self.sections[(round(float(section.plane.value), 6),
                            round(float(section.max_length), 6))] = section
         self.z = w.FloatSlider(value=z, min=z - 0.1, max=z + 0.1, step=0.02,
@@ -102,9 +115,10 @@ class WorkspaceExplorer(w.VBox):
         self.frames[key] = (self.image.value, self.readout.value)
 
 
-def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_POSE[:2],
-                       z: float = 2.0, max_length: float = 25.0, dpi: int = 72,
-                       chord_tol: float = 1e-4, section=None) -> WorkspaceExplorer:
+def workspace_explorer(robot: Robot | None = None, box: Sequence[float] = MARIONET_SECTION_BOX,
+                       reference: Sequence[float] = MARIONET_POSE[:2], z: float = 2.0,
+                       max_length: float = 25.0, dpi: int = 72, chord_tol: float = 1e-4,
+                       section: CrossSection | None = None) -> WorkspaceExplorer:
     """A cross-section of the workspace (paper Fig. 4 right) with sliders on ``z_g`` and on
     the length limit.
 
@@ -127,6 +141,11 @@ def workspace_explorer(robot=None, box=MARIONET_SECTION_BOX, reference=MARIONET_
     Returns
     -------
     WorkspaceExplorer
+
+    Raises
+    ------
+    InvalidInputError
+        ``section`` was traced without a length limit (``max_length`` None).
 
     Examples
     --------
