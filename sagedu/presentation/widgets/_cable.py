@@ -184,7 +184,7 @@ class CableExplorer(w.VBox):
         finally:
             self._quiet = False
 
-    def _keep_view(self, view) -> None:
+    def _keep_view(self, view: tuple[float, float, float, float]) -> None:
         """Back to the previous view if the new fit lies inside it and fills at least 60 %
         of its width and of its height; otherwise a new view around the new fit, and a new
         background for the frames."""

@@ -18,6 +18,10 @@ from sagedu.model._geometry import robot_geometry
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
+
     from sagedu.analyses import BranchEnds, Fold
     from sagedu.continuation import Branch
 
@@ -218,7 +222,7 @@ class CogiroFoldExplorer(w.VBox):
                           w.HBox([self.robot_image, self.plot_image]), self.readout])
         self.update()
 
-    def _fit(self, ax3) -> None:
+    def _fit(self, ax3: Axes3D) -> None:
         """Fixed limits: every anchor and every attachment of every piece's ends."""
         parts = [np.asarray(self.robot.A, dtype=float)]
         for p in self.pieces:
@@ -233,7 +237,7 @@ class CogiroFoldExplorer(w.VBox):
         ax3.set_zlim(lo[2], hi[2])
         ax3.set_box_aspect(tuple(hi - lo))
 
-    def _go_to_fold(self, change) -> None:
+    def _go_to_fold(self, change: dict) -> None:
         if change["new"] < 0:
             return
         f = dict(self.folds)[change["new"]]
@@ -278,7 +282,7 @@ class CogiroFoldExplorer(w.VBox):
         att = np.concatenate([g.attachments for g in geos]) if geos else np.empty((0, 3))
         self.attachments.set_data_3d(*att.T)
 
-    def _readout(self, t: float, near) -> str:
+    def _readout(self, t: float, near: list[tuple[int, Fold]]) -> str:
         n = self.n_solutions  # counted by update, which calls this
         m = len(self.current)
         head = (f"<p><b>L0^1 = {t:.5f} m: {n} FK solution(s)</b> on {m} branch "
@@ -357,7 +361,7 @@ def cogiro_fold_explorer(study: BranchEnds | None = None, quantity: str = "z_g",
     return CogiroFoldExplorer(study, quantity, dpi, step, max_order)
 
 
-def _distinct_poses(states, tol: float = 1e-3) -> int:
+def _distinct_poses(states: Iterable[dict], tol: float = 1e-3) -> int:
     # the same solution seen on two pieces (a partner back at a starting solution) counts once
     # (interpolated on two polylines of one curve: equal to about 1e-4, distinct solutions are
     # centimetres apart except at a fold, where they are one);

@@ -23,6 +23,7 @@ from sagedu.solvers._newton import newton
 if TYPE_CHECKING:  # only for annotations: matplotlib and numpy are imported on first use
     from collections.abc import Callable, Iterable
 
+    import numpy as np
     from matplotlib.artist import Artist
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -274,7 +275,7 @@ def newton_walk(system_at: Callable[[float], SquareSystem], u: ArrayLike, max_ha
     """
     log: dict[str, Any] = {"iterations": 0, "message": "", "result": None}
 
-    def advance(f, f_new, u):
+    def advance(f: float, f_new: float, u: np.ndarray) -> tuple[np.ndarray, float] | None:
         """One Newton run from the solution at f to the system at f_new."""
         try:
             res = newton(system_at(f_new), u, max_iter=max_iter)

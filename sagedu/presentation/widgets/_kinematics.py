@@ -235,7 +235,7 @@ class KinematicsExplorer(w.VBox):
         base = t.system.with_values(x=q[0], y=q[1], z=q[2])
         q_from = t.pose
 
-        def system_at(f):
+        def system_at(f: float) -> System:
             """The IK system a fraction f of the way to q."""
             p = q_from + f * (q - q_from)
             return base if f == 1.0 else t.system.with_values(x=p[0], y=p[1], z=p[2])

@@ -24,6 +24,7 @@ from sagedu.systems._constructors import fk_system
 
 if TYPE_CHECKING:
     from sagedu.model import Robot
+    from sagedu.systems import System
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
@@ -115,14 +116,14 @@ class SymmetricExplorer(w.VBox):
             self._quiet = False
         self.update()
 
-    def _solve(self, key):
+    def _solve(self, key: tuple[float, float]) -> tuple[np.ndarray, int]:
         """Warm-started Newton on the FK system, from the nearest state already solved; the
         move is cut in halves (at most 6 times) where Newton fails on the whole of it."""
         if key in self._solved:
             return self._solved[key], 0
         near = min(self._solved, key=lambda k: (k[0] - key[0]) ** 2 + (k[1] - key[1]) ** 2)
 
-        def system_at(f):
+        def system_at(f: float) -> System:
             """The FK system a fraction f of the way from the nearest solved lengths."""
             return self._system_at(tuple(a + f * (b - a) for a, b in zip(near, key,
                                                                            strict=True)))
@@ -133,7 +134,7 @@ class SymmetricExplorer(w.VBox):
         self._solved[key] = res.u
         return res.u, its
 
-    def _system_at(self, key):
+    def _system_at(self, key: tuple[float, ...]) -> System:
         """The FK system at the symmetric lengths changed by ``key`` (m) on cables 1, 2."""
         L0 = self.L0_symmetric.copy()
         L0[0] += key[0]

@@ -51,8 +51,8 @@ class WorkspaceExplorer(w.VBox):
 
         self.robot, self.box, self.reference = robot, tuple(box), tuple(reference)
         self.dpi, self.chord_tol = dpi, chord_tol
-        self.sections: dict = {}
-        self.frames: dict = {}
+        self.sections: dict[tuple[float, float], CrossSection] = {}
+        self.frames: dict[tuple[float, float], tuple[bytes, str]] = {}
         if section is not None:
             if section.max_length is None:
                 # (a float() of None here was a TypeError): the slider's sections all have one
