@@ -7,6 +7,7 @@ The symmetric 6-cable robot of paper section III.A.1 at, and near, its symmetric
 from __future__ import annotations
 
 import html
+from typing import TYPE_CHECKING
 
 import ipywidgets as w
 import numpy as np
@@ -21,6 +22,10 @@ from sagedu.presentation.plots import SV_HEADROOM, plot_singular_values
 from sagedu.presentation.widgets._common import BlitPNG, figure_image, html_table, newton_walk
 from sagedu.solvers._rank import numerical_rank
 from sagedu.systems._constructors import fk_system
+
+if TYPE_CHECKING:
+    from sagedu.model import Robot
+    from sagedu.systems import System
 
 __all__ = ["SymmetricExplorer", "symmetric_explorer"]
 
@@ -54,7 +59,8 @@ class SymmetricExplorer(w.VBox):
     See :func:`symmetric_explorer`.
     """
 
-    def __init__(self, robot, height: float, span_mm: float, step_mm: float, dpi: int):
+    def __init__(self, robot: Robot, height: float, span_mm: float, step_mm: float,
+                 dpi: int) -> None:
         from matplotlib.figure import Figure
 
         self.robot, self.dpi = robot, dpi
@@ -111,14 +117,14 @@ class SymmetricExplorer(w.VBox):
             self._quiet = False
         self.update()
 
-    def _solve(self, key):
+    def _solve(self, key: tuple[float, float]) -> tuple[np.ndarray, int]:
         """Warm-started Newton on the FK system, from the nearest state already solved; the
         move is cut in halves (at most 6 times) where Newton fails on the whole of it."""
         if key in self._solved:
             return self._solved[key], 0
         near = min(self._solved, key=lambda k: (k[0] - key[0]) ** 2 + (k[1] - key[1]) ** 2)
 
-        def system_at(f):
+        def system_at(f: float) -> System:
             """The FK system a fraction f of the way from the nearest solved lengths."""
             return self._system_at(tuple(a + f * (b - a) for a, b in zip(near, key,
                                                                            strict=True)))
@@ -129,7 +135,7 @@ class SymmetricExplorer(w.VBox):
         self._solved[key] = res.u
         return res.u, its
 
-    def _system_at(self, key):
+    def _system_at(self, key: tuple[float, ...]) -> System:
         """The FK system at the symmetric lengths changed by ``key`` (m) on cables 1, 2."""
         L0 = self.L0_symmetric.copy()
         L0[0] += key[0]
@@ -162,7 +168,7 @@ class SymmetricExplorer(w.VBox):
         self.image.value = self._frame()
         self.readout.value = self._readout()
 
-    def _draw(self, c) -> None:
+    def _draw(self, c: Classification) -> None:
         """The singular values: drawn by :func:`sagedu.plots.plot_singular_values` the first
         time, then only the bars' heights and colours, the threshold and the titles change
         (the same picture, without rebuilding the axes at every move)."""
@@ -221,7 +227,7 @@ class SymmetricExplorer(w.VBox):
 
 
 @shared_docs
-def symmetric_explorer(robot=None, height: float = 2.0, span_mm: float = 50.0,
+def symmetric_explorer(robot: Robot | None = None, height: float = 2.0, span_mm: float = 50.0,
                        step_mm: float = 1.0, dpi: int = 72) -> SymmetricExplorer:
     """The symmetric robot of paper section III.A.1 at, and near, its symmetric pose.
 
