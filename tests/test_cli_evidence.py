@@ -106,6 +106,6 @@ def test_fold_text_says_the_evidence_in_words(capsys):
 def test_ik_text_says_the_evidence_in_words(capsys):
     assert main(["ik", "marionet-crane", "--pose", "1.196", "11.83", "2", "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "no other solution: evidence: searched (" in out
+    assert "no other solution found in " in out and "; evidence: searched (" in out
     sols = [line for line in out.splitlines() if line.startswith("solution ")]
     assert len(sols) == 2 and all("evidence: proved (" in line for line in sols)

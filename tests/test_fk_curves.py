@@ -176,7 +176,10 @@ def test_known_bracket_is_found_located_certified_and_not_combined(robot, bracke
     # proved at the located point, not on a certified enclosure: not "confirmed" (issue 18);
     # the point itself is proved (a certified ball), its ranks only at the float centre
     assert not r["confirmed"] and r["proofs"]["J_IK"].startswith("full rank")
-    assert r["evidence"] == "proved" and r["type_evidence"] == "proved_at_point"
+    assert r["evidence"] == "proved"
+    # J_IK's full rank proved at the point; J_FK's deficiency (the fold) from singular values
+    assert r["rank_evidence"]["J_IK"] == "proved_at_point"
+    assert r["type_evidence"] == "numerical" == r["rank_evidence"]["J_FK"]
     st = r["state"]
     n = robot.n
     with mpmath.workdps(50):

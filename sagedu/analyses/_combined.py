@@ -37,7 +37,7 @@ from sagedu.continuation._bracket import bracket_point, sign_brackets
 from sagedu.continuation._corrector import null_vector
 from sagedu.continuation._curves import Curve, solve_square
 from sagedu.errors import Interrupted, InvalidInputError, SageduError
-from sagedu.evidence import NUMERICAL, PROVED, PROVED_AT_POINT, SEARCHED, Evidence
+from sagedu.evidence import NUMERICAL, PROVED, SEARCHED, Evidence
 from sagedu.solvers._certify import certify
 from sagedu.systems._augmented import full_system
 from sagedu.systems._curve_systems import CombinedSystem
@@ -82,8 +82,10 @@ def locate_combined(curve: Curve, k: int, L0: Sequence | None = None,
         (the certificate's existence radius, scaled units), ``digits`` (its guaranteed
         significant digits), ``L0``, ``state`` and ``evidence`` (``"proved"`` for a certified
         point, else ``"numerical"``); on an FK curve also ``type``, ``types``, ``ranks``,
-        ``proofs``, ``confirmed`` and ``type_evidence`` (``"proved_at_point"`` when the ranks
-        are proved at the point, else ``"numerical"``). Not located: ``point`` (the secant
+        ``proofs``, ``confirmed``, ``rank_evidence`` (per matrix: a full rank proved at the
+        located point is ``"proved_at_point"``, a rank deficiency from singular values
+        ``"numerical"``) and ``type_evidence`` (the weakest of them, what backs the type:
+        :attr:`sagedu.analyses.Classification.evidence`). Not located: ``point`` (the secant
         point), ``note``.
 
     Examples
@@ -140,8 +142,9 @@ def locate_combined(curve: Curve, k: int, L0: Sequence | None = None,
         out.update({"type": cl.type, "types": list(cl.types),
                     "ranks": {"J": cl.rank_J, "J_IK": cl.rank_J_IK, "J_FK": cl.rank_J_FK},
                     "proofs": dict(cl.proofs), "confirmed": bool(cl.confirmed),
-                    # ranks proved at the float centre of the ball, not on the ball
-                    "type_evidence": PROVED_AT_POINT if cl.confirmed else NUMERICAL})
+                    # ranks proved at the float centre of the ball, not on the ball; the
+                    # type rests on its weakest rank claim
+                    "rank_evidence": dict(cl.rank_evidence), "type_evidence": cl.evidence})
     out["state"] = st6
     return out
 

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
-from sagedu.evidence import SEARCHED
+from sagedu.evidence import SEARCHED, describe
 
 __all__ = ["run_search", "report", "solutions_table", "evidence_of", "with_evidence"]
 
@@ -100,7 +100,9 @@ def report(args: argparse.Namespace, robot: Any, sols: Any, kind: str, where: st
             print(f"hit statistics: {sols.hit_summary()}; hits per solution "
                   f"{list(sols.hits)} (first found at start {list(sols.first_found)}; -1: "
                   "by branch hopping)")
-        print(f"no other solution: {sols.statement()}; {evidence_words(SEARCHED)}")
+        # the statement ends with its label in words: "...: searched (nothing found ...)"
+        print(f"{sols.statement().replace(': ' + describe(SEARCHED), '')}; "
+              f"{evidence_words(SEARCHED)}")
         table = solutions_table(sols, kind)
         if table:
             print(table)
