@@ -40,9 +40,11 @@ def worker() -> dict:
     """The measurements in this process (the tree on ``sys.path`` is the one measured)."""
     import sagedu as sd
 
-    try:
+    # the switch of the tree measured (an ImportError fallback could pick up another tree's
+    # module through the editable install's finder)
+    if (Path(sd.__file__).parent / "compiled").is_dir():
         from sagedu.compiled import use
-    except ImportError:  # the flat layout
+    else:  # the flat layout
         from sagedu.jit import use  # type: ignore[no-redef]
 
     rob = sd.robots.marionet_crane()
