@@ -45,7 +45,6 @@ from sagedu.cli._common import (
     search_status,
 )
 from sagedu.cli._fk import ABOVE_ANCHORS_HELP
-from sagedu.cli._search_report import evidence_of, with_evidence
 
 __all__ = ["add", "fold_range"]
 
@@ -86,22 +85,6 @@ def _along(text: str) -> str:
     raise argparse.ArgumentTypeError(
         f"{text!r}: a pose coordinate ({', '.join(COORDS)}) with --pose, or a length L0_i "
         "with --L0")
-
-
-def _fold_evidence(fold: Any) -> str:
-    """What a located fold's entry rests on: the fold's own label (:mod:`sagedu.evidence`)
-    if it states one; else its location (proved: a Kantorovich ball holds the true fold; else
-    numerical) and its classification's label, the weaker of the two."""
-    from sagedu.evidence import NUMERICAL, PROVED, weakest
-
-    own = getattr(fold, "evidence", None)
-    if own is not None:
-        return str(own)
-    labels = [PROVED if fold.certified else NUMERICAL]
-    c_label = getattr(getattr(fold, "classification", None), "evidence", None)
-    if c_label is not None:
-        labels.append(c_label)
-    return weakest(*labels)
 
 
 def _fold(args: argparse.Namespace) -> int:
@@ -148,9 +131,7 @@ def _fold(args: argparse.Namespace) -> int:
                         f"and classifying it ({len(folds)} fold(s) located)")
                 i = b.folds[0].index
                 f = locate_fold(b.system_at(i), b.points[i].u, args.along, dps=args.dps)
-                entry = f.to_dict(branch=k)
-                entry.setdefault("evidence", _fold_evidence(f))
-                folds.append(entry)
+                folds.append(f.to_dict(branch=k))  # with the fold's own evidence
         except KeyboardInterrupt:
             bar.close()
             _fold_report(args, robot, folds, missing, partial=True)
@@ -214,30 +195,9 @@ def _fold_fk(args: argparse.Namespace) -> int:
 def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
     """Print the FK branch ends; status 1 if an end is neither certified nor explained."""
     if args.json:
-        d = ends.to_dict()
-        by_index = {e.index: e for e in ends.ends}
-        for b in d["branches"]:
-            # a branch end's own label where its to_dict states one; else its fold's (an end
-            # at a fold), or numerical (the float64 walk left the range or stopped)
-            e = by_index[b["index"]]
-            b.setdefault("evidence", _fold_evidence(e.fold) if e.fold is not None
-                         else evidence_of(e, "numerical"))
-            if isinstance(b.get("fold"), dict) and e.fold is not None:
-                b["fold"].setdefault("evidence", _fold_evidence(e.fold))
-            # the partner branch is followed in float64: where it comes back is numerical
-            b["partner_chain"].setdefault("evidence", "numerical")
-        for f in d["folds"]:
-            if "evidence" not in f:
-                e = by_index[f["branch"]]
-                chain = [e.fold] + list(e.chain) if e.fold is not None else list(e.chain)
-                match = [g for g in chain if g.value_string == f["value"]]
-                f["evidence"] = _fold_evidence(match[0]) if match else "numerical"
-        d["new_solutions"] = [with_evidence(x, s, "proved" if s.certificate.certified
-                                            else "numerical")
-                              for x, s in zip(d["new_solutions"],
-                                              [ends.solutions[k] for k in ends.found_by_partners],
-                                              strict=True)]
-        print_json(d)
+        # every branch end, fold, pair, partner chain and new solution states its own
+        # evidence in its to_dict (sagedu.analyses.BranchEnds.to_dict)
+        print_json(ends.to_dict())
     else:
         print(f"{ends.robot.name}: {ends.n_start} FK solution(s) followed along "
               f"{ends.parameter} (direction {ends.direction:+d}, range [{ends.bounds[0]:g}, "

@@ -10,7 +10,7 @@ from typing import Any
 from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
 from sagedu.evidence import SEARCHED, describe
 
-__all__ = ["run_search", "report", "solutions_table", "evidence_of", "with_evidence"]
+__all__ = ["run_search", "report", "solutions_table"]
 
 #: Printed under the table: what the numbers are.
 _LEGEND = ("h: the Kantorovich quantity beta*eta*gamma (a root is proved within the radius "
@@ -18,21 +18,6 @@ _LEGEND = ("h: the Kantorovich quantity beta*eta*gamma (a root is proved within 
            "for lengths and forces). Forces: (Fx, Fz) applied by the platform on each cable at "
            "B, in the cable's frame (x horizontal from A, z up), N; L0: unstretched lengths, "
            "m; pose: m and rad.")
-
-
-def evidence_of(obj: Any, fallback: str) -> str:
-    """The ``evidence`` a result object states (:mod:`sagedu.evidence`), else ``fallback``
-    (what its certificate says: a result object without the attribute)."""
-    label = getattr(obj, "evidence", None)
-    return fallback if label is None else str(label)
-
-
-def with_evidence(d: dict, obj: Any, fallback: str) -> dict:
-    """``d`` (``obj.to_dict()``) with its ``evidence``: the object's own, as its ``to_dict``
-    states it, else :func:`evidence_of` (a certified solution: a Kantorovich ball holds the
-    true root, proved; a singular one is not certified: numerical)."""
-    d.setdefault("evidence", evidence_of(obj, fallback))
-    return d
 
 
 def _state_lines(st: dict, kind: str) -> list[str]:
@@ -52,13 +37,13 @@ def solutions_table(sols: Any, kind: str) -> str:
     lines = []
     for k, s in enumerate(sols, start=1):
         c = s.certificate
-        ev = evidence_of(s, "proved" if c.certified else "numerical")
+        ev = s.evidence
         lines.append(f"solution {k}: certified {c.certified} (h = {c.h:.2e}, radius "
                      f"{c.existence_radius:.1e}, {c.digits} digits); {evidence_words(ev)}")
         lines += _state_lines(s.state, kind)
     for k, s in enumerate(getattr(sols, "singular", ()), start=1):
         c = s.classification
-        ev = evidence_of(s, "numerical")
+        ev = s.evidence
         lines.append(f"singular solution {k}: NOT certified (rank J = {c.rank_J}, rank "
                      f"J_{kind} = {s.rank} of {s.n_unknowns}; residual {s.residual_norm:.1e}): "
                      f"{s.reason}; {evidence_words(ev)}")
