@@ -377,13 +377,13 @@ def _wrench_from_jacobian(layout, n: int, Jsq, Fx, Fz) -> np.ndarray:
     return static[:, cx:cx + n] * (Fx / tau) + static[:, cz:cz + n] * (Fz / tau)
 
 
-def _point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:
+def make_point(system_at_p, p, u, tangent_p=math.nan, radius=math.nan) -> BranchPoint:
     """A BranchPoint with its diagnostics."""
     det, dJ, mfx = point_diagnostics(system_at_p, u)
     return BranchPoint(float(p), np.array(u, dtype=float), det, dJ, mfx, tangent_p, radius)
 
 
-def _detect(branch: Branch):
+def detect_events(branch: Branch):
     """Events between the last two points."""
     if len(branch.points) < 2:
         return
@@ -487,7 +487,7 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
     u = res.u
     branch = Branch(system, name)
     cert0 = certify(system, u)
-    branch.points.append(_point(system, p, u, radius=cert0.existence_radius))
+    branch.points.append(make_point(system, p, u, radius=cert0.existence_radius))
     bar = tqdm(total=None, desc=f"following {name}", disable=None if progress else True,
                leave=False)
     last = {"h": float(step)}
@@ -503,8 +503,8 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
         r = newton(sys_new, start, dps=dps)
         if not (r.converged and cert.contains(r.u)):
             return None
-        branch.points.append(_point(sys_new, p_new, r.u, radius=cert.existence_radius))
-        _detect(branch)
+        branch.points.append(make_point(sys_new, p_new, r.u, radius=cert.existence_radius))
+        detect_events(branch)
         bar.update(1)
         return r.u, 2.0
 
@@ -521,7 +521,7 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
         branch.end = {"reached": "reached", "step below h_min": "stalled",
                       "max_steps": "max_steps"}[done.stopped]
     except KeyboardInterrupt as exc:
-        raise _interrupted(branch, t0) from exc
+        raise interrupted_branch(branch, t0) from exc
     finally:
         bar.close()
     branch.last_step = last["h"]
@@ -529,7 +529,7 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
     return branch
 
 
-def _interrupted(branch: Branch, t0: float) -> Interrupted:
+def interrupted_branch(branch: Branch, t0: float) -> Interrupted:
     """Ctrl-C stops the caller too: the branch followed so far (since ``t0``) goes with it."""
     branch.end, branch.stopped = "interrupted", "interrupted"
     branch.seconds = time.perf_counter() - t0
@@ -612,7 +612,7 @@ def crossings(branch: Branch, value: float, start: int = 0) -> list[tuple[int, n
         # an angle brought back to (-pi, pi] between the two points (follow_arclength) moves
         # by the short way round, not by the whole turn
         d[turns] = _wrap_angles(d[turns])
-        out.append((k, _wrap_at(branch.points[k].u + t * d, turns)))
+        out.append((k, wrap_at(branch.points[k].u + t * d, turns)))
     return out
 
 
@@ -643,7 +643,7 @@ def _wrap_angles(a):
     return a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
 
 
-def _wrap_at(u, idx):
+def wrap_at(u, idx):
     """A copy of ``u`` with the entries ``idx`` wrapped (``u`` itself when none needs it)."""
     if not idx:
         return u
@@ -654,10 +654,3 @@ def _wrap_at(u, idx):
     u[idx] = w
     return u
 
-
-# The branch helpers that follow_arclength (continuation/_arclength.py) shares with
-# follow_certified, under the names it imports.
-make_point = _point
-detect_events = _detect
-interrupted_branch = _interrupted
-wrap_at = _wrap_at
