@@ -16,6 +16,7 @@ __all__ = [
     "IrvineSingularityError",
     "ConvergenceError",
     "NoSolutionError",
+    "SingularMatrixError",
     "FloatOverflowError",
     "Interrupted",
 ]
@@ -122,6 +123,17 @@ class ConvergenceError(SageduError, ArithmeticError):
     ... except ConvergenceError as exc:
     ...     print(exc)
     Newton did not converge: iteration limit
+    """
+
+
+class SingularMatrixError(SageduError, ArithmeticError):
+    """A linear solve met a singular matrix, or (in ball arithmetic) one that could not be
+    proved nonsingular on its balls.
+
+    Examples
+    --------
+    >>> issubclass(SingularMatrixError, ArithmeticError)
+    True
     """
 
 

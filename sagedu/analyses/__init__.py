@@ -124,6 +124,12 @@ from sagedu.analyses._solutions import (
     merge_root,
     try_singular,
 )
+from sagedu.analyses._stability import (
+    STABILITY_BITS,
+    Stability,
+    stability,
+    stability_at,
+)
 from sagedu.analyses._tension import (
     min_tension_ik,
 )
@@ -225,4 +231,8 @@ __all__ = [
     "min_tension_ik",
     "twist_jacobian",
     "twist_newton",
+    "Stability",
+    "stability",
+    "stability_at",
+    "STABILITY_BITS",
 ]

@@ -78,6 +78,13 @@ from sagedu.model._robot import (
     Robot,
 )
 from sagedu.model._scalar import monotone_root, two_prod, two_sum, weight_terms
+from sagedu.model._stiffness import (
+    rotation_length,
+    scaled_stiffness,
+    solve_matrix,
+    stiffness,
+    stiffness_from_jacobian,
+)
 from sagedu.model._symbolic import (
     ROWS,
     VARS_TB,
@@ -175,4 +182,9 @@ __all__ = [
     "kernel",
     "DerivativeKernel",
     "robots",
+    "stiffness",
+    "stiffness_from_jacobian",
+    "rotation_length",
+    "scaled_stiffness",
+    "solve_matrix",
 ]

@@ -11,6 +11,11 @@ from sagedu.solvers._certify import (
     floor_log10,
     krawczyk,
 )
+from sagedu.solvers._inertia import (
+    Inertia,
+    eigenvalue_enclosures,
+    ldl_inertia,
+)
 from sagedu.solvers._newton import (
     DAMPINGS,
     HYBRID_STEP,
@@ -52,4 +57,7 @@ __all__ = [
     "numerical_rank",
     "certified_minor",
     "prove_rank",
+    "Inertia",
+    "ldl_inertia",
+    "eigenvalue_enclosures",
 ]
