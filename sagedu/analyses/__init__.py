@@ -13,6 +13,16 @@ from sagedu.analyses._branch_ends import (
     perturbation_partner,
     same_fold,
 )
+from sagedu.analyses._branch_stability import (
+    POLISH_DPS,
+    StabilityView,
+    branch_end_stability,
+    branch_stability,
+    fold_stability,
+    nearest_zero,
+    point_stability,
+    stability_dict,
+)
 from sagedu.analyses._classify import (
     Classification,
     classify,
@@ -235,4 +245,12 @@ __all__ = [
     "stability",
     "stability_at",
     "STABILITY_BITS",
+    "StabilityView",
+    "stability_dict",
+    "point_stability",
+    "fold_stability",
+    "branch_stability",
+    "branch_end_stability",
+    "POLISH_DPS",
+    "nearest_zero",
 ]

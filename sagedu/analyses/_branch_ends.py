@@ -73,6 +73,7 @@ from typing import Any
 import mpmath
 import numpy as np
 
+from sagedu.analyses._branch_stability import branch_end_stability
 from sagedu.analyses._folds import Fold, locate_fold
 from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._continuation import Branch, crossings
@@ -625,7 +626,8 @@ class BranchEnd:
             ``max_Fx`` (and the other diagnostics), ``pair``, ``pair_evidence``
             (``"proved"`` for a pair, else None), ``partner_chain`` (``{"folds": [values],
             "certified": [...], "fold_evidence": [...], "returns_to": index or None, "new":
-            bool, "evidence": "numerical"}``), ``perturbation`` (with its ``evidence``).
+            bool, "evidence": "numerical"}``), ``perturbation`` (with its ``evidence``),
+            ``stability`` (at the start and the end, :func:`sagedu.analyses.branch_end_stability`).
         """
         q = self.start.state["pose"]
         pose = {"x": q[0], "y": q[1], "z": q[2], "roll": q[3], "pitch": q[4], "yaw": q[5]}
@@ -653,6 +655,7 @@ class BranchEnd:
         if self.fold is not None:
             d["fold"] = self.fold.to_dict()
         d["notes"] = list(self.notes)
+        d["stability"] = branch_end_stability(self)
         return d
 
 

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sagedu.analyses._branch_stability import StabilityView, stability_dict
 from sagedu.errors import SageduError
 from sagedu.evidence import NUMERICAL, Evidence
 from sagedu.solvers._rank import numerical_rank
@@ -51,7 +52,7 @@ the searches were run with."""
 
 
 @dataclass(frozen=True)
-class SingularSolution(StateView):
+class SingularSolution(StabilityView, StateView):
     """A root of a search's system at which its Jacobian is rank-deficient.
 
     Attributes
@@ -70,6 +71,8 @@ class SingularSolution(StateView):
         evidence (at most ``"proved_at_point"``: ``u`` is not a certified root).
     evidence : str
         ``"numerical"``: the root is a float64 point and its rank deficiency rests on the SVD.
+    stability : sagedu.analyses.Stability
+        Its verdict at the float64 point (:func:`sagedu.analyses.stability_at`, numerical).
     """
 
     u: np.ndarray
@@ -103,7 +106,8 @@ class SingularSolution(StateView):
                   "rank_J_FK": c.rank_J_FK, "type": c.type,
                   "residual": self.residual_norm, "reason": self.reason,
                   "evidence": self.evidence, "type_evidence": c.evidence,
-                  "rank_evidence": dict(c.rank_evidence)})
+                  "rank_evidence": dict(c.rank_evidence),
+                  "stability": stability_dict(self.stability)})
         return d
 
 

@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from sagedu.analyses._branch_stability import StabilityView, stability_dict
 from sagedu.evidence import NUMERICAL, PROVED, SEARCHED, Evidence, describe
 from sagedu.solvers._certify import Certificate, certify
 from sagedu.solvers._newton import NewtonResult, newton
@@ -63,7 +64,7 @@ converge, until this many have been tried."""
 
 
 @dataclass(frozen=True)
-class Solution(StateView):
+class Solution(StabilityView, StateView):
     """One certified solution: the unknown vector, its state and its certificate.
 
     Attributes
@@ -77,6 +78,9 @@ class Solution(StateView):
     evidence : str
         ``"proved"`` when the certificate holds (a true root of the robot as written lies in
         its existence ball, unique in its uniqueness ball); ``"numerical"`` otherwise.
+    stability : sagedu.analyses.Stability
+        Whether the platform rests there (:func:`sagedu.analyses.stability`: proved on the
+        certified box, or numerical), computed on first use, once per object.
 
     Examples
     --------
@@ -109,7 +113,9 @@ class Solution(StateView):
         dict
             ``L0``, ``Fx``, ``Fz`` lists (and ``pose``, ``alpha`` for an FK solution), with the
             certificate's ``certified``, ``radius``, ``uniqueness_radius``, ``digits``, ``h``,
-            and ``evidence``.
+            ``evidence``, and ``stability`` (:func:`sagedu.analyses.stability_dict`:
+            ``stable``, ``index``, ``eigenvalues``, ``bounds``, ``evidence``, ``verdict``,
+            ``smallest`` ...).
 
         Examples
         --------
@@ -119,14 +125,14 @@ class Solution(StateView):
         >>> d = Solution(u, fk, certify(fk, u)).to_dict()
         >>> import json; d["certified"], round(json.loads(json.dumps(d))["pose"]["z"], 9)
         (True, 2.0)
-        >>> d["evidence"]
-        'proved'
+        >>> d["evidence"], d["stability"]["verdict"], d["stability"]["evidence"]
+        ('proved', 'stable', 'proved')
         """
         c = self.certificate
         d = self.state_dict()
         d.update({"certified": bool(c.certified), "radius": c.existence_radius,
                   "uniqueness_radius": c.uniqueness_radius, "digits": c.digits, "h": c.h,
-                  "evidence": self.evidence})
+                  "evidence": self.evidence, "stability": stability_dict(self.stability)})
         return d
 
 

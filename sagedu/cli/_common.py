@@ -25,7 +25,8 @@ __all__ = [
     "decimal_arg", "positive_decimal_arg", "quiet_parent", "flag", "add_json", "add_seed",
     "add_budget", "add_length_limit", "add_pose", "add_lengths", "command", "needs_subcommand",
     "pose_from", "print_json", "json_default", "progress", "interruptible", "reported",
-    "search_status", "evidence_words",
+    "search_status", "evidence_words", "stability_words", "branch_stability_words",
+    "STABILITY_LEGEND",
 ]
 
 #: Exit status of a usage error or of a :class:`SageduError` (argparse's convention).
@@ -246,6 +247,58 @@ def evidence_words(label: str) -> str:
     from sagedu.evidence import check, describe
 
     return f"evidence: {describe(check(label))}"
+
+
+#: Printed under a table with verdicts: what they are.
+STABILITY_LEGEND = ("stability: of the equilibrium (stable: the stiffness K is positive "
+                    "definite; index: its number of negative eigenvalues; undecided: not "
+                    "decided on the certified box, as at a fold where K is singular); "
+                    "eigenvalues of K with rotations scaled by the platform's radius, N/m.")
+
+
+def stability_words(d: dict) -> str:
+    """A verdict in one short phrase, from its JSON form
+    (:func:`sagedu.analyses.stability_dict`): ``stable (proved), smallest scaled eigenvalue
+    238.3 N/m``, ``unstable, index 2 (proved), ...`` or ``undecided (numerical), eigenvalue
+    nearest zero in [lo, hi] N/m``.
+
+    Examples
+    --------
+    >>> stability_words({"stable": False, "index": 2, "evidence": "proved",
+    ...                  "smallest": [-4.25e4, -4.25e4], "nearest_zero": [-3.0, -3.0]})
+    'unstable, index 2 (proved), smallest scaled eigenvalue -4.25e+04 N/m'
+    """
+    def value(b: Any) -> str:
+        if b is None:
+            return "unknown"
+        lo, hi = b
+        return f"{lo:.4g} N/m" if lo == hi else f"in [{lo:.4g}, {hi:.4g}] N/m"
+
+    ev = d["evidence"]
+    if d["stable"] is None:
+        return f"undecided ({ev}), eigenvalue nearest zero {value(d.get('nearest_zero'))}"
+    verdict = "stable" if d["stable"] else f"unstable, index {d['index']}"
+    return f"{verdict} ({ev}), smallest scaled eigenvalue {value(d.get('smallest'))}"
+
+
+def branch_stability_words(d: dict, parameter: str) -> str:
+    """A branch's stability (:func:`sagedu.analyses.branch_stability`) in one line: at the
+    start, just before the end, at the end (a fold) and just past it."""
+    def where(e: dict) -> str:
+        return f"{parameter} = {e['parameter']:.10g}"
+
+    parts = [f"start {stability_words(d['start'])}"]
+    before, end, past = d["before_end"], d["end"], d["past_end"]
+    if end["at"] == "fold":
+        parts.append(f"before the fold ({where(before)}) {stability_words(before)}")
+        parts.append(f"at the fold {stability_words(end)}")
+    elif end["at"] == "last point":
+        parts.append(f"at the end ({where(end)}) {stability_words(end)}")
+    else:  # a fold that was not located: its last regular point
+        parts.append(f"before the fold ({where(before)}) {stability_words(before)}")
+    if past is not None:
+        parts.append(f"past the fold ({where(past)}) {stability_words(past)}")
+    return "stability: " + "; ".join(parts)
 
 
 # ------------------------------------------------------------------ progress

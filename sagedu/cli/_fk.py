@@ -63,5 +63,5 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run the starts on an existing Dask cluster, e.g. "
                             "tcp://127.0.0.1:8786")
-    add_json(fk, " (solutions with hits and first_found, starts, seconds, coverage, "
-                 "estimated_total, why it stopped)")
+    add_json(fk, " (solutions with their stability, hits and first_found, starts, seconds, "
+                 "coverage, estimated_total, why it stopped)")

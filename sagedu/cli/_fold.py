@@ -25,12 +25,14 @@ from typing import Any
 from sagedu.cli._common import (
     COORDS,
     DPS_RANGE,
+    STABILITY_LEGEND,
     add_budget,
     add_json,
     add_length_limit,
     add_lengths,
     add_pose,
     add_seed,
+    branch_stability_words,
     command,
     count_arg,
     decimal_arg,
@@ -90,6 +92,7 @@ def _along(text: str) -> str:
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
     ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
+    from sagedu.analyses._branch_stability import branch_stability
     from sagedu.analyses._folds import locate_fold
     from sagedu.analyses._ik_search import ik_solutions
     from sagedu.continuation._arclength import follow_arclength
@@ -131,7 +134,9 @@ def _fold(args: argparse.Namespace) -> int:
                         f"and classifying it ({len(folds)} fold(s) located)")
                 i = b.folds[0].index
                 f = locate_fold(b.system_at(i), b.points[i].u, args.along, dps=args.dps)
-                folds.append(f.to_dict(branch=k))  # with the fold's own evidence
+                # with the fold's own evidence, and the branch's stability at its start (the
+                # certified IK solution), before, at and past the fold
+                folds.append({**f.to_dict(branch=k), "stability": branch_stability(s, b, f)})
         except KeyboardInterrupt:
             bar.close()
             _fold_report(args, robot, folds, missing, partial=True)
@@ -219,8 +224,10 @@ def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
             ev = d.get("evidence")
             words = "" if ev is None else f"; {evidence_words(ev)}"
             print(f"branch {e.index + 1}: {what}{diag}{pair}{back}{words}")
+            print(f"  {branch_stability_words(d['stability'], ends.parameter)}")
         counts = ends.counts()
         print("counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        print(STABILITY_LEGEND)
     bad = [e for e in ends.ends if not (e.certified or e.end in _EXPLAINED_ENDS)]
     for e in bad:
         print(f"sagedu: branch {e.index + 1}: end {e.end!r} neither certified nor explained "
@@ -239,6 +246,9 @@ def _fold_report(args: argparse.Namespace, robot: Any, folds: list[dict], missin
                   f"({f['digits']} digits, certified {f['certified']}, radius "
                   f"{f['radius']:.1e}); type {f['type']}, det J = {f['det_J']:.6g}, "
                   f"min Fx = {f['min_Fx']:.6g} N; {evidence_words(f['evidence'])}")
+            print(f"  {branch_stability_words(f['stability'], f['parameter'])}")
+        if folds:
+            print(STABILITY_LEGEND)
     for m in missing:
         print(f"sagedu: {m}", file=sys.stderr)
     return 1 if missing else 0
@@ -297,6 +307,8 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                            "about dps - 5 digits are certified)")
     add_seed(fold, "seed of the IK or FK search's random starts (default 0)")
     add_json(fold, ": the folds (value, digits, certified, radius, type, det J, min Fx, "
-                   "evidence) and the branches without a fold; with --L0 also 'branches' (per "
-                   "starting FK solution: pose, end, value, digits, certified, type, det_J_FK, "
-                   "det_J, cond_J_IK, max_Fx, pair, partner_chain, evidence) and 'counts'")
+                   "evidence, stability) and the branches without a fold; with --L0 also "
+                   "'branches' (per starting FK solution: pose, end, value, digits, certified, "
+                   "type, det_J_FK, det_J, cond_J_IK, max_Fx, pair, partner_chain, evidence, "
+                   "stability) and 'counts'; each stability has the verdicts at the start, "
+                   "before_end (the last regular point), end (the fold) and past_end")

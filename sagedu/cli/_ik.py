@@ -48,4 +48,5 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     add_seed(ik, "seed of the random starts (the search is reproducible; default 0)")
     add_budget(ik, 2000, "try at most N starts (default 2000; the search stops earlier after "
                          "150 starts in a row that find nothing new)")
-    add_json(ik, " (solutions, singular solutions, starts, seconds, why it stopped)")
+    add_json(ik, " (solutions and singular solutions, each with its stability, starts, "
+                 "seconds, why it stopped)")

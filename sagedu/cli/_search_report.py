@@ -7,7 +7,15 @@ import argparse
 from collections.abc import Callable
 from typing import Any
 
-from sagedu.cli._common import evidence_words, interruptible, print_json, progress, search_status
+from sagedu.cli._common import (
+    STABILITY_LEGEND,
+    evidence_words,
+    interruptible,
+    print_json,
+    progress,
+    search_status,
+    stability_words,
+)
 from sagedu.evidence import SEARCHED, describe
 
 __all__ = ["run_search", "report", "solutions_table"]
@@ -32,14 +40,23 @@ def _state_lines(st: dict, kind: str) -> list[str]:
     return lines
 
 
+def _stability_line(s: Any) -> str:
+    """The solution's verdict (its ``stability``, the same as in its ``to_dict``)."""
+    from sagedu.analyses._branch_stability import stability_dict
+
+    return f"  stability: {stability_words(stability_dict(s.stability))}"
+
+
 def solutions_table(sols: Any, kind: str) -> str:
-    """Plain-text listing of IK or FK solutions with their certificates and evidence."""
+    """Plain-text listing of IK or FK solutions with their certificates, evidence and
+    stability verdicts."""
     lines = []
     for k, s in enumerate(sols, start=1):
         c = s.certificate
         ev = s.evidence
         lines.append(f"solution {k}: certified {c.certified} (h = {c.h:.2e}, radius "
                      f"{c.existence_radius:.1e}, {c.digits} digits); {evidence_words(ev)}")
+        lines.append(_stability_line(s))
         lines += _state_lines(s.state, kind)
     for k, s in enumerate(getattr(sols, "singular", ()), start=1):
         c = s.classification
@@ -47,9 +64,11 @@ def solutions_table(sols: Any, kind: str) -> str:
         lines.append(f"singular solution {k}: NOT certified (rank J = {c.rank_J}, rank "
                      f"J_{kind} = {s.rank} of {s.n_unknowns}; residual {s.residual_norm:.1e}): "
                      f"{s.reason}; {evidence_words(ev)}")
+        lines.append(_stability_line(s))
         lines += _state_lines(s.state, kind)
     if len(sols) or sols.singular:
         lines.append(_LEGEND)
+        lines.append(STABILITY_LEGEND)
     return "\n".join(lines)
 
 
