@@ -35,7 +35,8 @@ from typing import Any
 
 from sagedu.analyses._stability import Stability, stability_at
 from sagedu.errors import SageduError
-from sagedu.evidence import Evidence, weakest
+from sagedu.evidence import NUMERICAL, Evidence, weakest
+from sagedu.model._stiffness import rotation_length
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
 
@@ -48,6 +49,9 @@ is too wide to decide the pivots' signs (:func:`point_stability`)."""
 
 #: where a cached verdict is kept on a frozen result (dropped by ``__getstate__``)
 _SLOT = "_stability"
+
+#: what a verdict at a branch point may meet (an end at Fx -> 0, a stall): no verdict then
+_FAILURES = (SageduError, ArithmeticError, ValueError)
 
 
 class StabilityView:
@@ -145,7 +149,7 @@ def _certified_verdict(system: Any, u: Any, dps: int | None) -> Stability | None
             if not r.converged:
                 return None
             cert = certify(system, r.u)
-        except SageduError:
+        except _FAILURES:
             return None
         if not cert.certified:
             return None
@@ -214,8 +218,19 @@ def fold_stability(fold: Any) -> Stability:
     return stability_at(fold.aug, fold.y, cert)
 
 
+def _guarded(system: Any, verdict: Any) -> Stability:
+    """``verdict()``, or an undecided one saying why there is none (a branch's last point
+    at ``Fx -> 0`` or where it stalled may have no finite stiffness)."""
+    try:
+        return verdict()
+    except _FAILURES as exc:
+        return Stability(None, None, [], None, NUMERICAL, rotation_length(system.robot),
+                         f"no verdict: {exc}")
+
+
 def _point_entry(branch: Any, k: int, at: str, certified: bool) -> dict:
-    s = point_stability(branch.system_at(k), branch.points[k].u, certified)
+    system = branch.system_at(k)
+    s = _guarded(system, lambda: point_stability(system, branch.points[k].u, certified))
     return stability_dict(s, at=at, point=k, parameter=float(branch.points[k].parameter))
 
 
@@ -275,7 +290,7 @@ def branch_stability(start: Any, branch: Any, fold: Any = None, *,
             past = _point_entry(branch, k, "first point past the fold (the partner branch)",
                                 certified)
         if fold is not None:
-            end = stability_dict(fold_stability(fold), at="fold",
+            end = stability_dict(_guarded(fold.aug, lambda: fold_stability(fold)), at="fold",
                                  parameter=float(fold.value))
         else:
             end = dict(before, at="last regular point before the fold (the fold was not "
