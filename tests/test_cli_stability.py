@@ -210,7 +210,8 @@ def test_fold_fk_form_gives_each_branch_end_its_verdict(same_search):
     two branches of the pair ending at the fold L0_1 = 9.68247340569... have there an
     undecided verdict (K singular) whose eigenvalue nearest zero is enclosed in a ball about
     0 below 1e-3 N/m (the fold is certified to 20 digits); before and past the fold the
-    index differs by one (a saddle-node); the other branches end at the range with the index
+    index differs by one (a saddle-node), and the other eigenvalues' signs are proved at the
+    fold; the other branches end at the range with the index
     they start with. Branch 2 (the reference pose) stays stable."""
     status, out = _main(*FOLD_FK_ARGS, "--json")
     data = json.loads(out)
@@ -231,6 +232,11 @@ def test_fold_fk_form_gives_each_branch_end_its_verdict(same_search):
             assert lo <= 0 <= hi and hi - lo < 1e-3
             _check_entry(st["past_end"])
             assert abs(st["past_end"]["index"] - st["before_end"]["index"]) == 1
+            # the other five eigenvalues' signs, proved on the fold's box: the eigenvalue
+            # through zero is the only one that changes sign
+            signs = st["end"]["eigenvalue_signs"]
+            assert signs["undecided"] == 1 and signs["evidence"] == "proved"
+            assert signs["negative"] == min(st["past_end"]["index"], st["before_end"]["index"])
             assert st["before_end"]["parameter"] > st["end"]["parameter"]
         else:
             assert st["end"]["at"] == "last point" and st["past_end"] is None
@@ -241,7 +247,7 @@ def test_fold_fk_form_gives_each_branch_end_its_verdict(same_search):
     lines = [line for line in text.splitlines() if line.startswith("  stability: start ")]
     assert len(lines) == 14
     assert sum("at the fold undecided" in line and "past the fold" in line
-               for line in lines) == 2
+               and "; the others " in line for line in lines) == 2
 
 
 # ------------------------------------------------------------------ the cached verdict

@@ -18,6 +18,7 @@ from sagedu.analyses._branch_stability import (
     StabilityView,
     branch_end_stability,
     branch_stability,
+    eigenvalue_signs,
     fold_stability,
     nearest_zero,
     point_stability,
@@ -253,4 +254,5 @@ __all__ = [
     "branch_end_stability",
     "POLISH_DPS",
     "nearest_zero",
+    "eigenvalue_signs",
 ]

@@ -35,13 +35,14 @@ from typing import Any
 
 from sagedu.analyses._stability import Stability, stability_at
 from sagedu.errors import SageduError
-from sagedu.evidence import NUMERICAL, Evidence, weakest
+from sagedu.evidence import NUMERICAL, PROVED, Evidence, weakest
 from sagedu.model._stiffness import rotation_length
 from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
 
 __all__ = ["StabilityView", "stability_dict", "point_stability", "fold_stability",
-           "branch_stability", "branch_end_stability", "nearest_zero", "POLISH_DPS"]
+           "branch_stability", "branch_end_stability", "nearest_zero", "eigenvalue_signs",
+           "POLISH_DPS"]
 
 POLISH_DPS = 30
 """Digits of the Newton polish and certificate of a branch point whose float64 certified box
@@ -99,8 +100,8 @@ def stability_dict(s: Stability, **where: Any) -> dict:
     """The JSON form of a verdict: :meth:`Stability.to_dict` (``stable``, ``index``,
     ``eigenvalues``, ``bounds``, ``evidence``, ``length``, ``reason``) with ``verdict``
     (:meth:`Stability.label`) and ``smallest`` (the smallest scaled eigenvalue's enclosure,
-    N/m), ``nearest_zero`` (:func:`nearest_zero`), then ``where`` (e.g. ``at``,
-    ``parameter``).
+    N/m), ``nearest_zero`` (:func:`nearest_zero`), ``eigenvalue_signs``
+    (:func:`eigenvalue_signs`), then ``where`` (e.g. ``at``, ``parameter``).
 
     Examples
     --------
@@ -112,6 +113,7 @@ def stability_dict(s: Stability, **where: Any) -> dict:
     d["verdict"] = s.label()
     d["smallest"] = [float(v) for v in s.smallest]
     d["nearest_zero"] = nearest_zero(s)
+    d["eigenvalue_signs"] = eigenvalue_signs(s)
     d.update(where)
     return d
 
@@ -135,6 +137,30 @@ def nearest_zero(s: Stability) -> list[float] | None:
         return None
     v = float(min(s.eigenvalues, key=abs))
     return [v, v]
+
+
+def eigenvalue_signs(s: Stability) -> dict | None:
+    """The signs of the eigenvalues from their proved enclosures: ``negative`` (enclosure
+    below 0), ``positive`` (above 0), ``undecided`` (containing 0), ``evidence = "proved"``;
+    None without enclosures.
+
+    At a certified FK fold the verdict is undecided (``K`` is singular there), but the
+    enclosures usually separate the other eigenvalues from zero: ``undecided = 1`` and
+    ``negative = k`` prove that the two branches meeting there have index ``k`` and ``k + 1``
+    next to it (the eigenvalue that goes through zero is the only one that changes sign).
+
+    Examples
+    --------
+    >>> eigenvalue_signs(Stability(None, None, [-2.0, 0.0, 3.0],
+    ...                            [(-2.1, -1.9), (-1e-6, 1e-6), (2.9, 3.1)], "numerical", 1.0))
+    {'negative': 1, 'positive': 1, 'undecided': 1, 'evidence': 'proved'}
+    """
+    if not s.bounds:
+        return None
+    neg = sum(hi < 0 for _, hi in s.bounds)
+    pos = sum(lo > 0 for lo, _ in s.bounds)
+    return {"negative": neg, "positive": pos, "undecided": len(s.bounds) - neg - pos,
+            "evidence": PROVED}
 
 
 def _certified_verdict(system: Any, u: Any, dps: int | None) -> Stability | None:

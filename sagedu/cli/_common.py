@@ -276,7 +276,12 @@ def stability_words(d: dict) -> str:
 
     ev = d["evidence"]
     if d["stable"] is None:
-        return f"undecided ({ev}), eigenvalue nearest zero {value(d.get('nearest_zero'))}"
+        signs = d.get("eigenvalue_signs")
+        others = ("" if not signs or signs["undecided"] != 1 else
+                  f"; the others {signs['negative']} negative, {signs['positive']} positive "
+                  f"({signs['evidence']})")
+        return (f"undecided ({ev}), eigenvalue nearest zero {value(d.get('nearest_zero'))}"
+                f"{others}")
     verdict = "stable" if d["stable"] else f"unstable, index {d['index']}"
     return f"{verdict} ({ev}), smallest scaled eigenvalue {value(d.get('smallest'))}"
 
