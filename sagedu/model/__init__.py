@@ -27,6 +27,15 @@ from sagedu.model._codegen import (
     compiled_module,
 )
 from sagedu.model._constants import G
+from sagedu.model._energy import (
+    PotentialEnergy,
+    cable_energy,
+    energy_gradient,
+    energy_terms,
+    forces_at_pose,
+    potential_energy,
+    twist_rotation,
+)
 from sagedu.model._geometry import (
     RobotGeometry,
     TangentLines,
@@ -187,4 +196,11 @@ __all__ = [
     "rotation_length",
     "scaled_stiffness",
     "solve_matrix",
+    "cable_energy",
+    "PotentialEnergy",
+    "potential_energy",
+    "energy_terms",
+    "energy_gradient",
+    "forces_at_pose",
+    "twist_rotation",
 ]

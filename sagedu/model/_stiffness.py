@@ -92,11 +92,17 @@ def solve_matrix(bk: Backend, A: np.ndarray, B: np.ndarray) -> np.ndarray:
     if bk.name == "mpmath":
         import mpmath
 
+        # mpmath's lu_solve takes one right-hand side; the LU factors are cached on the
+        # matrix object, so A is factorised once for all columns
+        Am = mpmath.matrix(A.tolist())
+        out = np.empty(B.shape, dtype=object)
         try:
-            X = mpmath.lu_solve(mpmath.matrix(A.tolist()), mpmath.matrix(B.tolist()))
+            for j in range(B.shape[1]):
+                x = mpmath.lu_solve(Am, mpmath.matrix(B[:, j].tolist()))
+                out[:, j] = [x[i] for i in range(B.shape[0])]
         except ZeroDivisionError:
             raise SingularMatrixError("singular matrix") from None
-        return np.array(X.tolist(), dtype=object).reshape(B.shape)
+        return out
     import flint
 
     try:
