@@ -30,6 +30,7 @@ from hypothesis import strategies as st
 from sagedu import robots
 from sagedu.analyses import fk_search, reduced_fk
 from sagedu.model import (
+    angular_velocity_matrix,
     cable_energy,
     cable_geometry,
     cable_shape,
@@ -148,18 +149,20 @@ def test_energy_gradient_is_the_static_residual_at_40_digits(reference_fk):
     """dV/dW = E_s (the module docstring's theorem), at an FK solution (where both vanish)
     and at a pose that is not an equilibrium (where E_s is of the order of the weight).
 
-    Central differences with ``h = 1e-15`` at 60 digits: truncation ``h^2 ~ 1e-30`` relative,
-    rounding ``10^-57 V / h ~ 1e-38`` N; so 25 digits are asked for."""
+    Central differences with ``h = 1e-18`` at 60 digits: truncation ``h^2 V''' / 6``,
+    measured 2e-33 of ``m g`` (1e-27 with ``h = 1e-15``: the third derivative is large,
+    the cables' sag changes over millimetres), rounding ``10^-57 V / h ~ 1e-35`` N; 28 digits
+    are asked for (the issue: at least 25)."""
     fk, u = reference_fk
     with mpmath.workdps(60):
         q, L0, Fx, Fz, alpha = _polished(fk, u, 45)
-        h = mpmath.mpf(10) ** -15
+        h = mpmath.mpf(10) ** -18
         weight = mpmath.mpf(ROBOT.weight)
         # at the equilibrium: E_s = 0 to the solution's digits, and so is the gradient
         E_s = energy_gradient(ROBOT, L0, q, start=(Fx, Fz))
         fd = _gradient_fd(q, L0, (Fx, Fz), h)
         assert _mp_max(E_s) < mpmath.mpf(10) ** -40 * weight
-        assert _mp_max(fd - E_s) < mpmath.mpf(10) ** -25 * weight
+        assert _mp_max(fd - E_s) < mpmath.mpf(10) ** -28 * weight
         # off equilibrium: a pose 2-3 cm and 0.01-0.02 rad away
         q_off = q + np.array([mpmath.mpf(v) for v in
                               ("0.02", "-0.01", "0.03", "0.01", "0.02", "-0.015")],
@@ -168,19 +171,21 @@ def test_energy_gradient_is_the_static_residual_at_40_digits(reference_fk):
         E_off = energy_gradient(ROBOT, L0, q_off, start=(Fx1, Fz1))
         fd_off = _gradient_fd(q_off, L0, (Fx1, Fz1), h)
         assert _mp_max(E_off) > weight / 10  # really off equilibrium
-        assert _mp_max(fd_off - E_off) < mpmath.mpf(10) ** -25 * _mp_max(E_off)
+        assert _mp_max(fd_off - E_off) < mpmath.mpf(10) ** -28 * _mp_max(E_off)
 
 
 def test_energy_hessian_is_the_stiffness_at_40_digits(reference_fk):
     """At an equilibrium the Hessian of ``W -> V(pose moved by W)`` is ``K``: second central
-    differences of the energy (``h = 1e-15`` at 70 digits: truncation ``~h^2 = 1e-30``,
-    rounding ``10^-67 V / h^2 ~ 1e-33`` of ``max |K|``) against :func:`stiffness` at 45
-    digits. Tolerance 1e-25 of ``max |K|``."""
+    differences of the energy (``h = 1e-18`` at 70 digits: truncation measured 1e-32 of
+    ``max |K|``, rounding ``10^-67 V / h^2 ~ 1e-31`` J/m^2 against entries of 1e3-1e5)
+    against :func:`stiffness` at the same point (the FK solution polished to 50 digits, where
+    the moment rows that separate the Hessian from ``K`` are below 1e-50). Tolerance 1e-28 of
+    ``max |K|``."""
     fk, u = reference_fk
     with mpmath.workdps(70):
         q, L0, Fx, Fz, alpha = _polished(fk, u, 50)
         K = stiffness(ROBOT, L0, q, Fx, Fz, alpha)
-        h = mpmath.mpf(10) ** -15
+        h = mpmath.mpf(10) ** -18
         start = (Fx, Fz)
 
         def V(W):
@@ -203,7 +208,7 @@ def test_energy_hessian_is_the_stiffness_at_40_digits(reference_fk):
                     vals.append(V(e))
                 Hs[i, j] = Hs[j, i] = (vals[0] - vals[1] - vals[2] + vals[3]) / (4 * h * h)
         rel = _mp_max(Hs - K) / _mp_max(K)
-        assert rel < mpmath.mpf(10) ** -25, mpmath.nstr(rel, 3)
+        assert rel < mpmath.mpf(10) ** -28, mpmath.nstr(rel, 3)
 
 
 def _wrench_fd(q, L0, start, h):
@@ -221,16 +226,17 @@ def _wrench_fd(q, L0, start, h):
 
 def test_wrench_differences_give_the_stiffness_at_40_digits(reference_fk):
     """``K = dE_s/dW`` with the cables following: central differences of the wrench (each
-    cable's end-force problem re-solved at 60 digits, ``h = 1e-15``: error ``~1e-30`` of
-    ``max |K|``) against :func:`stiffness`, at the equilibrium and off it; tolerance 1e-25.
+    cable's end-force problem re-solved at 60 digits, ``h = 1e-18``: truncation measured
+    5e-33 of ``max |K|``) against :func:`stiffness`, at the equilibrium and off it; tolerance
+    1e-28.
     Also: ``K`` is symmetric at the equilibrium (to its digits) and not off it."""
     fk, u = reference_fk
     with mpmath.workdps(60):
         q, L0, Fx, Fz, alpha = _polished(fk, u, 45)
-        h = mpmath.mpf(10) ** -15
+        h = mpmath.mpf(10) ** -18
         K = stiffness(ROBOT, L0, q, Fx, Fz, alpha)
         fd = _wrench_fd(q, L0, (Fx, Fz), h)
-        assert _mp_max(fd - K) < mpmath.mpf(10) ** -25 * _mp_max(K)
+        assert _mp_max(fd - K) < mpmath.mpf(10) ** -28 * _mp_max(K)
         assert _mp_max(K - K.T) < mpmath.mpf(10) ** -38 * _mp_max(K)
         q_off = q + np.array([mpmath.mpf(v) for v in
                               ("0.02", "-0.01", "0.03", "0.01", "0.02", "-0.015")],
@@ -238,7 +244,7 @@ def test_wrench_differences_give_the_stiffness_at_40_digits(reference_fk):
         Fx1, Fz1, alpha1 = forces_at_pose(ROBOT, L0, q_off, start=(Fx, Fz))
         K_off = stiffness(ROBOT, L0, q_off, Fx1, Fz1, alpha1)
         fd_off = _wrench_fd(q_off, L0, (Fx1, Fz1), h)
-        assert _mp_max(fd_off - K_off) < mpmath.mpf(10) ** -25 * _mp_max(K_off)
+        assert _mp_max(fd_off - K_off) < mpmath.mpf(10) ** -28 * _mp_max(K_off)
         # off equilibrium the moment rows' twist terms make K unsymmetric
         assert _mp_max(K_off - K_off.T) > mpmath.mpf(10) ** -3 * _mp_max(K_off)
 
@@ -260,28 +266,43 @@ def test_stiffness_symmetric_at_every_fk_solution_float64(cogiro_solutions):
 # ------------------------------------------------------------------ determinants
 
 
+def _det_check(robot, system, u):
+    """``(det J_FK, det C_c, det K, index)`` at 30 digits; ``index`` from numpy's
+    eigenvalues of ``K`` (independent of the arb ``L D L^T``)."""
+    n = robot.n
+    q, L0, Fx, Fz, alpha = _polished(system, u, 30)
+    J = fk_jacobian(robot, L0, q, Fx, Fz, alpha, wrt="twist")
+    K = stiffness_from_jacobian(J, n)
+    dJ = mpmath.det(mpmath.matrix(J.tolist()))
+    dC = mpmath.det(mpmath.matrix(J[:3 * n, 6:].tolist()))
+    dK = mpmath.det(mpmath.matrix(K.tolist()))
+    Kf = np.array(K.tolist(), dtype=float)
+    return dJ, dC, dK, int((np.linalg.eigvalsh((Kf + Kf.T) / 2) < 0).sum())
+
+
 def test_det_J_FK_is_det_C_c_times_det_K(cogiro_solutions):
-    """``det J_FK = det C_c det K`` (Schur) and ``sign det J_FK = (-1)^n (-1)^index``
-    (``sign det C_c = (-1)^n``: module docstring of the stiffness) at every FK solution, at
-    30 digits; ``index`` from the eigenvalues of ``K`` (numpy, independent of the arb
-    ``L D L^T``)."""
+    """``det J_FK = det C_c det K`` (Schur) and, in sagedu's row and column order,
+    ``sign det C_c = (-1)^(n(n+1)/2)`` so ``sign det J_FK = (-1)^(n(n+1)/2) (-1)^index``
+    (module docstring of the stiffness: ``(-1)^n`` per cable, times the sign of the shuffle
+    of the Irvine columns), at 30 digits: at COGIRO's 14 FK solutions (n = 8: the issue's
+    ``(-1)^index``) and at the symmetric robot's FK solution (n = 6, stable: ``det J_FK <
+    0``, where ``(-1)^n (-1)^index`` would be wrong)."""
+    from sagedu.paper import symmetric_fk
+
+    cases = [(ROBOT, system, u) for system, u in cogiro_solutions]
+    six, fk6, u6 = symmetric_fk()
+    cases.append((six, fk6, u6))
     indices = []
     with mpmath.workdps(40):
-        for system, u in cogiro_solutions:
-            q, L0, Fx, Fz, alpha = _polished(system, u, 30)
-            J = fk_jacobian(ROBOT, L0, q, Fx, Fz, alpha, wrt="twist")
-            K = stiffness_from_jacobian(J, N)
-            C_c = J[:3 * N, 6:]
-            dJ = mpmath.det(mpmath.matrix(J.tolist()))
-            dC = mpmath.det(mpmath.matrix(C_c.tolist()))
-            dK = mpmath.det(mpmath.matrix(K.tolist()))
+        for robot, system, u in cases:
+            dJ, dC, dK, index = _det_check(robot, system, u)
+            n = robot.n
             assert abs(dJ - dC * dK) < mpmath.mpf(10) ** -25 * abs(dJ)
-            Kf = np.array(K.tolist(), dtype=float)
-            index = int((np.linalg.eigvalsh((Kf + Kf.T) / 2) < 0).sum())
+            assert mpmath.sign(dC) == (-1) ** (n * (n + 1) // 2)
+            assert mpmath.sign(dJ) == (-1) ** (n * (n + 1) // 2) * (-1) ** index
             indices.append(index)
-            assert mpmath.sign(dC) == (-1) ** N
-            assert mpmath.sign(dJ) == (-1) ** N * (-1) ** index
-    assert sorted(indices)[0] == 0 and indices.count(0) == 1  # one stable (the issue)
+    assert indices[-1] == 0 and mpmath.sign(dJ) == -1  # the six-cable case
+    assert indices[:-1].count(0) == 1  # COGIRO: one stable (the issue)
 
 
 # ------------------------------------------------------------------ MoorPy
@@ -376,23 +397,24 @@ def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
         y0 = np.array([mpmath.mpf(v) for v in fold.y], dtype=object)
         v = np.array([mpmath.mpf(x) for x in fold.v], dtype=object)
         m = len(v)
+        vn = v / mpmath.norm(list(v))
+        row = [*vn, 0]
+        size = 1 + max(abs(x) for x in y0)
         slopes, signs = [], []
         for side in (1, -1):
             pts = []
             for t in (mpmath.mpf("1e-3"), mpmath.mpf("1e-4"), mpmath.mpf("1e-5")):
                 y = y0.copy()
-                y[:m] = y0[:m] + side * t * v / mpmath.norm(list(v))
-                for _ in range(30):
-                    F = list(aug.residual(y, None)) + \
-                        [sum(v[k] * (y[k] - y0[k]) for k in range(m)) / mpmath.norm(list(v))
-                         - side * t]
-                    J = np.array(aug.jacobian(y, None), dtype=object)
-                    row = [v[k] / mpmath.norm(list(v)) for k in range(m)] + [0]
-                    A = mpmath.matrix([*J.tolist(), row])
+                y[:m] = y0[:m] + side * t * vn
+                for _ in range(12):
+                    F = [*aug.residual(y, None), vn.dot(y[:m] - y0[:m]) - side * t]
+                    A = mpmath.matrix([*np.asarray(aug.jacobian(y, None)).tolist(), row])
                     dy = mpmath.lu_solve(A, mpmath.matrix(F))
                     y = y - np.array(list(dy), dtype=object)
-                    if max(abs(x) for x in dy) < mpmath.mpf(10) ** -25:
+                    if max(abs(x) for x in dy) < mpmath.mpf(10) ** -22 * size:
                         break
+                else:
+                    raise AssertionError("Newton on the bordered FK system did not converge")
                 q, L0, Fx, Fz, alpha = aug.unpack(y)
                 K = scaled_stiffness(stiffness(ROBOT, L0, q, Fx, Fz, alpha), length)
                 Kf = np.array(K.tolist(), dtype=float)
@@ -404,6 +426,18 @@ def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
             slopes.append(np.polyfit(np.log(d), np.log(np.abs(lam)), 1)[0])
             signs.append(np.sign(lam))
     assert all(abs(s - 0.5) < 0.02 for s in slopes), slopes
+    # at the fold itself K is singular and its null vector is the pose part of J_FK's
+    # (as a twist: W = (dC, E(q) d(angles)))
+    with mpmath.workdps(30):
+        q, L0, Fx, Fz, alpha = aug.unpack(y0)
+        K = np.array(stiffness(ROBOT, L0, q, Fx, Fz, alpha).tolist(), dtype=float)
+        E = np.array(angular_velocity_matrix(q[3], q[4], q[5]).tolist(), dtype=float)
+    vf = np.array([float(x) for x in v])
+    W = np.concatenate([vf[:3], E @ vf[3:6]])
+    lam, vec = np.linalg.eigh((K + K.T) / 2)
+    k = int(np.argmin(np.abs(lam)))
+    assert abs(lam[k]) < 1e-9 * np.abs(lam).max()
+    assert abs(vec[:, k] @ W) / np.linalg.norm(W) > 1 - 1e-9
     # one side stable (positive smallest eigenvalue), the other not
     assert {int(signs[0][0]), int(signs[1][0])} == {1, -1}
     assert all(len(set(s)) == 1 for s in signs)
@@ -418,7 +452,7 @@ def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
        length=st.floats(0.01, 10.0))
 def test_ldl_inertia_is_numpys_and_scaling_keeps_it(seed, size, signs, mags, length):
     """Random symmetric matrices ``Q diag(lambda) Q^T`` with ``0.1 <= |lambda| <= 100`` (well
-    away from singular): the arb ``L D L^T`` inertia, when decided, is the count of numpy's
+    away from singular): the arb ``L D L^T`` inertia is proved and is the count of numpy's
     eigenvalue signs; :func:`scaled_stiffness` (a congruence) keeps it."""
     rng = np.random.default_rng(seed)
     Q, _ = np.linalg.qr(rng.standard_normal((size, size)))
@@ -427,14 +461,14 @@ def test_ldl_inertia_is_numpys_and_scaling_keeps_it(seed, size, signs, mags, len
     K = (K + K.T) / 2
     neg = int((np.linalg.eigvalsh(K) < 0).sum())
     inertia = ldl_inertia(K)
-    if inertia.decided:
-        assert (inertia.negative, inertia.positive) == (neg, size - neg)
+    # the floats are exact balls; a pivot ball holds zero only where the pivot is 0
+    assert inertia.decided and inertia.evidence == "proved"
+    assert (inertia.negative, inertia.positive) == (neg, size - neg)
     if size == 6:
         Ks = scaled_stiffness(K, length)
         assert int((np.linalg.eigvalsh((Ks + Ks.T) / 2) < 0).sum()) == neg
         scaled = ldl_inertia(Ks)
-        if scaled.decided:
-            assert scaled.negative == neg
+        assert scaled.decided and scaled.negative == neg
 
 
 def test_energy_terms_add_up(reference_fk):
@@ -447,3 +481,30 @@ def test_energy_terms_add_up(reference_fk):
                       rtol=1e-14)
     assert np.isclose(e.platform, ROBOT.weight * q[2], rtol=1e-14)
     assert np.allclose(e.Fx, Fx, rtol=1e-8) and np.allclose(e.Fz, Fz, rtol=1e-8, atol=1e-6)
+
+
+def test_printed_energy_has_the_end_force_as_its_gradient():
+    """The derivation's envelope identity on the printed expressions (``derivations/``,
+    :func:`sagedu.model.cable_energy_expressions`): at fixed ``L0``, ``dU = Fx dx + Fz dz``
+    with ``(x, z)`` of eq. 2, i.e. ``dU/dF = (dx/dF)^T F``, by SymPy's derivatives at 50
+    digits at slack, taut and downward-pulling cables; and the printed form is what
+    :func:`cable_energy` evaluates."""
+    import sympy as sp
+
+    from sagedu.model import cable_energy_expressions, irvine_expressions
+
+    Fx, Fz, L0, EA, w = sp.symbols("F_x F_z L_0 EA w", positive=True)
+    U = sum(cable_energy_expressions(Fx, Fz, L0, EA, w))
+    x, z = irvine_expressions(Fx, Fz, L0, EA, w)
+    for vals in ((100, 50, 10, 10**6, sp.Rational(981, 1000)),
+                 (3, -40, 7, 10**5, 5), (2000, 3, 9, 10**7, 4)):
+        at = dict(zip((Fx, Fz, L0, EA, w), vals, strict=True))
+        for F in (Fx, Fz):
+            lhs = sp.diff(U, F).evalf(50, subs=at)
+            rhs = (Fx * sp.diff(x, F) + Fz * sp.diff(z, F)).evalf(50, subs=at)
+            assert abs(lhs - rhs) < 1e-40 * (1 + abs(lhs)), (vals, F)
+        with mpmath.workdps(40):
+            mp = [mpmath.mpf(sp.Rational(v).p) / sp.Rational(v).q for v in vals]
+            e, g = cable_energy(*mp, mpmath.mpf(1))  # g = 1: the last value is w
+            total = sp.Float(str(e + g), 40)
+        assert abs(total - U.evalf(45, subs=at)) < 1e-30 * (1 + abs(total))

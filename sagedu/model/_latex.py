@@ -191,14 +191,16 @@ def sections() -> list[Section]:
     -------
     list of Section
         Eq. 2, its partials, the nine rows of a cable (eq. 2-4), the blocks of eq. 6 in both
-        parameterisations, and the assembly of ``J_IK`` and ``J_FK`` (eq. 7).
+        parameterisations, the assembly of ``J_IK`` and ``J_FK`` (eq. 7), the potential energy
+        at fixed ``L0`` (its gradient ``E_s``, its Hessian ``K``) and the stiffness as a Schur
+        complement of ``J_FK``'s blocks with its determinant.
 
     Examples
     --------
     Derives every block (a few seconds):
 
     >>> [len(sec.equations) for sec in sections()]  # doctest: +SKIP
-    [2, 6, 9, 11, 11, 8]
+    [2, 6, 9, 11, 11, 8, 6, 5]
     """
     import sympy as sp
 
@@ -239,7 +241,80 @@ def sections() -> list[Section]:
         "$CB_i$ turn with the platform.",
         [("", ASSEMBLY_IK), ("", ASSEMBLY_FK), *PER_CABLE_ASSEMBLY,
          (r"\text{eq. 7 as printed}", ASSEMBLY_FK_PRINTED)]))
+    out += _stability_sections()
     return out
+
+
+#: The stiffness as a Schur complement of ``J_FK``'s blocks and its determinant
+#: (:mod:`sagedu.model`'s stiffness module derives them).
+_STIFFNESS_EQUATIONS = [
+    (r"\mathbf{J}_{\mathrm{FK}}",
+     r"\begin{pmatrix} \mathbf{B}_c & \mathbf{C}_c \\ \mathbf{B}^s & \mathbf{C}^s "
+     r"\end{pmatrix}, \quad \mathbf{B}_c = \frac{\partial E_c}{\partial \mathbf{W}}, \ "
+     r"\mathbf{C}_c = \frac{\partial E_c}{\partial \mathbf{c}}, \ "
+     r"\mathbf{B}^s = \frac{\partial E_s}{\partial \mathbf{W}}, \ "
+     r"\mathbf{C}^s = \frac{\partial E_s}{\partial \mathbf{c}}"),
+    (r"\mathbf{K}", r"\frac{d E_s}{d \mathbf{W}}\Big|_{\mathbf{C}_c d\mathbf{c} = "
+     r"-\mathbf{B}_c d\mathbf{W}} = \mathbf{B}^s - \mathbf{C}^s \mathbf{C}_c^{-1} "
+     r"\mathbf{B}_c"),
+    (r"\det \mathbf{J}_{\mathrm{FK}}", r"\det \mathbf{C}_c \, \det \mathbf{K}"),
+    (r"\det \mathbf{C}_c", r"(-1)^{n(n-1)/2} \prod_{i=1}^n (-\rho_i) \det "
+     r"\frac{\partial (x_i, z_i)}{\partial (F_{x_i}, F_{z_i})}"),
+    (r"\operatorname{sign} \det \mathbf{J}_{\mathrm{FK}}",
+     r"(-1)^{n(n+1)/2} \, (-1)^{\operatorname{index} \mathbf{K}}"),
+]
+
+#: The potential energy of a pose at fixed ``L0``, its gradient and Hessian
+#: (:mod:`sagedu.model`'s energy module states and proves them).
+_ENERGY_EQUATIONS = [
+    (r"dU_i", r"F_{x_i} \, dx_i + F_{z_i} \, dz_i \quad (L_{0_i} \text{ fixed})"),
+    (r"V", r"\sum_{i=1}^n \left(U_{e,i} + U_{g,i} + w_i L_{0_i} z_{A_i}\right) + m g z_C"),
+    (r"\frac{\partial V}{\partial \mathbf{W}}",
+     r"\sum_{i=1}^n \begin{pmatrix} \mathbf{f}_i \\ CB_i \times \mathbf{f}_i "
+     r"\end{pmatrix} + \begin{pmatrix} m g \, \mathbf{e}_z \\ \mathbf{0} \end{pmatrix} "
+     r"= E_s"),
+    (r"\frac{\partial^2 V}{\partial \mathbf{W}^2}\Big|_{E_s = 0}", r"\mathbf{K}"),
+]
+
+
+def _stability_sections() -> list[Section]:
+    import sagedu.model._symbolic as symbolic
+
+    U_e, U_g = symbolic.cable_energy_expressions()
+    energy = Section(
+        r"The potential energy at fixed $L_0$",
+        r"\texttt{sagedu.model.cable\_energy\_expressions()}: cable $i$'s elastic energy "
+        r"$U_e = \int_0^{L_0} T^2 / (2 EA) \, ds$ and gravitational energy "
+        r"$U_g = \int_0^{L_0} w z \, ds$ (from the anchor's height), with "
+        r"$T = \sqrt{F_x^2 + V^2}$, $V(s) = F_z - w (L_0 - s)$, integrated in closed form "
+        r"(\texttt{sagedu.model.cable\_energy} evaluates them without the terms of size "
+        r"$T^2/w$). At fixed $L_0$ the energy's change is the work of the end force (the "
+        r"cable's interior is at its own equilibrium), so the potential energy $V$ of the "
+        r"pose, each cable solving its end-force problem, has the static rows $E_s$ (eq. 4, "
+        r"force and moment about $C$ of $\mathbf{f}_i = (F_{x_i} \cos \alpha_i, F_{x_i} "
+        r"\sin \alpha_i, F_{z_i})$) as its gradient in the twist $\mathbf{W}$ at every "
+        r"pose: the FK equations are its stationarity conditions. Its Hessian at an "
+        r"equilibrium is the stiffness $\mathbf{K}$; the equilibrium is stable when "
+        r"$\mathbf{K}$ is positive definite (\texttt{sagedu.model.potential\_energy}, "
+        r"\texttt{energy\_gradient}).",
+        [("U_e", latex(U_e)), ("U_g", latex(U_g)), *_ENERGY_EQUATIONS])
+    stiffness = Section(
+        r"The stiffness: a Schur complement of $\mathbf{J}_{\mathrm{FK}}$",
+        r"\texttt{sagedu.model.stiffness}: the FK unknowns split into the twist "
+        r"$\mathbf{W}$ and the cables' $\mathbf{c} = (F_x, F_z, \alpha)$, the equations into "
+        r"the cables' $E_c = (E_I, E_\alpha)$ and the statics $E_s$. A displacement with the "
+        r"cables following their own equations changes $E_s$ by $\mathbf{K} \, d\mathbf{W}$; "
+        r"$E_s$ is minus the wrench on the platform, so $-\mathbf{K} \, d\mathbf{W}$ is the "
+        r"restoring wrench. Schur's determinant formula gives $\det \mathbf{J}_{\mathrm{FK}}$; "
+        r"$\mathbf{C}_c$ is block diagonal by cable (in each cable's own order), with the "
+        r"Irvine flexibility (positive definite for $F_x > 0$) and $-\rho_i$, minus the "
+        r"horizontal distance from anchor to attachment; the interleaved rows "
+        r"$x_1, z_1, x_2, \dots$ against the columns $F_{x_1} \dots F_{x_n}, F_{z_1} \dots$ "
+        r"of \texttt{FK\_LAYOUT} add the sign $(-1)^{n(n-1)/2}$. So the sign of "
+        r"$\det \mathbf{J}_{\mathrm{FK}}$ is the parity of the index (the number of negative "
+        r"eigenvalues of $\mathbf{K}$) and no more.",
+        list(_STIFFNESS_EQUATIONS))
+    return [energy, stiffness]
 
 
 def document(secs: list[Section] | None = None) -> str:
@@ -275,7 +350,8 @@ def document(secs: list[Section] | None = None) -> str:
         r"\usepackage[a4paper,landscape,margin=1.5cm]{geometry}",
         r"\usepackage{amsmath,amssymb}",
         r"\allowdisplaybreaks",
-        r"\title{sagedu: the Irvine cable and the blocks of eq.~6--7}",
+        r"\title{sagedu: the Irvine cable, the blocks of eq.~6--7, the energy and the "
+        r"stiffness}",
         r"\date{}",
         r"\begin{document}",
         r"\maketitle",

@@ -26,13 +26,23 @@ Determinants: by the Schur determinant formula
 
     det J_FK = det C_c * det K.
 
-``C_c`` is block diagonal by cable (cable i's three unknowns enter only its three equations):
-``det C_c = prod_i det(d(x, z)/d(Fx, Fz))_i * (dE_alpha/dalpha)_i``. The first factor is the
-Jacobian determinant of the Irvine map (eq. 2), positive for ``Fx > 0`` (the end-force problem
-is well posed); the second is ``-rho_i``, minus the horizontal distance from the anchor to the
-attachment. So ``sign det J_FK = (-1)^n sign det K = (-1)^n (-1)^index``: the sign of
-``det J_FK`` carries the parity of the number of negative stiffness eigenvalues, and nothing
-more; the index itself needs ``K``.
+``C_c`` is block diagonal by cable once each cable's rows ``(E_I,x, E_I,z, E_alpha)`` and
+columns ``(Fx, Fz, alpha)`` are taken together (cable i's three unknowns enter only its three
+equations; ``dE_I/dalpha = -E_alpha = 0`` at a solution): ``det`` of cable i's block is
+``det(d(x, z)/d(Fx, Fz))_i * (dE_alpha/dalpha)_i``. The first factor is the Jacobian
+determinant of the Irvine map (eq. 2), positive for ``Fx > 0`` (the end-force problem is well
+posed); the second is ``-rho_i``, minus the horizontal distance from the anchor to the
+attachment. In :data:`sagedu.model.FK_LAYOUT`'s order (rows ``x_1, z_1, x_2, z_2, ...``
+interleaved, columns one block of n per quantity ``Fx``, then ``Fz``) the two orders differ by
+a perfect shuffle of the ``2n`` Irvine columns, of sign ``(-1)^(n(n-1)/2)``; so
+
+    sign det C_c = (-1)^n (-1)^(n(n-1)/2) = (-1)^(n(n+1)/2),
+    sign det J_FK = (-1)^(n(n+1)/2) (-1)^index
+
+(``(-1)^n (-1)^index`` for COGIRO's 8 cables, ``-(-1)^index`` for 6; the pose columns instead
+of the twist multiply ``det J_FK`` by ``cos(pitch) > 0``). The sign of ``det J_FK`` carries
+the parity of the number of negative stiffness eigenvalues, and nothing more; the index itself
+needs ``K``.
 
 Everything here is generic over the backends (float64, mpmath, arb): the Jacobian comes from
 the one SymPy source (:mod:`sagedu.model`), the Schur complement from the backend's linear

@@ -47,6 +47,7 @@ __all__ = [
     "VARS_W",
     "VARS_TB",
     "irvine_expressions",
+    "cable_energy_expressions",
     "irvine_stable_expressions",
     "irvine_delta_classes",
     "stable_form",
@@ -275,6 +276,49 @@ def irvine_delta_classes() -> tuple[Any, Any]:
     IrvineDelta(0, 1, -1, F_x, u, d)
     """
     return _delta_classes()
+
+
+def cable_energy_expressions(Fx: Any = None, Fz: Any = None, L0: Any = None, EA: Any = None,
+                             w: Any = None) -> tuple[Any, Any]:
+    """One cable's elastic and gravitational energy as SymPy expressions ``(U_e, U_g)``.
+
+    The integrals ``int T^2/(2 EA) ds`` and ``int w z(s) ds`` over the unstretched length,
+    ``z`` from the anchor, integrated in closed form (:mod:`sagedu.model`'s energy module
+    derives them); this is the form a reader sees, with the antiderivative's terms of size
+    ``T^2/w``. :func:`sagedu.model.cable_energy` evaluates the same functions rewritten
+    without those terms. At fixed ``L0`` they satisfy ``dU = Fx dx + Fz dz`` (the energy's
+    gradient with respect to the end is the end force; ``tests/test_stability.py`` checks it
+    on these expressions).
+
+    Parameters
+    ----------
+    Fx, Fz, L0, EA, w : SymPy expressions or numbers, optional
+        What to put in place of the symbols (each defaults to its symbol).
+
+    Returns
+    -------
+    U_e, U_g : SymPy expressions
+
+    Examples
+    --------
+    The printed form and :func:`sagedu.model.cable_energy` agree:
+
+    >>> from sagedu.model import cable_energy
+    >>> Ue, Ug = cable_energy_expressions(3, 2, 4, 10**4, 0.5)
+    >>> e, g = cable_energy(3.0, 2.0, 4.0, 1e4, 0.5, g=1.0)
+    >>> bool(abs(float(Ue) - e) < 1e-14 and abs(float(Ug) - g) < 1e-13)
+    True
+    """
+    import sympy as sp
+
+    Fx, Fz, L0, EA, w = _cable_arguments(Fx, Fz, L0, EA, w)
+    v = Fz - w * L0
+    r1, r2 = sp.sqrt(Fx**2 + Fz**2), sp.sqrt(Fx**2 + v**2)
+    U_e = L0 / (2 * EA) * (Fx**2 + (Fz**2 + Fz * v + v**2) / 3)
+    U_g = (w * L0**2 / (6 * EA) * (Fz + 2 * v)
+           + (Fz * (r1 - r2) - (Fz * r1 - v * r2) / 2
+              + Fx**2 * (sp.asinh(Fz / Fx) - sp.asinh(v / Fx)) / 2) / w)
+    return U_e, U_g
 
 
 def irvine_stable_expressions(Fx: Any = None, Fz: Any = None, L0: Any = None, EA: Any = None,
