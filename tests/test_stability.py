@@ -379,15 +379,19 @@ def test_moorpy_gives_the_same_stiffness_and_indices(cogiro_solutions, monkeypat
 # ------------------------------------------------------------------ the fold
 
 
+DISTANCES = ("1e-4", "1e-5", "1e-6", "1e-7", "1e-8")
+
+
 def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
     """At the fold of COGIRO's reference branch (section IV, ``L0_1* = 3.6948`` m, the
     short study's first fold) the smallest scaled eigenvalue of ``K`` is ``c sqrt(d)`` with
     ``d = L0_1 - L0_1*``, on the branch before the fold (stable) and on its partner after
-    the turn (index 1): a saddle-node. Points on both sides from the fold point and its null
-    vector ``v``: the FK equations with ``L0_1`` free and ``v . (u - u*) = t`` (30 digits,
-    ``t = +-1e-3, 1e-4, 1e-5``, so ``d`` from about 1e-4 m down to 1e-8 m); the log-log
-    slope of ``|lambda_min|`` against ``d`` is 0.5 within 0.02 (the next term of the
-    expansion is ``O(sqrt(d))`` relative)."""
+    the turn (index 1): a saddle-node. Points on both sides from the fold point ``u*`` and
+    its null vector ``v``: the FK equations with ``L0_1`` free and ``v . (u - u*) = t`` (30
+    digits), ``t`` chosen for ``d = 1e-4, ..., 1e-8`` m from ``d ~ a t^2``. The log-log slope
+    of ``|lambda_min|`` against ``d`` is 0.5 within 0.005 (measured 0.4989 and 0.5011: the
+    next term of the expansion is ``O(sqrt(d))`` relative). At the fold itself ``K`` is
+    singular with the pose part of ``v`` as its null vector."""
     study = cogiro_fk_study(short=True, cache=False)
     fold = study.ends[0].fold
     assert abs(float(fold.value) - 3.6948) < 1e-4
@@ -400,21 +404,29 @@ def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
         vn = v / mpmath.norm(list(v))
         row = [*vn, 0]
         size = 1 + max(abs(x) for x in y0)
+
+        def bordered(t):
+            # the FK equations with L0_1 free, and vn . (u - u*) = t
+            y = y0.copy()
+            y[:m] = y0[:m] + t * vn
+            for _ in range(20):
+                F = [*aug.residual(y, None), vn.dot(y[:m] - y0[:m]) - t]
+                A = mpmath.matrix([*np.asarray(aug.jacobian(y, None)).tolist(), row])
+                dy = mpmath.lu_solve(A, mpmath.matrix(F))
+                y = y - np.array(list(dy), dtype=object)
+                if max(abs(x) for x in dy) < mpmath.mpf(10) ** -22 * size:
+                    return y
+            raise AssertionError("Newton on the bordered FK system did not converge")
+
+        # L0_1 - L0_1* = a t^2 + O(t^3) along the branch: a from one small step, then the
+        # steps that give the distances wanted
+        t0 = mpmath.mpf("1e-3")
+        a = (bordered(t0)[-1] - y0[-1]) / t0**2
         slopes, signs = [], []
         for side in (1, -1):
             pts = []
-            for t in (mpmath.mpf("1e-3"), mpmath.mpf("1e-4"), mpmath.mpf("1e-5")):
-                y = y0.copy()
-                y[:m] = y0[:m] + side * t * vn
-                for _ in range(12):
-                    F = [*aug.residual(y, None), vn.dot(y[:m] - y0[:m]) - side * t]
-                    A = mpmath.matrix([*np.asarray(aug.jacobian(y, None)).tolist(), row])
-                    dy = mpmath.lu_solve(A, mpmath.matrix(F))
-                    y = y - np.array(list(dy), dtype=object)
-                    if max(abs(x) for x in dy) < mpmath.mpf(10) ** -22 * size:
-                        break
-                else:
-                    raise AssertionError("Newton on the bordered FK system did not converge")
+            for want in DISTANCES:
+                y = bordered(side * mpmath.sqrt(mpmath.mpf(want) / a))
                 q, L0, Fx, Fz, alpha = aug.unpack(y)
                 K = scaled_stiffness(stiffness(ROBOT, L0, q, Fx, Fz, alpha), length)
                 Kf = np.array(K.tolist(), dtype=float)
@@ -425,7 +437,7 @@ def test_smallest_eigenvalue_goes_as_sqrt_distance_at_the_fold():
             assert (d > 0).all()  # the two branches live above the fold
             slopes.append(np.polyfit(np.log(d), np.log(np.abs(lam)), 1)[0])
             signs.append(np.sign(lam))
-    assert all(abs(s - 0.5) < 0.02 for s in slopes), slopes
+    assert all(abs(s - 0.5) < 0.005 for s in slopes), slopes
     # at the fold itself K is singular and its null vector is the pose part of J_FK's
     # (as a twist: W = (dC, E(q) d(angles)))
     with mpmath.workdps(30):

@@ -181,7 +181,7 @@ def _cable_energy(bk: Backend, H, u, L0, EA, mu, g):
     elastic = L0 / (2 * EA) * (H * H + (u * u + v * v + s * s) / 6)
     x, _ = irvine_unchecked(bk, H, u, L0, EA, mu, g)
     stretch = wL0 * L0 / EA * (u + 2 * v) / 6
-    # rs >= r1 - r2 + 2 r2 > w L0 > 0: no division by zero
+    # rs = r1 + r2 >= |u| + |v| >= u - v = w L0 > 0: no division by zero
     chain = L0 / (4 * rs) * (4 * u * s - rs * rs - s * s) + H * (x - H * L0 / EA) / 2
     return elastic, stretch + chain
 
