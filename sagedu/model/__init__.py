@@ -27,6 +27,15 @@ from sagedu.model._codegen import (
     compiled_module,
 )
 from sagedu.model._constants import G
+from sagedu.model._energy import (
+    PotentialEnergy,
+    cable_energy,
+    energy_gradient,
+    energy_terms,
+    forces_at_pose,
+    potential_energy,
+    twist_rotation,
+)
 from sagedu.model._geometry import (
     RobotGeometry,
     TangentLines,
@@ -91,6 +100,7 @@ from sagedu.model._symbolic import (
     VARS_W,
     VARS_X,
     DerivativeKernel,
+    cable_energy_expressions,
     cable_residual_TB,
     cable_residual_W,
     cable_residual_X,
@@ -171,6 +181,7 @@ __all__ = [
     "VARS_W",
     "VARS_TB",
     "irvine_expressions",
+    "cable_energy_expressions",
     "irvine_stable_expressions",
     "irvine_delta_classes",
     "stable_form",
@@ -187,4 +198,11 @@ __all__ = [
     "rotation_length",
     "scaled_stiffness",
     "solve_matrix",
+    "cable_energy",
+    "PotentialEnergy",
+    "potential_energy",
+    "energy_terms",
+    "energy_gradient",
+    "forces_at_pose",
+    "twist_rotation",
 ]
