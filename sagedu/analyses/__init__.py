@@ -38,8 +38,11 @@ from sagedu.analyses._cross_sections import (
     cross_section,
     cross_sections,
     crossings_parity,
+    curve_pieces,
+    curve_record,
     fold_curve_at,
     grid_section,
+    insert_event_points,
     length_curve_at,
     point_dets,
 )
@@ -129,6 +132,16 @@ from sagedu.analyses._stability import (
     Stability,
     stability,
     stability_at,
+)
+from sagedu.analyses._stability_curves import (
+    StableRegions,
+    ik_stability,
+    stability_across,
+    stability_curve_at,
+    stability_seeds,
+    stable_cross_section,
+    stable_regions,
+    trace_stability_curves,
 )
 from sagedu.analyses._tension import (
     min_tension_ik,
@@ -235,4 +248,15 @@ __all__ = [
     "stability",
     "stability_at",
     "STABILITY_BITS",
+    "stability_curve_at",
+    "stability_seeds",
+    "stability_across",
+    "trace_stability_curves",
+    "StableRegions",
+    "stable_regions",
+    "stable_cross_section",
+    "curve_record",
+    "insert_event_points",
+    "curve_pieces",
+    "ik_stability",
 ]

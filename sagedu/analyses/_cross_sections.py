@@ -50,7 +50,7 @@ from sagedu.systems._system import System
 
 __all__ = ["point_dets", "fold_curve_at", "length_curve_at", "crossings_parity",
            "CrossSection", "cross_section", "GridSection", "grid_section", "cross_sections",
-           "classify_curve"]
+           "classify_curve", "curve_record", "insert_event_points", "curve_pieces"]
 
 
 def point_dets(full: System, u: Any) -> dict:
@@ -203,8 +203,11 @@ def length_curve_at(robot: Robot, plane: Plane, state: dict, cable: int, max_len
     return lc, w
 
 
-def _curve_record(kind, cable, cs, plane, w, closed, stopped, max_length, seconds) -> Curve:
-    """A :class:`Curve` with its per-point diagnostics and events."""
+def curve_record(kind: str, cable: int | None, cs: Any, plane: Plane, w: Any, closed: bool,
+                 stopped: tuple, max_length: float | None, seconds: float) -> Curve:
+    """A :class:`sagedu.continuation.Curve` of a cross-section (``kind`` ``"sing"``,
+    ``"length"`` or ``"stability"``) with its per-point diagnostics (residuals,
+    :func:`point_dets`, rest lengths) and its events (sign changes, length limits located)."""
     robot = cs.aug.robot
     full = full_system(robot, cs.aug.q)
     res, L0s = [], []
@@ -235,7 +238,7 @@ def _find_events(curve: Curve, max_length):
             if curve.kind == "length" and curve.cable is not None and i == curve.cable - 1:
                 continue
             g = curve.L0[:, i] - max_length
-            # points already on the limit (inserted by _insert_event_points) are events
+            # points already on the limit (inserted by insert_event_points) are events
             for k in np.nonzero(np.abs(g) <= 1e-12 * max_length)[0]:
                 ev.append(CurveEvent("length_limit", int(k), i + 1, tuple(
                     float(v) for v in curve.w[k, :2]), True,
@@ -251,7 +254,9 @@ def _find_events(curve: Curve, max_length):
     names = {"det_J": ("det_J_sign", "det J changes sign: a parallel-robot singularity"),
              "det_J_FK": ("det_J_FK_sign", "det J_FK changes sign: J_FK singular between "
                           "these points")}
-    if curve.kind == "length":
+    if curve.kind == "stability":
+        del names["det_J_FK"]  # zero along the curve: its sign is noise
+    if curve.kind in ("length", "stability"):
         names["det_J_IK"] = ("branch_change", "det J_IK changes sign: the curve crosses a "
                              "fold, from one branch to the other")
     for key, (kind, note) in names.items():
@@ -371,6 +376,13 @@ class CrossSection:
     seconds : float
     partial : bool
         Interrupted: the curves traced so far.
+    stability : StableRegions or None
+        The stable workspace (:func:`sagedu.analyses.stable_cross_section`): the regions of
+        each branch between its curves, each with the stability verdict at a sample point.
+        Its curves are ``kind = "stability"`` (``det K = 0`` on a branch); their pieces carry
+        ``"indices"``, the index of ``K`` on the two sides.
+    stability_seconds : float
+        The time of the stability curves and regions.
     evidence : str
         ``"numerical"`` (float traces; each certified sample point is ``"proved"``,
         :meth:`sagedu.continuation.Curve.sample_evidence`).
@@ -386,16 +398,23 @@ class CrossSection:
     seeds: int = 0
     seconds: float = 0.0
     partial: bool = False
+    stability: Any = None
+    stability_seconds: float = 0.0
 
     @property
     def evidence(self) -> Evidence:
         """``"numerical"``: the curves are float pseudo-arclength traces."""
         return NUMERICAL
 
-    def polylines(self, branch: str, active_only: bool = True) -> list[np.ndarray]:
-        """The pieces bounding ``branch`` (``"+"`` or ``"-"``; fold pieces count for both)."""
+    def polylines(self, branch: str, active_only: bool = True,
+                  kinds: tuple = ("sing", "length")) -> list[np.ndarray]:
+        """The pieces bounding ``branch`` (``"+"`` or ``"-"``; fold pieces count for both),
+        of the curves of ``kinds`` (the stability curves do not bound a region: give
+        ``("stability",)`` for them)."""
         out = []
         for p in self.pieces:
+            if self.curves[p["curve"]].kind not in kinds:
+                continue
             if (branch in p["branch"]) and (p["active"] or not active_only):
                 out.append(self.curves[p["curve"]].points[p["start"]:p["stop"] + 1])
         return out
@@ -425,17 +444,22 @@ class CrossSection:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready (the CLI's ``--json``): ``curves`` (one entry per piece: ``kind``,
-        ``cable``, ``branch``, ``active``, ``points``), ``traced`` (per curve, its events and
-        certified sample, :meth:`sagedu.continuation.Curve.to_dict`), ``evidence``."""
+        """JSON-ready (the CLI's ``--json``): ``curves`` (one entry per piece: ``kind``
+        (``"sing"``, ``"length"``, ``"stability"``), ``cable``, ``branch``, ``active``,
+        ``points``; ``indices`` on a stability piece), ``traced`` (per curve, its events and
+        certified sample, :meth:`sagedu.continuation.Curve.to_dict`), ``evidence``; with the
+        stable workspace, ``stability`` (:meth:`sagedu.analyses.StableRegions.to_dict`, the
+        number of stability curves and their time)."""
         c1, c2 = self.plane.coords
         curves = []
         for p in self.pieces:
             c = self.curves[p["curve"]]
             pts = c.points[p["start"]:p["stop"] + 1]
-            curves.append({"kind": c.kind, "cable": c.cable, "branch": p["branch"],
-                           "active": bool(p["active"]), "curve": p["curve"],
-                           "points": pts.tolist()})
+            entry = {"kind": c.kind, "cable": c.cable, "branch": p["branch"],
+                     "active": bool(p["active"]), "curve": p["curve"], "points": pts.tolist()}
+            if "indices" in p:
+                entry["indices"] = p["indices"]  # of K on the two sides (float64)
+            curves.append(entry)
         traced = [{"curve": k, **c.to_dict(points=False)} for k, c in enumerate(self.curves)]
         return {"robot": self.robot.name, "plane": {"fixed": self.plane.fixed,
                                                     "value": self.plane.value,
@@ -443,7 +467,11 @@ class CrossSection:
                 "box": list(self.box), "max_length": self.max_length, "curves": curves,
                 "traced": traced, "reference": {"point": list(self.reference["point"]),
                                                 "members": self.reference["members"]},
-                "seconds": self.seconds, "partial": self.partial, "evidence": self.evidence}
+                "seconds": self.seconds, "partial": self.partial, "evidence": self.evidence,
+                **({} if self.stability is None else {
+                    "stability": {**self.stability.to_dict(),
+                                  "curves": sum(c.kind == "stability" for c in self.curves),
+                                  "seconds": self.stability_seconds}})}
 
 
 def _reference(robot, plane, point, max_length, seed):
@@ -510,7 +538,7 @@ def _duplicate(curves, kind, cable, w) -> bool:
     return False
 
 
-def _insert_event_points(curve: Curve, max_length):
+def insert_event_points(curve: Curve, max_length: float | None) -> Curve:
     """Insert the located length-limit points into the curve (they lie on it), so that its
     pieces end exactly there."""
     extra = [(e.index, e.w) for e in curve.events if e.kind == "length_limit" and e.located
@@ -520,11 +548,11 @@ def _insert_event_points(curve: Curve, max_length):
     w = list(curve.w)
     for k, wk in sorted(extra, key=lambda t: -t[0]):
         w.insert(k, wk)
-    return _curve_record(curve.kind, curve.cable, curve.system, curve.plane, np.array(w),
+    return curve_record(curve.kind, curve.cable, curve.system, curve.plane, np.array(w),
                          curve.closed, curve.stopped, max_length, curve.seconds)
 
 
-def _pieces(k: int, curve: Curve, max_length) -> list[dict]:
+def curve_pieces(k: int, curve: Curve, max_length: float | None) -> list[dict]:
     """Split a curve where its branch or its within-limits status changes (segment labels
     from the averages of their ends)."""
     m = len(curve.w)
@@ -674,9 +702,9 @@ def cross_section(robot: Robot, plane: Plane | str, box: Any,
             t1 = time.perf_counter()
             W, closed, stopped = trace_curve(cs, w, box, h=h, h_max=h_max,
                                              chord_tol=chord_tol)
-            curve = _curve_record(kind, ccable, cs, plane, W, closed, stopped, max_length,
+            curve = curve_record(kind, ccable, cs, plane, W, closed, stopped, max_length,
                                   time.perf_counter() - t1)
-            curve = _insert_event_points(curve, max_length)
+            curve = insert_event_points(curve, max_length)
             if certify_count:
                 curve.certify_sample(certify_count)
             if classify_count:
@@ -687,12 +715,12 @@ def cross_section(robot: Robot, plane: Plane | str, box: Any,
                     seeds.append(("length", e.cable - 1, curve.state(e.index), 1))
     except KeyboardInterrupt as exc:
         for k, c in enumerate(curves):
-            pieces += _pieces(k, c, max_length)
+            pieces += curve_pieces(k, c, max_length)
         raise Interrupted(CrossSection(robot, plane, box, max_length, curves, pieces, ref,
                                        examined, time.perf_counter() - t0, True),
                           "cross-section") from exc
     for k, c in enumerate(curves):
-        pieces += _pieces(k, c, max_length)
+        pieces += curve_pieces(k, c, max_length)
     return CrossSection(robot, plane, box, max_length, curves, pieces, ref, examined,
                         time.perf_counter() - t0)
 

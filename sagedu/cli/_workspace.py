@@ -24,15 +24,30 @@ __all__ = ["add"]
 def _workspace(args: argparse.Namespace) -> int:
     """``sagedu workspace``: the boundary curves of a cross-section (Fig. 4 right)."""
     from sagedu.analyses._cross_sections import cross_section
+    from sagedu.analyses._stability_curves import stable_cross_section
     from sagedu.model.robots import load
     from sagedu.systems._augmented import Plane
 
     robot = load(args.robot)
     plane = Plane.parse(args.plane)
     limit = math.inf if args.no_limit else (args.max_length or robot.max_length)
-    return reported(args, "sagedu workspace", _workspace_report, lambda status: cross_section(
-        robot, plane, args.box, limit, reference=args.reference, scan=args.scan,
-        seed=args.seed, progress=status))
+    if args.no_stability:
+        return reported(args, "sagedu workspace", _workspace_report,
+                        lambda status: cross_section(
+                            robot, plane, args.box, limit, reference=args.reference,
+                            scan=args.scan, seed=args.seed, progress=status))
+    return reported(args, "sagedu workspace", _workspace_report,
+                    lambda status: stable_cross_section(
+                        robot, plane, args.box, limit, reference=args.reference,
+                        scan=args.scan, seed=args.seed, progress=status))
+
+
+def _curve_name(c: Any, max_length: float | None) -> str:
+    if c.kind == "sing":
+        return "sing"
+    if c.kind == "stability":
+        return "stability (det K = 0)"
+    return f"L0_{c.cable} = {max_length:g}"
 
 
 def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
@@ -47,7 +62,7 @@ def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
           f"limit {'none' if cx.max_length is None else f'{cx.max_length:g} m'}: "
           f"{len(cx.curves)} curve(s), {cx.seconds:.1f} s")
     for k, c in enumerate(cx.curves):
-        name = "sing" if c.kind == "sing" else f"L0_{c.cable} = {cx.max_length:g}"
+        name = _curve_name(c, cx.max_length)
         certs = c.certificates.values()
         ev = getattr(c, "evidence", None)
         print(f"curve {k}: {name}, {len(c.w)} points, max residual "
@@ -60,20 +75,39 @@ def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
     for p in cx.pieces:
         c = cx.curves[p["curve"]]
         P = c.points[p["start"]:p["stop"] + 1]
-        print(f"piece of curve {p['curve']}: branch {p['branch']}, "
-              f"{'bounds the region' if p['active'] else 'outside the limits'}, from "
+        if c.kind == "stability":
+            ix = p.get("indices", [None, None])
+            role = (f"det K = 0, index {ix[0]} on one side and {ix[1]} on the other "
+                    "(float64)" + ("" if p["active"] else ", outside the limits"))
+        else:
+            role = "bounds the region" if p["active"] else "outside the limits"
+        print(f"piece of curve {p['curve']}: branch {p['branch']}, {role}, from "
               f"({P[0, 0]:.6f}, {P[0, 1]:.6f}) to ({P[-1, 0]:.6f}, {P[-1, 1]:.6f})")
+    st = getattr(cx, "stability", None)
+    if st is not None:
+        count = sum(c.kind == "stability" for c in cx.curves)
+        print(f"stable workspace: {count} stability curve(s), {len(st.regions)} region(s) on a "
+              f"{len(st.a)} x {len(st.b)} grid, {cx.stability_seconds:.1f} s; "
+              f"{evidence_words(st.evidence)}")
+        for r in st.regions:
+            ix = ", ".join(str(v) for v in r["indices"]) or "-"
+            print(f"    branch {r['branch']} region {r['id']} ({r['size']} grid points): "
+                  f"{r['verdict']} (index {ix}) at ({r['sample'][0]:.6f}, "
+                  f"{r['sample'][1]:.6f}); {evidence_words(r['evidence'])}")
     return 0
 
 
 def add(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``workspace`` command."""
     ws = command(subparsers, "workspace",
-                 "trace a cross-section's singular and length-limit curves",
+                 "trace a cross-section's singular, length-limit and stability curves",
                  "Trace the curves that bound a cross-section of the workspace in a plane "
                  "(paper Fig. 4 right): fold curves (sing), where two IK branches meet, and "
-                 "length-limit curves L0_i = max_length, by pseudo-arclength, with events and "
-                 "a certified sample of points.", _workspace)
+                 "length-limit curves L0_i = max_length, and stability curves, where an IK "
+                 "branch's stiffness K becomes singular (det K = 0), by pseudo-arclength, "
+                 "with events and a certified sample of points; then the regions where each "
+                 "branch is stable (K positive definite, proved at a sample point per "
+                 "region).", _workspace)
     ws.add_argument("--plane", default="z=2", help="the fixed coordinate: x=V, y=V or z=V "
                                                    "(default z=2; orientation R = I)")
     ws.add_argument("--box", nargs=4, type=finite_arg, required=True,
@@ -84,7 +118,10 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                          "box's centre)")
     ws.add_argument("--scan", type=int, default=2,
                     help="scan lines across the box that seed more curves (default 2)")
+    ws.add_argument("--no-stability", action="store_true",
+                    help="skip the stability curves (det K = 0 on a branch) and the stable "
+                         "regions")
     add_length_limit(ws)
     add_seed(ws, "seed of the IK searches")
-    add_json(ws, ": curves (kind, cable, branch, active, points), traced (events, certified "
-                 "sample), reference")
+    add_json(ws, ": curves (kind sing/length/stability, cable, branch, active, points), "
+                 "traced (events, certified sample), reference, stability (regions)")

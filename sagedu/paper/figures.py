@@ -114,12 +114,17 @@ def figure_4(branches: list[Branch], path: str | Path | None = None) -> Figure:
     return _saved(fig, path)
 
 
-def figure_4_right(section: CrossSection, path: str | Path | None = None) -> Figure:
+def figure_4_right(section: CrossSection, path: str | Path | None = None,
+                   at_pose: list | None = None) -> Figure:
     """Paper Fig. 4 (right): the curves bounding the two branches' regions near the pose of
-    section III.A.2 (the *sing* curve, where they meet, and the length limits).
+    section III.A.2 (the *sing* curve, where they meet, and the length limits), with the
+    stable workspace: the stability curves (``det K = 0`` on a branch, dashed) and each
+    branch's stable regions shaded.
 
     ``section`` is the :class:`sagedu.analyses.CrossSection` of
-    :func:`sagedu.analyses.cross_section` (box :data:`sagedu.paper.MARIONET_SECTION_BOX`);
+    :func:`sagedu.analyses.stable_cross_section` (box
+    :data:`sagedu.paper.MARIONET_SECTION_BOX`); ``at_pose`` the IK solutions at the pose with
+    their branch and stability (:func:`sagedu.analyses.ik_stability`), written in the title;
     ``path`` and the result are those of :func:`figure_3`.
 
     Examples
@@ -131,11 +136,19 @@ def figure_4_right(section: CrossSection, path: str | Path | None = None) -> Fig
     from sagedu.paper._paper import MARIONET_POSE
     from sagedu.presentation.plots import plot_cross_section
 
-    fig, ax = plt.subplots(figsize=(6, 6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(6, 6.4), constrained_layout=True)
     plot_cross_section(ax, section, pose=MARIONET_POSE[:2])
-    ax.set_title(f"cross-section at z = {section.plane.value} m, L0 <= "
-                 f"{section.max_length:g} m\nbranches: sign of det J_IK; solid: the region's "
-                 "border", fontsize=9)
+    title = (f"cross-section at z = {section.plane.value} m, L0 <= {section.max_length:g} m\n"
+             "branches: sign of det J_IK; solid: the region's border")
+    if getattr(section, "stability", None) is not None:
+        count = sum(c.kind == "stability" for c in section.curves)
+        title += (f"; shaded: stable (K > 0);\n{count} stability curve(s) det K = 0 "
+                  "in the box")
+    if at_pose:
+        title += "\nat the star: " + ", ".join(
+            f"solution {k + 1} (branch {e['branch']}) {e['stability'].label()}"
+            for k, e in enumerate(at_pose)) + f" ({at_pose[0]['stability'].evidence})"
+    ax.set_title(title, fontsize=8)
     ax.legend(fontsize=7, loc="lower left")
     return _saved(fig, path)
 
@@ -288,12 +301,13 @@ def figures(out_dir: str | Path) -> list[Path]:
     figure_3(branches, paths[0])
     figure_4(branches, paths[1])
     import sagedu.model.robots as robots
-    from sagedu.analyses._cross_sections import cross_section
+    from sagedu.analyses._stability_curves import ik_stability, stable_cross_section
     from sagedu.paper._paper import MARIONET_POSE, MARIONET_SECTION_BOX
 
-    section = cross_section(robots.marionet_crane(), "z=2", MARIONET_SECTION_BOX,
-                            reference=MARIONET_POSE[:2], scan=1)
-    figure_4_right(section, paths[2])
+    robot = robots.marionet_crane()
+    section = stable_cross_section(robot, "z=2", MARIONET_SECTION_BOX,
+                                   reference=MARIONET_POSE[:2], scan=1)
+    figure_4_right(section, paths[2], ik_stability(robot, "z=2", MARIONET_POSE[:2]))
     study = cogiro_fk_singularities()
     k = figure_5_branch(study)
     figure_5(study, k, paths[3])

@@ -764,9 +764,12 @@ BRANCH_COLOURS = {"+-": "black", "+": "tab:blue", "-": "tab:red"}
 
 
 def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float] | None = None,
-                       inactive: bool = True) -> list[Line2D]:
+                       inactive: bool = True, shade: bool = True) -> list[Line2D]:
     """Draw a cross-section's curves (paper Fig. 4 right): the pieces that bound a branch's
-    region solid, the rest (beyond the limits) dotted.
+    region solid, the rest (beyond the limits) dotted, the stability curves (``det K = 0`` on
+    a branch) dashed; with the stable workspace (``section.stability``,
+    :func:`sagedu.analyses.stable_cross_section`), each branch's stable regions shaded in its
+    colour and its unstable ones hatched.
 
     Parameters
     ----------
@@ -776,6 +779,8 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
         A point to mark (the pose of section III.A.2).
     inactive : bool
         Draw the pieces outside the limits too.
+    shade : bool
+        Shade the stable regions (when the section has them).
 
     Returns
     -------
@@ -796,19 +801,24 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
     """
     lines: list[Line2D] = []
     labelled: set[str | None] = set()
+    regions = getattr(section, "stability", None)
+    if shade and regions is not None:
+        _shade_regions(ax, regions)
     for p in section.pieces:
         if not (p["active"] or inactive):
             continue
         c = section.curves[p["curve"]]
         P = c.points[p["start"]:p["stop"] + 1]
-        name = "sing" if c.kind == "sing" else f"$L_0^{c.cable}$ = {section.max_length:g}"
+        stab = c.kind == "stability"
+        name = ("sing" if c.kind == "sing" else "det K = 0" if stab
+                else f"$L_0^{c.cable}$ = {section.max_length:g}")
         label = f"{name} (branch {p['branch']})" if p["active"] else None
         if label in labelled:
             label = None
         labelled.add(label)
         (ln,) = ax.plot(P[:, 0], P[:, 1], color=BRANCH_COLOURS[p["branch"]],
-                        lw=1.8 if p["active"] else 0.7, ls="-" if p["active"] else ":",
-                        label=label)
+                        lw=(1.6 if stab else 1.8) if p["active"] else 0.7,
+                        ls=("--" if stab else "-") if p["active"] else ":", label=label)
         lines.append(ln)
         if p["active"] and len(P) > 1:
             m = len(P) // 2
@@ -819,6 +829,8 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
                               "alpha": 0.8})
     if pose is not None:
         ax.plot([pose[0]], [pose[1]], "k*", ms=9, label="pose of section III.A.2")
+    if regions is not None and not any(c.kind == "stability" for c in section.curves):
+        ax.plot([], [], ls="--", color="0.4", label="det K = 0: none in the box")
     a, b = section.plane.coords
     ax.set_xlim(section.box[0], section.box[1])
     ax.set_ylim(section.box[2], section.box[3])
@@ -826,6 +838,32 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
     ax.set_ylabel(f"${b}_g$ (m)")
     ax.grid(alpha=0.3)
     return lines
+
+
+def _shade_regions(ax: Axes, regions: Any) -> None:
+    """Each branch's stable regions filled in its colour, its unstable ones hatched."""
+    from matplotlib.patches import Rectangle
+
+    A, B = np.meshgrid(regions.a, regions.b)
+    corner = (float(regions.a[0]), float(regions.b[0]))  # empty patches: legend entries
+    for br in ("+", "-"):
+        colour = BRANCH_COLOURS[br]
+        stable = regions.stable(br)
+        unstable = np.zeros_like(stable)
+        for r in regions.regions:
+            if r["branch"] == br and r["verdict"] in ("unstable", "mixed"):
+                unstable |= regions.labels[br] == r["id"]
+        if stable.any():
+            ax.contourf(A, B, stable.astype(float), levels=[0.5, 1.5], colors=[colour],
+                        alpha=0.13)
+            ax.add_patch(Rectangle(corner, 0, 0, color=colour, alpha=0.13, lw=0,
+                               label=f"branch {br} stable (K > 0)"))
+        if unstable.any():
+            ax.contourf(A, B, unstable.astype(float), levels=[0.5, 1.5], colors="none",
+                        hatches=["//" if br == "+" else "\\\\"])
+            ax.add_patch(Rectangle(corner, 0, 0, fill=False, lw=0,
+                                   hatch="//" if br == "+" else "\\\\",
+                               edgecolor=colour, label=f"branch {br} unstable"))
 
 
 def plot_path(ax: Axes, answer: PathAnswer, coords: tuple[str, str] = ("x", "y"), *,

@@ -19,6 +19,7 @@ from sagedu.systems._constructors import (
 from sagedu.systems._curve_systems import (
     CombinedSystem,
     FoldCurve,
+    StabilityCurve,
 )
 from sagedu.systems._evaluator import (
     Evaluator,
@@ -58,6 +59,7 @@ __all__ = [
     "exact_coordinates",
     "FoldCurve",
     "CombinedSystem",
+    "StabilityCurve",
     "Evaluator",
     "evaluator_for",
     "MooreSpence",

@@ -1,7 +1,8 @@
 """The curve systems built on the Moore-Spence system of a fold: :class:`FoldCurve` (a fold
 with two parameters free: the *sing* curves of the paper's Fig. 4 right, and the FK fold curves
-in a plane of two lengths) and :class:`CombinedSystem` (``J_IK`` and ``J_FK`` singular at one
-state: two Moore-Spence blocks, square).
+in a plane of two lengths), :class:`StabilityCurve` (the IK of a plane of poses with ``J_FK``
+singular: where an IK branch loses stability, ``det K = 0``) and :class:`CombinedSystem`
+(``J_IK`` and ``J_FK`` singular at one state: two Moore-Spence blocks, square).
 
 Like the other augmented systems of :mod:`sagedu.systems` (``Pinned``, ``LengthCurve``), they
 are one equation short of square (or square), traced by
@@ -16,11 +17,11 @@ from typing import Any
 import numpy as np
 
 from sagedu.errors import InvalidInputError
-from sagedu.systems._augmented import Plane
+from sagedu.systems._augmented import Plane, full_system
 from sagedu.systems._fold_systems import MooreSpence
 from sagedu.systems._system import System
 
-__all__ = ["FoldCurve", "CombinedSystem"]
+__all__ = ["FoldCurve", "StabilityCurve", "CombinedSystem"]
 
 
 class FoldCurve(MooreSpence):
@@ -85,6 +86,166 @@ class FoldCurve(MooreSpence):
         ``w`` (where a force has grown by orders of magnitude since the start)."""
         y, v = self.split(w)
         return FoldCurve(self.aug, y, v, columns=self.ucols)
+
+
+class StabilityCurve:
+    """The IK of a plane of poses with ``J_FK`` singular at the IK state: its solutions form
+    the curves where an IK branch loses (or changes) stability.
+
+    At an IK solution (the equilibrium at its own lengths) ``det J_FK = det C_c * det K``
+    (:mod:`sagedu.model`'s stiffness: the Schur complement of ``J_FK``'s cable block ``C_c``),
+    and ``det C_c != 0`` for ``Fx > 0`` and no attachment straight below its anchor. So the
+    stiffness ``K`` is singular exactly where ``J_FK`` is, with the null vectors related by
+    ``u = (dW, dc)``, ``K dW = 0``: the curve is the Moore-Spence system of ``J_FK`` on the IK
+    surface over the plane,
+
+        ``F(y) = 0``, ``J_FK(y) u = 0``, ``m . u = 1``,
+
+    ``y`` the unknowns of :func:`sagedu.systems.plane_system` (the two plane coordinates, then
+    ``L0, Fx, Fz, alpha``), ``u`` on ``J_FK``'s columns (pose, ``Fx, Fz, alpha``; the pose
+    columns of the plane's fixed coordinates and the orientation included, their values held):
+    ``2N + 1`` equations in ``N + 2 + N`` unknowns, one short of square. It is the
+    :class:`FoldCurve` of ``J_FK`` on :func:`sagedu.systems.full_system` with the fixed pose
+    coordinates left out of the unknowns (as :class:`CombinedSystem` holds them), so it reuses
+    the generated first and second derivatives: the points are certified like a fold curve's.
+    A bordered system rather than ``det K = 0`` or ``lambda_min(K) = 0``: it is smooth and
+    regular at a simple zero of ``det K`` (a determinant's derivative needs the whole inverse,
+    a smallest eigenvalue is not differentiable where two cross), and needs no derivative of
+    the Schur complement.
+
+    Parameters
+    ----------
+    aug : System
+        :func:`sagedu.systems.plane_system`.
+    plane : Plane
+        Its plane (the fixed values, as written, are held exactly).
+    y0 : array (aug.n_unknowns,)
+        A point of ``aug`` near the curve (sets the scales).
+    u0 : array (aug.n_equations,)
+        An approximate null vector of ``J_FK`` there.
+
+    Examples
+    --------
+    >>> from sagedu.paper import MARIONET_POSE
+    >>> from sagedu.analyses import ik_solutions
+    >>> from sagedu.systems import plane_system
+    >>> from sagedu import robots
+    >>> robot = robots.marionet_crane()
+    >>> s = ik_solutions(robot, MARIONET_POSE, max_starts=3)[0]
+    >>> plane = Plane.parse("z=2")
+    >>> aug = plane_system(robot, plane, *MARIONET_POSE[:2])
+    >>> y0 = aug.pack(q=aug.q, L0=s.L0, Fx=s.Fx, Fz=s.Fz, alpha=s.alpha)
+    >>> sc = StabilityCurve(aug, plane, y0, np.ones(24))
+    >>> sc.n_unknowns, sc.n_equations, sc.names[:2], sc.names[-1]
+    (50, 49, ['x_g', 'y_g'], 'u_24')
+    >>> w = sc.pack(y0, np.ones(24))
+    >>> e = np.zeros(50); e[0] = 1e-6
+    >>> fd = (sc.residual(w + e) - sc.residual(w - e)) / 2e-6
+    >>> J = sc.jacobian(w)
+    >>> bool(np.allclose(fd, J[:, 0], rtol=1e-5, atol=1e-6 * np.abs(J[:, 0]).max()))
+    True
+    """
+
+    kind = "stability curve"
+    is_square = False
+
+    def __init__(self, aug: System, plane: Plane, y0: Any, u0: Any):
+        self.aug = aug
+        self.plane = plane
+        full = full_system(aug.robot, aug.q)
+        self.full = full
+        self.N = aug.n_equations
+        pose = ("x", "y", "z", "roll", "pitch", "yaw")
+        self.fixed_cols = [pose.index(c) for c in (plane.fixed, "roll", "pitch", "yaw")]
+        self.fixed_values = [plane.value, *plane.orientation]
+        # the unknowns of aug, in aug's order, as columns of full
+        self.free_cols = [full.index(nm) for nm in aug.names]
+        m6 = full.n_unknowns
+        self._cols = self.free_cols + list(range(m6, m6 + self.N))
+        self._where = {c: k for k, c in enumerate(self._cols)}
+        fk_cols = [k for k, nm in enumerate(full.names) if not nm.startswith("L0_")]
+        self.fk = FoldCurve(full, self.expand(np.asarray(y0, dtype=float)), u0,
+                            columns=fk_cols)
+
+    @property
+    def n_unknowns(self) -> int:
+        """``aug``'s unknowns and ``u``."""
+        return len(self.free_cols) + self.N
+
+    @property
+    def n_equations(self) -> int:
+        """``F``, ``J_FK u`` and the normalisation: ``2 N + 1``."""
+        return 2 * self.N + 1
+
+    @property
+    def names(self) -> list[str]:
+        """``aug``'s names, then ``u_1`` ... ``u_N``."""
+        return self.aug.names + [f"u_{k + 1}" for k in range(self.N)]
+
+    @property
+    def positive(self) -> np.ndarray:
+        """``aug``'s (every ``L0`` and ``Fx``)."""
+        return self.aug.positive
+
+    @property
+    def equation_scale(self) -> np.ndarray:
+        """The Moore-Spence block's."""
+        return self.fk.equation_scale
+
+    def unknown_scale(self, w: Any) -> np.ndarray:
+        """The block's scales (fixed at construction), on the columns of ``w``."""
+        return self.fk.unknown_scale(None)[self._cols]
+
+    def expand(self, y: Any, bk: Any = None) -> np.ndarray:
+        """The full state (every pose coordinate) from ``y``, the fixed ones at their values
+        (in ``bk``'s arithmetic: exact decimals in ball arithmetic)."""
+        from sagedu.numbers._backend import backend_of
+
+        bk = bk or backend_of(y)
+        out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
+        out[self.free_cols] = np.asarray(y)
+        for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
+            out[k] = bk.number(val) if bk.name != "float" else float(val)
+        return out
+
+    def split(self, w: Any) -> tuple:
+        """``(y, u)``: ``y`` the unknowns of ``aug``."""
+        m = len(self.free_cols)
+        return w[:m], w[m:]
+
+    def pack(self, y: Any, u: Any) -> np.ndarray:
+        """``w`` from ``(y, u)``."""
+        return np.concatenate([np.asarray(y), np.asarray(u)])
+
+    def _block(self, w, bk):
+        y, u = self.split(w)
+        return self.fk.pack(self.expand(y, bk), u)
+
+    def residual(self, w: Any, bk: Any = None) -> np.ndarray:
+        """``(F, J_FK u, m . u - 1)``."""
+        return self.fk.residual(self._block(w, bk), bk)
+
+    def jacobian(self, w: Any, bk: Any = None) -> np.ndarray:
+        """The block's Jacobian without the fixed coordinates' columns."""
+        return self.fk.jacobian(self._block(w, bk), bk)[:, self._cols]
+
+    def derivatives(self, w: Any, order: int, bk: Any = None) -> tuple:
+        """The block's second derivatives, those in a fixed coordinate left out."""
+        rows, cols, vals = self.fk.derivatives(self._block(w, bk), order, bk)
+        keep = [k for k, (a, b) in enumerate(cols)
+                if int(a) in self._where and int(b) in self._where]
+        C = np.array([(self._where[int(cols[k][0])], self._where[int(cols[k][1])])
+                      for k in keep], int).reshape(-1, 2)
+        C.sort(axis=1)
+        out = np.empty(len(keep), dtype=vals.dtype)
+        for j, k in enumerate(keep):
+            out[j] = vals[k]
+        return np.asarray(rows)[keep].astype(int), C, out
+
+    def rescaled_at(self, w: Any) -> StabilityCurve:
+        """The same curve system with the scales and normalisation of its point ``w``."""
+        y, u = self.split(np.asarray(w, dtype=float))
+        return StabilityCurve(self.aug, self.plane, y, u)
 
 
 class CombinedSystem:
