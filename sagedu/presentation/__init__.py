@@ -21,6 +21,13 @@ from sagedu.presentation._nbutil import (
 from sagedu.presentation._progress import (
     Progress,
 )
+from sagedu.presentation._stability_plots import (
+    STABILITY_STYLES,
+    shade_stable_regions,
+    stability_handles,
+    stability_style,
+    style_by_stability,
+)
 
 __all__ = [
     "notebooks_dir",
@@ -35,6 +42,11 @@ __all__ = [
     "CancellationStudy",
     "cancellation_study",
     "Progress",
+    "STABILITY_STYLES",
+    "stability_style",
+    "style_by_stability",
+    "stability_handles",
+    "shade_stable_regions",
 ]
 
 

@@ -27,6 +27,7 @@ from sagedu.continuation._continuation import branch_values
 from sagedu.model._cable import G
 from sagedu.model._cable_models import CableModels, cable_models, tension_vs_length
 from sagedu.model._geometry import RobotGeometry, TangentLines, robot_geometry, tangent_lines
+from sagedu.presentation._stability_plots import shade_stable_regions
 from sagedu.solvers._rank import RANK_RTOL, numerical_rank
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
@@ -803,7 +804,7 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
     labelled: set[str | None] = set()
     regions = getattr(section, "stability", None)
     if shade and regions is not None:
-        _shade_regions(ax, regions)
+        shade_stable_regions(ax, regions, BRANCH_COLOURS)
     for p in section.pieces:
         if not (p["active"] or inactive):
             continue
@@ -838,32 +839,6 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
     ax.set_ylabel(f"${b}_g$ (m)")
     ax.grid(alpha=0.3)
     return lines
-
-
-def _shade_regions(ax: Axes, regions: Any) -> None:
-    """Each branch's stable regions filled in its colour, its unstable ones hatched."""
-    from matplotlib.patches import Rectangle
-
-    A, B = np.meshgrid(regions.a, regions.b)
-    corner = (float(regions.a[0]), float(regions.b[0]))  # empty patches: legend entries
-    for br in ("+", "-"):
-        colour = BRANCH_COLOURS[br]
-        stable = regions.stable(br)
-        unstable = np.zeros_like(stable)
-        for r in regions.regions:
-            if r["branch"] == br and r["verdict"] in ("unstable", "mixed"):
-                unstable |= regions.labels[br] == r["id"]
-        if stable.any():
-            ax.contourf(A, B, stable.astype(float), levels=[0.5, 1.5], colors=[colour],
-                        alpha=0.13)
-            ax.add_patch(Rectangle(corner, 0, 0, color=colour, alpha=0.13, lw=0,
-                               label=f"branch {br} stable (K > 0)"))
-        if unstable.any():
-            ax.contourf(A, B, unstable.astype(float), levels=[0.5, 1.5], colors="none",
-                        hatches=["//" if br == "+" else "\\\\"])
-            ax.add_patch(Rectangle(corner, 0, 0, fill=False, lw=0,
-                                   hatch="//" if br == "+" else "\\\\",
-                               edgecolor=colour, label=f"branch {br} unstable"))
 
 
 def plot_path(ax: Axes, answer: PathAnswer, coords: tuple[str, str] = ("x", "y"), *,
