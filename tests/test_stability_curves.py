@@ -160,3 +160,27 @@ def test_cli_workspace_reports_the_stability_curve(tmp_path, capsys):
             or "index 1 on one side and 0 on the other" in out)
     assert "stable workspace: 1 stability curve(s)" in out
     assert "unstable (index 1)" in out and "stable (index 0)" in out
+
+
+def test_kinematics_explorer_draws_unstable_solutions_apart():
+    """Notebook 02's widget: the top-heavy robot's branch + is unstable left of the curve
+    (x_g = 0.62) and stable right of it (x_g = 0.70): the readout says so with the evidence,
+    the cables are drawn faint dash-dotted, then solid."""
+    import re
+
+    from sagedu.presentation.widgets import kinematics_explorer
+
+    e = kinematics_explorer(top_heavy(), [0.62, 10.0, 2.0], span=0.1, step=0.01, dpi=20)
+    plus = [t for t in e.tracked if t.stability is not None and t.stability.index == 1]
+    assert plus, [t.stability for t in e.tracked]
+    k = e.tracked.index(plus[0])
+
+    def readout():
+        return " ".join(re.sub(r"<[^>]+>", " ", e.readout.value).split())
+
+    assert "unstable (index 1)" in readout() and "proved" in readout()
+    assert e.artists[k].cables.get_linestyle() == "-."
+    e.x.value = 0.70
+    t = e.tracked[k]
+    assert t.ok and t.stability.stable is True and t.stability.evidence == "proved"
+    assert e.artists[k].cables.get_linestyle() == "-"

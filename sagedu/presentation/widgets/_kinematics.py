@@ -2,7 +2,10 @@
 
 Follows the IK solutions of a robot (by default MARIONET-CRANE at the paper's pose) while
 sliders move the platform: warm-started Newton and a Kantorovich certificate per solution at
-each move, drawn with :func:`sagedu.plots.plot_robot`.
+each move, then the stability of the equilibrium (:func:`sagedu.analyses.stability_at` on the
+certified solution: proved in ball arithmetic), drawn with :func:`sagedu.plots.plot_robot`,
+solid when stable and faint dash-dotted when unstable
+(:func:`sagedu.presentation.style_by_stability`).
 """
 
 from __future__ import annotations
@@ -17,10 +20,12 @@ import numpy as np
 
 from sagedu._docstrings import shared_docs
 from sagedu.analyses._ik_search import ik_solutions
+from sagedu.analyses._stability import Stability, stability_at
 from sagedu.errors import InvalidInputError
 from sagedu.model._pose import Pose
 from sagedu.model.robots import marionet_crane
 from sagedu.paper._paper import MARIONET_POSE
+from sagedu.presentation._stability_plots import stability_handles, style_by_stability
 from sagedu.presentation.plots import plot_robot, update_robot
 from sagedu.presentation.widgets._common import NEWTON_RUNS, BlitPNG, figure_image, newton_walk
 from sagedu.solvers._certify import Certificate, certify
@@ -62,6 +67,8 @@ class TrackedSolution:
         Kantorovich certificate at the current pose (None if Newton failed).
     iterations : int
         Newton iterations of the last move (all its steps).
+    stability : sagedu.analyses.Stability or None
+        The stability of the equilibrium at the certified solution (None before).
 
     Examples
     --------
@@ -76,6 +83,7 @@ class TrackedSolution:
     message: str = "certified"
     certificate: Certificate | None = None
     iterations: int = 0
+    stability: Stability | None = None
 
     @property
     def state(self) -> dict:
@@ -96,8 +104,8 @@ class KinematicsExplorer(w.VBox):
     image : ipywidgets.Image
         One 3D view per solution (:func:`sagedu.plots.plot_robot`), as PNG.
     readout : ipywidgets.HTML
-        Per solution: certified or not, ``h``, existence radius, guaranteed digits, lengths;
-        or why it was lost.
+        Per solution: certified or not, ``h``, existence radius, guaranteed digits, stable or
+        not (with its evidence), lengths; or why it was lost.
     solutions : sagedu.SolutionSet
         The search at the initial pose (done once).
     tracked : list of TrackedSolution
@@ -123,7 +131,10 @@ class KinematicsExplorer(w.VBox):
         self.tracked = [TrackedSolution(k + 1, s.system, np.array(s.u, dtype=float),
                                         self.q0.copy(), True, "certified", s.certificate)
                         for k, s in enumerate(solutions)]
-        self._initial = [(t.system, t.u.copy(), t.certificate) for t in self.tracked]
+        for t in self.tracked:
+            t.stability = stability_at(t.system, t.u, t.certificate)
+        self._initial = [(t.system, t.u.copy(), t.certificate, t.stability)
+                         for t in self.tracked]
         spans = np.broadcast_to(np.asarray(span, dtype=float), (3,))
         style = {"description_width": "6em"}
         layout = w.Layout(width="28em")
@@ -143,7 +154,7 @@ class KinematicsExplorer(w.VBox):
         self.readout = w.HTML()
         m = max(1, len(self.tracked))
         self.figure = Figure(figsize=(figsize_per_solution * m, figsize_per_solution))
-        self.figure.subplots_adjust(left=0.0, right=0.92, bottom=0.1, top=0.93, wspace=0.22)
+        self.figure.subplots_adjust(left=0.0, right=0.92, bottom=0.14, top=0.93, wspace=0.22)
         self.image = figure_image(self.figure, dpi)
         self.artists = []
         for t in self.tracked:
@@ -155,6 +166,10 @@ class KinematicsExplorer(w.VBox):
         if not self.tracked:
             self.figure.add_subplot().text(0.5, 0.5, "no IK solution found at this pose",
                                            ha="center")
+        else:
+            # which style is which: the equilibrium's stiffness K (proved on the certificate)
+            self.figure.legend(handles=stability_handles("0.3")[:2], loc="lower center",
+                               ncol=2, fontsize=7, frameon=False)
         for s in (self.x, self.y, self.z):
             s.observe(self._on_change, names="value")
         self.reset.on_click(lambda _: self.back_to_start())
@@ -198,7 +213,8 @@ class KinematicsExplorer(w.VBox):
         pieces. The figure shows Newton's solutions at once; then one certificate
         (:func:`sagedu.solvers`) per solution, and a solution whose certificate is refused
         (or that reached another one's root) is taken out of the figure again before the
-        readout is written. No search, no SymPy.
+        readout is written; each certified solution's stability is judged on its certificate
+        (:func:`sagedu.analyses.stability_at`) and its style follows. No search, no SymPy.
 
         Examples
         --------
@@ -207,7 +223,7 @@ class KinematicsExplorer(w.VBox):
         q = self.pose
         before = [(t.system, t.u, t.pose) for t in self.tracked]
         for t in self.tracked:
-            self._track(t, q)
+            self._track(t, q)  # drawn in the last move's style until judged again
         # the figure first (what a student watches); the certificates take as long again
         self._draw_figure()
         withdrawn = False
@@ -226,6 +242,11 @@ class KinematicsExplorer(w.VBox):
                     t.message = (f"Newton reached the same root as solution {o.index} "
                                  "(it left its own branch)")
                     withdrawn = True
+        for t in self.tracked:
+            if t.ok:
+                before_verdict = None if t.stability is None else t.stability.stable
+                t.stability = stability_at(t.system, t.u, t.certificate)
+                withdrawn |= t.stability.stable != before_verdict  # restyle
         if withdrawn:
             self._draw_figure()
         self.readout.value = self._readout()
@@ -268,8 +289,9 @@ class KinematicsExplorer(w.VBox):
         --------
         See :func:`kinematics_explorer`.
         """
-        for t, (system, u, cert) in zip(self.tracked, self._initial, strict=True):
+        for t, (system, u, cert, stab) in zip(self.tracked, self._initial, strict=True):
             t.system, t.u, t.pose, t.certificate = system, u.copy(), self.q0.copy(), cert
+            t.stability = stab
             t.ok, t.message, t.iterations = True, "certified", 0
         self._quiet = True
         try:
@@ -289,6 +311,7 @@ class KinematicsExplorer(w.VBox):
         for t, a, note in zip(self.tracked, self.artists, self.lost_notes, strict=True):
             if t.ok:
                 update_robot(a, self.robot, t.state)
+                style_by_stability(a, t.stability)
             else:
                 a.set_visible(False)
             note.set_visible(not t.ok)
@@ -314,14 +337,25 @@ class KinematicsExplorer(w.VBox):
                 rows.append(
                     f"<tr><td>{t.index}</td><td style='color:#006000'>certified</td>"
                     f"<td>{c.h:.2e}</td><td>{c.existence_radius:.1e}</td><td>{c.digits}</td>"
+                    f"<td>{self._stability_cell(t.stability)}</td>"
                     f"<td>{min(st['Fx']):.4g}</td><td>{L0}{note}</td></tr>")
             else:
-                rows.append(f"<tr><td>{t.index}</td><td colspan='6' style='color:#b00020'>"
+                rows.append(f"<tr><td>{t.index}</td><td colspan='7' style='color:#b00020'>"
                             f"<b>not drawn:</b> {html.escape(t.message)}</td></tr>")
         table = ("<table style='font-family:monospace;font-size:85%'><tr><th>sol.</th>"
-                 "<th>status</th><th>h</th><th>radius</th><th>digits</th><th>min Fx (N)</th>"
-                 "<th>L0 (m)</th></tr>" + "".join(rows) + "</table>")
+                 "<th>status</th><th>h</th><th>radius</th><th>digits</th><th>stability</th>"
+                 "<th>min Fx (N)</th><th>L0 (m)</th></tr>" + "".join(rows) + "</table>")
         return f"<div>{head}<br>{table}</div>"
+
+    @staticmethod
+    def _stability_cell(st: Stability | None) -> str:
+        """The readout's stability cell: the verdict, its smallest eigenvalue, its evidence."""
+        if st is None:
+            return "-"
+        colour = {True: "#006000", False: "#b00020", None: "#a05000"}[st.stable]
+        lo = st.smallest[0]
+        return (f"<span style='color:{colour}'>{html.escape(st.label())}</span> "
+                f"(min eig. {lo:.3g} N/m, {st.evidence})")
 
 
 @shared_docs
