@@ -94,7 +94,7 @@ def test_json_has_stability_curves_and_regions(section):
     assert d["stability"]["curves"] == 1 and d["stability"]["evidence"] == "numerical"
     verdicts = {(r["branch"], r["verdict"]) for r in d["stability"]["regions"]}
     assert verdicts == {("+", "stable"), ("+", "unstable")}
-    assert all(r["evidence"] == "proved" for r in d["stability"]["regions"])
+    assert all(r["sample_evidence"] == "proved" for r in d["stability"]["regions"])
     traced = [t for t in d["traced"] if t["kind"] == "stability"]
     assert traced and not any(e["kind"] == "det_J_FK_sign" for e in traced[0]["events"])
 

@@ -21,6 +21,10 @@ pieces of one branch, and says which pieces bound the region where a branch exis
 limits (``active``). :func:`grid_section` is the independent check: a grid of complete IK
 searches, classified point by point.
 
+The third kind of curve, where an IK branch loses stability (``det K = 0``, the stiffness of
+the equilibrium singular), and the regions where each branch is stable, are added to a
+cross-section by :func:`sagedu.analyses.stable_cross_section` (``analyses._stability_curves``).
+
 Evidence: the curves are float pseudo-arclength traces (``"numerical"``), their certified
 sample points ``"proved"``; the types along them are float64 ranks (``"numerical"``); the grid's
 counts are searches (``"searched"``).

@@ -424,7 +424,8 @@ class StableRegions:
         ``branch``, ``id``, ``size`` (grid points), ``sample`` (a, b), ``verdict``
         (``"stable"``, ``"unstable"``, ``"undecided"``, ``"mixed"`` or ``"no solution"``),
         ``indices`` (of the branch's solutions at the sample), ``stability`` (their
-        :class:`sagedu.analyses.Stability`), ``evidence`` (the weakest of theirs).
+        :class:`sagedu.analyses.Stability`), ``sample_evidence`` (the weakest of theirs: what
+        backs the verdict at the sample point; over the region it is :attr:`evidence`).
     seconds : float
     """
 
@@ -603,7 +604,7 @@ def stable_regions(section: CrossSection, shape: Any = (60, 60), *, seed: int = 
             sample = (float(a[i]), float(b[j]))
             reg: dict[str, Any] = {"branch": br, "id": rid, "size": size, "sample": sample,
                                    "verdict": "undecided", "indices": [], "stability": [],
-                                   "evidence": NUMERICAL}
+                                   "sample_evidence": NUMERICAL}
             regions.append(reg)
             if size < min_size:
                 continue
@@ -626,7 +627,7 @@ def stable_regions(section: CrossSection, shape: Any = (60, 60), *, seed: int = 
             else:
                 reg["verdict"] = "mixed"
             if verdicts:
-                reg["evidence"] = weakest(*(v.evidence for v in verdicts))
+                reg["sample_evidence"] = weakest(*(v.evidence for v in verdicts))
     return StableRegions(a, b, members, labels, regions, time.perf_counter() - t0)
 
 

@@ -92,8 +92,8 @@ def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
         for r in st.regions:
             ix = ", ".join(str(v) for v in r["indices"]) or "-"
             print(f"    branch {r['branch']} region {r['id']} ({r['size']} grid points): "
-                  f"{r['verdict']} (index {ix}) at ({r['sample'][0]:.6f}, "
-                  f"{r['sample'][1]:.6f}); {evidence_words(r['evidence'])}")
+                  f"{r['verdict']} (index {ix}) at its sample point ({r['sample'][0]:.6f}, "
+                  f"{r['sample'][1]:.6f}); there {evidence_words(r['sample_evidence'])}")
     return 0
 
 

@@ -78,12 +78,13 @@ class Curve:
     Attributes
     ----------
     kind : str
-        ``"sing"`` or ``"length"``.
+        ``"sing"``, ``"length"`` or ``"stability"`` (``det K = 0`` on an IK branch,
+        :func:`sagedu.analyses.trace_stability_curves`).
     cable : int or None
         The cable (from 1) of a length-limit curve.
     system : curve system
-        :class:`sagedu.analyses.FoldCurve` or :class:`sagedu.systems.LengthCurve`
-        The curve's system (``w`` are its unknowns).
+        :class:`sagedu.analyses.FoldCurve`, :class:`sagedu.systems.LengthCurve` or
+        :class:`sagedu.systems.StabilityCurve`: the curve's system (``w`` are its unknowns).
     plane : sagedu.systems.Plane or None
         None for a curve in a plane of lengths (:mod:`sagedu.analyses`).
     w : ndarray (m, n_unknowns)
