@@ -12,7 +12,8 @@ x_g = 0.654, y_g = 10 (found by a grid of IK searches with the stability verdict
   1e-9: Newton's tolerance on the curve system) with det K = 0: the smallest eigenvalue of the
   scaled stiffness is below 1e-6 of the largest (the points solve the Moore-Spence system of
   J_FK to ~1e-10; K's condition number amplifies that by ~1e3 at most here);
-* on the two sides of the curve (1 mm off, along its normal) the index differs by one;
+* on the two sides of the curve (1 mm off, along its normal) the index differs by one (proved
+  on the certified IK solutions there);
 * the JSON has the "stability" kind and the regions; the shading agrees with independent IK
   searches and stability verdicts at grid points away from the curve.
 """
@@ -83,6 +84,7 @@ def test_index_differs_by_one_across_the_curve(section):
         plus, minus = stability_across(c, int(k), offset=1e-3)
         assert {plus.index, minus.index} == {0, 1}
         assert plus.stable != minus.stable
+        assert plus.evidence == minus.evidence == "proved"  # on certified IK solutions
     piece = next(p for p in section.pieces if p["curve"] == section.curves.index(c))
     assert sorted(piece["indices"]) == [0, 1] and piece["branch"] == "+"
 
@@ -90,7 +92,8 @@ def test_index_differs_by_one_across_the_curve(section):
 def test_json_has_stability_curves_and_regions(section):
     d = json.loads(json.dumps(section.to_dict()))
     stab = [e for e in d["curves"] if e["kind"] == "stability"]
-    assert stab and all(e["branch"] == "+" and sorted(e["indices"]) == [0, 1] for e in stab)
+    assert stab and all(e["branch"] == "+" and sorted(e["indices"]) == [0, 1]
+                        and e["indices_evidence"] == "proved" for e in stab)
     assert d["stability"]["curves"] == 1 and d["stability"]["evidence"] == "numerical"
     verdicts = {(r["branch"], r["verdict"]) for r in d["stability"]["regions"]}
     assert verdicts == {("+", "stable"), ("+", "unstable")}
@@ -184,3 +187,20 @@ def test_kinematics_explorer_draws_unstable_solutions_apart():
     t = e.tracked[k]
     assert t.ok and t.stability.stable is True and t.stability.evidence == "proved"
     assert e.artists[k].cables.get_linestyle() == "-"
+
+
+def test_interrupt_keeps_the_stability_curves(monkeypatch):
+    """Ctrl-C while the regions are classified: the section comes back with its curves."""
+    import sagedu.analyses._stability_curves as sc
+    from sagedu.errors import Interrupted
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sc, "stable_regions", interrupted)
+    with pytest.raises(Interrupted) as info:
+        sc.stable_cross_section(top_heavy(), "z=2", (0.6, 0.7, 9.95, 10.05), scan=1,
+                                certify_count=0, classify_count=0)
+    part = info.value.partial
+    assert part.partial and part.stability is None
+    assert [c.kind for c in part.curves] == ["stability"]

@@ -461,8 +461,9 @@ class CrossSection:
             pts = c.points[p["start"]:p["stop"] + 1]
             entry = {"kind": c.kind, "cable": c.cable, "branch": p["branch"],
                      "active": bool(p["active"]), "curve": p["curve"], "points": pts.tolist()}
-            if "indices" in p:
-                entry["indices"] = p["indices"]  # of K on the two sides (float64)
+            if "indices" in p:  # of K on the two sides, with their evidence
+                entry["indices"] = p["indices"]
+                entry["indices_evidence"] = p.get("indices_evidence", NUMERICAL)
             curves.append(entry)
         traced = [{"curve": k, **c.to_dict(points=False)} for k, c in enumerate(self.curves)]
         return {"robot": self.robot.name, "plane": {"fixed": self.plane.fixed,

@@ -54,9 +54,10 @@ from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._bracket import sign_brackets
 from sagedu.continuation._corrector import null_vector
 from sagedu.continuation._curves import Curve, solve_square, trace_curve
-from sagedu.errors import ConvergenceError, SageduError
+from sagedu.errors import ConvergenceError, Interrupted, SageduError
 from sagedu.evidence import NUMERICAL, Evidence, weakest
 from sagedu.model._robot import Robot
+from sagedu.solvers._certify import certify
 from sagedu.solvers._newton import newton
 from sagedu.systems._augmented import Pinned, Plane, full_system, plane_system
 from sagedu.systems._constructors import ik_system
@@ -267,8 +268,10 @@ def stability_across(curve: Curve, k: int, offset: float = 1e-3) -> tuple:
     """The stability of the IK branch on both sides of a stability curve at its point ``k``.
 
     The pose moves by ``offset`` (m) along the plane normal of the curve there, each way; the
-    IK at the moved pose is solved by Newton from the curve's state (the same branch), and
-    :func:`sagedu.analyses.stability_at` judges it (float64: ``"numerical"``).
+    IK at the moved pose is solved by Newton from the curve's state (the same branch),
+    certified (Kantorovich), and :func:`sagedu.analyses.stability_at` judges it on its
+    certificate: ``"proved"`` when the certificate holds and the pivots' signs are decided,
+    ``"numerical"`` otherwise.
 
     Parameters
     ----------
@@ -310,7 +313,7 @@ def stability_across(curve: Curve, k: int, offset: float = 1e-3) -> tuple:
         if not r.converged:
             raise ConvergenceError(f"the IK beside the stability curve (point {k}) did not "
                                    "converge")
-        out.append(stability_at(ik, r.u))
+        out.append(stability_at(ik, r.u, certify(ik, r.u)))
     return out[0], out[1]
 
 
@@ -325,7 +328,8 @@ def trace_stability_curves(section: CrossSection, *, scan: int = 1, seed: int = 
     ``det_J_IK`` along it, which names its branch, and the events: the length limits it
     meets, where it passes from one branch to the other), split into pieces of one branch
     (appended to ``section.pieces`` with ``"indices"``: the index of ``K`` on the two sides at
-    the piece's middle, :func:`stability_across`), and a sample of its points certified.
+    the piece's middle, :func:`stability_across`, and ``"indices_evidence"``), and a sample of
+    its points certified.
 
     Parameters
     ----------
@@ -401,8 +405,10 @@ def trace_stability_curves(section: CrossSection, *, scan: int = 1, seed: int = 
             try:
                 plus, minus = stability_across(curve, max(1, min(mid, len(W) - 2)))
                 piece["indices"] = [plus.index, minus.index]
+                piece["indices_evidence"] = weakest(plus.evidence, minus.evidence)
             except (SageduError, np.linalg.LinAlgError):
                 piece["indices"] = [None, None]
+                piece["indices_evidence"] = NUMERICAL
             section.pieces.append(piece)
     return found
 
@@ -657,6 +663,12 @@ def stable_cross_section(robot: Robot, plane: Plane | str, box: Any,
         ``curves`` with the stability curves, ``stability`` the :class:`StableRegions`,
         ``stability_seconds`` the time of both.
 
+    Raises
+    ------
+    sagedu.errors.Interrupted
+        Ctrl-C: ``partial`` is the section with the curves traced so far (``stability``
+        None if the regions were not classified yet).
+
     Examples
     --------
     Fig. 4 (right), some tens of seconds (:func:`sagedu.paper.figures.figures`):
@@ -671,8 +683,13 @@ def stable_cross_section(robot: Robot, plane: Plane | str, box: Any,
     section = cross_section(robot, plane, box, max_length, scan=scan, seed=seed,
                             progress=progress, **kwargs)
     t0 = time.perf_counter()
-    trace_stability_curves(section, scan=stability_scan, seed=seed,
-                           max_curves=max_stability_curves, progress=progress)
-    section.stability = stable_regions(section, grid, seed=seed, progress=progress)
+    try:
+        trace_stability_curves(section, scan=stability_scan, seed=seed,
+                               max_curves=max_stability_curves, progress=progress)
+        section.stability = stable_regions(section, grid, seed=seed, progress=progress)
+    except KeyboardInterrupt as exc:
+        section.partial = True
+        section.stability_seconds = time.perf_counter() - t0
+        raise Interrupted(section, "stable workspace") from exc
     section.stability_seconds = time.perf_counter() - t0
     return section

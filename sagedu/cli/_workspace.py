@@ -77,8 +77,9 @@ def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
         P = c.points[p["start"]:p["stop"] + 1]
         if c.kind == "stability":
             ix = p.get("indices", [None, None])
-            role = (f"det K = 0, index {ix[0]} on one side and {ix[1]} on the other "
-                    "(float64)" + ("" if p["active"] else ", outside the limits"))
+            role = (f"det K = 0, index {ix[0]} on one side and {ix[1]} on the other (1 mm "
+                    f"off, {p.get('indices_evidence', 'numerical')})"
+                    + ("" if p["active"] else ", outside the limits"))
         else:
             role = "bounds the region" if p["active"] else "outside the limits"
         print(f"piece of curve {p['curve']}: branch {p['branch']}, {role}, from "
