@@ -49,8 +49,11 @@ from sagedu.analyses._cross_sections import (
     cross_section,
     cross_sections,
     crossings_parity,
+    curve_pieces,
+    curve_record,
     fold_curve_at,
     grid_section,
+    insert_event_points,
     length_curve_at,
     point_dets,
 )
@@ -140,6 +143,16 @@ from sagedu.analyses._stability import (
     Stability,
     stability,
     stability_at,
+)
+from sagedu.analyses._stability_curves import (
+    StableRegions,
+    ik_stability,
+    stability_across,
+    stability_curve_at,
+    stability_seeds,
+    stable_cross_section,
+    stable_regions,
+    trace_stability_curves,
 )
 from sagedu.analyses._tension import (
     min_tension_ik,
@@ -255,4 +268,15 @@ __all__ = [
     "POLISH_DPS",
     "nearest_zero",
     "eigenvalue_signs",
+    "stability_curve_at",
+    "stability_seeds",
+    "stability_across",
+    "trace_stability_curves",
+    "StableRegions",
+    "stable_regions",
+    "stable_cross_section",
+    "curve_record",
+    "insert_event_points",
+    "curve_pieces",
+    "ik_stability",
 ]

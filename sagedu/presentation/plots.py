@@ -27,6 +27,7 @@ from sagedu.continuation._continuation import branch_values
 from sagedu.model._cable import G
 from sagedu.model._cable_models import CableModels, cable_models, tension_vs_length
 from sagedu.model._geometry import RobotGeometry, TangentLines, robot_geometry, tangent_lines
+from sagedu.presentation._stability_plots import shade_stable_regions
 from sagedu.solvers._rank import RANK_RTOL, numerical_rank
 
 if TYPE_CHECKING:  # only for annotations: importing matplotlib is what this module avoids
@@ -764,9 +765,12 @@ BRANCH_COLOURS = {"+-": "black", "+": "tab:blue", "-": "tab:red"}
 
 
 def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float] | None = None,
-                       inactive: bool = True) -> list[Line2D]:
+                       inactive: bool = True, shade: bool = True) -> list[Line2D]:
     """Draw a cross-section's curves (paper Fig. 4 right): the pieces that bound a branch's
-    region solid, the rest (beyond the limits) dotted.
+    region solid, the rest (beyond the limits) dotted, the stability curves (``det K = 0`` on
+    a branch) dashed; with the stable workspace (``section.stability``,
+    :func:`sagedu.analyses.stable_cross_section`), each branch's stable regions shaded in its
+    colour and its unstable ones hatched.
 
     Parameters
     ----------
@@ -776,6 +780,8 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
         A point to mark (the pose of section III.A.2).
     inactive : bool
         Draw the pieces outside the limits too.
+    shade : bool
+        Shade the stable regions (when the section has them).
 
     Returns
     -------
@@ -796,19 +802,24 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
     """
     lines: list[Line2D] = []
     labelled: set[str | None] = set()
+    regions = getattr(section, "stability", None)
+    if shade and regions is not None:
+        shade_stable_regions(ax, regions, BRANCH_COLOURS)
     for p in section.pieces:
         if not (p["active"] or inactive):
             continue
         c = section.curves[p["curve"]]
         P = c.points[p["start"]:p["stop"] + 1]
-        name = "sing" if c.kind == "sing" else f"$L_0^{c.cable}$ = {section.max_length:g}"
+        stab = c.kind == "stability"
+        name = ("sing" if c.kind == "sing" else "det K = 0" if stab
+                else f"$L_0^{c.cable}$ = {section.max_length:g}")
         label = f"{name} (branch {p['branch']})" if p["active"] else None
         if label in labelled:
             label = None
         labelled.add(label)
         (ln,) = ax.plot(P[:, 0], P[:, 1], color=BRANCH_COLOURS[p["branch"]],
-                        lw=1.8 if p["active"] else 0.7, ls="-" if p["active"] else ":",
-                        label=label)
+                        lw=(1.6 if stab else 1.8) if p["active"] else 0.7,
+                        ls=("--" if stab else "-") if p["active"] else ":", label=label)
         lines.append(ln)
         if p["active"] and len(P) > 1:
             m = len(P) // 2
@@ -819,6 +830,8 @@ def plot_cross_section(ax: Axes, section: CrossSection, *, pose: Sequence[float]
                               "alpha": 0.8})
     if pose is not None:
         ax.plot([pose[0]], [pose[1]], "k*", ms=9, label="pose of section III.A.2")
+    if regions is not None and not any(c.kind == "stability" for c in section.curves):
+        ax.plot([], [], ls="--", color="0.4", label="det K = 0: none in the box")
     a, b = section.plane.coords
     ax.set_xlim(section.box[0], section.box[1])
     ax.set_ylim(section.box[2], section.box[3])
