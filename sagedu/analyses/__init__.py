@@ -47,6 +47,12 @@ from sagedu.analyses._cusps import (
     CUSP_CHORD,
     fold_cusps,
 )
+from sagedu.analyses._descent import (
+    DescentPath,
+    GradientFlow,
+    join_paths,
+    steepest_descent,
+)
 from sagedu.analyses._engine import (
     ChunkProgress,
     ChunkResult,
@@ -90,6 +96,18 @@ from sagedu.analyses._ik_search import (
     ideal_tensions,
     ik_solutions,
     reduced_ik,
+)
+from sagedu.analyses._jumps import (
+    HIGH_DPS,
+    RELEASE_DELTA,
+    BranchStability,
+    FoldSides,
+    Jump,
+    PointStability,
+    fold_stability,
+    past_fold_lengths,
+    point_stability,
+    release_from_fold,
 )
 from sagedu.analyses._paths import (
     PathAnswer,
@@ -235,4 +253,18 @@ __all__ = [
     "stability",
     "stability_at",
     "STABILITY_BITS",
+    "DescentPath",
+    "GradientFlow",
+    "steepest_descent",
+    "join_paths",
+    "PointStability",
+    "FoldSides",
+    "BranchStability",
+    "fold_stability",
+    "point_stability",
+    "Jump",
+    "release_from_fold",
+    "past_fold_lengths",
+    "RELEASE_DELTA",
+    "HIGH_DPS",
 ]
