@@ -43,6 +43,14 @@ from sagedu.paper._reproduce import (
     format_table,
     reproduce,
 )
+from sagedu.paper._stability_iv import (
+    COGIRO_LENGTH_SETS,
+    cogiro_fold_stability,
+    cogiro_jump,
+    cogiro_stable_counts,
+    format_stability_IV,
+    reference_branch,
+)
 
 __all__ = [
     "symmetric_state",
@@ -79,6 +87,12 @@ __all__ = [
     "format_table",
     "SECTIONS",
     "PAPER",
+    "cogiro_fold_stability",
+    "cogiro_stable_counts",
+    "cogiro_jump",
+    "format_stability_IV",
+    "COGIRO_LENGTH_SETS",
+    "reference_branch",
 ]
 
 

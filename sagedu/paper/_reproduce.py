@@ -3,28 +3,39 @@
 :func:`reproduce` returns rows ``(id, quantity, paper, computed, agrees, note)``; the ids are
 stable (the CLI's ``sagedu reproduce --json`` prints them):
 
-=========================  ===============================================================
-``III.A.1.rank_J``         symmetric 6-cable robot at its symmetric pose: rank of J (paper 3)
-``III.A.1.rank_J_IK``      ... rank of J_IK (paper 15 of 18)
-``III.A.2.ik_solutions``   MARIONET-CRANE at (1.196, 11.83, 2), R = I: IK solutions with
-                           L0 <= 25 m (paper 2)
-``III.A.2.fold_x``         x_g of the fold where those two branches meet (paper
-                           1.1989510436242703461)
-``III.A.2.fold_det_J``     |J| at the fold (paper 0.08538)
-``III.A.2.fold_min_Fx``    lowest Fx at the fold (paper 1.1115666)
-``III.A.2.fold_type``      singularity type at the fold (paper: full IK singularity)
-``IV.A.L0_1``              COGIRO: L0 of cable 1 from the IK at (1, 0, 2) (paper 10.48214993)
-``IV.A.fk_solutions``      COGIRO: FK solutions at those lengths (paper 50)
-``IV.A.stops_below_0.1``   branches along decreasing L0^1 that reach L0^1 < 0.1 (paper 2)
-``IV.A.pairs``             pairs of starting branches ending at the same fold (paper 7)
-``IV.A.non_parallel``      other folds, J regular: not parallel-robot singularities (paper 34)
-``IV.A.partners_found``    of those, how many have their partner branch shown (paper 34)
-``IV.A.combined``          folds where J_IK is singular too: combined singularities (paper 0)
-=========================  ===============================================================
+============================  ===============================================================
+``III.A.1.rank_J``            symmetric 6-cable robot at its symmetric pose: rank of J (paper 3)
+``III.A.1.rank_J_IK``         ... rank of J_IK (paper 15 of 18)
+``III.A.2.ik_solutions``      MARIONET-CRANE at (1.196, 11.83, 2), R = I: IK solutions with
+                              L0 <= 25 m (paper 2)
+``III.A.2.fold_x``            x_g of the fold where those two branches meet (paper
+                              1.1989510436242703461)
+``III.A.2.fold_det_J``        |J| at the fold (paper 0.08538)
+``III.A.2.fold_min_Fx``       lowest Fx at the fold (paper 1.1115666)
+``III.A.2.fold_type``         singularity type at the fold (paper: full IK singularity)
+``IV.A.L0_1``                 COGIRO: L0 of cable 1 from the IK at (1, 0, 2) (paper 10.48214993)
+``IV.A.fk_solutions``         COGIRO: FK solutions at those lengths (paper 50)
+``IV.A.stops_below_0.1``      branches along decreasing L0^1 that reach L0^1 < 0.1 (paper 2)
+``IV.A.pairs``                pairs of starting branches ending at the same fold (paper 7)
+``IV.A.non_parallel``         other folds, J regular: not parallel-robot singularities (paper 34)
+``IV.A.partners_found``       of those, how many have their partner branch shown (paper 34)
+``IV.A.combined``             folds where J_IK is singular too: combined singularities (paper 0)
+``IV.A.stable_fk_preset``     COGIRO: stable FK solutions at those lengths (not in the paper:
+                              issue 20; the study's model, the suspended one in the note)
+``IV.A.stable_fk_min_norm``   ... at the minimum-norm tensions' lengths
+``IV.A.index_at_folds``       folds where the index of K changes by exactly one (saddle-nodes)
+``IV.A.jump``                 the FK solution the platform lands on past the reference branch's
+                              fold (steepest descent of the energy)
+============================  ===============================================================
+
+The rows the paper has no number for (issue 20's stability) have ``paper`` None (printed
+``-``).
 
 Section IV.A also has the analogues of the paper's Tables III and IV, printed beside the
 paper's values: :func:`sagedu.paper.format_tables_III_IV` (``sagedu reproduce --only IV``
-prints them after the rows).
+prints them after the rows), and the stability table (:func:`sagedu.paper.
+format_stability_IV`: the index of every branch at its start, its end and both sides of each
+fold, the stable FK solutions at both sets of lengths, the jump).
 
 How close a number must be, and why, is in each row's note. The cable and mass data of
 MARIONET-CRANE are not in the paper (see its robot file); those of COGIRO are assumptions, so
@@ -86,6 +97,11 @@ PAPER = {
     "IV.A.non_parallel": 34,
     "IV.A.partners_found": 34,
     "IV.A.combined": 0,
+    # issue 20: the paper does not discuss stability
+    "IV.A.stable_fk_preset": None,
+    "IV.A.stable_fk_min_norm": None,
+    "IV.A.index_at_folds": None,
+    "IV.A.jump": None,
 }
 SECTIONS = ("III.A.1", "III.A.2", "IV.A")
 
@@ -289,6 +305,7 @@ def _rows_IV_A(tables: dict | None = None) -> list[Row]:
                     f"the hits per solution {fk.hits}); different "
                     "data, so a different count is expected", SEARCHED))
     rows += _rows_IV_A_branches(study)
+    rows += _rows_IV_A_stability(study, tables)
     if tables is not None:
         tables["IV.A"] = {
             "text": format_tables_III_IV(study),
@@ -348,12 +365,80 @@ def _rows_IV_A_branches(study) -> list[Row]:
     ]
 
 
+def _rows_IV_A_stability(study, tables: dict | None) -> list[Row]:
+    """Issue 20 on section IV.A: the index along every branch, the stable FK solutions at both
+    sets of lengths, the jump at the reference branch's fold (:mod:`sagedu.paper`, stability);
+    the table into ``tables["IV.A.stability"]``. Every part is kept on disk (sagedu.memo)."""
+    from sagedu.analyses._jumps import fold_stability
+    from sagedu.memo import cached
+    from sagedu.paper._stability_iv import (
+        cogiro_jump,
+        cogiro_stable_counts,
+        format_stability_IV,
+    )
+
+    branches = cached(fold_stability, study)
+    counts = cogiro_stable_counts()
+    jump = cogiro_jump()
+    by = {(r["lengths"], r["above_anchors"]): r for r in counts}
+    rows = []
+    for rid, name, what in (("IV.A.stable_fk_preset", "preset", "those lengths"),
+                            ("IV.A.stable_fk_min_norm", "minimum-norm",
+                             "the minimum-norm tensions' lengths (COGIRO_L0_MIN_TENSION)")):
+        a, s = by[(name, True)], by[(name, False)]
+        rows.append(Row(
+            rid, f"COGIRO stable FK solutions at {what}", PAPER[rid], a["stable"], False,
+            f"of {a['solutions']} (attachments above anchors allowed, as the study): stable "
+            f"solution(s) {a['stable_solutions']}, indices {a['indices']}; suspended model: "
+            f"{s['stable']} of {s['solutions']} (solution(s) {s['stable_solutions']}, indices "
+            f"{s['indices']}); each verdict {a['verdict_evidence']} (arb L D L^T of K on the "
+            "certified box); the count is the complete search's (a stopping rule); not in the "
+            "paper", a["evidence"]))
+    folds = [f for b in branches for f in b.folds]
+    by_one = sum(f.changes_by_one for f in folds)
+    sides = sum(f.stable_side is not None for f in folds)
+    ev = weakest(*(f.evidence for f in folds)) if folds else NUMERICAL
+    rows.append(Row(
+        "IV.A.index_at_folds", "folds where the index of K changes by exactly one",
+        PAPER["IV.A.index_at_folds"], by_one, by_one == len(folds),
+        f"of {len(folds)} turns of the {len(branches)} branches (first folds and partner "
+        f"chains), the index at the last regular point before each turn and the first after "
+        f"it (certified points); {sides} of them have a stable side; branches stable at their "
+        f"start: {[b.branch + 1 for b in branches if b.start.stable]}, stable down to their "
+        f"fold: {[b.branch + 1 for b in branches if b.stable_to_fold]}; agrees means every "
+        "fold is a saddle-node (one eigenvalue through zero); that the two points lie on the "
+        "branches meeting there is the float continuation's", ev))
+    q = np.asarray(jump.landing.state["pose"], dtype=float)
+    named = jump.lands_on is not None and jump.identity_evidence == PROVED
+    rows.append(Row(
+        "IV.A.jump", "past the reference branch's fold the platform lands on FK solution",
+        PAPER["IV.A.jump"], None if jump.lands_on is None else jump.lands_on + 1,
+        named and bool(jump.landing_stability.stable),
+        f"branch {jump.branch + 1}'s fold at L0^1 = {jump.fold_value[:10]}; released at "
+        f"L0^1 = {jump.L0[0]} ({jump.delta:g} m past it) along the fold's null vector, "
+        f"steepest descent of the energy (dW/dt = -M^-1 E_s, M = diag(1, 1, 1, l^2, l^2, l^2), "
+        f"linearly implicit Euler, {jump.path.steps} steps, C moved {jump.path.length:.3f} m, "
+        f"energy {jump.path.energy[-1]:.4g} J): lands at C = ({q[0]:.4f}, {q[1]:.4f}, "
+        f"{q[2]:.4f}) m, angles ({q[3]:.3f}, {q[4]:.3f}, {q[5]:.3f}) rad, "
+        f"{jump.landing_stability.label()} ({jump.landing_evidence}); solution number in the "
+        f"complete search there ({len(jump.solutions or [])} solutions, stable: "
+        f"{[k + 1 for k in jump.stable_solutions]}), identity {jump.identity_evidence}; that "
+        "the platform goes there rests on the float flow: numerical", jump.evidence))
+    if tables is not None:
+        tables["IV.A.stability"] = {
+            "text": format_stability_IV(branches, counts, jump),
+            "branches": [b.to_dict() for b in branches], "stable_counts": counts,
+            "jump": jump.to_dict(max_points=100)}
+    return rows
+
+
 #: What each section computes (progress reports).
 _SECTION_WORK = {
     "III.A.1": "ranks at the symmetric pose of symmetric-six",
     "III.A.2": "MARIONET-CRANE: IK search, both branches along x, the fold to 40 digits",
     "IV.A": "COGIRO: IK at (1, 0, 2), the multistart FK search at its lengths, then every FK "
-            "branch along decreasing L0^1 to its end (both kept on disk: sagedu.memo)",
+            "branch along decreasing L0^1 to its end, the stability along them and the jump "
+            "past the reference fold (all kept on disk: sagedu.memo)",
 }
 
 
@@ -460,7 +545,8 @@ def format_table(rows: list[Row]) -> str:
         evidence: numerical (floating-point evidence only)
     """
     head = ("id", "paper", "computed", "agrees")
-    data = [(r.id, str(r.paper), str(r.computed), "yes" if r.agrees else "no") for r in rows]
+    data = [(r.id, "-" if r.paper is None else str(r.paper), str(r.computed),
+             "yes" if r.agrees else "no") for r in rows]
     widths = [max(len(h), *(len(d[k]) for d in data)) for k, h in enumerate(head)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
     lines.append("  ".join("-" * w for w in widths))
