@@ -199,3 +199,32 @@ def test_steepest_descent_from_a_displaced_stable_pose_comes_back():
     assert path.converged and np.allclose(path.q[-1], u[:6], atol=1e-6)
     assert np.all(np.diff(path.potential) <= 1e-8)
     assert stability_at(fk, path.u).stable
+
+
+def test_notebook_06_jump_explorer_plays_the_descent(jump):
+    """Notebook 06's slider along the descent: frame 0 is the robot at the fold's pose, the
+    last the landing (its state a solution: the cables solved at the path's end), which the
+    readout names with its proved stability."""
+    from sagedu.presentation.widgets import cogiro_jump_explorer
+
+    e = cogiro_jump_explorer(jump, dpi=20, frames=12)
+    assert e.step.max == len(e.frames) - 1 and 2 <= len(e.frames) <= 14
+    assert np.all(np.diff(e.s) > 0)  # frames spread along the path
+    assert "Landed" not in e.readout.value
+    e.step.value = e.step.max
+    assert "Landed" in e.readout.value and "stable" in e.readout.value
+    assert np.allclose(e.frames[-1]["pose"], jump.landing.state["pose"], atol=1e-6)
+
+
+def test_notebook_06_fold_explorer_draws_stable_pieces_apart(study, branches):
+    """The fold explorer's pieces carry their index: the reference branch stable (index 0,
+    drawn thick), its partner past the fold unstable (index 1, thin), as fold_stability says;
+    the readout names them."""
+    from sagedu.presentation.widgets import cogiro_fold_explorer
+
+    e = cogiro_fold_explorer(study, dpi=20, stability=branches)
+    assert [(p.order, p.index) for p in e.pieces] == [(0, 0), (1, 1)]
+    e.L0_1.value = round(float(study.ends[0].fold.value) + 0.3, 3)
+    assert "branch 1: stable" in e.readout.value and "unstable (index 1)" in e.readout.value
+    widths = sorted(line.get_linewidth() for line in e.plot_figure.axes[0].get_lines()[:2])
+    assert widths[0] < widths[1]

@@ -386,14 +386,19 @@ def _rows_IV_A_stability(study, tables: dict | None) -> list[Row]:
                             ("IV.A.stable_fk_min_norm", "minimum-norm",
                              "the minimum-norm tensions' lengths (COGIRO_L0_MIN_TENSION)")):
         a, s = by[(name, True)], by[(name, False)]
+        # the lengths are the IK's at (1, 0, 2): the FK solution there should be the one
+        # stable equilibrium, in both models
+        at_pose = all(r["stable"] == 1 and np.allclose(r["stable_poses"][0], [1, 0, 2, 0, 0, 0],
+                                                       atol=1e-6) for r in (a, s))
         rows.append(Row(
-            rid, f"COGIRO stable FK solutions at {what}", PAPER[rid], a["stable"], False,
+            rid, f"COGIRO stable FK solutions at {what}", PAPER[rid], a["stable"], at_pose,
             f"of {a['solutions']} (attachments above anchors allowed, as the study): stable "
             f"solution(s) {a['stable_solutions']}, indices {a['indices']}; suspended model: "
             f"{s['stable']} of {s['solutions']} (solution(s) {s['stable_solutions']}, indices "
             f"{s['indices']}); each verdict {a['verdict_evidence']} (arb L D L^T of K on the "
             "certified box); the count is the complete search's (a stopping rule); not in the "
-            "paper", a["evidence"]))
+            "paper: agrees means the one stable solution, in both models, is the FK solution at "
+            "the IK pose (1, 0, 2) these lengths come from", a["evidence"]))
     folds = [f for b in branches for f in b.folds]
     by_one = sum(f.changes_by_one for f in folds)
     sides = sum(f.stable_side is not None for f in folds)

@@ -59,6 +59,7 @@ __all__ = [
     "plot_path",
     "plot_curve_sign",
     "plot_fk_fold_curves",
+    "plot_descent",
     "ARROW_FRACTION",
     "SV_HEADROOM",
 ]
@@ -965,3 +966,26 @@ def plot_fk_fold_curves(ax: Axes, search: CombinedFKSearch, *,
     ax.set_ylabel(b)
     ax.grid(alpha=0.3)
     return lines
+
+
+def plot_descent(ax: Axes, path: Any) -> Line2D:
+    """The energy along a steepest-descent path (:func:`sagedu.analyses.steepest_descent`)
+    against the distance the centre of mass has travelled: the start (a fold's pose) and the
+    landing (a stable equilibrium) marked.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from matplotlib.figure import Figure
+    >>> p = SimpleNamespace(q=np.c_[np.arange(3.0), np.zeros((3, 5))], energy=-np.arange(3.0))
+    >>> plot_descent(Figure().add_subplot(), p).get_xdata().tolist()
+    [0.0, 1.0, 2.0]
+    """
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path.q[:, :3], axis=0), axis=1))]
+    (line,) = ax.plot(s, path.energy, "-", color="C0", lw=1.4, label="energy (J)")
+    ax.plot(s[:1], path.energy[:1], "o", color="C3", label="released at the fold")
+    ax.plot(s[-1:], path.energy[-1:], "o", color="C2", label="lands: stable")
+    ax.set_xlabel("distance travelled by C (m)")
+    ax.set_ylabel("energy from the start (J)")
+    ax.grid(alpha=0.3)
+    return line

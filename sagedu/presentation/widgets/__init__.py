@@ -8,7 +8,8 @@
 * ``_marionet_fold`` -- notebook 04: :func:`marionet_fold_explorer`,
   MARIONET-CRANE's two IK branches and their fold (section III.A.2);
 * ``_cogiro_fold`` -- notebook 06: :func:`cogiro_fold_explorer`, COGIRO's
-  FK branches along ``L0^1`` and their folds (section IV.A);
+  FK branches along ``L0^1`` and their folds (section IV.A), stable pieces thick, and
+  :func:`cogiro_jump_explorer`, the jump past a fold along its steepest descent;
 * ``_workspace`` -- notebook 07: :func:`workspace_explorer`, a cross-section
   of the workspace (Fig. 4 right) with sliders on the plane's height and the length limit;
 * ``_common`` -- what they share (rendering, tables, warm-started moves).
@@ -21,7 +22,12 @@ need).
 """
 
 from sagedu.presentation.widgets._cable import ENDPOINT, FORCES, CableExplorer, cable_explorer
-from sagedu.presentation.widgets._cogiro_fold import CogiroFoldExplorer, cogiro_fold_explorer
+from sagedu.presentation.widgets._cogiro_fold import (
+    CogiroFoldExplorer,
+    CogiroJumpExplorer,
+    cogiro_fold_explorer,
+    cogiro_jump_explorer,
+)
 from sagedu.presentation.widgets._common import NEWTON_RUNS
 from sagedu.presentation.widgets._kinematics import (
            NEWTON_ITERATIONS,
@@ -37,4 +43,5 @@ __all__ = ["CableExplorer", "cable_explorer", "FORCES", "ENDPOINT", "KinematicsE
            "kinematics_explorer", "TrackedSolution", "NEWTON_ITERATIONS", "NEWTON_RUNS",
            "SymmetricExplorer", "symmetric_explorer", "MarionetFoldExplorer",
            "marionet_fold_explorer", "CogiroFoldExplorer", "cogiro_fold_explorer",
+           "CogiroJumpExplorer", "cogiro_jump_explorer",
            "WorkspaceExplorer", "workspace_explorer"]

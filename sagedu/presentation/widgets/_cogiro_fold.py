@@ -1,14 +1,17 @@
-"""Notebook 06 (COGIRO's FK singularities, paper section IV.A): :func:`cogiro_fold_explorer`.
+"""Notebook 06 (COGIRO's FK singularities, paper section IV.A): :func:`cogiro_fold_explorer`
+and :func:`cogiro_jump_explorer`.
 
 Every FK branch of the experiment (:func:`sagedu.paper.cogiro_fk_study`) moves with one slider
 on ``L0^1``: the robots at that length in 3D, and a branch plot where two solutions are seen
-to merge at a fold.
+to merge at a fold; stable pieces of branches (index 0, :func:`sagedu.analyses.fold_stability`)
+are drawn thick, unstable ones thin. The jump past the reference branch's fold
+(:func:`sagedu.paper.cogiro_jump`) plays along its steepest-descent path with a slider.
 """
 
 from __future__ import annotations
 
 import html
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import ipywidgets as w
 import numpy as np
@@ -22,10 +25,11 @@ if TYPE_CHECKING:
 
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from sagedu.analyses import BranchEnds, Fold
+    from sagedu.analyses import BranchEnds, BranchStability, Fold, Jump
     from sagedu.continuation import Branch
 
-__all__ = ["Piece", "branch_pieces", "CogiroFoldExplorer", "cogiro_fold_explorer"]
+__all__ = ["Piece", "branch_pieces", "CogiroFoldExplorer", "cogiro_fold_explorer",
+           "CogiroJumpExplorer", "cogiro_jump_explorer", "piece_indices"]
 
 
 class Piece:
@@ -45,7 +49,12 @@ class Piece:
         The unknowns at the points (rows, in the order of ``t``).
     system : System
         The FK system of the branch (its ``L0^1`` is set at each use).
+    index : int or None
+        The stiffness index on the piece (constant between two folds), when known
+        (:func:`piece_indices`).
     """
+
+    index: int | None = None
 
     def __init__(self, branch: int, order: int, b: Branch, lo: int, hi: int,
                  ends: tuple[Fold | None, Fold | None] = (None, None)) -> None:
@@ -83,6 +92,23 @@ class Piece:
         s = (t - self.t[j]) / (self.t[j + 1] - self.t[j]) if self.t[j + 1] > self.t[j] else 0.0
         u = (1 - s) * self.u[j] + s * self.u[j + 1]
         return self.system.with_values(L0_1=float(t)).state(u)
+
+
+def piece_indices(pieces: list[Piece], stability: list[BranchStability]) -> None:
+    """Set each piece's :attr:`Piece.index` from :func:`sagedu.analyses.fold_stability`: the
+    starting solution's index on the first piece, then the index after each fold.
+
+    Examples
+    --------
+    >>> piece_indices([], [])
+    """
+    by = {b.branch: b for b in stability}
+    for p in pieces:
+        b = by.get(p.branch)
+        if b is None:
+            continue
+        p.index = (b.start.index if p.order == 0 else
+                   b.folds[p.order - 1].after.index if p.order - 1 < len(b.folds) else None)
 
 
 def branch_pieces(study: BranchEnds, max_order: int = 1) -> list[Piece]:
@@ -140,12 +166,14 @@ class CogiroFoldExplorer(w.VBox):
     """
 
     def __init__(self, study: BranchEnds, quantity: str, dpi: int, step: float,
-                 max_order: int) -> None:
+                 max_order: int, stability: list[BranchStability] | None = None) -> None:
         from matplotlib.colors import to_rgba
         from matplotlib.figure import Figure
 
         self.study, self.robot, self.quantity, self.dpi = study, study.robot, quantity, dpi
         self.pieces = branch_pieces(study, max_order)
+        if stability is not None:
+            piece_indices(self.pieces, stability)
         # RGBA of each piece (its branch's colour), converted once rather than at every move
         self._colors = np.array([to_rgba(f"C{p.branch % 10}") for p in self.pieces])
         self.folds = [(k, e.fold) for k, e in enumerate(study.ends) if e.fold is not None]
@@ -197,14 +225,18 @@ class CogiroFoldExplorer(w.VBox):
         ax = self.plot_figure.add_subplot()
         for p in self.pieces:
             k = self.study.ends[p.branch].branch.system.index(quantity)
+            # thick: a stable piece (index 0); thin: unstable (index >= 1)
+            what = "" if p.index is None else " (stable)" if p.index == 0 else \
+                f" (index {p.index})"
             ax.plot(p.t, [float(v) for v in p.u[:, k]], "-" if p.order == 0 else "--",
-                    color=f"C{p.branch % 10}", lw=1.2, label=p.label)
+                    color=f"C{p.branch % 10}", lw=2.8 if p.index == 0 else 1.0,
+                    label=p.label + what)
         for _, f in self.folds:
             ax.plot([float(f.value)], [_quantity(f.state, quantity)], "kx", ms=7)
         ax.set_xlabel("$L_0^1$ (m)")
         ax.set_ylabel(quantity)
-        ax.set_title("solid: branches from the start; dashed: partners past a fold (x)",
-                     fontsize=8)
+        ax.set_title("solid: branches from the start; dashed: partners past a fold (x);\n"
+                     "thick: stable (K positive definite); thin: unstable", fontsize=8)
         ax.grid(alpha=0.3)
         if len(self.pieces) <= 8:
             ax.legend(fontsize=7)
@@ -299,8 +331,10 @@ class CogiroFoldExplorer(w.VBox):
         for p, st in self.current:
             q = np.asarray(st["pose"], dtype=float)
             Fx = np.asarray(st["Fx"], dtype=float)
-            rows.append((p.label, f"C = ({q[0]:.3f}, {q[1]:.3f}, {q[2]:.3f}) m, "
-                                  f"max Fx = {Fx.max():.3g} N, min Fx = {Fx.min():.3g} N"))
+            what = ("" if p.index is None else ": stable" if p.index == 0 else
+                    f": unstable (index {p.index})")
+            rows.append((p.label + what, f"C = ({q[0]:.3f}, {q[1]:.3f}, {q[2]:.3f}) m, "
+                                         f"max Fx = {Fx.max():.3g} N, min Fx = {Fx.min():.3g} N"))
         return head + html_table(rows)
 
 
@@ -317,7 +351,9 @@ def _quantity(state: dict, quantity: str) -> float:
 
 @shared_docs
 def cogiro_fold_explorer(study: BranchEnds | None = None, quantity: str = "z_g", dpi: int = 72,
-                         step: float = 1e-3, max_order: int = 1) -> CogiroFoldExplorer:
+                         step: float = 1e-3, max_order: int = 1,
+                         stability: list[BranchStability] | bool | None = True
+                         ) -> CogiroFoldExplorer:
     """COGIRO's FK branches (paper section IV.A) with one slider on ``L0^1``.
 
     The branches are computed once (:func:`sagedu.paper.cogiro_fk_study`) or given; the
@@ -339,6 +375,9 @@ def cogiro_fold_explorer(study: BranchEnds | None = None, quantity: str = "z_g",
         Slider step, m.
     max_order : int
         Pieces per branch beyond the first (:func:`branch_pieces`).
+    stability : list of BranchStability or bool
+        The index of every piece (:func:`sagedu.analyses.fold_stability`); True (default):
+        computed (kept on disk, :mod:`sagedu.memo`); False or None: not shown.
 
     Returns
     -------
@@ -358,7 +397,13 @@ def cogiro_fold_explorer(study: BranchEnds | None = None, quantity: str = "z_g",
         from sagedu.presentation._nbutil import ci_mode
 
         study = cogiro_fk_study(short=ci_mode())
-    return CogiroFoldExplorer(study, quantity, dpi, step, max_order)
+    if stability is True:
+        from sagedu.analyses._jumps import fold_stability
+        from sagedu.memo import cached
+
+        stability = cached(fold_stability, study)
+    return CogiroFoldExplorer(study, quantity, dpi, step, max_order,
+                              stability if isinstance(stability, list) else None)
 
 
 def _distinct_poses(states: Iterable[dict], tol: float = 1e-3) -> int:
@@ -377,3 +422,157 @@ def _distinct_poses(states: Iterable[dict], tol: float = 1e-3) -> int:
         else:
             kept.append(q)
     return len(kept)
+
+
+class CogiroJumpExplorer(w.VBox):
+    """The jump past a fold, along its steepest-descent path; see :func:`cogiro_jump_explorer`.
+
+    Attributes
+    ----------
+    jump : sagedu.analyses.Jump
+    step : ipywidgets.IntSlider
+        The frame along the path (0: released at the fold, last: landed).
+    play : ipywidgets.Play
+        Runs the slider (an animation).
+    frames : list of dict
+        The state at each frame (the cables solved at the path's pose).
+    s : ndarray
+        Distance travelled by the centre of mass at each frame, m.
+    robot_image, plot_image, readout : ipywidgets.Image, ipywidgets.Image, ipywidgets.HTML
+    """
+
+    def __init__(self, jump: Jump, robot: Any, dpi: int, frames: int) -> None:
+        from matplotlib.figure import Figure
+        from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+        from sagedu.analyses._descent import GradientFlow
+        from sagedu.presentation.plots import plot_descent
+
+        self.jump, self.robot, self.dpi = jump, robot, dpi
+        path = jump.path
+        system = jump.landing.system
+        flow = GradientFlow(system)
+        self.index = path.thinned(frames)
+        self.frames = [system.state(flow.at(path.q[k])[0]) for k in self.index]
+        s_all = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path.q[:, :3], axis=0), axis=1))]
+        self.s = s_all[self.index]
+        last = len(self.frames) - 1
+        self.step = w.IntSlider(value=0, min=0, max=last, description="descent",
+                                continuous_update=False, layout=w.Layout(width="30em"))
+        self.play = w.Play(value=0, min=0, max=last, interval=150, description="play")
+        w.jslink((self.play, "value"), (self.step, "value"))
+        self.readout = w.HTML()
+        # 3D: the robot at the fold (grey), where it lands (green), and the moving one
+        self.robot_figure = Figure(figsize=(5.2, 4.2))
+        self.robot_figure.subplots_adjust(left=0, right=1, bottom=0, top=0.93)
+        ax3 = self.robot_figure.add_subplot(projection="3d")
+        ax3.plot(*np.asarray(robot.A, dtype=float).T, "^", color="k", ms=5)
+        for st, color, style in ((self.frames[0], "0.6", ":"), (self.frames[-1], "C2", "--")):
+            g = robot_geometry(robot, st, num=25)
+            ax3.add_collection(Line3DCollection(g.cables, colors=color, linewidths=1.0,
+                                                linestyles=style))
+            ax3.plot(*g.platform.T, "-", color=color, lw=1.2)
+        self.cables = Line3DCollection([], colors="C0", linewidths=1.5)
+        self.platform = Line3DCollection([], colors="k", linewidths=1.8)
+        ax3.add_collection(self.cables)
+        ax3.add_collection(self.platform)
+        pts = np.vstack([np.asarray(robot.A, dtype=float)]
+                        + [np.asarray(st["pose"][:3], dtype=float)[None, :] for st in self.frames])
+        lo, hi = pts.min(axis=0) - 0.5, pts.max(axis=0) + 0.5
+        lo[2] = min(lo[2], 0.0)
+        for axis, a, b in zip("xyz", lo, hi, strict=True):
+            getattr(ax3, f"set_{axis}lim")(a, b)
+            getattr(ax3, f"set_{axis}label")(f"{axis} (m)")
+        ax3.set_box_aspect(tuple(hi - lo))
+        ax3.view_init(elev=20, azim=-60)
+        ax3.set_title(" ", fontsize=9)
+        self.ax3 = ax3
+        self._robot_frame = BlitPNG(self.robot_figure, dpi, [ax3.title, self.cables,
+                                                             self.platform])
+        self.robot_image = figure_image(self.robot_figure, dpi)
+        # 2D: the energy along the path, a marker at the frame
+        self.plot_figure = Figure(figsize=(5.2, 4.2))
+        self.plot_figure.subplots_adjust(left=0.2, right=0.97, bottom=0.12, top=0.9)
+        ax = self.plot_figure.add_subplot()
+        plot_descent(ax, path)
+        ax.set_title("steepest descent past the fold: dotted grey, the robot at the fold;\n"
+                     "dashed green, where it lands (a stable FK solution)", fontsize=8)
+        ax.legend(fontsize=7, loc="upper right")
+        (self.marker,) = ax.plot([], [], "o", ms=9, mfc="none", mec="k", mew=2)
+        self._frame = BlitPNG(self.plot_figure, dpi, [self.marker])
+        self.plot_image = figure_image(self.plot_figure, dpi)
+        self.step.observe(lambda change: self.update(), names="value")
+        super().__init__([w.HBox([self.play, self.step]),
+                          w.HBox([self.robot_image, self.plot_image]), self.readout])
+        self.update()
+
+    def update(self) -> None:
+        """Draw the robot at the slider's frame and say where it is.
+
+        Examples
+        --------
+        See :func:`cogiro_jump_explorer` (moving the slider calls it).
+        """
+        k = int(self.step.value)
+        st = self.frames[k]
+        g = robot_geometry(self.robot, st, num=25)
+        self.cables.set_segments(g.cables)
+        self.platform.set_segments([g.platform])
+        p = self.jump.path
+        j = int(self.index[k])
+        self.marker.set_data([self.s[k]], [p.energy[j]])
+        self.ax3.title.set_text(f"frame {k} of {len(self.frames) - 1}: C moved "
+                                f"{self.s[k]:.3f} m")
+        self.robot_image.value = self._robot_frame()
+        self.plot_image.value = self._frame()
+        q = np.asarray(st["pose"], dtype=float)
+        head = (f"<p><b>L0^1 = {html.escape(self.jump.L0[0])} m</b> ({self.jump.delta:g} m past "
+                f"the fold at {html.escape(self.jump.fold_value[:10])}): frame {k}, energy "
+                f"{p.energy[j]:.4g} J from the start, static residual {p.residual[j]:.2g} m g "
+                f"(the path is a float flow: {p.evidence}).</p>")
+        if k == len(self.frames) - 1:
+            where = (f"solution {self.jump.lands_on + 1} of the complete search there"
+                     if self.jump.lands_on is not None else "a certified FK solution")
+            head += (f"<p>Landed: {html.escape(where)}, "
+                     f"{html.escape(self.jump.landing_stability.describe())}.</p>")
+        self.readout.value = head + html_table([
+            ("pose", f"C = ({q[0]:.3f}, {q[1]:.3f}, {q[2]:.3f}) m, angles ({q[3]:.3f}, "
+                     f"{q[4]:.3f}, {q[5]:.3f}) rad"),
+            ("smallest stiffness eigenvalue", f"{p.smallest[j]:.4g} N/m (at this pose; "
+                                              "negative: the energy curves down here)")])
+
+
+def cogiro_jump_explorer(jump: Jump | None = None, robot: Any = None, dpi: int = 72,
+                         frames: int = 60) -> CogiroJumpExplorer:
+    """The jump past the reference branch's fold (section IV.A) with a slider (and a play
+    button) along its steepest-descent path (:func:`sagedu.paper.cogiro_jump`).
+
+    Parameters
+    ----------
+    jump : sagedu.analyses.Jump, optional
+        Default ``cogiro_jump(short=sagedu.ci_mode())``.
+    robot : Robot, optional
+        To draw (default: the landing solution's).
+    dpi : int
+    frames : int
+        Frames along the path (evenly spread along its length).
+
+    Returns
+    -------
+    CogiroJumpExplorer
+
+    Examples
+    --------
+    >>> from sagedu.paper import cogiro_jump
+    >>> e = cogiro_jump_explorer(cogiro_jump(short=True), dpi=20)  # doctest: +SKIP
+    >>> e.step.value = e.step.max  # doctest: +SKIP
+    >>> "Landed" in e.readout.value  # doctest: +SKIP
+    True
+    """
+    if jump is None:
+        from sagedu.paper._stability_iv import cogiro_jump
+        from sagedu.presentation._nbutil import ci_mode
+
+        jump = cogiro_jump(short=ci_mode())
+    return CogiroJumpExplorer(jump, jump.landing.system.robot if robot is None else robot, dpi,
+                              frames)
