@@ -51,6 +51,7 @@ from sagedu.analyses._descent import (
     DescentPath,
     GradientFlow,
     join_paths,
+    pose_distance,
     steepest_descent,
 )
 from sagedu.analyses._engine import (
@@ -257,6 +258,7 @@ __all__ = [
     "GradientFlow",
     "steepest_descent",
     "join_paths",
+    "pose_distance",
     "PointStability",
     "FoldSides",
     "BranchStability",

@@ -21,11 +21,12 @@ from sagedu.analyses._twist import twist_jacobian
 from sagedu.errors import ConvergenceError, InvalidInputError, SageduError
 from sagedu.evidence import NUMERICAL, Evidence
 from sagedu.model._cable import cable_forces
-from sagedu.model._kinematics import cable_geometry, pose_to_twist_matrix
+from sagedu.model._kinematics import cable_geometry
+from sagedu.model._pose import rotation_matrix
 from sagedu.model._stiffness import rotation_length, scaled_stiffness, stiffness_from_jacobian
 from sagedu.systems._system import System
 
-__all__ = ["DescentPath", "GradientFlow", "steepest_descent", "join_paths"]
+__all__ = ["DescentPath", "GradientFlow", "steepest_descent", "join_paths", "pose_distance"]
 
 
 @dataclass
@@ -84,13 +85,21 @@ class DescentPath:
         """Length of the path of the centre of mass, m."""
         return float(np.linalg.norm(np.diff(self.q[:, :3], axis=0), axis=1).sum())
 
+    def arclength(self) -> np.ndarray:
+        """The path's length from its start at each pose, m: translations of C and rotations
+        times ``l`` (the angle between successive rotation matrices: the roll-pitch-yaw
+        angles jump where the path passes the gimbal lock, the rotation does not)."""
+        steps = [pose_distance(a, b, self.metric_length) for a, b in zip(self.q[:-1], self.q[1:],
+                                                                          strict=True)]
+        return np.concatenate([[0.0], np.cumsum(steps)])
+
     def thinned(self, max_points: int) -> np.ndarray:
         """Indices of at most ``max_points`` poses, evenly spread along the path's length,
         the first and the last included."""
         m = len(self.q)
         if m <= max_points:
             return np.arange(m)
-        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.q, axis=0), axis=1))])
+        s = self.arclength()
         k = np.searchsorted(s, np.linspace(0.0, s[-1], max_points))
         return np.unique(np.concatenate([[0], np.clip(k, 0, m - 1), [m - 1]]))
 
@@ -256,10 +265,7 @@ def steepest_descent(system: System, q0: Any, *, tol: float = 1e-5, max_move: fl
                 reason = "no step accepted (the cables cannot be solved ahead)"
                 break
             continue
-        diff = (q_new - q_full)
-        diff[3:] = (np.asarray(pose_to_twist_matrix(q_new), dtype=float)[3:, 3:]
-                    @ _wrapped(diff[3:]))
-        err = float(np.max(np.abs(diff / flow.S)))
+        err = pose_distance(q_new, q_full, flow.l, norm="max")
         move = float(np.max(np.abs(np.concatenate([W1, W2]) / np.tile(flow.S, 2))))
         dE = 0.5 * float((Es + Es_h) @ W1) + 0.5 * float((Es_h + Es_n) @ W2)
         if err > tol or move > max_move or dE > 0:
@@ -284,9 +290,32 @@ def steepest_descent(system: System, q0: Any, *, tol: float = 1e-5, max_move: fl
                        None if energy is None else np.array(pot))
 
 
-def _wrapped(a: np.ndarray) -> np.ndarray:
-    """Angle differences brought into ``(-pi, pi]``."""
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+def pose_distance(a: Any, b: Any, length: float, norm: str = "2") -> float:
+    """The distance between two poses, m: the translation of C and ``length`` times the angle
+    of the rotation from one orientation to the other (independent of how the angles write
+    them, the gimbal lock included).
+
+    Parameters
+    ----------
+    a, b : array (6,)
+        Pose coordinates.
+    length : float
+        m per radian.
+    norm : ``"2"`` or ``"max"``
+        Euclidean, or the largest of the translation's components and the rotation's.
+
+    Examples
+    --------
+    >>> round(pose_distance([0, 0, 0, 0, 0, 0], [0.3, 0, 0.4, 0, 0, np.pi / 2], 1.0), 6)
+    1.648454
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    R = rotation_matrix(*a[3:]).T @ rotation_matrix(*b[3:])
+    angle = math.acos(min(1.0, max(-1.0, (float(np.trace(R)) - 1.0) / 2.0)))
+    d = b[:3] - a[:3]
+    if norm == "max":
+        return max(float(np.abs(d).max()), length * angle)
+    return math.sqrt(float(d @ d) + (length * angle) ** 2)
 
 
 def join_paths(paths: list[DescentPath]) -> DescentPath:
