@@ -221,7 +221,7 @@ class CogiroFoldExplorer(w.VBox):
         self.robot_image = figure_image(self.robot_figure, dpi)
         # 2D: the quantity against L0^1 on every piece, markers at the slider's length
         self.plot_figure = Figure(figsize=(5.2, 4.2))
-        self.plot_figure.subplots_adjust(left=0.17, right=0.97, bottom=0.12, top=0.93)
+        self.plot_figure.subplots_adjust(left=0.17, right=0.97, bottom=0.12, top=0.88)
         ax = self.plot_figure.add_subplot()
         for p in self.pieces:
             k = self.study.ends[p.branch].branch.system.index(quantity)
