@@ -228,3 +228,18 @@ def test_notebook_06_fold_explorer_draws_stable_pieces_apart(study, branches):
     assert "branch 1: stable" in e.readout.value and "unstable (index 1)" in e.readout.value
     widths = sorted(line.get_linewidth() for line in e.plot_figure.axes[0].get_lines()[:2])
     assert widths[0] < widths[1]
+
+
+def test_jump_from_a_fold_of_the_partner_chain(study, branches):
+    """A stable stretch between two turns jumps too: at the partner chain's fold (stable on the
+    side after the turn, index 1 -> 0), the lengths past it are above the fold (the chain
+    turned there coming up), and the release lands on a certified, proved-stable solution."""
+    side = branches[0].folds[1]
+    assert side.stable_side == "after" and (side.before.index, side.after.index) == (1, 0)
+    fold = study.ends[0].chain[0]
+    L0 = past_fold_lengths(study, 0, fold=1)
+    assert float(L0[0]) == pytest.approx(float(fold.value) + 1e-3, abs=1e-9)
+    j = release_from_fold(study, 0, fold=1)
+    assert j.fold == 1 and j.L0 == L0 and j.path.converged
+    assert j.landing.certificate.certified and j.landing_stability.stable
+    assert j.landing_evidence == "proved" and j.to_dict()["fold"] == 1

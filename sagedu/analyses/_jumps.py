@@ -435,6 +435,8 @@ class Jump:
     releases : int
         Displacements needed (more than one when the flow stopped at a saddle: it was pushed
         on along its unstable direction).
+    fold : int
+        Which located fold of the branch (0: its first).
     """
 
     branch: int
@@ -451,6 +453,7 @@ class Jump:
     lands_on: int | None = None
     identity_evidence: Evidence | None = None
     releases: int = 1
+    fold: int = 0
 
     @property
     def stable_solutions(self) -> list[int]:
@@ -475,9 +478,10 @@ class Jump:
                  else f"solution {self.lands_on + 1} of the search" if self.lands_on is not None
                  else "(no search given)")
         lines = [
-            f"branch {self.branch + 1} ends at the fold {self.parameter} = "
-            f"{self.fold_value[:12]}; released at {self.parameter} = {self.L0[0]} "
-            f"({self.delta:g} m past it)",
+            (f"branch {self.branch + 1} ends at the fold" if self.fold == 0 else
+             f"fold {self.fold + 1} of branch {self.branch + 1}'s partner chain is")
+            + f" {self.parameter} = {self.fold_value[:12]}; released at {self.parameter} = "
+            f"{self.L0[0]} ({self.delta:g} m past it)",
             f"steepest descent: {self.path.steps} steps, centre of mass moved "
             f"{self.path.length:.3f} m, energy {self.path.energy[-1]:.4g} J "
             f"({self.path.reason}; {self.path.evidence})",
@@ -498,7 +502,7 @@ class Jump:
         part (``landing_evidence``, ``path_evidence``, ``evidence``)."""
         land = self.landing.to_dict()
         land["stability"] = self.landing_stability.to_dict()
-        return {"branch": self.branch, "parameter": self.parameter,
+        return {"branch": self.branch, "fold": self.fold, "parameter": self.parameter,
                 "fold_value": self.fold_value, "delta": self.delta, "L0": list(self.L0),
                 "displacement": self.displacement.tolist(), "releases": self.releases,
                 "path": self.path.to_dict(max_points), "landing": land,
@@ -510,8 +514,20 @@ class Jump:
                 "evidence": self.evidence}
 
 
-def past_fold_lengths(study: Any, branch: int, delta: float = RELEASE_DELTA) -> list[str]:
-    """The study's lengths with its parameter moved ``delta`` past branch ``branch``'s fold.
+def _located(study: Any, branch: int, fold: int) -> tuple[Any, int]:
+    """Branch ``branch``'s located fold number ``fold`` (0: its first, then its partner
+    chain's) and the index of the branch point just after that turn."""
+    e = study.ends[branch]
+    located = [e.fold, *e.chain] if e.fold is not None else []
+    if not 0 <= fold < min(len(located), len(e.branch.folds)):
+        raise InvalidInputError(f"branch {branch + 1} has no located fold {fold + 1}")
+    return located[fold], e.branch.folds[fold].index
+
+
+def past_fold_lengths(study: Any, branch: int, delta: float = RELEASE_DELTA,
+                      fold: int = 0) -> list[str]:
+    """The study's lengths with its parameter moved ``delta`` past a fold of branch
+    ``branch``.
 
     Past: on the side the branch does not come from (``L0_1* - delta`` for a branch that
     came down to its fold). Decimal strings (the fold's value rounded to 10 decimals, then
@@ -521,8 +537,12 @@ def past_fold_lengths(study: Any, branch: int, delta: float = RELEASE_DELTA) -> 
     ----------
     study : sagedu.analyses.BranchEnds
     branch : int
+        Index into ``study.ends``.
     delta : float
         m, > 0.
+    fold : int
+        Which located fold of the branch: 0 its first, 1, 2 ... its partner chain's (both
+        branches meeting at a turn lie on the same side of it, so past it is the other side).
 
     Returns
     -------
@@ -540,26 +560,23 @@ def past_fold_lengths(study: Any, branch: int, delta: float = RELEASE_DELTA) -> 
     >>> past_fold_lengths(cogiro_fk_study(short=True), 0)[0]  # doctest: +SKIP
     '3.6937907683'
     """
-    e = study.ends[branch]
-    if e.fold is None or not e.branch.folds:
-        raise InvalidInputError(f"branch {branch + 1} does not end at a located fold")
     if not study.parameter.startswith("L0_") or not delta > 0:
         raise InvalidInputError("the release moves a length L0_i by delta > 0")
-    b = e.branch
-    k = b.folds[0].index
-    side = 1.0 if float(b.parameters[k - 1]) > float(e.fold.value) else -1.0
+    f, k = _located(study, branch, fold)
+    b = study.ends[branch].branch
+    side = 1.0 if float(b.parameters[k - 1]) > float(f.value) else -1.0
     i = int(study.parameter.split("_")[1]) - 1
     # the shortest decimal of each float64 length: the length as written when it was
     # written with at most 15 significant digits (COGIRO_L0's 8 decimals)
     L0 = [repr(float(x)) for x in np.asarray(study.L0, dtype=float)]
     with mpmath.workdps(30):
-        L0[i] = mpmath.nstr(mpmath.mpf(f"{float(e.fold.value):.10f}") - side * mpmath.mpf(delta),
+        L0[i] = mpmath.nstr(mpmath.mpf(f"{float(f.value):.10f}") - side * mpmath.mpf(delta),
                             15, strip_zeros=True)
     return L0
 
 
 def release_from_fold(study: Any, branch: int | None = None, *, delta: float = RELEASE_DELTA,
-                      solutions: Any = None, displacement: float = 1e-3,
+                      fold: int = 0, solutions: Any = None, displacement: float = 1e-3,
                       **descent: Any) -> Jump:
     """Release the platform just past a fold and follow the steepest descent to where it
     rests (module docstring).
@@ -573,6 +590,9 @@ def release_from_fold(study: Any, branch: int | None = None, *, delta: float = R
         ends at a located fold.
     delta : float
         How far past the fold the lengths go, m (:func:`past_fold_lengths`).
+    fold : int
+        Which located fold of the branch (0: the first; 1, 2 ...: its partner chain's, for
+        a stable stretch between two turns, :attr:`FoldSides.stable_side`).
     solutions : sequence of Solution, optional
         The complete search at those lengths (:func:`sagedu.fk_search` at
         :func:`past_fold_lengths`, with the study's ``above_anchors``): the landing is
@@ -610,11 +630,11 @@ def release_from_fold(study: Any, branch: int | None = None, *, delta: float = R
     k = next((j for j, e in enumerate(study.ends) if e.index == branch), None)
     if k is None:
         raise InvalidInputError(f"the study has no branch {branch + 1}")
-    e = study.ends[k]
-    L0 = past_fold_lengths(study, k, delta)
+    the_fold, _ = _located(study, k, fold)
+    L0 = past_fold_lengths(study, k, delta, fold)
     robot = study.robot
     system = solutions[0].system if solutions else fk_system(robot, L0)
-    q_f, W_null = _fold_twist(e.fold)
+    q_f, W_null = _fold_twist(the_fold)
     flow = GradientFlow(system)
     _, Es0, _ = flow.at(q_f)
     scale = float(np.max(np.abs(W_null / flow.S)))
@@ -648,8 +668,8 @@ def release_from_fold(study: Any, branch: int | None = None, *, delta: float = R
         lam, vec = np.linalg.eigh((Ks + Ks.T) / 2)
         q0 = rotation_step(np.asarray(u[:6], dtype=float), displacement * flow.S * vec[:, 0])
     path = join_paths(paths)
-    jump = Jump(branch, e.fold.value_string, study.parameter, delta, L0, W0, path, landing, st,
-                releases=releases)
+    jump = Jump(branch, the_fold.value_string, study.parameter, delta, L0, W0, path, landing,
+                st, releases=releases, fold=fold)
     if solutions is not None:
         sols = list(solutions)
         jump.solutions = sols
