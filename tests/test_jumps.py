@@ -178,7 +178,12 @@ def test_descent_decreases_the_energy_and_its_merit_is_the_energy(jump):
     assert p.smallest[-1] == pytest.approx(jump.landing_stability.eigenvalues[0], rel=1e-6)
 
 
-def test_jump_to_dict_is_json_with_its_evidence(jump):
+def test_jump_and_fold_stability_to_dict_are_json_with_their_evidence(jump, branches):
+    """Every claim of the JSON states its evidence (the rule of tests/test_cli_evidence.py)."""
+    from test_cli_evidence import missing_evidence
+
+    assert missing_evidence({"branches": [b.to_dict() for b in branches]}) == []
+    assert missing_evidence({"jump": jump.to_dict(max_points=50)}) == []
     d = json.loads(json.dumps(jump.to_dict(max_points=50)))
     assert d["landing_evidence"] == "proved" and d["evidence"] == "numerical"
     assert d["path_evidence"] == "numerical" and d["landing"]["stability"]["stable"] is True

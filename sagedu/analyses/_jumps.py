@@ -117,7 +117,8 @@ class PointStability:
         return self.stability.evidence
 
     def to_dict(self) -> dict:
-        """JSON-ready: ``value``, ``certified``, ``pose``, ``stability`` (its ``to_dict``).
+        """JSON-ready: ``value``, ``certified``, ``pose``, ``stability`` (its ``to_dict``),
+        ``evidence`` (the verdict's).
 
         Examples
         --------
@@ -127,7 +128,7 @@ class PointStability:
         """
         return {"value": self.value, "certified": self.certified,
                 "pose": np.asarray(self.pose, dtype=float).tolist(),
-                "stability": self.stability.to_dict()}
+                "stability": self.stability.to_dict(), "evidence": self.evidence}
 
 
 def point_stability(system: System, u: Any, value: float = math.nan) -> PointStability:
