@@ -169,3 +169,10 @@ def test_reproduce_section_IV_rows_and_tables():
     assert by["IV.A.non_parallel"].computed >= by["IV.A.partners_found"].computed >= 0
     assert "not the paper's data" in by["IV.A.pairs"].note
     assert len(tables["IV.A"]["table_III"]) == by["IV.A.fk_solutions"].computed
+    # issue 20: the index at every fold changes by one, the jump lands on a named, stable,
+    # proved solution; the stability table has one row per branch
+    assert by["IV.A.index_at_folds"].agrees and by["IV.A.jump"].agrees
+    assert by["IV.A.stable_fk_preset"].computed >= 1 and by["IV.A.jump"].evidence == "numerical"
+    st = tables["IV.A.stability"]
+    assert len(st["branches"]) == by["IV.A.fk_solutions"].computed
+    assert st["jump"]["landing_evidence"] == "proved" and "the jump at" in st["text"]
