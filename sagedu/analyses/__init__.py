@@ -61,6 +61,13 @@ from sagedu.analyses._cusps import (
     CUSP_CHORD,
     fold_cusps,
 )
+from sagedu.analyses._descent import (
+    DescentPath,
+    GradientFlow,
+    join_paths,
+    pose_distance,
+    steepest_descent,
+)
 from sagedu.analyses._engine import (
     ChunkProgress,
     ChunkResult,
@@ -104,6 +111,17 @@ from sagedu.analyses._ik_search import (
     ideal_tensions,
     ik_solutions,
     reduced_ik,
+)
+from sagedu.analyses._jumps import (
+    RELEASE_DELTA,
+    BranchStability,
+    FoldSides,
+    Jump,
+    PointStability,
+    branch_point,
+    past_fold_lengths,
+    release_from_fold,
+    stability_events,
 )
 from sagedu.analyses._paths import (
     PathAnswer,
@@ -279,4 +297,18 @@ __all__ = [
     "insert_event_points",
     "curve_pieces",
     "ik_stability",
+    "DescentPath",
+    "GradientFlow",
+    "steepest_descent",
+    "join_paths",
+    "pose_distance",
+    "PointStability",
+    "FoldSides",
+    "BranchStability",
+    "stability_events",
+    "branch_point",
+    "Jump",
+    "release_from_fold",
+    "past_fold_lengths",
+    "RELEASE_DELTA",
 ]

@@ -23,6 +23,7 @@ from sagedu.presentation._progress import (
 )
 from sagedu.presentation._stability_plots import (
     STABILITY_STYLES,
+    plot_descent,
     shade_stable_regions,
     stability_handles,
     stability_style,
@@ -43,6 +44,7 @@ __all__ = [
     "cancellation_study",
     "Progress",
     "STABILITY_STYLES",
+    "plot_descent",
     "stability_style",
     "style_by_stability",
     "stability_handles",
