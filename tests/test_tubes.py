@@ -35,7 +35,8 @@ def test_tubes_are_contiguous_and_proved(tubes):
 def test_tubes_contain_the_roots(tubes):
     """At the two ends and the middle of every step, the root of the IK at that x (recomputed
     at 40 digits by a plain mpmath Newton from the tube's centre line, with the alpha
-    unknowns of the augmented system) lies in the tube's box at that x."""
+    unknowns of the augmented system) lies in the tube's box at that x (around its centre
+    curve, :meth:`Tube.center_at`)."""
     system, tb = tubes
     aug = system.free("x")
     kp = aug.index("x")
@@ -43,7 +44,7 @@ def test_tubes_contain_the_roots(tubes):
     for t in tb.tubes:
         pm = 0.5 * (t.p_lo + t.p_hi)
         for p in (t.p_lo, pm, t.p_hi):
-            line = t.center + (p - pm) * t.tangent
+            line = t.center_at(p)
             sys_p = system.with_values(x=p)
             # the system's own unknowns (L0, Fx, Fz) from the augmented ones
             names = [aug.names[k] for k in ucols]

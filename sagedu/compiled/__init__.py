@@ -2,6 +2,12 @@
 (``SAGEDU_JIT=0`` turns it off; the numpy path gives the same results).
 """
 
+from sagedu.compiled._interval import (
+    BoxEvaluator,
+    arb_interval,
+    box_evaluator,
+    interval_module,
+)
 from sagedu.compiled._jit import (
     NEWTON_MESSAGES,
     arclength_stepper,
@@ -36,4 +42,8 @@ __all__ = [
     "evaluate",
     "attachment_heights",
     "NEWTON_MESSAGES",
+    "BoxEvaluator",
+    "box_evaluator",
+    "interval_module",
+    "arb_interval",
 ]

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from sagedu.continuation._walk import branch_start, walk
-from sagedu.errors import ConvergenceError, SageduError
+from sagedu.errors import ConvergenceError, InvalidInputError, SageduError
 from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision, upper_bound
 from sagedu.systems._system import System
@@ -50,9 +50,11 @@ _DEBUG = False  # print each test (development aid)
 @dataclass(frozen=True)
 class Tube:
     """One proved step: for every parameter ``p`` in ``[p_lo, p_hi]`` exactly one root lies in
-    the box ``center + (p - p_mid) tangent +- radius * scale`` (the augmented unknowns without
-    the parameter's own column, ``p_mid`` the middle of the step); ``width`` (at most
-    ``radius``) bounds the scaled distance of the root to the box's centre line."""
+    the box ``center_at(p) +- radius * scale``, ``center_at(p) = center + dp tangent
+    (+ dp^2 curvature / 2)``, ``dp = p - p_mid`` (the augmented unknowns without the
+    parameter's own column, ``p_mid`` the middle of the step); ``width`` (at most
+    ``radius``) bounds the scaled distance of the root to the box's centre curve;
+    ``contraction`` (compiled kernels) the row-sum norm of ``I - M F_u S`` over the box."""
 
     p_lo: float
     p_hi: float
@@ -61,6 +63,17 @@ class Tube:
     radius: float
     scale: np.ndarray
     width: float
+    contraction: float = math.nan
+    curvature: np.ndarray | None = None
+
+    def center_at(self, p: float) -> np.ndarray:
+        """The box's centre at ``p``: ``center + dp tangent (+ dp^2 curvature / 2)``,
+        ``dp = p - p_mid`` (float64; the box is ``center_at(p) +- radius * scale``)."""
+        dp = p - 0.5 * (self.p_lo + self.p_hi)
+        c = self.center + dp * self.tangent
+        if self.curvature is not None:
+            c = c + 0.5 * dp * dp * self.curvature
+        return c
 
 
 @dataclass
@@ -97,8 +110,8 @@ def _solve(J, b):
 
 def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], direction: int = 1,
                  step: float = 1e-3, max_step: float = 0.05, min_step: float = 1e-12,
-                 stop_at: float | None = None, max_points: int = 10_000, bits: int = 64
-                 ) -> TubeBranch:
+                 stop_at: float | None = None, max_points: int = 10_000, bits: int = 64,
+                 kernels: str = "auto") -> TubeBranch:
     """Follow a branch with a proved tube over every step (module docstring).
 
     Parameters
@@ -115,7 +128,15 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
     max_points : int
         Most steps.
     bits : int
-        Precision of the ball arithmetic.
+        Precision of the ball arithmetic (``kernels="arb"``).
+    kernels : {"auto", "compiled", "python", "arb"}
+        How the test is evaluated: ``"compiled"``, the interval kernels of
+        :mod:`sagedu.compiled` under numba (float64 intervals rounded outward, the data as
+        written enclosed); ``"python"``, the same generated interval source run without numba;
+        ``"arb"``, python-flint balls (the reference, slow). ``"auto"``: compiled where the
+        float64 path is (:func:`sagedu.compiled.enabled`), else python. With interval kernels
+        the step grows by up to 2 after a test that passes with room (a contraction
+        ``|I - M F_u S|`` well below 1), instead of 1.5 after every success.
 
     Returns
     -------
@@ -123,6 +144,12 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
     """
 
     t0 = time.perf_counter()
+    if kernels not in ("auto", "compiled", "python", "arb"):
+        raise InvalidInputError(f"kernels must be auto, compiled, python or arb, not {kernels!r}")
+    if kernels == "auto":
+        from sagedu.compiled._jit import enabled
+
+        kernels = "compiled" if enabled() else "python"
     name, aug, kp, y0, u_start = branch_start(system, u0, param, direction)
     ucols = [k for k in range(aug.n_unknowns) if k != kp]
     p0 = float(system.parameter_value(name))
@@ -160,9 +187,56 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
         z[ucols] = y[ucols] + dp * dy
         return z
 
+    ev = None
+    if kernels != "arb":
+        from sagedu.compiled._interval import BoxEvaluator
+
+        ev = BoxEvaluator(aug, jit=kernels == "compiled")
+
+    def fc_arb(ym):
+        """F at the float point ``ym`` in ball arithmetic (the data as written)."""
+        with arb_precision(max(bits, 128)):
+            try:
+                return list(aug.residual(ARB.asarray(ym), ARB))
+            except SageduError:
+                return None
+
+    def interval_step(y, p, p1, link):
+        """The parametric test over [p, p1] with the interval kernels."""
+        pm = 0.5 * (p + p1)
+        try:
+            ym = _predict(y, tangent(y), pm - p)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        ym = correct(ym, pm)
+        if ym is None:
+            return None
+        s = aug.unknown_scale(ym)[ucols]
+        try:
+            Ju = aug.jacobian(ym)[:, ucols] * s
+            M = np.linalg.inv(Ju)
+            t = tangent(ym)
+        except (SageduError, np.linalg.LinAlgError):
+            return None
+        if not (np.isfinite(M).all() and np.isfinite(t).all()):
+            return None
+        got = _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb)
+        if got is None:
+            return None
+        r, width, contraction, end, kappa = got
+        y1 = correct(_predict(ym, t + 0.5 * (p1 - pm) * kappa, p1 - pm), p1)
+        if y1 is None:
+            return None
+        tube = Tube(min(p, p1), max(p, p1), ym[ucols].copy(), t.copy(), r, s, width,
+                    contraction, kappa)
+        return tube, end, y1
+
     def krawczyk_step(y, p, p1, link):
         """The parametric test over [p, p1]; returns (tube, end enclosure, y at p1)."""
         import flint
+
+        if ev is not None:
+            return interval_step(y, p, p1, link)
 
         pm = 0.5 * (p + p1)
         try:
@@ -300,11 +374,20 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
             return None
         tube, end, y1 = got
         out.tubes.append(tube)
-        return (y1, end), 1.5
+        grow = 1.5
+        if ev is not None:
+            c = tube.contraction
+            grow = 2.0 if c < 0.25 else 1.5 if c < 0.5 else 1.2
+        return (y1, end), grow
 
     link0 = _start_enclosure(system, aug, ucols, u_start, bits)
     if link0 is None:
         raise ConvergenceError("the start could not be certified: no tube can start there")
+    if ev is not None:
+        from sagedu.compiled._interval import arb_interval
+
+        ends = np.array([arb_interval(b) for b in link0])
+        link0 = _mr(ends[:, 0], ends[:, 1])
     end = direction * math.inf if stop_at is None else float(stop_at)
     if (end - p0) * direction < 0:
         end = p0
@@ -352,3 +435,260 @@ def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
             else:
                 return None
     return out
+
+
+# ------------------------------------------------------------------ compiled interval path
+# Midpoint-radius arithmetic in float64 (round to nearest) with every rounding error bounded
+# and added to the radius: for a point matrix A and <m, r>, fl(A m) differs from A m by at
+# most gamma_n |A| |m| + n eta (any summation order, FMA or not), and a computed sum of
+# nonnegative terms underestimates the exact one by at most a factor (1 - gamma_n); both are
+# covered by the factors below (gamma_n < 1.01 n u for n u < 0.01).
+_U = 2.0 ** -53
+_ETA = 1e-300
+
+
+def _rup(x, k: int = 4):
+    """An upper bound of a nonnegative expression of at most ``k - 1`` roundings."""
+    return x * (1 + k * _U) + _ETA
+
+
+def _mr(lo, hi):
+    """``[lo, hi]`` as midpoint and radius."""
+    m = 0.5 * lo + 0.5 * hi
+    r = np.nextafter(np.maximum(hi - m, m - lo), np.inf)
+    return m, r
+
+
+def _pm_mat(A, m, r):
+    """``A <m, r>`` for a point matrix ``A``."""
+    n = A.shape[1]
+    g = 1.01 * (n + 2) * _U
+    aA = np.abs(A)
+    mc = A @ m
+    rc = (aA @ r + 2 * g * (aA @ np.abs(m)) + n * _ETA) * (1 + 2 * g)
+    return mc, rc
+
+
+def _mr_matvec(Am, Ar, x):
+    """``<Am, Ar> x`` for a point vector ``x``."""
+    n = Am.shape[1]
+    g = 1.01 * (n + 2) * _U
+    ax = np.abs(x)
+    mc = Am @ x
+    rc = (Ar @ ax + 2 * g * (np.abs(Am) @ ax) + n * _ETA) * (1 + 2 * g)
+    return mc, rc
+
+
+def _mr_mr_matvec(Am, Ar, xm, xr):
+    """``<Am, Ar> <xm, xr>``."""
+    n = Am.shape[1]
+    g = 1.01 * (n + 2) * _U
+    aAm, axm = np.abs(Am), np.abs(xm)
+    mc = Am @ xm
+    rc = (aAm @ xr + Ar @ (axm + xr) + 2 * g * (aAm @ axm) + n * _ETA) * (1 + 2 * g)
+    return mc, rc
+
+
+def _scal(am, ar, bm, br):
+    """``<am, ar> <bm, br>`` elementwise (scalars broadcast)."""
+    m = am * bm
+    return m, _rup(np.abs(am) * br + ar * (np.abs(bm) + br) + _U * np.abs(m), 6)
+
+
+def _add(*terms):
+    """The sum of midpoint-radius terms."""
+    m = terms[0][0]
+    r = terms[0][1]
+    k = len(terms)
+    for tm, tr in terms[1:]:
+        m = m + tm
+        r = r + tr
+    am = sum(np.abs(t[0]) for t in terms)
+    return m, _rup(r + 1.01 * k * _U * am, 2 * k + 2)
+
+
+def _interval_of(lo, hi, x):
+    """Lower and upper ends of ``lo + x`` etc. are built by the caller; this is ``[a, b]``
+    of a float ``x`` times an interval ``[lo, hi]``, rounded outward."""
+    a, b = lo * x, hi * x
+    return np.nextafter(np.minimum(a, b), -np.inf), np.nextafter(np.maximum(a, b), np.inf)
+
+
+def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None):
+    """The parametric Krawczyk test over ``[p, p1]`` (module docstring) with the compiled
+    interval kernels ``ev`` (:class:`sagedu.compiled.BoxEvaluator` of the augmented system),
+    in midpoint-radius float64 arithmetic with every rounding bounded.
+
+    ``fc_arb(y)``, when given, encloses ``F`` at a point in ball arithmetic (used where the
+    float64 enclosure of ``F(c)`` would dominate the test). Returns ``(r, width, contraction,
+    end, kappa)`` (``end``: midpoint and radius of the root at ``p1``, unscaled; ``kappa``
+    the centre curve's curvature) or None when the test fails.
+    """
+    from sagedu.compiled._interval import arb_interval
+
+    N = len(ucols)
+    n_aug = N + 1
+    w = np.zeros(n_aug)
+    w[kp] = 1.0
+    w[ucols] = t
+    lo_p, hi_p = min(p, p1), max(p, p1)
+    dlo = float(np.nextafter(lo_p - pm, -np.inf))
+    dhi = float(np.nextafter(hi_p - pm, np.inf))
+    hmax = max(-dlo, dhi)
+    dPm, dPr = _mr(np.array(dlo), np.array(dhi))
+    # at the centre (c, p_m): F and J enclosed (the data as written)
+    Flo, Fhi = ev.residual(ym, ym)
+    Fm, Fr = _mr(Flo, Fhi)
+    Jlo, Jhi = ev.jacobian(ym, ym)
+    Jm, Jr = _mr(Jlo, Jhi)
+    if not (np.isfinite(Fr).all() and np.isfinite(Jr).all()):
+        return None
+    MF = _pm_mat(M, Fm, Fr)
+    if float(np.max(MF[1])) > 1e-9 and fc_arb is not None:
+        # near a fold |M| is large and the float64 enclosure of F(c) (the data's ulps)
+        # dominates the test: F(c) at the point in ball arithmetic instead
+        Fb = fc_arb(ym)
+        if Fb is not None:
+            ends = np.array([arb_interval(v) for v in Fb])
+            Fm, Fr = _mr(ends[:, 0], ends[:, 1])
+            MF = _pm_mat(M, Fm, Fr)
+    Jw = _mr_matvec(Jm, Jr, w)
+    MJw = _pm_mat(M, *Jw)
+    JSm = Jm[:, ucols] * s
+    JSr = _rup(Jr[:, ucols] * s + _U * np.abs(JSm))
+    MJS = _pm_mat(M, JSm, JSr)
+    eye = np.eye(N)
+    Z0m = eye - MJS[0]
+    Z0r = _rup(MJS[1] + _U * np.abs(Z0m))
+    aM = np.abs(M)
+    gN = 1.01 * (N + 2) * _U
+
+    sz = np.zeros(n_aug)
+    sz[ucols] = s
+    kap_aug = np.zeros(n_aug)
+
+    def contract(H_rows, H_cols, vm, vr, v):
+        """``H . v`` (midpoint, radius) over the box from per-cable entries, both halves of
+        the symmetric ones, and the bound ``|H| sz`` (for the Ra term)."""
+        a_, b_ = H_cols[:, 0], H_cols[:, 1]
+        off = a_ != b_
+        ri = np.concatenate([H_rows, H_rows[off]])
+        ca = np.concatenate([a_, b_[off]])
+        cb = np.concatenate([b_, a_[off]])
+        vm2 = np.concatenate([vm, vm[off]])
+        vr2 = np.concatenate([vr, vr[off]])
+        flat = ri * n_aug + ca
+        prod = vm2 * v[cb]
+        Dm = np.zeros(N * n_aug)
+        Dabs = np.zeros(N * n_aug)
+        Dr = np.zeros(N * n_aug)
+        Ra = np.zeros(N * n_aug)
+        cnt = np.zeros(N * n_aug)
+        np.add.at(Dm, flat, prod)
+        np.add.at(Dabs, flat, np.abs(prod))
+        np.add.at(Dr, flat, vr2 * np.abs(v[cb]))
+        np.add.at(Ra, flat, (np.abs(vm2) + vr2) * sz[cb])
+        np.add.at(cnt, flat, 1.0)
+        kmax = float(cnt.max()) + 2
+        Dr = _rup(Dr + 2.02 * kmax * _U * Dabs, int(2 * kmax + 4))
+        Ra = _rup(Ra, int(2 * kmax + 4))
+        return (Dm.reshape(N, n_aug), Dr.reshape(N, n_aug)), Ra.reshape(N, n_aug)
+
+    # the branch's curvature at the centre, in float (nothing proved by it: the box is
+    # centred on the parabola c + dp t + dp^2 kappa / 2, and the test encloses the rest)
+    H_rows, H_cols, hlo0, hhi0 = ev.hessian(ym, ym)
+    (D0m, _), _ = contract(H_rows, H_cols, 0.5 * hlo0 + 0.5 * hhi0, np.zeros(len(hlo0)), w)
+    kappa = -s * (M @ (D0m @ w))
+    if not np.isfinite(kappa).all():
+        return None
+    kap_aug[ucols] = kappa
+
+    def shifted(d):
+        """``ym[ucols] + d t + d^2 kappa / 2`` for an interval ``d`` (midpoint, radius)."""
+        dd = _scal(d[0], d[1], d[0], d[1])
+        return _add((ym[ucols], np.zeros(N)), _scal(d[0], d[1], t, 0.0),
+                    _scal(0.5 * dd[0], 0.5 * dd[1], kappa, 0.0))
+
+    r_link = 0.0
+    if link is not None:
+        d0 = _mr(np.array(float(np.nextafter(p - pm, -np.inf))),
+                 np.array(float(np.nextafter(p - pm, np.inf))))
+        base = shifted(d0)
+        dm, dr = _add(link, (-base[0], base[1]))
+        r_link = float(np.max(_rup(np.abs(dm) + dr) / s))
+        if not math.isfinite(r_link):
+            return None
+    r = max(2.0 * float(np.max(MF[1] + np.abs(MF[0]))), 1.25 * r_link, 1e-14)
+    lo_box = np.empty(n_aug)
+    hi_box = np.empty(n_aug)
+    lo_box[kp], hi_box[kp] = lo_p, hi_p
+    tl, th = _interval_of(dlo, dhi, t)
+    h2 = float(_rup(np.array(0.5 * hmax * hmax)))  # dp^2 / 2 in [0, h2]
+    kl, kh = _interval_of(0.0, h2, kappa)
+    JcK = _mr_matvec(Jm[:, ucols], Jr[:, ucols], kappa)
+    for _ in range(6):
+        rs = np.nextafter(r * s, np.inf)
+        lo_box[ucols] = np.nextafter(np.nextafter(np.nextafter(ym[ucols] + tl, -np.inf) + kl,
+                                                  -np.inf) - rs, -np.inf)
+        hi_box[ucols] = np.nextafter(np.nextafter(np.nextafter(ym[ucols] + th, np.inf) + kh,
+                                                  np.inf) + rs, np.inf)
+        H_rows, H_cols, hlo, hhi = ev.hessian(lo_box, hi_box)
+        hm, hr = _mr(hlo, hhi)
+        if not np.isfinite(hr).all():
+            return None
+        # D = H(box) w, Dk = H(box) (0, kappa) and Ra = |H(box)| sz
+        (Dm, Dr), Ra = contract(H_rows, H_cols, hm, hr, w)
+        (Km_, Kr_), _ = contract(H_rows, H_cols, hm, hr, kap_aug)
+        DSm = Dm[:, ucols] * s
+        DSr = _rup(Dr[:, ucols] * s + _U * np.abs(DSm))
+        MDS = _pm_mat(M, DSm, DSr)
+        KSm = Km_[:, ucols] * s
+        KSr = _rup(Kr_[:, ucols] * s + _U * np.abs(KSm))
+        MKS = _pm_mat(M, KSm, KSr)
+        MRa = (aM @ (Ra[:, ucols] * s)) * (1 + 4 * gN) + N * _ETA
+        # Z = I - M J_u(X, P) S, J_u(X, P) in J(c) + dp D + dp^2/2 Dk + [-Ra r, Ra r]
+        Zm = Z0m
+        Zr = _rup(Z0r + hmax * (np.abs(MDS[0]) + MDS[1]) + h2 * (np.abs(MKS[0]) + MKS[1])
+                  + MRa * r, 10)
+        contraction = float(np.max(_rup((np.abs(Zm) + Zr).sum(axis=1), N + 4)))
+        # F along the centre curve: F(c) + dp J(c) w + dp^2/2 phi''(s), |s| <= hmax, with
+        # phi''(s) in [w^T H w + J(c) kappa] + 3 s H(w, kappa) + 3/2 s^2 H(kappa, kappa)
+        Q0 = _add(_mr_matvec(Dm, Dr, w), JcK)
+        MQ0 = _pm_mat(M, *Q0)
+        MQ1 = _pm_mat(M, *_mr_matvec(Dm[:, ucols], Dr[:, ucols], kappa))
+        MQ2 = _pm_mat(M, *_mr_matvec(Km_[:, ucols], Kr_[:, ucols], kappa))
+        a2 = 0.5 * h2
+        T2 = _add(_scal(a2, a2, MQ0[0], MQ0[1]),
+                  (np.zeros(N), _rup(h2 * (3 * hmax * (np.abs(MQ1[0]) + MQ1[1])
+                                           + 1.5 * hmax * hmax * (np.abs(MQ2[0]) + MQ2[1])),
+                                     10)))
+        K = _add((-MF[0], MF[1]),
+                 _scal(-dPm, dPr, MJw[0], MJw[1]),
+                 (-T2[0], T2[1]),
+                 (np.zeros(N), _rup((np.abs(Zm) + Zr).sum(axis=1) * r, N + 4)))
+        width = float(np.max(_rup(np.abs(K[0]) + K[1])))
+        if _DEBUG:
+            print("compiled step", p, p1, "r", r, "width", width, "contraction", contraction,
+                  "MF", np.max(np.abs(MF[0]) + MF[1]),
+                  "dP MJw", hmax * np.max(np.abs(MJw[0]) + MJw[1]),
+                  "T2", np.max(np.abs(T2[0]) + T2[1]))
+        if width < r:
+            break
+        if not math.isfinite(width):
+            return None
+        r = 1.5 * width + 1e-14
+    else:
+        return None
+    # the root at the step's end, enclosed by the same operator with p = p1
+    d1 = _mr(np.array(float(np.nextafter(p1 - pm, -np.inf))),
+             np.array(float(np.nextafter(p1 - pm, np.inf))))
+    G1 = _add((-MF[0], MF[1]), _scal(-d1[0], d1[1], MJw[0], MJw[1]), (-T2[0], T2[1]))
+    E = _add(G1, _mr_mr_matvec(Zm, Zr, *K))
+    for _ in range(3):
+        E = _add(G1, _mr_mr_matvec(Zm, Zr, *E))
+    end = _add(shifted(d1), _scal(E[0], E[1], s, 0.0))
+    if link is not None and not (np.all(_rup(np.abs(dm) + dr) < np.nextafter(r * s, -np.inf))):
+        if _DEBUG:
+            print("link fails")
+        return None
+    return r, width, contraction, end, kappa

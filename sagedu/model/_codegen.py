@@ -31,7 +31,8 @@ from types import ModuleType
 
 from sagedu.numbers._backend import Backend
 
-__all__ = ["Kernel", "cache_dir", "cache_digest", "compiled_module", "GENERATOR_VERSION"]
+__all__ = ["Kernel", "cache_dir", "cache_digest", "compiled_module", "GENERATOR_VERSION",
+           "interval_source", "INTERVAL_FUNCTIONS"]
 
 GENERATOR_VERSION = 2
 """Bumped whenever the layout of generated files changes (part of every cache key)."""
@@ -240,3 +241,130 @@ def compiled_module(name: str, source: str, mode: str) -> ModuleType:
     spec.loader.exec_module(module)
     _MODULES[stem] = module
     return module
+
+
+# ------------------------------------------------------------------ interval kernels
+INTERVAL_FUNCTIONS = ("sqrt", "asinh", "sin", "cos", "log", "log1p", "exp", "Abs")
+"""The elementary functions an interval kernel may call (each has an outward-rounded
+enclosure ``i_<name>`` in :mod:`sagedu.compiled`'s interval room)."""
+
+
+def interval_source(source: str, name: str | None = None) -> str:
+    """The interval form of a generated kernel's ``source`` (:func:`generate_source`).
+
+    Every argument, local and returned value becomes an interval, a pair ``(lo, hi)``; every
+    operation a call of an outward-rounded interval function: ``a + b`` -> ``i_add(a, b)``,
+    ``-`` ``i_sub``, ``*`` ``i_mul``, ``/`` ``i_div``, ``x**k`` (``k`` an integer)
+    ``i_pow(x, k)``, unary minus ``i_neg``, ``sqrt(x)`` ``i_sqrt(x)`` (the names of
+    :data:`INTERVAL_FUNCTIONS`), the exact rationals ``_q(p, q)`` ``i_q(p, q)`` and an
+    integer literal ``c`` the point interval ``(c, c)``. The text is transformed, not
+    re-derived: the interval kernel is the float kernel's own expression tree, operation by
+    operation (the same CSE), so it encloses what the float kernel approximates.
+
+    Parameters
+    ----------
+    source : str
+        ``def f(args): ... return (...)``.
+    name : str, optional
+        The new function's name (default: the old one with ``_box`` appended).
+
+    Returns
+    -------
+    str
+        The source of the interval function.
+
+    Raises
+    ------
+    ValueError
+        A construct that has no interval form here (a float literal, a non-integer power, an
+        unknown function).
+
+    Examples
+    --------
+    >>> src = chr(10).join(["def f(x, y):", "    a = x*y + 2", "    return (sqrt(a)/x,)"])
+    >>> print(interval_source(src), end="")
+    def f_box(x, y):
+        a = i_add(i_mul(x, y), (2.0, 2.0))
+        return (i_div(i_sqrt(a), x),)
+    """
+    import ast
+
+    ops = {ast.Add: "i_add", ast.Sub: "i_sub", ast.Mult: "i_mul", ast.Div: "i_div"}
+
+    def literal(a):
+        """The integer of a literal ``k`` or ``-k``, else None."""
+        if isinstance(a, ast.UnaryOp) and isinstance(a.op, ast.USub):
+            v = literal(a.operand)
+            return None if v is None else -v
+        if isinstance(a, ast.Constant) and isinstance(a.value, int) \
+                and not isinstance(a.value, bool):
+            return a.value
+        return None
+
+    def point(c):
+        if isinstance(c, bool) or not isinstance(c, int) or abs(c) >= 2 ** 53:
+            raise ValueError(f"no exact interval for the literal {c!r}")
+        return f"({float(c)!r}, {float(c)!r})"
+
+    def expr(node) -> str:
+        if isinstance(node, ast.Name):
+            return node.id
+        if isinstance(node, ast.Constant):
+            return point(node.value)
+        if isinstance(node, ast.UnaryOp):
+            if isinstance(node.op, ast.USub):
+                v = literal(node)
+                if v is not None:
+                    return point(v)
+                return f"i_neg({expr(node.operand)})"
+            if isinstance(node.op, ast.UAdd):
+                return expr(node.operand)
+        if isinstance(node, ast.BinOp):
+            if isinstance(node.op, ast.Pow):
+                k = node.right
+                if isinstance(k, ast.Call) and isinstance(k.func, ast.Name) \
+                        and k.func.id == "_q" and len(k.args) == 2:
+                    # a half-integer power p/2: sqrt(x)**p (x >= 0 where it is defined)
+                    pn, qn = (literal(a) for a in k.args)
+                    if qn != 2 or not isinstance(pn, int):
+                        raise ValueError(f"no interval power for {ast.unparse(node)}")
+                    root = f"i_sqrt({expr(node.left)})"
+                    if pn < 0:
+                        return f"i_div((1.0, 1.0), i_pow({root}, {-pn}))"
+                    return f"i_pow({root}, {pn})"
+                kv = literal(k)
+                if kv is None:
+                    raise ValueError(f"no interval power for {ast.unparse(node)}")
+                if kv < 0:
+                    return f"i_div((1.0, 1.0), i_pow({expr(node.left)}, {-kv}))"
+                return f"i_pow({expr(node.left)}, {kv})"
+            op = ops.get(type(node.op))
+            if op is not None:
+                return f"{op}({expr(node.left)}, {expr(node.right)})"
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+            fn = node.func.id
+            if fn == "_q" and len(node.args) == 2:
+                pv, qv = (literal(a) for a in node.args)
+                if pv is not None and qv is not None:
+                    point(pv), point(qv)  # exact as floats
+                    return f"i_q({float(pv)!r}, {float(qv)!r})"
+                raise ValueError(f"no exact interval for {ast.unparse(node)}")
+            if fn in INTERVAL_FUNCTIONS and len(node.args) == 1:
+                return f"i_{fn.lower()}({expr(node.args[0])})"
+        raise ValueError(f"no interval form for {ast.unparse(node)}")
+
+    (fdef,) = ast.parse(source).body
+    if not isinstance(fdef, ast.FunctionDef):
+        raise ValueError("not a function")
+    new = name or f"{fdef.name}_box"
+    lines = [f"def {new}({', '.join(a.arg for a in fdef.args.args)}):"]
+    for st in fdef.body:
+        if isinstance(st, ast.Assign) and len(st.targets) == 1 \
+                and isinstance(st.targets[0], ast.Name):
+            lines.append(f"    {st.targets[0].id} = {expr(st.value)}")
+        elif isinstance(st, ast.Return) and isinstance(st.value, ast.Tuple):
+            items = [expr(e) for e in st.value.elts]
+            lines.append(f"    return ({', '.join(items)}{',' if len(items) == 1 else ''})")
+        else:
+            raise ValueError(f"no interval form for the statement {ast.unparse(st)}")
+    return "\n".join(lines) + "\n"
