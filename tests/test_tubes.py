@@ -80,3 +80,92 @@ def test_tubes_reach_the_fold():
     assert x_fold - tb.reached < 1e-6
     for a, b in zip(tb.tubes, tb.tubes[1:], strict=False):
         assert a.p_hi == b.p_lo
+
+
+# ------------------------------------------------------------------ compiled interval kernels
+def _recheck(aug, tube, shift=None, p=None, p1=None):
+    """The compiled test again over a tube's step, from its own centre curve (``shift``: a
+    tampered centre, scaled units)."""
+    from sagedu.compiled._interval import BoxEvaluator
+    from sagedu.continuation._tubes import _krawczyk_compiled
+
+    kp = aug.index("x")
+    ucols = [k for k in range(aug.n_unknowns) if k != kp]
+    p = tube.p_lo if p is None else p
+    p1 = tube.p_hi if p1 is None else p1
+    pm = 0.5 * (p + p1)
+    ym = np.zeros(aug.n_unknowns)
+    ym[kp] = pm
+    ym[ucols] = tube.center_at(pm)
+    if shift is not None:
+        ym[ucols] = ym[ucols] + shift * tube.scale
+    s = tube.scale
+    M = np.linalg.inv(aug.jacobian(ym)[:, ucols] * s)
+    J = aug.jacobian(ym)
+    t = np.linalg.solve(J[:, ucols], -J[:, kp])
+    return _krawczyk_compiled(BoxEvaluator(aug), ym, s, M, t, kp, ucols, p, p1, pm, None)
+
+
+@pytest.fixture(scope="module")
+def grown_tubes():
+    """Compiled tubes whose steps have grown (the default kernels): 30 steps from 1e-6."""
+    system, u = marionet_solution(0)
+    return system, follow_tubes(system, u, "x", step=1e-6, max_points=30)
+
+
+def test_compiled_tubes_grow_and_contain_40_digit_points(grown_tubes):
+    """The steps grow (contraction well below 1) to more than 1e-5; at 3 random parameter
+    values inside each of 5 steps, the 40-digit root lies in the tube's box."""
+    system, tb = grown_tubes
+    assert tb.steps == 30
+    assert max(t.p_hi - t.p_lo for t in tb.tubes) > 1e-5
+    aug = system.free("x")
+    kp = aug.index("x")
+    names = [aug.names[k] for k in range(aug.n_unknowns) if k != kp]
+    rng = np.random.default_rng(5)
+    for t in tb.tubes[-5:]:
+        assert t.width < t.radius and t.contraction < 1
+        for p in rng.uniform(t.p_lo, t.p_hi, 3):
+            sys_p = system.with_values(x=float(p))
+            line = t.center_at(float(p))
+            u = np.array([line[names.index(nm)] for nm in sys_p.names])
+            root = mp_newton(sys_p, u, 40)
+            with mpmath.workdps(40):
+                for nm, r in zip(sys_p.names, root, strict=True):
+                    j = names.index(nm)
+                    assert abs(r - mpmath.mpf(float(line[j]))) <= \
+                        mpmath.mpf(t.radius) * mpmath.mpf(float(t.scale[j]))
+
+
+def test_a_tampered_step_fails(grown_tubes):
+    """The test passes again from a tube's own centre; with the centre moved by 20 box radii
+    in one unknown (the box then lies beside the true branch) it fails, and so does a step
+    that runs past the fold (x* = 1.19895...: no root there)."""
+    system, tb = grown_tubes
+    aug = system.free("x")
+    t = tb.tubes[-1]
+    assert _recheck(aug, t) is not None
+    for j in (0, 7, 20):
+        shift = np.zeros(len(t.scale))
+        shift[j] = 20 * t.radius
+        assert _recheck(aug, t, shift) is None
+    assert _recheck(aug, t, p1=1.1995) is None
+
+
+def test_compiled_and_arb_agree_on_a_sample_of_steps():
+    """The arb reference accepts 6 steps; the compiled test accepts the same steps, from the
+    same centres."""
+    system, u = marionet_solution(0)
+    ref = follow_tubes(system, u, "x", step=2e-6, max_points=6, kernels="arb")
+    assert ref.steps == 6
+    aug = system.free("x")
+    for t in ref.tubes:
+        got = _recheck(aug, t)
+        assert got is not None
+        assert got[1] < got[0]
+
+
+def test_kernels_is_checked():
+    system, u = marionet_solution(0)
+    with pytest.raises(sagedu.InvalidInputError):
+        follow_tubes(system, u, "x", kernels="gpu")
