@@ -22,6 +22,27 @@ step ``P = [p, p + h]`` is a theorem about *all* parameter values of the step:
   next box ``X'``, where the root at ``p + h`` is unique. The roots of consecutive tubes are
   therefore the same root: the tubes are one branch, which cannot jump.
 
+**Compiled interval kernels** (``kernels="compiled"``, the default where numba is; the arb
+evaluation above stays as the reference, ``kernels="arb"``). The same theorem, evaluated with
+the interval forms of the generated SymPy kernels (:mod:`sagedu.compiled`'s interval room:
+float64 intervals rounded outward, the robot's data and the fixed pose enclosing the
+decimals as written) and midpoint-radius linear algebra whose every rounding is bounded.
+Two refinements of the enclosure, not of the theorem:
+
+* the box is centred on a *curve* ``c + dp t + dp^2 kappa / 2`` (``kappa`` the branch's
+  float curvature at the centre; :meth:`Tube.center_at`), and ``F`` along it is enclosed by
+  its second-order Taylor form with the remainder from the second derivatives over the box
+  (``w^T H w + F_u kappa``, preconditioned before any magnitude is taken), so that a step
+  is limited by third-order terms instead of the branch's bending;
+* ``F_u`` over the box is ``F_u(c) + dp D + ...`` with ``M D`` formed before the interval
+  ``dp`` multiplies it (the cancellation in ``M D`` kept).
+
+Near a fold ``|M|`` grows and the float64 enclosure of ``F(c)`` (the data's ulps) would
+dominate: there ``F(c)`` alone is evaluated at the point in ball arithmetic. After a test
+that passes with room (``|I - M F_u S| < 1/4``, ``< 1/2``) the next step doubles (grows
+1.5), else grows 1.2. Measured (``benchmarks/bench_tubes.py``): MARIONET-CRANE branch 1
+from x = 1.196 to 1.1e-11 before its fold in 541 tubes, about 5 s on the 2 shared cores.
+
 A failed test halves the step (the walk of :func:`sagedu.continuation.walk`); near a fold, where
 ``F_u`` becomes singular, the steps shrink geometrically and the walk stops at ``min_step``,
 reported as *close to a singularity* with the last proved parameter value.
