@@ -115,7 +115,8 @@ def grown_tubes():
 
 def test_compiled_tubes_grow_and_contain_40_digit_points(grown_tubes):
     """The steps grow (contraction well below 1) to more than 1e-5; at 3 random parameter
-    values inside each of 5 steps, the 40-digit root lies in the tube's box."""
+    values inside each of 5 steps, the 40-digit root lies in the tube's box (its radius per
+    unknown, ``radii``)."""
     system, tb = grown_tubes
     assert tb.steps == 30
     assert max(t.p_hi - t.p_lo for t in tb.tubes) > 1e-5
@@ -134,7 +135,7 @@ def test_compiled_tubes_grow_and_contain_40_digit_points(grown_tubes):
                 for nm, r in zip(sys_p.names, root, strict=True):
                     j = names.index(nm)
                     assert abs(r - mpmath.mpf(float(line[j]))) <= \
-                        mpmath.mpf(t.radius) * mpmath.mpf(float(t.scale[j]))
+                        mpmath.mpf(float(t.radii[j])) * mpmath.mpf(float(t.scale[j]))
 
 
 def test_a_tampered_step_fails(grown_tubes):
@@ -162,10 +163,32 @@ def test_compiled_and_arb_agree_on_a_sample_of_steps():
     for t in ref.tubes:
         got = _recheck(aug, t)
         assert got is not None
-        assert got[1] < got[0]
+        assert got[1] <= got[0].max() and got[2] < 1
 
 
 def test_kernels_is_checked():
     system, u = marionet_solution(0)
     with pytest.raises(sagedu.InvalidInputError):
         follow_tubes(system, u, "x", kernels="gpu")
+
+
+def test_compiled_tubes_reach_the_fold_in_few_tubes():
+    """Issue 21, item 1: from x = 1.196 the compiled tubes get within 1e-9 of the fold
+    (x* = 1.19895104362426953539..., located and certified at 40 digits), never beyond it,
+    contiguous, in at most twice as many tubes as the float pseudo-arclength continuation
+    has steps up to the fold as :func:`sagedu.paper.marionet_branches` sets it up (arclength
+    steps 0.005 to 0.02; measured: 64 tubes against 47 steps, under a second)."""
+    from _helpers_solvers import marionet_fold
+
+    system, u = marionet_solution(0)
+    tb = follow_tubes(system, u, "x", step=1e-6, min_step=1e-13, max_points=2_000)
+    x_fold = float(marionet_fold().value)
+    assert tb.stopped == "close to a singularity"
+    assert tb.reached < x_fold and x_fold - tb.reached < 1e-9
+    assert tb.tubes[-1].p_hi == tb.reached
+    for a, b in zip(tb.tubes, tb.tubes[1:], strict=False):
+        assert a.p_hi == b.p_lo
+    branch = sagedu.follow_arclength(system, u, "x", h=0.005, h_max=0.02, max_folds=1,
+                                     bounds=(1.10, 1.30))
+    float_steps = branch.folds[0].index
+    assert tb.steps <= 2 * float_steps

@@ -27,7 +27,11 @@ evaluation above stays as the reference, ``kernels="arb"``). The same theorem, e
 the interval forms of the generated SymPy kernels (:mod:`sagedu.compiled`'s interval room:
 float64 intervals rounded outward, the robot's data and the fixed pose enclosing the
 decimals as written) and midpoint-radius linear algebra whose every rounding is bounded.
-Two refinements of the enclosure, not of the theorem:
+Three refinements of the enclosure, not of the theorem:
+
+* a radius per unknown (``Tube.radii``, grown by epsilon-inflation component by component),
+  so that the box is long only where the branch needs room (near a fold, along its null
+  direction);
 
 * the box is centred on a *curve* ``c + dp t + dp^2 kappa / 2`` (``kappa`` the branch's
   float curvature at the centre; :meth:`Tube.center_at`), and ``F`` along it is enclosed by
@@ -41,7 +45,8 @@ Near a fold ``|M|`` grows and the float64 enclosure of ``F(c)`` (the data's ulps
 dominate: there ``F(c)`` alone is evaluated at the point in ball arithmetic. After a test
 that passes with room (``|I - M F_u S| < 1/4``, ``< 1/2``) the next step doubles (grows
 1.5), else grows 1.2. Measured (``benchmarks/bench_tubes.py``): MARIONET-CRANE branch 1
-from x = 1.196 to 1.1e-11 before its fold in 541 tubes, about 5 s on the 2 shared cores.
+from x = 1.196 to 1.8e-13 before its fold in 64 tubes (133 tests), 0.5 s on the 2 shared
+cores; the float pseudo-arclength continuation takes 47 steps to the fold.
 
 A failed test halves the step (the walk of :func:`sagedu.continuation.walk`); near a fold, where
 ``F_u`` becomes singular, the steps shrink geometrically and the walk stops at ``min_step``,
@@ -71,11 +76,13 @@ _DEBUG = False  # print each test (development aid)
 @dataclass(frozen=True)
 class Tube:
     """One proved step: for every parameter ``p`` in ``[p_lo, p_hi]`` exactly one root lies in
-    the box ``center_at(p) +- radius * scale``, ``center_at(p) = center + dp tangent
-    (+ dp^2 curvature / 2)``, ``dp = p - p_mid`` (the augmented unknowns without the
-    parameter's own column, ``p_mid`` the middle of the step); ``width`` (at most
-    ``radius``) bounds the scaled distance of the root to the box's centre curve;
-    ``contraction`` (compiled kernels) the row-sum norm of ``I - M F_u S`` over the box."""
+    the box ``center_at(p) +- radii * scale`` (``radii``: the same ``radius`` for every
+    unknown on the arb path), ``center_at(p) = center + dp tangent (+ dp^2 curvature / 2)``,
+    ``dp = p - p_mid`` (the augmented unknowns without the parameter's own column, ``p_mid``
+    the middle of the step); ``radius`` is the largest of ``radii`` (the root lies in
+    ``center_at(p) +- radius * scale`` too), ``width`` (below ``radius``) bounds the scaled
+    distance of the root to the centre curve; ``contraction`` (interval kernels) is the
+    weighted row-sum norm ``max_i (|I - M F_u S| radii)_i / radii_i`` over the box."""
 
     p_lo: float
     p_hi: float
@@ -86,6 +93,7 @@ class Tube:
     width: float
     contraction: float = math.nan
     curvature: np.ndarray | None = None
+    radii: np.ndarray | None = None
 
     def center_at(self, p: float) -> np.ndarray:
         """The box's centre at ``p``: ``center + dp tangent (+ dp^2 curvature / 2)``,
@@ -244,12 +252,12 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
         got = _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb)
         if got is None:
             return None
-        r, width, contraction, end, kappa = got
+        radii, width, contraction, end, kappa = got
         y1 = correct(_predict(ym, t + 0.5 * (p1 - pm) * kappa, p1 - pm), p1)
         if y1 is None:
             return None
-        tube = Tube(min(p, p1), max(p, p1), ym[ucols].copy(), t.copy(), r, s, width,
-                    contraction, kappa)
+        tube = Tube(min(p, p1), max(p, p1), ym[ucols].copy(), t.copy(), float(radii.max()), s,
+                    width, contraction, kappa, radii)
         return tube, end, y1
 
     def krawczyk_step(y, p, p1, link):
@@ -588,9 +596,9 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
     sz[ucols] = s
     kap_aug = np.zeros(n_aug)
 
-    def contract(H_rows, H_cols, vm, vr, v):
+    def contract(H_rows, H_cols, vm, vr, v, szr=sz):
         """``H . v`` (midpoint, radius) over the box from per-cable entries, both halves of
-        the symmetric ones, and the bound ``|H| sz`` (for the Ra term)."""
+        the symmetric ones, and the bound ``|H| szr`` (for the Ra term)."""
         a_, b_ = H_cols[:, 0], H_cols[:, 1]
         off = a_ != b_
         ri = np.concatenate([H_rows, H_rows[off]])
@@ -608,7 +616,7 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
         np.add.at(Dm, flat, prod)
         np.add.at(Dabs, flat, np.abs(prod))
         np.add.at(Dr, flat, vr2 * np.abs(v[cb]))
-        np.add.at(Ra, flat, (np.abs(vm2) + vr2) * sz[cb])
+        np.add.at(Ra, flat, (np.abs(vm2) + vr2) * szr[cb])
         np.add.at(cnt, flat, 1.0)
         kmax = float(cnt.max()) + 2
         Dr = _rup(Dr + 2.02 * kmax * _U * Dabs, int(2 * kmax + 4))
@@ -630,16 +638,18 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
         return _add((ym[ucols], np.zeros(N)), _scal(d[0], d[1], t, 0.0),
                     _scal(0.5 * dd[0], 0.5 * dd[1], kappa, 0.0))
 
-    r_link = 0.0
+    r_link = np.zeros(N)
     if link is not None:
         d0 = _mr(np.array(float(np.nextafter(p - pm, -np.inf))),
                  np.array(float(np.nextafter(p - pm, np.inf))))
         base = shifted(d0)
         dm, dr = _add(link, (-base[0], base[1]))
-        r_link = float(np.max(_rup(np.abs(dm) + dr) / s))
-        if not math.isfinite(r_link):
+        r_link = _rup(np.abs(dm) + dr) / s
+        if not np.isfinite(r_link).all():
             return None
-    r = max(2.0 * float(np.max(MF[1] + np.abs(MF[0]))), 1.25 * r_link, 1e-14)
+    # a radius per unknown (scaled), grown by epsilon-inflation
+    r = np.maximum(2.0 * (MF[1] + np.abs(MF[0])), 1.25 * r_link) + 1e-14
+    r_aug = np.zeros(n_aug)
     lo_box = np.empty(n_aug)
     hi_box = np.empty(n_aug)
     lo_box[kp], hi_box[kp] = lo_p, hi_p
@@ -647,8 +657,9 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
     h2 = float(_rup(np.array(0.5 * hmax * hmax)))  # dp^2 / 2 in [0, h2]
     kl, kh = _interval_of(0.0, h2, kappa)
     JcK = _mr_matvec(Jm[:, ucols], Jr[:, ucols], kappa)
-    for _ in range(6):
+    for _ in range(10):
         rs = np.nextafter(r * s, np.inf)
+        r_aug[ucols] = r
         lo_box[ucols] = np.nextafter(np.nextafter(np.nextafter(ym[ucols] + tl, -np.inf) + kl,
                                                   -np.inf) - rs, -np.inf)
         hi_box[ucols] = np.nextafter(np.nextafter(np.nextafter(ym[ucols] + th, np.inf) + kh,
@@ -658,7 +669,7 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
         if not np.isfinite(hr).all():
             return None
         # D = H(box) w, Dk = H(box) (0, kappa) and Ra = |H(box)| sz
-        (Dm, Dr), Ra = contract(H_rows, H_cols, hm, hr, w)
+        (Dm, Dr), Ra = contract(H_rows, H_cols, hm, hr, w, _rup(sz * r_aug))
         (Km_, Kr_), _ = contract(H_rows, H_cols, hm, hr, kap_aug)
         DSm = Dm[:, ucols] * s
         DSr = _rup(Dr[:, ucols] * s + _U * np.abs(DSm))
@@ -667,11 +678,14 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
         KSr = _rup(Kr_[:, ucols] * s + _U * np.abs(KSm))
         MKS = _pm_mat(M, KSm, KSr)
         MRa = (aM @ (Ra[:, ucols] * s)) * (1 + 4 * gN) + N * _ETA
-        # Z = I - M J_u(X, P) S, J_u(X, P) in J(c) + dp D + dp^2/2 Dk + [-Ra r, Ra r]
+        # Z = I - M J_u(X, P) S, J_u(X, P) in J(c) + dp D + dp^2/2 Dk + [-Ra, Ra]
+        # (Ra = |H(box)| S r: the radius of the box enters there)
         Zm = Z0m
         Zr = _rup(Z0r + hmax * (np.abs(MDS[0]) + MDS[1]) + h2 * (np.abs(MKS[0]) + MKS[1])
-                  + MRa * r, 10)
-        contraction = float(np.max(_rup((np.abs(Zm) + Zr).sum(axis=1), N + 4)))
+                  + MRa, 10)
+        Zabs = np.abs(Zm) + Zr
+        Zrr = _rup(Zabs @ r, N + 4)  # Z [-r, r] (midpoint 0)
+        contraction = float(np.max(Zrr / r))
         # F along the centre curve: F(c) + dp J(c) w + dp^2/2 phi''(s), |s| <= hmax, with
         # phi''(s) in [w^T H w + J(c) kappa] + 3 s H(w, kappa) + 3/2 s^2 H(kappa, kappa)
         Q0 = _add(_mr_matvec(Dm, Dr, w), JcK)
@@ -686,18 +700,19 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
         K = _add((-MF[0], MF[1]),
                  _scal(-dPm, dPr, MJw[0], MJw[1]),
                  (-T2[0], T2[1]),
-                 (np.zeros(N), _rup((np.abs(Zm) + Zr).sum(axis=1) * r, N + 4)))
-        width = float(np.max(_rup(np.abs(K[0]) + K[1])))
+                 (np.zeros(N), Zrr))
+        Kabs = _rup(np.abs(K[0]) + K[1])
+        width = float(np.max(Kabs))
         if _DEBUG:
             print("compiled step", p, p1, "r", r, "width", width, "contraction", contraction,
                   "MF", np.max(np.abs(MF[0]) + MF[1]),
                   "dP MJw", hmax * np.max(np.abs(MJw[0]) + MJw[1]),
                   "T2", np.max(np.abs(T2[0]) + T2[1]))
-        if width < r:
+        if np.all(Kabs < r):
             break
         if not math.isfinite(width):
             return None
-        r = 1.5 * width + 1e-14
+        r = np.maximum(1.5 * Kabs, r) + 1e-14
     else:
         return None
     # the root at the step's end, enclosed by the same operator with p = p1
@@ -708,7 +723,7 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
     for _ in range(3):
         E = _add(G1, _mr_mr_matvec(Zm, Zr, *E))
     end = _add(shifted(d1), _scal(E[0], E[1], s, 0.0))
-    if link is not None and not (np.all(_rup(np.abs(dm) + dr) < np.nextafter(r * s, -np.inf))):
+    if link is not None and not np.all(_rup(np.abs(dm) + dr) < np.nextafter(r * s, -np.inf)):
         if _DEBUG:
             print("link fails")
         return None
