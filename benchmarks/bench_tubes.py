@@ -62,6 +62,23 @@ def main() -> None:
           f"x = {tb.reached!r}, {left:.3g} before x* ({tb.stopped})")
     print(f"  target <= 30 s and <= 1e-9: {'met' if secs <= 30 and 0 <= left <= 1e-9 else 'MISSED'}"
           f"; tubes / float steps = {tb.steps / max(k, 1):.1f}")
+    if len(sols) > 1:
+        # branch 2 (the other solution at the pose), towards its own first fold in +x
+        s2, u2 = sols[1].system, np.array(sols[1].u, dtype=float)
+        t = time.perf_counter()
+        b2 = sagedu.follow_arclength(s2, u2, "x", h=0.005, h_max=0.02, max_folds=1,
+                                     bounds=(1.10, 1.30))
+        t2f = time.perf_counter() - t
+        k2 = b2.folds[0].index if b2.folds else len(b2.points)
+        x2 = float(sagedu.locate_fold(b2.system_at(k2), b2.points[k2].u, "x").value) \
+            if b2.folds else float("nan")
+        t = time.perf_counter()
+        tb2 = follow_tubes(s2, u2, "x", step=1e-6, min_step=1e-13, max_points=20_000)
+        sec2 = time.perf_counter() - t
+        print(f"branch 2: float {k2} steps to its fold x* = {x2!r} ({t2f:.2f} s); compiled "
+              f"tubes {tb2.steps} ({tb2.tries} tests) in {sec2:.2f} s, reached "
+              f"x = {tb2.reached!r}, {x2 - tb2.reached:.3g} before x* ({tb2.stopped}); "
+              f"both branches {secs + sec2:.2f} s")
     if args.arb_steps:
         t = time.perf_counter()
         ref = follow_tubes(system, u, "x", step=1e-6, max_points=args.arb_steps, kernels="arb")
