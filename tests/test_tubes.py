@@ -83,7 +83,7 @@ def test_tubes_reach_the_fold():
 
 
 # ------------------------------------------------------------------ compiled interval kernels
-def _recheck(aug, tube, shift=None, p=None, p1=None):
+def _recheck(aug, tube, shift=None, p=None, p1=None, link=None):
     """The compiled test again over a tube's step, from its own centre curve (``shift``: a
     tampered centre, scaled units)."""
     from sagedu.compiled._interval import BoxEvaluator
@@ -103,7 +103,7 @@ def _recheck(aug, tube, shift=None, p=None, p1=None):
     M = np.linalg.inv(aug.jacobian(ym)[:, ucols] * s)
     J = aug.jacobian(ym)
     t = np.linalg.solve(J[:, ucols], -J[:, kp])
-    return _krawczyk_compiled(BoxEvaluator(aug), ym, s, M, t, kp, ucols, p, p1, pm, None)
+    return _krawczyk_compiled(BoxEvaluator(aug), ym, s, M, t, kp, ucols, p, p1, pm, link)
 
 
 @pytest.fixture(scope="module")
@@ -141,7 +141,8 @@ def test_compiled_tubes_grow_and_contain_40_digit_points(grown_tubes):
 def test_a_tampered_step_fails(grown_tubes):
     """The test passes again from a tube's own centre; with the centre moved by 20 box radii
     in one unknown (the box then lies beside the true branch) it fails, and so does a step
-    that runs past the fold (x* = 1.19895...: no root there)."""
+    that runs past the fold (x* = 1.19895...: no root there), and so does the link when the
+    previous tube's end enclosure is moved off the branch."""
     system, tb = grown_tubes
     aug = system.free("x")
     t = tb.tubes[-1]
@@ -151,6 +152,12 @@ def test_a_tampered_step_fails(grown_tubes):
         shift[j] = 20 * t.radius
         assert _recheck(aug, t, shift) is None
     assert _recheck(aug, t, p1=1.1995) is None
+    # the link: the previous tube's end enclosure must lie in this box at p_lo
+    prev = tb.tubes[-2]
+    end_prev = _recheck(aug, prev)[3]
+    assert _recheck(aug, t, link=end_prev) is not None
+    moved = (end_prev[0] + 20 * t.radius * t.scale, end_prev[1])
+    assert _recheck(aug, t, link=moved) is None
 
 
 def test_compiled_and_arb_agree_on_a_sample_of_steps():
