@@ -1,5 +1,7 @@
 """Layer 2, the compiled float64 path: the generated kernels and the loops around them, under numba
-(``SAGEDU_JIT=0`` turns it off; the numpy path gives the same results).
+(``SAGEDU_JIT=0`` turns it off; the numpy path gives the same results); and, beside it, the
+interval kernels (``_interval``: the same generated source as intervals rounded outward, for the
+proved tubes of :func:`sagedu.continuation.follow_tubes`; plain Python without numba).
 """
 
 from sagedu.compiled._interval import (
