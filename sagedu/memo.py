@@ -143,8 +143,8 @@ def key(fn: Callable[..., Any], args: tuple, kwargs: dict) -> str:
 def cached(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     """``fn(*args, **kwargs)``, computed once and then loaded from disk.
 
-    Prints one line when the result comes from the cache (where, and how long the computation
-    had taken), so that a notebook says so.
+    Prints one line on stderr when the result comes from the cache (where, and how long the
+    computation had taken), so that a notebook says so; stdout stays the command's results.
 
     Parameters
     ----------
@@ -164,7 +164,8 @@ def cached(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     try:
         with open(path, "rb") as f:
             seconds, value = pickle.load(f)
-        print(f"({name}: loaded from {path}, computed in {seconds:.1f} s)")
+        # on stderr: stdout carries results (a command's --json is one JSON object)
+        print(f"({name}: loaded from {path}, computed in {seconds:.1f} s)", file=sys.stderr)
         return value
     except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError):
         pass

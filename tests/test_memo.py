@@ -29,7 +29,9 @@ def test_computed_once_then_loaded(capsys):
     assert memo.cached(_square_sum, a, scale=2.0) == 28.0
     assert memo.cached(_square_sum, a.copy(), scale=2.0) == 28.0
     assert len(calls) == 1
-    assert "loaded from" in capsys.readouterr().out
+    # the message is on stderr: stdout carries a command's results (its --json must parse)
+    out = capsys.readouterr()
+    assert "loaded from" in out.err and out.out == ""
     assert len(list(memo.results_dir().glob("_square_sum-*.pkl"))) == 1
 
 
