@@ -126,11 +126,11 @@ def test_an_edited_preset_in_a_copy_of_the_package_is_recomputed(tmp_path):
     def run():
         env = {k: v for k, v in os.environ.items() if k not in ("SAGEDU_MEMO", "PYTHONPATH")}
         env.update(PYTHONPATH=str(pkg), SAGEDU_CACHE=str(cache))
-        out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
-                             capture_output=True, text=True, timeout=300, check=True).stdout
-        lines = dict(line.split(" ", 1) for line in out.splitlines()
+        done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                              capture_output=True, text=True, timeout=300, check=True)
+        lines = dict(line.split(" ", 1) for line in done.stdout.splitlines()
                      if line.startswith(("KEY", "MASS")))
-        return lines["KEY"], float(lines["MASS"]), "loaded from" in out
+        return lines["KEY"], float(lines["MASS"]), "loaded from" in done.stderr
 
     key1, mass1, loaded1 = run()
     key2, mass2, loaded2 = run()
