@@ -29,8 +29,9 @@ from browser import (
 pytestmark = pytest.mark.browser
 
 NOTEBOOKS = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
-#: sliders each notebook must have (a notebook that lost its app fails here)
-SLIDERS = {"01": 5, "02": 3, "03": 2, "04": 1, "06": 1, "07": 2}
+#: sliders each notebook must have (a notebook that lost its app fails here; 06: L0^1 and
+#: the jump along its descent path)
+SLIDERS = {"01": 5, "02": 3, "03": 2, "04": 1, "06": 2, "07": 2}
 
 
 @pytest.fixture(scope="module")
