@@ -1,7 +1,14 @@
 """Layer 5, continuation: the warm-started step-halving walk, the paper's certified steps, pseudo-
-arclength through folds, and Krawczyk tubes.
+arclength through folds, and Krawczyk tubes (over parameter steps, and in pseudo-arclength
+through folds).
 """
 
+from sagedu.continuation._arc_tubes import (
+    ArcTube,
+    ArcTubeBranch,
+    ArcTurn,
+    follow_arclength_tubes,
+)
 from sagedu.continuation._arclength import (
     follow_arclength,
 )
@@ -39,6 +46,8 @@ from sagedu.continuation._tubes import (
     Tube,
     TubeBranch,
     follow_tubes,
+    parametric_krawczyk,
+    start_enclosure,
 )
 from sagedu.continuation._walk import (
     Walk,
@@ -74,8 +83,14 @@ __all__ = [
     "Tube",
     "TubeBranch",
     "follow_tubes",
+    "parametric_krawczyk",
+    "start_enclosure",
     "check_parameter",
     "branch_start",
     "Walk",
     "walk",
+    "ArcTube",
+    "ArcTurn",
+    "ArcTubeBranch",
+    "follow_arclength_tubes",
 ]

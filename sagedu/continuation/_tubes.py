@@ -57,7 +57,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -68,7 +70,7 @@ from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision, upper_bound
 from sagedu.systems._system import System
 
-__all__ = ["Tube", "TubeBranch", "follow_tubes"]
+__all__ = ["Tube", "TubeBranch", "follow_tubes", "parametric_krawczyk", "start_enclosure"]
 
 _DEBUG = False  # print each test (development aid)
 
@@ -249,7 +251,7 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
             return None
         if not (np.isfinite(M).all() and np.isfinite(t).all()):
             return None
-        got = _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb)
+        got = parametric_krawczyk(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb)
         if got is None:
             return None
         radii, width, contraction, end, kappa = got
@@ -409,7 +411,7 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
             grow = 2.0 if c < 0.25 else 1.5 if c < 0.5 else 1.2
         return (y1, end), grow
 
-    link0 = _start_enclosure(system, aug, ucols, u_start, bits)
+    link0 = start_enclosure(system, aug, ucols, u_start, bits)
     if link0 is None:
         raise ConvergenceError("the start could not be certified: no tube can start there")
     if ev is not None:
@@ -432,16 +434,35 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
     return out
 
 
-def _start_enclosure(system: System, aug: System, ucols, u, bits: int):
-    """Balls around the start's root, in the augmented unknowns without the parameter: the
-    Kantorovich existence box for the system's unknowns, the exact cable angles of the pose
-    (arb) for ``alpha``. The first tube must contain them (it then holds the start's root)."""
+def start_enclosure(system: System, aug: System, ucols: list[int], u: ArrayLike,
+                    bits: int = 64) -> list | None:
+    """Balls around the start's root, in the augmented unknowns ``ucols`` (the parameter's
+    own column excluded): the Kantorovich existence box for the system's unknowns, the exact
+    cable angles of the pose (arb) for ``alpha``. The first tube must contain them (it then
+    holds the start's root). None when the start is not certified.
+
+    Parameters
+    ----------
+    system : System
+        The square system at the start; ``aug`` its augmented system ``system.free(param)``.
+    ucols : list of int
+        Columns of ``aug`` (not the parameter's).
+    u : array
+        The start (a solution of ``system``, float64).
+    bits : int
+        Precision of the balls.
+
+    Returns
+    -------
+    list of flint.arb, or None
+    """
     import flint
 
     from sagedu.model._kinematics import cable_angles
     from sagedu.solvers._certify import certify
 
-    cert = certify(system, np.asarray(u, dtype=float))
+    u = np.asarray(u, dtype=float)
+    cert = certify(system, u)
     if not cert.certified:
         return None
     ARB = get_backend("arb")
@@ -543,15 +564,31 @@ def _interval_of(lo, hi, x):
     return np.nextafter(np.minimum(a, b), -np.inf), np.nextafter(np.maximum(a, b), np.inf)
 
 
-def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None):
-    """The parametric Krawczyk test over ``[p, p1]`` (module docstring) with the compiled
-    interval kernels ``ev`` (:class:`sagedu.compiled.BoxEvaluator` of the augmented system),
-    in midpoint-radius float64 arithmetic with every rounding bounded.
+def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t: np.ndarray,
+                        kp: int, ucols: list[int], p: float, p1: float, pm: float,
+                        link: tuple[np.ndarray, np.ndarray] | None,
+                        fc_arb: Callable[[np.ndarray], list | None] | None = None,
+                        link_at: tuple[float, float] | None = None) -> tuple | None:
+    """The parametric Krawczyk test over ``[p, p1]`` (module docstring) with interval kernels
+    ``ev`` (:class:`sagedu.compiled.BoxEvaluator` of the augmented system, or any object with
+    its ``residual``, ``jacobian`` and ``hessian`` over boxes), in midpoint-radius float64
+    arithmetic with every rounding bounded.
 
+    The system is ``F(u, p) = 0`` with the unknowns ``ucols`` and the parameter column ``kp``
+    of ``ev``'s unknowns (square in ``ucols``); ``ym`` the centre (``ym[kp] = pm``), ``s`` the
+    box's scales, ``M`` an approximate inverse of ``F_u(ym) S``, ``t`` the float tangent
+    ``du/dp`` at ``ym``. ``link`` (midpoint, radius; unscaled), when given, encloses a root
+    that must lie in the box at ``p`` (at the parameter values ``link_at = (lo, hi)``, when
+    given: a root whose parameter is only known to lie in ``[lo, hi]``, inside ``[p, p1]``).
     ``fc_arb(y)``, when given, encloses ``F`` at a point in ball arithmetic (used where the
-    float64 enclosure of ``F(c)`` would dominate the test). Returns ``(r, width, contraction,
-    end, kappa)`` (``end``: midpoint and radius of the root at ``p1``, unscaled; ``kappa``
-    the centre curve's curvature) or None when the test fails.
+    float64 enclosure of ``F(c)`` would dominate the test).
+
+    Returns
+    -------
+    tuple or None
+        ``(r, width, contraction, end, kappa)`` (``r`` the radii per unknown, scaled;
+        ``end``: midpoint and radius of the root at ``p1``, unscaled; ``kappa`` the centre
+        curve's curvature), or None when the test fails.
     """
     from sagedu.compiled._interval import arb_interval
 
@@ -640,8 +677,11 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
 
     r_link = np.zeros(N)
     if link is not None:
-        d0 = _mr(np.array(float(np.nextafter(p - pm, -np.inf))),
-                 np.array(float(np.nextafter(p - pm, np.inf))))
+        a0, b0 = (p, p) if link_at is None else link_at
+        if link_at is not None and not min(p, p1) <= a0 <= b0 <= max(p, p1):
+            return None
+        d0 = _mr(np.array(float(np.nextafter(a0 - pm, -np.inf))),
+                 np.array(float(np.nextafter(b0 - pm, np.inf))))
         base = shifted(d0)
         dm, dr = _add(link, (-base[0], base[1]))
         r_link = _rup(np.abs(dm) + dr) / s
@@ -728,3 +768,6 @@ def _krawczyk_compiled(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb=None)
             print("link fails")
         return None
     return r, width, contraction, end, kappa
+
+
+_krawczyk_compiled = parametric_krawczyk  # the name the tests of issue 21, item 1 use
