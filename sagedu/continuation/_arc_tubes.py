@@ -257,6 +257,21 @@ class ArcTubeBranch:
         return float(np.nextafter(m[self.kp] - r[self.kp], -np.inf)), \
             float(np.nextafter(m[self.kp] + r[self.kp], np.inf))
 
+    def locate(self, y: ArrayLike, dps: int = 50) -> int | None:
+        """The index of a tube that contains the point ``y`` (:meth:`ArcTube.contains`), or
+        None. A point of the curve found in a tube is this chain's point there: on the branch
+        followed (a certified fold, or a solution of the square system at another parameter
+        value, which is then proved to lie on this branch)."""
+        import mpmath
+
+        with mpmath.workdps(dps):
+            p = mpmath.mpf(np.asarray(y, dtype=object)[self.kp])
+        for k, t in enumerate(self.tubes):
+            lo, hi = t.parameter_range
+            if lo <= p <= hi and t.contains(y, dps):
+                return k
+        return None
+
     def to_dict(self) -> dict:
         """JSON-ready summary: evidence, tubes, seconds, the parameter range and the turns."""
         return {"evidence": self.evidence, "kind": "arclength tubes", "tubes": len(self.tubes),
@@ -268,6 +283,15 @@ class ArcTubeBranch:
 
 class _Stop(Exception):
     """Raised inside the walk's step when the chain has reached what was asked."""
+
+
+class _Rewind(Exception):
+    """Raised inside the walk's step when a turn was passed in long tubes: the walk restarts
+    before them with a smaller step (``h``)."""
+
+    def __init__(self, h: float):
+        super().__init__(h)
+        self.h = h
 
 
 class _Bordered:
@@ -437,7 +461,8 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
                            min_step: float = 1e-9, bounds: tuple[float, float] | None = None,
                            max_folds: int | None = None, returns_to: float | None = None,
                            max_length: float | None = None, max_tubes: int = 10_000,
-                           bits: int = 64, kernels: str = "auto") -> ArcTubeBranch:
+                           turn_step: float | None = 2e-3, bits: int = 64,
+                           kernels: str = "auto") -> ArcTubeBranch:
     """Follow a branch through its folds in proved pseudo-arclength tubes (module docstring).
 
     Parameters
@@ -463,6 +488,13 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
         Stop at this arclength (scaled units).
     max_tubes : int
         Most tubes.
+    turn_step : float or None
+        Where the parameter turns back in tubes longer than this, the chain is taken again
+        from before them in tubes shortened by 4 at each try, down to this length: the turn's
+        enclosure (:attr:`ArcTurn.value`) is then about as wide as these tubes' boxes
+        (MARIONET-CRANE from solution 1 at x = 1.196 through its fold back to x = 1.196:
+        57 tubes, the fold enclosed in 1.3e-9, 0.7 s; without refinement 46 tubes and 3e-5).
+        None: no refinement.
     bits : int
         Precision of the start's certificate.
     kernels : {"auto", "compiled", "python"}
@@ -516,6 +548,8 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
     ucols = list(range(n))
     n_proved = [0]
     tries = [0]
+    states: list = []  # the walk's state at each tube's end
+    cap = [max_step]  # the largest step now (smaller while a turn is refined)
 
     def advance(s, s_new, state):
         tries[0] += 1
@@ -566,12 +600,20 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
         if k >= 1:
             t_prev = out.tubes[k - 1].tangent[kp]
             if np.sign(t_prev) != np.sign(tg[kp]) and tg[kp] != 0:
+                longest = max(h, out.tubes[k - 1].sigma_hi - out.tubes[k - 1].sigma_lo)
+                if turn_step is not None and longest > 1.001 * turn_step:
+                    # passed in long tubes: again from before them, in shorter ones (the
+                    # turn's enclosure is as wide as its tubes' boxes)
+                    del out.tubes[k - 1:], states[k - 1:]
+                    cap[0] = max(turn_step, 0.25 * longest)
+                    raise _Rewind(cap[0])
                 out.turns.append(ArcTurn("max" if t_prev > 0 else "min", k - 1, k,
                                          (math.nan, math.nan), NUMERICAL))
         # settle the turns whose neighbourhood is complete (two tubes past them)
         for i, turn in enumerate(out.turns):
             if turn.evidence == NUMERICAL and math.isnan(turn.value[0]) and k >= turn.last + 2:
                 out.turns[i] = _turn(out.tubes, kp, turn.first, turn.kind)
+                cap[0] = max_step  # past the turn: the steps may grow again
         n_proved[0] = sum(1 for t in out.turns if t.evidence == PROVED)
         if bounds is not None and (prange[0] < bounds[0] or prange[1] > bounds[1]):
             out.end, out.stopped = "range", f"{name} left [{bounds[0]}, {bounds[1]}]"
@@ -588,21 +630,30 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
                 out.end = "returned"
                 out.stopped = f"back at {name} = {returns_to} after {len(out.turns)} turn(s)"
                 raise _Stop
+        states.append(((end[0], end[1]), t_new))
         grow = 2.0 if contraction < 0.25 else 1.5 if contraction < 0.5 else 1.2
-        return ((end[0], end[1]), t_new), grow
+        return states[-1], min(grow, cap[0] / h)  # at most the cap (near a turn)
 
     end = math.inf if max_length is None else float(max_length)
-    try:
-        done = walk(advance, (link0, t_unit), 0.0, end, float(step), h_min=min_step,
-                    h_max=max_step, max_steps=max_tubes)
+    state, s_at, h_at = (link0, t_unit), 0.0, float(step)
+    while True:
+        try:
+            done = walk(advance, state, s_at, end, h_at, h_min=min_step, h_max=max_step,
+                        max_steps=max_tubes - len(out.tubes))
+        except _Rewind as again:
+            state = states[-1] if states else (link0, t_unit)
+            s_at = out.tubes[-1].s_hi if out.tubes else 0.0
+            h_at = again.h
+            continue
+        except _Stop:
+            break
         out.end = {"reached": "length", "step below h_min": "stalled",
                    "max_steps": "max_steps"}.get(done.stopped, done.stopped)
         out.stopped = {"reached": f"arclength {max_length} reached",
                        "step below h_min": "step below min_step (no tube proved there)",
                        "max_steps": f"max_tubes = {max_tubes} reached"}.get(done.stopped,
                                                                             done.stopped)
-    except _Stop:
-        pass
+        break
     # the turns left unsettled at the end: settled on the tubes there are
     for i, turn in enumerate(out.turns):
         if math.isnan(turn.value[0]):
