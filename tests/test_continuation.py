@@ -146,7 +146,7 @@ def certified_branch():
     """``follow_certified`` from IK solution 0 with the default tangent predictor,
     ``min_step = 1e-8`` (about 7 s; the default 1e-12 is the slow test)."""
     system, u = marionet_solution(0)
-    return sagedu.follow_certified(system, u, "x", min_step=1e-8)
+    return sagedu.follow_certified(system, u, "x", min_step=1e-8, certified=False)
 
 
 def _assert_certified_branch(branch):
@@ -186,7 +186,7 @@ def test_certified_stops_close_to_the_fold_default_min_step():
     """With the default ``min_step = 1e-12`` (about 40 s): the same, and the stop is within
     1e-7 of the fold."""
     system, u = marionet_solution(0)
-    branch = sagedu.follow_certified(system, u, "x")
+    branch = sagedu.follow_certified(system, u, "x", certified=False)
     _assert_certified_branch(branch)
     assert FOLD - branch.parameters[-1] < 1e-7
 
@@ -194,7 +194,7 @@ def test_certified_stops_close_to_the_fold_default_min_step():
 def test_certified_stop_at():
     """``stop_at`` ends the branch exactly at the requested value."""
     system, u = marionet_solution(0)
-    branch = sagedu.follow_certified(system, u, "x", stop_at=1.197)
+    branch = sagedu.follow_certified(system, u, "x", stop_at=1.197, certified=False)
     assert branch.stopped.startswith("reached x")
     assert branch.parameters[-1] == 1.197
     _assert_on_branch(branch)
@@ -203,10 +203,10 @@ def test_certified_stop_at():
 def test_certified_invalid_arguments():
     system, u = marionet_solution(0)
     with pytest.raises(InvalidInputError):
-        sagedu.follow_certified(system, u, "w")
+        sagedu.follow_certified(system, u, "w", certified=False)
     for d in (0, 2, -2):
         with pytest.raises(InvalidInputError):
-            sagedu.follow_certified(system, u, "x", direction=d)
+            sagedu.follow_certified(system, u, "x", direction=d, certified=False)
 
 
 def test_arclength_keeps_the_platform_angles_within_a_turn():

@@ -57,12 +57,30 @@ def test_tubes_contain_the_roots(tubes):
                     assert abs(r - c) <= mpmath.mpf(t.radius) * mpmath.mpf(float(t.scale[j]))
 
 
-def test_paper_mode_is_the_default():
+def test_tubes_are_the_default():
+    """Issue 21, item 3: ``follow_certified`` proves tubes by default (evidence "proved");
+    ``certified=False`` is the paper's scheme (a Branch of certified points, "numerical" as a
+    branch); ``mode=`` still works, deprecated; the paper-only options are refused with
+    tubes."""
     system, u = marionet_solution(0)
-    b = sagedu.follow_certified(system, u, "x", step=1e-4, max_points=3)
-    assert len(b.points) == 3
+    t = sagedu.follow_certified(system, u, "x", step=1e-4, max_points=3)
+    assert isinstance(t, sagedu.continuation.TubeBranch)
+    assert t.evidence == "proved" and t.steps == 3 and t.to_dict()["tubes"] == 3
+    b = sagedu.follow_certified(system, u, "x", step=1e-4, max_points=3, certified=False)
+    assert len(b.points) == 3 and b.evidence == "numerical"
+    with pytest.warns(DeprecationWarning):
+        old = sagedu.follow_certified(system, u, "x", step=1e-4, max_points=3, mode="paper")
+    assert len(old.points) == 3
+    with pytest.warns(DeprecationWarning):
+        assert sagedu.follow_certified(system, u, "x", step=1e-4, max_points=2,
+                                       mode="tubes").steps == 2
     with pytest.raises(sagedu.InvalidInputError):
         sagedu.follow_certified(system, u, "x", mode="other")
+    with pytest.raises(sagedu.InvalidInputError):
+        sagedu.follow_certified(system, u, "x", dps=30)
+    arc = sagedu.follow_certified(system, u, "x", through_folds=True, max_folds=1)
+    assert isinstance(arc, sagedu.continuation.ArcTubeBranch)
+    assert arc.evidence == "proved" and arc.end == "folds" and arc.turns[0].evidence == "proved"
 
 
 @pytest.mark.slow
@@ -87,7 +105,7 @@ def _recheck(aug, tube, shift=None, p=None, p1=None, link=None):
     """The compiled test again over a tube's step, from its own centre curve (``shift``: a
     tampered centre, scaled units)."""
     from sagedu.compiled._interval import BoxEvaluator
-    from sagedu.continuation._tubes import _krawczyk_compiled
+    from sagedu.continuation import parametric_krawczyk
 
     kp = aug.index("x")
     ucols = [k for k in range(aug.n_unknowns) if k != kp]
@@ -103,7 +121,7 @@ def _recheck(aug, tube, shift=None, p=None, p1=None, link=None):
     M = np.linalg.inv(aug.jacobian(ym)[:, ucols] * s)
     J = aug.jacobian(ym)
     t = np.linalg.solve(J[:, ucols], -J[:, kp])
-    return _krawczyk_compiled(BoxEvaluator(aug), ym, s, M, t, kp, ucols, p, p1, pm, link)
+    return parametric_krawczyk(BoxEvaluator(aug), ym, s, M, t, kp, ucols, p, p1, pm, link)
 
 
 @pytest.fixture(scope="module")

@@ -27,6 +27,7 @@ from sagedu.continuation._continuation import (
     follow_certified,
     platform_angles,
     point_diagnostics,
+    sampled_branch,
 )
 from sagedu.continuation._corrector import (
     RESIDUAL_TOL,
@@ -67,6 +68,7 @@ __all__ = [
     "branch_values",
     "follow_certified",
     "point_diagnostics",
+    "sampled_branch",
     "END_CODES",
     "crossings",
     "platform_angles",

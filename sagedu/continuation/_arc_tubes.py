@@ -224,6 +224,8 @@ class ArcTubeBranch:
     evidence : str
         ``"proved"``: every tube is a theorem and the chain is linked to the certified start
         (the arc covered is one branch); ``"numerical"`` when no tube was proved.
+    u0 : ndarray
+        The start (the square system's unknowns, polished by Newton).
     """
 
     system: System
@@ -237,6 +239,7 @@ class ArcTubeBranch:
     stopped: str = ""
     seconds: float = 0.0
     evidence: Evidence = NUMERICAL
+    u0: np.ndarray | None = None
 
     @property
     def parameter_range(self) -> tuple[float, float]:
@@ -480,7 +483,8 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
     bounds : (lo, hi), optional
         Stop when a tube's parameter range leaves this interval.
     max_folds : int, optional
-        Stop once that many turns of the parameter are proved.
+        Stop once that many turns of the parameter are proved (with ``returns_to``: once one
+        more is, before the return).
     returns_to : float, optional
         After a turn, stop as soon as the parameter at a tube's end is proved past this
         value (end ``"returned"``): the curve has come back to it.
@@ -521,9 +525,12 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
 
     >>> from sagedu.paper import marionet_ik
     >>> robot, ik, u = marionet_ik()
-    >>> arc = follow_arclength_tubes(ik, u, "x", returns_to=1.196)  # doctest: +SKIP
-    >>> arc.evidence, arc.end, [t.evidence for t in arc.turns]  # doctest: +SKIP
+    >>> arc = follow_arclength_tubes(ik, u, "x", returns_to=1.196)
+    >>> arc.evidence, arc.end, [t.evidence for t in arc.turns]
     ('proved', 'returned', ['proved'])
+    >>> lo, hi = arc.turns[0].value  # the fold x* = 1.19895104362... enclosed
+    >>> bool(lo < 1.1989510436242 < hi and hi - lo < 1e-8)
+    True
     """
     t_start = time.perf_counter()
     if kernels not in ("auto", "compiled", "python"):
@@ -618,7 +625,8 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
         if bounds is not None and (prange[0] < bounds[0] or prange[1] > bounds[1]):
             out.end, out.stopped = "range", f"{name} left [{bounds[0]}, {bounds[1]}]"
             raise _Stop
-        if max_folds is not None and n_proved[0] >= max_folds and returns_to is None:
+        if max_folds is not None and (n_proved[0] > max_folds or
+                                      (n_proved[0] == max_folds and returns_to is None)):
             out.end, out.stopped = "folds", f"passed {n_proved[0]} fold(s), proved"
             raise _Stop
         if returns_to is not None and out.turns:
@@ -660,5 +668,6 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
             out.turns[i] = _turn(out.tubes, kp, turn.first, turn.kind)
     out.steps, out.tries = len(out.tubes), tries[0]
     out.evidence = PROVED if out.tubes else NUMERICAL
+    out.u0 = np.asarray(u_start, dtype=float)
     out.seconds = time.perf_counter() - t_start
     return out

@@ -1,24 +1,37 @@
-"""Following a solution branch as one parameter moves.
+"""Following a solution branch as one parameter moves: what each scheme proves.
 
-Two schemes, for two purposes:
+"Followed" claims that the points reported are **one branch**: the same root, moved
+continuously with the parameter, never left for another branch between two points. Which
+scheme backs that claim, and how strongly (:mod:`sagedu.evidence`):
 
-* :func:`follow_certified` -- the paper's scheme (section III.A.2): the parameter moves by
-  ``eps``; the previous solution is a valid Newton start for the new system only if the
-  Kantorovich certificate holds there, which proves that the new system has exactly one root
-  within the uniqueness radius of that start and that Newton from it converges to that root. It
-  does not prove that this root lies on the branch followed between the two parameter values
-  (within one step the branch may turn back at a fold or pass near another branch):
-  :func:`sagedu.continuation.follow_tubes` proves that for every parameter value of every step.
-  A failed certificate halves ``eps``, down to ``min_step``; the stop is then reported as *close
-  to a singularity*, with the last certified point.
-* :func:`follow_arclength` -- pseudo-arclength continuation in (unknowns, parameter), which goes
-  through folds: a reader sees two branches join and the parameter turn back. Unknowns are scaled
-  by their natural sizes so that the arclength weighs lengths, forces and angles alike.
+* **proved tubes** -- :func:`follow_certified` by default (``certified=True``): a parametric
+  Krawczyk test over every parameter step (:func:`sagedu.continuation.follow_tubes`) proves
+  that for *every* parameter value of the step exactly one root lies in the step's box, and
+  consecutive boxes are linked: the chain is one branch from the certified start
+  (``evidence = "proved"``). Before a fold ``F_u`` becomes singular and the tubes stop
+  *close to a singularity*; with ``through_folds=True`` the branch is followed in
+  pseudo-arclength tubes (:func:`sagedu.continuation.follow_arclength_tubes`), which prove
+  the same through the fold: the turn lies inside a proved tube and the branch after it is
+  the same curve.
+* **the paper's scheme** -- ``certified=False`` (section III.A.2): the parameter moves by
+  ``eps``; the previous solution (moved along the tangent) is a valid Newton start for the new
+  system only if the Kantorovich certificate holds there, which proves that the new system has
+  exactly one root within the uniqueness radius of that start and that Newton from it
+  converges to that root. Each point is thus proved a root; it is **not** proved that this
+  root lies on the branch followed between the two parameter values (within one step the
+  branch may turn back at a fold or pass near another branch): the paper's "ensures that we
+  stay on the same kinematic branch" is not a theorem here, and the branch's evidence is
+  ``"numerical"``. A failed certificate halves ``eps``, down to ``min_step``; the stop is then
+  reported as *close to a singularity*, with the last certified point.
+* :func:`follow_arclength` -- float pseudo-arclength continuation in (unknowns, parameter),
+  which goes through folds: a reader sees two branches join and the parameter turn back.
+  Unknowns are scaled by their natural sizes so that the arclength weighs lengths, forces and
+  angles alike. Floating point only (``"numerical"``).
 
-Along either path, :class:`Branch` records the events the paper talks about: sign changes of the
-square system's Jacobian determinant (``det J_IK`` or ``det J_FK``), of the tangent's parameter
-component (a fold), of ``det J`` (the wrench matrix of eq. 5: parallel-robot singularity), and
-any ``Fx`` reaching 0 (Irvine singularity).
+Along the paper's scheme and pseudo-arclength, :class:`Branch` records the events the paper
+talks about: sign changes of the square system's Jacobian determinant (``det J_IK`` or
+``det J_FK``), of the tangent's parameter component (a fold), of ``det J`` (the wrench matrix
+of eq. 5: parallel-robot singularity), and any ``Fx`` reaching 0 (Irvine singularity).
 
 The parameter is a pose coordinate (``"x"``, ..., ``"yaw"``) or one cable quantity (``"L0_1"``).
 
@@ -37,9 +50,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from sagedu._docstrings import shared_docs
-from sagedu.continuation._tubes import TubeBranch
+from sagedu.continuation._arc_tubes import ArcTubeBranch
+from sagedu.continuation._tubes import Tube, TubeBranch
 from sagedu.continuation._walk import check_parameter, walk
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError
+from sagedu.evidence import NUMERICAL, Evidence
 from sagedu.model._kinematics import jacobian
 from sagedu.model._layout import IK_LAYOUT
 from sagedu.solvers._certify import certify
@@ -47,7 +62,7 @@ from sagedu.solvers._newton import newton
 from sagedu.systems._system import System
 
 __all__ = ["BranchPoint", "Event", "Branch", "branch_values", "follow_certified",
-           "point_diagnostics", "END_CODES", "crossings", "platform_angles"]
+           "point_diagnostics", "END_CODES", "crossings", "platform_angles", "sampled_branch"]
 
 #: The codes of :attr:`Branch.end`, with their meaning.
 END_CODES = {
@@ -156,6 +171,11 @@ class Branch:
     end : str
         Why it stopped, as a code for programs (:data:`END_CODES`); ``stopped`` says it in
         words.
+    evidence : str
+        What backs "these points are one branch": ``"numerical"`` (float steps, or the
+        paper's certified points with nothing proved between them; module docstring). The
+        proved schemes return :class:`sagedu.continuation.TubeBranch` or
+        :class:`sagedu.continuation.ArcTubeBranch`.
 
     Examples
     --------
@@ -184,6 +204,7 @@ class Branch:
     seconds: float = 0.0
     last_step: float = math.nan
     end: str = ""
+    evidence: Evidence = NUMERICAL
 
     @property
     def parameters(self) -> np.ndarray:
@@ -409,8 +430,11 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
                      direction: int = 1, step: float = 1e-3, max_step: float = 0.05,
                      min_step: float = 1e-12, stop_at: float | None = None,
                      max_points: int = 10_000, dps: int | None = None, predictor: str = "tangent",
-                     progress: bool = False, mode: str = "paper") -> Branch | TubeBranch:
-    """Follow a branch by certified steps (the paper's scheme; module docstring).
+                     progress: bool = False, mode: str | None = None, *,
+                     certified: bool = True, through_folds: bool = False,
+                     max_folds: int | None = None
+                     ) -> Branch | TubeBranch | ArcTubeBranch:
+    """Follow a branch, proved to be one branch by default (module docstring).
 
     Parameters
     ----------
@@ -420,28 +444,46 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
         The parameter that moves.
     direction : +1 or -1
     step, max_step, min_step : float
-        First, largest and smallest parameter increment. The paper goes down to 1e-40, which
-        needs ``dps`` of about 50.
+        First, largest and smallest parameter increment (with ``through_folds``: arclength
+        steps in scaled units, ``min_step`` at least 1e-9). The paper goes down to 1e-40,
+        which needs ``dps`` of about 50.
     stop_at : float, optional
-        Stop when the parameter reaches this value.
-    predictor : ``"tangent"`` or ``"previous"``
-        Newton start for the next parameter value: the previous solution moved along the
-        branch's tangent (default), or the previous solution itself (the paper's literal
-        choice; much smaller certified steps near a fold). Either way the step is accepted only
-        if the start is certified.
+        Stop when the parameter reaches this value (with ``through_folds``: when the
+        parameter leaves the interval between the start and ``stop_at``).
+    max_points : int
+        Most points (steps, tubes).
     dps : int, optional
-        Work in mpmath at ``dps`` digits (certificates at that precision).
-
-    mode : ``"paper"`` or ``"tubes"``
-        ``"paper"``: one certified point per step (the paper's scheme, module docstring);
-        ``"tubes"``: a parametric Krawczyk test proves every step for all parameter values in
-        it, consecutive tubes linked (:func:`sagedu.continuation.follow_tubes`, which is returned).
+        ``certified=False`` only: work in mpmath at ``dps`` digits (certificates at that
+        precision).
+    predictor : ``"tangent"`` or ``"previous"``
+        ``certified=False`` only: Newton start for the next parameter value: the previous
+        solution moved along the branch's tangent (default), or the previous solution itself
+        (the paper's literal choice; much smaller certified steps near a fold). Either way the
+        step is accepted only if the start is certified.
+    progress : bool
+        ``certified=False`` only: a progress bar.
+    mode : ``"paper"`` or ``"tubes"``, optional
+        Deprecated (a ``DeprecationWarning``): ``"paper"`` is ``certified=False``, ``"tubes"``
+        is ``certified=True``.
+    certified : bool
+        ``True`` (default): proved tubes (:func:`sagedu.continuation.follow_tubes`, compiled
+        interval kernels), returned as a :class:`sagedu.continuation.TubeBranch` whose
+        ``evidence`` is ``"proved"``; they stop *close to a singularity* before a fold.
+        ``False``: the paper's scheme, one Kantorovich certificate per step (a
+        :class:`Branch` of certified points, ``evidence = "numerical"`` for the branch).
+    through_folds : bool
+        With ``certified``: follow through folds in proved pseudo-arclength tubes
+        (:func:`sagedu.continuation.follow_arclength_tubes`, an
+        :class:`sagedu.continuation.ArcTubeBranch` whose ``turns`` enclose the folds).
+    max_folds : int, optional
+        With ``through_folds``: stop once that many folds are proved inside tubes.
 
     Returns
     -------
-    Branch
-        ``stopped`` says why: ``"close to a singularity"`` when ``eps < min_step`` failed, with
-        the last certified point as the branch's last point.
+    TubeBranch, ArcTubeBranch or Branch
+        ``stopped`` says why: ``"close to a singularity"`` when the step fell below
+        ``min_step`` (with the last proved parameter value, or the last certified point as
+        the branch's last point); ``evidence`` what backs "one branch".
 
     Raises
     ------
@@ -449,14 +491,20 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
 
     Examples
     --------
-    Three certified steps in ``x_g`` from an IK solution of MARIONET-CRANE at the pose of
-    section III.A.2 (the paper's experiment, which goes on to the fold):
+    Proved tubes (the default) in ``x_g`` from an IK solution of MARIONET-CRANE at the pose of
+    section III.A.2, up to x = 1.197:
 
     >>> from sagedu.paper import marionet_ik
     >>> robot, ik, u = marionet_ik()
-    >>> branch = follow_certified(ik, u, "x", step=1e-3, max_points=4)
-    >>> len(branch.points), branch.stopped
-    (4, 'max_points = 4 reached')
+    >>> tubes = follow_certified(ik, u, "x", step=1e-4, stop_at=1.197)
+    >>> tubes.evidence, tubes.reached, tubes.tubes[0].p_lo
+    ('proved', 1.197, 1.196)
+
+    Three certified steps of the paper's scheme (which goes on to the fold):
+
+    >>> branch = follow_certified(ik, u, "x", step=1e-3, max_points=4, certified=False)
+    >>> len(branch.points), branch.stopped, branch.evidence
+    (4, 'max_points = 4 reached', 'numerical')
     >>> all(0 < p.certified_radius < 1e-3 for p in branch.points)
     True
     >>> F = branch.system_at(3).residual(branch.points[3].u)
@@ -465,15 +513,34 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
     >>> bool(np.all(np.diff(branch.parameters) > 0))
     True
     """
-    if mode == "tubes":
-        # every step a theorem over the whole parameter interval (sagedu.continuation)
+    if mode is not None:
+        import warnings
+
+        if mode not in ("paper", "tubes"):
+            raise InvalidInputError(f"mode must be 'paper' or 'tubes', not {mode!r}")
+        warnings.warn("follow_certified(mode=...) is deprecated: use certified=False (the "
+                      "paper's scheme) or certified=True (proved tubes, the default)",
+                      DeprecationWarning, stacklevel=2)
+        certified = mode == "tubes"
+    if certified:
+        if dps is not None or predictor != "tangent":
+            raise InvalidInputError("dps and predictor apply to the paper's scheme "
+                                    "(certified=False); the tubes are proved in interval "
+                                    "arithmetic")
+        if through_folds:
+            from sagedu.continuation._arc_tubes import follow_arclength_tubes
+
+            p0 = float(system.parameter_value(check_parameter(system, param)))
+            bounds = None if stop_at is None else (min(p0, stop_at), max(p0, stop_at))
+            return follow_arclength_tubes(system, u0, param, direction=direction, step=step,
+                                          max_step=max_step, min_step=max(min_step, 1e-9),
+                                          bounds=bounds, max_folds=max_folds,
+                                          max_tubes=max_points)
         from sagedu.continuation._tubes import follow_tubes
 
         return follow_tubes(system, u0, param, direction=direction, step=step,
                             max_step=max_step, min_step=min_step, stop_at=stop_at,
                             max_points=max_points)
-    if mode != "paper":
-        raise InvalidInputError(f"mode must be 'paper' or 'tubes', not {mode!r}")
     from tqdm.auto import tqdm
 
     name = check_parameter(system, param)
@@ -526,6 +593,62 @@ def follow_certified(system: System, u0: ArrayLike, param: str | tuple[str, int]
         bar.close()
     branch.last_step = last["h"]
     branch.seconds = time.perf_counter() - t0
+    return branch
+
+
+def sampled_branch(tubes: TubeBranch | ArcTubeBranch) -> Branch:
+    """The float points of a proved chain of tubes as a :class:`Branch`: the start, then each
+    tube's centre (a float Newton point of the curve inside the tube), with their
+    diagnostics and events (a fold where the tangents' parameter component changes sign).
+
+    What the plots, the stability along a branch and :func:`sagedu.analyses.locate_fold`
+    read from a branch, for a chain that :func:`follow_certified` proved: the points are
+    float samples (within the tubes' boxes of the true curve), the branch they sample is
+    proved (``evidence`` is the chain's).
+
+    Parameters
+    ----------
+    tubes : TubeBranch or ArcTubeBranch
+
+    Returns
+    -------
+    Branch
+
+    Examples
+    --------
+    >>> from sagedu.paper import marionet_ik
+    >>> robot, ik, u = marionet_ik()
+    >>> b = sampled_branch(follow_certified(ik, u, "x", step=1e-4, max_points=3))
+    >>> len(b.points), b.evidence, bool(np.all(np.diff(b.parameters) > 0))
+    (4, 'proved', True)
+    """
+    system, name = tubes.system, tubes.parameter
+    aug = system.free(name)
+    kp = aug.index(name)
+    branch = Branch(system, name, stopped=tubes.stopped, seconds=tubes.seconds,
+                    evidence=tubes.evidence)
+    arc = isinstance(tubes, ArcTubeBranch)
+    ucols = [k for k in range(aug.n_unknowns) if k != kp]
+    p0 = system.parameter_value(name)
+    first_tp = math.nan
+    if arc and tubes.tubes:
+        first_tp = float(tubes.tubes[0].tangent[kp])
+    branch.points.append(make_point(system, p0, np.asarray(tubes.u0, dtype=float),
+                                    tangent_p=first_tp))
+    for t in tubes.tubes:
+        if isinstance(t, Tube):
+            y = np.empty(aug.n_unknowns)
+            y[kp] = 0.5 * (t.p_lo + t.p_hi)
+            y[ucols] = t.center
+            tp = math.nan
+        else:
+            y, tp = t.center, float(t.tangent[kp])
+        q, L0, Fx, Fz, al = aug.unpack(y)
+        sys_p = system.with_values(**{name: float(y[kp])})
+        branch.points.append(make_point(sys_p, float(y[kp]),
+                                        sys_p.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al),
+                                        tangent_p=tp))
+        detect_events(branch)
     return branch
 
 

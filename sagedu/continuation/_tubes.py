@@ -1,9 +1,9 @@
 """Certified path tracking: a tube around the branch over every parameter step, proved.
 
-The paper's scheme (:func:`sagedu.continuation.follow_certified`, ``mode="paper"``) certifies
-one point per step: Newton from the previous solution converges to the unique root near it. That
-does not exclude that between two steps the branch followed is left for another one. Here every
-step ``P = [p, p + h]`` is a theorem about *all* parameter values of the step:
+The paper's scheme (:func:`sagedu.continuation.follow_certified` with ``certified=False``)
+certifies one point per step: Newton from the previous solution converges to the unique root
+near it. That does not exclude that between two steps the branch followed is left for another
+one. Here every step ``P = [p, p + h]`` is a theorem about *all* parameter values of the step:
 
 * **parametric Krawczyk test.** With ``c`` a float point near the branch at the step's middle
   ``p_m``, ``S`` the natural sizes of the unknowns, ``M`` an approximate inverse of
@@ -66,6 +66,7 @@ from numpy.typing import ArrayLike
 
 from sagedu.continuation._walk import branch_start, walk
 from sagedu.errors import ConvergenceError, InvalidInputError, SageduError
+from sagedu.evidence import NUMERICAL, PROVED, Evidence
 from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision, upper_bound
 from sagedu.systems._system import System
@@ -122,6 +123,12 @@ class TubeBranch:
         Accepted steps and Krawczyk tests run.
     stopped : str
     seconds : float
+    evidence : str
+        ``"proved"`` once a tube is (module docstring: for every parameter value from
+        ``start`` to ``reached`` exactly one root in the tube, the tubes linked to the
+        certified start: one branch); ``"numerical"`` before.
+    u0 : ndarray
+        The start (the square system's unknowns, polished by Newton).
     """
 
     system: System
@@ -133,6 +140,15 @@ class TubeBranch:
     tries: int = 0
     stopped: str = ""
     seconds: float = 0.0
+    evidence: Evidence = NUMERICAL
+    u0: np.ndarray | None = None
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary: evidence, tubes, seconds, the parameter range proved."""
+        return {"evidence": self.evidence, "kind": "parameter tubes", "tubes": len(self.tubes),
+                "tries": self.tries, "seconds": self.seconds, "parameter": self.parameter,
+                "parameter_range": sorted([self.start, self.reached]),
+                "stopped": self.stopped}
 
 
 def _solve(J, b):
@@ -430,6 +446,8 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
                    "step below h_min": "close to a singularity",
                    "max_steps": f"max_points = {max_points} reached"}.get(done.stopped,
                                                                          done.stopped)
+    out.evidence = PROVED if out.tubes else NUMERICAL
+    out.u0 = np.asarray(u_start, dtype=float)
     out.seconds = time.perf_counter() - t0
     return out
 
@@ -768,6 +786,3 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
             print("link fails")
         return None
     return r, width, contraction, end, kappa
-
-
-_krawczyk_compiled = parametric_krawczyk  # the name the tests of issue 21, item 1 use
