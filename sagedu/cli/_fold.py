@@ -91,11 +91,20 @@ def _along(text: str) -> str:
 
 def _fold(args: argparse.Namespace) -> int:
     """Follow each IK branch along a pose coordinate and locate its first fold; or, with
-    ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`)."""
+    ``--L0``, each FK branch along a length to its end (:func:`_fold_fk`).
+
+    By default each branch is followed in proved pseudo-arclength tubes
+    (:func:`sagedu.continuation.follow_arclength_tubes`) through its first fold and, where it
+    comes back, to the pose's value again: the fold, located and certified (Moore-Spence), is
+    placed inside a tube of the chain (so on this branch), and any other solution at the pose
+    found inside a tube after the turn is proved to be the same branch (the partner). With
+    ``--fast``, the float pseudo-arclength continuation (numerical)."""
     from sagedu.analyses._branch_stability import branch_stability
     from sagedu.analyses._folds import locate_fold
     from sagedu.analyses._ik_search import ik_solutions
+    from sagedu.continuation._arc_tubes import follow_arclength_tubes
     from sagedu.continuation._arclength import follow_arclength
+    from sagedu.continuation._continuation import sampled_branch
     from sagedu.errors import InvalidInputError, NoSolutionError
     from sagedu.model.robots import load
 
@@ -113,6 +122,8 @@ def _fold(args: argparse.Namespace) -> int:
     h = _IK_STEP if args.step is None else args.step
     folds: list[dict] = []
     missing: list[str] = []
+    branches: list[dict] = []
+    how = "float pseudo-arclength" if args.fast else "proved tubes"
     with progress(args, "sagedu fold") as bar:
         try:
             sols = ik_solutions(robot, pose, seed=args.seed,
@@ -123,9 +134,24 @@ def _fold(args: argparse.Namespace) -> int:
                                       "nothing to follow")
             for k, s in enumerate(sols, start=1):
                 bar.set(f"branch {k} of {len(sols)}: following {args.along} in [{lo:g}, "
-                        f"{hi:g}] ({len(folds)} fold(s) located)")
-                b = follow_arclength(s.system, s.u, args.along, direction=args.direction,
-                                     h=h, max_folds=1, bounds=(lo, hi))
+                        f"{hi:g}] in {how} ({len(folds)} fold(s) located)")
+                chain = None
+                if args.fast:
+                    b = follow_arclength(s.system, s.u, args.along, direction=args.direction,
+                                         h=h, max_folds=1, bounds=(lo, hi))
+                    followed = {"evidence": b.evidence, "kind": "float pseudo-arclength",
+                                "tubes": 0, "steps": len(b.points) - 1, "seconds": b.seconds}
+                else:
+                    chain = follow_arclength_tubes(s.system, s.u, args.along,
+                                                   direction=args.direction, step=h,
+                                                   max_folds=1, bounds=(lo, hi),
+                                                   returns_to=float(Decimal(start)))
+                    b = sampled_branch(chain)
+                    followed = chain.to_dict()
+                entry: dict[str, Any] = {"branch": k, "followed": followed}
+                branches.append(entry)
+                if chain is not None:
+                    entry["partners"] = _partners(chain, sols, k - 1)
                 if not b.folds:
                     missing.append(f"branch {k}: no fold of {args.along} in [{lo:g}, {hi:g}] "
                                    f"({b.stopped})")
@@ -136,12 +162,65 @@ def _fold(args: argparse.Namespace) -> int:
                 f = locate_fold(b.system_at(i), b.points[i].u, args.along, dps=args.dps)
                 # with the fold's own evidence, and the branch's stability at its start (the
                 # certified IK solution), before, at and past the fold
-                folds.append({**f.to_dict(branch=k), "stability": branch_stability(s, b, f)})
+                d = {**f.to_dict(branch=k), "followed": followed,
+                     "stability": branch_stability(s, b, f)}
+                if chain is not None:
+                    d["in_tube"] = _fold_in_tube(chain, f)
+                folds.append(d)
         except KeyboardInterrupt:
             bar.close()
-            _fold_report(args, robot, folds, missing, partial=True)
+            _fold_report(args, robot, folds, missing, branches, partial=True)
             raise
-    return _fold_report(args, robot, folds, missing)
+    return _fold_report(args, robot, folds, missing, branches)
+
+
+def _aug_ball(chain: Any, system: Any, sol: Any) -> tuple[Any, Any]:
+    """A certified solution of the square system (at the start's pose) as a point of the
+    chain's augmented unknowns, with the radius of its Kantorovich ball; the angles and the
+    parameter (float64 values of the pose's exact ones) with a margin of 1e-12."""
+    import numpy as np
+
+    aug = system.free(chain.parameter)
+    q, L0, Fx, Fz, al = sol.system.unpack(np.asarray(sol.u, dtype=float))
+    y = aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al).astype(float)
+    rad = np.full(aug.n_unknowns, 1e-12)
+    cert = sol.certificate
+    for j, nm in enumerate(sol.system.names):
+        if nm in aug.names:
+            rad[aug.index(nm)] = float(cert.existence_radius) * float(cert.scale[j])
+    return y, rad
+
+
+def _partners(chain: Any, sols: Any, own: int) -> list[dict]:
+    """The other solutions at the pose that lie inside a tube of this branch's chain: proved
+    to be on the same branch (module docstring of :mod:`sagedu.continuation._arc_tubes`)."""
+    out = []
+    for j, other in enumerate(sols):
+        if j == own or not other.certificate.certified:
+            continue
+        y, rad = _aug_ball(chain, chain.system, other)
+        t = chain.locate(y, radius=rad)
+        if t is not None:
+            out.append({"solution": j + 1, "tube": t, "evidence": chain.evidence})
+    return out
+
+
+def _fold_in_tube(chain: Any, fold: Any) -> dict:
+    """Whether the located fold's certified ball lies inside a tube of the chain (then the
+    fold is this branch's turn), and the turn's enclosure from the tubes."""
+    import numpy as np
+
+    tube = None
+    if fold.certified and fold.certificate is not None and \
+            list(fold.aug.names) == list(chain.system.free(chain.parameter).names):
+        n = len(fold.aug.names)
+        rad = float(fold.certificate.existence_radius) * np.asarray(
+            fold.certificate.scale, dtype=float)[:n]
+        tube = chain.locate(fold.y[:n], radius=rad)
+    turn = chain.turns[0] if chain.turns else None
+    return {"tube": tube, "contained": tube is not None,
+            "turn": None if turn is None else turn.to_dict(),
+            "evidence": chain.evidence if tube is not None else "numerical"}
 
 
 def _fold_fk(args: argparse.Namespace) -> int:
@@ -236,22 +315,37 @@ def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
 
 
 def _fold_report(args: argparse.Namespace, robot: Any, folds: list[dict], missing: list[str],
-                 partial: bool = False) -> int:
+                 branches: list[dict] | None = None, partial: bool = False) -> int:
     if args.json:
         print_json({"robot": robot.name, "folds": folds, "no_fold": missing,
-                    "partial": partial})
+                    "branches": branches or [], "partial": partial})
     else:
         for f in folds:
             print(f"branch {f['branch']}: fold at {f['parameter']} = {f['value']} "
                   f"({f['digits']} digits, certified {f['certified']}, radius "
                   f"{f['radius']:.1e}); type {f['type']}, det J = {f['det_J']:.6g}, "
                   f"min Fx = {f['min_Fx']:.6g} N; {evidence_words(f['evidence'])}")
+            print(f"  {_followed_words(f)}")
             print(f"  {branch_stability_words(f['stability'], f['parameter'])}")
         if folds:
             print(STABILITY_LEGEND)
     for m in missing:
         print(f"sagedu: {m}", file=sys.stderr)
     return 1 if missing else 0
+
+
+def _followed_words(f: dict) -> str:
+    """How the branch was followed, and whether its fold is proved on it, in words."""
+    fw = f["followed"]
+    if fw["evidence"] != "proved":
+        return (f"followed by {fw['kind']} ({fw['steps']} steps, {fw['seconds']:.2f} s): "
+                f"{evidence_words(fw['evidence'])}")
+    text = (f"followed in {fw['tubes']} proved tubes ({fw['seconds']:.2f} s): one branch, "
+            f"{evidence_words(fw['evidence'])}")
+    it = f.get("in_tube") or {}
+    if it.get("contained"):
+        text += f"; the certified fold lies in tube {it['tube']} (on this branch)"
+    return text
 
 
 def add(subparsers: argparse._SubParsersAction) -> None:
@@ -306,6 +400,9 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
                            "about dps - 5 digits are certified)")
     add_seed(fold, "seed of the IK or FK search's random starts (default 0)")
+    flag(fold, "--fast", help="--pose: follow each branch by the float pseudo-arclength "
+                              "continuation (evidence numerical) instead of proved tubes "
+                              "through its fold (the default)")
     add_json(fold, ": the folds (value, digits, certified, radius, type, det J, min Fx, "
                    "evidence, stability) and the branches without a fold; with --L0 also "
                    "'branches' (per starting FK solution: pose, end, value, digits, certified, "

@@ -140,28 +140,40 @@ class ArcTube:
         d = sigma - 0.5 * (self.sigma_lo + self.sigma_hi)
         return self.center + d * self.tangent + 0.5 * d * d * self.curvature
 
-    def contains(self, y: ArrayLike, dps: int = 50) -> bool:
-        """Whether the point ``y`` (augmented unknowns; floats or mpmath numbers) lies in the
-        tube: ``sigma = direction . (y - origin)`` in the tube's range and ``y`` in the box at
-        ``sigma``, decided in mpmath at ``dps`` digits (the tube's floats are exact there).
+    def contains(self, y: ArrayLike, dps: int = 50, radius: ArrayLike = 0.0) -> bool:
+        """Whether the point ``y`` (augmented unknowns; floats or mpmath numbers), or every
+        point within ``radius`` of it (per component, unscaled), lies in the tube: ``sigma =
+        direction . (y - origin)`` in the tube's range and ``y`` in the box at ``sigma``,
+        decided in mpmath at ``dps`` digits (the tube's floats are exact there; the centre's
+        dependence on ``sigma`` is bounded by ``|d centre / d sigma|`` times the spread of
+        ``sigma`` over the ball).
 
         A point of the curve that the tube contains is the tube's point at its ``sigma``
-        (uniqueness): for instance a certified fold, which is then on this branch.
+        (uniqueness): for instance a certified fold, or a certified solution of the square
+        system at another parameter value, which is then on this branch.
         """
         import mpmath
 
         with mpmath.workdps(dps):
             v = [mpmath.mpf(x) for x in np.asarray(y, dtype=object)]
-            sig = mpmath.fsum(mpmath.mpf(float(a)) * (x - mpmath.mpf(float(o)))
-                              for a, x, o in zip(self.direction, v, self.origin, strict=True))
-            if not mpmath.mpf(self.sigma_lo) <= sig <= mpmath.mpf(self.sigma_hi):
+            rad = [mpmath.mpf(float(r)) for r in np.broadcast_to(np.asarray(radius, float),
+                                                                 (len(v),))]
+            a = [mpmath.mpf(float(x)) for x in self.direction]
+            sig = mpmath.fsum(ak * (x - mpmath.mpf(float(o)))
+                              for ak, x, o in zip(a, v, self.origin, strict=True))
+            ds = mpmath.fsum(abs(ak) * r for ak, r in zip(a, rad, strict=True))
+            if not (mpmath.mpf(self.sigma_lo) <= sig - ds and
+                    sig + ds <= mpmath.mpf(self.sigma_hi)):
                 return False
             d = sig - (mpmath.mpf(self.sigma_lo) + mpmath.mpf(self.sigma_hi)) / 2
             for k, x in enumerate(v):
-                c = (mpmath.mpf(float(self.center[k])) + d * mpmath.mpf(float(self.tangent[k]))
-                     + d * d * mpmath.mpf(float(self.curvature[k])) / 2)
-                if abs(x - c) > mpmath.mpf(float(self.radii[k])) * mpmath.mpf(
-                        float(self.scale[k])):
+                tk = mpmath.mpf(float(self.tangent[k]))
+                kk = mpmath.mpf(float(self.curvature[k]))
+                c = mpmath.mpf(float(self.center[k])) + d * tk + d * d * kk / 2
+                # the centre over the sigmas of the ball: within (|t| + |d k| + |k| ds) ds
+                spread = (abs(tk) + abs(d * kk) + abs(kk) * ds) * ds
+                if abs(x - c) + rad[k] + spread > mpmath.mpf(float(self.radii[k])) * \
+                        mpmath.mpf(float(self.scale[k])):
                     return False
         return True
 
@@ -260,18 +272,19 @@ class ArcTubeBranch:
         return float(np.nextafter(m[self.kp] - r[self.kp], -np.inf)), \
             float(np.nextafter(m[self.kp] + r[self.kp], np.inf))
 
-    def locate(self, y: ArrayLike, dps: int = 50) -> int | None:
-        """The index of a tube that contains the point ``y`` (:meth:`ArcTube.contains`), or
-        None. A point of the curve found in a tube is this chain's point there: on the branch
-        followed (a certified fold, or a solution of the square system at another parameter
-        value, which is then proved to lie on this branch)."""
+    def locate(self, y: ArrayLike, dps: int = 50, radius: ArrayLike = 0.0) -> int | None:
+        """The index of a tube that contains the point ``y`` (with the ball of ``radius``
+        around it: :meth:`ArcTube.contains`), or None. A point of the curve found in a tube
+        is this chain's point there: on the branch followed (a certified fold, or a solution
+        of the square system at another parameter value, which is then proved to lie on this
+        branch)."""
         import mpmath
 
         with mpmath.workdps(dps):
             p = mpmath.mpf(np.asarray(y, dtype=object)[self.kp])
         for k, t in enumerate(self.tubes):
             lo, hi = t.parameter_range
-            if lo <= p <= hi and t.contains(y, dps):
+            if lo <= p <= hi and t.contains(y, dps, radius):
                 return k
         return None
 
@@ -459,6 +472,35 @@ def _turn(tubes: list[ArcTube], kp: int, k: int, kind: str) -> ArcTurn:
     return ArcTurn(kind, k, min(k + 1, n - 1), (lo, hi), NUMERICAL)
 
 
+def _tight_end(bd: _Bordered, y1: np.ndarray, h: float, end: tuple, ym: np.ndarray,
+               tg: np.ndarray, kappa: np.ndarray, radii: np.ndarray, sc: np.ndarray,
+               pm: float) -> tuple:
+    """The tube's point at ``sigma = h`` enclosed again by a point Krawczyk test around the
+    float point ``y1`` (the step's operator encloses it with the whole box's spread, which the
+    next tube would inherit and grow): if that small box lies inside the tube's box at ``h``,
+    its root is the tube's (unique) point there, and the smaller of the two enclosures is
+    kept (only where the step's enclosure is wider than 1e-10, scaled)."""
+    n = len(y1)
+    try:
+        s1 = bd.aug.unknown_scale(y1)
+        M1 = np.linalg.inv(bd.matrix(y1) * s1)
+        t1 = bd.tangent(y1)
+    except (SageduError, np.linalg.LinAlgError):
+        return end
+    got = parametric_krawczyk(bd, np.append(y1, h), s1, M1, t1, n, list(range(n)), h, h, h,
+                              None, bd.fc_arb)
+    if got is None:
+        return end
+    r1, e1 = got[0], got[3]
+    d = h - pm
+    c = ym + d * tg + 0.5 * d * d * kappa
+    slack = 8 * _U * (np.abs(c) + np.abs(y1) + np.abs(d * tg) + np.abs(d * d * kappa))
+    inside = np.abs(y1 - c) + np.nextafter(r1 * s1, np.inf) + slack < radii * sc
+    if not inside.all() or not np.all(e1[1] < end[1]):
+        return end
+    return e1
+
+
 def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int],
                            direction: int = 1, step: float = 1e-3, max_step: float = 0.05,
                            min_step: float = 1e-9, bounds: tuple[float, float] | None = None,
@@ -593,6 +635,8 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
         y1 = bd.correct(ym + (h - pm) * tg + 0.5 * (h - pm) ** 2 * kappa, h)
         if y1 is None:
             return None
+        if float(np.max(end[1] / sc)) > 1e-10:
+            end = _tight_end(bd, y1, h, end, ym, tg, kappa, radii, sc, pm)
         try:
             t_new = bordered_tangent(aug.jacobian(y1) * s0, t_u)
         except (SageduError, np.linalg.LinAlgError):
