@@ -1,8 +1,13 @@
 """``sagedu fold``: where branches fold, located to many digits, certified and classified.
 
-With ``--pose``: each IK solution at the pose is followed along a pose coordinate
-(pseudo-arclength) to its first fold (paper section III.A.2: Moore-Spence and the paper's
-determinant system, Kantorovich). With ``--L0``: every FK solution at the lengths (the
+With ``--pose``: each IK solution at the pose is followed along a pose coordinate to its
+first fold (paper section III.A.2: Moore-Spence and the paper's determinant system,
+Kantorovich), in proved pseudo-arclength tubes by default
+(:func:`sagedu.continuation.follow_arclength_tubes`: the branch through the fold is one curve,
+the certified fold lies in one of its tubes, and the other solutions at the pose met after the
+turn are proved on the same branch), with ``--fast`` by the float continuation.
+
+With ``--L0``: every FK solution at the lengths (the
 multistart search, in the suspended model or, with ``--above-anchors``, beyond it) is followed
 along a length ``L0_i`` to its branch's end (paper section IV.A): this is
 :func:`sagedu.paper.cogiro_fk_singularities` on any robot, so that ``--along L0_1 --direction
@@ -148,7 +153,9 @@ def _fold(args: argparse.Namespace) -> int:
                                                    returns_to=float(Decimal(start)))
                     b = sampled_branch(chain)
                     followed = chain.to_dict()
-                entry: dict[str, Any] = {"branch": k, "followed": followed}
+                # what backs "this is one branch" (the fold has its own evidence)
+                entry: dict[str, Any] = {"branch": k, "evidence": followed["evidence"],
+                                         "followed": followed}
                 branches.append(entry)
                 if chain is not None:
                     entry["partners"] = _partners(chain, sols, k - 1)
@@ -353,7 +360,8 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     fold = command(
         subparsers, "fold", "locate and certify where IK or FK branches meet",
         "With --pose: from each IK solution at the pose, follow its branch along "
-                    "one pose coordinate (pseudo-arclength), locate the first fold to many "
+                    "one pose coordinate in proved pseudo-arclength tubes through its fold "
+                    "(--fast: the float continuation), locate the first fold to many "
                     "digits (Moore-Spence and the paper's determinant system), certify it "
                     "(Kantorovich) and classify it; exit status 1 if a branch does not fold "
                     "within the range. With --L0: every FK solution at the lengths (the "
@@ -404,7 +412,11 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                               "continuation (evidence numerical) instead of proved tubes "
                               "through its fold (the default)")
     add_json(fold, ": the folds (value, digits, certified, radius, type, det J, min Fx, "
-                   "evidence, stability) and the branches without a fold; with --L0 also "
+                   "evidence, stability; with --pose also followed: evidence, tubes, "
+                   "seconds, and in_tube: the certified fold inside a proved tube) and the "
+                   "branches without a fold; with --pose 'branches' (per IK solution: "
+                   "followed, partners: the other solutions proved on the same branch); "
+                   "with --L0 also "
                    "'branches' (per starting FK solution: pose, end, value, digits, certified, "
                    "type, det_J_FK, det_J, cond_J_IK, max_Fx, pair, partner_chain, evidence, "
                    "stability) and 'counts'; each stability has the verdicts at the start, "

@@ -8,6 +8,7 @@ from sagedu.continuation._arc_tubes import (
     ArcTubeBranch,
     ArcTurn,
     follow_arclength_tubes,
+    follow_curve_tubes,
 )
 from sagedu.continuation._arclength import (
     follow_arclength,
@@ -95,4 +96,5 @@ __all__ = [
     "ArcTurn",
     "ArcTubeBranch",
     "follow_arclength_tubes",
+    "follow_curve_tubes",
 ]

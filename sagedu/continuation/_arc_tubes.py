@@ -70,7 +70,7 @@ from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision
 from sagedu.systems._system import System
 
-__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "follow_arclength_tubes"]
+__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "follow_arclength_tubes", "follow_curve_tubes"]
 
 _U = 2.0 ** -53
 
@@ -358,7 +358,7 @@ class _Bordered:
         with arb_precision(128):
             try:
                 F = list(self.aug.residual(ARB.asarray(ym[:-1]), ARB))
-            except SageduError:
+            except (SageduError, TypeError, ValueError):
                 return None
             g = -flint.arb(float(ym[-1]))
             for k in range(self.n):
@@ -472,6 +472,21 @@ def _turn(tubes: list[ArcTube], kp: int, k: int, kind: str) -> ArcTurn:
     return ArcTurn(kind, k, min(k + 1, n - 1), (lo, hi), NUMERICAL)
 
 
+def _point_test(bd: _Bordered, y: np.ndarray, sigma: float) -> tuple | None:
+    """The Krawczyk test of (*) at the single value ``sigma`` around the float point ``y``:
+    ``(radii, scale, enclosure)`` of the curve's unique point in that small box, or None."""
+    n = len(y)
+    try:
+        sc = bd.aug.unknown_scale(y)
+        M = np.linalg.inv(bd.matrix(y) * sc)
+        t = bd.tangent(y)
+    except (SageduError, np.linalg.LinAlgError):
+        return None
+    got = parametric_krawczyk(bd, np.append(y, sigma), sc, M, t, n, list(range(n)), sigma,
+                              sigma, sigma, None, bd.fc_arb)
+    return None if got is None else (got[0], sc, got[3])
+
+
 def _tight_end(bd: _Bordered, y1: np.ndarray, h: float, end: tuple, ym: np.ndarray,
                tg: np.ndarray, kappa: np.ndarray, radii: np.ndarray, sc: np.ndarray,
                pm: float) -> tuple:
@@ -480,18 +495,10 @@ def _tight_end(bd: _Bordered, y1: np.ndarray, h: float, end: tuple, ym: np.ndarr
     next tube would inherit and grow): if that small box lies inside the tube's box at ``h``,
     its root is the tube's (unique) point there, and the smaller of the two enclosures is
     kept (only where the step's enclosure is wider than 1e-10, scaled)."""
-    n = len(y1)
-    try:
-        s1 = bd.aug.unknown_scale(y1)
-        M1 = np.linalg.inv(bd.matrix(y1) * s1)
-        t1 = bd.tangent(y1)
-    except (SageduError, np.linalg.LinAlgError):
-        return end
-    got = parametric_krawczyk(bd, np.append(y1, h), s1, M1, t1, n, list(range(n)), h, h, h,
-                              None, bd.fc_arb)
+    got = _point_test(bd, y1, h)
     if got is None:
         return end
-    r1, e1 = got[0], got[3]
+    r1, s1, e1 = got
     d = h - pm
     c = ym + d * tg + 0.5 * d * d * kappa
     slack = 8 * _U * (np.abs(c) + np.abs(y1) + np.abs(d * tg) + np.abs(d * d * kappa))
@@ -582,18 +589,94 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
 
     jit_on = enabled() if kernels == "auto" else kernels == "compiled"
     name, aug, kp, y0, u_start = branch_start(system, u0, param, direction)
-    out = ArcTubeBranch(system, name, kp)
     ev = box_evaluator(aug, jit=jit_on)
-    n = aug.n_unknowns
-    s0 = aug.unknown_scale(y0)  # the arclength's scales, fixed along the chain
     link0 = _arc_start(system, aug, name, kp, np.asarray(u_start, dtype=float), bits)
     if link0 is None:
         raise ConvergenceError("the start could not be certified: no tube can start there")
+    out = follow_curve_tubes(aug, y0, kp, ev, start=link0, direction=direction, step=step,
+                             max_step=max_step, min_step=min_step, bounds=bounds,
+                             max_folds=max_folds, returns_to=returns_to,
+                             max_length=max_length, max_tubes=max_tubes, turn_step=turn_step)
+    out.stopped = out.stopped.replace(out.parameter, name)
+    out.system, out.parameter = system, name
+    out.u0 = np.asarray(u_start, dtype=float)
+    out.seconds = time.perf_counter() - t_start
+    return out
+
+
+def follow_curve_tubes(curve: Any, y0: ArrayLike, kp: int, evaluator: Any, *,
+                       start: tuple[np.ndarray, np.ndarray] | None = None, direction: int = 1,
+                       step: float = 1e-3, max_step: float = 0.05, min_step: float = 1e-9,
+                       bounds: tuple[float, float] | None = None, max_folds: int | None = None,
+                       returns_to: float | None = None, max_length: float | None = None,
+                       max_tubes: int = 10_000, turn_step: float | None = 2e-3,
+                       scale: ArrayLike | None = None) -> ArcTubeBranch:
+    """Proved pseudo-arclength tubes along any curve ``F(y) = 0`` (one equation fewer than
+    unknowns), the engine of :func:`follow_arclength_tubes` (module docstring).
+
+    Parameters
+    ----------
+    curve : object
+        ``n_unknowns``, ``residual(y)`` and ``jacobian(y)`` in float64 (``n - 1`` rows),
+        ``unknown_scale(y)`` (positive sizes), and, optionally, ``residual(y, bk)`` with the
+        arb backend (``F`` at a point in ball arithmetic where float64 would dominate): an
+        augmented :class:`sagedu.systems.System` (``system.free(param)``), a
+        :class:`sagedu.systems.LengthCurve` or any object with these.
+    y0 : array
+        A float point near the curve (corrected onto it).
+    kp : int
+        The coordinate of ``y`` called the parameter: its range, its turns (folds),
+        ``bounds``, ``returns_to`` and ``direction`` refer to it.
+    evaluator : object
+        Enclosures over boxes of ``y``: ``residual(lo, hi)``, ``jacobian(lo, hi)``,
+        ``hessian(lo, hi)`` as :class:`sagedu.compiled.BoxEvaluator` gives them (for a
+        :class:`sagedu.systems.System`, :func:`sagedu.compiled.box_evaluator`).
+    start : (ndarray, ndarray), optional
+        Midpoint and radius of a proved enclosure of a point of the curve where the chain
+        must start (the first tube must contain it). Default: the curve's point on the
+        hyperplane through ``y0`` normal to the tangent, proved by a point Krawczyk test.
+    direction : +1 or -1
+        Initial direction of the parameter ``y[kp]``.
+    step, max_step, min_step, bounds, max_folds, returns_to, max_length, max_tubes, turn_step
+        As :func:`follow_arclength_tubes`.
+    scale : array, optional
+        The arclength's scales (default ``curve.unknown_scale(y0)``).
+
+    Returns
+    -------
+    ArcTubeBranch
+        ``system`` is ``curve``, ``parameter`` its ``names[kp]`` (if it has names).
+
+    Raises
+    ------
+    ConvergenceError
+        No proved point at the start.
+    InvalidInputError
+        ``direction`` is not +1 or -1.
+    """
+    t_start = time.perf_counter()
+    if direction not in (1, -1):
+        raise InvalidInputError("direction must be +1 or -1")
+    aug, ev = curve, evaluator
+    y0 = np.asarray(y0, dtype=float)
+    names = getattr(curve, "names", None)
+    out = ArcTubeBranch(curve, str(names[kp]) if names is not None else f"y[{kp}]", kp)
+    name = out.parameter
+    n = aug.n_unknowns
+    s0 = aug.unknown_scale(y0) if scale is None else np.asarray(scale, dtype=float)
     prev = np.zeros(n)
     prev[kp] = direction
     t_unit = bordered_tangent(aug.jacobian(y0) * s0, prev)
     if t_unit[kp] * direction < 0:
         t_unit = -t_unit
+    link0 = start
+    if link0 is None:
+        bd0 = _Bordered(ev, aug, t_unit / s0, y0)
+        y_c = bd0.correct(y0, 0.0)
+        got = None if y_c is None else _point_test(bd0, y_c, 0.0)
+        if got is None:
+            raise ConvergenceError("no point of the curve proved near y0: no tube can start")
+        link0 = got[2]
     ucols = list(range(n))
     n_proved = [0]
     tries = [0]
@@ -712,6 +795,5 @@ def follow_arclength_tubes(system: System, u0: ArrayLike, param: str | tuple[str
             out.turns[i] = _turn(out.tubes, kp, turn.first, turn.kind)
     out.steps, out.tries = len(out.tubes), tries[0]
     out.evidence = PROVED if out.tubes else NUMERICAL
-    out.u0 = np.asarray(u_start, dtype=float)
     out.seconds = time.perf_counter() - t_start
     return out
