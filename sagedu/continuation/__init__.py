@@ -7,6 +7,7 @@ from sagedu.continuation._arc_tubes import (
     ArcTube,
     ArcTubeBranch,
     ArcTurn,
+    check_tube,
     follow_arclength_tubes,
     follow_curve_tubes,
 )
@@ -97,4 +98,5 @@ __all__ = [
     "ArcTubeBranch",
     "follow_arclength_tubes",
     "follow_curve_tubes",
+    "check_tube",
 ]

@@ -70,7 +70,8 @@ from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision
 from sagedu.systems._system import System
 
-__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "follow_arclength_tubes", "follow_curve_tubes"]
+__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "follow_arclength_tubes", "follow_curve_tubes",
+           "check_tube"]
 
 _U = 2.0 ** -53
 
@@ -470,6 +471,44 @@ def _turn(tubes: list[ArcTube], kp: int, k: int, kind: str) -> ArcTurn:
     lo = min(t.parameter_range[0] for t in tubes[k:k + 2])
     hi = max(t.parameter_range[1] for t in tubes[k:k + 2])
     return ArcTurn(kind, k, min(k + 1, n - 1), (lo, hi), NUMERICAL)
+
+
+def check_tube(curve: Any, evaluator: Any, tube: ArcTube, link: bool = True) -> bool:
+    """Check a tube again, independently of how it was found: the Krawczyk test of (*) over
+    the tube's own box (its centre curve and radii, not inflated) and range, and, with
+    ``link``, that its ``start`` enclosure lies in the box (module docstring).
+
+    Parameters
+    ----------
+    curve, evaluator
+        As :func:`follow_curve_tubes` (for a branch of a system, ``system.free(param)`` and
+        :func:`sagedu.compiled.box_evaluator` of it).
+    tube : ArcTube
+    link : bool
+
+    Returns
+    -------
+    bool
+        True when the tube's claim is proved again.
+    """
+    bd = _Bordered(evaluator, curve, tube.direction, tube.origin)
+    pm = 0.5 * (tube.sigma_lo + tube.sigma_hi)
+    ym = np.asarray(tube.center, dtype=float)
+    sc = np.asarray(tube.scale, dtype=float)
+    try:
+        M = np.linalg.inv(bd.matrix(ym) * sc)
+    except (SageduError, np.linalg.LinAlgError):
+        return False
+    n = len(ym)
+    at = None
+    if link:
+        at = bd.row(np.append(tube.start[0] - tube.start[1], 0.0),
+                    np.append(tube.start[0] + tube.start[1], 0.0))
+    got = parametric_krawczyk(bd, np.append(ym, pm), sc, M, np.asarray(tube.tangent), n,
+                              list(range(n)), tube.sigma_lo, tube.sigma_hi, pm,
+                              tube.start if link else None, bd.fc_arb, link_at=at,
+                              radii=np.asarray(tube.radii))
+    return got is not None
 
 
 def _point_test(bd: _Bordered, y: np.ndarray, sigma: float) -> tuple | None:

@@ -586,7 +586,8 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
                         kp: int, ucols: list[int], p: float, p1: float, pm: float,
                         link: tuple[np.ndarray, np.ndarray] | None,
                         fc_arb: Callable[[np.ndarray], list | None] | None = None,
-                        link_at: tuple[float, float] | None = None) -> tuple | None:
+                        link_at: tuple[float, float] | None = None,
+                        radii: np.ndarray | None = None) -> tuple | None:
     """The parametric Krawczyk test over ``[p, p1]`` (module docstring) with interval kernels
     ``ev`` (:class:`sagedu.compiled.BoxEvaluator` of the augmented system, or any object with
     its ``residual``, ``jacobian`` and ``hessian`` over boxes), in midpoint-radius float64
@@ -599,7 +600,8 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
     that must lie in the box at ``p`` (at the parameter values ``link_at = (lo, hi)``, when
     given: a root whose parameter is only known to lie in ``[lo, hi]``, inside ``[p, p1]``).
     ``fc_arb(y)``, when given, encloses ``F`` at a point in ball arithmetic (used where the
-    float64 enclosure of ``F(c)`` would dominate the test).
+    float64 enclosure of ``F(c)`` would dominate the test). ``radii`` (scaled), when given,
+    fix the box: it is tested as it is (no epsilon-inflation), to check a given tube.
 
     Returns
     -------
@@ -608,6 +610,13 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
         ``end``: midpoint and radius of the root at ``p1``, unscaled; ``kappa`` the centre
         curve's curvature), or None when the test fails.
     """
+    # an overflow or an invalid operation makes a non-finite enclosure: a failed test
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _krawczyk(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb, link_at, radii)
+
+
+def _krawczyk(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb, link_at, radii):
+    """The body of :func:`parametric_krawczyk`."""
     from sagedu.compiled._interval import arb_interval
 
     N = len(ucols)
@@ -707,6 +716,8 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
             return None
     # a radius per unknown (scaled), grown by epsilon-inflation
     r = np.maximum(2.0 * (MF[1] + np.abs(MF[0])), 1.25 * r_link) + 1e-14
+    if radii is not None:  # a given box: tested as it is, not inflated
+        r = np.asarray(radii, dtype=float).copy()
     r_aug = np.zeros(n_aug)
     lo_box = np.empty(n_aug)
     hi_box = np.empty(n_aug)
@@ -768,7 +779,7 @@ def parametric_krawczyk(ev: Any, ym: np.ndarray, s: np.ndarray, M: np.ndarray, t
                   "T2", np.max(np.abs(T2[0]) + T2[1]))
         if np.all(Kabs < r):
             break
-        if not math.isfinite(width):
+        if not math.isfinite(width) or radii is not None:
             return None
         r = np.maximum(1.5 * Kabs, r) + 1e-14
     else:
