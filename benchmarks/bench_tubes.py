@@ -9,7 +9,11 @@ x* = 1.198951...: :func:`sagedu.continuation.follow_tubes` with the compiled int
 (default) until the step falls below ``min_step`` (close to the fold), reporting tubes,
 tries, seconds and the distance left to x* (target: <= 1e-9 in <= 30 s); the float
 pseudo-arclength continuation (:func:`sagedu.follow_arclength`, the paper's Fig. 3 set-up)
-over the same stretch (its steps up to the fold); and, with ``--arb-steps N``, the arb
+over the same stretch (its steps up to the fold); :func:`sagedu.continuation.follow_arclength_tubes`
+through the fold and back to x = 1.196 (issue 21, item 2: the turn enclosed, solution 2 in the
+chain); both branches with the fold certified (:func:`sagedu.paper.marionet_branches` with
+``certified=True``, :func:`sagedu.paper.first_fold`, the fold inside a tube; target <= 60 s);
+and, with ``--arb-steps N``, the arb
 reference over its first N tubes (seconds per tube). ``--cold`` also times a process with
 an empty kernel cache (the numba compilation of the interval kernels). The machine's load
 average is printed: 2 cores shared, timings vary with it.
@@ -79,6 +83,46 @@ def main() -> None:
               f"tubes {tb2.steps} ({tb2.tries} tests) in {sec2:.2f} s, reached "
               f"x = {tb2.reached!r}, {x2 - tb2.reached:.3g} before x* ({tb2.stopped}); "
               f"both branches {secs + sec2:.2f} s")
+    # issue 21, item 2: through the fold in pseudo-arclength tubes, from solution 1 back to
+    # x = 1.196 (where solution 2 is: the two are then proved one curve)
+    from sagedu.continuation import follow_arclength_tubes
+    from sagedu.paper import first_fold, marionet_branches
+
+    t = time.perf_counter()
+    arc = follow_arclength_tubes(system, u, "x", returns_to=1.196)
+    s_arc = time.perf_counter() - t
+    turn = arc.turns[0] if arc.turns else None
+    aug = system.free("x")
+    where = []
+    for so in sols:
+        q, L0, Fx, Fz, al = so.system.unpack(np.asarray(so.u, dtype=float))
+        where.append(arc.locate(aug.pack(q=q, L0=L0, Fx=Fx, Fz=Fz, alpha=al).astype(float)))
+    print(f"arclength tubes through the fold: {arc.steps} tubes ({arc.tries} tests) in "
+          f"{s_arc:.2f} s, {arc.evidence}, {arc.stopped}; x range "
+          f"[{arc.parameter_range[0]:.9f}, {arc.parameter_range[1]:.9f}]; turn "
+          + ("none" if turn is None else
+             f"({turn.evidence}) in tubes {turn.first}-{turn.last}, x* in "
+             f"[{turn.value[0]!r}, {turn.value[1]!r}] (width {turn.value[1] - turn.value[0]:.2g},"
+             f" contains x*: {turn.value[0] < x_star < turn.value[1]})")
+          + f"; the solutions at the pose lie in tubes {where}")
+    # issue 21, item 1 target: both branches together with the fold certified (the IK search,
+    # the arclength tubes of both branches, the fold located and certified at 40 digits on
+    # each, and placed inside a tube of its chain)
+    t = time.perf_counter()
+    _, proved = marionet_branches(certified=True)
+    folds = [first_fold(b) for b in proved]
+    inside = []
+    for b, f in zip(proved, folds, strict=True):
+        n = len(f.aug.names)
+        rad = float(f.certificate.existence_radius) * np.asarray(f.certificate.scale)[:n]
+        inside.append(b.chain.locate(f.y[:n], radius=rad))
+    s_both = time.perf_counter() - t
+    ok = all(f.certified for f in folds) and all(k is not None for k in inside) and all(
+        b.chain.turns and b.chain.turns[0].evidence == "proved" for b in proved)
+    print(f"both branches with the fold certified (search + tubes + folds): {s_both:.2f} s, "
+          f"{[len(b.chain.tubes) for b in proved]} tubes, folds "
+          f"{[f.value_string[:16] for f in folds]} in tubes {inside}; target <= 60 s: "
+          f"{'met' if ok and s_both <= 60 else 'MISSED'}")
     if args.arb_steps:
         t = time.perf_counter()
         ref = follow_tubes(system, u, "x", step=1e-6, max_points=args.arb_steps, kernels="arb")
@@ -102,6 +146,7 @@ def main() -> None:
             out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
                                  capture_output=True, text=True).stdout.strip()
             print(f"cold compile of the interval kernels (empty cache): {out} s")
+    print(f"load average at the end {os.getloadavg()}")
 
 
 if __name__ == "__main__":

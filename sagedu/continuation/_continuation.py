@@ -45,6 +45,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -175,7 +176,10 @@ class Branch:
         What backs "these points are one branch": ``"numerical"`` (float steps, or the
         paper's certified points with nothing proved between them; module docstring). The
         proved schemes return :class:`sagedu.continuation.TubeBranch` or
-        :class:`sagedu.continuation.ArcTubeBranch`.
+        :class:`sagedu.continuation.ArcTubeBranch`; :func:`sampled_branch` makes a Branch of
+        their points (``"proved"``: the branch they sample is).
+    chain : TubeBranch or ArcTubeBranch or None
+        The proved tubes a sampled branch comes from, when its caller keeps them.
 
     Examples
     --------
@@ -205,6 +209,7 @@ class Branch:
     last_step: float = math.nan
     end: str = ""
     evidence: Evidence = NUMERICAL
+    chain: Any = None
 
     @property
     def parameters(self) -> np.ndarray:
@@ -626,7 +631,7 @@ def sampled_branch(tubes: TubeBranch | ArcTubeBranch) -> Branch:
     aug = system.free(name)
     kp = aug.index(name)
     branch = Branch(system, name, stopped=tubes.stopped, seconds=tubes.seconds,
-                    evidence=tubes.evidence)
+                    evidence=tubes.evidence, chain=tubes)
     arc = isinstance(tubes, ArcTubeBranch)
     ucols = [k for k in range(aug.n_unknowns) if k != kp]
     p0 = system.parameter_value(name)

@@ -191,7 +191,7 @@ def _symmetric_refined(robot: Robot, pose: Pose, L0, Fx, dps: int):
 
 def marionet_branches(max_length: float | None = None, seed: int = 0, h: float = 0.005,
                       h_max: float = 0.02,
-                      bounds: tuple[float, float] = (1.10, 1.30)
+                      bounds: tuple[float, float] = (1.10, 1.30), *, certified: bool = False
                       ) -> tuple[SolutionSet, list[Branch]]:
     """The IK solutions of MARIONET-CRANE at the paper's pose and their branches along x_g.
 
@@ -202,9 +202,16 @@ def marionet_branches(max_length: float | None = None, seed: int = 0, h: float =
     seed : int
         Seed of the search (:func:`sagedu.ik_solutions`).
     h, h_max : float
-        First and largest arclength step of :func:`sagedu.follow_arclength`.
+        First and largest arclength step of :func:`sagedu.follow_arclength` (with
+        ``certified``: the first step of the tubes; their largest is 0.05).
     bounds : (float, float)
         Range of ``x_g`` followed, m.
+    certified : bool
+        Follow each branch in proved pseudo-arclength tubes through its fold
+        (:func:`sagedu.continuation.follow_arclength_tubes`; each branch's ``evidence`` is then
+        ``"proved"``, its points the tubes' centres, :func:`sagedu.continuation.sampled_branch`,
+        and its ``chain`` the tubes) instead of the float continuation (the default: the
+        figures' dense points).
 
     Returns
     -------
@@ -219,9 +226,22 @@ def marionet_branches(max_length: float | None = None, seed: int = 0, h: float =
     >>> sols, branches = marionet_branches()  # doctest: +SKIP
     >>> len(sols), [len(b.folds) for b in branches]  # doctest: +SKIP
     (2, [1, 1])
+    >>> _, proved = marionet_branches(certified=True)  # doctest: +SKIP
+    >>> [b.evidence for b in proved], [b.chain.turns[0].evidence for b in proved]  # doctest: +SKIP
+    (['proved', 'proved'], ['proved', 'proved'])
     """
     rob = robots.marionet_crane()
     sols = ik_solutions(rob, Pose(list(MARIONET_POSE_TEXT)), max_length=max_length, seed=seed)
+    if certified:
+        from sagedu.continuation._arc_tubes import follow_arclength_tubes
+        from sagedu.continuation._continuation import sampled_branch
+
+        branches = []
+        for s in sols:
+            chain = follow_arclength_tubes(s.system, s.u, "x", step=h, max_folds=1,
+                                           bounds=bounds)
+            branches.append(sampled_branch(chain))
+        return sols, branches
     branches = [follow_arclength(s.system, s.u, "x", h=h, h_max=h_max, max_folds=1,
                                  bounds=bounds) for s in sols]
     return sols, branches
