@@ -13,7 +13,8 @@ over the same stretch (its steps up to the fold); :func:`sagedu.continuation.fol
 through the fold and back to x = 1.196 (issue 21, item 2: the turn enclosed, solution 2 in the
 chain); both branches with the fold certified (:func:`sagedu.paper.marionet_branches` with
 ``certified=True``, :func:`sagedu.paper.first_fold`, the fold inside a tube; target <= 60 s);
-and, with ``--arb-steps N``, the arb
+``sagedu fold marionet-crane --pose 1.196 11.83 2 --along x --json`` against the same with
+``--fast`` (two fresh processes; target: at most 10 times); and, with ``--arb-steps N``, the arb
 reference over its first N tubes (seconds per tube). ``--cold`` also times a process with
 an empty kernel cache (the numba compilation of the interval kernels). The machine's load
 average is printed: 2 cores shared, timings vary with it.
@@ -123,6 +124,20 @@ def main() -> None:
           f"{[len(b.chain.tubes) for b in proved]} tubes, folds "
           f"{[f.value_string[:16] for f in folds]} in tubes {inside}; target <= 60 s: "
           f"{'met' if ok and s_both <= 60 else 'MISSED'}")
+    # issue 21, Done when: `sagedu fold marionet-crane --pose 1.196 11.83 2 --along x --json`
+    # (proved tubes, the default) in at most 10 times the time of the same with --fast (each
+    # a fresh process: the IK search, both branches, the folds at 40 digits, the stability)
+    times = {}
+    for extra in ([], ["--fast"]):
+        cmd = [sys.executable, "-m", "sagedu", "fold", "marionet-crane", "--pose", "1.196",
+               "11.83", "2", "--along", "x", "--json", "--quiet", *extra]
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        times[" ".join(extra) or "default"] = time.perf_counter() - t
+    ratio = times["default"] / times["--fast"]
+    print(f"sagedu fold --pose (IK form): default (proved tubes) {times['default']:.2f} s, "
+          f"--fast {times['--fast']:.2f} s, ratio {ratio:.2f}; target <= 10: "
+          f"{'met' if ratio <= 10 else 'MISSED'}")
     if args.arb_steps:
         t = time.perf_counter()
         ref = follow_tubes(system, u, "x", step=1e-6, max_points=args.arb_steps, kernels="arb")

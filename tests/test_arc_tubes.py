@@ -274,3 +274,38 @@ def test_a_tampered_tube_fails(marionet_arc):
 def test_follow_curve_tubes_checks_its_direction():
     with pytest.raises(sagedu.InvalidInputError):
         follow_curve_tubes(Hyperbola(), np.array([1.0, 0.0]), 1, HyperbolaBoxes(), direction=0)
+
+
+# ------------------------------------------------------------------ sagedu fold --pose
+
+
+def test_fold_ik_form_follows_in_proved_tubes_and_fast_is_numerical(capsys):
+    """Issue 21, item 3: ``sagedu fold marionet-crane --pose 1.196 11.83 2 --along x --json``
+    follows both branches in proved tubes ("followed": proved, tubes, seconds), the certified
+    fold inside a tube of each chain, and each branch meets the other solution after the turn
+    (the partner, proved on the same curve); with ``--fast`` the float continuation
+    ("numerical", no tubes), the same folds (to 1e-15: float64 of 20-digit values)."""
+    import json
+
+    from sagedu.cli import main
+
+    argv = ["fold", "marionet-crane", "--pose", "1.196", "11.83", "2", "--along", "x",
+            "--json", "--quiet", "--dps", "20"]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["folds"]) == 2 and len(data["branches"]) == 2
+    for f in data["folds"]:
+        fw = f["followed"]
+        assert fw["evidence"] == "proved" and fw["tubes"] > 10 and fw["seconds"] > 0
+        assert f["certified"] and abs(float(f["value"]) - 1.1989510436242692) < 1e-13
+        assert f["in_tube"]["contained"] and f["in_tube"]["evidence"] == "proved"
+        lo, hi = f["in_tube"]["turn"]["value"]
+        assert lo < float(f["value"]) < hi
+    partners = {b["branch"]: [p["solution"] for p in b["partners"]] for b in data["branches"]}
+    assert partners == {1: [2], 2: [1]}
+    assert main(argv + ["--fast"]) == 0
+    fast = json.loads(capsys.readouterr().out)
+    for f, g in zip(fast["folds"], data["folds"], strict=True):
+        assert f["followed"]["evidence"] == "numerical" and f["followed"]["tubes"] == 0
+        # the same fold (located from other points: its digits may differ in the last one)
+        assert abs(float(f["value"]) - float(g["value"])) < 1e-15
