@@ -173,6 +173,7 @@ def _fold(args: argparse.Namespace) -> int:
                      "stability": branch_stability(s, b, f)}
                 if chain is not None:
                     d["in_tube"] = _fold_in_tube(chain, f)
+                    d["partners"] = entry["partners"]
                 folds.append(d)
         except KeyboardInterrupt:
             bar.close()
@@ -208,7 +209,9 @@ def _partners(chain: Any, sols: Any, own: int) -> list[dict]:
         y, rad = _aug_ball(chain, chain.system, other)
         t = chain.locate(y, radius=rad)
         if t is not None:
-            out.append({"solution": j + 1, "tube": t, "evidence": chain.evidence})
+            past = any(t > turn.last for turn in chain.turns)
+            out.append({"solution": j + 1, "tube": t, "past_turn": past,
+                        "evidence": chain.evidence})
     return out
 
 
@@ -352,6 +355,10 @@ def _followed_words(f: dict) -> str:
     it = f.get("in_tube") or {}
     if it.get("contained"):
         text += f"; the certified fold lies in tube {it['tube']} (on this branch)"
+    for p in f.get("partners", []):
+        text += (f"; solution {p['solution']} at the pose lies in tube {p['tube']}"
+                 + (" past the turn (the partner branch is this curve, proved)"
+                    if p["past_turn"] else " (on this branch, proved)"))
     return text
 
 
