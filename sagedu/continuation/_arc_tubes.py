@@ -108,6 +108,8 @@ class ArcTube:
         the start's certified ball) and the point at ``sigma_hi``.
     parameter_range : (float, float)
         An enclosure of the parameter over the tube's boxes.
+    link_hi : float
+        The largest ``sigma`` the linked-in point may have (the curve runs from it on).
     """
 
     s0: float
@@ -125,6 +127,7 @@ class ArcTube:
     start: tuple[np.ndarray, np.ndarray]
     end: tuple[np.ndarray, np.ndarray]
     parameter_range: tuple[float, float]
+    link_hi: float = 0.0
 
     @property
     def s_lo(self) -> float:
@@ -451,13 +454,15 @@ def _turn(tubes: list[ArcTube], kp: int, k: int, kind: str) -> ArcTurn:
         c = (float(np.nextafter(cm[kp] - cr[kp], -np.inf)),
              float(np.nextafter(cm[kp] + cr[kp], np.inf)))
         inner, outer = [], []
-        for t in tubes[i:j + 1]:
+        for m, t in enumerate(tubes[i:j + 1]):
             dm = 0.5 * (t.sigma_lo + t.sigma_hi)
-            got = _quad_range(float(t.center[kp]), float(t.tangent[kp]),
-                              float(t.curvature[kp]), t.sigma_lo - dm, t.sigma_hi - dm,
-                              float(t.radii[kp] * t.scale[kp]))
-            inner.append(got[0])
-            outer.append(got[1])
+            # in the group's first tube, only the points from its linked-in one on (A) count
+            lo_s = max(t.sigma_lo, t.link_hi) if m == 0 else t.sigma_lo
+            c, tp, kk = float(t.center[kp]), float(t.tangent[kp]), float(t.curvature[kp])
+            rp = float(t.radii[kp] * t.scale[kp])
+            inner.append(_quad_range(c, tp, kk, lo_s - dm, t.sigma_hi - dm, rp)[0])
+            # (the enclosure over the whole tube: it contains the arc from A on)
+            outer.append(_quad_range(c, tp, kk, t.sigma_lo - dm, t.sigma_hi - dm, rp)[1])
         if kind == "max":
             b = max(x[1] for x in inner)
             ok = b > a[1] and b > c[1]
@@ -767,7 +772,8 @@ def follow_curve_tubes(curve: Any, y0: ArrayLike, kp: int, evaluator: Any, *,
                              radii[kp] * sc[kp])[1]
         tube = ArcTube(float(s), float(sig_lo), float(h), y_ref, a.copy(), ym.copy(), tg.copy(),
                        kappa.copy(), radii.copy(), sc.copy(), float(width), float(contraction),
-                       (link[0].copy(), link[1].copy()), (end[0].copy(), end[1].copy()), prange)
+                       (link[0].copy(), link[1].copy()), (end[0].copy(), end[1].copy()), prange,
+                       float(hi_b))
         out.tubes.append(tube)
         k = len(out.tubes) - 1
         if k >= 1:
