@@ -458,11 +458,11 @@ def _turn(tubes: list[ArcTube], kp: int, k: int, kind: str) -> ArcTurn:
             dm = 0.5 * (t.sigma_lo + t.sigma_hi)
             # in the group's first tube, only the points from its linked-in one on (A) count
             lo_s = max(t.sigma_lo, t.link_hi) if m == 0 else t.sigma_lo
-            c, tp, kk = float(t.center[kp]), float(t.tangent[kp]), float(t.curvature[kp])
+            c0, tp, kk = float(t.center[kp]), float(t.tangent[kp]), float(t.curvature[kp])
             rp = float(t.radii[kp] * t.scale[kp])
-            inner.append(_quad_range(c, tp, kk, lo_s - dm, t.sigma_hi - dm, rp)[0])
+            inner.append(_quad_range(c0, tp, kk, lo_s - dm, t.sigma_hi - dm, rp)[0])
             # (the enclosure over the whole tube: it contains the arc from A on)
-            outer.append(_quad_range(c, tp, kk, t.sigma_lo - dm, t.sigma_hi - dm, rp)[1])
+            outer.append(_quad_range(c0, tp, kk, t.sigma_lo - dm, t.sigma_hi - dm, rp)[1])
         if kind == "max":
             b = max(x[1] for x in inner)
             ok = b > a[1] and b > c[1]
