@@ -309,3 +309,30 @@ def test_fold_ik_form_follows_in_proved_tubes_and_fast_is_numerical(capsys):
         assert f["followed"]["evidence"] == "numerical" and f["followed"]["tubes"] == 0
         # the same fold (located from other points: its digits may differ in the last one)
         assert abs(float(f["value"]) - float(g["value"])) < 1e-15
+
+
+def test_fk_branch_along_a_length_in_arclength_tubes():
+    """An FK system with a length freed (``fk.free("L0_1")``: the length an extra unknown after
+    the blocks, as section IV follows its branches): the interval kernels read that unknown
+    (the enclosure of the Jacobian's L0_1 column contains its float value, and is not 0), and
+    the arclength tubes prove a stretch of MARIONET-CRANE's FK branch as L0_1 decreases."""
+    from sagedu.compiled._interval import box_evaluator
+    from sagedu.paper import marionet_ik
+    from sagedu.systems import fk_system
+
+    robot, ik, u = marionet_ik()
+    q, L0, Fx, Fz, al = ik.unpack(u)
+    fk = fk_system(robot, np.asarray(L0, dtype=float))
+    v = fk.pack(q=np.asarray(ik.q, dtype=float), L0=L0, Fx=Fx, Fz=Fz, alpha=al)
+    aug = fk.free("L0_1")
+    y = aug.pack(q=np.asarray(ik.q, dtype=float), L0=L0, Fx=Fx, Fz=Fz, alpha=al).astype(float)
+    jlo, jhi = box_evaluator(aug).jacobian(y, y)
+    col = aug.jacobian(y)[:, aug.index("L0_1")]
+    k = aug.index("L0_1")
+    assert np.all(jlo[:, k] <= col + 1e-9 * (1 + abs(col))) and \
+        np.all(col - 1e-9 * (1 + abs(col)) <= jhi[:, k])
+    assert np.max(np.abs(col)) > 0.1
+    arc = follow_arclength_tubes(fk, v, "L0_1", direction=-1, max_tubes=15)
+    assert arc.evidence == "proved" and arc.steps == 15, arc.stopped
+    lo, hi = arc.parameter_range
+    assert lo < float(L0[0]) - 1e-3 and hi < float(L0[0]) + 1e-6

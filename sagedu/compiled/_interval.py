@@ -187,9 +187,16 @@ class BoxEvaluator:
         idx = -np.ones((18, n), dtype=np.int64)
         for j, c in enumerate(lay.pose_unknowns):
             idx[4 + COORDINATES.index(c), :] = j
-        for k, b in enumerate(("L0", "Fx", "Fz", "alpha")):
+        blocks = ("L0", "Fx", "Fz", "alpha")
+        for k, b in enumerate(blocks):
             if b in slices:
                 idx[k, :] = np.arange(nu)[slices[b]]
+        # a single cable quantity freed as a parameter (``fk.free("L0_1")``): an extra
+        # unknown after the blocks (:meth:`sagedu.model.Layout.scatter` puts it there too)
+        base = len(lay.pose_unknowns) + len(lay.blocks) * n
+        for e, (b, i) in enumerate(lay.extra):
+            if b in blocks and i < n:
+                idx[blocks.index(b), i] = base + e
         self._idx = idx
         self._known = idx >= 0
         self._safe = np.where(self._known, idx, 0)
