@@ -48,7 +48,17 @@ it is the fold certificate's (:func:`sagedu.analyses.locate_fold`, Moore-Spence)
 Step control as :func:`sagedu.continuation.follow_tubes`: the walk of
 :func:`sagedu.continuation.walk` in the arclength ``s`` (scaled units: ``sigma`` is ``s``
 measured from the tube's origin), the step doubling after a test that passes with room
-(contraction ``< 1/4``), growing 1.5 (``< 1/2``) or 1.2, halving after a failure.
+(contraction ``< 1/4``), growing 1.5 (``< 1/2``) or 1.2, halving after a failure. Two
+refinements of the enclosures, not of the theorem: where the parameter turns in long tubes the
+chain is taken again from before them in shorter ones (``turn_step``), so that the turn's
+enclosure is tight; and each tube's end point, which the step's operator encloses with the
+whole box's spread, is enclosed again by a point Krawczyk test around the float end point
+(kept when its box lies in the tube's box there: then it holds the tube's point), so that the
+links do not inflate from tube to tube.
+
+Measured (``benchmarks/bench_tubes.py``, 2 shared cores): MARIONET-CRANE from IK solution 1
+at x = 1.196 through the fold and back to x = 1.196, where solution 2 lies in the last tube:
+58 tubes (64 tests), 0.35-0.9 s; the fold x* = 1.19895104362... enclosed in 1.5e-9.
 """
 
 from __future__ import annotations
