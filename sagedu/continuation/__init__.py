@@ -1,7 +1,16 @@
 """Layer 5, continuation: the warm-started step-halving walk, the paper's certified steps, pseudo-
-arclength through folds, and Krawczyk tubes.
+arclength through folds, and Krawczyk tubes (over parameter steps, and in pseudo-arclength
+through folds).
 """
 
+from sagedu.continuation._arc_tubes import (
+    ArcTube,
+    ArcTubeBranch,
+    ArcTurn,
+    check_tube,
+    follow_arclength_tubes,
+    follow_curve_tubes,
+)
 from sagedu.continuation._arclength import (
     follow_arclength,
 )
@@ -20,6 +29,7 @@ from sagedu.continuation._continuation import (
     follow_certified,
     platform_angles,
     point_diagnostics,
+    sampled_branch,
 )
 from sagedu.continuation._corrector import (
     RESIDUAL_TOL,
@@ -39,6 +49,8 @@ from sagedu.continuation._tubes import (
     Tube,
     TubeBranch,
     follow_tubes,
+    parametric_krawczyk,
+    start_enclosure,
 )
 from sagedu.continuation._walk import (
     Walk,
@@ -58,6 +70,7 @@ __all__ = [
     "branch_values",
     "follow_certified",
     "point_diagnostics",
+    "sampled_branch",
     "END_CODES",
     "crossings",
     "platform_angles",
@@ -74,8 +87,16 @@ __all__ = [
     "Tube",
     "TubeBranch",
     "follow_tubes",
+    "parametric_krawczyk",
+    "start_enclosure",
     "check_parameter",
     "branch_start",
     "Walk",
     "walk",
+    "ArcTube",
+    "ArcTurn",
+    "ArcTubeBranch",
+    "follow_arclength_tubes",
+    "follow_curve_tubes",
+    "check_tube",
 ]
