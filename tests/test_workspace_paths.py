@@ -88,8 +88,12 @@ def test_path_found_around_a_cusp_within_the_limits(found):
     code, d = found
     assert code == 0 and d["exists"] is True and d["signs"] == [1, 1]
     assert "cusp" in d["reason"] and d["region"]["cusps"]["found"] is not None
-    # the float walk between the points is numerical; each certified point is proved
-    assert d["evidence"] == "numerical" and "numerical for the float walk" in d["reason"]
+    # followed in proved tubes (issue 21): a certified regular path; each certified point
+    # is proved too
+    fo = d["followed"]
+    assert d["evidence"] == "proved" and fo["evidence"] == "proved" and not fo["failures"]
+    assert fo["tubes"] >= fo["legs"] > 32 and fo["seconds"] > 0
+    assert "certified regular path" in d["reason"]
     assert all(p["evidence"] == "proved" for p in d["path"])
     s1, s3 = d["solutions"]
     # two distinct solutions at one pose
@@ -106,6 +110,15 @@ def test_path_found_around_a_cusp_within_the_limits(found):
     ang = np.array([math.atan2(p["pose"][1] - c[1], p["pose"][0] - c[0]) for p in path])
     turns = np.sum(np.angle(np.exp(1j * np.diff(ang)))) / (2 * math.pi)
     assert abs(abs(turns) - 1) < 1e-9
+
+
+def test_fast_path_is_numerical_between_the_points():
+    """``--fast``: the float walk only; the JSON says so (issue 21: "followed")."""
+    code, d = _run_cli(CASE + ["--spacing", "0.002", "--radius", "3", "--fast", "--json",
+                               "-q"])
+    assert code == 0 and d["exists"] is True
+    assert d["evidence"] == "numerical" and "numerical for the float walk" in d["reason"]
+    assert d["followed"]["evidence"] == "numerical" and d["followed"]["tubes"] == 0
 
 
 def test_closest_approach_recomputed(found):

@@ -123,6 +123,16 @@ from sagedu.analyses._jumps import (
     release_from_fold,
     stability_events,
 )
+from sagedu.analyses._path_tubes import (
+    PathTubes,
+    RootLink,
+    check_path_tubes,
+    follow_path_tubes,
+    inside_tube,
+    path_legs,
+    root_enclosure,
+    tube_hull,
+)
 from sagedu.analyses._paths import (
     PathAnswer,
     around_cusp,
@@ -311,4 +321,12 @@ __all__ = [
     "release_from_fold",
     "past_fold_lengths",
     "RELEASE_DELTA",
+    "PathTubes",
+    "RootLink",
+    "path_legs",
+    "root_enclosure",
+    "tube_hull",
+    "inside_tube",
+    "follow_path_tubes",
+    "check_path_tubes",
 ]

@@ -6,10 +6,14 @@ Opposite signs of ``det J_IK``, proved in ball arithmetic on the two certified b
 (:func:`det_J_IK_sign`), prove that no path exists (the intermediate value theorem:
 ``"proved"``). With equal signs, :func:`search_path` looks for a path over a grid of poses, and
 :func:`around_cusp` around the cusps of the fold curves (:func:`sagedu.analyses.fold_cusps`); a
-path found is a chain of points each certified again, with the sign proved on its box
-(``"proved"`` at each such point), joined by a float continuation whose steps are checked in
-float only (``"numerical"`` between the points: no certified tube). No path found is a search
-within a stated region (``"searched"``), never a proof.
+path found is a chain of points each certified again, with the sign proved on its box, and by
+default it is then followed leg by leg in proved tubes (:func:`sagedu.analyses.follow_path_tubes`,
+module :mod:`sagedu.analyses._path_tubes`: the Krawczyk test passing on a tube proves ``J_IK``
+nonsingular on its box, so ``det J_IK`` keeps its sign along the tube, and ``Fx > 0``,
+``L0 <= max_length`` are proved on the tube's box enclosure): a *certified regular path*
+(``"proved"``). With ``certified=False`` (``sagedu path --fast``) the points are joined by the
+float continuation only, checked in float (``"numerical"`` between the points). No path found
+is a search within a stated region (``"searched"``), never a proof.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ import numpy as np
 
 from sagedu.analyses._cross_sections import cross_section
 from sagedu.analyses._cusps import CUSP_CHORD, fold_cusps
+from sagedu.analyses._path_tubes import follow_path_tubes
 from sagedu.continuation._continuation import walk
 from sagedu.errors import Interrupted, InvalidInputError, SageduError
 from sagedu.evidence import NUMERICAL, PROVED, SEARCHED, Evidence
@@ -72,10 +77,16 @@ class PathAnswer:
         the scaled ``J_IK``, smallest ``Fx``, largest ``L0``; empty otherwise.
     interrupted : bool
         True if Ctrl-C stopped the search (``region`` says what was searched).
+    followed : dict or None
+        How the path found was followed (None when there is none): ``evidence``
+        (``"proved"``: in proved tubes, a certified regular path,
+        :func:`sagedu.analyses.follow_path_tubes`; ``"numerical"``: the float walk,
+        ``certified=False``), ``tubes``, ``seconds``, ``legs``, ``failures``.
     evidence : str
-        ``"proved"`` for ``exists=False`` (opposite signs proved); ``"numerical"`` for a path
-        found (the float walk between its points; each certified point with its sign proved is
-        ``"proved"``, its ``evidence`` key) or when the signs could not be proved;
+        ``"proved"`` for ``exists=False`` (opposite signs proved) and for a path found and
+        followed in proved tubes; ``"numerical"`` for a path found by the float walk only
+        (``certified=False``, or the tubes failed; each certified point with its sign proved
+        is ``"proved"``, its ``evidence`` key) or when the signs could not be proved;
         ``"searched"`` for no path within the searched region.
     """
 
@@ -90,6 +101,7 @@ class PathAnswer:
     interrupted: bool = False
     extremes: dict = field(default_factory=dict)
     evidence: Evidence = NUMERICAL
+    followed: dict | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready (the CLI's ``--json``)."""
@@ -98,7 +110,7 @@ class PathAnswer:
                 "det_J_IK": self.det_J_IK, "signs": self.signs, "path": self.path,
                 "closest_approach": self.closest_approach, "region": self.region,
                 "interrupted": self.interrupted, "extremes": self.extremes,
-                "evidence": self.evidence}
+                "followed": self.followed, "evidence": self.evidence}
 
 
 def det_J_IK_sign(solution: Any) -> tuple[int, str]:
@@ -184,11 +196,28 @@ def _free_coords(plane: str | None) -> tuple:
     return tuple(c for c in ("x", "y", "z") if c != plane)
 
 
-def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: float):
+def _edge(system: System, u, names, P, Q, sign: int, max_length: float, h_min: float,
+          axis: bool = False):
     """Float continuation of the IK solution ``u`` at pose ``P`` to pose ``Q`` (the plane's two
     coordinates ``names``), each step a warm-started Newton refused if it changes the sign of
     ``det J_IK``, makes some ``Fx <= 0`` or ``L0 > max_length``, or moves any unknown by more
-    than a tenth of its scale (a jump to another branch). The steps reached, or None."""
+    than a tenth of its scale (a jump to another branch). The steps reached, or None. With
+    ``axis``, a segment that moves several coordinates goes one coordinate at a time (legs
+    that :func:`sagedu.analyses.follow_path_tubes` follows in tubes), the corners exact."""
+    P, Q = np.asarray(P, dtype=float), np.asarray(Q, dtype=float)
+    if axis and np.count_nonzero(P != Q) > 1:
+        out: list = []
+        A, x = P, u
+        for k in np.flatnonzero(P != Q):
+            B = A.copy()
+            B[k] = Q[k]
+            leg = _edge(system, x, names, A, B, sign, max_length, h_min)
+            if leg is None:
+                return None
+            leg[-1] = (B, leg[-1][1])
+            out += leg
+            A, x = B, leg[-1][1]
+        return out
     steps: list = []
 
     def advance(t, t_new, w):
@@ -414,7 +443,7 @@ def search_path(system: System, start: Any, goals: Any, max_length: float, *,
 
 def around_cusp(system: System, start: Any, goals: Any, cusp: dict, max_length: float, *,
                 plane: str = "z", shrink: Any = (0.4, 0.25, 0.0), vertices: int = 32,
-                h_min: float = 1e-6) -> tuple:
+                h_min: float = 1e-6, axis: bool = False) -> tuple:
     """Follow the IK solution ``start`` around loops of poses that enclose a cusp point and
     pass through the pose of ``system``: a path to one of ``goals`` when it comes back at
     another solution.
@@ -446,6 +475,10 @@ def around_cusp(system: System, start: Any, goals: Any, cusp: dict, max_length: 
     shrink, vertices, h_min
         The loops tried, their polygons, and the smallest continuation step (fraction of a
         side).
+    axis : bool
+        Each side as two legs, one coordinate at a time (the polygon's vertices joined by
+        axis-parallel moves), so that :func:`sagedu.analyses.follow_path_tubes` can follow
+        the path in tubes.
 
     Returns
     -------
@@ -475,7 +508,7 @@ def around_cusp(system: System, start: Any, goals: Any, cusp: dict, max_length: 
                 th = theta0 + direction * 2 * math.pi * k / vertices
                 Q = origin if k == vertices else centre + radius * np.array(
                     [math.cos(th), math.sin(th)])
-                steps = _edge(system, x, names, P, Q, sign, max_length, h_min)
+                steps = _edge(system, x, names, P, Q, sign, max_length, h_min, axis)
                 if steps is None:
                     break
                 path += [(pt, st, False) for pt, st in steps[:-1]] + [(Q, steps[-1][1], True)]
@@ -494,7 +527,7 @@ def around_cusp(system: System, start: Any, goals: Any, cusp: dict, max_length: 
 
 def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = None, *,
             seed: int = 0, plane: str | None = "z", spacing: float = 0.1, radius: int = 10,
-            cusps: bool = True, progress: Any = None) -> PathAnswer:
+            cusps: bool = True, certified: bool = True, progress: Any = None) -> PathAnswer:
     """Decide whether IK solutions ``i`` and ``j`` (from 1) at ``pose`` can be joined by a
     path in (pose, L0) space that keeps ``J_IK`` regular, every ``Fx > 0`` and the lengths
     within the limits (conclusion of the paper, "motion planning").
@@ -514,9 +547,12 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
     of ``det J_IK`` at every step. A path found is returned point by point, each point
     certified again (:func:`sagedu.solvers.certify`) with the sign of ``det J_IK`` proved on
     its box, and its closest approach to a singularity (:func:`scaled_conditioning`, the
-    minimum over the points). Between consecutive points the sign is checked in float only
-    (no certified tube): the path is a certified chain of regular points (``"proved"`` at each),
-    not a proof about the segments (the walk between them is ``"numerical"``).
+    minimum over the points). By default (``certified``) the search moves one coordinate at a
+    time (the grid's edges; each side of a cusp loop as two legs) and the path is then
+    followed in proved tubes (:func:`sagedu.analyses.follow_path_tubes`): a certified regular
+    path, ``"proved"``. With ``certified=False`` the sign between consecutive points is checked
+    in float only: a certified chain of regular points (``"proved"`` at each), not a proof
+    about the segments (``"numerical"``).
 
     When the grid does not join them (in a plane), the fold curves of the grid's box are
     traced (:func:`sagedu.analyses.cross_section`, chord :data:`sagedu.analyses.CUSP_CHORD`)
@@ -543,6 +579,10 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
         The searched grid (:func:`search_path`).
     cusps : bool
         Also try loops around the cusps of the fold curves in the grid's box (in a plane).
+    certified : bool
+        Follow the path found in proved tubes (default; :func:`follow_path_tubes`: a
+        certified regular path, ``followed["evidence"] == "proved"``); False: the float walk
+        only (``sagedu path --fast``).
     progress : callable, optional
         Called with a status line.
 
@@ -623,7 +663,7 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
     loop = None
     if hit is None and plane is not None and cusps and not region["interrupted"]:
         hit, steps, loop = _cusp_loops(robot, system, pair[0].u, goals, limit, plane, region,
-                                       progress)
+                                       progress, axis=certified)
         where += (f"; then loops around the {len(loop['cusps'])} cusp(s) of the fold curves "
                   "traced in that box")
     if hit is None:
@@ -644,13 +684,37 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
     closest = min(p["conditioning"] for p in path)
     extremes = path_extremes(path, limit)
     ok = all(p["certified"] and p["det_sign"] == signs[0] for p in path)
+    if certified:
+        if progress is not None:
+            progress(f"following the path of {len(steps)} points in proved tubes")
+        tubes = follow_path_tubes(system, _free_coords(plane), steps, limit)
+        followed = tubes.to_dict()
+    else:
+        followed = {"evidence": NUMERICAL, "tubes": 0,
+                    "seconds": float(region.get("seconds", 0.0)), "legs": 0, "failures": []}
+    regular = ok and followed["evidence"] == PROVED
     if loop is not None:
         lp = loop["found"]
         where = (f"loop of poses round the cusp of the fold curve at ({lp['cusp'][0]:.6f}, "
                  f"{lp['cusp'][1]:.6f}) in the plane {region['plane']} (circle of radius "
-                 f"{lp['radius']:.3g} m through the pose, {lp['sides']} sides; the grid, "
-                 f"spacing {spacing:g} m, did not join them)")
+                 f"{lp['radius']:.3g} m through the pose, {lp['sides']} sides"
+                 + (" each as two axis-parallel legs" if certified else "")
+                 + f"; the grid, spacing {spacing:g} m, did not join them)")
     nodes = "loop vertices" if loop is not None else "grid nodes"
+    if regular:
+        between = (f"followed in {followed['tubes']} proved tubes over {followed['legs']} legs "
+                   "(parametric Krawczyk, linked): a certified regular path, det J_IK of one "
+                   "sign, every Fx > 0 and every L0 within the limit proved on every tube; "
+                   "evidence: proved")
+    elif certified:
+        why = "; ".join(followed["failures"][:2])
+        between = (f"not followed in proved tubes ({why}); evidence: "
+                   + ("proved at each certified point, numerical for the float walk between "
+                      "them" if ok else "numerical"))
+    else:
+        between = ("evidence: " + ("proved at each certified point, numerical for the float "
+                                   "walk between them (no certified tube; --fast)" if ok
+                                   else "numerical"))
     reason = (f"path found: {len(path)} points ({sum(p['node'] for p in path)} {nodes}) "
               f"from solution {i} to solution {j} on a {where}; "
               + ("every point certified with det J_IK of sign "
@@ -659,15 +723,14 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
               + f"; closest approach to a singularity (sigma_min/sigma_max of the scaled "
               f"J_IK) {closest:.3e}, smallest |det J_IK| (scaled) "
               f"{extremes['min_abs_det_J_IK']:.3e}, smallest Fx {extremes['min_Fx']:.4g} N, "
-              f"largest L0 {extremes['max_L0']:.6g} m; evidence: "
-              + ("proved at each certified point, numerical for the float walk between them "
-                 "(no certified tube)" if ok else "numerical"))
+              f"largest L0 {extremes['max_L0']:.6g} m; " + between)
     return PathAnswer(True if ok else None, reason, pair, texts, signs, path, closest,
-                      region, extremes=extremes)
+                      region, extremes=extremes, evidence=PROVED if regular else NUMERICAL,
+                      followed=followed)
 
 
 def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane: str,
-                region: dict, progress) -> tuple:
+                region: dict, progress, axis: bool = False) -> tuple:
     """:func:`ik_path`'s second stage: the cusps of the fold curves in the grid's box, nearest
     first, and :func:`around_cusp` at each; ``region["cusps"]`` records them."""
     names = _free_coords(plane)
@@ -693,7 +756,8 @@ def _cusp_loops(robot: Robot, system: System, start, goals, limit: float, plane:
             if progress is not None:
                 progress(f"loops around the cusp at ({cu['point'][0]:.6f}, "
                          f"{cu['point'][1]:.6f})")
-            hit, steps, info = around_cusp(system, start, goals, cu, limit, plane=plane)
+            hit, steps, info = around_cusp(system, start, goals, cu, limit, plane=plane,
+                                           axis=axis)
             record["loops"] += info["loops"]
             if hit is not None:
                 lp = info["loops"][-1]

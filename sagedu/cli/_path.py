@@ -33,7 +33,7 @@ def _path(args: argparse.Namespace) -> int:
     plane = None if args.plane == "none" else args.plane
     return reported(args, "sagedu path", _path_report, lambda status: ik_path(
         robot, pose_from(args.pose), args.from_, args.to, limit, seed=args.seed, plane=plane,
-        spacing=args.spacing, radius=args.radius, progress=status))
+        spacing=args.spacing, radius=args.radius, certified=not args.fast, progress=status))
 
 
 def _path_report(args: argparse.Namespace, ans: Any) -> int:
@@ -43,6 +43,9 @@ def _path_report(args: argparse.Namespace, ans: Any) -> int:
     else:
         ev = getattr(ans, "evidence", None)
         print(ans.reason + ("" if ev is None else f" ({evidence_words(ev)})"))
+        fo = getattr(ans, "followed", None)
+        if fo:
+            print(f"followed: {fo['evidence']}, {fo['tubes']} tubes, {fo['seconds']:.2f} s")
         for k, p in enumerate(ans.path):
             if p["node"]:
                 print(f"  {k}: pose {' '.join(f'{v:.9g}' for v in p['pose'][:3])}, L0 "
@@ -74,5 +77,9 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                     help="grid spacing of that search (m, default 0.1)")
     pa.add_argument("--radius", type=int, default=10,
                     help="the grid spans pose +- radius * spacing (default 10)")
+    pa.add_argument("--fast", action="store_true",
+                    help="join the path's points by the float continuation only (evidence "
+                         "numerical between them), instead of following the path in proved "
+                         "tubes (the default: a certified regular path)")
     add_json(pa, ": exists, reason, path (pose, L0, Fx, Fz, certified, det_J_IK), "
-                 "closest_approach, extremes, region")
+                 "closest_approach, extremes, region, followed (evidence, tubes, seconds)")
