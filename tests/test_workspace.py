@@ -139,10 +139,16 @@ def test_json_layout(section):
     for c in d["curves"]:
         assert (c["cable"] is None) == (c["kind"] == "sing")
         assert len(c["points"][0]) == 2
-    # float traces, their certified points proved (issue 18's evidence)
+    # the length-limit curves in proved tubes (issue 21), the fold curves float traces with
+    # their certified points proved (issue 18's evidence): the section is as strong as its
+    # weakest curve
     assert d["evidence"] == "numerical" and section.evidence == "numerical"
     for t, c in zip(d["traced"], section.curves, strict=True):
-        assert t["evidence"] == "numerical" == c.to_dict()["evidence"]
+        want = "proved" if c.kind == "length" else "numerical"
+        assert t["evidence"] == want == c.to_dict()["evidence"]
+        fo = t["followed"]
+        assert fo["evidence"] == want and {"tubes", "seconds"} <= set(fo)
+        assert (fo["tubes"] > 0) == (want == "proved")
         assert t["certified_sample"] and all(
             s["evidence"] == ("proved" if s["certified"] else "numerical")
             for s in t["certified_sample"])

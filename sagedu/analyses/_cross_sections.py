@@ -45,7 +45,7 @@ from sagedu.continuation._bracket import bracket_point, sign_brackets
 from sagedu.continuation._corrector import null_vector
 from sagedu.continuation._curves import Curve, CurveEvent, solve_square, trace_curve
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
-from sagedu.evidence import NUMERICAL, SEARCHED, Evidence
+from sagedu.evidence import NUMERICAL, SEARCHED, Evidence, weakest
 from sagedu.model._robot import Robot
 from sagedu.systems._augmented import LengthCurve, Pinned, Plane, full_system, plane_system
 from sagedu.systems._curve_systems import FoldCurve
@@ -389,7 +389,8 @@ class CrossSection:
         The time of the stability curves and regions.
     evidence : str
         ``"numerical"`` (float traces; each certified sample point is ``"proved"``,
-        :meth:`sagedu.continuation.Curve.sample_evidence`).
+        :meth:`sagedu.continuation.Curve.sample_evidence`; a curve in proved tubes is
+        ``"proved"``, its ``followed``), ``"proved"`` when every curve is in proved tubes.
     """
 
     robot: Robot
@@ -407,8 +408,8 @@ class CrossSection:
 
     @property
     def evidence(self) -> Evidence:
-        """``"numerical"``: the curves are float pseudo-arclength traces."""
-        return NUMERICAL
+        """The weakest of the curves' (``"numerical"`` as soon as one is a float trace)."""
+        return weakest(*(c.evidence for c in self.curves)) if self.curves else NUMERICAL
 
     def polylines(self, branch: str, active_only: bool = True,
                   kinds: tuple = ("sing", "length")) -> list[np.ndarray]:
@@ -587,7 +588,7 @@ def cross_section(robot: Robot, plane: Plane | str, box: Any,
                   max_length: float | None = None, *, reference: Any = None, scan: int = 2,
                   seed: int = 0, h: float = 0.01,
                   h_max: float = 0.05, chord_tol: float = 5e-7, max_curves: int = 30,
-                  certify_count: int = 3, classify_count: int = 10,
+                  certify_count: int = 3, classify_count: int = 10, certified: bool = True,
                   progress: Any = None) -> CrossSection:
     """Trace the boundary curves of a cross-section of the workspace (Fig. 4 right).
 
@@ -624,6 +625,10 @@ def cross_section(robot: Robot, plane: Plane | str, box: Any,
     certify_count, classify_count : int
         Points certified (:meth:`sagedu.continuation.Curve.certify_sample`) and classified
         (:func:`classify_curve`) per curve.
+    certified : bool
+        Put each traced curve in proved tubes where its system allows
+        (:meth:`sagedu.continuation.Curve.follow_in_tubes`: the length-limit curves; the fold
+        curves stay float traces); False (``sagedu workspace --fast``): float traces only.
     progress : callable, optional
         ``progress(text)`` as the work goes on.
 
@@ -712,6 +717,12 @@ def cross_section(robot: Robot, plane: Plane | str, box: Any,
             curve = insert_event_points(curve, max_length)
             if certify_count:
                 curve.certify_sample(certify_count)
+            if certified:
+                say(f"curve {len(curves) + 1} in proved tubes")
+                curve.follow_in_tubes()
+            else:
+                curve.followed = {"evidence": NUMERICAL, "tubes": 0,
+                                  "seconds": curve.seconds}
             if classify_count:
                 classify_curve(curve, classify_count)
             curves.append(curve)

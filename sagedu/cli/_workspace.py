@@ -35,11 +35,13 @@ def _workspace(args: argparse.Namespace) -> int:
         return reported(args, "sagedu workspace", _workspace_report,
                         lambda status: cross_section(
                             robot, plane, args.box, limit, reference=args.reference,
-                            scan=args.scan, seed=args.seed, progress=status))
+                            scan=args.scan, seed=args.seed, certified=not args.fast,
+                            progress=status))
     return reported(args, "sagedu workspace", _workspace_report,
                     lambda status: stable_cross_section(
                         robot, plane, args.box, limit, reference=args.reference,
-                        scan=args.scan, seed=args.seed, progress=status))
+                        scan=args.scan, seed=args.seed, certified=not args.fast,
+                        progress=status))
 
 
 def _curve_name(c: Any, max_length: float | None) -> str:
@@ -68,7 +70,9 @@ def _workspace_report(args: argparse.Namespace, cx: Any) -> int:
         print(f"curve {k}: {name}, {len(c.w)} points, max residual "
               f"{float(np.max(c.residuals)):.1e}, {sum(ct.certified for ct in certs)}/"
               f"{len(certs)} sample points certified, types {sorted(set(c.types.values()))}, "
-              f"ends: {', '.join(c.stopped)}" + ("" if ev is None else f"; {evidence_words(ev)}"))
+              f"ends: {', '.join(c.stopped)}" + ("" if ev is None else f"; {evidence_words(ev)}")
+              + ("" if not c.followed or not c.followed.get("tubes") else
+                 f"; {c.followed['tubes']} tubes, {c.followed['seconds']:.2f} s"))
         for e in c.events:
             if e.kind != "box":
                 print(f"    {e.kind} at ({e.point[0]:.9f}, {e.point[1]:.9f}): {e.note}")
@@ -122,6 +126,10 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     ws.add_argument("--no-stability", action="store_true",
                     help="skip the stability curves (det K = 0 on a branch) and the stable "
                          "regions")
+    ws.add_argument("--fast", action="store_true",
+                    help="float traces only, instead of putting the length-limit curves in "
+                         "proved pseudo-arclength tubes (the default; fold curves stay float "
+                         "traces)")
     add_length_limit(ws)
     add_seed(ws, "seed of the IK searches")
     add_json(ws, ": curves (kind sing/length/stability, cable, branch, active, points), "

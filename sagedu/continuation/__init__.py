@@ -36,6 +36,12 @@ from sagedu.continuation._corrector import (
     correct,
     null_vector,
 )
+from sagedu.continuation._curve_tubes import (
+    CurveBoxes,
+    CurveTubes,
+    curve_boxes,
+    curve_tubes,
+)
 from sagedu.continuation._curves import (
     Curve,
     CurveEvent,
@@ -93,4 +99,8 @@ __all__ = [
     "ArcTurn",
     "ArcTubeBranch",
     "follow_arclength_tubes",
+    "CurveBoxes",
+    "curve_boxes",
+    "CurveTubes",
+    "curve_tubes",
 ]

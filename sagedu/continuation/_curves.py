@@ -13,7 +13,10 @@ is also refused when the chord between consecutive points could leave the curve 
 :class:`sagedu.systems.Pinned`).
 
 Evidence: the traced points are floating-point evidence (``"numerical"``); a certified sample
-point is ``"proved"`` (a Kantorovich ball that contains a true point of the curve).
+point is ``"proved"`` (a Kantorovich ball that contains a true point of the curve). A traced
+curve put in proved pseudo-arclength tubes (:meth:`Curve.follow_in_tubes`,
+:func:`sagedu.continuation.curve_tubes`: the length-limit curves) is ``"proved"``: one
+connected arc of the true curve from its certified first point over the traced arclength.
 """
 
 from __future__ import annotations
@@ -110,6 +113,13 @@ class Curve:
         The length limit of the section.
     coords : (int, int)
         The columns of ``w`` that are the plane's coordinates (:func:`trace_curve`).
+    followed : dict or None
+        How the trace is backed (:meth:`follow_in_tubes`; None: not asked): ``evidence``
+        (``"proved"``: the traced arclength is covered by proved pseudo-arclength tubes from
+        the certified first point, :func:`sagedu.continuation.curve_tubes`; ``"numerical"``:
+        the float trace only), ``tubes``, ``seconds`` (and the tubes' details).
+    tubes : CurveTubes or None
+        The tubes themselves.
     """
 
     kind: str
@@ -128,6 +138,8 @@ class Curve:
     seconds: float = 0.0
     max_length: float | None = None
     coords: tuple = (0, 1)
+    followed: dict | None = None
+    tubes: Any = None
 
     @property
     def points(self) -> np.ndarray:
@@ -195,9 +207,50 @@ class Curve:
 
     @property
     def evidence(self) -> Evidence:
-        """``"numerical"``: the points are float pseudo-arclength steps (each certified sample
-        point is ``"proved"``, :meth:`sample_evidence`)."""
+        """``"proved"`` when the trace is covered by proved tubes (:meth:`follow_in_tubes`);
+        else ``"numerical"``: the points are float pseudo-arclength steps (each certified
+        sample point is ``"proved"``, :meth:`sample_evidence`)."""
+        if self.followed is not None and self.followed.get("evidence") == PROVED:
+            return PROVED
         return NUMERICAL
+
+    def follow_in_tubes(self, **kwargs: Any) -> dict:
+        """Put the trace in proved pseudo-arclength tubes (:func:`sagedu.continuation.
+        curve_tubes`) where the curve system's interval enclosures exist (length-limit
+        curves); a fold or a stability curve keeps the float trace (``"numerical"``, with the
+        reason).
+
+        Parameters
+        ----------
+        **kwargs
+            Of :func:`sagedu.continuation.curve_tubes`.
+
+        Returns
+        -------
+        dict
+            :attr:`followed`.
+        """
+        import time
+
+        from sagedu.continuation._curve_tubes import curve_boxes, curve_tubes
+
+        t0 = time.perf_counter()
+        boxes = curve_boxes(self.system) if len(self.w) > 1 else None
+        if boxes is None:
+            self.followed = {"evidence": NUMERICAL, "tubes": 0, "seconds": self.seconds,
+                             "reason": "float pseudo-arclength trace: the interval "
+                                       "enclosures of this curve system (its equations hold "
+                                       "first derivatives) are not available for tubes"}
+            return self.followed
+        try:
+            self.tubes = curve_tubes(self.system, self.w, self.coords, boxes=boxes, **kwargs)
+        except SageduError as e:
+            self.followed = {"evidence": NUMERICAL, "tubes": 0,
+                             "seconds": time.perf_counter() - t0,
+                             "reason": f"no tube: {e}"}
+            return self.followed
+        self.followed = self.tubes.to_dict()
+        return self.followed
 
     def sample_evidence(self, k: int) -> Evidence:
         """``"proved"`` at a point whose certificate holds (a Kantorovich ball around it holds
@@ -221,7 +274,7 @@ class Curve:
             "events": [{"kind": e.kind, "index": e.index, "cable": e.cable,
                         "point": list(e.point), "located": e.located}
                        for e in self.events],
-            "evidence": self.evidence}
+            "followed": self.followed, "evidence": self.evidence}
         if self.types:
             out["types_evidence"] = NUMERICAL  # float64 ranks, no proof
         if points:
