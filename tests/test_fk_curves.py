@@ -220,6 +220,11 @@ def test_search_over_a_study_reports_its_extent(robot, fold_state):
     assert "1 FK fold curves traced" in s.summary()
     assert s.evidence == "searched" and s.to_dict()["evidence"] == "searched"
     assert "not a proof of absence" in s.summary()
+    # what backs the curve (issue 21): a float trace, not proved tubes, and the summary says
+    # that no piece is proved free of combined singularities
+    fo = ext["followed"]
+    assert fo["evidence"] == "numerical" and fo["tubes"] == 0 and "reason" in fo
+    assert "no piece of these curves is proved" in s.summary()
 
 
 def test_bad_input_is_refused(robot):

@@ -255,7 +255,12 @@ class CombinedFKSearch:
         lengths).
     evidence : str
         ``"searched"``: the brackets along the traced curves within the box (their extent,
-        :meth:`extent`), not a proof that no combined singularity exists elsewhere.
+        :meth:`extent`), not a proof that no combined singularity exists elsewhere. Each
+        curve's ``followed`` (:meth:`sagedu.continuation.Curve.follow_in_tubes`) says what
+        backs its trace: the FK fold curves are float traces (``"numerical"``: their
+        Moore-Spence systems hold first derivatives, whose tube test would need third ones),
+        so no piece of them is proved free of a combined singularity (that would take a tube
+        with the IK monitor's enclosure over its box bounded away from 0).
     """
 
     params: tuple
@@ -297,7 +302,7 @@ class CombinedFKSearch:
                 "stalls": [e.note for e in c.events if e.kind == "stall"],
                 "types": sorted(set(c.types.values())),
                 "certified": [bool(ct.certified) for _, ct in sorted(c.certificates.items())],
-                "seconds": c.seconds})
+                "followed": _followed(c), "seconds": c.seconds})
         return out
 
     def summary(self) -> str:
@@ -322,6 +327,13 @@ class CombinedFKSearch:
         text += (f"; {len(combined)} combined singularit{'y' if len(combined) == 1 else 'ies'}"
                  " (J_IK rank-deficient at an FK fold) found along these curves (searched: "
                  "not a proof of absence elsewhere)")
+        tubed = sum(e["followed"]["evidence"] == PROVED for e in ext)
+        text += (f"; what is proved along them: {tubed} of {len(ext)} curves followed in proved "
+                 "tubes" + ("" if tubed else " (the FK fold curves are Moore-Spence systems, "
+                            "float traces: their tube test needs third derivatives, which the "
+                            "interval kernels do not give), so no piece of these curves is "
+                            "proved free of combined singularities; between traced points "
+                            "the search is float only"))
         if self.interrupted:
             text += " (interrupted: partial)"
         return text
@@ -336,6 +348,14 @@ class CombinedFKSearch:
                 "folds": self.folds,
                 "interrupted": self.interrupted, "seconds": self.seconds,
                 "summary": self.summary(), "evidence": self.evidence}
+
+
+def _followed(curve: Curve) -> dict:
+    """What backs a traced curve (:attr:`sagedu.continuation.Curve.followed`, computed when
+    not yet asked: the float trace for a fold curve)."""
+    if curve.followed is None:
+        curve.follow_in_tubes()
+    return dict(curve.followed or {})
 
 
 def _on_curve(curve: Curve, state: dict, tol: float = 1e-6) -> bool:
