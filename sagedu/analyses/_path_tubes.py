@@ -144,10 +144,13 @@ class RootLink:
     unique : list
         The Kantorovich uniqueness box (``center +- uniqueness_radius * scale``) for
         ``L0, Fx, Fz`` (the only root of the IK there), None for the angles.
+    certificate : Certificate
+        The Kantorovich certificate (:func:`sagedu.solvers.certify`, 40 digits).
     """
 
     balls: list
     unique: list
+    certificate: Any = None
 
 
 def root_enclosure(system: System, u: Any, names: list[str]) -> RootLink | None:
@@ -190,7 +193,7 @@ def root_enclosure(system: System, u: Any, names: list[str]) -> RootLink | None:
                 unique.append(None)
             else:
                 return None
-    return RootLink(balls, unique)
+    return RootLink(balls, unique, cert)
 
 
 def _radii(tube: Tube) -> np.ndarray:
@@ -276,7 +279,7 @@ def _limits(tube: Tube, names: list[str], max_length: float) -> str | None:
 
 
 def follow_path_tubes(system: System, coords: tuple, steps: Any, max_length: float, *,
-                      kernels: str = "auto") -> PathTubes:
+                      ends: Any = None, kernels: str = "auto") -> PathTubes:
     """Follow a path of IK solutions in proved tubes, leg by leg (module docstring).
 
     Parameters
@@ -290,6 +293,9 @@ def follow_path_tubes(system: System, coords: tuple, steps: Any, max_length: flo
         in ``coords``, a float IK solution there.
     max_length : float
         The length limit (``math.inf``: none).
+    ends : (Certificate, Certificate), optional
+        The certificates of the two IK solutions the path joins: the roots certified at the
+        path's two ends must be theirs (:meth:`sagedu.solvers.Certificate.same_root`).
     kernels : str
         Of :func:`sagedu.continuation.follow_tubes`.
 
@@ -356,6 +362,14 @@ def follow_path_tubes(system: System, coords: tuple, steps: Any, max_length: flo
         leg["links"][1] = root_enclosure(at(Q), x if given is None else np.asarray(
             given, dtype=float), names)
     out.failures += check_path_tubes(out) if not out.failures else []
+    if ends is not None and out.legs and not out.failures:
+        for which, given, ln in (("start", ends[0], out.legs[0]["links"][0]),
+                                 ("end", ends[1], out.legs[-1]["links"][1])):
+            mine = None if ln is None else ln.certificate
+            if given is None or mine is None or not (given.same_root(mine)
+                                                     or mine.same_root(given)):
+                out.failures.append(f"the root at the path's {which} is not proved to be "
+                                    "the given solution's")
     out.seconds = time.perf_counter() - t0
     return out
 

@@ -687,7 +687,8 @@ def ik_path(robot: Robot, pose: Any, i: int, j: int, max_length: float | None = 
     if certified:
         if progress is not None:
             progress(f"following the path of {len(steps)} points in proved tubes")
-        tubes = follow_path_tubes(system, _free_coords(plane), steps, limit)
+        tubes = follow_path_tubes(system, _free_coords(plane), steps, limit,
+                                  ends=(pair[0].certificate, pair[1].certificate))
         followed = tubes.to_dict()
     else:
         followed = {"evidence": NUMERICAL, "tubes": 0,
