@@ -274,7 +274,9 @@ class Curve:
             "events": [{"kind": e.kind, "index": e.index, "cable": e.cable,
                         "point": list(e.point), "located": e.located}
                        for e in self.events],
-            "followed": self.followed, "evidence": self.evidence}
+            "followed": self.followed if self.followed is not None else {
+                "evidence": NUMERICAL, "tubes": 0, "seconds": self.seconds},
+            "evidence": self.evidence}
         if self.types:
             out["types_evidence"] = NUMERICAL  # float64 ranks, no proof
         if points:
