@@ -39,6 +39,12 @@ from sagedu.continuation._corrector import (
     correct,
     null_vector,
 )
+from sagedu.continuation._curve_tubes import (
+    CurveBoxes,
+    CurveTubes,
+    curve_boxes,
+    curve_tubes,
+)
 from sagedu.continuation._curves import (
     Curve,
     CurveEvent,
@@ -99,4 +105,8 @@ __all__ = [
     "follow_arclength_tubes",
     "follow_curve_tubes",
     "check_tube",
+    "CurveBoxes",
+    "curve_boxes",
+    "CurveTubes",
+    "curve_tubes",
 ]
