@@ -80,8 +80,8 @@ from sagedu.numbers._backend import get_backend
 from sagedu.solvers._certify import arb_precision
 from sagedu.systems._system import System
 
-__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "follow_arclength_tubes", "follow_curve_tubes",
-           "check_tube"]
+__all__ = ["ArcTube", "ArcTurn", "ArcTubeBranch", "Bordered", "follow_arclength_tubes",
+           "follow_curve_tubes", "check_tube"]
 
 _U = 2.0 ** -53
 
@@ -324,12 +324,12 @@ class _Rewind(Exception):
         self.h = h
 
 
-class _Bordered:
+class Bordered:
     """The square system (*) of the module docstring over the augmented system's boxes:
     ``residual``, ``jacobian`` and ``hessian`` as :class:`sagedu.compiled.BoxEvaluator` gives
     them, on the unknowns ``(y, sigma)``, the last row ``a . (y - y_ref) - sigma``."""
 
-    def __init__(self, ev: Any, aug: System, a: np.ndarray, y_ref: np.ndarray):
+    def __init__(self, ev: Any, aug: Any, a: np.ndarray, y_ref: np.ndarray) -> None:
         self.ev, self.aug, self.a, self.y_ref = ev, aug, a, y_ref
         self.n = len(a)
 
@@ -382,7 +382,7 @@ class _Bordered:
 
     # float64 (the centres: nothing proved by them)
     def matrix(self, y: np.ndarray) -> np.ndarray:
-        return np.vstack([self.aug.jacobian(y), self.a])
+        return np.vstack([np.asarray(self.aug.jacobian(y), dtype=float), self.a])
 
     def correct(self, y: np.ndarray, sigma: float) -> np.ndarray | None:
         """Newton on (*) at fixed ``sigma`` from ``y`` (float64)."""
@@ -390,7 +390,8 @@ class _Bordered:
         s = self.aug.unknown_scale(y)
         for _ in range(12):
             try:
-                G = np.append(self.aug.residual(y), self.a @ (y - self.y_ref) - sigma)
+                G = np.append(np.asarray(self.aug.residual(y), dtype=float),
+                              self.a @ (y - self.y_ref) - sigma)
                 d = np.linalg.solve(self.matrix(y), -G)
             except (SageduError, np.linalg.LinAlgError):
                 return None
@@ -506,7 +507,7 @@ def check_tube(curve: Any, evaluator: Any, tube: ArcTube, link: bool = True) -> 
     bool
         True when the tube's claim is proved again.
     """
-    bd = _Bordered(evaluator, curve, tube.direction, tube.origin)
+    bd = Bordered(evaluator, curve, tube.direction, tube.origin)
     pm = 0.5 * (tube.sigma_lo + tube.sigma_hi)
     ym = np.asarray(tube.center, dtype=float)
     sc = np.asarray(tube.scale, dtype=float)
@@ -526,7 +527,7 @@ def check_tube(curve: Any, evaluator: Any, tube: ArcTube, link: bool = True) -> 
     return got is not None
 
 
-def _point_test(bd: _Bordered, y: np.ndarray, sigma: float) -> tuple | None:
+def _point_test(bd: Bordered, y: np.ndarray, sigma: float) -> tuple | None:
     """The Krawczyk test of (*) at the single value ``sigma`` around the float point ``y``:
     ``(radii, scale, enclosure)`` of the curve's unique point in that small box, or None."""
     n = len(y)
@@ -541,7 +542,7 @@ def _point_test(bd: _Bordered, y: np.ndarray, sigma: float) -> tuple | None:
     return None if got is None else (got[0], sc, got[3])
 
 
-def _tight_end(bd: _Bordered, y1: np.ndarray, h: float, end: tuple, ym: np.ndarray,
+def _tight_end(bd: Bordered, y1: np.ndarray, h: float, end: tuple, ym: np.ndarray,
                tg: np.ndarray, kappa: np.ndarray, radii: np.ndarray, sc: np.ndarray,
                pm: float) -> tuple:
     """The tube's point at ``sigma = h`` enclosed again by a point Krawczyk test around the
@@ -725,7 +726,7 @@ def follow_curve_tubes(curve: Any, y0: ArrayLike, kp: int, evaluator: Any, *,
         t_unit = -t_unit
     link0 = start
     if link0 is None:
-        bd0 = _Bordered(ev, aug, t_unit / s0, y0)
+        bd0 = Bordered(ev, aug, t_unit / s0, y0)
         y_c = bd0.correct(y0, 0.0)
         got = None if y_c is None else _point_test(bd0, y_c, 0.0)
         if got is None:
@@ -743,7 +744,7 @@ def follow_curve_tubes(curve: Any, y0: ArrayLike, kp: int, evaluator: Any, *,
         h = s_new - s
         a = t_u / s0
         y_ref = link[0].copy()
-        bd = _Bordered(ev, aug, a, y_ref)
+        bd = Bordered(ev, aug, a, y_ref)
         # the linked point's sigma: a . (link - y_ref), enclosed
         lo_b, hi_b = bd.row(np.append(link[0] - link[1], 0.0), np.append(link[0] + link[1], 0.0))
         if not hi_b < 0.25 * h:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sagedu.continuation._arc_tubes import ArcTube
+from sagedu.continuation._arc_tubes import ArcTube, Bordered
 from sagedu.continuation._corrector import bordered_tangent
 from sagedu.continuation._tubes import parametric_krawczyk
 from sagedu.continuation._walk import walk
@@ -113,85 +113,7 @@ def curve_boxes(cs: Any, jit: bool | None = None) -> CurveBoxes | None:
         return None
 
 
-class _Closed:
-    """``G(w, sigma)`` (module docstring) over boxes of ``(w, sigma)``."""
-
-    def __init__(self, boxes: CurveBoxes, a: np.ndarray, w_ref: np.ndarray):
-        self.boxes, self.cs, self.a, self.w_ref = boxes, boxes.cs, a, w_ref
-        self.n = len(a)
-
-    def row(self, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
-        import flint
-
-        from sagedu.compiled._interval import arb_interval
-
-        with arb_precision(128):
-            v = -(flint.arb(lo[-1]) + (flint.arb(hi[-1]) - flint.arb(lo[-1])) * flint.arb(0.5, 0.5))
-            for k in range(self.n):
-                x = flint.arb(lo[k]) + (flint.arb(hi[k]) - flint.arb(lo[k])) * flint.arb(0.5, 0.5)
-                v += flint.arb(float(self.a[k])) * (x - flint.arb(float(self.w_ref[k])))
-            return arb_interval(v)
-
-    def residual(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        flo, fhi = self.boxes.residual(lo[:-1], hi[:-1])
-        glo, ghi = self.row(lo, hi)
-        return np.append(flo, glo), np.append(fhi, ghi)
-
-    def jacobian(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        jlo, jhi = self.boxes.jacobian(lo[:-1], hi[:-1])
-        m = jlo.shape[0]
-        Jlo = np.zeros((m + 1, self.n + 1))
-        Jhi = np.zeros((m + 1, self.n + 1))
-        Jlo[:m, :-1], Jhi[:m, :-1] = jlo, jhi
-        Jlo[m, :-1] = Jhi[m, :-1] = self.a
-        Jlo[m, -1] = Jhi[m, -1] = -1.0
-        return Jlo, Jhi
-
-    def hessian(self, lo: np.ndarray, hi: np.ndarray) -> tuple:
-        return self.boxes.hessian(lo[:-1], hi[:-1])
-
-    def fc_arb(self, ym: np.ndarray) -> list | None:
-        import flint
-
-        ARB = get_backend("arb")
-        with arb_precision(128):
-            try:
-                F = list(self.cs.residual(ARB.asarray(ym[:-1]), ARB))
-            except SageduError:
-                return None
-            g = -flint.arb(float(ym[-1]))
-            for k in range(self.n):
-                g += flint.arb(float(self.a[k])) * (flint.arb(float(ym[k]))
-                                                    - flint.arb(float(self.w_ref[k])))
-            return F + [g]
-
-    def matrix(self, w: np.ndarray) -> np.ndarray:
-        return np.vstack([np.asarray(self.cs.jacobian(w), dtype=float), self.a])
-
-    def correct(self, w: np.ndarray, sigma: float) -> np.ndarray | None:
-        w = w.copy()
-        s = self.cs.unknown_scale(w)
-        for _ in range(12):
-            try:
-                G = np.append(np.asarray(self.cs.residual(w), dtype=float),
-                              self.a @ (w - self.w_ref) - sigma)
-                d = np.linalg.solve(self.matrix(w), -G)
-            except (SageduError, np.linalg.LinAlgError):
-                return None
-            if not np.isfinite(d).all():
-                return None
-            w = w + d
-            if np.max(np.abs(d) / s) < 1e-15:
-                break
-        return w
-
-    def tangent(self, w: np.ndarray) -> np.ndarray:
-        rhs = np.zeros(self.n)
-        rhs[-1] = 1.0
-        return np.linalg.solve(self.matrix(w), rhs)
-
-
-def _tight_end(bd: _Closed, tube: ArcTube, w1: np.ndarray, h: float, n: int, cs: Any
+def _tight_end(bd: Bordered, tube: ArcTube, w1: np.ndarray, h: float, n: int, cs: Any
                ) -> tuple[np.ndarray, np.ndarray] | None:
     """A tight enclosure of the tube's point at ``sigma = h``: the Krawczyk test of ``G`` at
     the fixed ``sigma = h`` on a small box around the float point ``w1``; when that box lies
@@ -330,7 +252,7 @@ def curve_tubes(cs: Any, W: Any, coords: tuple = (0, 1), *, boxes: CurveBoxes | 
         h = s_new - s
         a = t_u / s0
         w_ref = link[0].copy()
-        bd = _Closed(boxes, a, w_ref)
+        bd = Bordered(boxes, boxes.cs, a, w_ref)
         lo_b, hi_b = bd.row(np.append(link[0] - link[1], 0.0),
                             np.append(link[0] + link[1], 0.0))
         if not hi_b < 0.25 * h:
