@@ -24,6 +24,12 @@ from sagedu.analyses._branch_stability import (
     point_stability,
     stability_dict,
 )
+from sagedu.analyses._branch_tubes import (
+    FollowedBranch,
+    TubePiece,
+    followed_summary,
+    prove_branch,
+)
 from sagedu.analyses._classify import (
     Classification,
     classify,
@@ -311,4 +317,8 @@ __all__ = [
     "release_from_fold",
     "past_fold_lengths",
     "RELEASE_DELTA",
+    "TubePiece",
+    "FollowedBranch",
+    "prove_branch",
+    "followed_summary",
 ]

@@ -34,8 +34,9 @@ folds is recorded, each fold located and certified).
 Public API (other modules build on it):
 
 * :func:`follow_to_ends` ``(solutions, param="L0_1", direction=-1, bounds=None, *, dps=40,
-  max_folds=4, perturb=True, seed=0, robot=None, h=0.02, h_max=0.2, max_steps=4000,
-  only=None, progress=None) -> BranchEnds``
+  max_folds=4, perturb=True, seed=0, robot=None, h=0.02, h_max=0.2, max_steps=4000, only=None,
+  progress=None, certified=True, max_tubes=20000) -> BranchEnds``; ``BranchEnd.followed``: the
+  branch in proved tubes (:mod:`sagedu.analyses._branch_tubes`), each piece with its evidence.
 * :class:`BranchEnds`: ``robot``, ``parameter``, ``L0``, ``solutions`` (the starting ones
   first, then those found through partners), ``n_start``, ``ends`` (one :class:`BranchEnd`
   per starting solution), ``counts()`` (``fk_solutions``, ``stops_below_range``, ``pairs``,
@@ -53,16 +54,15 @@ Public API (other modules build on it):
 certified (Kantorovich on the augmented system) is ``"proved"``; a branch end that is only the
 float continuation's (a turn of the parameter seen as a sign change, a fold not located, the
 range, the model's edge, a stall) is ``"numerical"``; a pair is ``"proved"`` (its two folds
-are one point); partner branches, their returns and the paper's perturbation check rest on
-float continuations and homotopies: ``"numerical"``. Each end, fold, pair and partner entry
-of the JSON carries its label.
-
-Ctrl-C during :func:`follow_to_ends` raises :class:`sagedu.errors.Interrupted` whose
-``partial`` is the :class:`BranchEnds` completed so far (``interrupted = True``).
+are one point), its ``followed`` says what backs that both branches lead there (their tubes up
+to the fold); a partner chain is as its branch's ``followed``; the perturbation check rests on
+homotopies: ``"numerical"``. Each end, fold, pair and partner entry of the JSON has its label.
+Ctrl-C raises :class:`sagedu.errors.Interrupted` (``partial``: the BranchEnds so far).
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import time
@@ -74,11 +74,12 @@ import mpmath
 import numpy as np
 
 from sagedu.analyses._branch_stability import branch_end_stability
+from sagedu.analyses._branch_tubes import FollowedBranch, followed_summary, prove_branch
 from sagedu.analyses._folds import Fold, locate_fold
 from sagedu.continuation._arclength import follow_arclength
 from sagedu.continuation._continuation import Branch, crossings
 from sagedu.errors import ConvergenceError, Interrupted, InvalidInputError, SageduError
-from sagedu.evidence import NUMERICAL, PROVED, Evidence
+from sagedu.evidence import NUMERICAL, PROVED, Evidence, weakest
 from sagedu.model._kinematics import jacobian, wrench_matrix
 from sagedu.model._layout import FK_LAYOUT, IK_LAYOUT
 from sagedu.model._robot import Robot
@@ -200,8 +201,7 @@ def end_diagnostics(robot: Robot, state: dict, dps: int | None = None) -> EndDia
     >>> bool(abs(d.det_J) < 1e-12), d.minors.shape, bool(d.max_Fx == Fx.max())
     (True, (1,), True)
     """
-    ctx = mpmath.workdps(dps) if dps else _NoContext()
-    with ctx:
+    with mpmath.workdps(dps) if dps else contextlib.nullcontext():
         bk = MPMATH if dps else None
         conv = (lambda v: MPMATH.asarray(v)) if dps else (lambda v: np.asarray(v, dtype=float))
         q, L0, Fx, Fz, al = (conv(state[k]) for k in ("pose", "L0", "Fx", "Fz", "alpha"))
@@ -238,14 +238,6 @@ def end_diagnostics(robot: Robot, state: dict, dps: int | None = None) -> EndDia
         return EndDiagnostics(det_fk, scaled, dJ, minors, _cond(JIKf),
                               _cond(JIKf / ik_rows[:, None] * ik_cols[None, :]),
                               float(np.max(cols[1])), float(np.min(cols[1])))
-
-
-class _NoContext:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 # ------------------------------------------------------------------ folds: same or not
@@ -554,6 +546,8 @@ class BranchEnd:
     end_state : dict
         Float64 state at the end (``pose``, ``L0``, ``Fx``, ``Fz``, ``alpha``).
     notes : list of str
+    followed : FollowedBranch or None
+        The branch in proved tubes (:func:`sagedu.analyses.prove_branch`; None: float only).
     evidence : str
         Of the end (:attr:`evidence`): ``"proved"`` for a certified fold, else
         ``"numerical"``.
@@ -573,6 +567,7 @@ class BranchEnd:
     perturbation: PerturbationPartner | None = None
     end_state: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    followed: FollowedBranch | None = None
 
     @property
     def value(self) -> str:
@@ -647,7 +642,7 @@ class BranchEnd:
                               "certified": [f.certified for f in self.chain],
                               "fold_evidence": [f.evidence for f in self.chain],
                               "returns_to": self.returns_to, "new": self.returned_new,
-                              "evidence": NUMERICAL}
+                              "evidence": getattr(self.followed, "evidence", NUMERICAL)}
         p = self.perturbation
         d["perturbation"] = None if p is None else {
             "found": p.found, "roots": len(p.roots), "eps_reached": p.eps_reached,
@@ -655,6 +650,7 @@ class BranchEnd:
         if self.fold is not None:
             d["fold"] = self.fold.to_dict()
         d["notes"] = list(self.notes)
+        d["followed"] = followed_summary(self.branch, self.followed)
         d["stability"] = branch_end_stability(self)
         return d
 
@@ -772,7 +768,7 @@ class BranchEnds:
         [i, j], "evidence": "proved"}``: their folds are proved one point, :func:`same_fold`),
         ``new_solutions`` (the solutions reached only through partners, as ``sagedu fk
         --json``), ``counts``, ``seconds``, ``partial``."""
-        folds = []
+        folds, by = [], {e.index: e for e in self.ends}
         for e in self.ends:
             for f in ([e.fold] if e.fold is not None else []) + list(e.chain):
                 folds.append(f.to_dict(branch=e.index))
@@ -780,9 +776,15 @@ class BranchEnds:
                 "direction": self.direction, "range": list(self.bounds),
                 "L0": np.asarray(self.L0, dtype=float).tolist(), "folds": folds,
                 "branches": [e.to_dict() for e in self.ends],
-                "pairs": [{"branches": [i, j], "evidence": PROVED} for i, j in self.pairs()],
+                "pairs": [{"branches": [i, j], "evidence": PROVED, "followed": _upto(by, i, j)}
+                          for i, j in self.pairs()],
                 "new_solutions": [self.solutions[k].to_dict() for k in self.found_by_partners],
                 "counts": self.counts(), "seconds": self.seconds, "partial": self.interrupted}
+
+
+def _upto(by: dict, *index: int) -> Evidence:
+    """What backs that these branches reach their first folds (FollowedBranch.upto)."""
+    return weakest(*(by[i].followed.upto(1) if by[i].followed else NUMERICAL for i in index))
 
 
 def _fold_or_none(branch: Branch, k: int, param: str, dps: int, notes: list) -> Fold | None:
@@ -882,7 +884,8 @@ def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int
                    max_folds: int = 4, perturb: bool = True, seed: int = 0,
                    robot: Robot | None = None, h: float = 0.02, h_max: float = 0.2,
                    max_steps: int = 4000, only: Collection[int] | None = None,
-                   progress: Callable[[int, int, str], Any] | None = None) -> BranchEnds:
+                   progress: Callable[[int, int, str], Any] | None = None,
+                   certified: bool = True, max_tubes: int = 20_000) -> BranchEnds:
     """Follow every solution's branch in ``param`` to its end (module docstring).
 
     Parameters
@@ -916,6 +919,9 @@ def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int
         when a partner branch comes back to the starting lengths.
     progress : callable, optional
         ``progress(k, total, text)`` before each branch.
+    certified, max_tubes :
+        Cover each branch by proved tubes (:func:`sagedu.analyses.prove_branch`, at most
+        ``max_tubes`` per branch; its ``followed``); False: the float continuation only.
 
     Returns
     -------
@@ -968,9 +974,14 @@ def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int
                 continue
             if progress is not None:
                 progress(k, len(sols), f"branch {k + 1} of {len(sols)}: following {name}")
-            out.ends.append(_follow_one(k, s, system, name, direction, (lo, hi), known,
-                                        dps=dps, max_folds=max_folds, perturb=perturb,
-                                        seed=seed, h=h, h_max=h_max, max_steps=max_steps))
+            end = _follow_one(k, s, system, name, direction, (lo, hi), known, dps=dps,
+                              max_folds=max_folds, perturb=perturb, seed=seed, h=h,
+                              h_max=h_max, max_steps=max_steps)
+            if certified:
+                end.followed = prove_branch(end.branch, direction, [
+                    f.value for f in [end.fold, *end.chain] if f is not None],
+                    max_tubes=max_tubes)
+            out.ends.append(end)
         _pair_up(out)
     except KeyboardInterrupt as exc:
         out.interrupted = True

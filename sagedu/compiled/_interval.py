@@ -187,9 +187,16 @@ class BoxEvaluator:
         idx = -np.ones((18, n), dtype=np.int64)
         for j, c in enumerate(lay.pose_unknowns):
             idx[4 + COORDINATES.index(c), :] = j
-        for k, b in enumerate(("L0", "Fx", "Fz", "alpha")):
+        blocks = ("L0", "Fx", "Fz", "alpha")
+        for k, b in enumerate(blocks):
             if b in slices:
                 idx[k, :] = np.arange(nu)[slices[b]]
+        # single-cable unknowns after the blocks (a freed length L0_i of an FK system)
+        k_extra = len(lay.pose_unknowns) + len(lay.blocks) * n
+        for e, (b, i) in enumerate(lay.extra):
+            b = {"tau": "Fx", "beta": "Fz"}.get(b, b)
+            if b in blocks and i < n:
+                idx[blocks.index(b), i] = k_extra + e
         self._idx = idx
         self._known = idx >= 0
         self._safe = np.where(self._known, idx, 0)
