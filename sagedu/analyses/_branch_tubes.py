@@ -33,6 +33,7 @@ in 4,144 tubes (7,977 tests), 59 s; the float continuation takes about 250 steps
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -155,7 +156,7 @@ def _bounds(branch: Any) -> list[tuple[int, int]]:
     return list(zip(starts, ends, strict=True))
 
 
-def prove_branch(branch: Any, direction: int, fold_values: list[float | None] | None = None,
+def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None = None,
                  *, max_tubes: int = 20_000, max_step: float = 0.2,
                  kernels: str = "auto") -> FollowedBranch:
     """Cover a float pseudo-arclength branch by parameter tubes, segment by segment (module

@@ -193,7 +193,8 @@ def _fold_fk(args: argparse.Namespace) -> int:
                                  param=args.along, direction=args.direction, bounds=bounds,
                                  dps=args.dps, max_folds=args.max_folds,
                                  perturb=not args.no_perturb, seed=args.seed, solutions=sols,
-                                 h=args.step, cache=False, progress=status))
+                                 h=args.step, cache=False, progress=status,
+                                 certified=not getattr(args, "fast", False)))
     return _fold_fk_report(args, ends)
 
 
@@ -223,7 +224,9 @@ def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
                     f"{d['cond_J_IK']:.3g}, max Fx = {d['max_Fx']:.3g} N")
             ev = d.get("evidence")
             words = "" if ev is None else f"; {evidence_words(ev)}"
-            print(f"branch {e.index + 1}: {what}{diag}{pair}{back}{words}")
+            fw = d["followed"]
+            print(f"branch {e.index + 1}: {what}{diag}{pair}{back}{words}; followed: "
+                  f"{fw['evidence']} ({fw['tubes']} tubes, {fw['seconds']:.1f} s)")
             print(f"  {branch_stability_words(d['stability'], ends.parameter)}")
         counts = ends.counts()
         print("counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
@@ -301,6 +304,8 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     fold.add_argument("--step", type=positive_arg, default=None,
                       help=f"initial arclength step (scaled units; default {_IK_STEP} with "
                            "--pose, that of sagedu.analyses.follow_to_ends, 0.02, with --L0)")
+    flag(fold, "--fast", help="follow by the float continuation only (no proved tubes; each "
+                              "branch's 'followed' evidence is then 'numerical')")
     lo, hi = DPS_RANGE
     fold.add_argument("--dps", type=dps_arg, default=40,
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
@@ -310,5 +315,6 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                    "evidence, stability) and the branches without a fold; with --L0 also "
                    "'branches' (per starting FK solution: pose, end, value, digits, certified, "
                    "type, det_J_FK, det_J, cond_J_IK, max_Fx, pair, partner_chain, evidence, "
-                   "stability) and 'counts'; each stability has the verdicts at the start, "
+                   "stability, followed: evidence, tubes, seconds, pieces) and 'counts'; each "
+                   "stability has the verdicts at the start, "
                    "before_end (the last regular point), end (the fold) and past_end")

@@ -50,7 +50,8 @@ if TYPE_CHECKING:  # annotations only
 __all__ = ["MARIONET_POSE", "MARIONET_POSE_TEXT", "MARIONET_SECTION_BOX",
            "COGIRO_POSE", "symmetric_solution",
            "marionet_branches", "first_fold", "up_to_fold", "cogiro_lengths", "COGIRO_L0",
-           "COGIRO_L0_MIN_TENSION", "PAPER_IV_COUNTS", "cogiro_fk_singularities",
+           "COGIRO_L0_MIN_TENSION", "COGIRO_MAX_TUBES", "PAPER_IV_COUNTS",
+           "cogiro_fk_singularities",
            "PAPER_TABLE_III", "PAPER_TABLE_IV", "PAPER_IV_PAIRS", "table_III", "table_IV",
            "format_tables_III_IV", "taut_and_sagging", "figure_5_branch", "cond_J_IK_along",
            "cogiro_fk_study", "COGIRO_COMBINED_BOX", "cogiro_combined_search"]
@@ -73,6 +74,12 @@ COGIRO_L0 = ("10.48902418", "9.83911826", "10.13475752", "9.68858419", "7.932852
 #: tensions of :func:`sagedu.analyses.min_tension_ik` (8 digits), m.
 COGIRO_L0_MIN_TENSION = ("10.48139253", "9.83962541", "10.13636335", "9.68697818",
                          "7.93266064", "8.4152374", "8.63641846", "8.96092533")
+#: Proved tubes per branch of section IV.A's study (:func:`cogiro_fk_singularities`): on COGIRO
+#: a tube takes about 12 ms and covers some 1e-4 to 1e-2 of L0^1, so that a whole branch needs
+#: thousands (the first of the study: 4,144 to its first fold, 59 s); this budget keeps
+#: ``sagedu reproduce --only IV`` within minutes, the rest of each branch the float
+#: continuation's (its ``followed`` pieces say which is which).
+COGIRO_MAX_TUBES = 400
 #: The box of the search for combined singularities along COGIRO's FK fold curves
 #: (:func:`cogiro_combined_search`): ``(L0^1 min, max, L0^2 min, max)``, m, from 0.1 m (the
 #: lower end of section IV.A's ``L0^1``) to about twice the lengths of :data:`COGIRO_L0`.
@@ -333,7 +340,8 @@ def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | Non
                             max_folds: int = 4, perturb: bool = True, seed: int = 0,
                             solutions: Sequence[Solution] | SolutionSet | None = None,
                             h: float | None = None, cache: bool = True,
-                            progress: Callable[[int, int, str], None] | None = None
+                            progress: Callable[[int, int, str], None] | None = None,
+                            certified: bool = True, max_tubes: int = COGIRO_MAX_TUBES
                             ) -> BranchEnds:
     """The experiment of section IV.A on COGIRO: every FK solution's branch to its end.
 
@@ -367,6 +375,10 @@ def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | Non
         search's, made with ``--above-anchors`` or not).
     h : float, optional
         The initial arclength step (default :func:`sagedu.analyses.follow_to_ends`'s).
+    certified, max_tubes :
+        Each branch also in proved parameter tubes, at most ``max_tubes`` per branch
+        (:func:`sagedu.analyses.prove_branch`; default :data:`COGIRO_MAX_TUBES`); False: the
+        float continuation only.
     cache : bool
         Keep and reuse the results on disk (:mod:`sagedu.memo`; ``SAGEDU_MEMO=0`` turns it
         off everywhere). A ``progress`` callback does not pickle: with one, the following is
@@ -398,7 +410,7 @@ def cogiro_fk_singularities(L0: Sequence[Any] = COGIRO_L0, *, robot: Robot | Non
                      else fk_search(rob, list(L0), above_anchors=not suspended))
     follow_robot = rob if suspended else rob.replace(suspended=False)
     options: dict[str, Any] = {"dps": dps, "max_folds": max_folds, "perturb": perturb, "seed": seed,
-               "robot": follow_robot}
+               "robot": follow_robot, "certified": certified, "max_tubes": max_tubes}
     if h is not None:
         options["h"] = h
     if cache and progress is None:
@@ -732,7 +744,8 @@ def _short_study():
     if u is None or cert is None or not cert.certified:
         raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
     return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
-                          perturb=False, robot=rob.replace(suspended=False))
+                          perturb=False, robot=rob.replace(suspended=False),
+                          max_tubes=COGIRO_MAX_TUBES)
 
 
 # ------------------------------------------------------------------ beyond: combined singularities

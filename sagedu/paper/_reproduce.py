@@ -332,13 +332,21 @@ def _rows_IV_A_branches(study) -> list[Row]:
                       sorted({e.type for e in study.ends if e.type}))
     folds = [e.fold for e in study.ends if e.fold is not None]
     located = weakest(*(_fold_label(f) for f in folds)) if folds else NUMERICAL
+    fol = [e.followed for e in study.ends if e.followed is not None]
+    tubes = (f"; in proved parameter tubes (sagedu.analyses.prove_branch): "
+             f"{sum(f.tubes for f in fol)} tubes in {sum(f.seconds for f in fol):.0f} s, "
+             "branches proved end to end: "
+             f"{sum(f.evidence == PROVED for f in fol)} of {len(study.ends)}, branches proved "
+             f"up to their first fold: {sum(f.upto(1) == PROVED for f in fol)} (the rest of "
+             "each branch, and every passage through a fold, is the float continuation's)"
+             if fol else "; followed by the float continuation only")
     typed = weakest(*(_fold_label(f, typed=True) for f in folds)) if folds else NUMERICAL
     return [
         # an end below the range is where the float64 walk crossed L0^1 = 0.1
         Row("IV.A.stops_below_0.1", "branches reaching L0^1 < 0.1",
             PAPER["IV.A.stops_below_0.1"], c["stops_below_range"], False,
             f"{c['fk_solutions']} branches followed in {study.seconds:.0f} s; their ends: "
-            f"{ends}; {data}", NUMERICAL),
+            f"{ends}{tubes}; {data}", NUMERICAL),
         Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
             PAPER["IV.A.pairs"], c["pairs"], False,
             f"proved to end at the same fold (sagedu.analyses.same_fold); pairs (branch "
