@@ -120,8 +120,10 @@ def _study_args(cogiro_file, *more):
 
 
 def _without_evidence(obj):
+    # and without the wall times (the "followed" entries')
     if isinstance(obj, dict):
-        return {k: _without_evidence(v) for k, v in obj.items() if k != "evidence"}
+        return {k: _without_evidence(v) for k, v in obj.items()
+                if k not in ("evidence", "seconds")}
     if isinstance(obj, list):
         return [_without_evidence(v) for v in obj]
     return obj
@@ -145,11 +147,11 @@ def test_fold_L0_follows_the_api_branches_on_a_robot_file(cogiro_file):
     from sagedu.paper import cogiro_fk_singularities
 
     options = ("--range", "9.6", COGIRO_L0[0], "--dps", "20", "--max-folds", "1",
-               "--no-perturb")
+               "--no-perturb", "--fast")
     _, cli = _run_json(*_study_args(cogiro_file, *options))
     api = cogiro_fk_singularities(COGIRO_L0, robot=load(cogiro_file),
                                   bounds=(9.6, float(COGIRO_L0[0])), dps=20, max_folds=1,
-                                  perturb=False)
+                                  perturb=False, certified=False)
     _same_branches(cli, _json_form(api.to_dict()))
     assert cli["counts"]["fk_solutions"] == 14  # the search beyond the suspended model
     folds = [b for b in cli["branches"] if b["end"] == "fold"]

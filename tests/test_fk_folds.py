@@ -47,7 +47,7 @@ def lifted_end(cogiro_start):
     digits asked for), no partner chain, no perturbation (kept for the slow test)."""
     lifted = dataclasses.replace(cogiro_start.system.robot, suspended=False)
     ends = follow_to_ends([cogiro_start], "L0_1", -1, dps=30, max_folds=1, perturb=False,
-                          robot=lifted)
+                          robot=lifted, certified=False)
     return ends
 
 
@@ -183,7 +183,8 @@ def test_same_fold_sees_a_pose_whose_angles_are_two_pi_apart(lifted_end):
 def test_suspended_branch_ends_at_the_anchor_height(cogiro_start):
     """With the suspended model the same branch stops where an attachment reaches its
     anchor's height (checked on the geometry of the last point), before any fold."""
-    ends = follow_to_ends([cogiro_start], "L0_1", -1, perturb=False, max_folds=1)
+    ends = follow_to_ends([cogiro_start], "L0_1", -1, perturb=False, max_folds=1,
+                          certified=False)
     e = ends.ends[0]
     assert e.end == "model_edge" and e.fold is None and not e.certified
     d, _ = cable_geometry(ends.robot, e.end_state["pose"])
@@ -201,7 +202,7 @@ def test_interrupt_returns_the_branches_done(cogiro_start):
 
     with pytest.raises(Interrupted) as info:
         follow_to_ends([cogiro_start, cogiro_start], "L0_1", -1, perturb=False,
-                       progress=progress)
+                       progress=progress, certified=False)
     part = info.value.partial
     assert part.interrupted and len(part.ends) == 1 and calls == [0, 1]
 
@@ -258,7 +259,7 @@ def test_partner_through_the_fold_returns_to_a_solution_of_the_search(marionet_s
                 break
     assert pick is not None, "no MARIONET-CRANE FK branch came back through one fold"
     ends = follow_to_ends(sols, "L0_1", +1, dps=30, max_folds=1, perturb=False,
-                          only=[pick, back])
+                          only=[pick, back], certified=False)
     e, e2 = ends.ends
     assert e.end == "fold" and e.certified and e2.end == "fold" and e2.certified
     assert e.returns_to == back and not e.returned_new
@@ -333,7 +334,8 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
     monkeypatch.setattr(sagedu.analyses._fk_search, "fk_search", one)
     status, out, err = _run(capsys, "fold", "cogiro", "--L0", *COGIRO_L0, "--along", "L0_1",
                             "--direction", "-1", "--max-folds", "1", "--no-perturb",
-                            "--past-anchors", "--dps", "20", "--json", "--quiet")
+                            "--past-anchors", "--dps", "20", "--json", "--quiet",
+                            "--max-tubes", "40")
     assert status == 0, err
     d = json.loads(out)
     assert {"robot", "folds", "branches", "counts"} <= set(d)
@@ -351,3 +353,20 @@ def test_cli_fold_fk_json_schema(capsys, monkeypatch, cogiro_start):
     assert b["partner_chain"]["evidence"] == "numerical"
     assert d["folds"][0]["evidence"] == "proved" and b["fold"]["evidence"] == "proved"
     assert d["folds"][0]["type_evidence"] in ("proved", "proved_at_point", "numerical")
+    # issue 21: how the branch was followed. By default proved parameter tubes from the start
+    # (--max-tubes of them: far from the fold at L0_1 = 3.69, so the rest of the branch is
+    # the float continuation's, and the whole "numerical")
+    fw = b["followed"]
+    assert {"evidence", "tubes", "seconds", "pieces"} <= set(fw)
+    assert fw["tubes"] == 40 and fw["evidence"] == "numerical"
+    assert fw["pieces"][0]["kind"] == "tubes" and fw["pieces"][0]["evidence"] == "proved"
+    assert fw["pieces"][0]["from"] == pytest.approx(float(COGIRO_L0[0]), abs=1e-12)
+    assert {p["evidence"] for p in fw["pieces"][1:]} == {"numerical"}
+    # --fast: the float continuation only, the same end
+    status, out, err = _run(capsys, "fold", "cogiro", "--L0", *COGIRO_L0, "--along", "L0_1",
+                            "--direction", "-1", "--max-folds", "1", "--no-perturb",
+                            "--past-anchors", "--dps", "20", "--json", "--quiet", "--fast")
+    assert status == 0, err
+    (f,) = json.loads(out)["branches"]
+    assert f["followed"]["evidence"] == "numerical" and f["followed"]["tubes"] == 0
+    assert f["value"] == b["value"] and f["followed"]["pieces"] == []

@@ -47,6 +47,7 @@ from sagedu.cli._common import (
     search_status,
 )
 from sagedu.cli._fk import ABOVE_ANCHORS_HELP
+from sagedu.paper._paper import COGIRO_MAX_TUBES
 
 __all__ = ["add", "fold_range"]
 
@@ -194,7 +195,8 @@ def _fold_fk(args: argparse.Namespace) -> int:
                                  dps=args.dps, max_folds=args.max_folds,
                                  perturb=not args.no_perturb, seed=args.seed, solutions=sols,
                                  h=args.step, cache=False, progress=status,
-                                 certified=not getattr(args, "fast", False)))
+                                 certified=not getattr(args, "fast", False),
+                                 max_tubes=args.max_tubes))
     return _fold_fk_report(args, ends)
 
 
@@ -306,6 +308,10 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                            "--pose, that of sagedu.analyses.follow_to_ends, 0.02, with --L0)")
     flag(fold, "--fast", help="follow by the float continuation only (no proved tubes; each "
                               "branch's 'followed' evidence is then 'numerical')")
+    fold.add_argument("--max-tubes", type=count_arg, default=COGIRO_MAX_TUBES, metavar="N",
+                      help="--L0: proved parameter tubes per branch, from its start (default "
+                           f"{COGIRO_MAX_TUBES}; the rest of the branch is the float "
+                           "continuation's, as its 'followed' pieces say)")
     lo, hi = DPS_RANGE
     fold.add_argument("--dps", type=dps_arg, default=40,
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "

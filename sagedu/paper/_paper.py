@@ -701,7 +701,8 @@ def cogiro_fk_study(short: bool = False, cache: bool = True) -> BranchEnds:
     ``short=True``: only the FK solution at the IK pose (1, 0, 2) (the FK branch the
     experiment starts from, found in a second from that pose by :func:`sagedu.analyses.
     reduced_fk` and certified), followed through two folds at 30 digits, without the
-    perturbation test: some ten seconds instead of minutes.
+    perturbation test, its first ``COGIRO_MAX_TUBES // 4`` steps in proved tubes: some ten
+    seconds instead of minutes.
 
     Parameters
     ----------
@@ -745,7 +746,7 @@ def _short_study():
         raise NoSolutionError("the FK solution of COGIRO at its IK pose was not certified")
     return follow_to_ends([Solution(u, fk, cert)], "L0_1", -1, dps=30, max_folds=2,
                           perturb=False, robot=rob.replace(suspended=False),
-                          max_tubes=COGIRO_MAX_TUBES)
+                          max_tubes=COGIRO_MAX_TUBES // 4)
 
 
 # ------------------------------------------------------------------ beyond: combined singularities

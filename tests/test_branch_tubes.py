@@ -1,0 +1,136 @@
+"""Section IV.A's branches in proved tubes (issue 21 item 4): :func:`sagedu.analyses.prove_branch`
+and the ``followed`` evidence of :func:`sagedu.analyses.follow_to_ends`.
+
+The branch is COGIRO's FK solution at its IK pose (1, 0, 2) (the short study's,
+:func:`sagedu.paper.cogiro_fk_study`), computed here without the results cache, followed as
+``L0^1`` decreases; a few hundred tubes keep each test within seconds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mpmath
+import numpy as np
+import pytest
+
+from sagedu.analyses import FollowedBranch, TubePiece, follow_to_ends, prove_branch
+from sagedu.analyses._fk_starts import reduced_fk
+from sagedu.analyses._solutions import Solution
+from sagedu.model import robots
+from sagedu.paper._paper import COGIRO_L0
+from sagedu.solvers._certify import certify
+from sagedu.solvers._newton import newton
+from sagedu.systems._constructors import fk_system
+
+
+@pytest.fixture(scope="module")
+def start():
+    """The certified FK solution of COGIRO at its IK lengths near the pose (1, 0, 2)."""
+    fk = fk_system(robots.cogiro(), list(COGIRO_L0))
+    u = reduced_fk(fk, np.array([1.0, 0.0, 2.0, 0.0, 0.0, 0.0]))
+    cert = certify(fk, u)
+    assert cert.certified
+    return Solution(u, fk, cert)
+
+
+@pytest.fixture(scope="module")
+def short_range(start):
+    """The branch from L0^1 = 10.48902418 down to 10.485 (the range's end): no fold, so that
+    a few hundred tubes cover all of it."""
+    lifted = dataclasses.replace(start.system.robot, suspended=False)
+    return follow_to_ends([start], "L0_1", -1, (10.485, 31.0), dps=20, perturb=False,
+                          robot=lifted, max_tubes=2000)
+
+
+def test_a_branch_without_fold_is_proved_end_to_end(short_range):
+    """Every piece is parameter tubes from the start to the float branch's last value (below
+    the range), so ``followed`` is "proved"; the JSON says so with the tube count."""
+    (e,) = short_range.ends
+    f = e.followed
+    assert e.end == "range" and f is not None
+    assert [p.kind for p in f.pieces] == ["tubes"] and f.evidence == "proved"
+    (p,) = f.pieces
+    assert p.p_from == pytest.approx(10.48902418, abs=1e-12)
+    # the tubes reach the float branch's last parameter value (stop_at), to the digit
+    assert p.p_to == pytest.approx(float(e.branch.parameters[-1]), abs=1e-12) and p.p_to < 10.485
+    d = e.to_dict()["followed"]
+    assert d["evidence"] == "proved" and d["tubes"] == f.tubes == p.tubes > 10
+    assert d["seconds"] > 0 and d["pieces"][0]["evidence"] == "proved"
+    # a branch without a chain: its partner chain entry is as the branch
+    assert e.to_dict()["partner_chain"]["evidence"] == "proved"
+
+
+def test_tubes_contain_40_digit_points_of_the_branch(short_range):
+    """At parameter values inside the first, a middle and the last tube, the FK solution
+    polished to 40 digits from the tube's centre lies in the tube's box (the theorem the tube
+    states), and the box is tight (a scaled radius below 1e-3)."""
+    (e,) = short_range.ends
+    tb = e.followed.pieces[0].tube_branch
+    tubes = tb.tubes
+    robot = e.branch.system.robot
+    L0 = [mpmath.mpf(v) for v in COGIRO_L0]
+    for tube in (tubes[0], tubes[len(tubes) // 2], tubes[-1]):
+        for frac in (0.1, 0.5, 0.9):
+            p = tube.p_lo + frac * (tube.p_hi - tube.p_lo)
+            with mpmath.workdps(40):
+                L0p = list(L0)
+                L0p[0] = mpmath.mpf(p)
+                sysp = fk_system(robot, L0p)
+                c = tube.center_at(p)
+                r = newton(sysp, c, dps=40)
+                assert r.converged
+                box = tube.radii * tube.scale
+                dev = np.array([float(abs(mpmath.mpf(x) - mpmath.mpf(float(ci))))
+                                for x, ci in zip(r.u, c, strict=True)])
+            assert np.all(dev <= box), (p, float(np.max(dev / box)))
+            assert float(np.max(tube.radii)) < 1e-3
+
+
+def test_the_budget_leaves_the_rest_numerical(start):
+    """With a budget of 30 tubes the branch to its first fold is proved only over its first
+    tubes: the rest, and the passage through the fold, are the float continuation's, and the
+    branch's ``followed`` (and the first fold's ``upto``) say "numerical"."""
+    lifted = dataclasses.replace(start.system.robot, suspended=False)
+    ends = follow_to_ends([start], "L0_1", -1, dps=20, max_folds=1, perturb=False,
+                          robot=lifted, max_tubes=30)
+    (e,) = ends.ends
+    f = e.followed
+    assert e.end == "fold" and f.tubes == 30
+    kinds = [p.kind for p in f.pieces]
+    assert kinds[:3] == ["tubes", "float", "fold"]
+    assert [p.evidence for p in f.pieces[:3]] == ["proved", "numerical", "numerical"]
+    assert f.evidence == "numerical" and f.upto(1) == "numerical"
+    # the float piece ends at the certified fold's value; the fold piece goes on from there
+    assert f.pieces[1].p_to == pytest.approx(float(e.fold.value), abs=1e-12)
+    assert f.pieces[2].p_from == f.pieces[1].p_to
+    assert e.to_dict()["followed"]["evidence"] == "numerical"
+
+
+def test_certified_false_is_the_float_continuation_only(start):
+    lifted = dataclasses.replace(start.system.robot, suspended=False)
+    ends = follow_to_ends([start], "L0_1", -1, (10.485, 31.0), perturb=False, robot=lifted,
+                          certified=False)
+    (e,) = ends.ends
+    d = e.to_dict()["followed"]
+    assert e.followed is None and d["evidence"] == "numerical" and d["tubes"] == 0
+    assert d["seconds"] == pytest.approx(e.branch.seconds)
+
+
+def test_upto_and_evidence_of_pieces():
+    """``upto(k)``: the pieces before fold k, the passage through it excluded."""
+    f = FollowedBranch([TubePiece("tubes", 10.0, 9.0, 0, tubes=5),
+                        TubePiece("fold", 9.0, 9.1, 0),
+                        TubePiece("tubes", 9.1, 10.0, 1, tubes=7)], segments=2)
+    assert f.tubes == 12 and f.evidence == "numerical"
+    assert f.upto(1) == "proved" and f.upto(2) == "numerical"
+    assert FollowedBranch([TubePiece("tubes", 10.0, 9.0, 0, tubes=5)]).evidence == "proved"
+    # a "tubes" piece without a tube proves nothing
+    assert TubePiece("tubes", 1.0, 1.0, 0).evidence == "numerical"
+
+
+def test_prove_branch_of_an_empty_branch():
+    from sagedu.continuation import Branch
+
+    out = prove_branch(Branch(None, "L0_1"), -1)
+    assert out.pieces == [] and out.evidence == "numerical" and out.to_dict()["tubes"] == 0
