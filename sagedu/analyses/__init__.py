@@ -27,6 +27,7 @@ from sagedu.analyses._branch_stability import (
 from sagedu.analyses._branch_tubes import (
     FollowedBranch,
     TubePiece,
+    ball_in_arc,
     followed_summary,
     prove_branch,
 )
@@ -321,4 +322,5 @@ __all__ = [
     "FollowedBranch",
     "prove_branch",
     "followed_summary",
+    "ball_in_arc",
 ]

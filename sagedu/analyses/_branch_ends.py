@@ -979,8 +979,7 @@ def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int
                               h_max=h_max, max_steps=max_steps)
             if certified:
                 end.followed = prove_branch(end.branch, direction, [
-                    f.value for f in [end.fold, *end.chain] if f is not None],
-                    max_tubes=max_tubes)
+                    f for f in [end.fold, *end.chain] if f is not None], max_tubes=max_tubes)
             out.ends.append(end)
         _pair_up(out)
     except KeyboardInterrupt as exc:

@@ -37,11 +37,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
+from sagedu.continuation._arc_tubes import follow_arclength_tubes
 from sagedu.continuation._tubes import TubeBranch, follow_tubes
 from sagedu.errors import SageduError
 from sagedu.evidence import NUMERICAL, PROVED, Evidence, weakest
 
-__all__ = ["TubePiece", "FollowedBranch", "prove_branch", "followed_summary"]
+__all__ = ["TubePiece", "FollowedBranch", "prove_branch", "followed_summary", "ball_in_arc"]
 
 
 @dataclass
@@ -66,8 +69,16 @@ class TubePiece:
     stopped : str
         Why the tubes stopped (:attr:`sagedu.continuation.TubeBranch.stopped`) or what the
         float piece is.
-    tube_branch : TubeBranch or None
-        The tubes themselves (``kind == "tubes"``).
+    tube_branch : TubeBranch or ArcTubeBranch or None
+        The tubes themselves (``kind == "tubes"`` or ``"arc tubes"``).
+    linked_in, linked_out : bool
+        (``"arc tubes"``) The chain is linked to the previous segment (the certified root
+        where it starts lies in that segment's parameter tube there) and to the next (the
+        certified root where the next segment's tubes start lies in one of its tubes,
+        :func:`ball_in_arc`).
+    fold_on_branch : bool
+        (``"arc tubes"``) The certified fold's enclosure lies in one of its tubes: the fold is
+        the point of this branch there (uniqueness in the tube).
     """
 
     kind: str
@@ -78,19 +89,37 @@ class TubePiece:
     tests: int = 0
     seconds: float = 0.0
     stopped: str = ""
-    tube_branch: TubeBranch | None = None
+    tube_branch: Any = None
+    linked_in: bool = False
+    linked_out: bool = False
+    fold_on_branch: bool = False
+
+    @property
+    def linked(self) -> bool:
+        """Linked at both ends."""
+        return self.linked_in and self.linked_out
 
     @property
     def evidence(self) -> Evidence:
-        """``"proved"`` for parameter tubes, else ``"numerical"``."""
-        return PROVED if self.kind == "tubes" and self.tubes > 0 else NUMERICAL
+        """``"proved"`` for parameter tubes, and for arclength tubes through a fold whose turn
+        is proved and which are linked at both ends; else ``"numerical"``."""
+        if self.kind == "tubes":
+            return PROVED if self.tubes > 0 else NUMERICAL
+        if self.kind == "arc tubes" and self.linked and self.tube_branch is not None:
+            turns = self.tube_branch.turns
+            return PROVED if turns and turns[0].evidence == PROVED else NUMERICAL
+        return NUMERICAL
 
     def to_dict(self) -> dict:
         """JSON-ready: ``kind``, ``from``, ``to``, ``segment``, ``tubes``, ``tests``,
         ``seconds``, ``stopped``, ``evidence``."""
-        return {"kind": self.kind, "from": self.p_from, "to": self.p_to,
-                "segment": self.segment, "tubes": self.tubes, "tests": self.tests,
-                "seconds": self.seconds, "stopped": self.stopped, "evidence": self.evidence}
+        d = {"kind": self.kind, "from": self.p_from, "to": self.p_to,
+             "segment": self.segment, "tubes": self.tubes, "tests": self.tests,
+             "seconds": self.seconds, "stopped": self.stopped, "evidence": self.evidence}
+        if self.kind == "arc tubes":
+            d.update(linked_in=self.linked_in, linked_out=self.linked_out,
+                     fold_on_branch=self.fold_on_branch)
+        return d
 
 
 @dataclass
@@ -122,12 +151,17 @@ class FollowedBranch:
         return weakest(*(p.evidence for p in self.pieces)) if self.pieces else NUMERICAL
 
     def upto(self, fold: int) -> Evidence:
-        """What backs the branch from its start up to its fold number ``fold`` (1: the
-        first): ``"proved"`` when every piece before it is (the piece through that fold is
-        not included: the fold itself is certified on its own, Moore-Spence)."""
+        """What backs that the branch from its start reaches its fold number ``fold`` (1:
+        the first): ``"proved"`` when every piece before that fold is, and the fold's
+        certified enclosure lies in the arclength tubes through it (``fold_on_branch``)."""
         before = [p for p in self.pieces if p.segment < fold - 1 or
-                  (p.segment == fold - 1 and p.kind != "fold")]
-        return weakest(*(p.evidence for p in before)) if before else NUMERICAL
+                  (p.segment == fold - 1 and p.kind in ("tubes", "float"))]
+        at = [p for p in self.pieces if p.segment == fold - 1 and p.kind in ("fold",
+                                                                             "arc tubes")]
+        if not before or not at:
+            return NUMERICAL
+        reach = PROVED if at[0].fold_on_branch and at[0].linked_in else NUMERICAL
+        return weakest(reach, *(p.evidence for p in before))
 
     def to_dict(self) -> dict:
         """The ``"followed"`` entry of ``sagedu fold --json``: ``evidence``, ``tubes``,
@@ -147,6 +181,116 @@ def followed_summary(branch: Any, followed: FollowedBranch | None) -> dict:
             "segments": len(branch.folds) + 1, "pieces": []}
 
 
+def ball_in_arc(arc: Any, mid: np.ndarray, rad: np.ndarray, margin: float = 0.99) -> int | None:
+    """A tube of an arclength chain whose box holds the whole ball ``mid +- rad`` (augmented
+    unknowns, the parameter at ``arc.kp``), or None.
+
+    For a ball, ``sigma = a . (y - origin)`` ranges over ``a . (mid - origin) +- delta``,
+    ``delta = |a| . rad``; it must lie in the tube's range, and every coordinate of the ball
+    in the box at every such ``sigma``: ``|mid - center_at(sigma_m)| + rad + |tangent| delta +
+    (|d| delta + delta^2 / 2) |curvature| <= margin * radii * scale`` (``d`` the offset of
+    ``sigma_m`` from the tube's middle). The margin (1 %) is far above the float64 rounding of
+    these sums. A point of the curve in the ball (a certified root) is then the tube's point
+    at its ``sigma`` (uniqueness in the tube): on the chain's branch.
+    """
+    mid = np.asarray(mid, dtype=float)
+    rad = np.asarray(rad, dtype=float)
+    for k, t in enumerate(arc.tubes):
+        lo, hi = t.parameter_range
+        if not lo <= mid[arc.kp] <= hi:
+            continue
+        a = np.asarray(t.direction, dtype=float)
+        sig = float(a @ (mid - t.origin))
+        delta = float(np.abs(a) @ rad) * (1 + 1e-12)
+        if not (t.sigma_lo < sig - delta and sig + delta < t.sigma_hi):
+            continue
+        d = sig - 0.5 * (t.sigma_lo + t.sigma_hi)
+        dev = (np.abs(mid - t.center_at(sig)) + rad + np.abs(t.tangent) * delta
+               + (abs(d) * delta + 0.5 * delta * delta) * np.abs(t.curvature))
+        if np.all(dev <= margin * t.radii * t.scale):
+            return k
+    return None
+
+
+def _ball_in_tube(tb: TubeBranch, p: float, dp: float, mid: np.ndarray, rad: np.ndarray,
+                  margin: float = 0.99) -> bool:
+    """Whether a parameter tube of ``tb`` holds the ball ``mid +- rad`` (the unknowns)
+    at every parameter value in ``p +- dp``: in its box at ``p``, the centre's move over
+    ``dp`` (tangent and curvature) added."""
+    for t in tb.tubes:
+        if t.p_lo <= p - dp and p + dp <= t.p_hi:
+            box = (t.radii if t.radii is not None else t.radius) * t.scale
+            off = abs(p - 0.5 * (t.p_lo + t.p_hi))
+            move = np.abs(t.tangent) * dp
+            if t.curvature is not None:
+                move = move + (off * dp + 0.5 * dp * dp) * np.abs(t.curvature)
+            if np.all(np.abs(mid - t.center_at(p)) + rad + move <= margin * box):
+                return True
+    return False
+
+
+def _root_ball(system: Any, u: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The Kantorovich ball of the root near ``u`` (midpoint, radius per unknown), or None."""
+    from sagedu.solvers._certify import certify
+
+    try:
+        c = certify(system, np.asarray(u, dtype=float))
+    except SageduError:
+        return None
+    if not c.certified:
+        return None
+    mid = np.array([float(x) for x in c.center])
+    return mid, np.nextafter(float(c.existence_radius) * np.asarray(c.scale, dtype=float),
+                             np.inf)
+
+
+def _through_fold(branch: Any, k: int, d: int, prev: TubeBranch | None, fold: Any,
+                  budget: int, seg: int, kernels: str) -> TubePiece:
+    """Arclength tubes through the fold between points ``k - 1`` and ``k`` of the float
+    branch (:func:`sagedu.continuation.follow_arclength_tubes`), from the certified root at
+    point ``k - 1`` until the parameter is proved past point ``k``'s; linked to ``prev`` (the
+    segment's parameter tubes) and to the root at point ``k``; the certified ``fold`` (None if
+    not located) looked for in its tubes."""
+    t1 = time.perf_counter()
+    p0 = float(branch.parameters[k - 1])
+    p1 = float(branch.parameters[k])
+    name = branch.parameter
+    try:
+        arc = follow_arclength_tubes(branch.system_at(k - 1), branch.points[k - 1].u, name, d,
+                                     max_step=0.2, returns_to=p1, max_tubes=budget,
+                                     kernels=kernels)
+    except SageduError as exc:
+        return TubePiece("fold", p0, p1, seg, seconds=time.perf_counter() - t1,
+                         stopped=f"through the fold: the float continuation (no arclength "
+                         f"tube: {exc})")
+    piece = TubePiece("arc tubes", p0, p1, seg, len(arc.tubes), arc.tries,
+                      time.perf_counter() - t1, arc.stopped, arc)
+    if not arc.tubes:
+        piece.kind = "fold"
+        return piece
+    kp = arc.kp
+    # in: the chain's start (its linked-in ball) inside the parameter tube at p0
+    m0, r0 = arc.tubes[0].start
+    cols = [j for j in range(len(m0)) if j != kp]
+    dp = abs(float(m0[kp]) - p0) + float(r0[kp])
+    piece.linked_in = prev is not None and _ball_in_tube(prev, p0, dp * (1 + 1e-12),
+                                                         m0[cols], r0[cols])
+    # out: the root at point k (where the next segment's tubes start) inside the chain
+    ball = _root_ball(branch.system_at(k), branch.points[k].u)
+    if ball is not None and arc.end == "returned":
+        mid = np.insert(ball[0], kp, p1)
+        rad = np.insert(ball[1], kp, 0.0)
+        piece.linked_out = ball_in_arc(arc, mid, rad) is not None
+    if fold is not None and fold.certified and fold.certificate is not None:
+        c = fold.certificate
+        n = len(fold.y)
+        mid = np.array([float(x) for x in c.center[:n]])
+        rad = np.nextafter(float(c.existence_radius) * np.asarray(c.scale[:n], dtype=float),
+                           np.inf)
+        piece.fold_on_branch = ball_in_arc(arc, mid, rad) is not None
+    return piece
+
+
 def _bounds(branch: Any) -> list[tuple[int, int]]:
     """The monotone segments as (first point, last point) of the float branch: cut at each
     fold event (between points ``index - 1`` and ``index``)."""
@@ -156,7 +300,7 @@ def _bounds(branch: Any) -> list[tuple[int, int]]:
     return list(zip(starts, ends, strict=True))
 
 
-def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None = None,
+def prove_branch(branch: Any, direction: int, located: Sequence[Any] | None = None,
                  *, max_tubes: int = 20_000, max_step: float = 0.2,
                  kernels: str = "auto") -> FollowedBranch:
     """Cover a float pseudo-arclength branch by parameter tubes, segment by segment (module
@@ -168,10 +312,12 @@ def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None 
         From :func:`sagedu.continuation.follow_arclength` (``branch.folds`` cut it).
     direction : +1 or -1
         The parameter's direction at the start (it flips at every fold).
-    fold_values : list of float, optional
-        The located folds' parameter values (:attr:`sagedu.analyses.Fold.value`): each fold
-        event of the branch takes the nearest (within 1e-3), and the tubes of the segment
-        before it go that far; a fold without one: to the float point before the turn.
+    located : list of Fold, optional
+        The located folds (:func:`sagedu.analyses.locate_fold`): each fold event of the
+        branch takes the nearest (within 1e-3 in the parameter); the tubes of the segment
+        before it go to its value, and the arclength tubes through it look for its certified
+        enclosure (``fold_on_branch``); a fold without one: to the float point before the
+        turn.
     max_tubes : int
         Tubes for the whole branch; past them the rest is the float continuation's.
     max_step : float
@@ -195,12 +341,15 @@ def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None 
         return out
     folds = list(branch.folds)
     # each fold event's located value: the nearest one given (a fold not located has none)
-    given = [float(v) for v in (fold_values or [])]
-    values: list[float | None] = []
+    given = list(located or [])
+    folds_located: list[Any] = []
     for ev in folds:
-        near = [v for v in given if abs(v - float(ev.parameter)) <= 1e-3 * max(
-            1.0, abs(v))]
-        values.append(min(near, key=lambda v: abs(v - float(ev.parameter))) if near else None)
+        p_ev = float(ev.parameter)
+        near = [f for f in given if abs(float(f.value) - p_ev) <= 1e-3 * max(
+            1.0, abs(p_ev))]
+        folds_located.append(min(near, key=lambda f: abs(float(f.value) - p_ev))
+                             if near else None)
+    values = [None if f is None else float(f.value) for f in folds_located]
     params = [float(v) for v in branch.parameters]
     budget = int(max_tubes)
     for seg, (a, b) in enumerate(_bounds(branch)):
@@ -211,6 +360,7 @@ def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None 
         p_a = params[a]
         reached = p_a
         n0 = len(out.pieces)
+        last = None
         if budget > 0 and (target - p_a) * d > 0:
             t1 = time.perf_counter()
             try:
@@ -223,6 +373,7 @@ def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None 
                 why = f"no tube: {exc}"
             if tb is not None and tb.tubes:
                 reached = float(tb.reached)
+                last = tb
                 budget -= len(tb.tubes)
                 out.pieces.append(TubePiece("tubes", p_a, reached, seg, len(tb.tubes),
                                             tb.tries, time.perf_counter() - t1, tb.stopped,
@@ -239,7 +390,12 @@ def prove_branch(branch: Any, direction: int, fold_values: Sequence[Any] | None 
         if gap > tol and all(p.kind == "tubes" for p in out.pieces[n0:]):
             out.pieces.append(TubePiece("float", reached, target, seg, stopped=(
                 "the tubes' budget ran out" if budget <= 0 else "not reached by the tubes")))
-        if at_fold:
+        if at_fold and gap <= tol and budget > 0 and last is not None and b + 1 < len(params):
+            piece = _through_fold(branch, b + 1, d, last, folds_located[seg], budget, seg,
+                                  kernels)
+            budget -= piece.tubes
+            out.pieces.append(piece)
+        elif at_fold:
             nxt = params[b + 1] if b + 1 < len(params) else target
             out.pieces.append(TubePiece("fold", reached if gap <= tol else target, nxt, seg,
                                         stopped=f"through the fold at {branch.parameter} = "
