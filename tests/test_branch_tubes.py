@@ -118,12 +118,17 @@ def test_certified_false_is_the_float_continuation_only(start):
 
 
 def test_upto_and_evidence_of_pieces():
-    """``upto(k)``: the pieces before fold k, the passage through it excluded."""
+    """``upto(k)``: the pieces before fold k, and fold k placed on the branch by linked
+    arclength tubes; a float passage through the fold proves neither."""
     f = FollowedBranch([TubePiece("tubes", 10.0, 9.0, 0, tubes=5),
                         TubePiece("fold", 9.0, 9.1, 0),
                         TubePiece("tubes", 9.1, 10.0, 1, tubes=7)], segments=2)
     assert f.tubes == 12 and f.evidence == "numerical"
-    assert f.upto(1) == "proved" and f.upto(2) == "numerical"
+    assert f.upto(1) == "numerical" and f.upto(2) == "numerical"
+    arc = TubePiece("arc tubes", 9.0, 9.1, 0, tubes=3, linked_in=True, fold_on_branch=True)
+    g = FollowedBranch([f.pieces[0], arc, f.pieces[2]], segments=2)
+    # reaching the fold needs the link in only; the passage (a theorem) needs both links
+    assert g.upto(1) == "proved" and arc.evidence == "numerical" and g.evidence == "numerical"
     assert FollowedBranch([TubePiece("tubes", 10.0, 9.0, 0, tubes=5)]).evidence == "proved"
     # a "tubes" piece without a tube proves nothing
     assert TubePiece("tubes", 1.0, 1.0, 0).evidence == "numerical"
@@ -134,3 +139,26 @@ def test_prove_branch_of_an_empty_branch():
 
     out = prove_branch(Branch(None, "L0_1"), -1)
     assert out.pieces == [] and out.evidence == "numerical" and out.to_dict()["tubes"] == 0
+
+
+def test_ball_in_arc_places_a_certified_root_on_the_arclength_chain():
+    """MARIONET-CRANE's IK branch through its fold in arclength tubes: a small ball around a
+    tube's centre lies in that tube (the geometry of the link: a certified root in such a
+    ball is the chain's point there); the same ball moved by three box widths does not."""
+    from sagedu.analyses import ball_in_arc
+    from sagedu.continuation import follow_arclength_tubes
+    from sagedu.paper import marionet_ik
+
+    robot, ik, u = marionet_ik()
+    arc = follow_arclength_tubes(ik, u, "x", returns_to=1.196)
+    assert arc.evidence == "proved" and arc.turns
+    kp = arc.kp
+    k = len(arc.tubes) // 2
+    t = arc.tubes[k]
+    mid = t.center_at(0.5 * (t.sigma_lo + t.sigma_hi))
+    rad = 1e-3 * t.radii * t.scale
+    found = ball_in_arc(arc, mid, rad)
+    assert found is not None and abs(found - k) <= 1
+    off = mid + 3 * arc.tubes[found].radii * arc.tubes[found].scale
+    off[kp] = mid[kp]
+    assert ball_in_arc(arc, off, rad) is None

@@ -13,10 +13,21 @@ segment ends at a fold, until the steps shrink next to it (within about 1e-12 of
 a segment's tubes exactly one root lies in each tube's box and consecutive tubes hold the same
 root: the segment is one branch, which the float continuation cannot have left for another.
 
-**Through a fold** the parameter is not a coordinate of the branch: the piece from the last
-parameter tube before the fold to the first point of the next segment is the float
-continuation's (``"numerical"``) until pseudo-arclength tubes cover it. A piece the tubes did
-not reach within their budget (``max_tubes``) is the float continuation's too.
+**Through a fold** the parameter is not a coordinate of the branch. Where the parameter tubes
+came within 1e-6 of the fold, **arclength tubes** (:func:`sagedu.continuation.
+follow_arclength_tubes`: the parameter an unknown, the pseudo-arclength row closing the system)
+go from the certified root at the float point before the turn through it, until the parameter
+is past the next segment's first point (piece ``"arc tubes"``). The piece is proved when it is
+*linked* at both ends: that starting root's Kantorovich ball lies in the previous segment's
+parameter tube at its parameter value (so it is that tube's root), and the root where the next
+segment's tubes start lies in one of its tubes (:func:`ball_in_arc`): the chain from the start
+through the fold to the next segment is then one connected branch, the partner branch a
+theorem. The certified fold (Moore-Spence) is placed on it when its enclosure lies in one of
+the arclength tubes (``fold_on_branch``): the branch is proved to reach that fold
+(:meth:`FollowedBranch.upto`), the claim behind a *pair* (:func:`sagedu.analyses.same_fold`).
+Otherwise (the parameter tubes stopped farther, or the arclength tubes failed), and for a part
+the tubes did not reach within their budget (``max_tubes``), the piece is the float
+continuation's (``"numerical"``).
 
 :class:`FollowedBranch` records the pieces (:class:`TubePiece`), how many tubes, how long; its
 :attr:`~FollowedBranch.evidence` is ``"proved"`` only where every piece of the branch is
@@ -101,13 +112,15 @@ class TubePiece:
 
     @property
     def evidence(self) -> Evidence:
-        """``"proved"`` for parameter tubes, and for arclength tubes through a fold whose turn
-        is proved and which are linked at both ends; else ``"numerical"``."""
+        """``"proved"`` for parameter tubes, and for arclength tubes through a fold that are
+        linked at both ends (one connected curve from the previous segment's tubes to the
+        next's: the branch after the turn is the same); else ``"numerical"``. Where the
+        parameter turns inside them is the certified fold's claim (``fold_on_branch``), not
+        this one's."""
         if self.kind == "tubes":
             return PROVED if self.tubes > 0 else NUMERICAL
         if self.kind == "arc tubes" and self.linked and self.tube_branch is not None:
-            turns = self.tube_branch.turns
-            return PROVED if turns and turns[0].evidence == PROVED else NUMERICAL
+            return PROVED if self.tube_branch.evidence == PROVED else NUMERICAL
         return NUMERICAL
 
     def to_dict(self) -> dict:
@@ -249,8 +262,9 @@ def _through_fold(branch: Any, k: int, d: int, prev: TubeBranch | None, fold: An
     """Arclength tubes through the fold between points ``k - 1`` and ``k`` of the float
     branch (:func:`sagedu.continuation.follow_arclength_tubes`), from the certified root at
     point ``k - 1`` until the parameter is proved past point ``k``'s; linked to ``prev`` (the
-    segment's parameter tubes) and to the root at point ``k``; the certified ``fold`` (None if
-    not located) looked for in its tubes."""
+    segment's parameter tubes) and to the root at point ``k`` (wherever the chain stops, the
+    link holds if that root lies in one of its tubes); the certified ``fold`` (None if not
+    located) looked for in its tubes."""
     t1 = time.perf_counter()
     p0 = float(branch.parameters[k - 1])
     p1 = float(branch.parameters[k])
@@ -276,8 +290,11 @@ def _through_fold(branch: Any, k: int, d: int, prev: TubeBranch | None, fold: An
     piece.linked_in = prev is not None and _ball_in_tube(prev, p0, dp * (1 + 1e-12),
                                                          m0[cols], r0[cols])
     # out: the root at point k (where the next segment's tubes start) inside the chain
-    ball = _root_ball(branch.system_at(k), branch.points[k].u)
-    if ball is not None and arc.end == "returned":
+    sys_k = branch.system_at(k)
+    ball = _root_ball(sys_k, branch.points[k].u)
+    names = list(sys_k.free(name).names)
+    if ball is not None and [n for j, n in enumerate(names) if j != kp] == list(sys_k.names):
+        # the augmented unknowns are the system's and the parameter (an FK system in L0_i)
         mid = np.insert(ball[0], kp, p1)
         rad = np.insert(ball[1], kp, 0.0)
         piece.linked_out = ball_in_arc(arc, mid, rad) is not None
