@@ -162,3 +162,24 @@ def test_ball_in_arc_places_a_certified_root_on_the_arclength_chain():
     off = mid + 3 * arc.tubes[found].radii * arc.tubes[found].scale
     off[kp] = mid[kp]
     assert ball_in_arc(arc, off, rad) is None
+
+
+@pytest.mark.parametrize("param", ["L0_1", "L0_5"])
+def test_box_evaluator_encloses_an_fk_system_with_a_freed_length(start, param):
+    """The interval kernels on COGIRO's FK system with one length an unknown (the augmented
+    system of section IV's branches): at a point, the enclosures of the residual and of the
+    Jacobian (its column F_p included) hold the float64 values, a few ulps wide. (Before
+    issue 21 the freed length was read as 0: cable i's two Irvine rows were off by metres.)"""
+    from sagedu.compiled import BoxEvaluator
+    from sagedu.continuation._walk import branch_start
+
+    name, aug, kp, y, _ = branch_start(start.system, start.u, param, -1)
+    ev = BoxEvaluator(aug)
+    lo, hi = ev.residual(y, y)
+    F = aug.residual(y)
+    assert np.all(lo <= F + 1e-9) and np.all(F - 1e-9 <= hi) and np.all(hi - lo < 1e-8)
+    jlo, jhi = ev.jacobian(y, y)
+    J = aug.jacobian(y)
+    tol = 1e-9 * (1 + np.abs(J))
+    assert np.all(jlo <= J + tol) and np.all(J - tol <= jhi)
+    assert np.max(np.abs(J[:, kp])) > 0.1  # the parameter column is there
