@@ -194,7 +194,24 @@ def followed_summary(branch: Any, followed: FollowedBranch | None) -> dict:
             "segments": len(branch.folds) + 1, "pieces": []}
 
 
-def ball_in_arc(arc: Any, mid: np.ndarray, rad: np.ndarray, margin: float = 0.99) -> int | None:
+def _turned(mid: np.ndarray, rad: np.ndarray, ref: np.ndarray, angles: Sequence[int]
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """``mid`` with its angle coordinates shifted by whole turns next to ``ref``'s (the
+    systems are exactly 2 pi-periodic in roll, pitch and yaw), the rounding of the shift
+    added to ``rad``."""
+    if not len(angles):
+        return mid, rad
+    mid, rad = mid.copy(), rad.copy()
+    for j in angles:
+        k = round((ref[j] - mid[j]) / (2 * np.pi))
+        if k:
+            mid[j] = mid[j] + k * 2 * np.pi
+            rad[j] = rad[j] + 4 * np.spacing(abs(mid[j]) + abs(k) * 7.0)
+    return mid, rad
+
+
+def ball_in_arc(arc: Any, mid: np.ndarray, rad: np.ndarray, margin: float = 0.99,
+                angles: Sequence[int] = ()) -> int | None:
     """A tube of an arclength chain whose box holds the whole ball ``mid +- rad`` (augmented
     unknowns, the parameter at ``arc.kp``), or None.
 
@@ -204,14 +221,16 @@ def ball_in_arc(arc: Any, mid: np.ndarray, rad: np.ndarray, margin: float = 0.99
     (|d| delta + delta^2 / 2) |curvature| <= margin * radii * scale`` (``d`` the offset of
     ``sigma_m`` from the tube's middle). The margin (1 %) is far above the float64 rounding of
     these sums. A point of the curve in the ball (a certified root) is then the tube's point
-    at its ``sigma`` (uniqueness in the tube): on the chain's branch.
+    at its ``sigma`` (uniqueness in the tube): on the chain's branch. The coordinates
+    ``angles`` are first shifted by whole turns next to each tube's centre.
     """
-    mid = np.asarray(mid, dtype=float)
-    rad = np.asarray(rad, dtype=float)
+    mid0 = np.asarray(mid, dtype=float)
+    rad0 = np.asarray(rad, dtype=float)
     for k, t in enumerate(arc.tubes):
         lo, hi = t.parameter_range
-        if not lo <= mid[arc.kp] <= hi:
+        if not lo <= mid0[arc.kp] <= hi:
             continue
+        mid, rad = _turned(mid0, rad0, t.center, angles)
         a = np.asarray(t.direction, dtype=float)
         sig = float(a @ (mid - t.origin))
         delta = float(np.abs(a) @ rad) * (1 + 1e-12)
@@ -225,11 +244,14 @@ def ball_in_arc(arc: Any, mid: np.ndarray, rad: np.ndarray, margin: float = 0.99
     return None
 
 
-def _ball_in_tube(tb: TubeBranch, p: float, dp: float, mid: np.ndarray, rad: np.ndarray,
-                  margin: float = 0.99) -> bool:
-    """Whether a parameter tube of ``tb`` holds the ball ``mid +- rad`` (the unknowns)
-    at every parameter value in ``p +- dp``: in its box at ``p``, the centre's move over
-    ``dp`` (tangent and curvature) added."""
+def _ball_in_tube(tb: TubeBranch, p: float, dp: float, mid0: np.ndarray, rad0: np.ndarray,
+                  unique: tuple[np.ndarray, np.ndarray] | None = None,
+                  margin: float = 0.99, angles: Sequence[int] = ()) -> bool:
+    """Whether a parameter tube of ``tb`` holds the root of the ball ``mid +- rad`` (the
+    unknowns) at every parameter value in ``p +- dp``: the ball in its box at ``p`` (the
+    centre's move over ``dp``, tangent and curvature, added), or, with ``unique`` (a ball
+    where that root is the only one, a Kantorovich uniqueness ball at the fixed ``p``,
+    ``dp = 0``), the tube's box at ``p`` inside it (then the tube's root is that root)."""
     for t in tb.tubes:
         if t.p_lo <= p - dp and p + dp <= t.p_hi:
             box = (t.radii if t.radii is not None else t.radius) * t.scale
@@ -237,13 +259,21 @@ def _ball_in_tube(tb: TubeBranch, p: float, dp: float, mid: np.ndarray, rad: np.
             move = np.abs(t.tangent) * dp
             if t.curvature is not None:
                 move = move + (off * dp + 0.5 * dp * dp) * np.abs(t.curvature)
-            if np.all(np.abs(mid - t.center_at(p)) + rad + move <= margin * box):
+            c = t.center_at(p)
+            mid, rad = _turned(mid0, rad0, c, angles)
+            if np.all(np.abs(mid - c) + rad + move <= margin * box):
+                return True
+            uc = _turned(unique[0], np.zeros_like(box), c, angles) if unique else None
+            if unique is not None and uc is not None and np.all(
+                    np.abs(c - uc[0]) + uc[1] + box + move <= margin * unique[1]):
                 return True
     return False
 
 
-def _root_ball(system: Any, u: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """The Kantorovich ball of the root near ``u`` (midpoint, radius per unknown), or None."""
+def _root_ball(system: Any, u: np.ndarray, unique: bool = False
+               ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The Kantorovich ball of the root near ``u`` (midpoint, radius per unknown; with
+    ``unique`` the uniqueness ball, rounded down), or None."""
     from sagedu.solvers._certify import certify
 
     try:
@@ -253,8 +283,10 @@ def _root_ball(system: Any, u: np.ndarray) -> tuple[np.ndarray, np.ndarray] | No
     if not c.certified:
         return None
     mid = np.array([float(x) for x in c.center])
-    return mid, np.nextafter(float(c.existence_radius) * np.asarray(c.scale, dtype=float),
-                             np.inf)
+    sc = np.asarray(c.scale, dtype=float)
+    if unique:
+        return mid, np.nextafter(float(c.uniqueness_radius) * sc, 0.0) * (1 - 1e-12)
+    return mid, np.nextafter(float(c.existence_radius) * sc, np.inf)
 
 
 def _through_fold(branch: Any, k: int, d: int, prev: TubeBranch | None, fold: Any,
@@ -283,28 +315,41 @@ def _through_fold(branch: Any, k: int, d: int, prev: TubeBranch | None, fold: An
         piece.kind = "fold"
         return piece
     kp = arc.kp
+    aug_names = list(branch.system_at(k).free(name).names)
+    ang = [j for j, nm in enumerate(aug_names) if nm in ("roll", "pitch", "yaw")]
+    ang_u = [j - (j > kp) for j in ang if j != kp]  # the same without the parameter
     # in: the chain's start (its linked-in ball) inside the parameter tube at p0
     m0, r0 = arc.tubes[0].start
     cols = [j for j in range(len(m0)) if j != kp]
     dp = abs(float(m0[kp]) - p0) + float(r0[kp])
     piece.linked_in = prev is not None and _ball_in_tube(prev, p0, dp * (1 + 1e-12),
-                                                         m0[cols], r0[cols])
+                                                         m0[cols], r0[cols], angles=ang_u)
+    if prev is not None and not piece.linked_in:
+        # or: the tube's box at p0 inside the uniqueness ball of the same root (the arc's
+        # start ball in it too), so that both hold that one root
+        uq = _root_ball(branch.system_at(k - 1), branch.points[k - 1].u, unique=True)
+        if uq is not None and len(uq[0]) == len(cols):
+            ma, ra = _turned(m0[cols], r0[cols], uq[0], ang_u)
+            if np.all(np.abs(ma - uq[0]) + ra <= 0.99 * uq[1]):
+                # the uniqueness ball is at p0 exactly, the tube's box over p0 +- dp inside it
+                piece.linked_in = _ball_in_tube(prev, p0, dp * (1 + 1e-12), ma, ra, unique=uq,
+                                                angles=ang_u)
     # out: the root at point k (where the next segment's tubes start) inside the chain
     sys_k = branch.system_at(k)
     ball = _root_ball(sys_k, branch.points[k].u)
-    names = list(sys_k.free(name).names)
-    if ball is not None and [n for j, n in enumerate(names) if j != kp] == list(sys_k.names):
+    if ball is not None and [n for j, n in enumerate(aug_names) if j != kp] == list(
+            sys_k.names):
         # the augmented unknowns are the system's and the parameter (an FK system in L0_i)
         mid = np.insert(ball[0], kp, p1)
         rad = np.insert(ball[1], kp, 0.0)
-        piece.linked_out = ball_in_arc(arc, mid, rad) is not None
+        piece.linked_out = ball_in_arc(arc, mid, rad, angles=ang) is not None
     if fold is not None and fold.certified and fold.certificate is not None:
         c = fold.certificate
         n = len(fold.y)
         mid = np.array([float(x) for x in c.center[:n]])
         rad = np.nextafter(float(c.existence_radius) * np.asarray(c.scale[:n], dtype=float),
                            np.inf)
-        piece.fold_on_branch = ball_in_arc(arc, mid, rad) is not None
+        piece.fold_on_branch = ball_in_arc(arc, mid, rad, angles=ang) is not None
     return piece
 
 
