@@ -642,7 +642,7 @@ class BranchEnd:
                               "certified": [f.certified for f in self.chain],
                               "fold_evidence": [f.evidence for f in self.chain],
                               "returns_to": self.returns_to, "new": self.returned_new,
-                              "evidence": getattr(self.followed, "evidence", NUMERICAL)}
+                              "evidence": getattr(self.followed, "chain_evidence", NUMERICAL)}
         p = self.perturbation
         d["perturbation"] = None if p is None else {
             "found": p.found, "roots": len(p.roots), "eps_reached": p.eps_reached,
@@ -979,7 +979,8 @@ def follow_to_ends(solutions: Iterable[Any], param: str = "L0_1", direction: int
                               h_max=h_max, max_steps=max_steps)
             if certified:
                 end.followed = prove_branch(end.branch, direction, [
-                    f for f in [end.fold, *end.chain] if f is not None], max_tubes=max_tubes)
+                    f for f in [end.fold, *end.chain] if f is not None], max_tubes=max_tubes,
+                    returns=None if end.returns_to is None else known[end.returns_to])
             out.ends.append(end)
         _pair_up(out)
     except KeyboardInterrupt as exc:

@@ -146,11 +146,25 @@ class FollowedBranch:
     segments : int
         Monotone segments of the branch (its folds plus one).
     seconds : float
+    returns : str or None
+        Where the branch came back to the starting value at a known solution
+        (``prove_branch``'s ``returns``): ``"proved"`` when that solution's certified ball
+        lies in the last tube there (it is the branch's point), else ``"numerical"``.
     """
 
     pieces: list[TubePiece] = field(default_factory=list)
     segments: int = 0
     seconds: float = 0.0
+    returns: Evidence | None = None
+
+    @property
+    def chain_evidence(self) -> Evidence:
+        """What backs the partner chain: the whole branch's evidence, and, where the branch
+        comes back to the starting value, that the solution it reaches there is the one
+        named (its certified ball inside the last tube there, :attr:`returns`)."""
+        if self.returns is None:
+            return self.evidence
+        return weakest(self.evidence, self.returns)
 
     @property
     def tubes(self) -> int:
@@ -178,9 +192,10 @@ class FollowedBranch:
 
     def to_dict(self) -> dict:
         """The ``"followed"`` entry of ``sagedu fold --json``: ``evidence``, ``tubes``,
-        ``seconds``, ``segments``, ``pieces`` (:meth:`TubePiece.to_dict`)."""
+        ``seconds``, ``segments``, ``returns``, ``pieces`` (:meth:`TubePiece.to_dict`)."""
         return {"evidence": self.evidence, "tubes": self.tubes, "seconds": self.seconds,
-                "segments": self.segments, "pieces": [p.to_dict() for p in self.pieces]}
+                "segments": self.segments, "returns": self.returns,
+                "pieces": [p.to_dict() for p in self.pieces]}
 
 
 def followed_summary(branch: Any, followed: FollowedBranch | None) -> dict:
@@ -191,7 +206,7 @@ def followed_summary(branch: Any, followed: FollowedBranch | None) -> dict:
     if followed is not None:
         return followed.to_dict()
     return {"evidence": NUMERICAL, "tubes": 0, "seconds": float(branch.seconds),
-            "segments": len(branch.folds) + 1, "pieces": []}
+            "segments": len(branch.folds) + 1, "returns": None, "pieces": []}
 
 
 def _turned(mid: np.ndarray, rad: np.ndarray, ref: np.ndarray, angles: Sequence[int]
@@ -364,7 +379,7 @@ def _bounds(branch: Any) -> list[tuple[int, int]]:
 
 def prove_branch(branch: Any, direction: int, located: Sequence[Any] | None = None,
                  *, max_tubes: int = 20_000, max_step: float = 0.2,
-                 kernels: str = "auto") -> FollowedBranch:
+                 kernels: str = "auto", returns: Any = None) -> FollowedBranch:
     """Cover a float pseudo-arclength branch by parameter tubes, segment by segment (module
     docstring).
 
@@ -386,6 +401,10 @@ def prove_branch(branch: Any, direction: int, located: Sequence[Any] | None = No
         Largest parameter step of a tube.
     kernels : str
         As :func:`sagedu.continuation.follow_tubes`.
+    returns : Solution, optional
+        The known solution the branch comes back to at the starting value (a partner
+        chain's return, :attr:`sagedu.analyses.BranchEnd.returns_to`): checked to lie in the
+        last tube there (:attr:`FollowedBranch.returns`).
 
     Returns
     -------
@@ -464,5 +483,15 @@ def prove_branch(branch: Any, direction: int, located: Sequence[Any] | None = No
                                         f"{target:.12g}: the float continuation"
                                         + (f" (the tubes stopped {gap:.1e} before it)"
                                            if gap <= tol else "")))
+    if returns is not None:
+        out.returns = NUMERICAL
+        last_piece = out.pieces[-1] if out.pieces else None
+        ball = _root_ball(returns.system, returns.u)
+        if last_piece is not None and last_piece.kind == "tubes" and ball is not None:
+            p = float(returns.system.parameter_value(branch.parameter))
+            names = list(returns.system.names)
+            ang = [j for j, nm in enumerate(names) if nm in ("roll", "pitch", "yaw")]
+            if _ball_in_tube(last_piece.tube_branch, p, 0.0, *ball, angles=ang):
+                out.returns = PROVED
     out.seconds = time.perf_counter() - t0
     return out
