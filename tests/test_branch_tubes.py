@@ -183,3 +183,32 @@ def test_box_evaluator_encloses_an_fk_system_with_a_freed_length(start, param):
     tol = 1e-9 * (1 + np.abs(J))
     assert np.all(jlo <= J + tol) and np.all(J - tol <= jhi)
     assert np.max(np.abs(J[:, kp])) > 0.1  # the parameter column is there
+
+
+@pytest.mark.slow
+def test_branch_7_of_the_study_is_proved_end_to_end():
+    """COGIRO's FK solution 7 (of the study's 14, above-anchors model) as L0^1 decreases: some
+    1,100 parameter tubes to 4e-12 before the fold at L0^1 = 9.68247340569..., about 30
+    arclength tubes through it (linked to both sides, the certified fold inside them), some
+    450 parameter tubes on the partner branch back to the starting lengths, where the
+    solution reached (11, the pair partner's start) lies in the last tube: every piece
+    proved (about 20 s of tubes, after the FK search)."""
+    from sagedu.analyses._fk_search import fk_search
+    from sagedu.memo import cached
+
+    rob = robots.cogiro()
+    sols = cached(fk_search, rob, list(COGIRO_L0), above_anchors=True)
+    pose = np.array([1.36478152, 1.12220918, 5.33996982, -0.69721048, 0.66362201, 2.64710521])
+    k = int(np.argmin([np.abs(np.asarray(s.state["pose"], float) - pose).max() for s in sols]))
+    assert np.abs(np.asarray(sols[k].state["pose"], float) - pose).max() < 1e-6
+    ends = follow_to_ends(sols, "L0_1", -1, dps=20, max_folds=1, perturb=False,
+                          robot=rob.replace(suspended=False), max_tubes=8000, only=[k])
+    (e,) = ends.ends
+    f = e.followed
+    assert e.end == "fold" and e.certified and e.returns_to is not None
+    assert [p.kind for p in f.pieces] == ["tubes", "arc tubes", "tubes"]
+    arc = f.pieces[1]
+    assert arc.linked_in and arc.linked_out and arc.fold_on_branch
+    assert f.evidence == "proved" and f.upto(1) == "proved" and f.returns == "proved"
+    d = e.to_dict()
+    assert d["followed"]["evidence"] == "proved" and d["partner_chain"]["evidence"] == "proved"

@@ -340,6 +340,12 @@ def _rows_IV_A_branches(study) -> list[Row]:
              f"up to their first fold: {sum(f.upto(1) == PROVED for f in fol)} (the rest of "
              "each branch, and every passage through a fold, is the float continuation's)"
              if fol else "; followed by the float continuation only")
+    by = {e.index: e for e in study.ends}
+    pair_proved = sum(all(by[k].followed is not None and by[k].followed.upto(1) == PROVED
+                          for k in ij) for ij in study.pairs())
+    chains = [e for e in study.ends if e.chain or e.returns_to is not None]
+    chain_proved = sum(e.followed is not None and e.followed.chain_evidence == PROVED
+                       for e in chains)
     typed = weakest(*(_fold_label(f, typed=True) for f in folds)) if folds else NUMERICAL
     return [
         # an end below the range is where the float64 walk crossed L0^1 = 0.1
@@ -351,7 +357,8 @@ def _rows_IV_A_branches(study) -> list[Row]:
             PAPER["IV.A.pairs"], c["pairs"], False,
             f"proved to end at the same fold (sagedu.analyses.same_fold); pairs (branch "
             f"numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
-            f"24-50, 28-46, 37-41, 38-45; {data}", located),
+            f"24-50, 28-46, 37-41, 38-45; pairs whose two branches are proved (tubes) to reach "
+            f"that fold: {pair_proved} of {len(study.pairs())}; {data}", located),
         Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
             PAPER["IV.A.non_parallel"], c["non_parallel"], False,
             f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}", typed),
@@ -361,7 +368,8 @@ def _rows_IV_A_branches(study) -> list[Row]:
             c["partners_found"] == c["non_parallel"],
             f"through the fold by pseudo-arclength, or by the paper's perturbation (< 0.01 mm) "
             f"and homotopy ({c['partners_by_perturbation']} by perturbation); partner branches "
-            f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
+            f"back at the starting lengths: {c['returned']} (partner chains proved in tubes: "
+            f"{chain_proved} of {len(chains)}), new FK solutions found that way: "
             f"{c['found_by_partners']} ({c.get('found_by_partners_in_model', 0)} of them with "
             "every attachment below its anchor, the suspended model the search covers); agrees "
             "means every such fold has its partner, as in the paper", NUMERICAL),
