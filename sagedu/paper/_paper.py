@@ -74,11 +74,14 @@ COGIRO_L0 = ("10.48902418", "9.83911826", "10.13475752", "9.68858419", "7.932852
 #: tensions of :func:`sagedu.analyses.min_tension_ik` (8 digits), m.
 COGIRO_L0_MIN_TENSION = ("10.48139253", "9.83962541", "10.13636335", "9.68697818",
                          "7.93266064", "8.4152374", "8.63641846", "8.96092533")
-#: Proved tubes per branch of section IV.A's study (:func:`cogiro_fk_singularities`): on COGIRO
-#: a tube takes about 12 ms and covers some 1e-4 to 1e-2 of L0^1, so that a whole branch needs
-#: thousands (the first of the study: 4,144 to its first fold, 59 s); this budget keeps
-#: ``sagedu reproduce --only IV`` within minutes, the rest of each branch the float
-#: continuation's (its ``followed`` pieces say which is which).
+#: Proved tubes per branch of section IV.A's study (:func:`cogiro_fk_singularities`, ``sagedu
+#: fold --L0``'s default): on COGIRO a tube takes 10 to 15 ms and covers some 1e-4 to 1e-2 of
+#: L0^1, so a whole branch needs thousands. Measured with 2,000 per branch (27,153 tubes, about
+#: 380 s on the 2 shared cores): branches 7 and 11 (the pair) proved end to end, back to the
+#: starting lengths; branches 1, 5, 6 and 10 proved to their first fold and through it
+#: (arclength tubes), the others up to the budget. This budget keeps ``sagedu reproduce --only
+#: IV`` within about five minutes; past it each branch is the float continuation's (its
+#: ``followed`` pieces say which part is which).
 COGIRO_MAX_TUBES = 400
 #: The box of the search for combined singularities along COGIRO's FK fold curves
 #: (:func:`cogiro_combined_search`): ``(L0^1 min, max, L0^2 min, max)``, m, from 0.1 m (the
