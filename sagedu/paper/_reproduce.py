@@ -337,8 +337,9 @@ def _rows_IV_A_branches(study) -> list[Row]:
              f"{sum(f.tubes for f in fol)} tubes in {sum(f.seconds for f in fol):.0f} s, "
              "branches proved end to end: "
              f"{sum(f.evidence == PROVED for f in fol)} of {len(study.ends)}, branches proved "
-             f"up to their first fold: {sum(f.upto(1) == PROVED for f in fol)} (the rest of "
-             "each branch, and every passage through a fold, is the float continuation's)"
+             f"up to their first fold: {sum(f.upto(1) == PROVED for f in fol)} (at most "
+             f"{max(f.tubes for f in fol)} tubes per branch: past them, the float "
+             "continuation's; each branch's followed pieces say which part is which)"
              if fol else "; followed by the float continuation only")
     by = {e.index: e for e in study.ends}
     pair_proved = sum(all(by[k].followed is not None and by[k].followed.upto(1) == PROVED
