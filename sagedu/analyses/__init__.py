@@ -24,6 +24,13 @@ from sagedu.analyses._branch_stability import (
     point_stability,
     stability_dict,
 )
+from sagedu.analyses._branch_tubes import (
+    FollowedBranch,
+    TubePiece,
+    ball_in_arc,
+    followed_summary,
+    prove_branch,
+)
 from sagedu.analyses._classify import (
     Classification,
     classify,
@@ -329,4 +336,9 @@ __all__ = [
     "inside_tube",
     "follow_path_tubes",
     "check_path_tubes",
+    "TubePiece",
+    "FollowedBranch",
+    "prove_branch",
+    "followed_summary",
+    "ball_in_arc",
 ]

@@ -52,6 +52,7 @@ from sagedu.cli._common import (
     search_status,
 )
 from sagedu.cli._fk import ABOVE_ANCHORS_HELP
+from sagedu.paper._paper import COGIRO_MAX_TUBES
 
 __all__ = ["add", "fold_range"]
 
@@ -282,7 +283,9 @@ def _fold_fk(args: argparse.Namespace) -> int:
                                  param=args.along, direction=args.direction, bounds=bounds,
                                  dps=args.dps, max_folds=args.max_folds,
                                  perturb=not args.no_perturb, seed=args.seed, solutions=sols,
-                                 h=args.step, cache=False, progress=status))
+                                 h=args.step, cache=False, progress=status,
+                                 certified=not getattr(args, "fast", False),
+                                 max_tubes=args.max_tubes))
     return _fold_fk_report(args, ends)
 
 
@@ -312,7 +315,9 @@ def _fold_fk_report(args: argparse.Namespace, ends: Any) -> int:
                     f"{d['cond_J_IK']:.3g}, max Fx = {d['max_Fx']:.3g} N")
             ev = d.get("evidence")
             words = "" if ev is None else f"; {evidence_words(ev)}"
-            print(f"branch {e.index + 1}: {what}{diag}{pair}{back}{words}")
+            fw = d["followed"]
+            print(f"branch {e.index + 1}: {what}{diag}{pair}{back}{words}; followed: "
+                  f"{fw['evidence']} ({fw['tubes']} tubes, {fw['seconds']:.1f} s)")
             print(f"  {branch_stability_words(d['stability'], ends.parameter)}")
         counts = ends.counts()
         print("counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
@@ -410,14 +415,19 @@ def add(subparsers: argparse._SubParsersAction) -> None:
     fold.add_argument("--step", type=positive_arg, default=None,
                       help=f"initial arclength step (scaled units; default {_IK_STEP} with "
                            "--pose, that of sagedu.analyses.follow_to_ends, 0.02, with --L0)")
+    flag(fold, "--fast", help="follow by the float continuation only, instead of proved tubes "
+                              "(the default): with --pose each branch by the float "
+                              "pseudo-arclength continuation, with --L0 every branch; each "
+                              "branch's 'followed' evidence is then 'numerical'")
+    fold.add_argument("--max-tubes", type=count_arg, default=COGIRO_MAX_TUBES, metavar="N",
+                      help="--L0: proved parameter tubes per branch, from its start (default "
+                           f"{COGIRO_MAX_TUBES}; the rest of the branch is the float "
+                           "continuation's, as its 'followed' pieces say)")
     lo, hi = DPS_RANGE
     fold.add_argument("--dps", type=dps_arg, default=40,
                       help=f"mpmath digits of the fold location, {lo} to {hi} (default 40; "
                            "about dps - 5 digits are certified)")
     add_seed(fold, "seed of the IK or FK search's random starts (default 0)")
-    flag(fold, "--fast", help="--pose: follow each branch by the float pseudo-arclength "
-                              "continuation (evidence numerical) instead of proved tubes "
-                              "through its fold (the default)")
     add_json(fold, ": the folds (value, digits, certified, radius, type, det J, min Fx, "
                    "evidence, stability; with --pose also followed: evidence, tubes, "
                    "seconds, and in_tube: the certified fold inside a proved tube) and the "
@@ -426,5 +436,6 @@ def add(subparsers: argparse._SubParsersAction) -> None:
                    "with --L0 also "
                    "'branches' (per starting FK solution: pose, end, value, digits, certified, "
                    "type, det_J_FK, det_J, cond_J_IK, max_Fx, pair, partner_chain, evidence, "
-                   "stability) and 'counts'; each stability has the verdicts at the start, "
+                   "stability, followed: evidence, tubes, seconds, pieces) and 'counts'; each "
+                   "stability has the verdicts at the start, "
                    "before_end (the last regular point), end (the fold) and past_end")

@@ -191,12 +191,12 @@ class BoxEvaluator:
         for k, b in enumerate(blocks):
             if b in slices:
                 idx[k, :] = np.arange(nu)[slices[b]]
-        # a single cable quantity freed as a parameter (``fk.free("L0_1")``): an extra
-        # unknown after the blocks (:meth:`sagedu.model.Layout.scatter` puts it there too)
-        base = len(lay.pose_unknowns) + len(lay.blocks) * n
+        # single-cable unknowns after the blocks (a freed length L0_i of an FK system)
+        k_extra = len(lay.pose_unknowns) + len(lay.blocks) * n
         for e, (b, i) in enumerate(lay.extra):
+            b = {"tau": "Fx", "beta": "Fz"}.get(b, b)
             if b in blocks and i < n:
-                idx[blocks.index(b), i] = base + e
+                idx[blocks.index(b), i] = k_extra + e
         self._idx = idx
         self._known = idx >= 0
         self._safe = np.where(self._known, idx, 0)

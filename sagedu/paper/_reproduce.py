@@ -332,18 +332,34 @@ def _rows_IV_A_branches(study) -> list[Row]:
                       sorted({e.type for e in study.ends if e.type}))
     folds = [e.fold for e in study.ends if e.fold is not None]
     located = weakest(*(_fold_label(f) for f in folds)) if folds else NUMERICAL
+    fol = [e.followed for e in study.ends if e.followed is not None]
+    tubes = (f"; in proved parameter tubes (sagedu.analyses.prove_branch): "
+             f"{sum(f.tubes for f in fol)} tubes in {sum(f.seconds for f in fol):.0f} s, "
+             "branches proved end to end: "
+             f"{sum(f.evidence == PROVED for f in fol)} of {len(study.ends)}, branches proved "
+             f"up to their first fold: {sum(f.upto(1) == PROVED for f in fol)} (at most "
+             f"{max(f.tubes for f in fol)} tubes per branch: past them, the float "
+             "continuation's; each branch's followed pieces say which part is which)"
+             if fol else "; followed by the float continuation only")
+    by = {e.index: e for e in study.ends}
+    pair_proved = sum(all(by[k].followed is not None and by[k].followed.upto(1) == PROVED
+                          for k in ij) for ij in study.pairs())
+    chains = [e for e in study.ends if e.chain or e.returns_to is not None]
+    chain_proved = sum(e.followed is not None and e.followed.chain_evidence == PROVED
+                       for e in chains)
     typed = weakest(*(_fold_label(f, typed=True) for f in folds)) if folds else NUMERICAL
     return [
         # an end below the range is where the float64 walk crossed L0^1 = 0.1
         Row("IV.A.stops_below_0.1", "branches reaching L0^1 < 0.1",
             PAPER["IV.A.stops_below_0.1"], c["stops_below_range"], False,
             f"{c['fk_solutions']} branches followed in {study.seconds:.0f} s; their ends: "
-            f"{ends}; {data}", NUMERICAL),
+            f"{ends}{tubes}; {data}", NUMERICAL),
         Row("IV.A.pairs", "pairs of branches ending at the same fold (full FK)",
             PAPER["IV.A.pairs"], c["pairs"], False,
             f"proved to end at the same fold (sagedu.analyses.same_fold); pairs (branch "
             f"numbers): {pairs}; the paper's: 3-16, 10-15, 17-18, "
-            f"24-50, 28-46, 37-41, 38-45; {data}", located),
+            f"24-50, 28-46, 37-41, 38-45; pairs whose two branches are proved (tubes) to reach "
+            f"that fold: {pair_proved} of {len(study.pairs())}; {data}", located),
         Row("IV.A.non_parallel", "unpaired folds with J regular (not parallel-robot)",
             PAPER["IV.A.non_parallel"], c["non_parallel"], False,
             f"fold types (ranks proved in ball arithmetic): {types or 'none'}; {data}", typed),
@@ -353,7 +369,8 @@ def _rows_IV_A_branches(study) -> list[Row]:
             c["partners_found"] == c["non_parallel"],
             f"through the fold by pseudo-arclength, or by the paper's perturbation (< 0.01 mm) "
             f"and homotopy ({c['partners_by_perturbation']} by perturbation); partner branches "
-            f"back at the starting lengths: {c['returned']}, new FK solutions found that way: "
+            f"back at the starting lengths: {c['returned']} (partner chains proved in tubes: "
+            f"{chain_proved} of {len(chains)}), new FK solutions found that way: "
             f"{c['found_by_partners']} ({c.get('found_by_partners_in_model', 0)} of them with "
             "every attachment below its anchor, the suspended model the search covers); agrees "
             "means every such fold has its partner, as in the paper", NUMERICAL),
