@@ -248,8 +248,9 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
             except SageduError:
                 return None
 
-    def interval_step(y, p, p1, link):
-        """The parametric test over [p, p1] with the interval kernels."""
+    def centre(y, p, p1):
+        """The float centre of the step's box (the middle of [p, p1], corrected), its scales,
+        the preconditioner and the tangent there: nothing is proved by them."""
         pm = 0.5 * (p + p1)
         try:
             ym = _predict(y, tangent(y), pm - p)
@@ -267,6 +268,14 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
             return None
         if not (np.isfinite(M).all() and np.isfinite(t).all()):
             return None
+        return pm, ym, s, M, t
+
+    def interval_step(y, p, p1, link):
+        """The parametric test over [p, p1] with the interval kernels."""
+        got0 = centre(y, p, p1)
+        if got0 is None:
+            return None
+        pm, ym, s, M, t = got0
         got = parametric_krawczyk(ev, ym, s, M, t, kp, ucols, p, p1, pm, link, fc_arb)
         if got is None:
             return None
@@ -285,23 +294,10 @@ def follow_tubes(system: System, u0: ArrayLike, param: str | tuple[str, int], di
         if ev is not None:
             return interval_step(y, p, p1, link)
 
-        pm = 0.5 * (p + p1)
-        try:
-            ym = _predict(y, tangent(y), pm - p)
-        except (SageduError, np.linalg.LinAlgError):
+        got0 = centre(y, p, p1)
+        if got0 is None:
             return None
-        ym = correct(ym, pm)
-        if ym is None:
-            return None
-        s = aug.unknown_scale(ym)[ucols]
-        try:
-            Ju = aug.jacobian(ym)[:, ucols] * s
-            M = np.linalg.inv(Ju)
-            t = tangent(ym)
-        except (SageduError, np.linalg.LinAlgError):
-            return None
-        if not (np.isfinite(M).all() and np.isfinite(t).all()):
-            return None
+        pm, ym, s, M, t = got0
         with arb_precision(bits):
             lo, hi = min(p, p1), max(p, p1)
             P = flint.arb(lo) + (flint.arb(hi) - flint.arb(lo)) * flint.arb(0.5, 0.5)
