@@ -199,14 +199,7 @@ class StabilityCurve:
     def expand(self, y: Any, bk: Any = None) -> np.ndarray:
         """The full state (every pose coordinate) from ``y``, the fixed ones at their values
         (in ``bk``'s arithmetic: exact decimals in ball arithmetic)."""
-        from sagedu.numbers._backend import backend_of
-
-        bk = bk or backend_of(y)
-        out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
-        out[self.free_cols] = np.asarray(y)
-        for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
-            out[k] = bk.number(val) if bk.name != "float" else float(val)
-        return out
+        return _full_state(self, y, bk)
 
     def split(self, w: Any) -> tuple:
         """``(y, u)``: ``y`` the unknowns of ``aug``."""
@@ -376,14 +369,7 @@ class CombinedSystem:
 
     def expand(self, y: Any, bk: Any = None) -> np.ndarray:
         """The full state: ``y`` with the fixed coordinates at their values."""
-        from sagedu.numbers._backend import backend_of
-
-        bk = bk or backend_of(y)
-        out = np.empty(self.full.n_unknowns, dtype=object if bk.name != "float" else float)
-        out[self.free_cols] = np.asarray(y)
-        for k, val in zip(self.fixed_cols, self.fixed_values, strict=True):
-            out[k] = bk.number(val) if bk.name != "float" else float(val)
-        return out
+        return _full_state(self, y, bk)
 
     def split(self, w: Any) -> tuple:
         """``(y, v, u)``."""
@@ -451,3 +437,15 @@ class CombinedSystem:
             vals_out[k] = x
         return np.array(R, int), np.array(C, int).reshape(-1, 2), vals_out
 
+
+def _full_state(curve: Any, y: Any, bk: Any) -> np.ndarray:
+    """``y`` in the free columns of ``curve.full``'s unknowns, the fixed coordinates at their
+    values (exact decimals in ball arithmetic): shared by the plane's curve systems."""
+    from sagedu.numbers._backend import backend_of
+
+    bk = bk or backend_of(y)
+    out = np.empty(curve.full.n_unknowns, dtype=object if bk.name != "float" else float)
+    out[curve.free_cols] = np.asarray(y)
+    for k, val in zip(curve.fixed_cols, curve.fixed_values, strict=True):
+        out[k] = bk.number(val) if bk.name != "float" else float(val)
+    return out
